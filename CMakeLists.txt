@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.22)
+project(torsim VERSION 0.1.0 DESCRIPTION "Soft-fingered hands with torsional fingertips"
+        LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+include(GNUInstallDirs)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+# Plugins sit in <libdir>/torsim/plugins, in the build tree as in an install.
+set(TORSIM_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR}/lib/torsim/plugins)
+set(TORSIM_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/torsim/plugins)
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+
+option(TORSIM_BUILD_TESTS "Build the test suite" ON)
+option(TORSIM_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
+find_package(yaml-cpp REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C CXX HL)
+
+# Warnings for project code only.
+add_library(torsim_warnings INTERFACE)
+target_compile_options(torsim_warnings INTERFACE -Wall -Wextra)
+
+include(cmake/TorsimPlugin.cmake)
+
+add_subdirectory(core)
+add_subdirectory(plugins)
+add_subdirectory(integrators)
+
+if(TORSIM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(TORSIM_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+# Package config for out-of-tree plugins: find_package(torsim CONFIG).
+include(CMakePackageConfigHelpers)
+install(EXPORT torsimTargets NAMESPACE torsim:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/torsim)
+configure_package_config_file(cmake/torsimConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/torsimConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/torsim)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/torsimConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/torsimConfig.cmake ${PROJECT_BINARY_DIR}/torsimConfigVersion.cmake
+  cmake/TorsimPlugin.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/torsim)

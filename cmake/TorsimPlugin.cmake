@@ -1,0 +1,40 @@
+# torsim_add_plugin(NAME KIND <normal|torsion|controller|integrator> SOURCES ...)
+#
+# Builds a torsim plugin: a shared object named torsim-plugin-<kind>-<name>.so
+# with hidden visibility (only the Boost.DLL entry point is exported),
+# linked against torsim::sdk, placed where torsim finds it and installed to
+# <libdir>/torsim/plugins. The in-tree plugins use this very function.
+function(torsim_add_plugin NAME)
+  cmake_parse_arguments(ARG "" "KIND" "SOURCES" ${ARGN})
+  set(kinds normal torsion controller integrator)
+  if(NOT ARG_KIND IN_LIST kinds)
+    message(FATAL_ERROR "torsim_add_plugin(${NAME}): KIND must be one of ${kinds}")
+  endif()
+  if(NOT ARG_SOURCES)
+    message(FATAL_ERROR "torsim_add_plugin(${NAME}): no SOURCES")
+  endif()
+  set(target torsim-plugin-${ARG_KIND}-${NAME})
+  add_library(${target} MODULE ${ARG_SOURCES})
+  target_link_libraries(${target} PRIVATE torsim::sdk)
+  if(TARGET torsim_warnings)
+    target_link_libraries(${target} PRIVATE torsim_warnings)
+  endif()
+  set_target_properties(${target} PROPERTIES
+    PREFIX ""
+    OUTPUT_NAME ${target}
+    CXX_VISIBILITY_PRESET hidden
+    VISIBILITY_INLINES_HIDDEN ON
+    CXX_STANDARD 20
+    CXX_STANDARD_REQUIRED ON)
+  if(DEFINED TORSIM_PLUGIN_OUTPUT_DIR)
+    set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${TORSIM_PLUGIN_OUTPUT_DIR})
+  endif()
+  if(DEFINED TORSIM_PLUGIN_INSTALL_DIR)
+    set(dest ${TORSIM_PLUGIN_INSTALL_DIR})
+  else()
+    include(GNUInstallDirs)
+    set(dest ${CMAKE_INSTALL_LIBDIR}/torsim/plugins)
+  endif()
+  set_target_properties(${target} PROPERTIES INSTALL_RPATH "$ORIGIN/../..")
+  install(TARGETS ${target} LIBRARY DESTINATION ${dest})
+endfunction()

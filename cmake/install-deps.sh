@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages torsim needs, and nothing else.
+# Idempotent: quiet and fast when everything is already there.
+set -euo pipefail
+
+PKGS=(
+  build-essential cmake pkg-config
+  libeigen3-dev
+  libboost-dev libboost-program-options-dev libboost-filesystem-dev
+  libyaml-cpp-dev
+  libhdf5-dev
+  libgtest-dev googletest libbenchmark-dev
+  python3 python3-h5py python3-numpy python3-matplotlib python3-xarray
+  python3-h5netcdf python3-pandas
+)
+
+missing=()
+for p in "${PKGS[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed'; then
+    missing+=("$p")
+  fi
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+echo "torsim: installing missing Debian packages: ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+echo "torsim: packages installed"

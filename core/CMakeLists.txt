@@ -1,0 +1,42 @@
+set(git_cpp ${PROJECT_BINARY_DIR}/generated/git_commit.cpp)
+add_custom_target(torsim_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${git_cpp} -P ${PROJECT_SOURCE_DIR}/cmake/GitCommit.cmake
+  BYPRODUCTS ${git_cpp}
+  COMMENT "Recording the git commit")
+
+add_library(torsim_core SHARED
+  src/sdk.cpp
+  src/kinematics.cpp
+  src/contact_geometry.cpp
+  src/hand_system.cpp
+  src/config.cpp
+  src/registry.cpp
+  src/simulation.cpp
+  src/run_writer.cpp
+  ${git_cpp})
+add_dependencies(torsim_core torsim_git_commit)
+add_library(torsim::core ALIAS torsim_core)
+set_target_properties(torsim_core PROPERTIES OUTPUT_NAME torsim_core EXPORT_NAME core
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+target_include_directories(torsim_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_definitions(torsim_core PUBLIC BOOST_DLL_USE_STD_FS)
+target_link_libraries(torsim_core
+  PUBLIC Eigen3::Eigen Boost::headers ${CMAKE_DL_LIBS}
+  PRIVATE yaml-cpp hdf5::hdf5_cpp hdf5::hdf5_hl hdf5::hdf5 torsim_warnings)
+
+# torsim::sdk: what a plugin builds against (headers + the core library).
+add_library(torsim_sdk INTERFACE)
+add_library(torsim::sdk ALIAS torsim_sdk)
+set_target_properties(torsim_sdk PROPERTIES EXPORT_NAME sdk)
+target_link_libraries(torsim_sdk INTERFACE torsim_core)
+
+add_executable(torsim app/main.cpp)
+target_link_libraries(torsim PRIVATE torsim_core Boost::program_options torsim_warnings)
+
+install(TARGETS torsim_core torsim_sdk torsim_warnings EXPORT torsimTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS torsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/torsim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

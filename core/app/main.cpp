@@ -1,0 +1,232 @@
+// The torsim command line: `torsim run`, `torsim plugins`.
+#include <unistd.h>
+
+#include <boost/program_options.hpp>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "torsim/config.hpp"
+#include "torsim/error.hpp"
+#include "torsim/registry.hpp"
+#include "torsim/run_writer.hpp"
+#include "torsim/simulation.hpp"
+
+namespace po = boost::program_options;
+using namespace torsim;
+
+namespace {
+
+const char* kUsage =
+    "torsim: simulate a dual soft-fingered hand with torsional fingertips\n"
+    "\n"
+    "usage: torsim <command> [options]\n"
+    "\n"
+    "commands:\n"
+    "  run CONFIG [-o FILE] [--set key=value ...]   run one simulation into HDF5\n"
+    "  plugins [--kind K] [--json]                   list the plugins found\n"
+    "\n"
+    "torsim <command> --help shows the options of a command.\n";
+
+std::vector<LoadedPlugin> loaded(const RunConfig& c, const Registry& reg) {
+  std::vector<LoadedPlugin> v;
+  for (const PluginChoice* p : {&c.normal, &c.torsion, &c.controller, &c.integrator}) {
+    const PluginInfo& i = reg.find(p->kind, p->name);
+    v.push_back({i.name, to_string(i.kind), i.version, i.file});
+  }
+  return v;
+}
+
+int cmd_run(const std::vector<std::string>& args) {
+  po::options_description opts("torsim run CONFIG [options]");
+  std::string config, out;
+  std::vector<std::string> sets;
+  opts.add_options()("help,h", "show this help")(
+      "output,o", po::value(&out), "HDF5 file to write (default: results/<config name>.h5)")(
+      "set", po::value(&sets)->composing(),
+      "override a config value: --set key.path=value (repeatable)")(
+      "quiet,q", "no progress bar");
+  po::options_description hidden;
+  hidden.add_options()("config", po::value(&config));
+  po::options_description all;
+  all.add(opts).add(hidden);
+  po::positional_options_description pos;
+  pos.add("config", 1);
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
+  po::notify(vm);
+  if (vm.count("help")) {
+    std::cout << opts << "\nRuns one simulation of CONFIG (a YAML file, e.g. configs/paper.yaml)"
+                         " and writes it to HDF5.\n";
+    return 0;
+  }
+  if (config.empty()) {
+    std::cerr << "torsim run: a CONFIG file is required (see torsim run --help)\n";
+    return 2;
+  }
+  std::vector<Override> overrides;
+  for (const std::string& s : sets) overrides.push_back(parse_override(s));
+  const Registry reg(config_plugin_path(config, overrides));
+  const RunConfig cfg = load_config(config, overrides, reg);
+  if (out.empty()) out = "results/" + std::filesystem::path(config).stem().string() + ".h5";
+  const std::filesystem::path parent = std::filesystem::path(out).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+
+  Simulation sim = build_simulation(cfg, reg);
+  RunOptions ro;
+  const bool tty = isatty(STDERR_FILENO) && !vm.count("quiet");
+  if (tty) {
+    ro.progress = [last = -1](double t, double t_end) mutable {
+      const int pct = static_cast<int>(100 * t / t_end);
+      if (pct == last) return;
+      last = pct;
+      const int bar = pct / 4;
+      std::fprintf(stderr, "\r  [%.*s%*s] %3d%%  t = %.3f s", bar,
+                   "#########################", 25 - bar, "", pct, t);
+      std::fflush(stderr);
+    };
+  }
+  const RunResult r = run_simulation(sim, ro);
+  if (tty) std::fprintf(stderr, "\r%*s\r", 60, "");
+
+  RunMetadata meta;
+  meta.config_yaml = to_yaml(cfg);
+  meta.plugins = loaded(cfg, reg);
+  write_run_file(out, r, meta);
+
+  const Sample& last = r.samples.back();
+  const Vec3 ex = last.virtual_position - last.setpoint.position;
+  const double sim_time = r.time.back();
+  std::printf("torsim run %s -> %s\n", config.c_str(), out.c_str());
+  std::printf("  status               %s at t = %.6g s%s%s\n", to_string(r.status), r.status_time,
+              r.status_message.empty() ? "" : ": ", r.status_message.c_str());
+  std::printf("  final x~ - x_d       (%.3e, %.3e, %.3e) m  |.| = %.3e m\n", ex.x(), ex.y(), ex.z(),
+              ex.norm());
+  std::printf("  final theta~ - th_d  %.3e rad\n", last.virtual_attitude - last.setpoint.attitude);
+  std::printf("  final f_1, f_2       %.6f N, %.6f N (f_d = %.3f N)\n", last.normal_force[0],
+              last.normal_force[1], last.setpoint.grasp_force);
+  std::printf("  max |A v|            %.3e m/s\n", r.max_constraint_residual);
+  std::printf("  energy audit         max |E + D - E0 - W| = %.3e J (E0 = %.6e J)\n",
+              r.max_audit_residual, r.initial_energy);
+  std::printf("  wall time            %.3f s (%.2f simulated s per wall s)\n", r.wall_seconds,
+              r.wall_seconds > 0 ? sim_time / r.wall_seconds : 0.0);
+  std::printf("  integrator           %s: %ld steps, %ld rejected, %ld rhs evaluations\n",
+              cfg.integrator.name.c_str(), r.stats.steps, r.stats.rejected, r.stats.evaluations);
+  return r.status == RunStatus::Ok ? 0 : 3;
+}
+
+std::string json_str(const std::string& s) {
+  std::string r = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') r += '\\';
+    if (c == '\n') {
+      r += "\\n";
+      continue;
+    }
+    r += c;
+  }
+  return r + "\"";
+}
+
+int cmd_plugins(const std::vector<std::string>& args) {
+  po::options_description opts("torsim plugins [options]");
+  std::string kind;
+  opts.add_options()("help,h", "show this help")(
+      "kind", po::value(&kind), "only plugins of this kind: normal, torsion, controller, integrator")(
+      "json", "machine-readable output");
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(opts).run(), vm);
+  po::notify(vm);
+  if (vm.count("help")) {
+    std::cout << opts;
+    return 0;
+  }
+  if (!kind.empty() && kind != "normal" && kind != "torsion" && kind != "controller" &&
+      kind != "integrator") {
+    std::cerr << "torsim plugins: unknown kind '" << kind
+              << "' (normal, torsion, controller, integrator)\n";
+    return 2;
+  }
+  const Registry reg;
+  const bool json = vm.count("json");
+  if (json) {
+    std::cout << "{\"search_path\": [";
+    for (std::size_t i = 0; i < reg.search_path().size(); ++i)
+      std::cout << (i ? ", " : "") << json_str(reg.search_path()[i]);
+    std::cout << "],\n \"plugins\": [";
+  }
+  bool first = true;
+  for (const PluginInfo& p : reg.plugins()) {
+    if (!kind.empty() && kind != to_string(p.kind)) continue;
+    if (json) {
+      std::cout << (first ? "\n" : ",\n") << "  {\"name\": " << json_str(p.name)
+                << ", \"kind\": " << json_str(to_string(p.kind))
+                << ", \"version\": " << json_str(p.version) << ", \"file\": " << json_str(p.file)
+                << ", \"summary\": " << json_str(p.summary) << ", \"params\": [";
+      for (std::size_t i = 0; i < p.params.size(); ++i) {
+        const ParamSpec& s = p.params[i];
+        std::cout << (i ? ", " : "") << "{\"name\": " << json_str(s.name)
+                  << ", \"type\": " << json_str(to_string(s.type))
+                  << ", \"unit\": " << json_str(s.unit)
+                  << ", \"default\": " << json_str(format_value(s.default_value))
+                  << ", \"range\": " << json_str(describe_range(s))
+                  << ", \"doc\": " << json_str(s.doc) << "}";
+      }
+      std::cout << "]}";
+    } else {
+      std::cout << to_string(p.kind) << " " << p.name << " " << p.version << "  " << p.summary
+                << "\n  file: " << p.file << "\n";
+      for (const std::string& c : p.conflicts) std::cout << "  CONFLICT: also provided by " << c << "\n";
+      for (const ParamSpec& s : p.params)
+        std::cout << "    " << s.name << " (" << to_string(s.type)
+                  << (s.unit.empty() ? "" : ", " + s.unit) << ") default "
+                  << format_value(s.default_value) << ", " << describe_range(s) << ": " << s.doc
+                  << "\n";
+    }
+    first = false;
+  }
+  if (json) {
+    std::cout << "\n ],\n \"failures\": [";
+    for (std::size_t i = 0; i < reg.failures().size(); ++i)
+      std::cout << (i ? ",\n  " : "\n  ") << "{\"file\": " << json_str(reg.failures()[i].file)
+                << ", \"reason\": " << json_str(reg.failures()[i].reason) << "}";
+    std::cout << "]}\n";
+  } else {
+    for (const PluginFailure& f : reg.failures())
+      std::cout << "FAILED " << f.file << "\n  " << f.reason << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::cerr << kUsage;
+    return 2;
+  }
+  const std::string cmd = argv[1];
+  const std::vector<std::string> args(argv + 2, argv + argc);
+  try {
+    if (cmd == "--help" || cmd == "-h" || cmd == "help") {
+      std::cout << kUsage;
+      return 0;
+    }
+    if (cmd == "--version") {
+      std::cout << "torsim (git " << git_commit() << "), plugin API " << kApiVersion << "\n";
+      return 0;
+    }
+    if (cmd == "run") return cmd_run(args);
+    if (cmd == "plugins") return cmd_plugins(args);
+    std::cerr << "torsim: unknown command '" << cmd << "'\n\n" << kUsage;
+    return 2;
+  } catch (const po::error& e) {
+    std::cerr << "torsim " << cmd << ": " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "torsim " << cmd << ": error: " << e.what() << "\n";
+    return 1;
+  }
+}

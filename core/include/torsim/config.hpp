@@ -1,0 +1,85 @@
+// The run configuration: strict YAML loading and validation.
+//
+// Loading is strict: an unknown key, a duplicate key, a value of the wrong
+// type or out of its range is a ConfigError naming the file, the line and
+// the key path. Plugin parameters are validated against the plugin's own
+// declaration (found through the Registry); omitted ones take their
+// defaults, and the resolved configuration (every value, defaults included)
+// can be written back as YAML.
+//
+// `--set key.path=value` overrides are applied to the YAML tree before
+// validation; the value is parsed as YAML (`--set hand.bases=[[0,0,0],[0.1,0,0]]`),
+// list elements are addressed by index (`task.schedule.1.t=2`).
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "torsim/export.hpp"
+#include "torsim/hand.hpp"
+#include "torsim/params.hpp"
+#include "torsim/plugin.hpp"
+
+namespace torsim {
+
+class Registry;
+
+struct PluginChoice {
+  std::string name;
+  PluginKind kind = PluginKind::Normal;
+  std::string version;
+  ParamSet params;                 ///< every declared parameter, defaults filled in
+  std::vector<ParamSpec> specs;
+};
+
+/// One change of the setpoints at time t; fields left out keep their value.
+struct ScheduleEntry {
+  double t = 0;
+  std::optional<Vec3> position_offset;  ///< x_d − x̃(0) [m]
+  std::optional<double> attitude;       ///< θ_d [rad]
+  std::optional<std::array<double, 2>> torsion;  ///< q_13d, q_23d [rad]
+  std::optional<double> grasp_force;    ///< f_d [N]
+};
+
+struct RunConfig {
+  std::string source;  ///< file the config came from
+  HandParams hand;
+  // scenario
+  Vec3 object_position{0.05, 0.085, 0};
+  std::string initial = "ik";  ///< "ik": tips placed at penetration; "joints": as given
+  std::array<Vec3, 2> joints{Vec3(2.13, -1.64, 0), Vec3(1.01, 1.64, 0)};
+  std::optional<double> initial_penetration;  ///< empty: equilibrium at the grasp force
+  // task
+  double grasp_force = 0.5;
+  std::vector<ScheduleEntry> schedule;
+  // models
+  PluginChoice normal, torsion, controller, integrator;
+  double t_end = 10;
+  double output_dt = 1e-3;
+  std::vector<std::string> plugin_path;
+};
+
+struct Override {
+  std::string path;
+  std::string value;
+};
+/// Parses "key.path=value".
+TORSIM_API Override parse_override(const std::string& text);
+
+/// Loads and validates a config file. Throws ConfigError or PluginError.
+TORSIM_API RunConfig load_config(const std::string& file, const std::vector<Override>& overrides,
+                                 const Registry& registry);
+/// The same from YAML text (`name` is used in messages).
+TORSIM_API RunConfig load_config_text(const std::string& text, const std::string& name,
+                                      const std::vector<Override>& overrides,
+                                      const Registry& registry);
+/// The plugin folders a config file lists under plugin_path (for building a Registry).
+TORSIM_API std::vector<std::string> config_plugin_path(const std::string& file,
+                                                       const std::vector<Override>& overrides);
+
+/// The fully resolved configuration as YAML (every value, defaults included).
+TORSIM_API std::string to_yaml(const RunConfig& c);
+
+}  // namespace torsim

@@ -1,0 +1,40 @@
+// Contact geometry of fingertip i on its face of the cube (MODEL.md §2).
+//
+// Finger 1 touches the −X face, finger 2 the +X face; s_i = (−1)^i.
+//   Δr_i = r + W + s_i r_Xᵀ(x − x_0i)                        Eq. (7)
+//   Y_i = −r_Yᵀ(x − x_0i),  Z_i = −r_Zᵀ(x − x_0i)            Eq. (2)
+// The contact point is p_i = x_0i + ρ_i n_i with ρ_i = r − Δr_i and
+// n_i = −s_i r_X (from the tip centre towards the face). Rolling without
+// slip (1) says the tangential components of the velocity of the object's
+// material point at p_i minus the fingertip's material point vanish:
+//   v_rel = ẋ + ω × (p_i − x) − ẋ_0i − ρ_i (J_ωi q̇_i) × n_i
+//   Y row: −s_i r_Yᵀ v_rel = 0,  Z row: s_i r_Zᵀ v_rel = 0       Eqs. (4)–(5)
+// which are the paper's rows with the typo in Z_ωi corrected (ρ r_Yᵀ). Both
+// rows are derived here from v_rel and nowhere else. Ȧv is the exact time
+// derivative of the rows along the motion with v held fixed.
+#pragma once
+
+#include "torsim/export.hpp"
+#include "torsim/hand.hpp"
+#include "torsim/kinematics.hpp"
+
+namespace torsim {
+
+struct ContactGeometry {
+  double side = 0;            ///< s_i = (−1)^i
+  double penetration = 0;     ///< Δr_i [m]
+  double penetration_rate = 0;  ///< dΔr_i/dt [m/s]
+  double rho = 0;             ///< ρ_i = r − Δr_i [m]
+  double Y = 0, Z = 0;        ///< Eq. (2) [m]
+  Vec3 point = Vec3::Zero();  ///< p_i [m]
+  RowVec12 row_y, row_z;      ///< Pfaffian rows over v = (q̇_1, q̇_2, ẋ, ω)
+  double bias_y = 0, bias_z = 0;  ///< (Ȧ v) for each row [m/s²]
+  RowVec12 grad_penetration;  ///< ∂Δr_i/∂(q_1, q_2, x, θ), so that Δṙ_i = grad · v [1 or m]
+};
+
+/// finger ∈ {0, 1}; R = (r_X, r_Y, r_Z); v = (q̇_1, q̇_2, ẋ, ω).
+TORSIM_API void contact_geometry(int finger, const HandParams& p, const Mat3& R, const Vec3& x,
+                                 const Vec3& xd, const Vec3& w, const FingerKinematics& fk,
+                                 ContactGeometry& g);
+
+}  // namespace torsim

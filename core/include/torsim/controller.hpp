@@ -1,0 +1,56 @@
+// Interface of a hand controller.
+//
+// A controller sees the fingers only: joint angles and velocities, and what
+// the hand's forward kinematics makes of them (fingertip centres, their
+// velocities, the Jacobians). It never sees the object. It returns the joint
+// torques u_i, its potential energy (for the energy audit) and the power its
+// damping dissipates.
+//
+// An implementation must provide do_evaluate(); u must be −∂V/∂q plus a
+// dissipative term whose power is −dissipation, for the energy audit to
+// close with a passive controller.
+#pragma once
+
+#include <array>
+
+#include "torsim/plugin_object.hpp"
+#include "torsim/types.hpp"
+
+namespace torsim {
+
+/// What a controller knows about one finger (joint data and kinematics).
+struct FingerSense {
+  Vec3 q = Vec3::Zero();             ///< joint angles [rad]
+  Vec3 qdot = Vec3::Zero();          ///< joint velocities [rad/s]
+  Vec3 tip = Vec3::Zero();           ///< fingertip centre x_0i [m]
+  Vec3 tip_velocity = Vec3::Zero();  ///< ẋ_0i [m/s]
+  Mat3 J0 = Mat3::Zero();            ///< ∂x_0i/∂q_i [m]
+  Mat3 J_omega = Mat3::Zero();       ///< J_ωi [1]
+};
+
+/// The task's setpoints at one instant.
+struct Setpoint {
+  Vec3 position = Vec3::Zero();       ///< x_d [m]
+  double attitude = 0;                ///< θ_d [rad]
+  std::array<double, 2> torsion{};    ///< q_13d, q_23d [rad]
+  double grasp_force = 0;             ///< f_d [N]
+};
+
+class TORSIM_API Controller : public PluginObject {
+ public:
+  struct Result {
+    std::array<Vec3, 2> u{Vec3::Zero(), Vec3::Zero()};  ///< joint torques [N·m]
+    double potential = 0;    ///< controller potential energy [J]
+    double dissipation = 0;  ///< power absorbed by its damping [W], ≥ 0
+  };
+  /// Must not allocate: it is called in the right-hand side.
+  Result evaluate(const std::array<FingerSense, 2>& fingers, const Setpoint& sp) const {
+    return do_evaluate(fingers, sp);
+  }
+
+ private:
+  virtual Result do_evaluate(const std::array<FingerSense, 2>& fingers,
+                             const Setpoint& sp) const = 0;
+};
+
+}  // namespace torsim

@@ -1,0 +1,107 @@
+// The dual-finger hand holding a cube: state layout and equations of motion
+// (MODEL.md §4, the paper's eqs. (11)–(13)).
+//
+//   M(s) v̇ + h(s, v) + Aᵀλ = F(s, v, u),   v = (q̇_1, q̇_2, ẋ, ω) ∈ R¹²
+//   λ = (A M⁻¹ Aᵀ)⁻¹ (A M⁻¹ (F − h) + Ȧv + γ A v)
+// so that d/dt(A v) = −γ A v (velocity-level constraint stabilization).
+// M = blockdiag(H_1, H_2, m I₃, R Ī Rᵀ). F collects the controller torques,
+// gravity (0, 0, −m g) on the object, the normal forces −f_i ∂Δr_i and the
+// torsion models' torques. The orientation is a unit quaternion (w, x, y, z),
+// ω in the inertial frame, q̇uat = ½ (0, ω) ⊗ quat.
+//
+// State vector (the integrator sees one flat vector; the core lays it out):
+//   [q_1 q_2 (6) | x (3) | quat (4) | q̇_1 q̇_2 (6) | ẋ (3) | ω (3) |
+//    normal-model states (per contact) | torsion-model states (per contact) |
+//    dissipated energy (1)]
+// The last entry integrates the total dissipation rate, so the energy audit
+// E(t) + dissipated(t) = E(0) can be checked from the state alone.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <memory>
+
+#include "torsim/contact_geometry.hpp"
+#include "torsim/controller.hpp"
+#include "torsim/export.hpp"
+#include "torsim/hand.hpp"
+#include "torsim/kinematics.hpp"
+#include "torsim/normal_model.hpp"
+#include "torsim/torsion_model.hpp"
+
+namespace torsim {
+
+struct StateLayout {
+  static constexpr int q = 0, x = 6, quat = 9, v = 13, qd = 13, xd = 19, w = 22, base = 25;
+  std::array<int, 2> normal{}, torsion{};  ///< offsets of each contact's model states
+  int normal_size = 0, torsion_size = 0;   ///< states per contact
+  int dissipated = 0;                      ///< offset of the dissipation integral
+  int size = 0;
+};
+
+/// Everything recorded at one output time.
+struct Sample {
+  std::array<Vec3, 2> q, qd, u, tip;
+  Vec3 x, xd, w;
+  Vec4 quat;  ///< (w, x, y, z)
+  Vec3 virtual_position;
+  double virtual_attitude = 0;
+  std::array<double, 2> penetration{}, normal_force{}, strain_energy{}, strain_norm{};
+  Eigen::Vector4d lambda;  ///< (λ_Y1, λ_Z1, λ_Y2, λ_Z2) [N]
+  double kinetic = 0, potential = 0, energy = 0, dissipated = 0;
+  double dissipation_rate = 0;
+  double constraint_residual = 0;  ///< ‖A v‖ [m/s]
+  Setpoint setpoint;
+};
+
+/// The generalized equations of motion, evaluated without allocation.
+class TORSIM_API HandSystem final {
+ public:
+  HandSystem(const HandParams& p, std::shared_ptr<const NormalModel> normal,
+             std::shared_ptr<const TorsionModel> torsion,
+             std::shared_ptr<const Controller> controller);
+
+  const StateLayout& layout() const { return layout_; }
+  const HandParams& params() const { return p_; }
+  int size() const { return layout_.size; }
+
+  /// Fills y from a configuration at rest and records J_ωi(0) and Δr_i(0).
+  void initial_state(const std::array<Vec3, 2>& q, const Vec3& x, const Eigen::Quaterniond& R,
+                     Eigen::VectorXd& y);
+
+  void set_setpoint(const Setpoint& sp) { setpoint_ = sp; }
+  const Setpoint& setpoint() const { return setpoint_; }
+
+  /// dy = f(y). No allocation.
+  void derivative(const Eigen::VectorXd& y, Eigen::VectorXd& dy) const;
+  /// All derived quantities at y (λ, forces, energies, ‖Av‖, ...).
+  void sample(const Eigen::VectorXd& y, Sample& s) const;
+  /// Total energy E (kinetic + gravity + contact + controller potentials) [J].
+  double energy(const Eigen::VectorXd& y) const;
+
+  /// Pfaffian matrix A (4×12) and Ȧv at y (for tests and diagnostics).
+  void constraints(const Eigen::VectorXd& y, Eigen::Matrix<double, 4, 12>& A,
+                   Eigen::Vector4d& bias) const;
+  /// The geometry of both contacts at y.
+  void contacts(const Eigen::VectorXd& y, std::array<ContactGeometry, 2>& g) const;
+
+ private:
+  void evaluate(const Eigen::VectorXd& y, Eigen::VectorXd* dy, Sample* s) const;
+
+  HandParams p_;
+  FingerInertia inertia_;
+  std::shared_ptr<const NormalModel> normal_;
+  std::shared_ptr<const TorsionModel> torsion_;
+  std::shared_ptr<const Controller> controller_;
+  StateLayout layout_;
+  std::array<Mat3, 2> Jw0_{Mat3::Zero(), Mat3::Zero()};
+  std::array<double, 2> dr0_{0, 0};
+  Setpoint setpoint_;
+};
+
+/// The virtual object position and attitude, Eq. (14).
+inline Vec3 virtual_position(const Vec3& tip1, const Vec3& tip2) { return 0.5 * (tip1 + tip2); }
+TORSIM_API double virtual_attitude(const Vec3& tip1, const Vec3& tip2);
+
+}  // namespace torsim

@@ -1,0 +1,71 @@
+// Interface of a time integrator, and of the problem it integrates.
+//
+// An integrator knows nothing of the hand: it advances an OdeProblem, a
+// first-order system y' = f(t, y), from t to a target time, exactly reaching
+// it. After every accepted step it calls OdeProblem::after_step(), which may
+// project the state (the quaternion's norm) or ask it to stop (contact lost,
+// non-finite state).
+//
+// An implementation must provide do_advance(); it calls evaluate() for each
+// right-hand side (so the base counts them), note_step()/note_rejection() for
+// its statistics, and must honour after_step()'s verdict. An adaptive one
+// also overrides do_restart() to forget its history after a discontinuity.
+// How to check one: the convergence-order test (tests/integrators) and the
+// accuracy check against a tight reference.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+
+#include "torsim/plugin_object.hpp"
+
+namespace torsim {
+
+class TORSIM_API OdeProblem {
+ public:
+  enum class Verdict { Continue, Projected, Stop };
+  virtual ~OdeProblem();
+  virtual void derivative(double t, const Eigen::VectorXd& y, Eigen::VectorXd& dydt) = 0;
+  /// Called after each accepted step; may change y (then returns Projected).
+  virtual Verdict after_step(double t, Eigen::VectorXd& y) = 0;
+};
+
+class TORSIM_API Integrator : public PluginObject {
+ public:
+  struct Stats {
+    long steps = 0;        ///< accepted steps
+    long rejected = 0;     ///< rejected trial steps
+    long evaluations = 0;  ///< right-hand-side evaluations
+    double min_dt = 0, max_dt = 0;
+  };
+  enum class Outcome { Reached, Stopped, Failed };
+
+  /// Advances (t, y) to t_end. Returns Reached (t == t_end), Stopped (the
+  /// problem's after_step() said so) or Failed (see failure()).
+  Outcome advance(OdeProblem& problem, double& t, Eigen::VectorXd& y, double t_end);
+  /// Forget step history (call after a discontinuity of the right-hand side).
+  void restart() { do_restart(); }
+  const Stats& stats() const { return stats_; }
+  const std::string& failure() const { return failure_; }
+
+ protected:
+  void evaluate(OdeProblem& p, double t, const Eigen::VectorXd& y, Eigen::VectorXd& dydt) {
+    ++stats_.evaluations;
+    p.derivative(t, y, dydt);
+  }
+  void note_step(double dt);
+  void note_rejection() { ++stats_.rejected; }
+  Outcome fail(std::string why) {
+    failure_ = std::move(why);
+    return Outcome::Failed;
+  }
+
+ private:
+  virtual Outcome do_advance(OdeProblem& problem, double& t, Eigen::VectorXd& y,
+                             double t_end) = 0;
+  virtual void do_restart() {}
+  Stats stats_;
+  std::string failure_;
+};
+
+}  // namespace torsim

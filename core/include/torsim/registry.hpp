@@ -1,0 +1,88 @@
+// Finds plugin shared objects, checks their handshake and creates the
+// objects they provide (Boost.DLL).
+//
+// Search path, in order: the plugin folder next to the core library
+// (<libdir>/torsim/plugins, the same in the build tree and an install),
+// every folder of TORSIM_PLUGIN_PATH (colon-separated), then the folders a
+// config lists under `plugin_path`. Files named torsim-plugin-*.so are
+// loaded; symlinks are resolved and each file is loaded once. A file that
+// fails (no entry point, not a shared object, another SDK version, another
+// ABI) is listed with the reason and never used. Two files providing the
+// same kind and name are a conflict: creating that plugin is an error that
+// names both files.
+//
+// Every object created keeps its library loaded for as long as it lives.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "torsim/error.hpp"
+#include "torsim/export.hpp"
+#include "torsim/params.hpp"
+#include "torsim/plugin.hpp"
+
+namespace torsim {
+
+struct PluginInfo {
+  std::string name;
+  PluginKind kind = PluginKind::Normal;
+  std::string version;
+  std::string summary;
+  std::string file;
+  std::vector<ParamSpec> params;
+  std::vector<std::string> conflicts;  ///< other files providing the same kind and name
+};
+
+struct PluginFailure {
+  std::string file;
+  std::string reason;
+};
+
+class TORSIM_API Registry final {
+ public:
+  /// Scans the default search path plus `extra_dirs`.
+  explicit Registry(const std::vector<std::string>& extra_dirs = {});
+  ~Registry();
+  Registry(Registry&&) noexcept;
+  Registry& operator=(Registry&&) noexcept;
+
+  /// The folders searched, in order.
+  const std::vector<std::string>& search_path() const { return search_path_; }
+  const std::vector<PluginInfo>& plugins() const { return plugins_; }
+  const std::vector<PluginFailure>& failures() const { return failures_; }
+
+  /// The plugin of that kind and name; throws PluginError listing those that exist.
+  const PluginInfo& find(PluginKind kind, const std::string& name) const;
+  /// Names of the plugins of one kind, sorted.
+  std::vector<std::string> names(PluginKind kind) const;
+
+  /// Creates an instance; the returned pointer keeps the library loaded.
+  std::shared_ptr<PluginObject> create(PluginKind kind, const std::string& name,
+                                       const ParamSet& params) const;
+  template <class T>
+  std::shared_ptr<T> create_as(PluginKind kind, const std::string& name,
+                               const ParamSet& params) const {
+    std::shared_ptr<PluginObject> o = create(kind, name, params);
+    std::shared_ptr<T> t = std::dynamic_pointer_cast<T>(o);
+    if (!t) throw PluginError("plugin '" + name + "' does not implement the " +
+                              to_string(kind) + " interface");
+    return t;
+  }
+
+  /// The default folder of in-tree plugins (next to the core library).
+  static std::string default_plugin_dir();
+
+ private:
+  void scan(const std::string& dir);
+  void load(const std::string& file);
+  struct Library;
+  std::vector<std::string> search_path_;
+  std::vector<PluginInfo> plugins_;
+  std::vector<PluginFailure> failures_;
+  std::vector<std::shared_ptr<Library>> libraries_;  // parallel to plugins_
+  std::vector<std::string> seen_;
+};
+
+}  // namespace torsim

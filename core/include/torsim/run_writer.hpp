@@ -1,0 +1,39 @@
+// Writes one run to an HDF5 file laid out for xarray/h5netcdf, h5py, pandas
+// and MATLAB (schema "torsim-run/1", docs/file-format.md).
+//
+// Dimensions are HDF5 dimension scales: time, finger (2), joint (3),
+// xyz (3), quat (4: w x y z), dir (2: Y Z). Each variable carries `units`
+// and `long_name`. The file is written to FILE.tmp and renamed, so a file
+// of that name is always complete.
+//
+// All HDF5 calls must come from one thread (Debian's C++ and hl bindings
+// are not thread-safe).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "torsim/export.hpp"
+#include "torsim/simulation.hpp"
+
+namespace torsim {
+
+struct LoadedPlugin {
+  std::string name, kind, version, file;
+};
+
+struct RunMetadata {
+  std::string config_yaml;  ///< the fully resolved config
+  std::vector<LoadedPlugin> plugins;
+};
+
+TORSIM_API void write_run_file(const std::string& path, const RunResult& r,
+                               const RunMetadata& meta);
+
+/// The git commit torsim was built from ("unknown" outside a checkout).
+TORSIM_API const char* git_commit();
+
+/// JSON list of the loaded plugins.
+TORSIM_API std::string plugins_json(const std::vector<LoadedPlugin>& p);
+
+}  // namespace torsim

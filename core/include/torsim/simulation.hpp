@@ -1,0 +1,71 @@
+// One run of the paper scenario (or any config): builds the hand from a
+// config, places it (MODEL.md §6), integrates it on the output grid and
+// records every sample, its status and the energy audit.
+//
+// Setpoint changes of the schedule are breakpoints: the integrator reaches
+// them exactly and restarts after them. The jump of the controller's
+// potential at a change is booked as work done on the system
+// (setpoint_work), so the audit residual
+//   E(t) + dissipated(t) − E(0) − setpoint_work(t)
+// is zero for an energy-consistent model up to the integration error.
+#pragma once
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "torsim/config.hpp"
+#include "torsim/hand_system.hpp"
+#include "torsim/integrator.hpp"
+
+namespace torsim {
+
+class Registry;
+
+struct Simulation {
+  RunConfig config;
+  std::shared_ptr<const NormalModel> normal;
+  std::shared_ptr<const TorsionModel> torsion;
+  std::shared_ptr<const Controller> controller;
+  std::shared_ptr<Integrator> integrator;
+  std::unique_ptr<HandSystem> hand;
+  Eigen::VectorXd y0;
+  Setpoint initial_setpoint;  ///< x_d = x̃(0), θ_d = θ̃(0), q_i3d = q_i3(0), f_d
+};
+
+/// Creates the plugins named in the config and the initial state. Throws
+/// torsim::Error if the fingers cannot reach the requested placement.
+TORSIM_API Simulation build_simulation(const RunConfig& config, const Registry& registry);
+
+/// The setpoints in force at time t (schedule entries with t_e ≤ t applied in order).
+TORSIM_API Setpoint setpoint_at(const Simulation& sim, double t);
+
+enum class RunStatus { Ok, ContactLost, Diverged, Failed };
+TORSIM_API const char* to_string(RunStatus s);
+
+struct RunResult {
+  std::vector<double> time;
+  std::vector<Sample> samples;
+  std::vector<double> setpoint_work;  ///< cumulative work of setpoint jumps [J], per sample
+  RunStatus status = RunStatus::Ok;
+  double status_time = 0;
+  std::string status_message;
+  Integrator::Stats stats;
+  double wall_seconds = 0;
+  double max_constraint_residual = 0;  ///< max ‖A v‖ over the samples [m/s]
+  double max_audit_residual = 0;       ///< max |E + D − E0 − W| [J]
+  double initial_energy = 0;
+  Eigen::VectorXd final_state;
+};
+
+struct RunOptions {
+  /// Called after each output sample with (t, t_end).
+  std::function<void(double, double)> progress;
+};
+
+/// Integrates the simulation to config.t_end (or until it stops).
+TORSIM_API RunResult run_simulation(Simulation& sim, const RunOptions& options = {});
+
+}  // namespace torsim

@@ -1,0 +1,48 @@
+// Interface of a torsional (twist) contact model.
+//
+// A torsion model couples the object's angular velocity ω and the fingertip's
+// J_ωi q̇_i. It returns the torque it applies to the object (inertial frame,
+// on the right-hand side of eq. (13)) and the generalized force it applies to
+// the finger's three joints (right-hand side of eq. (11)). It may also push
+// along the contact normal (an extra normal force, e.g. when its stiffness
+// depends on the contact area and so on Δr).
+//
+// An implementation must provide:
+//   - do_evaluate(): the forces, the stored energy [J] and the dissipation
+//     rate [W]; for an energy-consistent model the power of its forces equals
+//     −dE/dt − dissipation (checked by the test kit);
+//   - do_state_size()/do_initial_state(): the states it needs (the paper's
+//     strain Ω_obj − Ω_qi is three of them); the core integrates them and
+//     hands the model its own slice; do_evaluate() writes their derivatives.
+// How to check one: torsim/testing/model_checks.hpp.
+#pragma once
+
+#include "torsim/contact.hpp"
+#include "torsim/plugin_object.hpp"
+
+namespace torsim {
+
+class TORSIM_API TorsionModel : public PluginObject {
+ public:
+  struct Result {
+    Vec3 object_torque = Vec3::Zero();  ///< torque on the object [N·m]
+    Vec3 finger_torque = Vec3::Zero();  ///< generalized force on q_i1, q_i2, q_i3 [N·m]
+    double normal_force = 0;            ///< extra force along +∂Δr [N]
+    double energy = 0;                  ///< stored energy [J]
+    double dissipation = 0;             ///< power dissipated [W], ≥ 0
+  };
+
+  int state_size() const { return do_state_size(); }
+  void initial_state(const ContactState& c, StateOut z) const { do_initial_state(c, z); }
+  /// Must not allocate: it is called in the right-hand side.
+  Result evaluate(const ContactState& c, StateIn z, StateOut zdot) const {
+    return do_evaluate(c, z, zdot);
+  }
+
+ private:
+  virtual int do_state_size() const { return 0; }
+  virtual void do_initial_state(const ContactState&, StateOut) const {}
+  virtual Result do_evaluate(const ContactState& c, StateIn z, StateOut zdot) const = 0;
+};
+
+}  // namespace torsim

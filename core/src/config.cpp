@@ -1,0 +1,538 @@
+#include "torsim/config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "torsim/error.hpp"
+#include "torsim/registry.hpp"
+
+namespace torsim {
+namespace {
+
+std::string where(const std::string& file, const YAML::Node& n) {
+  const YAML::Mark m = n.Mark();
+  if (m.is_null() || m.line < 0) return file + " (--set)";
+  return file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string r;
+  for (std::size_t i = 0; i < v.size(); ++i) r += (i ? ", " : "") + v[i];
+  return r;
+}
+
+/// A YAML mapping read key by key; finish() rejects keys nobody asked for.
+class MapReader {
+ public:
+  MapReader(const YAML::Node& n, std::string path, const std::string& file)
+      : node_(n), path_(std::move(path)), file_(file) {
+    if (!n.IsMap()) fail(n, "expected a mapping");
+    std::set<std::string> seen;
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      const std::string key = it->first.Scalar();
+      if (!seen.insert(key).second)
+        throw ConfigError(where(file_, it->first) + ": " + full(key) + ": duplicate key");
+      keys_.push_back(key);
+      nodes_.push_back(it->second);
+      key_nodes_.push_back(it->first);
+    }
+  }
+
+  std::string full(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  const std::string& path() const { return path_; }
+  const std::string& file() const { return file_; }
+  const YAML::Node& node() const { return node_; }
+
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& msg) const {
+    throw ConfigError(where(file_, n) + ": " + (path_.empty() ? "" : path_ + ": ") + msg);
+  }
+  [[noreturn]] void fail_key(const std::string& key, const std::string& msg) const {
+    const YAML::Node* n = find(key);
+    throw ConfigError(where(file_, n ? *n : node_) + ": " + full(key) + ": " + msg);
+  }
+
+  bool has(const std::string& key) const { return find(key) != nullptr; }
+
+  const YAML::Node* take(const std::string& key) {
+    used_.insert(key);
+    return find(key);
+  }
+
+  const YAML::Node& require(const std::string& key) {
+    const YAML::Node* n = take(key);
+    if (!n) throw ConfigError(where(file_, node_) + ": " + full(key) + ": required key is missing");
+    return *n;
+  }
+
+  double to_real(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsScalar()) throw ConfigError(where(file_, n) + ": " + full(key) + ": expected a number");
+    try {
+      const double v = n.as<double>();
+      if (!std::isfinite(v)) throw YAML::Exception(YAML::Mark::null_mark(), "");
+      return v;
+    } catch (const YAML::Exception&) {
+      throw ConfigError(where(file_, n) + ": " + full(key) + ": expected a number, got '" +
+                        n.Scalar() + "'");
+    }
+  }
+
+  void check_range(const YAML::Node& n, const std::string& key, double v, double lo,
+                   double hi) const {
+    if (v < lo || v > hi) {
+      std::ostringstream m;
+      m << where(file_, n) << ": " << full(key) << ": value " << v << " is out of range "
+        << describe_range(real_param("", "", 0, lo, hi, ""));
+      throw ConfigError(m.str());
+    }
+  }
+
+  double real(const std::string& key, double def, double lo = -INFINITY, double hi = INFINITY) {
+    const YAML::Node* n = take(key);
+    if (!n) return def;
+    const double v = to_real(*n, key);
+    check_range(*n, key, v, lo, hi);
+    return v;
+  }
+
+  template <int N>
+  std::array<double, N> reals(const std::string& key, std::array<double, N> def,
+                              double lo = -INFINITY, double hi = INFINITY) {
+    const YAML::Node* n = take(key);
+    if (!n) return def;
+    return reals_of<N>(*n, key, lo, hi);
+  }
+
+  template <int N>
+  std::array<double, N> reals_of(const YAML::Node& n, const std::string& key, double lo,
+                                 double hi) const {
+    if (!n.IsSequence() || n.size() != static_cast<std::size_t>(N))
+      throw ConfigError(where(file_, n) + ": " + full(key) + ": expected a list of " +
+                        std::to_string(N) + " numbers");
+    std::array<double, N> r{};
+    for (int i = 0; i < N; ++i) {
+      r[i] = to_real(n[i], key + "[" + std::to_string(i) + "]");
+      check_range(n[i], key + "[" + std::to_string(i) + "]", r[i], lo, hi);
+    }
+    return r;
+  }
+
+  Vec3 vec3(const std::string& key, const Vec3& def) {
+    auto a = reals<3>(key, {def.x(), def.y(), def.z()});
+    return Vec3(a[0], a[1], a[2]);
+  }
+
+  std::string word(const std::string& key, const std::string& def,
+                   const std::vector<std::string>& choices) {
+    const YAML::Node* n = take(key);
+    if (!n) return def;
+    if (!n->IsScalar()) fail_key(key, "expected one of {" + join(choices) + "}");
+    const std::string v = n->Scalar();
+    if (!choices.empty() && std::find(choices.begin(), choices.end(), v) == choices.end())
+      throw ConfigError(where(file_, *n) + ": " + full(key) + ": '" + v +
+                        "' is not one of {" + join(choices) + "}");
+    return v;
+  }
+
+  MapReader map(const std::string& key) {
+    const YAML::Node* n = take(key);
+    if (!n) return MapReader(YAML::Node(YAML::NodeType::Map), full(key), file_);
+    if (!n->IsMap())
+      throw ConfigError(where(file_, *n) + ": " + full(key) + ": expected a mapping");
+    return MapReader(*n, full(key), file_);
+  }
+
+  void finish() const {
+    for (std::size_t i = 0; i < keys_.size(); ++i) {
+      if (used_.count(keys_[i])) continue;
+      std::vector<std::string> known(used_.begin(), used_.end());
+      throw ConfigError(where(file_, key_nodes_[i]) + ": " + full(keys_[i]) + ": unknown key" +
+                        (known.empty() ? std::string() : " (known here: " + join(known) + ")"));
+    }
+  }
+
+  /// Declares the keys this mapping may have (for the unknown-key message).
+  void allow(std::initializer_list<const char*> keys) {
+    for (const char* k : keys) used_.insert(k);
+  }
+
+ private:
+  const YAML::Node* find(const std::string& key) const {
+    for (std::size_t i = 0; i < keys_.size(); ++i)
+      if (keys_[i] == key) return &nodes_[i];
+    return nullptr;
+  }
+
+  YAML::Node node_;
+  std::string path_;
+  const std::string& file_;
+  std::vector<std::string> keys_;
+  std::vector<YAML::Node> nodes_, key_nodes_;
+  std::set<std::string> used_;
+};
+
+ParamValue read_param(const MapReader& m, const YAML::Node& n, const ParamSpec& s) {
+  const std::string key = s.name;
+  const std::string loc = where(m.file(), n) + ": " + m.full(key) + ": ";
+  switch (s.type) {
+    case ParamType::Real: {
+      const double v = m.to_real(n, key);
+      if (v < s.min || v > s.max) {
+        std::ostringstream o;
+        o << loc << "value " << v << " is out of range " << describe_range(s)
+          << (s.unit.empty() ? "" : " " + s.unit);
+        throw ConfigError(o.str());
+      }
+      return v;
+    }
+    case ParamType::Integer: {
+      std::int64_t v = 0;
+      try {
+        if (!n.IsScalar()) throw YAML::Exception(YAML::Mark::null_mark(), "");
+        v = n.as<std::int64_t>();
+      } catch (const YAML::Exception&) {
+        throw ConfigError(loc + "expected an integer");
+      }
+      if (static_cast<double>(v) < s.min || static_cast<double>(v) > s.max)
+        throw ConfigError(loc + "value " + std::to_string(v) + " is out of range " +
+                          describe_range(s));
+      return v;
+    }
+    case ParamType::Boolean: {
+      try {
+        if (!n.IsScalar()) throw YAML::Exception(YAML::Mark::null_mark(), "");
+        return n.as<bool>();
+      } catch (const YAML::Exception&) {
+        throw ConfigError(loc + "expected true or false");
+      }
+    }
+    case ParamType::Choice: {
+      const std::string v = n.IsScalar() ? n.Scalar() : std::string();
+      if (std::find(s.choices.begin(), s.choices.end(), v) == s.choices.end())
+        throw ConfigError(loc + "'" + v + "' is not " + describe_range(s));
+      return v;
+    }
+  }
+  return 0.0;
+}
+
+PluginChoice read_plugin(MapReader& parent, const std::string& key, PluginKind kind,
+                         const std::string& def, const Registry& reg) {
+  MapReader m = parent.map(key);
+  PluginChoice c;
+  c.kind = kind;
+  c.name = m.word("plugin", def, {});
+  const PluginInfo* info = nullptr;
+  try {
+    info = &reg.find(kind, c.name);
+  } catch (const PluginError& e) {
+    m.fail_key("plugin", e.what());
+  }
+  c.version = info->version;
+  c.specs = info->params;
+  c.params = default_params(c.specs);
+  MapReader p = m.map("params");
+  std::vector<std::string> declared;
+  for (const ParamSpec& s : c.specs) {
+    declared.push_back(s.name + " " + describe_range(s));
+    if (const YAML::Node* n = p.take(s.name)) c.params.set(s.name, read_param(p, *n, s));
+  }
+  try {
+    p.finish();
+  } catch (const ConfigError& e) {
+    throw ConfigError(std::string(e.what()) + "; plugin '" + c.name + "' declares: " +
+                      join(declared));
+  }
+  m.finish();
+  return c;
+}
+
+void apply_override(YAML::Node& root, const Override& o) {
+  std::vector<std::string> parts;
+  std::stringstream ss(o.path);
+  std::string part;
+  while (std::getline(ss, part, '.')) {
+    if (part.empty()) throw ConfigError("--set " + o.path + ": empty key in the path");
+    parts.push_back(part);
+  }
+  if (parts.empty()) throw ConfigError("--set: empty key path");
+  YAML::Node value;
+  try {
+    value = YAML::Load(o.value);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError("--set " + o.path + ": cannot parse value '" + o.value + "': " + e.msg);
+  }
+  YAML::Node cur = root;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const bool last = i + 1 == parts.size();
+    const std::string& k = parts[i];
+    if (cur.IsSequence()) {
+      std::size_t idx = 0;
+      try {
+        idx = std::stoul(k);
+      } catch (...) {
+        throw ConfigError("--set " + o.path + ": '" + k + "' is not a list index");
+      }
+      if (idx >= cur.size())
+        throw ConfigError("--set " + o.path + ": index " + k + " is past the end of a list of " +
+                          std::to_string(cur.size()));
+      if (last) {
+        cur[idx] = value;
+      } else {
+        YAML::Node next = cur[idx];
+        cur.reset(next);
+      }
+      continue;
+    }
+    if (!cur.IsMap() && !cur.IsNull())
+      throw ConfigError("--set " + o.path + ": '" + parts[i - 1] + "' is not a mapping");
+    if (last) {
+      cur[k] = value;
+    } else {
+      if (!cur[k]) cur[k] = YAML::Node(YAML::NodeType::Map);
+      YAML::Node next = cur[k];
+      cur.reset(next);
+    }
+  }
+}
+
+YAML::Node parse(const std::string& text, const std::string& name,
+                 const std::vector<Override>& overrides) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(name + ":" + std::to_string(e.mark.line + 1) + ":" +
+                      std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
+  }
+  if (!root.IsMap()) throw ConfigError(name + ": the config must be a YAML mapping");
+  for (const Override& o : overrides) apply_override(root, o);
+  return root;
+}
+
+std::string read_file(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw ConfigError(file + ": cannot open the config file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::string> plugin_dirs(const YAML::Node& root, const std::string& file) {
+  std::vector<std::string> dirs;
+  const YAML::Node n = root["plugin_path"];
+  if (!n) return dirs;
+  if (!n.IsSequence()) throw ConfigError(where(file, n) + ": plugin_path: expected a list of folders");
+  const std::filesystem::path base = std::filesystem::path(file).parent_path();
+  for (const YAML::Node& d : n) {
+    if (!d.IsScalar()) throw ConfigError(where(file, d) + ": plugin_path: expected a folder name");
+    std::filesystem::path p(d.Scalar());
+    dirs.push_back((p.is_absolute() ? p : base / p).lexically_normal().string());
+  }
+  return dirs;
+}
+
+RunConfig build(const YAML::Node& root, const std::string& name, const Registry& reg) {
+  RunConfig c;
+  c.source = name;
+  MapReader top(root, "", name);
+  top.allow({"plugin_path"});
+  c.plugin_path = plugin_dirs(root, name);
+
+  {
+    MapReader h = top.map("hand");
+    c.hand.link_length = h.reals<3>("link_lengths", c.hand.link_length, 1e-6, 10);
+    c.hand.link_mass = h.reals<3>("link_masses", c.hand.link_mass, 1e-9, 1e3);
+    c.hand.tip_radius = h.real("fingertip_radius", c.hand.tip_radius, 1e-6, 1);
+    if (const YAML::Node* b = h.take("bases")) {
+      if (!b->IsSequence() || b->size() != 2)
+        h.fail(*b, "bases: expected a list of two [x, y, z] positions");
+      for (int i = 0; i < 2; ++i) {
+        auto a = h.reals_of<3>((*b)[i], "bases[" + std::to_string(i) + "]", -10, 10);
+        c.hand.base[i] = Vec3(a[0], a[1], a[2]);
+      }
+    }
+    h.finish();
+  }
+  {
+    MapReader o = top.map("object");
+    c.hand.object_mass = o.real("mass", c.hand.object_mass, 1e-9, 1e3);
+    c.hand.object_size = o.real("size", c.hand.object_size, 1e-6, 10);
+    c.hand.gravity = o.real("gravity", c.hand.gravity, 0, 100);
+    o.finish();
+  }
+  {
+    MapReader s = top.map("scenario");
+    c.object_position = s.vec3("object_position", c.object_position);
+    c.initial = s.word("initial", c.initial, {"ik", "joints"});
+    if (const YAML::Node* j = s.take("joints")) {
+      if (!j->IsSequence() || j->size() != 2)
+        s.fail(*j, "joints: expected two lists [q_i1, q_i2, q_i3]");
+      for (int i = 0; i < 2; ++i) {
+        auto a = s.reals_of<3>((*j)[i], "joints[" + std::to_string(i) + "]", -10, 10);
+        c.joints[i] = Vec3(a[0], a[1], a[2]);
+      }
+    }
+    if (const YAML::Node* p = s.take("initial_penetration")) {
+      if (!(p->IsScalar() && p->Scalar() == "equilibrium")) {
+        const double v = s.to_real(*p, "initial_penetration");
+        s.check_range(*p, "initial_penetration", v, -1, 1);
+        c.initial_penetration = v;
+      }
+    }
+    s.finish();
+  }
+  {
+    MapReader t = top.map("task");
+    c.grasp_force = t.real("grasp_force", c.grasp_force, 0, 1e4);
+    if (const YAML::Node* sch = t.take("schedule")) {
+      if (!sch->IsSequence()) t.fail(*sch, "schedule: expected a list of setpoint changes");
+      double last = -1;
+      for (std::size_t i = 0; i < sch->size(); ++i) {
+        MapReader e((*sch)[i], t.full("schedule." + std::to_string(i)), name);
+        ScheduleEntry s;
+        const YAML::Node& tn = e.require("t");
+        s.t = e.to_real(tn, "t");
+        e.check_range(tn, "t", s.t, 0, 1e9);
+        if (s.t <= last) e.fail(tn, "t: schedule times must increase");
+        last = s.t;
+        if (e.has("position_offset")) s.position_offset = e.vec3("position_offset", Vec3::Zero());
+        if (e.has("attitude")) s.attitude = e.real("attitude", 0, -10, 10);
+        if (e.has("torsion")) s.torsion = e.reals<2>("torsion", {0, 0}, -1e4, 1e4);
+        if (e.has("grasp_force")) s.grasp_force = e.real("grasp_force", 0, 0, 1e4);
+        e.finish();
+        c.schedule.push_back(s);
+      }
+    }
+    t.finish();
+  }
+  {
+    MapReader k = top.map("contact");
+    c.normal = read_plugin(k, "normal", PluginKind::Normal, "lumped-quadratic", reg);
+    c.torsion = read_plugin(k, "torsion", PluginKind::Torsion, "paper", reg);
+    c.hand.gamma = k.real("stabilization", c.hand.gamma, 0, 1e9);
+    k.finish();
+  }
+  c.controller = read_plugin(top, "controller", PluginKind::Controller, "paper", reg);
+  c.integrator = read_plugin(top, "integrator", PluginKind::Integrator, "dopri5", reg);
+  c.t_end = top.real("t_end", c.t_end, 0, 1e7);
+  {
+    MapReader o = top.map("output");
+    c.output_dt = o.real("dt", c.output_dt, 1e-9, 1e6);
+    o.finish();
+  }
+  top.finish();
+  return c;
+}
+
+}  // namespace
+
+Override parse_override(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ConfigError("--set '" + text + "': expected key.path=value");
+  return {text.substr(0, eq), text.substr(eq + 1)};
+}
+
+RunConfig load_config_text(const std::string& text, const std::string& name,
+                           const std::vector<Override>& overrides, const Registry& registry) {
+  return build(parse(text, name, overrides), name, registry);
+}
+
+RunConfig load_config(const std::string& file, const std::vector<Override>& overrides,
+                      const Registry& registry) {
+  return load_config_text(read_file(file), file, overrides, registry);
+}
+
+std::vector<std::string> config_plugin_path(const std::string& file,
+                                            const std::vector<Override>& overrides) {
+  return plugin_dirs(parse(read_file(file), file, overrides), file);
+}
+
+namespace {
+void emit_vec(YAML::Emitter& e, const double* v, int n) {
+  e << YAML::Flow << YAML::BeginSeq;
+  for (int i = 0; i < n; ++i) e << v[i];
+  e << YAML::EndSeq;
+}
+void emit_plugin(YAML::Emitter& e, const char* key, const PluginChoice& p) {
+  e << YAML::Key << key << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "plugin" << YAML::Value << p.name;
+  e << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
+  for (const auto& [k, v] : p.params.values()) {
+    e << YAML::Key << k << YAML::Value;
+    if (const auto* d = std::get_if<double>(&v)) e << *d;
+    else if (const auto* i = std::get_if<std::int64_t>(&v)) e << *i;
+    else if (const auto* b = std::get_if<bool>(&v)) e << *b;
+    else e << std::get<std::string>(v);
+  }
+  e << YAML::EndMap << YAML::EndMap;
+}
+}  // namespace
+
+std::string to_yaml(const RunConfig& c) {
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  e << YAML::BeginMap;
+  e << YAML::Key << "hand" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "link_lengths" << YAML::Value;
+  emit_vec(e, c.hand.link_length.data(), 3);
+  e << YAML::Key << "link_masses" << YAML::Value;
+  emit_vec(e, c.hand.link_mass.data(), 3);
+  e << YAML::Key << "fingertip_radius" << YAML::Value << c.hand.tip_radius;
+  e << YAML::Key << "bases" << YAML::Value << YAML::BeginSeq;
+  for (const Vec3& b : c.hand.base) emit_vec(e, b.data(), 3);
+  e << YAML::EndSeq << YAML::EndMap;
+  e << YAML::Key << "object" << YAML::Value << YAML::BeginMap << YAML::Key << "mass"
+    << YAML::Value << c.hand.object_mass << YAML::Key << "size" << YAML::Value
+    << c.hand.object_size << YAML::Key << "gravity" << YAML::Value << c.hand.gravity
+    << YAML::EndMap;
+  e << YAML::Key << "scenario" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "object_position" << YAML::Value;
+  emit_vec(e, c.object_position.data(), 3);
+  e << YAML::Key << "initial" << YAML::Value << c.initial;
+  e << YAML::Key << "joints" << YAML::Value << YAML::BeginSeq;
+  for (const Vec3& q : c.joints) emit_vec(e, q.data(), 3);
+  e << YAML::EndSeq;
+  e << YAML::Key << "initial_penetration" << YAML::Value;
+  if (c.initial_penetration) e << *c.initial_penetration;
+  else e << "equilibrium";
+  e << YAML::EndMap;
+  e << YAML::Key << "task" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "grasp_force" << YAML::Value << c.grasp_force;
+  e << YAML::Key << "schedule" << YAML::Value << YAML::BeginSeq;
+  for (const ScheduleEntry& s : c.schedule) {
+    e << YAML::Flow << YAML::BeginMap << YAML::Key << "t" << YAML::Value << s.t;
+    if (s.position_offset) {
+      e << YAML::Key << "position_offset" << YAML::Value;
+      emit_vec(e, s.position_offset->data(), 3);
+    }
+    if (s.attitude) e << YAML::Key << "attitude" << YAML::Value << *s.attitude;
+    if (s.torsion) {
+      e << YAML::Key << "torsion" << YAML::Value;
+      emit_vec(e, s.torsion->data(), 2);
+    }
+    if (s.grasp_force) e << YAML::Key << "grasp_force" << YAML::Value << *s.grasp_force;
+    e << YAML::EndMap;
+  }
+  e << YAML::EndSeq << YAML::EndMap;
+  e << YAML::Key << "contact" << YAML::Value << YAML::BeginMap;
+  emit_plugin(e, "normal", c.normal);
+  emit_plugin(e, "torsion", c.torsion);
+  e << YAML::Key << "stabilization" << YAML::Value << c.hand.gamma << YAML::EndMap;
+  emit_plugin(e, "controller", c.controller);
+  emit_plugin(e, "integrator", c.integrator);
+  e << YAML::Key << "t_end" << YAML::Value << c.t_end;
+  e << YAML::Key << "output" << YAML::Value << YAML::BeginMap << YAML::Key << "dt" << YAML::Value
+    << c.output_dt << YAML::EndMap;
+  e << YAML::Key << "plugin_path" << YAML::Value << YAML::Flow << c.plugin_path;
+  e << YAML::EndMap;
+  return std::string(e.c_str()) + "\n";
+}
+
+}  // namespace torsim

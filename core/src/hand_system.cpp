@@ -1,0 +1,259 @@
+#include "torsim/hand_system.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+#include <cmath>
+
+namespace torsim {
+namespace {
+
+/// M⁻¹ in block form: finger joint blocks, object translation, object rotation.
+struct InverseMass {
+  std::array<Mat3, 2> finger;
+  double inv_mass = 0;
+  Mat3 rot;
+
+  template <int N>
+  Eigen::Matrix<double, 12, N> apply(const Eigen::Matrix<double, 12, N>& b) const {
+    Eigen::Matrix<double, 12, N> r;
+    r.template middleRows<3>(0).noalias() = finger[0] * b.template middleRows<3>(0);
+    r.template middleRows<3>(3).noalias() = finger[1] * b.template middleRows<3>(3);
+    r.template middleRows<3>(6) = inv_mass * b.template middleRows<3>(6);
+    r.template middleRows<3>(9).noalias() = rot * b.template middleRows<3>(9);
+    return r;
+  }
+};
+
+Mat3 invert_finger_inertia(const Mat3& H) {
+  // H = blockdiag(planar 2×2, H33).
+  const double det = H(0, 0) * H(1, 1) - H(0, 1) * H(1, 0);
+  Mat3 inv = Mat3::Zero();
+  inv(0, 0) = H(1, 1) / det;
+  inv(0, 1) = -H(0, 1) / det;
+  inv(1, 0) = -H(1, 0) / det;
+  inv(1, 1) = H(0, 0) / det;
+  inv(2, 2) = 1.0 / H(2, 2);
+  return inv;
+}
+
+}  // namespace
+
+double virtual_attitude(const Vec3& tip1, const Vec3& tip2) {
+  return std::atan2(tip2.y() - tip1.y(), tip2.x() - tip1.x());  // Eq. (14)
+}
+
+HandSystem::HandSystem(const HandParams& p, std::shared_ptr<const NormalModel> normal,
+                       std::shared_ptr<const TorsionModel> torsion,
+                       std::shared_ptr<const Controller> controller)
+    : p_(p),
+      inertia_(FingerInertia::from(p)),
+      normal_(std::move(normal)),
+      torsion_(std::move(torsion)),
+      controller_(std::move(controller)) {
+  layout_.normal_size = normal_->state_size();
+  layout_.torsion_size = torsion_->state_size();
+  int at = StateLayout::base;
+  for (int i = 0; i < 2; ++i) {
+    layout_.normal[i] = at;
+    at += layout_.normal_size;
+  }
+  for (int i = 0; i < 2; ++i) {
+    layout_.torsion[i] = at;
+    at += layout_.torsion_size;
+  }
+  layout_.dissipated = at++;
+  layout_.size = at;
+}
+
+void HandSystem::initial_state(const std::array<Vec3, 2>& q, const Vec3& x,
+                               const Eigen::Quaterniond& R, Eigen::VectorXd& y) {
+  y.setZero(layout_.size);
+  y.segment<3>(StateLayout::q) = q[0];
+  y.segment<3>(StateLayout::q + 3) = q[1];
+  y.segment<3>(StateLayout::x) = x;
+  const Eigen::Quaterniond u = R.normalized();
+  y.segment<4>(StateLayout::quat) << u.w(), u.x(), u.y(), u.z();
+  std::array<ContactGeometry, 2> g;
+  contacts(y, g);
+  for (int i = 0; i < 2; ++i) {
+    Jw0_[i] = omega_jacobian(q[i]);
+    dr0_[i] = g[i].penetration;
+  }
+  // Model states start from the contact as it is at t = 0.
+  Sample s;
+  Eigen::VectorXd dy(layout_.size);
+  for (int i = 0; i < 2; ++i) {
+    ContactState c;
+    c.finger = i;
+    c.radius = p_.tip_radius;
+    c.penetration = c.penetration0 = dr0_[i];
+    c.J_omega = c.J_omega0 = Jw0_[i];
+    const Mat3 Rm = u.toRotationMatrix();
+    c.normal = Rm.col(0);
+    c.tangent_y = Rm.col(1);
+    c.tangent_z = Rm.col(2);
+    normal_->initial_state(c, StateOut(y.data() + layout_.normal[i], layout_.normal_size));
+    torsion_->initial_state(c, StateOut(y.data() + layout_.torsion[i], layout_.torsion_size));
+  }
+}
+
+void HandSystem::contacts(const Eigen::VectorXd& y, std::array<ContactGeometry, 2>& g) const {
+  const Eigen::Quaterniond quat(y(9), y(10), y(11), y(12));
+  const Mat3 R = quat.normalized().toRotationMatrix();
+  const Vec3 x = y.segment<3>(StateLayout::x), xd = y.segment<3>(StateLayout::xd),
+             w = y.segment<3>(StateLayout::w);
+  for (int i = 0; i < 2; ++i) {
+    FingerKinematics fk;
+    finger_kinematics(p_, inertia_, p_.base[i], y.segment<3>(3 * i),
+                      y.segment<3>(StateLayout::qd + 3 * i), fk);
+    contact_geometry(i, p_, R, x, xd, w, fk, g[i]);
+  }
+}
+
+void HandSystem::constraints(const Eigen::VectorXd& y, Eigen::Matrix<double, 4, 12>& A,
+                             Eigen::Vector4d& bias) const {
+  std::array<ContactGeometry, 2> g;
+  contacts(y, g);
+  for (int i = 0; i < 2; ++i) {
+    A.row(2 * i) = g[i].row_y;
+    A.row(2 * i + 1) = g[i].row_z;
+    bias(2 * i) = g[i].bias_y;
+    bias(2 * i + 1) = g[i].bias_z;
+  }
+}
+
+void HandSystem::derivative(const Eigen::VectorXd& y, Eigen::VectorXd& dy) const {
+  evaluate(y, &dy, nullptr);
+}
+
+void HandSystem::sample(const Eigen::VectorXd& y, Sample& s) const {
+  Eigen::VectorXd dy(layout_.size);
+  evaluate(y, &dy, &s);
+}
+
+double HandSystem::energy(const Eigen::VectorXd& y) const {
+  Sample s;
+  sample(y, s);
+  return s.energy;
+}
+
+void HandSystem::evaluate(const Eigen::VectorXd& y, Eigen::VectorXd* dy, Sample* s) const {
+  const StateLayout& L = layout_;
+  const Eigen::Quaterniond quat_raw(y(L.quat), y(L.quat + 1), y(L.quat + 2), y(L.quat + 3));
+  const Mat3 R = quat_raw.normalized().toRotationMatrix();
+  const Vec3 x = y.segment<3>(L.x), xd = y.segment<3>(L.xd), w = y.segment<3>(L.w);
+  const Vec12 v = y.segment<12>(L.v);
+
+  std::array<FingerKinematics, 2> fk;
+  std::array<ContactGeometry, 2> g;
+  std::array<FingerSense, 2> sense;
+  for (int i = 0; i < 2; ++i) {
+    const Vec3 q = y.segment<3>(L.q + 3 * i), qd = y.segment<3>(L.qd + 3 * i);
+    finger_kinematics(p_, inertia_, p_.base[i], q, qd, fk[i]);
+    contact_geometry(i, p_, R, x, xd, w, fk[i], g[i]);
+    sense[i] = FingerSense{q, qd, fk[i].tip, fk[i].tip_velocity, fk[i].J0, fk[i].Jw};
+  }
+
+  // Generalized forces F − h on the right-hand side.
+  Vec12 Q = Vec12::Zero();
+  const Controller::Result cr = controller_->evaluate(sense, setpoint_);  // Eq. (17)
+  for (int i = 0; i < 2; ++i) Q.segment<3>(3 * i) = cr.u[i] - fk[i].coriolis;  // Eq. (11)
+  Q(8) -= p_.object_mass * p_.gravity;                                          // Eq. (12)
+  const double ibar = p_.object_inertia();
+  const Vec3 Iw = ibar * w;  // I = R Ī Rᵀ with Ī = ibar I₃ (cube)
+  Q.segment<3>(9) -= w.cross(Iw);  // Eq. (13)
+
+  double dissipation = cr.dissipation, contact_energy = 0;
+  std::array<double, 2> force{}, strain{};
+  for (int i = 0; i < 2; ++i) {
+    ContactState c;
+    c.finger = i;
+    c.radius = p_.tip_radius;
+    c.penetration = g[i].penetration;
+    c.penetration_rate = g[i].penetration_rate;
+    c.penetration0 = dr0_[i];
+    c.normal = R.col(0);
+    c.tangent_y = R.col(1);
+    c.tangent_z = R.col(2);
+    c.omega_object = w;
+    c.omega_tip = fk[i].omega;
+    c.qdot = sense[i].qdot;
+    c.J_omega = fk[i].Jw;
+    c.J_omega0 = Jw0_[i];
+    const StateIn zn(y.data() + L.normal[i], L.normal_size);
+    const StateIn zt(y.data() + L.torsion[i], L.torsion_size);
+    double* dyp = dy->data();
+    const NormalModel::Result nr =
+        normal_->evaluate(c, zn, StateOut(dyp + L.normal[i], L.normal_size));
+    const TorsionModel::Result tr =
+        torsion_->evaluate(c, zt, StateOut(dyp + L.torsion[i], L.torsion_size));
+    force[i] = nr.force + tr.normal_force;
+    Q.noalias() -= force[i] * g[i].grad_penetration.transpose();  // Eqs. (11)–(13), f_i terms
+    Q.segment<3>(3 * i) += tr.finger_torque;
+    Q.segment<3>(9) += tr.object_torque;
+    dissipation += nr.dissipation + tr.dissipation;
+    contact_energy += nr.energy + tr.energy;
+    strain[i] = tr.energy;
+  }
+
+  // Constraint forces with velocity-level stabilization (MODEL.md §4).
+  Eigen::Matrix<double, 4, 12> A;
+  Eigen::Vector4d bias;
+  for (int i = 0; i < 2; ++i) {
+    A.row(2 * i) = g[i].row_y;
+    A.row(2 * i + 1) = g[i].row_z;
+    bias(2 * i) = g[i].bias_y;
+    bias(2 * i + 1) = g[i].bias_z;
+  }
+  InverseMass Minv;
+  for (int i = 0; i < 2; ++i) Minv.finger[i] = invert_finger_inertia(fk[i].H);
+  Minv.inv_mass = 1.0 / p_.object_mass;
+  Minv.rot = Mat3::Identity() / ibar;
+  const Eigen::Matrix<double, 12, 4> MiAt = Minv.apply<4>(A.transpose());
+  const Vec12 MiQ = Minv.apply<1>(Q);
+  const Eigen::Matrix4d S = A * MiAt;
+  const Eigen::Vector4d Av = A * v;
+  const Eigen::Vector4d lambda = S.ldlt().solve(A * MiQ + bias + p_.gamma * Av);
+  const Vec12 vdot = MiQ - MiAt * lambda;
+
+  Eigen::VectorXd& d = *dy;
+  d.segment<6>(L.q) = v.head<6>();
+  d.segment<3>(L.x) = xd;
+  const Vec3 qv(quat_raw.x(), quat_raw.y(), quat_raw.z());
+  d(L.quat) = -0.5 * w.dot(qv);
+  d.segment<3>(L.quat + 1) = 0.5 * (quat_raw.w() * w + w.cross(qv));
+  d.segment<12>(L.v) = vdot;
+  d(L.dissipated) = dissipation;
+
+  if (s == nullptr) return;
+  for (int i = 0; i < 2; ++i) {
+    s->q[i] = sense[i].q;
+    s->qd[i] = sense[i].qdot;
+    s->u[i] = cr.u[i];
+    s->tip[i] = fk[i].tip;
+    s->penetration[i] = g[i].penetration;
+    s->normal_force[i] = force[i];
+    s->strain_energy[i] = strain[i];
+    double n2 = 0;
+    for (int k = 0; k < L.torsion_size; ++k) n2 += y(L.torsion[i] + k) * y(L.torsion[i] + k);
+    s->strain_norm[i] = std::sqrt(n2);
+  }
+  s->x = x;
+  s->xd = xd;
+  s->w = w;
+  s->quat = y.segment<4>(L.quat);
+  s->virtual_position = virtual_position(fk[0].tip, fk[1].tip);
+  s->virtual_attitude = virtual_attitude(fk[0].tip, fk[1].tip);
+  s->lambda = lambda;
+  double kinetic = 0.5 * p_.object_mass * xd.squaredNorm() + 0.5 * w.dot(Iw);
+  for (int i = 0; i < 2; ++i) kinetic += finger_kinetic_energy(fk[i], sense[i].qdot);
+  s->kinetic = kinetic;
+  s->potential = p_.object_mass * p_.gravity * x.z() + contact_energy + cr.potential;
+  s->energy = s->kinetic + s->potential;
+  s->dissipated = y(L.dissipated);
+  s->dissipation_rate = dissipation;
+  s->constraint_residual = Av.norm();
+  s->setpoint = setpoint_;
+}
+
+}  // namespace torsim

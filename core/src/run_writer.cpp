@@ -1,0 +1,236 @@
+#include "torsim/run_writer.hpp"
+
+#include <H5Cpp.h>
+#include <hdf5_hl.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <map>
+
+#include "torsim/error.hpp"
+
+namespace torsim {
+namespace {
+
+struct Dim {
+  const char* name;
+  hsize_t size;
+};
+
+class Writer {
+ public:
+  explicit Writer(const std::string& path) : file_(path, H5F_ACC_TRUNC) {}
+
+  void coord_numeric(const char* name, const std::vector<double>& v, const char* units,
+                     const char* long_name) {
+    const hsize_t n = v.size();
+    H5::DataSpace sp(1, &n);
+    H5::DataSet ds = file_.createDataSet(name, H5::PredType::NATIVE_DOUBLE, sp);
+    if (n) ds.write(v.data(), H5::PredType::NATIVE_DOUBLE);
+    attr(ds, "units", units);
+    attr(ds, "long_name", long_name);
+    H5DSset_scale(ds.getId(), name);
+    scales_[name] = ds;
+  }
+
+  void coord_labels(const char* name, const std::vector<const char*>& labels,
+                    const char* long_name) {
+    const hsize_t n = labels.size();
+    H5::DataSpace sp(1, &n);
+    H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
+    st.setCset(H5T_CSET_UTF8);
+    H5::DataSet ds = file_.createDataSet(name, st, sp);
+    ds.write(labels.data(), st);
+    attr(ds, "long_name", long_name);
+    H5DSset_scale(ds.getId(), name);
+    scales_[name] = ds;
+  }
+
+  /// A double variable over `dims`; fill(i) gives element i in row-major order.
+  void variable(const char* name, std::vector<const char*> dims, const char* units,
+                const char* long_name, const std::function<double(std::size_t)>& fill) {
+    std::vector<hsize_t> shape;
+    std::size_t total = 1;
+    for (const char* d : dims) {
+      const hsize_t n = size_of(d);
+      shape.push_back(n);
+      total *= n;
+    }
+    std::vector<double> data(total);
+    for (std::size_t i = 0; i < total; ++i) data[i] = fill(i);
+    H5::DataSpace sp(static_cast<int>(shape.size()), shape.data());
+    H5::DataSet ds = file_.createDataSet(name, H5::PredType::NATIVE_DOUBLE, sp);
+    if (total) ds.write(data.data(), H5::PredType::NATIVE_DOUBLE);
+    attr(ds, "units", units);
+    attr(ds, "long_name", long_name);
+    for (unsigned k = 0; k < dims.size(); ++k)
+      H5DSattach_scale(ds.getId(), scales_.at(dims[k]).getId(), k);
+  }
+
+  template <class Obj>
+  static void attr(Obj& o, const char* key, const std::string& value) {
+    H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
+    st.setCset(H5T_CSET_UTF8);
+    H5::Attribute a = o.createAttribute(key, st, H5::DataSpace(H5S_SCALAR));
+    const char* c = value.c_str();
+    a.write(st, &c);
+  }
+  void root_attr(const char* key, const std::string& value) {
+    H5::Group g = file_.openGroup("/");
+    attr(g, key, value);
+  }
+  void root_attr(const char* key, double value) {
+    H5::Group g = file_.openGroup("/");
+    H5::Attribute a = g.createAttribute(key, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR));
+    a.write(H5::PredType::NATIVE_DOUBLE, &value);
+  }
+  void root_attr(const char* key, long value) {
+    H5::Group g = file_.openGroup("/");
+    const long long v = value;
+    H5::Attribute a = g.createAttribute(key, H5::PredType::NATIVE_LLONG, H5::DataSpace(H5S_SCALAR));
+    a.write(H5::PredType::NATIVE_LLONG, &v);
+  }
+  void flush() { file_.flush(H5F_SCOPE_GLOBAL); }
+  void close() {
+    scales_.clear();
+    file_.close();
+  }
+
+ private:
+  hsize_t size_of(const char* dim) const {
+    H5::DataSet ds = scales_.at(dim);
+    hsize_t n = 0;
+    ds.getSpace().getSimpleExtentDims(&n);
+    return n;
+  }
+  H5::H5File file_;
+  std::map<std::string, H5::DataSet> scales_;
+};
+
+std::string escape(const std::string& s) {
+  std::string r;
+  for (char c : s) {
+    if (c == '"' || c == '\\') r += '\\';
+    r += c;
+  }
+  return r;
+}
+
+}  // namespace
+
+std::string plugins_json(const std::vector<LoadedPlugin>& p) {
+  std::string j = "[";
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    j += (i ? ", " : "") + std::string("{\"name\": \"") + escape(p[i].name) + "\", \"kind\": \"" +
+         escape(p[i].kind) + "\", \"version\": \"" + escape(p[i].version) + "\", \"file\": \"" +
+         escape(p[i].file) + "\"}";
+  }
+  return j + "]";
+}
+
+void write_run_file(const std::string& path, const RunResult& r, const RunMetadata& meta) {
+  H5::Exception::dontPrint();
+  const std::string tmp = path + ".tmp";
+  try {
+    Writer w(tmp);
+    const std::size_t nt = r.time.size();
+    const auto& S = r.samples;
+    w.coord_numeric("time", r.time, "s", "time");
+    w.coord_numeric("finger", {1, 2}, "1", "finger index i");
+    w.coord_numeric("joint", {1, 2, 3}, "1", "joint index j (3: torsional fingertip joint)");
+    w.coord_labels("xyz", {"x", "y", "z"}, "inertial axis");
+    w.coord_labels("quat", {"w", "x", "y", "z"}, "quaternion component");
+    w.coord_labels("dir", {"Y", "Z"}, "object-frame tangent direction");
+
+    auto per_finger_joint = [&](const char* name, const char* units, const char* ln,
+                                auto get) {
+      w.variable(name, {"time", "finger", "joint"}, units, ln, [&](std::size_t i) {
+        return get(S[i / 6], static_cast<int>((i / 3) % 2))(static_cast<int>(i % 3));
+      });
+    };
+    per_finger_joint("q", "rad", "joint angle", [](const Sample& s, int f) { return s.q[f]; });
+    per_finger_joint("qdot", "rad/s", "joint velocity",
+                     [](const Sample& s, int f) { return s.qd[f]; });
+    per_finger_joint("u", "N m", "joint torque", [](const Sample& s, int f) { return s.u[f]; });
+    w.variable("tip_position", {"time", "finger", "xyz"}, "m", "fingertip centre x_0i",
+               [&](std::size_t i) { return S[i / 6].tip[(i / 3) % 2](static_cast<int>(i % 3)); });
+    auto vec3 = [&](const char* name, const char* units, const char* ln, auto get) {
+      w.variable(name, {"time", "xyz"}, units, ln,
+                 [&](std::size_t i) { return get(S[i / 3])(static_cast<int>(i % 3)); });
+    };
+    vec3("object_position", "m", "object centre of mass x", [](const Sample& s) { return s.x; });
+    vec3("object_velocity", "m/s", "object velocity", [](const Sample& s) { return s.xd; });
+    vec3("object_omega", "rad/s", "object angular velocity (inertial frame)",
+         [](const Sample& s) { return s.w; });
+    w.variable("object_quaternion", {"time", "quat"}, "1", "object attitude (w, x, y, z)",
+               [&](std::size_t i) { return S[i / 4].quat(static_cast<int>(i % 4)); });
+    vec3("virtual_position", "m", "virtual object position x~ (Eq. 14)",
+         [](const Sample& s) { return s.virtual_position; });
+    w.variable("virtual_attitude", {"time"}, "rad", "virtual object attitude theta~ (Eq. 14)",
+               [&](std::size_t i) { return S[i].virtual_attitude; });
+    vec3("setpoint_position", "m", "desired virtual position x_d",
+         [](const Sample& s) { return s.setpoint.position; });
+    w.variable("setpoint_attitude", {"time"}, "rad", "desired virtual attitude theta_d",
+               [&](std::size_t i) { return S[i].setpoint.attitude; });
+    w.variable("setpoint_torsion", {"time", "finger"}, "rad", "desired torsion angle q_i3d",
+               [&](std::size_t i) { return S[i / 2].setpoint.torsion[i % 2]; });
+    w.variable("setpoint_grasp_force", {"time"}, "N", "desired grasping force f_d",
+               [&](std::size_t i) { return S[i].setpoint.grasp_force; });
+    auto per_finger = [&](const char* name, const char* units, const char* ln, auto get) {
+      w.variable(name, {"time", "finger"}, units, ln,
+                 [&](std::size_t i) { return get(S[i / 2])[i % 2]; });
+    };
+    per_finger("penetration", "m", "fingertip penetration Delta r_i (Eq. 7)",
+               [](const Sample& s) { return s.penetration; });
+    per_finger("normal_force", "N", "grasping force f_i (Eq. 8)",
+               [](const Sample& s) { return s.normal_force; });
+    per_finger("strain_potential", "J", "torsional strain potential K_omega_i (Eq. 9)",
+               [](const Sample& s) { return s.strain_energy; });
+    per_finger("strain_norm", "rad", "torsion model state norm |Omega_obj - Omega_qi|",
+               [](const Sample& s) { return s.strain_norm; });
+    w.variable("rolling_force", {"time", "finger", "dir"}, "N",
+               "rolling constraint force lambda_Yi, lambda_Zi",
+               [&](std::size_t i) { return S[i / 4].lambda(static_cast<int>(i % 4)); });
+    w.variable("energy", {"time"}, "J", "total energy E (kinetic + potentials)",
+               [&](std::size_t i) { return S[i].energy; });
+    w.variable("dissipated", {"time"}, "J", "energy dissipated since t = 0",
+               [&](std::size_t i) { return S[i].dissipated; });
+    w.variable("setpoint_work", {"time"}, "J", "work done by setpoint changes since t = 0",
+               [&](std::size_t i) { return r.setpoint_work[i]; });
+    w.variable("audit_residual", {"time"}, "J", "E + dissipated - E(0) - setpoint_work",
+               [&](std::size_t i) {
+                 return S[i].energy + S[i].dissipated - r.initial_energy - r.setpoint_work[i];
+               });
+    w.variable("constraint_residual", {"time"}, "m/s", "rolling constraint residual |A v|",
+               [&](std::size_t i) { return S[i].constraint_residual; });
+    (void)nt;
+
+    w.root_attr("schema", std::string("torsim-run/1"));
+    w.root_attr("config_yaml", meta.config_yaml);
+    w.root_attr("git_commit", std::string(git_commit()));
+    w.root_attr("plugins", plugins_json(meta.plugins));
+    w.root_attr("status", std::string(to_string(r.status)));
+    w.root_attr("status_flags", std::string("ok, contact_lost, diverged, failed"));
+    w.root_attr("status_time", r.status_time);
+    w.root_attr("status_message", r.status_message);
+    w.root_attr("integrator_steps", r.stats.steps);
+    w.root_attr("integrator_rejected", r.stats.rejected);
+    w.root_attr("integrator_evaluations", r.stats.evaluations);
+    w.root_attr("integrator_min_dt", r.stats.min_dt);
+    w.root_attr("integrator_max_dt", r.stats.max_dt);
+    w.root_attr("wall_time", r.wall_seconds);
+    w.root_attr("max_constraint_residual", r.max_constraint_residual);
+    w.root_attr("max_audit_residual", r.max_audit_residual);
+    w.flush();
+    w.close();
+  } catch (const H5::Exception& e) {
+    std::remove(tmp.c_str());
+    throw Error("cannot write " + path + ": HDF5: " + e.getDetailMsg());
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw Error("cannot rename " + tmp + " to " + path + ": " + ec.message());
+}
+
+}  // namespace torsim

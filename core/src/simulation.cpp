@@ -1,0 +1,226 @@
+#include "torsim/simulation.hpp"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <sstream>
+
+#include "torsim/error.hpp"
+#include "torsim/registry.hpp"
+
+namespace torsim {
+
+const char* to_string(RunStatus s) {
+  switch (s) {
+    case RunStatus::Ok: return "ok";
+    case RunStatus::ContactLost: return "contact_lost";
+    case RunStatus::Diverged: return "diverged";
+    case RunStatus::Failed: return "failed";
+  }
+  return "?";
+}
+
+namespace {
+
+/// Δr at which the normal model's static force equals f (bisection on [0, r]).
+double equilibrium_penetration(const NormalModel& m, double r, double f) {
+  if (f <= 0) return 0;
+  ContactState c;
+  c.radius = r;
+  double lo = 0, hi = r;
+  auto force = [&](double dr) {
+    c.penetration = c.penetration0 = dr;
+    std::vector<double> z(static_cast<std::size_t>(m.state_size()), 0.0),
+        dz(static_cast<std::size_t>(m.state_size()), 0.0);
+    return m.evaluate(c, z, dz).force;
+  };
+  if (force(hi) < f) throw Error("the normal model cannot reach the grasp force at Δr ≤ r");
+  for (int i = 0; i < 200 && hi - lo > 1e-16; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (force(mid) < f ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+class HandProblem final : public OdeProblem {
+ public:
+  explicit HandProblem(const HandSystem& h) : hand_(h) {}
+  void derivative(double, const Eigen::VectorXd& y, Eigen::VectorXd& dy) override {
+    hand_.derivative(y, dy);
+  }
+  Verdict after_step(double t, Eigen::VectorXd& y) override {
+    if (!y.allFinite()) {
+      stop(RunStatus::Diverged, t, "the state became non-finite");
+      return Verdict::Stop;
+    }
+    std::array<ContactGeometry, 2> g;
+    hand_.contacts(y, g);
+    for (int i = 0; i < 2; ++i) {
+      if (g[i].penetration <= 0) {
+        std::ostringstream m;
+        m << "finger " << i + 1 << " lost contact with the object (penetration "
+          << g[i].penetration << " m)";
+        stop(RunStatus::ContactLost, t, m.str());
+        return Verdict::Stop;
+      }
+    }
+    auto q = y.segment<4>(StateLayout::quat);
+    const double n = q.norm();
+    if (std::abs(n - 1) > 1e-12) {
+      q /= n;
+      return Verdict::Projected;
+    }
+    return Verdict::Continue;
+  }
+  void stop(RunStatus s, double t, std::string why) {
+    status = s;
+    time = t;
+    message = std::move(why);
+  }
+  RunStatus status = RunStatus::Ok;
+  double time = 0;
+  std::string message;
+
+ private:
+  const HandSystem& hand_;
+};
+
+}  // namespace
+
+Simulation build_simulation(const RunConfig& config, const Registry& registry) {
+  Simulation s;
+  s.config = config;
+  s.normal = registry.create_as<NormalModel>(PluginKind::Normal, config.normal.name,
+                                             config.normal.params);
+  s.torsion = registry.create_as<TorsionModel>(PluginKind::Torsion, config.torsion.name,
+                                               config.torsion.params);
+  s.controller = registry.create_as<Controller>(PluginKind::Controller, config.controller.name,
+                                                config.controller.params);
+  s.integrator = registry.create_as<Integrator>(PluginKind::Integrator, config.integrator.name,
+                                                config.integrator.params);
+  s.hand = std::make_unique<HandSystem>(config.hand, s.normal, s.torsion, s.controller);
+
+  const HandParams& p = config.hand;
+  std::array<Vec3, 2> q = config.joints;
+  if (config.initial == "ik") {
+    // MODEL.md §6: tip centres level with the object's centre, each pressed
+    // into its face by Δr_0 (by default the normal model's equilibrium at f_d).
+    const double dr0 = config.initial_penetration
+                           ? *config.initial_penetration
+                           : equilibrium_penetration(*s.normal, p.tip_radius, config.grasp_force);
+    const double reach = p.half_width() + p.tip_radius - dr0;
+    for (int i = 0; i < 2; ++i) {
+      const double side = i == 0 ? -1.0 : 1.0;
+      const Vec3 tip = config.object_position + Vec3(side * reach, 0, 0);
+      try {
+        const Eigen::Vector2d q12 = finger_ik(p, p.base[i], tip, config.joints[i](1));
+        q[i] = Vec3(q12(0), q12(1), config.joints[i](2));
+      } catch (const Error& e) {
+        throw Error("scenario: finger " + std::to_string(i + 1) + ": " + e.what());
+      }
+    }
+  }
+  s.hand->initial_state(q, config.object_position, Eigen::Quaterniond::Identity(), s.y0);
+  FingerKinematics k[2];
+  const FingerInertia in = FingerInertia::from(p);
+  for (int i = 0; i < 2; ++i) finger_kinematics(p, in, p.base[i], q[i], Vec3::Zero(), k[i]);
+  s.initial_setpoint.position = virtual_position(k[0].tip, k[1].tip);
+  s.initial_setpoint.attitude = virtual_attitude(k[0].tip, k[1].tip);
+  s.initial_setpoint.torsion = {q[0](2), q[1](2)};
+  s.initial_setpoint.grasp_force = config.grasp_force;
+  return s;
+}
+
+Setpoint setpoint_at(const Simulation& sim, double t) {
+  Setpoint sp = sim.initial_setpoint;
+  for (const ScheduleEntry& e : sim.config.schedule) {
+    if (e.t > t) break;
+    if (e.position_offset) sp.position = sim.initial_setpoint.position + *e.position_offset;
+    if (e.attitude) sp.attitude = *e.attitude;
+    if (e.torsion) sp.torsion = *e.torsion;
+    if (e.grasp_force) sp.grasp_force = *e.grasp_force;
+  }
+  return sp;
+}
+
+RunResult run_simulation(Simulation& sim, const RunOptions& options) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const RunConfig& c = sim.config;
+  HandSystem& hand = *sim.hand;
+  Integrator& integ = *sim.integrator;
+  HandProblem problem(hand);
+  RunResult r;
+
+  const long n_out = std::max(1L, std::lround(std::ceil(c.t_end / c.output_dt - 1e-9)));
+  r.time.reserve(static_cast<std::size_t>(n_out + 1));
+  r.samples.reserve(static_cast<std::size_t>(n_out + 1));
+  std::vector<double> breaks;
+  for (const ScheduleEntry& e : c.schedule)
+    if (e.t > 0 && e.t < c.t_end) breaks.push_back(e.t);
+
+  Eigen::VectorXd y = sim.y0;
+  double t = 0, work = 0;
+  hand.set_setpoint(setpoint_at(sim, 0));
+  auto record = [&](double tt) {
+    Sample s;
+    hand.sample(y, s);
+    if (r.samples.empty()) r.initial_energy = s.energy;
+    r.time.push_back(tt);
+    r.samples.push_back(s);
+    r.setpoint_work.push_back(work);
+    r.max_constraint_residual = std::max(r.max_constraint_residual, s.constraint_residual);
+    r.max_audit_residual =
+        std::max(r.max_audit_residual, std::abs(s.energy + s.dissipated - r.initial_energy - work));
+  };
+  record(0);
+
+  auto finish = [&](Integrator::Outcome o) {
+    if (o == Integrator::Outcome::Stopped) {
+      r.status = problem.status;
+      r.status_time = problem.time;
+      r.status_message = problem.message;
+    } else if (o == Integrator::Outcome::Failed) {
+      r.status = RunStatus::Diverged;
+      r.status_time = t;
+      r.status_message = integ.failure();
+    }
+  };
+
+  std::size_t next_break = 0;
+  try {
+    for (long k = 1; k <= n_out && r.status == RunStatus::Ok; ++k) {
+      const double target = std::min(c.t_end, static_cast<double>(k) * c.output_dt);
+      while (true) {
+        const bool at_break = next_break < breaks.size() && breaks[next_break] <= target;
+        const double goal = at_break ? breaks[next_break] : target;
+        const Integrator::Outcome o = integ.advance(problem, t, y, goal);
+        if (o != Integrator::Outcome::Reached) {
+          finish(o);
+          break;
+        }
+        if (!at_break) break;
+        // A setpoint change: the controller's potential jumps; book the jump as work.
+        const double e_before = hand.energy(y);
+        hand.set_setpoint(setpoint_at(sim, goal));
+        work += hand.energy(y) - e_before;
+        integ.restart();
+        ++next_break;
+        if (goal == target) break;
+      }
+      if (r.status != RunStatus::Ok) break;
+      record(target);
+      if (options.progress) options.progress(target, c.t_end);
+    }
+  } catch (const std::exception& e) {
+    r.status = RunStatus::Failed;
+    r.status_time = t;
+    r.status_message = e.what();
+  }
+  if (r.status == RunStatus::Ok) r.status_time = t;
+  r.stats = integ.stats();
+  r.final_state = y;
+  r.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return r;
+}
+
+}  // namespace torsim

@@ -1,0 +1,3 @@
+add_subdirectory(euler)
+add_subdirectory(rk4)
+add_subdirectory(dopri5)

@@ -1,0 +1,59 @@
+#include "dopri5.hpp"
+
+#include <algorithm>
+#include <sstream>
+
+namespace torsim::integrators {
+
+namespace odeint = boost::numeric::odeint;
+
+Dopri5::Dopri5(const ParamSet& p)
+    : dt_max_(p.real("dt_max")),
+      dt_min_(p.real("dt_min")),
+      dt_(p.real("dt_initial")),
+      controlled_(odeint::default_error_checker<double, odeint::vector_space_algebra,
+                                                odeint::default_operations>(
+          p.real("atol"), p.real("rtol"), 1.0, 1.0)) {}
+
+std::vector<ParamSpec> Dopri5::params() {
+  return {real_param("rtol", "1", 1e-8, 1e-15, 1, "relative error tolerance per step"),
+          real_param("atol", "state units", 1e-10, 0, 1, "absolute error tolerance per step"),
+          real_param("dt_initial", "s", 1e-5, 1e-12, 1, "first trial step"),
+          real_param("dt_max", "s", 1e-2, 1e-12, 10, "largest step"),
+          real_param("dt_min", "s", 1e-12, 0, 1, "smallest step before the run is failed")};
+}
+
+Integrator::Outcome Dopri5::do_advance(OdeProblem& p, double& t, Vector& y, double t_end) {
+  auto sys = [&](const Vector& x, Vector& dx, double tt) { evaluate(p, tt, x, dx); };
+  if (!have_derivative_ || dydt_.size() != y.size()) {
+    dydt_.resize(y.size());
+    evaluate(p, t, y, dydt_);
+    have_derivative_ = true;
+  }
+  while (t < t_end) {
+    double h = std::min(dt_, dt_max_);
+    const bool last = t + h >= t_end * (1 - 1e-15) || t_end - (t + h) < 1e-3 * h;
+    if (last) h = t_end - t;
+    double t_try = t, h_try = h;
+    if (controlled_.try_step(sys, y, dydt_, t_try, h_try) == odeint::success) {
+      note_step(h);
+      t = last ? t_end : t_try;
+      // Odeint proposes the next step; a step shortened to land on t_end keeps the old one.
+      dt_ = last ? std::max(dt_, h_try) : h_try;
+      const OdeProblem::Verdict v = p.after_step(t, y);
+      if (v == OdeProblem::Verdict::Stop) return Outcome::Stopped;
+      if (v == OdeProblem::Verdict::Projected) evaluate(p, t, y, dydt_);
+    } else {
+      note_rejection();
+      dt_ = h_try;
+      if (dt_ < dt_min_) {
+        std::ostringstream m;
+        m << "dopri5: step size " << dt_ << " s fell below dt_min = " << dt_min_ << " s at t = " << t;
+        return fail(m.str());
+      }
+    }
+  }
+  return Outcome::Reached;
+}
+
+}  // namespace torsim::integrators

@@ -1,0 +1,1 @@
+torsim_add_plugin(euler KIND integrator SOURCES register.cpp)

@@ -1,0 +1,61 @@
+#include "paper_controller.hpp"
+
+#include <cmath>
+
+namespace torsim::plugins {
+
+PaperController::PaperController(const ParamSet& p)
+    : kp_(p.real("kp_x"), p.real("kp_y"), 0),
+      kv_(p.real("kv_x"), p.real("kv_y"), 0),
+      c_(p.real("c_1"), p.real("c_2"), p.real("c_3")),
+      kp_theta_(p.real("kp_theta")),
+      kp_alpha_(p.real("kp_alpha")) {}
+
+std::vector<ParamSpec> PaperController::params() {
+  const double inf = 1e12;
+  return {real_param("kp_x", "N/m", 200, 0, inf, "position gain K_px(1,1)"),
+          real_param("kp_y", "N/m", 200, 0, inf, "position gain K_px(2,2)"),
+          real_param("kv_x", "N*s/m", 200, 0, inf, "position damping K_vx(1,1)"),
+          real_param("kv_y", "N*s/m", 200, 0, inf, "position damping K_vx(2,2)"),
+          real_param("kp_theta", "N*m/rad", 10, 0, inf, "attitude gain K_ptheta"),
+          real_param("kp_alpha", "N*m/rad", 0.1, 0, inf, "torsion gain K_palpha(3,3)"),
+          real_param("c_1", "N*m*s/rad", 0.1e-2, 0, inf, "joint damping C(1,1)"),
+          real_param("c_2", "N*m*s/rad", 0.1e-2, 0, inf, "joint damping C(2,2)"),
+          real_param("c_3", "N*m*s/rad", 2.0e-2, 0, inf, "joint damping C(3,3)")};
+}
+
+Controller::Result PaperController::do_evaluate(const std::array<FingerSense, 2>& f,
+                                                const Setpoint& sp) const {
+  const Vec3 dx0 = f[0].tip - f[1].tip;  // Δx_0, Eq. (16)
+  const double len = dx0.norm();
+  const Vec3 xt = 0.5 * (f[0].tip + f[1].tip);  // Eq. (14)
+  const Vec3 xt_dot = 0.5 * (f[0].tip_velocity + f[1].tip_velocity);
+  const Vec3 d = -dx0;  // x_02 − x_01
+  const double theta = std::atan2(d.y(), d.x());  // Eq. (14)
+  const double dtheta = theta - sp.attitude;
+  const Vec3 dxt = xt - sp.position;
+  // ∂θ̃/∂x_02 = (−d_y, d_x, 0)/‖d‖², ∂θ̃/∂x_01 = −∂θ̃/∂x_02.
+  const Vec3 dtheta_dx2 = Vec3(-d.y(), d.x(), 0) / (len * len);
+  const Vec3 pos_force = kp_.cwiseProduct(dxt) + kv_.cwiseProduct(xt_dot);
+
+  Result r;
+  for (int i = 0; i < 2; ++i) {
+    const double sign = i == 0 ? -1.0 : 1.0;  // (−1)^i
+    const Vec3 grad_theta = sign * dtheta_dx2;
+    Vec3 tip_force = sign * sp.grasp_force / len * dx0  // u_si
+                     - pos_force                         // u_x̃i
+                     - kp_theta_ * dtheta * grad_theta;  // u_θ̃i (gradient form)
+    Vec3 u = f[i].J0.transpose() * tip_force;
+    u(2) -= kp_alpha_ * (f[i].q(2) - sp.torsion[i]);  // u_αi
+    u -= c_.cwiseProduct(f[i].qdot);                  // −C_i q̇_i, Eq. (17)
+    r.u[i] = u;
+    r.dissipation += f[i].qdot.dot(c_.cwiseProduct(f[i].qdot));
+    r.potential += 0.5 * kp_alpha_ * std::pow(f[i].q(2) - sp.torsion[i], 2);
+  }
+  r.potential += sp.grasp_force * len + dxt.dot(kp_.cwiseProduct(dxt)) +
+                 0.5 * kp_theta_ * dtheta * dtheta;
+  r.dissipation += 2 * xt_dot.dot(kv_.cwiseProduct(xt_dot));
+  return r;
+}
+
+}  // namespace torsim::plugins

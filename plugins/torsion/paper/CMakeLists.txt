@@ -1,0 +1,1 @@
+torsim_add_plugin(paper KIND torsion SOURCES strain_torsion.cpp register.cpp)

@@ -1,0 +1,59 @@
+#include "strain_torsion.hpp"
+
+namespace torsim::plugins {
+
+StrainTorsion::StrainTorsion(const ParamSet& p, bool consistent)
+    : consistent_(consistent),
+      k_omega_(p.real("k_omega")),
+      b_omega_(p.real("b_omega")),
+      area_scaled_(p.choice("k_omega_scaling") == "area-scaled"),
+      follow_(p.choice("area") == "follow") {}
+
+std::vector<ParamSpec> StrainTorsion::params() {
+  return {
+      real_param("k_omega", "N*m/rad (literal) or N/(m*rad) (area-scaled)", 100, 0, 1e12,
+                 "torsional stiffness k_omega of K = k/2 |Omega_obj - Omega_q|^2 (Table I: 100)"),
+      choice_param("k_omega_scaling", "area-scaled", {"area-scaled", "literal"},
+                   "literal: k_omega in N*m/rad; area-scaled: k_omega * pi (2 r dr - dr^2)"),
+      choice_param("area", "frozen", {"frozen", "follow"},
+                   "contact area for area-scaled k_omega: at dr(0) (frozen) or at dr(t) (follow)"),
+      real_param("b_omega", "N*m*s/(rad*m^2)", 30, 0, 1e12,
+                 "torsional damping per contact area: b = b_omega * pi (2 r dr - dr^2) (Table I)"),
+  };
+}
+
+void StrainTorsion::do_initial_state(const ContactState&, StateOut z) const {
+  for (double& v : z) v = 0;  // Ω_obj(0) = Ω_qi(0) = 0
+}
+
+TorsionModel::Result StrainTorsion::do_evaluate(const ContactState& c, StateIn z,
+                                                StateOut zdot) const {
+  const Vec3 s(z[0], z[1], z[2]);
+  const Vec3 slip = c.omega_object - c.omega_tip;  // ω − J_ωi q̇_i
+  zdot[0] = slip.x();
+  zdot[1] = slip.y();
+  zdot[2] = slip.z();
+  const double dr_k = follow_ ? c.penetration : c.penetration0;
+  const double k = area_scaled_ ? k_omega_ * ContactState::area(c.radius, dr_k) : k_omega_;
+  const double b = b_omega_ * ContactState::area(c.radius, c.penetration);
+  Result r;
+  const Vec3 elastic = k * s;
+  const Vec3 damping = b * slip;
+  r.object_torque = -elastic - damping;  // Eq. (13)
+  if (consistent_) {
+    r.finger_torque = c.J_omega.transpose() * (elastic + damping);
+  } else {
+    r.finger_torque = (c.J_omega - c.J_omega0).transpose() * elastic +
+                      c.J_omega.transpose() * damping;  // Eq. (11)
+  }
+  r.energy = 0.5 * k * s.squaredNorm();  // Eq. (9)
+  r.dissipation = b * slip.squaredNorm();  // 2 T_ωi, Eq. (10)
+  if (area_scaled_ && follow_) {
+    // ∂K/∂Δr = k_ω π (2r − 2Δr) ‖s‖² / 2, acting along ∂Δr like a normal force.
+    r.normal_force = 0.5 * k_omega_ * 3.14159265358979323846 * (2 * c.radius - 2 * c.penetration) *
+                     s.squaredNorm();
+  }
+  return r;
+}
+
+}  // namespace torsim::plugins

@@ -1,0 +1,63 @@
+// Torsion models `paper` and `paper-consistent`: the elastic strain
+// potential of Tahara et al., Eqs. (9)–(13).
+//
+// State per contact: the strain s_i = Ω_obj − Ω_qi ∈ R³ [rad], ṡ_i = ω − J_ωi q̇_i
+// (Ω_obj = ∫ω dt and Ω_qi = ∫J_ωi q̇_i dt enter the model only through their
+// difference).
+//   K_ωi = k_ω/2 ‖s_i‖²                       Eq. (9), stored energy
+//   T_ωi = b_ω/2 ‖ω − J_ωi q̇_i‖²              Eq. (10), dissipation 2 T_ωi
+//   object:  τ = −k_ω s_i − b_ω (ω − J_ωi q̇_i)                       Eq. (13)
+//   finger (paper):      k_ω ΔJ_ωiᵀ s_i + b_ω J_ωiᵀ (ω − J_ωi q̇_i)   Eq. (11)
+//   finger (consistent): k_ω  J_ωiᵀ s_i + b_ω J_ωiᵀ (ω − J_ωi q̇_i)
+// with ΔJ_ωi = J_ωi(t) − J_ωi(0). Only the consistent variant is the gradient
+// of K_ωi; the paper's pair does work k_ω s_iᵀ(J_ωi(0) q̇_i) that no energy
+// accounts for (MODEL.md §3), which the energy audit reports.
+//
+// Parameters
+//   k_omega          torsional stiffness: [N·m/rad] when literal (Table I: 100);
+//                    with area-scaled, a coefficient [N/(m·rad)] times the
+//                    contact area π(2 r Δr − Δr²) [m²]
+//   k_omega_scaling  literal | area-scaled (MODEL.md §3: area-scaled reproduces the paper)
+//   area             frozen (area at Δr(0)) | follow (area at Δr(t); then ∂K_ωi/∂Δr_i
+//                    is applied as an extra normal force so the energy balance closes)
+//   b_omega          damping coefficient [N·m·s/(rad·m²)] times the contact area
+//                    at Δr(t) (Table I: 30)
+#pragma once
+
+#include <vector>
+
+#include "torsim/params.hpp"
+#include "torsim/torsion_model.hpp"
+
+namespace torsim::plugins {
+
+class StrainTorsion : public TorsionModel {
+ public:
+  static std::vector<ParamSpec> params();
+
+ protected:
+  StrainTorsion(const ParamSet& p, bool consistent);
+
+ private:
+  int do_state_size() const override { return 3; }
+  void do_initial_state(const ContactState&, StateOut z) const override;
+  Result do_evaluate(const ContactState& c, StateIn z, StateOut zdot) const override;
+
+  bool consistent_;
+  double k_omega_, b_omega_;
+  bool area_scaled_, follow_;
+};
+
+/// Eqs. (9)–(13) as printed (ΔJ_ω on the finger side).
+class PaperTorsion final : public StrainTorsion {
+ public:
+  explicit PaperTorsion(const ParamSet& p) : StrainTorsion(p, false) {}
+};
+
+/// The same potential with J_ω on the finger side: the gradient of K_ωi.
+class PaperConsistentTorsion final : public StrainTorsion {
+ public:
+  explicit PaperConsistentTorsion(const ParamSet& p) : StrainTorsion(p, true) {}
+};
+
+}  // namespace torsim::plugins
