@@ -1,1 +1,27 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+add_library(torsim_test_support STATIC support/support.cpp)
+target_include_directories(torsim_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(torsim_test_support PUBLIC TORSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(torsim_test_support PUBLIC torsim::core GTest::gtest torsim_warnings)
+
+# torsim_add_test(NAME SOURCES...): one GoogleTest executable, its cases registered with ctest.
+function(torsim_add_test NAME)
+  add_executable(${NAME} ${ARGN})
+  target_link_libraries(${NAME} PRIVATE torsim_test_support GTest::gtest_main torsim_warnings)
+  gtest_discover_tests(${NAME} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+torsim_add_test(kinematics_test core/kinematics_test.cpp)
+torsim_add_test(contact_geometry_test core/contact_geometry_test.cpp)
+torsim_add_test(hand_system_test core/hand_system_test.cpp)
+torsim_add_test(config_test core/config_test.cpp)
+torsim_add_test(integrators_test core/integrators_test.cpp)
+torsim_add_test(paper_scenario_test core/paper_scenario_test.cpp)
+
+find_program(DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+add_test(NAME python.run_file_opens
+  COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_run_file.py
+          $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR}/configs/paper.yaml ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(python.run_file_opens PROPERTIES TIMEOUT 300)

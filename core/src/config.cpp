@@ -441,7 +441,24 @@ Override parse_override(const std::string& text) {
 
 RunConfig load_config_text(const std::string& text, const std::string& name,
                            const std::vector<Override>& overrides, const Registry& registry) {
-  return build(parse(text, name, overrides), name, registry);
+  try {
+    return build(parse(text, name, overrides), name, registry);
+  } catch (const ConfigError& e) {
+    // Messages read "<file>:<line>:<col>: <key.path>: ..."; a key set on the
+    // command line has no line in the file: say where it came from instead.
+    const std::string m = e.what();
+    const auto loc_end = m.find(": ");
+    if (loc_end == std::string::npos) throw;
+    const auto key_end = m.find(": ", loc_end + 2);
+    const std::string key = m.substr(loc_end + 2, key_end == std::string::npos ? std::string::npos
+                                                                             : key_end - loc_end - 2);
+    for (auto it = overrides.rbegin(); it != overrides.rend(); ++it) {
+      const std::string& p = it->path;
+      if (key == p || key.rfind(p + ".", 0) == 0 || key.rfind(p + "[", 0) == 0)
+        throw ConfigError(name + " (--set " + p + "=" + it->value + "): " + m.substr(loc_end + 2));
+    }
+    throw;
+  }
 }
 
 RunConfig load_config(const std::string& file, const std::vector<Override>& overrides,

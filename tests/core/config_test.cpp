@@ -1,0 +1,157 @@
+// Strict config loading: every error class names the file, the line and the key.
+#include "torsim/config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "support/support.hpp"
+#include "torsim/error.hpp"
+
+namespace torsim {
+namespace {
+
+std::string paper_text() {
+  std::ifstream in(test::source_path("configs/paper.yaml"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return s.replace(at, from.size(), to);
+}
+
+int line_of(const std::string& text, const std::string& needle) {
+  const auto at = text.find(needle);
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+}
+
+std::string error_of(const std::string& text, const std::vector<std::string>& sets = {}) {
+  try {
+    std::vector<Override> o;
+    for (const std::string& s : sets) o.push_back(parse_override(s));
+    load_config_text(text, "bad.yaml", o, test::registry());
+  } catch (const Error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "the config was accepted";
+  return "";
+}
+
+void expect_contains(const std::string& msg, const std::string& part) {
+  EXPECT_NE(msg.find(part), std::string::npos) << "message: " << msg << "\nlacks: " << part;
+}
+
+TEST(Config, ThePaperConfigLoadsWithTableOneValues) {
+  const RunConfig c = test::load("configs/paper.yaml");
+  EXPECT_DOUBLE_EQ(c.hand.link_length[2], 0.024);
+  EXPECT_DOUBLE_EQ(c.normal.params.real("k_f"), 2.0e5);
+  EXPECT_EQ(c.torsion.name, "paper");
+  EXPECT_EQ(c.torsion.params.choice("k_omega_scaling"), "area-scaled");
+  EXPECT_EQ(test::load("configs/paper-literal.yaml").torsion.params.choice("k_omega_scaling"),
+            "literal");
+  EXPECT_EQ(c.schedule.size(), 4u);
+}
+
+TEST(Config, UnknownKeyNamesFileLineAndKey) {
+  const std::string t = replace(paper_text(), "  fingertip_radius:", "  fingertip_radus:");
+  const std::string m = error_of(t);
+  expect_contains(m, "bad.yaml:" + std::to_string(line_of(t, "fingertip_radus")) + ":");
+  expect_contains(m, "hand.fingertip_radus: unknown key");
+}
+
+TEST(Config, UnknownPluginParameterListsTheDeclaredOnes) {
+  const std::string t = replace(paper_text(), "      k_f: 2.0e5", "      k_ff: 2.0e5");
+  const std::string m = error_of(t);
+  expect_contains(m, "bad.yaml:" + std::to_string(line_of(t, "k_ff")) + ":");
+  expect_contains(m, "contact.normal.params.k_ff: unknown key");
+  expect_contains(m, "k_f [0, 1e+12]");
+}
+
+TEST(Config, DuplicateKeyIsAnError) {
+  const std::string t = replace(paper_text(), "t_end: 10.0", "t_end: 10.0\nt_end: 5.0");
+  const std::string m = error_of(t);
+  expect_contains(m, "bad.yaml:" + std::to_string(line_of(t, "t_end: 5.0")) + ":");
+  expect_contains(m, "t_end: duplicate key");
+}
+
+TEST(Config, WrongTypeNamesTheKey) {
+  const std::string t = replace(paper_text(), "  mass: 0.0021", "  mass: heavy");
+  const std::string m = error_of(t);
+  expect_contains(m, "bad.yaml:" + std::to_string(line_of(t, "mass: heavy")) + ":");
+  expect_contains(m, "object.mass: expected a number, got 'heavy'");
+}
+
+TEST(Config, WrongTypeOfPluginParameter) {
+  const std::string t = replace(paper_text(), "k_omega_scaling: area-scaled", "k_omega_scaling: 3");
+  const std::string m = error_of(t);
+  expect_contains(m, "bad.yaml:" + std::to_string(line_of(t, "k_omega_scaling: 3")) + ":");
+  expect_contains(m, "contact.torsion.params.k_omega_scaling: '3' is not one of {area-scaled, literal}");
+}
+
+TEST(Config, OutOfRangeValueGivesTheValidRange) {
+  const std::string t = replace(paper_text(), "      k_f: 2.0e5", "      k_f: -5");
+  const std::string m = error_of(t);
+  expect_contains(m, "bad.yaml:" + std::to_string(line_of(t, "k_f: -5")) + ":");
+  expect_contains(m, "contact.normal.params.k_f: value -5 is out of range [0, 1e+12]");
+}
+
+TEST(Config, UnknownPluginListsTheAvailableOnes) {
+  const std::string t = replace(paper_text(), "plugin: paper                # Eqs. (9)",
+                                "plugin: papr                # Eqs. (9)");
+  const std::string m = error_of(t);
+  expect_contains(m, "bad.yaml:" + std::to_string(line_of(t, "plugin: papr")) + ":");
+  expect_contains(m, "unknown torsion plugin 'papr'; available: paper, paper-consistent");
+}
+
+TEST(Config, YamlSyntaxErrorGivesTheLine) {
+  const std::string m = error_of("hand:\n  link_lengths: [0.07, 0.03\nobject: {}\n");
+  expect_contains(m, "bad.yaml:");
+  expect_contains(m, "YAML syntax error");
+}
+
+TEST(Config, ScheduleTimesMustIncrease) {
+  const std::string t = replace(paper_text(), "{t: 3.0, attitude", "{t: 0.5, attitude");
+  expect_contains(error_of(t), "task.schedule.1: t: schedule times must increase");
+}
+
+TEST(Config, SetOverridesAnyValue) {
+  const RunConfig c = test::load(
+      "configs/paper.yaml",
+      {"contact.torsion.params.k_omega=250", "task.schedule.1.t=2.5", "hand.bases=[[0,0,0],[0.2,0,0]]",
+       "integrator={plugin: rk4}"});
+  EXPECT_DOUBLE_EQ(c.torsion.params.real("k_omega"), 250);
+  EXPECT_DOUBLE_EQ(c.schedule[1].t, 2.5);
+  EXPECT_DOUBLE_EQ(c.hand.base[1].x(), 0.2);
+  EXPECT_EQ(c.integrator.name, "rk4");
+  EXPECT_DOUBLE_EQ(c.integrator.params.real("dt"), 1e-4);  // rk4's default
+}
+
+TEST(Config, SetOfAnUnknownKeyIsAnError) {
+  expect_contains(error_of(paper_text(), {"controller.params.kp_z=3"}),
+                  "controller.params.kp_z: unknown key");
+  expect_contains(error_of(paper_text(), {"no_equals_sign"}), "expected key.path=value");
+  expect_contains(error_of(paper_text(), {"task.schedule.9.t=1"}), "past the end");
+  // A value set on the command line is located as such, not by a line of the file.
+  expect_contains(error_of(paper_text(), {"integrator.params.rtol=0"}),
+                  "bad.yaml (--set integrator.params.rtol=0): integrator.params.rtol: value 0 is out of range");
+  // Switching plugin keeps the old plugin's parameters: they must fit the new one.
+  expect_contains(error_of(paper_text(), {"integrator.plugin=rk4"}),
+                  "integrator.params.rtol: unknown key");
+}
+
+TEST(Config, ResolvedYamlRoundTrips) {
+  const RunConfig c = test::load("configs/paper.yaml", {"contact.torsion.params.k_omega=123"});
+  const std::string y = to_yaml(c);
+  const RunConfig d = load_config_text(y, "resolved.yaml", {}, test::registry());
+  EXPECT_EQ(to_yaml(d), y);
+  EXPECT_DOUBLE_EQ(d.torsion.params.real("k_omega"), 123);
+  EXPECT_DOUBLE_EQ(d.integrator.params.real("dt_max"), 1e-2);  // a default, now explicit
+}
+
+}  // namespace
+}  // namespace torsim

@@ -1,0 +1,128 @@
+// The equations of motion as physics: energy balance, constraint
+// stabilization, and no allocation in the right-hand side.
+#include "torsim/hand_system.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/SVD>
+#include <atomic>
+#include <cstdlib>
+
+#include "support/support.hpp"
+
+// Counts heap allocations made by this thread while g_counting is set.
+extern "C" void* __libc_malloc(std::size_t);
+namespace {
+thread_local bool g_counting = false;
+thread_local long g_allocations = 0;
+}  // namespace
+extern "C" void* malloc(std::size_t n) {
+  if (g_counting) ++g_allocations;
+  return __libc_malloc(n);
+}
+
+namespace torsim {
+namespace {
+
+/// A moving state that satisfies the rolling constraints (A v = 0).
+Eigen::VectorXd consistent_moving_state(const Simulation& sim, unsigned seed, double scale) {
+  Eigen::VectorXd y = test::moving_state(sim, seed);
+  y.segment<12>(StateLayout::v) *= scale;
+  Eigen::Matrix<double, 4, 12> A;
+  Eigen::Vector4d b;
+  sim.hand->constraints(y, A, b);
+  const Eigen::Matrix<double, 12, 12> P =
+      Eigen::Matrix<double, 12, 12>::Identity() -
+      A.transpose() * (A * A.transpose()).inverse() * A;
+  y.segment<12>(StateLayout::v) = P * y.segment<12>(StateLayout::v);
+  y(sim.hand->layout().dissipated) = 0;
+  return y;
+}
+
+RunResult run_from(Simulation& sim, const Eigen::VectorXd& y0) {
+  sim.y0 = y0;
+  return run_simulation(sim);
+}
+
+const std::vector<std::string> kPassive = {
+    "task.schedule=[]", "t_end=1.0", "integrator.params.rtol=1e-11",
+    "integrator.params.atol=1e-13", "output.dt=0.01"};
+
+TEST(EnergyAudit, ConsistentTorsionClosesTheBalanceUnderPassiveControl) {
+  // Constant setpoints: the controller is a potential plus damping, so
+  // E(t) + dissipated(t) = E(0) exactly for the energy-consistent model.
+  auto o = kPassive;
+  o.push_back("contact.torsion.plugin=paper-consistent");
+  Simulation sim = test::simulation("configs/paper.yaml", o);
+  const RunResult r = run_from(sim, consistent_moving_state(sim, 3, 0.2));
+  ASSERT_EQ(r.status, RunStatus::Ok) << r.status_message;
+  // The run must actually exchange and dissipate energy for the check to mean anything.
+  EXPECT_GT(r.samples.back().dissipated, 1e-6 * r.initial_energy);
+  EXPECT_LT(r.max_audit_residual, 1e-6 * r.initial_energy)
+      << "E0 = " << r.initial_energy << " J, dissipated " << r.samples.back().dissipated << " J";
+}
+
+TEST(EnergyAudit, ConsistentTorsionWithAreaFollowingStiffnessClosesTheBalance) {
+  auto o = kPassive;
+  o.push_back("contact.torsion.plugin=paper-consistent");
+  o.push_back("contact.torsion.params.area=follow");
+  Simulation sim = test::simulation("configs/paper.yaml", o);
+  const RunResult r = run_from(sim, consistent_moving_state(sim, 4, 0.2));
+  ASSERT_EQ(r.status, RunStatus::Ok) << r.status_message;
+  EXPECT_LT(r.max_audit_residual, 1e-6 * r.initial_energy);
+}
+
+TEST(EnergyAudit, DetectsTheWorkOfThePapersNonGradientTorsionTerm) {
+  // The paper's ΔJ_ω finger term is not the gradient of K_ω: on the same
+  // motion the audit must show a residual far above the consistent model's.
+  double residual[2];
+  int k = 0;
+  for (const char* model : {"paper-consistent", "paper"}) {
+    Simulation sim = test::simulation(
+        "configs/paper.yaml", {std::string("contact.torsion.plugin=") + model, "t_end=6.0",
+                               "integrator.params.rtol=1e-10", "integrator.params.atol=1e-12"});
+    const RunResult r = run_simulation(sim);
+    ASSERT_EQ(r.status, RunStatus::Ok) << r.status_message;
+    residual[k++] = r.max_audit_residual / r.initial_energy;
+  }
+  EXPECT_LT(residual[0], 1e-6);
+  EXPECT_GT(residual[1], 1e-3) << "paper model residual (relative) " << residual[1];
+}
+
+TEST(Constraints, StabilizationDrivesAViolationToZeroAtRateGamma) {
+  // d/dt(A v) = −γ A v: a velocity error decays as exp(−γ t).
+  Simulation sim = test::simulation("configs/paper.yaml", {"task.schedule=[]"});
+  Eigen::VectorXd y = consistent_moving_state(sim, 5, 0.1);
+  Eigen::Matrix<double, 4, 12> A;
+  Eigen::Vector4d b;
+  sim.hand->constraints(y, A, b);
+  y.segment<12>(StateLayout::v) += 1e-3 * A.row(0).transpose().normalized();
+  sim.hand->constraints(y, A, b);
+  const Eigen::Vector4d Av = A * y.segment<12>(StateLayout::v);
+  Eigen::VectorXd dy(sim.hand->size());
+  sim.hand->derivative(y, dy);
+  // d/dt (A v) = Ȧv + A v̇ must equal −γ A v.
+  const Eigen::Vector4d rate = b + A * dy.segment<12>(StateLayout::v);
+  EXPECT_LT((rate + sim.hand->params().gamma * Av).norm(), 1e-9 * Av.norm() * sim.hand->params().gamma);
+}
+
+TEST(RightHandSide, DoesNotAllocate) {
+  Simulation sim = test::simulation("configs/paper.yaml");
+  const Eigen::VectorXd y = test::moving_state(sim, 2);
+  Eigen::VectorXd dy(sim.hand->size());
+  sim.hand->derivative(y, dy);  // warm-up
+  g_allocations = 0;
+  g_counting = true;
+  for (int i = 0; i < 100; ++i) sim.hand->derivative(y, dy);
+  g_counting = false;
+  EXPECT_EQ(g_allocations, 0);
+  // The counter itself works: a VectorXd allocates.
+  g_counting = true;
+  Eigen::VectorXd probe(1000);
+  g_counting = false;
+  EXPECT_GT(g_allocations, 0);
+  EXPECT_EQ(probe.size(), 1000);
+}
+
+}  // namespace
+}  // namespace torsim

@@ -1,0 +1,80 @@
+#!/usr/bin/env python3
+"""A run file opens with xarray (h5netcdf) and h5py, with named dimensions,
+units, and the root attributes of schema torsim-run/1.
+
+usage: test_run_file.py TORSIM CONFIG WORKDIR
+"""
+import json
+import os
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+import xarray as xr
+
+
+def main():
+    torsim, config, work = sys.argv[1:4]
+    out = os.path.join(work, "python_run_file.h5")
+    subprocess.run([torsim, "run", config, "-o", out, "--set", "t_end=1.5", "-q"], check=True,
+                   stdout=subprocess.DEVNULL)
+
+    ds = xr.open_dataset(out, engine="h5netcdf")
+    assert ds.attrs["schema"] == "torsim-run/1", ds.attrs["schema"]
+    assert ds.attrs["status"] == "ok"
+    assert dict(ds.sizes) == {"time": 1501, "finger": 2, "joint": 3, "xyz": 3, "quat": 4,
+                              "dir": 2}, dict(ds.sizes)
+    expect = {
+        "q": ("time", "finger", "joint"), "qdot": ("time", "finger", "joint"),
+        "u": ("time", "finger", "joint"), "tip_position": ("time", "finger", "xyz"),
+        "object_position": ("time", "xyz"), "object_velocity": ("time", "xyz"),
+        "object_omega": ("time", "xyz"), "object_quaternion": ("time", "quat"),
+        "virtual_position": ("time", "xyz"), "virtual_attitude": ("time",),
+        "setpoint_position": ("time", "xyz"), "setpoint_attitude": ("time",),
+        "setpoint_torsion": ("time", "finger"), "penetration": ("time", "finger"),
+        "normal_force": ("time", "finger"), "strain_potential": ("time", "finger"),
+        "rolling_force": ("time", "finger", "dir"), "energy": ("time",),
+        "dissipated": ("time",), "constraint_residual": ("time",),
+    }
+    for name, dims in expect.items():
+        assert ds[name].dims == dims, (name, ds[name].dims)
+        assert "units" in ds[name].attrs, name
+    assert list(ds["xyz"].values) == ["x", "y", "z"], ds["xyz"].values
+    assert list(ds["quat"].values) == ["w", "x", "y", "z"]
+    assert list(ds["dir"].values) == ["Y", "Z"]
+    # Label-based selection works: the cube's height stays near 0 while held.
+    z = ds["object_position"].sel(xyz="z")
+    assert abs(float(z.isel(time=-1))) < 1e-3
+    # f_i after 1 s of holding, near f_d = 0.5 N.
+    f = ds["normal_force"].sel(time=1.0, method="nearest")
+    assert np.all(np.abs(f.values - 0.5) < 0.05), f.values
+    plugins = json.loads(ds.attrs["plugins"])
+    assert {p["kind"] for p in plugins} == {"normal", "torsion", "controller", "integrator"}
+    assert "contact:" in ds.attrs["config_yaml"]
+    ds.close()
+
+    with h5py.File(out, "r") as f:
+        assert f["q"].shape == (1501, 2, 3)
+        assert f["q"].attrs["units"] == "rad"
+        assert f.attrs["status"] == "ok"
+        dims = [f["q"].dims[k][0].name for k in range(3)]
+        assert dims == ["/time", "/finger", "/joint"], dims
+        assert f.attrs["integrator_steps"] > 0
+
+    # An early stop is written too, with its status.
+    out2 = os.path.join(work, "python_run_file_lost.h5")
+    p = subprocess.run([torsim, "run", config, "-o", out2, "-q", "--set", "t_end=2",
+                        "--set", "task.schedule=[{t: 0.2, grasp_force: 0}]"],
+                       stdout=subprocess.DEVNULL)
+    assert p.returncode == 3, p.returncode
+    ds = xr.open_dataset(out2, engine="h5netcdf")
+    assert ds.attrs["status"] == "contact_lost", ds.attrs["status"]
+    assert 0.2 < ds.attrs["status_time"] < 2
+    assert ds.sizes["time"] > 100
+    ds.close()
+    print("run file opens with xarray and h5py: ok")
+
+
+if __name__ == "__main__":
+    main()

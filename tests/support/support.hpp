@@ -1,0 +1,29 @@
+// Shared helpers of torsim's tests: loading the shipped configs, building a
+// simulation, finite differences.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "torsim/config.hpp"
+#include "torsim/registry.hpp"
+#include "torsim/simulation.hpp"
+
+namespace torsim::test {
+
+/// The registry of the in-tree plugins (built next to the core library).
+const Registry& registry();
+
+/// Path of a file in the source tree, e.g. source_path("configs/paper.yaml").
+std::string source_path(const std::string& rel);
+
+/// Loads a shipped config with "key=value" overrides.
+RunConfig load(const std::string& rel, const std::vector<std::string>& overrides = {});
+Simulation simulation(const std::string& rel, const std::vector<std::string>& overrides = {});
+
+/// A state near the paper's initial one with every velocity non-zero, so
+/// that every term of the dynamics is exercised.
+Eigen::VectorXd moving_state(const Simulation& sim, unsigned seed = 1);
+
+}  // namespace torsim::test
