@@ -1,1 +1,11 @@
+find_package(benchmark REQUIRED)
 
+add_executable(torsim_bench hand_bench.cpp)
+target_compile_definitions(torsim_bench PRIVATE TORSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(torsim_bench PRIVATE torsim::core benchmark::benchmark benchmark::benchmark_main
+                      torsim_warnings)
+set_target_properties(torsim_bench PROPERTIES EXCLUDE_FROM_ALL ON)
+
+# cmake --build build --target bench: builds and runs every benchmark.
+add_custom_target(bench COMMAND torsim_bench --benchmark_counters_tabular=true
+                  DEPENDS torsim_bench USES_TERMINAL)

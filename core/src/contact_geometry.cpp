@@ -1,13 +1,6 @@
 #include "torsim/contact_geometry.hpp"
 
 namespace torsim {
-namespace {
-Mat3 skew(const Vec3& a) {
-  Mat3 m;
-  m << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
-  return m;
-}
-}  // namespace
 
 void contact_geometry(int finger, const HandParams& p, const Mat3& R, const Vec3& x,
                       const Vec3& xd, const Vec3& w, const FingerKinematics& fk,
@@ -32,18 +25,18 @@ void contact_geometry(int finger, const HandParams& p, const Mat3& R, const Vec3
   g.grad_penetration.segment<3>(9) = s * rX.cross(dc);
   g.penetration_rate = s * ((w.cross(rX)).dot(dc) + rX.dot(xd - fk.tip_velocity));
 
-  // v_rel = G v with G = [−J0 + ρ [n×] J_ω | I | −[d×]] (finger i's columns).
-  const Mat3 Gq = -fk.J0 + g.rho * skew(n) * fk.Jw;
-  const Mat3 Gw = -skew(d);
+  // v_rel = G v with G = [−J0 + ρ [n×] J_ω | I | −[d×]] (finger i's columns),
+  // so a row cᵀ G follows from cᵀ [a×] w = c · (a × w) = (c × a) · w:
+  // cᵀ [n×] J_ω = (c × n)ᵀ J_ω and −cᵀ [d×] = −(c × d)ᵀ.
   const Vec3 cy = -s * rY, cz = s * rZ;  // Eqs. (4)–(5) sign convention
   g.row_y.setZero();
   g.row_z.setZero();
-  g.row_y.segment<3>(qc) = cy.transpose() * Gq;
-  g.row_z.segment<3>(qc) = cz.transpose() * Gq;
-  g.row_y.segment<3>(6) = cy.transpose();
-  g.row_z.segment<3>(6) = cz.transpose();
-  g.row_y.segment<3>(9) = cy.transpose() * Gw;
-  g.row_z.segment<3>(9) = cz.transpose() * Gw;
+  g.row_y.segment<3>(qc) = -fk.J0.transpose() * cy + g.rho * fk.Jw.transpose() * cy.cross(n);
+  g.row_z.segment<3>(qc) = -fk.J0.transpose() * cz + g.rho * fk.Jw.transpose() * cz.cross(n);
+  g.row_y.segment<3>(6) = cy;
+  g.row_z.segment<3>(6) = cz;
+  g.row_y.segment<3>(9) = -cy.cross(d);
+  g.row_z.segment<3>(9) = -cz.cross(d);
 
   // Ȧv: d/dt of c·v_rel with v fixed; ċ = ω × c for c ∈ {c_y, c_z}.
   const Vec3 wt = fk.omega;

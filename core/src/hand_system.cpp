@@ -1,6 +1,5 @@
 #include "torsim/hand_system.hpp"
 
-#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <cmath>
 
@@ -23,6 +22,35 @@ struct InverseMass {
     return r;
   }
 };
+
+/// Solves S x = b for a symmetric positive definite 4×4 S (Cholesky, unrolled).
+Eigen::Vector4d solve_spd4(const Eigen::Matrix4d& S, const Eigen::Vector4d& b) {
+  double L[4][4] = {};
+  for (int j = 0; j < 4; ++j) {
+    double d = S(j, j);
+    for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
+    L[j][j] = std::sqrt(d);
+    const double inv = 1.0 / L[j][j];
+    for (int i = j + 1; i < 4; ++i) {
+      double v = S(i, j);
+      for (int k = 0; k < j; ++k) v -= L[i][k] * L[j][k];
+      L[i][j] = v * inv;
+    }
+  }
+  double y[4];
+  for (int i = 0; i < 4; ++i) {
+    double v = b(i);
+    for (int k = 0; k < i; ++k) v -= L[i][k] * y[k];
+    y[i] = v / L[i][i];
+  }
+  Eigen::Vector4d x;
+  for (int i = 3; i >= 0; --i) {
+    double v = y[i];
+    for (int k = i + 1; k < 4; ++k) v -= L[k][i] * x(k);
+    x(i) = v / L[i][i];
+  }
+  return x;
+}
 
 Mat3 invert_finger_inertia(const Mat3& H) {
   // H = blockdiag(planar 2×2, H33).
@@ -211,9 +239,9 @@ void HandSystem::evaluate(const Eigen::VectorXd& y, Eigen::VectorXd* dy, Sample*
   Minv.rot = Mat3::Identity() / ibar;
   const Eigen::Matrix<double, 12, 4> MiAt = Minv.apply<4>(A.transpose());
   const Vec12 MiQ = Minv.apply<1>(Q);
-  const Eigen::Matrix4d S = A * MiAt;
+  const Eigen::Matrix4d S = A.lazyProduct(MiAt);  // small: coefficient-based, not GEMM
   const Eigen::Vector4d Av = A * v;
-  const Eigen::Vector4d lambda = S.ldlt().solve(A * MiQ + bias + p_.gamma * Av);
+  const Eigen::Vector4d lambda = solve_spd4(S, A * MiQ + bias + p_.gamma * Av);
   const Vec12 vdot = MiQ - MiAt * lambda;
 
   Eigen::VectorXd& d = *dy;

@@ -33,8 +33,9 @@ Mat3 omega_jacobian(const Vec3& q) {
 void finger_kinematics(const HandParams& p, const FingerInertia& in, const Vec3& base,
                        const Vec3& q, const Vec3& qd, FingerKinematics& k) {
   const double l1 = p.link_length[0], L = p.link_length[1] + p.link_length[2];
-  const double a = q(0) + q(1), ad = qd(0) + qd(1);
-  const double c1 = std::cos(q(0)), s1 = std::sin(q(0)), ca = std::cos(a), sa = std::sin(a);
+  const double ad = qd(0) + qd(1);
+  const double c1 = std::cos(q(0)), s1 = std::sin(q(0)), c2 = std::cos(q(1)), s2 = std::sin(q(1));
+  const double ca = c1 * c2 - s1 * s2, sa = s1 * c2 + c1 * s2;  // cos, sin of a = q1 + q2
   k.tip = base + Vec3(l1 * c1 + L * ca, l1 * s1 + L * sa, 0);
   k.J0 << -l1 * s1 - L * sa, -L * sa, 0, l1 * c1 + L * ca, L * ca, 0, 0, 0, 0;
   k.Jw << 0, 0, ca, 0, 0, sa, 1, 1, 0;
@@ -43,7 +44,6 @@ void finger_kinematics(const HandParams& p, const FingerInertia& in, const Vec3&
                     -l1 * s1 * qd(0) * qd(0) - L * sa * ad * ad, 0);
   k.omega = k.Jw * qd;
   k.omega_bias = Vec3(-sa * ad * qd(2), ca * ad * qd(2), 0);
-  const double c2 = std::cos(q(1)), s2 = std::sin(q(1));
   k.H << in.h_a + 2 * in.h_b * c2, in.h_c + in.h_b * c2, 0, in.h_c + in.h_b * c2, in.h_c, 0, 0, 0,
       in.i_axis;
   const double hs = in.h_b * s2;

@@ -11,9 +11,7 @@ Dopri5::Dopri5(const ParamSet& p)
     : dt_max_(p.real("dt_max")),
       dt_min_(p.real("dt_min")),
       dt_(p.real("dt_initial")),
-      controlled_(odeint::default_error_checker<double, odeint::vector_space_algebra,
-                                                odeint::default_operations>(
-          p.real("atol"), p.real("rtol"), 1.0, 1.0)) {}
+      controlled_(Checker(p.real("atol"), p.real("rtol"), 1.0, 1.0), PiAdjuster()) {}
 
 std::vector<ParamSpec> Dopri5::params() {
   return {real_param("rtol", "1", 1e-8, 1e-15, 1, "relative error tolerance per step"),

@@ -2,11 +2,20 @@
 // reuse of the derivative (Boost.Odeint `runge_kutta_dopri5` under
 // `controlled_runge_kutta`). Step accepted when
 //   max_i |err_i| / (atol + rtol |y_i|) ≤ 1   (Odeint's default error checker).
+// The step size follows a PI controller (Gustafsson; Hairer & Wanner, Solving
+// ODEs II, IV.2, as in Hairer's DOPRI5 code): h ← h · 0.9 · err^(−α) · err_prev^β
+// with α = 0.2 − 0.75 β, β = 0.04, the factor in [0.2, 10], and no growth
+// right after a rejection. On this model the step is limited by stability
+// (a mode near 1e4 1/s); the integral controller alone oscillates across the
+// stability boundary and rejects about one step in four, the PI controller
+// damps that.
 // Parameters: rtol [1], atol [state units], dt_initial, dt_max, dt_min [s].
 #pragma once
 
 #include <boost/numeric/odeint.hpp>
 #include <boost/numeric/odeint/external/eigen/eigen.hpp>
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "torsim/integrator.hpp"
@@ -23,7 +32,35 @@ class Dopri5 final : public Integrator {
   using Vector = Eigen::VectorXd;
   using Stepper = boost::numeric::odeint::runge_kutta_dopri5<
       Vector, double, Vector, double, boost::numeric::odeint::vector_space_algebra>;
-  using Controlled = boost::numeric::odeint::controlled_runge_kutta<Stepper>;
+  /// PI step-size control, in Odeint's StepAdjuster interface.
+  class PiAdjuster {
+   public:
+    double decrease_step(double dt, double error, int) {
+      rejected_ = true;
+      return dt * std::max(0.2, 0.9 * std::pow(error, -kAlpha));
+    }
+    double increase_step(double dt, double error, int) {
+      error = std::max(error, 1e-10);
+      double f = 0.9 * std::pow(error, -kAlpha) * std::pow(previous_, kBeta);
+      f = std::clamp(f, 0.2, 10.0);
+      if (rejected_) f = std::min(f, 1.0);
+      rejected_ = false;
+      previous_ = std::max(error, 1e-4);
+      return dt * f;
+    }
+    bool check_step_size_limit(double) { return true; }
+    double get_max_dt() { return 0; }
+
+   private:
+    static constexpr double kBeta = 0.04, kAlpha = 0.2 - 0.75 * kBeta;
+    double previous_ = 1e-4;
+    bool rejected_ = false;
+  };
+  using Checker = boost::numeric::odeint::default_error_checker<
+      double, boost::numeric::odeint::vector_space_algebra,
+      boost::numeric::odeint::default_operations>;
+  using Controlled =
+      boost::numeric::odeint::controlled_runge_kutta<Stepper, Checker, PiAdjuster>;
 
   Outcome do_advance(OdeProblem& p, double& t, Vector& y, double t_end) override;
   void do_restart() override { have_derivative_ = false; }

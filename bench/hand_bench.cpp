@@ -1,0 +1,104 @@
+// Google Benchmark targets: one right-hand-side evaluation, one RK4 step,
+// and the whole 10 s paper run with each integrator, with the accuracy of
+// its final state against a tight-tolerance reference.
+#include <benchmark/benchmark.h>
+
+#include "torsim/config.hpp"
+#include "torsim/registry.hpp"
+#include "torsim/simulation.hpp"
+
+namespace {
+
+using namespace torsim;
+
+const Registry& registry() {
+  static const Registry r;
+  return r;
+}
+
+Simulation paper(const std::vector<std::string>& sets = {}) {
+  std::vector<Override> o;
+  for (const std::string& s : sets) o.push_back(parse_override(s));
+  return build_simulation(
+      load_config(std::string(TORSIM_SOURCE_DIR) + "/configs/paper.yaml", o, registry()),
+      registry());
+}
+
+Eigen::VectorXd moving(const Simulation& sim) {
+  Eigen::VectorXd y = sim.y0;
+  for (int i = 0; i < 12; ++i) y(StateLayout::v + i) = 0.01 * (i + 1) * (i % 2 ? 1 : -1);
+  return y;
+}
+
+void BM_RightHandSide(benchmark::State& st) {
+  Simulation sim = paper();
+  const Eigen::VectorXd y = moving(sim);
+  Eigen::VectorXd dy(sim.hand->size());
+  for (auto _ : st) {
+    sim.hand->derivative(y, dy);
+    benchmark::DoNotOptimize(dy.data());
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_RightHandSide);
+
+class Plain final : public OdeProblem {
+ public:
+  explicit Plain(const HandSystem& h) : h_(h) {}
+  void derivative(double, const Eigen::VectorXd& y, Eigen::VectorXd& dy) override {
+    h_.derivative(y, dy);
+  }
+  Verdict after_step(double, Eigen::VectorXd&) override { return Verdict::Continue; }
+
+ private:
+  const HandSystem& h_;
+};
+
+void BM_Rk4Step(benchmark::State& st) {
+  Simulation sim = paper({"integrator={plugin: rk4, params: {dt: 1.6e-4}}"});
+  Plain p(*sim.hand);
+  Eigen::VectorXd y = moving(sim);
+  double t = 0;
+  for (auto _ : st) {
+    sim.integrator->advance(p, t, y, t + 1.6e-4);
+    benchmark::DoNotOptimize(y.data());
+  }
+}
+BENCHMARK(BM_Rk4Step);
+
+const Eigen::VectorXd& reference() {
+  static const Eigen::VectorXd ref = [] {
+    Simulation sim = paper({"integrator={plugin: dopri5, params: {rtol: 1e-12, atol: 1e-14}}"});
+    return Eigen::VectorXd(run_simulation(sim).final_state.head<StateLayout::base>());
+  }();
+  return ref;
+}
+
+void BM_PaperRun(benchmark::State& st, const std::string& integrator) {
+  reference();
+  RunResult r;
+  for (auto _ : st) {
+    st.PauseTiming();
+    Simulation sim = paper({"integrator=" + integrator});
+    st.ResumeTiming();
+    r = run_simulation(sim);
+  }
+  const Eigen::VectorXd y = r.final_state.head<StateLayout::base>();
+  st.counters["steps"] = static_cast<double>(r.stats.steps);
+  st.counters["rhs_evals"] = static_cast<double>(r.stats.evaluations);
+  st.counters["rel_error"] =
+      (y - reference()).lpNorm<Eigen::Infinity>() / reference().lpNorm<Eigen::Infinity>();
+  st.counters["ok"] = r.status == RunStatus::Ok ? 1 : 0;
+}
+BENCHMARK_CAPTURE(BM_PaperRun, dopri5_rtol1e-6, std::string("{plugin: dopri5, params: {rtol: 1e-6, atol: 1e-8}}"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PaperRun, dopri5_rtol1e-8, std::string("{plugin: dopri5, params: {rtol: 1e-8, atol: 1e-10}}"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PaperRun, rk4_dt1.6e-4, std::string("{plugin: rk4, params: {dt: 1.6e-4}}"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PaperRun, rk4_dt1e-4, std::string("{plugin: rk4, params: {dt: 1e-4}}"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PaperRun, euler_dt2e-5, std::string("{plugin: euler, params: {dt: 2e-5}}"))
+    ->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace
