@@ -25,3 +25,7 @@ add_test(NAME python.run_file_opens
   COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_run_file.py
           $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR}/configs/paper.yaml ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(python.run_file_opens PROPERTIES TIMEOUT 300)
+
+torsim_add_test(lumped_quadratic_test plugins/lumped_quadratic_test.cpp)
+torsim_add_test(strain_torsion_test plugins/strain_torsion_test.cpp)
+torsim_add_test(paper_controller_test plugins/paper_controller_test.cpp)

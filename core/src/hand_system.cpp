@@ -3,6 +3,8 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "torsim/error.hpp"
+
 namespace torsim {
 namespace {
 
@@ -165,7 +167,27 @@ double HandSystem::energy(const Eigen::VectorXd& y) const {
   return s.energy;
 }
 
+void HandSystem::set_model_names(const std::string& normal, const std::string& torsion,
+                                 const std::string& controller) {
+  names_ = {"normal plugin '" + normal + "'", "torsion plugin '" + torsion + "'",
+            "controller plugin '" + controller + "'"};
+}
+
 void HandSystem::evaluate(const Eigen::VectorXd& y, Eigen::VectorXd* dy, Sample* s) const {
+  int stage = -1;  // which model is being called, for the message if it throws
+  try {
+    evaluate_models(y, dy, s, stage);
+  } catch (const std::exception& e) {
+    if (stage < 0) throw;
+    throw PluginError(names_[static_cast<std::size_t>(stage)] + " threw: " + e.what());
+  } catch (...) {
+    if (stage < 0) throw;
+    throw PluginError(names_[static_cast<std::size_t>(stage)] + " threw a non-standard exception");
+  }
+}
+
+void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd* dy, Sample* s,
+                                 int& stage) const {
   const StateLayout& L = layout_;
   const Eigen::Quaterniond quat_raw(y(L.quat), y(L.quat + 1), y(L.quat + 2), y(L.quat + 3));
   const Mat3 R = quat_raw.normalized().toRotationMatrix();
@@ -184,6 +206,7 @@ void HandSystem::evaluate(const Eigen::VectorXd& y, Eigen::VectorXd* dy, Sample*
 
   // Generalized forces F − h on the right-hand side.
   Vec12 Q = Vec12::Zero();
+  stage = 2;
   const Controller::Result cr = controller_->evaluate(sense, setpoint_);  // Eq. (17)
   for (int i = 0; i < 2; ++i) Q.segment<3>(3 * i) = cr.u[i] - fk[i].coriolis;  // Eq. (11)
   Q(8) -= p_.object_mass * p_.gravity;                                          // Eq. (12)
@@ -211,8 +234,10 @@ void HandSystem::evaluate(const Eigen::VectorXd& y, Eigen::VectorXd* dy, Sample*
     const StateIn zn(y.data() + L.normal[i], L.normal_size);
     const StateIn zt(y.data() + L.torsion[i], L.torsion_size);
     double* dyp = dy->data();
+    stage = 0;
     const NormalModel::Result nr =
         normal_->evaluate(c, zn, StateOut(dyp + L.normal[i], L.normal_size));
+    stage = 1;
     const TorsionModel::Result tr =
         torsion_->evaluate(c, zt, StateOut(dyp + L.torsion[i], L.torsion_size));
     force[i] = nr.force + tr.normal_force;
@@ -223,6 +248,8 @@ void HandSystem::evaluate(const Eigen::VectorXd& y, Eigen::VectorXd* dy, Sample*
     contact_energy += nr.energy + tr.energy;
     strain[i] = tr.energy;
   }
+
+  stage = -1;
 
   // Constraint forces with velocity-level stabilization (MODEL.md §4).
   Eigen::Matrix<double, 4, 12> A;

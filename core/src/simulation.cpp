@@ -98,6 +98,7 @@ Simulation build_simulation(const RunConfig& config, const Registry& registry) {
   s.integrator = registry.create_as<Integrator>(PluginKind::Integrator, config.integrator.name,
                                                 config.integrator.params);
   s.hand = std::make_unique<HandSystem>(config.hand, s.normal, s.torsion, s.controller);
+  s.hand->set_model_names(config.normal.name, config.torsion.name, config.controller.name);
 
   const HandParams& p = config.hand;
   std::array<Vec3, 2> q = config.joints;

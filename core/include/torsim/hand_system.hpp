@@ -21,6 +21,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <memory>
+#include <string>
 
 #include "torsim/contact_geometry.hpp"
 #include "torsim/controller.hpp"
@@ -71,6 +72,9 @@ class TORSIM_API HandSystem final {
                      Eigen::VectorXd& y);
 
   void set_setpoint(const Setpoint& sp) { setpoint_ = sp; }
+  /// Names used when a model throws: "<kind> plugin '<name>' threw: ...".
+  void set_model_names(const std::string& normal, const std::string& torsion,
+                       const std::string& controller);
   const Setpoint& setpoint() const { return setpoint_; }
 
   /// dy = f(y). No allocation.
@@ -88,6 +92,8 @@ class TORSIM_API HandSystem final {
 
  private:
   void evaluate(const Eigen::VectorXd& y, Eigen::VectorXd* dy, Sample* s) const;
+  void evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd* dy, Sample* s,
+                       int& stage) const;
 
   HandParams p_;
   FingerInertia inertia_;
@@ -98,6 +104,7 @@ class TORSIM_API HandSystem final {
   std::array<Mat3, 2> Jw0_{Mat3::Zero(), Mat3::Zero()};
   std::array<double, 2> dr0_{0, 0};
   Setpoint setpoint_;
+  std::array<std::string, 3> names_{"normal model", "torsion model", "controller"};
 };
 
 /// The virtual object position and attitude, Eq. (14).

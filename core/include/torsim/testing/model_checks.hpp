@@ -1,0 +1,272 @@
+// A test kit for plugin authors (GoogleTest): one call runs the standard
+// checks on a normal model, a torsion model or a controller.
+//
+//   #include <torsim/testing/model_checks.hpp>
+//   TEST(MyModel, PassesTheTorsimChecks) {
+//     MyModel m(torsim::default_params(MyModel::params()));
+//     EXPECT_TRUE(torsim::testing::check_torsion_model(m));
+//   }
+//
+// What is checked, over a range of penetrations, penetration rates, contact
+// frames, angular velocities and model states (a physically consistent
+// motion: q(t) = q + t q̇, R(t) = exp(t[ω]) R, Δr(t) = Δr + t Δṙ,
+// z(t) = z + t ż):
+//   - every output and every state derivative is finite and written;
+//   - the dissipation is non-negative;
+//   - energy consistency (when `conservative`): the stored energy changes at
+//     the rate the model's forces put into it minus what it dissipates,
+//       normal:  dE/dt = f Δṙ − D
+//       torsion: dE/dt = −(τ_obj·ω + τ_fingerᵀ q̇ − f_n Δṙ) − D
+//       controller: dV/dt = u·q̇ + D (u = −∂V/∂q − damping)
+//     checked by central finite differences of E along the motion.
+// A model that is not energy-consistent by design (the paper's ΔJ_ω torsion)
+// sets conservative = false and still gets the other checks.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <sstream>
+#include <vector>
+
+#include "torsim/controller.hpp"
+#include "torsim/hand.hpp"
+#include "torsim/kinematics.hpp"
+#include "torsim/normal_model.hpp"
+#include "torsim/torsion_model.hpp"
+
+namespace torsim::testing {
+
+struct CheckOptions {
+  double radius = 0.015;  ///< fingertip radius r [m]
+  std::vector<double> penetrations{1e-5, 2e-4, 1.58e-3, 4e-3, 8e-3};  ///< Δr [m]
+  std::vector<double> rates{-0.05, -1e-3, 0.0, 1e-3, 0.05};          ///< Δṙ [m/s]
+  int random_states = 12;         ///< random frames/velocities/states per (Δr, Δṙ)
+  double angular_speed = 3.0;     ///< scale of ω, J_ω q̇ [rad/s]
+  double state_scale = 0.3;       ///< scale of the model's states
+  unsigned seed = 1;
+  double fd_step = 1e-6;          ///< time step of the finite differences [s]
+  double tolerance = 1e-6;        ///< relative tolerance of the energy balance
+  bool conservative = true;       ///< check the energy balance
+};
+
+/// A contact moving with constant velocities, evaluated at time t.
+struct ContactMotion {
+  int finger = 0;
+  double radius = 0.015, dr = 1e-3, dr_rate = 0, dr0 = 1e-3;
+  Vec3 q = Vec3::Zero(), qdot = Vec3::Zero(), q0 = Vec3::Zero();
+  Eigen::Quaterniond R = Eigen::Quaterniond::Identity();
+  Vec3 omega = Vec3::Zero();
+
+  ContactState at(double t) const {
+    ContactState c;
+    c.finger = finger;
+    c.radius = radius;
+    c.penetration = dr + t * dr_rate;
+    c.penetration_rate = dr_rate;
+    c.penetration0 = dr0;
+    const double wn = omega.norm();
+    const Eigen::Quaterniond Rt =
+        wn > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(t * wn, omega / wn)) * R : R;
+    const Mat3 M = Rt.toRotationMatrix();
+    c.normal = M.col(0);
+    c.tangent_y = M.col(1);
+    c.tangent_z = M.col(2);
+    const Vec3 qt = q + t * qdot;
+    c.J_omega = omega_jacobian(qt);
+    c.J_omega0 = omega_jacobian(q0);
+    c.qdot = qdot;
+    c.omega_tip = c.J_omega * qdot;
+    c.omega_object = omega;
+    return c;
+  }
+};
+
+namespace detail {
+
+inline bool finite(const Vec3& v) { return v.allFinite(); }
+
+template <class Model>
+std::vector<double> random_state(const Model& m, std::mt19937& g, double scale) {
+  std::uniform_real_distribution<double> u(-scale, scale);
+  std::vector<double> z(static_cast<std::size_t>(m.state_size()));
+  for (double& v : z) v = u(g);
+  return z;
+}
+
+inline ContactMotion random_motion(std::mt19937& g, const CheckOptions& o, double dr,
+                                   double rate) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  ContactMotion m;
+  m.finger = g() % 2;
+  m.radius = o.radius;
+  m.dr = dr;
+  m.dr_rate = rate;
+  m.dr0 = o.penetrations[g() % o.penetrations.size()];
+  m.q = Vec3(2.1 + 0.5 * u(g), -1.6 + 0.5 * u(g), u(g));
+  m.q0 = Vec3(2.1 + 0.5 * u(g), -1.6 + 0.5 * u(g), 0);
+  m.qdot = o.angular_speed * Vec3(u(g), u(g), u(g));
+  m.R = Eigen::Quaterniond(1, 0.3 * u(g), 0.3 * u(g), 0.3 * u(g)).normalized();
+  m.omega = o.angular_speed * Vec3(u(g), u(g), u(g));
+  return m;
+}
+
+inline std::vector<double> advanced(const std::vector<double>& z, const std::vector<double>& zd,
+                                    double h) {
+  std::vector<double> r(z);
+  for (std::size_t i = 0; i < r.size(); ++i) r[i] += h * zd[i];
+  return r;
+}
+
+inline bool all_finite(const std::vector<double>& v) {
+  for (double x : v)
+    if (!std::isfinite(x)) return false;
+  return true;
+}
+
+}  // namespace detail
+
+/// Runs the standard checks on a normal model.
+inline ::testing::AssertionResult check_normal_model(const NormalModel& m,
+                                                     const CheckOptions& o = {}) {
+  std::mt19937 g(o.seed);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (double dr : o.penetrations) {
+    for (double rate : o.rates) {
+      for (int k = 0; k < std::max(1, o.random_states / 4); ++k) {
+        ContactMotion mo = detail::random_motion(g, o, dr, rate);
+        const std::vector<double> z = detail::random_state(m, g, o.state_scale);
+        std::vector<double> zd(z.size(), nan), scratch(z.size(), nan);
+        const ContactState c = mo.at(0);
+        const NormalModel::Result r = m.evaluate(c, z, zd);
+        std::ostringstream at;
+        at << " at dr = " << dr << " m, rate = " << rate << " m/s";
+        if (!std::isfinite(r.force) || !std::isfinite(r.energy) || !std::isfinite(r.dissipation))
+          return ::testing::AssertionFailure() << "non-finite output" << at.str();
+        if (!detail::all_finite(zd))
+          return ::testing::AssertionFailure() << "state derivative not finite or not written" << at.str();
+        const double scale = std::abs(r.force * rate) + std::abs(r.dissipation) + 1e-12;
+        if (r.dissipation < -1e-12 * scale)
+          return ::testing::AssertionFailure() << "negative dissipation " << r.dissipation << at.str();
+        if (!o.conservative) continue;
+        // Small enough that Δr moves by at most 1e-4 of itself.
+        const double h = std::min(o.fd_step, 1e-4 * dr / std::max(std::abs(rate), 1e-300));
+        const double ep = m.evaluate(mo.at(h), detail::advanced(z, zd, h), scratch).energy;
+        const double em = m.evaluate(mo.at(-h), detail::advanced(z, zd, -h), scratch).energy;
+        const double dEdt = (ep - em) / (2 * h);
+        const double expected = r.force * rate - r.dissipation;
+        // Static consistency: at zero rate, ∂E/∂Δr is the force.
+        if (rate == 0 && z.empty()) {
+          const double hd = 1e-6 * std::max(dr, 1e-6);
+          ContactMotion a = mo, b = mo;
+          a.dr = dr + hd;
+          b.dr = dr - hd;
+          const double dE = (m.evaluate(a.at(0), z, scratch).energy -
+                             m.evaluate(b.at(0), z, scratch).energy) / (2 * hd);
+          if (std::abs(dE - r.force) > o.tolerance * std::max(std::abs(r.force), 1e-9))
+            return ::testing::AssertionFailure()
+                   << "dE/d(dr) = " << dE << " but the force is " << r.force << at.str();
+        }
+        if (std::abs(dEdt - expected) > o.tolerance * scale + 1e-14)
+          return ::testing::AssertionFailure()
+                 << "energy balance: dE/dt = " << dEdt << " but f*rate - D = " << expected << at.str();
+      }
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+/// Runs the standard checks on a torsion model.
+inline ::testing::AssertionResult check_torsion_model(const TorsionModel& m,
+                                                      const CheckOptions& o = {}) {
+  std::mt19937 g(o.seed);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (double dr : o.penetrations) {
+    for (double rate : o.rates) {
+      for (int k = 0; k < o.random_states; ++k) {
+        const ContactMotion mo = detail::random_motion(g, o, dr, rate);
+        const std::vector<double> z = detail::random_state(m, g, o.state_scale);
+        std::vector<double> zd(z.size(), nan), scratch(z.size(), nan);
+        const ContactState c = mo.at(0);
+        const TorsionModel::Result r = m.evaluate(c, z, zd);
+        std::ostringstream at;
+        at << " at dr = " << dr << " m, rate = " << rate << " m/s, sample " << k;
+        if (!detail::finite(r.object_torque) || !detail::finite(r.finger_torque) ||
+            !std::isfinite(r.normal_force) || !std::isfinite(r.energy) ||
+            !std::isfinite(r.dissipation))
+          return ::testing::AssertionFailure() << "non-finite output" << at.str();
+        if (!detail::all_finite(zd))
+          return ::testing::AssertionFailure() << "state derivative not finite or not written" << at.str();
+        const double power = r.object_torque.dot(c.omega_object) +
+                             r.finger_torque.dot(c.qdot) - r.normal_force * rate;
+        const double scale = std::abs(r.object_torque.dot(c.omega_object)) +
+                             std::abs(r.finger_torque.dot(c.qdot)) +
+                             std::abs(r.normal_force * rate) + std::abs(r.dissipation) + 1e-15;
+        if (r.dissipation < -1e-12 * scale)
+          return ::testing::AssertionFailure() << "negative dissipation " << r.dissipation << at.str();
+        if (!o.conservative) continue;
+        // Small enough that Δr moves by at most 1e-4 of itself.
+        const double h = std::min(o.fd_step, 1e-4 * dr / std::max(std::abs(rate), 1e-300));
+        const double ep = m.evaluate(mo.at(h), detail::advanced(z, zd, h), scratch).energy;
+        const double em = m.evaluate(mo.at(-h), detail::advanced(z, zd, -h), scratch).energy;
+        const double dEdt = (ep - em) / (2 * h);
+        if (std::abs(dEdt + power + r.dissipation) > o.tolerance * scale + 1e-14)
+          return ::testing::AssertionFailure()
+                 << "energy balance: dE/dt = " << dEdt << " but -(power of its forces) - D = "
+                 << -power - r.dissipation << at.str();
+      }
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+/// Runs the standard checks on a controller, on the hand of `hand` (joint data only).
+inline ::testing::AssertionResult check_controller(const Controller& ctl, const HandParams& hand,
+                                                   const Setpoint& sp, const CheckOptions& o = {}) {
+  std::mt19937 g(o.seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const FingerInertia in = FingerInertia::from(hand);
+  auto sense = [&](const std::array<Vec3, 2>& q, const std::array<Vec3, 2>& qd) {
+    std::array<FingerSense, 2> s;
+    for (int i = 0; i < 2; ++i) {
+      FingerKinematics k;
+      finger_kinematics(hand, in, hand.base[i], q[i], qd[i], k);
+      s[i] = FingerSense{q[i], qd[i], k.tip, k.tip_velocity, k.J0, k.Jw};
+    }
+    return s;
+  };
+  for (int k = 0; k < o.random_states; ++k) {
+    std::array<Vec3, 2> q{Vec3(2.10 + 0.2 * u(g), -1.63 + 0.2 * u(g), u(g)),
+                          Vec3(1.04 + 0.2 * u(g), 1.63 + 0.2 * u(g), u(g))};
+    std::array<Vec3, 2> qd{Vec3(u(g), u(g), u(g)), Vec3(u(g), u(g), u(g))};
+    const Controller::Result r = ctl.evaluate(sense(q, qd), sp);
+    std::ostringstream at;
+    at << " at sample " << k;
+    if (!detail::finite(r.u[0]) || !detail::finite(r.u[1]) || !std::isfinite(r.potential) ||
+        !std::isfinite(r.dissipation))
+      return ::testing::AssertionFailure() << "non-finite output" << at.str();
+    if (r.dissipation < 0)
+      return ::testing::AssertionFailure() << "negative dissipation " << r.dissipation << at.str();
+    if (!o.conservative) continue;
+    const double h = o.fd_step;
+    std::array<Vec3, 2> qp = q, qm = q;
+    for (int i = 0; i < 2; ++i) {
+      qp[i] += h * qd[i];
+      qm[i] -= h * qd[i];
+    }
+    const double dVdt =
+        (ctl.evaluate(sense(qp, qd), sp).potential - ctl.evaluate(sense(qm, qd), sp).potential) /
+        (2 * h);
+    const double power = r.u[0].dot(qd[0]) + r.u[1].dot(qd[1]);
+    const double scale = std::abs(power) + r.dissipation + std::abs(dVdt) + 1e-15;
+    if (std::abs(dVdt + power + r.dissipation) > o.tolerance * scale)
+      return ::testing::AssertionFailure() << "energy balance: dV/dt = " << dVdt
+                                           << " but -(u.qdot) - D = " << -power - r.dissipation
+                                           << at.str();
+  }
+  return ::testing::AssertionSuccess();
+}
+
+}  // namespace torsim::testing
