@@ -1,11 +1,12 @@
-# torsim_add_plugin(NAME KIND <normal|torsion|controller|integrator> SOURCES ...)
+# torsim_add_plugin(NAME KIND <normal|torsion|controller|integrator> SOURCES ...
+#                   [OUTPUT_DIRECTORY dir] [NO_INSTALL])
 #
 # Builds a torsim plugin: a shared object named torsim-plugin-<kind>-<name>.so
 # with hidden visibility (only the Boost.DLL entry point is exported),
 # linked against torsim::sdk, placed where torsim finds it and installed to
 # <libdir>/torsim/plugins. The in-tree plugins use this very function.
 function(torsim_add_plugin NAME)
-  cmake_parse_arguments(ARG "" "KIND" "SOURCES" ${ARGN})
+  cmake_parse_arguments(ARG "NO_INSTALL" "KIND;OUTPUT_DIRECTORY" "SOURCES" ${ARGN})
   set(kinds normal torsion controller integrator)
   if(NOT ARG_KIND IN_LIST kinds)
     message(FATAL_ERROR "torsim_add_plugin(${NAME}): KIND must be one of ${kinds}")
@@ -26,8 +27,13 @@ function(torsim_add_plugin NAME)
     VISIBILITY_INLINES_HIDDEN ON
     CXX_STANDARD 20
     CXX_STANDARD_REQUIRED ON)
-  if(DEFINED TORSIM_PLUGIN_OUTPUT_DIR)
+  if(ARG_OUTPUT_DIRECTORY)
+    set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${ARG_OUTPUT_DIRECTORY})
+  elseif(DEFINED TORSIM_PLUGIN_OUTPUT_DIR)
     set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${TORSIM_PLUGIN_OUTPUT_DIR})
+  endif()
+  if(ARG_NO_INSTALL)
+    return()
   endif()
   if(DEFINED TORSIM_PLUGIN_INSTALL_DIR)
     set(dest ${TORSIM_PLUGIN_INSTALL_DIR})

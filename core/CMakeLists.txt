@@ -22,6 +22,7 @@ target_include_directories(torsim_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_definitions(torsim_core PUBLIC BOOST_DLL_USE_STD_FS)
+target_compile_features(torsim_core PUBLIC cxx_std_20)
 target_link_libraries(torsim_core
   PUBLIC Eigen3::Eigen Boost::headers ${CMAKE_DL_LIBS}
   PRIVATE yaml-cpp hdf5::hdf5_cpp hdf5::hdf5_hl hdf5::hdf5 torsim_warnings)

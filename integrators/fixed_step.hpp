@@ -17,7 +17,8 @@ template <class Stepper>
 class FixedStep : public Integrator {
  public:
   static std::vector<ParamSpec> params() {
-    return {real_param("dt", "s", 1e-4, 1e-9, 1.0, "fixed step size (shortened to hit output times)")};
+    return {
+        real_param("dt", "s", 1e-4, 1e-9, 1.0, "fixed step size (shortened to hit output times)")};
   }
 
  protected:

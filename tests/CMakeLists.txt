@@ -13,12 +13,18 @@ function(torsim_add_test NAME)
   gtest_discover_tests(${NAME} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
+add_subdirectory(plugins/bad)
+
 torsim_add_test(kinematics_test core/kinematics_test.cpp)
 torsim_add_test(contact_geometry_test core/contact_geometry_test.cpp)
 torsim_add_test(hand_system_test core/hand_system_test.cpp)
 torsim_add_test(config_test core/config_test.cpp)
 torsim_add_test(integrators_test core/integrators_test.cpp)
 torsim_add_test(paper_scenario_test core/paper_scenario_test.cpp)
+torsim_add_test(registry_test core/registry_test.cpp)
+target_compile_definitions(registry_test PRIVATE TORSIM_BAD_PLUGIN_DIR="${TORSIM_BAD_PLUGIN_DIR}"
+                           TORSIM_DUPLICATE_PLUGIN_DIR="${TORSIM_DUPLICATE_PLUGIN_DIR}")
+add_dependencies(registry_test torsim_bad_plugins)
 
 find_program(DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 add_test(NAME python.run_file_opens
@@ -29,3 +35,11 @@ set_tests_properties(python.run_file_opens PROPERTIES TIMEOUT 300)
 torsim_add_test(lumped_quadratic_test plugins/lumped_quadratic_test.cpp)
 torsim_add_test(strain_torsion_test plugins/strain_torsion_test.cpp)
 torsim_add_test(paper_controller_test plugins/paper_controller_test.cpp)
+
+add_test(NAME sdk.out_of_tree_plugin
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cmake_export/run.sh ${PROJECT_BINARY_DIR}
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(sdk.out_of_tree_plugin PROPERTIES TIMEOUT 600)
+
+add_test(NAME python.plugins_json
+  COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_plugins_json.py $<TARGET_FILE:torsim>)

@@ -46,8 +46,7 @@ int cmd_run(const std::vector<std::string>& args) {
   opts.add_options()("help,h", "show this help")(
       "output,o", po::value(&out), "HDF5 file to write (default: results/<config name>.h5)")(
       "set", po::value(&sets)->composing(),
-      "override a config value: --set key.path=value (repeatable)")(
-      "quiet,q", "no progress bar");
+      "override a config value: --set key.path=value (repeatable)")("quiet,q", "no progress bar");
   po::options_description hidden;
   hidden.add_options()("config", po::value(&config));
   po::options_description all;
@@ -58,8 +57,9 @@ int cmd_run(const std::vector<std::string>& args) {
   po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
   po::notify(vm);
   if (vm.count("help")) {
-    std::cout << opts << "\nRuns one simulation of CONFIG (a YAML file, e.g. configs/paper.yaml)"
-                         " and writes it to HDF5.\n";
+    std::cout << opts
+              << "\nRuns one simulation of CONFIG (a YAML file, e.g. configs/paper.yaml)"
+                 " and writes it to HDF5.\n";
     return 0;
   }
   if (config.empty()) {
@@ -83,8 +83,8 @@ int cmd_run(const std::vector<std::string>& args) {
       if (pct == last) return;
       last = pct;
       const int bar = pct / 4;
-      std::fprintf(stderr, "\r  [%.*s%*s] %3d%%  t = %.3f s", bar,
-                   "#########################", 25 - bar, "", pct, t);
+      std::fprintf(stderr, "\r  [%.*s%*s] %3d%%  t = %.3f s", bar, "#########################",
+                   25 - bar, "", pct, t);
       std::fflush(stderr);
     };
   }
@@ -134,7 +134,8 @@ int cmd_plugins(const std::vector<std::string>& args) {
   po::options_description opts("torsim plugins [options]");
   std::string kind;
   opts.add_options()("help,h", "show this help")(
-      "kind", po::value(&kind), "only plugins of this kind: normal, torsion, controller, integrator")(
+      "kind", po::value(&kind),
+      "only plugins of this kind: normal, torsion, controller, integrator")(
       "json", "machine-readable output");
   po::variables_map vm;
   po::store(po::command_line_parser(args).options(opts).run(), vm);
@@ -178,7 +179,8 @@ int cmd_plugins(const std::vector<std::string>& args) {
     } else {
       std::cout << to_string(p.kind) << " " << p.name << " " << p.version << "  " << p.summary
                 << "\n  file: " << p.file << "\n";
-      for (const std::string& c : p.conflicts) std::cout << "  CONFLICT: also provided by " << c << "\n";
+      for (const std::string& c : p.conflicts)
+        std::cout << "  CONFLICT: also provided by " << c << "\n";
       for (const ParamSpec& s : p.params)
         std::cout << "    " << s.name << " (" << to_string(s.type)
                   << (s.unit.empty() ? "" : ", " + s.unit) << ") default "

@@ -71,7 +71,8 @@ class MapReader {
   }
 
   double to_real(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar()) throw ConfigError(where(file_, n) + ": " + full(key) + ": expected a number");
+    if (!n.IsScalar())
+      throw ConfigError(where(file_, n) + ": " + full(key) + ": expected a number");
     try {
       const double v = n.as<double>();
       if (!std::isfinite(v)) throw YAML::Exception(YAML::Mark::null_mark(), "");
@@ -134,8 +135,8 @@ class MapReader {
     if (!n->IsScalar()) fail_key(key, "expected one of {" + join(choices) + "}");
     const std::string v = n->Scalar();
     if (!choices.empty() && std::find(choices.begin(), choices.end(), v) == choices.end())
-      throw ConfigError(where(file_, *n) + ": " + full(key) + ": '" + v +
-                        "' is not one of {" + join(choices) + "}");
+      throw ConfigError(where(file_, *n) + ": " + full(key) + ": '" + v + "' is not one of {" +
+                        join(choices) + "}");
     return v;
   }
 
@@ -245,8 +246,8 @@ PluginChoice read_plugin(MapReader& parent, const std::string& key, PluginKind k
   try {
     p.finish();
   } catch (const ConfigError& e) {
-    throw ConfigError(std::string(e.what()) + "; plugin '" + c.name + "' declares: " +
-                      join(declared));
+    throw ConfigError(std::string(e.what()) + "; plugin '" + c.name +
+                      "' declares: " + join(declared));
   }
   m.finish();
   return c;
@@ -327,7 +328,8 @@ std::vector<std::string> plugin_dirs(const YAML::Node& root, const std::string& 
   std::vector<std::string> dirs;
   const YAML::Node n = root["plugin_path"];
   if (!n) return dirs;
-  if (!n.IsSequence()) throw ConfigError(where(file, n) + ": plugin_path: expected a list of folders");
+  if (!n.IsSequence())
+    throw ConfigError(where(file, n) + ": plugin_path: expected a list of folders");
   const std::filesystem::path base = std::filesystem::path(file).parent_path();
   for (const YAML::Node& d : n) {
     if (!d.IsScalar()) throw ConfigError(where(file, d) + ": plugin_path: expected a folder name");
@@ -405,7 +407,12 @@ RunConfig build(const YAML::Node& root, const std::string& name, const Registry&
         if (e.has("attitude")) s.attitude = e.real("attitude", 0, -10, 10);
         if (e.has("torsion")) s.torsion = e.reals<2>("torsion", {0, 0}, -1e4, 1e4);
         if (e.has("grasp_force")) s.grasp_force = e.real("grasp_force", 0, 0, 1e4);
+        s.ramp = e.real("ramp", 0, 0, 1e6);
+        s.shape = e.word("shape", "linear", {"linear", "min-jerk"});
         e.finish();
+        if (!c.schedule.empty() && c.schedule.back().t + c.schedule.back().ramp > s.t)
+          e.fail(tn, "t: starts before the previous entry's ramp ends (at " +
+                         std::to_string(c.schedule.back().t + c.schedule.back().ramp) + " s)");
         c.schedule.push_back(s);
       }
     }
@@ -450,8 +457,8 @@ RunConfig load_config_text(const std::string& text, const std::string& name,
     const auto loc_end = m.find(": ");
     if (loc_end == std::string::npos) throw;
     const auto key_end = m.find(": ", loc_end + 2);
-    const std::string key = m.substr(loc_end + 2, key_end == std::string::npos ? std::string::npos
-                                                                             : key_end - loc_end - 2);
+    const std::string key = m.substr(
+        loc_end + 2, key_end == std::string::npos ? std::string::npos : key_end - loc_end - 2);
     for (auto it = overrides.rbegin(); it != overrides.rend(); ++it) {
       const std::string& p = it->path;
       if (key == p || key.rfind(p + ".", 0) == 0 || key.rfind(p + "[", 0) == 0)
@@ -483,10 +490,14 @@ void emit_plugin(YAML::Emitter& e, const char* key, const PluginChoice& p) {
   e << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
   for (const auto& [k, v] : p.params.values()) {
     e << YAML::Key << k << YAML::Value;
-    if (const auto* d = std::get_if<double>(&v)) e << *d;
-    else if (const auto* i = std::get_if<std::int64_t>(&v)) e << *i;
-    else if (const auto* b = std::get_if<bool>(&v)) e << *b;
-    else e << std::get<std::string>(v);
+    if (const auto* d = std::get_if<double>(&v))
+      e << *d;
+    else if (const auto* i = std::get_if<std::int64_t>(&v))
+      e << *i;
+    else if (const auto* b = std::get_if<bool>(&v))
+      e << *b;
+    else
+      e << std::get<std::string>(v);
   }
   e << YAML::EndMap << YAML::EndMap;
 }
@@ -505,10 +516,9 @@ std::string to_yaml(const RunConfig& c) {
   e << YAML::Key << "bases" << YAML::Value << YAML::BeginSeq;
   for (const Vec3& b : c.hand.base) emit_vec(e, b.data(), 3);
   e << YAML::EndSeq << YAML::EndMap;
-  e << YAML::Key << "object" << YAML::Value << YAML::BeginMap << YAML::Key << "mass"
-    << YAML::Value << c.hand.object_mass << YAML::Key << "size" << YAML::Value
-    << c.hand.object_size << YAML::Key << "gravity" << YAML::Value << c.hand.gravity
-    << YAML::EndMap;
+  e << YAML::Key << "object" << YAML::Value << YAML::BeginMap << YAML::Key << "mass" << YAML::Value
+    << c.hand.object_mass << YAML::Key << "size" << YAML::Value << c.hand.object_size << YAML::Key
+    << "gravity" << YAML::Value << c.hand.gravity << YAML::EndMap;
   e << YAML::Key << "scenario" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "object_position" << YAML::Value;
   emit_vec(e, c.object_position.data(), 3);
@@ -517,8 +527,10 @@ std::string to_yaml(const RunConfig& c) {
   for (const Vec3& q : c.joints) emit_vec(e, q.data(), 3);
   e << YAML::EndSeq;
   e << YAML::Key << "initial_penetration" << YAML::Value;
-  if (c.initial_penetration) e << *c.initial_penetration;
-  else e << "equilibrium";
+  if (c.initial_penetration)
+    e << *c.initial_penetration;
+  else
+    e << "equilibrium";
   e << YAML::EndMap;
   e << YAML::Key << "task" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "grasp_force" << YAML::Value << c.grasp_force;
@@ -535,6 +547,10 @@ std::string to_yaml(const RunConfig& c) {
       emit_vec(e, s.torsion->data(), 2);
     }
     if (s.grasp_force) e << YAML::Key << "grasp_force" << YAML::Value << *s.grasp_force;
+    if (s.ramp > 0) {
+      e << YAML::Key << "ramp" << YAML::Value << s.ramp;
+      e << YAML::Key << "shape" << YAML::Value << s.shape;
+    }
     e << YAML::EndMap;
   }
   e << YAML::EndSeq << YAML::EndMap;

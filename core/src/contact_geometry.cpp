@@ -2,15 +2,14 @@
 
 namespace torsim {
 
-void contact_geometry(int finger, const HandParams& p, const Mat3& R, const Vec3& x,
-                      const Vec3& xd, const Vec3& w, const FingerKinematics& fk,
-                      ContactGeometry& g) {
+void contact_geometry(int finger, const HandParams& p, const Mat3& R, const Vec3& x, const Vec3& xd,
+                      const Vec3& w, const FingerKinematics& fk, ContactGeometry& g) {
   const double s = finger == 0 ? -1.0 : 1.0;  // (−1)^i with i = finger + 1
   const Vec3 rX = R.col(0), rY = R.col(1), rZ = R.col(2);
   const Vec3 dc = x - fk.tip;
   g.side = s;
   g.penetration = p.tip_radius + p.half_width() + s * rX.dot(dc);  // Eq. (7)
-  g.Y = -rY.dot(dc);                                                // Eq. (2)
+  g.Y = -rY.dot(dc);                                               // Eq. (2)
   g.Z = -rZ.dot(dc);
   g.rho = p.tip_radius - g.penetration;
   const Vec3 n = -s * rX;

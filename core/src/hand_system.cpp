@@ -92,6 +92,7 @@ HandSystem::HandSystem(const HandParams& p, std::shared_ptr<const NormalModel> n
     at += layout_.torsion_size;
   }
   layout_.dissipated = at++;
+  layout_.work = at++;
   layout_.size = at;
 }
 
@@ -207,11 +208,11 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd* dy, 
   // Generalized forces F − h on the right-hand side.
   Vec12 Q = Vec12::Zero();
   stage = 2;
-  const Controller::Result cr = controller_->evaluate(sense, setpoint_);  // Eq. (17)
+  const Controller::Result cr = controller_->evaluate(sense, setpoint_);       // Eq. (17)
   for (int i = 0; i < 2; ++i) Q.segment<3>(3 * i) = cr.u[i] - fk[i].coriolis;  // Eq. (11)
-  Q(8) -= p_.object_mass * p_.gravity;                                          // Eq. (12)
+  Q(8) -= p_.object_mass * p_.gravity;                                         // Eq. (12)
   const double ibar = p_.object_inertia();
-  const Vec3 Iw = ibar * w;  // I = R Ī Rᵀ with Ī = ibar I₃ (cube)
+  const Vec3 Iw = ibar * w;        // I = R Ī Rᵀ with Ī = ibar I₃ (cube)
   Q.segment<3>(9) -= w.cross(Iw);  // Eq. (13)
 
   double dissipation = cr.dissipation, contact_energy = 0;
@@ -279,6 +280,7 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd* dy, 
   d.segment<3>(L.quat + 1) = 0.5 * (quat_raw.w() * w + w.cross(qv));
   d.segment<12>(L.v) = vdot;
   d(L.dissipated) = dissipation;
+  d(L.work) = cr.potential_rate;
 
   if (s == nullptr) return;
   for (int i = 0; i < 2; ++i) {
@@ -306,6 +308,7 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd* dy, 
   s->potential = p_.object_mass * p_.gravity * x.z() + contact_energy + cr.potential;
   s->energy = s->kinetic + s->potential;
   s->dissipated = y(L.dissipated);
+  s->setpoint_work = y(L.work);
   s->dissipation_rate = dissipation;
   s->constraint_residual = Av.norm();
   s->setpoint = setpoint_;

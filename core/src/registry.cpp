@@ -1,16 +1,52 @@
 #include "torsim/registry.hpp"
 
+#include <elf.h>
+
 #include <algorithm>
 #include <boost/dll/runtime_symbol_info.hpp>
 #include <boost/dll/shared_library.hpp>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 namespace torsim {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+/// dlopen() of a truncated ELF file can crash the process (its segments are
+/// mapped past the end of the file). Check the headers against the file size
+/// first; returns an empty string when the file looks whole.
+std::string check_elf(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "cannot open the file";
+  in.seekg(0, std::ios::end);
+  const auto size = static_cast<std::uint64_t>(in.tellg());
+  in.seekg(0);
+  Elf64_Ehdr eh{};
+  if (size < sizeof eh || !in.read(reinterpret_cast<char*>(&eh), sizeof eh))
+    return "not a shared object: the file is too short for an ELF header";
+  if (std::memcmp(eh.e_ident, ELFMAG, SELFMAG) != 0) return "not a shared object: no ELF header";
+  if (eh.e_ident[EI_CLASS] != ELFCLASS64) return "not a 64-bit ELF shared object";
+  if (eh.e_type != ET_DYN) return "an ELF file, but not a shared object";
+  const std::uint64_t sh_end = eh.e_shoff + std::uint64_t(eh.e_shnum) * eh.e_shentsize;
+  if (sh_end > size)
+    return "truncated: the section headers end past the file (" + std::to_string(size) + " bytes)";
+  for (int i = 0; i < eh.e_phnum; ++i) {
+    Elf64_Phdr ph{};
+    in.seekg(static_cast<std::streamoff>(eh.e_phoff + std::uint64_t(i) * eh.e_phentsize));
+    if (!in.read(reinterpret_cast<char*>(&ph), sizeof ph)) return "truncated program headers";
+    if (ph.p_offset + ph.p_filesz > size)
+      return "truncated: a segment ends past the end of the file (" + std::to_string(size) +
+             " bytes)";
+  }
+  return {};
+}
+
+}  // namespace
 
 struct Registry::Library {
   boost::dll::shared_library lib;
@@ -58,6 +94,10 @@ void Registry::load(const std::string& file) {
   if (std::find(seen_.begin(), seen_.end(), path) != seen_.end()) return;
   seen_.push_back(path);
 
+  if (const std::string bad = check_elf(path); !bad.empty()) {
+    failures_.push_back({path, "cannot load the shared object: " + bad});
+    return;
+  }
   auto library = std::make_shared<Library>();
   try {
     library->lib.load(path, boost::dll::load_mode::rtld_now | boost::dll::load_mode::rtld_local);
@@ -84,10 +124,10 @@ void Registry::load(const std::string& file) {
   if (h->api_version != kApiVersion || abi != TORSIM_ABI_TAG ||
       h->manifest_size != sizeof(PluginManifest)) {
     std::ostringstream m;
-    m << "built against another torsim SDK: plugin has API version " << h->api_version
-      << ", ABI '" << abi << "', manifest size " << h->manifest_size << "; this torsim has API version "
-      << kApiVersion << ", ABI '" << TORSIM_ABI_TAG << "', manifest size "
-      << sizeof(PluginManifest) << ". Rebuild the plugin against this SDK.";
+    m << "built against another torsim SDK: plugin has API version " << h->api_version << ", ABI '"
+      << abi << "', manifest size " << h->manifest_size << "; this torsim has API version "
+      << kApiVersion << ", ABI '" << TORSIM_ABI_TAG << "', manifest size " << sizeof(PluginManifest)
+      << ". Rebuild the plugin against this SDK.";
     failures_.push_back({path, m.str()});
     return;
   }

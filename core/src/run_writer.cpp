@@ -82,7 +82,8 @@ class Writer {
   }
   void root_attr(const char* key, double value) {
     H5::Group g = file_.openGroup("/");
-    H5::Attribute a = g.createAttribute(key, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR));
+    H5::Attribute a =
+        g.createAttribute(key, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR));
     a.write(H5::PredType::NATIVE_DOUBLE, &value);
   }
   void root_attr(const char* key, long value) {
@@ -143,8 +144,7 @@ void write_run_file(const std::string& path, const RunResult& r, const RunMetada
     w.coord_labels("quat", {"w", "x", "y", "z"}, "quaternion component");
     w.coord_labels("dir", {"Y", "Z"}, "object-frame tangent direction");
 
-    auto per_finger_joint = [&](const char* name, const char* units, const char* ln,
-                                auto get) {
+    auto per_finger_joint = [&](const char* name, const char* units, const char* ln, auto get) {
       w.variable(name, {"time", "finger", "joint"}, units, ln, [&](std::size_t i) {
         return get(S[i / 6], static_cast<int>((i / 3) % 2))(static_cast<int>(i % 3));
       });
@@ -197,10 +197,10 @@ void write_run_file(const std::string& path, const RunResult& r, const RunMetada
     w.variable("dissipated", {"time"}, "J", "energy dissipated since t = 0",
                [&](std::size_t i) { return S[i].dissipated; });
     w.variable("setpoint_work", {"time"}, "J", "work done by setpoint changes since t = 0",
-               [&](std::size_t i) { return r.setpoint_work[i]; });
+               [&](std::size_t i) { return S[i].setpoint_work; });
     w.variable("audit_residual", {"time"}, "J", "E + dissipated - E(0) - setpoint_work",
                [&](std::size_t i) {
-                 return S[i].energy + S[i].dissipated - r.initial_energy - r.setpoint_work[i];
+                 return S[i].energy + S[i].dissipated - r.initial_energy - S[i].setpoint_work;
                });
     w.variable("constraint_residual", {"time"}, "m/s", "rolling constraint residual |A v|",
                [&](std::size_t i) { return S[i].constraint_residual; });

@@ -44,20 +44,28 @@ Integrator::Outcome Integrator::advance(OdeProblem& problem, double& t, Eigen::V
 
 const char* to_string(PluginKind k) {
   switch (k) {
-    case PluginKind::Normal: return "normal";
-    case PluginKind::Torsion: return "torsion";
-    case PluginKind::Controller: return "controller";
-    case PluginKind::Integrator: return "integrator";
+    case PluginKind::Normal:
+      return "normal";
+    case PluginKind::Torsion:
+      return "torsion";
+    case PluginKind::Controller:
+      return "controller";
+    case PluginKind::Integrator:
+      return "integrator";
   }
   return "?";
 }
 
 const char* to_string(ParamType t) {
   switch (t) {
-    case ParamType::Real: return "real";
-    case ParamType::Integer: return "integer";
-    case ParamType::Boolean: return "boolean";
-    case ParamType::Choice: return "choice";
+    case ParamType::Real:
+      return "real";
+    case ParamType::Integer:
+      return "integer";
+    case ParamType::Boolean:
+      return "boolean";
+    case ParamType::Choice:
+      return "choice";
   }
   return "?";
 }
@@ -116,8 +124,7 @@ std::string num(double v) {
 std::string describe_range(const ParamSpec& s) {
   switch (s.type) {
     case ParamType::Real:
-    case ParamType::Integer:
-    {
+    case ParamType::Integer: {
       std::string r("[");
       r.append(num(s.min)).append(", ").append(num(s.max)).append("]");
       return r;

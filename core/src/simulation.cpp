@@ -1,6 +1,7 @@
 #include "torsim/simulation.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -11,10 +12,14 @@ namespace torsim {
 
 const char* to_string(RunStatus s) {
   switch (s) {
-    case RunStatus::Ok: return "ok";
-    case RunStatus::ContactLost: return "contact_lost";
-    case RunStatus::Diverged: return "diverged";
-    case RunStatus::Failed: return "failed";
+    case RunStatus::Ok:
+      return "ok";
+    case RunStatus::ContactLost:
+      return "contact_lost";
+    case RunStatus::Diverged:
+      return "diverged";
+    case RunStatus::Failed:
+      return "failed";
   }
   return "?";
 }
@@ -43,8 +48,9 @@ double equilibrium_penetration(const NormalModel& m, double r, double f) {
 
 class HandProblem final : public OdeProblem {
  public:
-  explicit HandProblem(const HandSystem& h) : hand_(h) {}
-  void derivative(double, const Eigen::VectorXd& y, Eigen::VectorXd& dy) override {
+  explicit HandProblem(Simulation& sim) : sim_(sim), hand_(*sim.hand) {}
+  void derivative(double t, const Eigen::VectorXd& y, Eigen::VectorXd& dy) override {
+    if (ramping) hand_.set_setpoint(setpoint_at(sim_, t, n_active));
     hand_.derivative(y, dy);
   }
   Verdict after_step(double t, Eigen::VectorXd& y) override {
@@ -57,8 +63,8 @@ class HandProblem final : public OdeProblem {
     for (int i = 0; i < 2; ++i) {
       if (g[i].penetration <= 0) {
         std::ostringstream m;
-        m << "finger " << i + 1 << " lost contact with the object (penetration "
-          << g[i].penetration << " m)";
+        m << "finger " << i + 1 << " lost contact with the object (penetration " << g[i].penetration
+          << " m)";
         stop(RunStatus::ContactLost, t, m.str());
         return Verdict::Stop;
       }
@@ -79,9 +85,12 @@ class HandProblem final : public OdeProblem {
   RunStatus status = RunStatus::Ok;
   double time = 0;
   std::string message;
+  std::size_t n_active = 0;  ///< schedule entries in force in this segment
+  bool ramping = false;      ///< a ramp runs in this segment: setpoints follow t
 
  private:
-  const HandSystem& hand_;
+  Simulation& sim_;
+  HandSystem& hand_;
 };
 
 }  // namespace
@@ -89,8 +98,8 @@ class HandProblem final : public OdeProblem {
 Simulation build_simulation(const RunConfig& config, const Registry& registry) {
   Simulation s;
   s.config = config;
-  s.normal = registry.create_as<NormalModel>(PluginKind::Normal, config.normal.name,
-                                             config.normal.params);
+  s.normal =
+      registry.create_as<NormalModel>(PluginKind::Normal, config.normal.name, config.normal.params);
   s.torsion = registry.create_as<TorsionModel>(PluginKind::Torsion, config.torsion.name,
                                                config.torsion.params);
   s.controller = registry.create_as<Controller>(PluginKind::Controller, config.controller.name,
@@ -132,13 +141,39 @@ Simulation build_simulation(const RunConfig& config, const Registry& registry) {
 }
 
 Setpoint setpoint_at(const Simulation& sim, double t) {
+  return setpoint_at(sim, t, sim.config.schedule.size());
+}
+
+Setpoint setpoint_at(const Simulation& sim, double t, std::size_t n_active) {
   Setpoint sp = sim.initial_setpoint;
-  for (const ScheduleEntry& e : sim.config.schedule) {
+  const auto& sched = sim.config.schedule;
+  for (std::size_t k = 0; k < n_active && k < sched.size(); ++k) {
+    const ScheduleEntry& e = sched[k];
     if (e.t > t) break;
-    if (e.position_offset) sp.position = sim.initial_setpoint.position + *e.position_offset;
-    if (e.attitude) sp.attitude = *e.attitude;
-    if (e.torsion) sp.torsion = *e.torsion;
-    if (e.grasp_force) sp.grasp_force = *e.grasp_force;
+    double s = 1, ds = 0;  // blend factor and its time derivative
+    if (e.ramp > 0) {
+      const double tau = std::clamp((t - e.t) / e.ramp, 0.0, 1.0);
+      if (e.shape == "min-jerk") {
+        s = tau * tau * tau * (10 - 15 * tau + 6 * tau * tau);
+        ds = tau < 1 ? 30 * tau * tau * (1 - tau) * (1 - tau) / e.ramp : 0;
+      } else {
+        s = tau;
+        ds = tau < 1 ? 1 / e.ramp : 0;
+      }
+    }
+    auto blend = [&](double& v, double& rate, double target) {
+      const double from = v;
+      v = from + s * (target - from);
+      rate = ds * (target - from);
+    };
+    if (e.position_offset) {
+      const Vec3 target = sim.initial_setpoint.position + *e.position_offset;
+      for (int a = 0; a < 3; ++a) blend(sp.position(a), sp.position_rate(a), target(a));
+    }
+    if (e.attitude) blend(sp.attitude, sp.attitude_rate, *e.attitude);
+    if (e.torsion)
+      for (int i = 0; i < 2; ++i) blend(sp.torsion[i], sp.torsion_rate[i], (*e.torsion)[i]);
+    if (e.grasp_force) blend(sp.grasp_force, sp.grasp_force_rate, *e.grasp_force);
   }
   return sp;
 }
@@ -148,29 +183,47 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   const RunConfig& c = sim.config;
   HandSystem& hand = *sim.hand;
   Integrator& integ = *sim.integrator;
-  HandProblem problem(hand);
+  HandProblem problem(sim);
   RunResult r;
 
   const long n_out = std::max(1L, std::lround(std::ceil(c.t_end / c.output_dt - 1e-9)));
   r.time.reserve(static_cast<std::size_t>(n_out + 1));
   r.samples.reserve(static_cast<std::size_t>(n_out + 1));
+  // Breakpoints: steps, and the start and end of each ramp.
   std::vector<double> breaks;
-  for (const ScheduleEntry& e : c.schedule)
-    if (e.t > 0 && e.t < c.t_end) breaks.push_back(e.t);
+  for (const ScheduleEntry& e : c.schedule) {
+    for (double b : {e.t, e.t + e.ramp})
+      if (b > 0 && b < c.t_end && (breaks.empty() || b > breaks.back())) breaks.push_back(b);
+  }
+  auto active_at = [&](double t) {
+    std::size_t n = 0;
+    while (n < c.schedule.size() && c.schedule[n].t <= t) ++n;
+    return n;
+  };
+  auto ramping_at = [&](double t, std::size_t n) {
+    for (std::size_t k = 0; k < n; ++k)
+      if (c.schedule[k].ramp > 0 && c.schedule[k].t <= t &&
+          t < c.schedule[k].t + c.schedule[k].ramp)
+        return true;
+    return false;
+  };
 
   Eigen::VectorXd y = sim.y0;
-  double t = 0, work = 0;
-  hand.set_setpoint(setpoint_at(sim, 0));
+  double t = 0;
+  problem.n_active = active_at(0);
+  problem.ramping = ramping_at(0, problem.n_active);
+  hand.set_setpoint(setpoint_at(sim, 0, problem.n_active));
   auto record = [&](double tt) {
+    hand.set_setpoint(setpoint_at(sim, tt, problem.n_active));
     Sample s;
     hand.sample(y, s);
     if (r.samples.empty()) r.initial_energy = s.energy;
     r.time.push_back(tt);
     r.samples.push_back(s);
-    r.setpoint_work.push_back(work);
     r.max_constraint_residual = std::max(r.max_constraint_residual, s.constraint_residual);
     r.max_audit_residual =
-        std::max(r.max_audit_residual, std::abs(s.energy + s.dissipated - r.initial_energy - work));
+        std::max(r.max_audit_residual,
+                 std::abs(s.energy + s.dissipated - r.initial_energy - s.setpoint_work));
   };
   record(0);
 
@@ -187,6 +240,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   };
 
   std::size_t next_break = 0;
+  const int work = hand.layout().work;
   try {
     for (long k = 1; k <= n_out && r.status == RunStatus::Ok; ++k) {
       const double target = std::min(c.t_end, static_cast<double>(k) * c.output_dt);
@@ -199,10 +253,13 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
           break;
         }
         if (!at_break) break;
-        // A setpoint change: the controller's potential jumps; book the jump as work.
+        // A breakpoint: a step makes the controller's potential jump; book it as work.
+        hand.set_setpoint(setpoint_at(sim, goal, problem.n_active));
         const double e_before = hand.energy(y);
-        hand.set_setpoint(setpoint_at(sim, goal));
-        work += hand.energy(y) - e_before;
+        problem.n_active = active_at(goal);
+        problem.ramping = ramping_at(goal, problem.n_active);
+        hand.set_setpoint(setpoint_at(sim, goal, problem.n_active));
+        y(work) += hand.energy(y) - e_before;
         integ.restart();
         ++next_break;
         if (goal == target) break;
@@ -219,8 +276,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   if (r.status == RunStatus::Ok) r.status_time = t;
   r.stats = integ.stats();
   r.final_state = y;
-  r.wall_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;
 }
 

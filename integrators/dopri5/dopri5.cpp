@@ -46,7 +46,8 @@ Integrator::Outcome Dopri5::do_advance(OdeProblem& p, double& t, Vector& y, doub
       dt_ = h_try;
       if (dt_ < dt_min_) {
         std::ostringstream m;
-        m << "dopri5: step size " << dt_ << " s fell below dt_min = " << dt_min_ << " s at t = " << t;
+        m << "dopri5: step size " << dt_ << " s fell below dt_min = " << dt_min_
+          << " s at t = " << t;
         return fail(m.str());
       }
     }

@@ -12,9 +12,9 @@
 // Parameters: rtol [1], atol [state units], dt_initial, dt_max, dt_min [s].
 #pragma once
 
+#include <algorithm>
 #include <boost/numeric/odeint.hpp>
 #include <boost/numeric/odeint/external/eigen/eigen.hpp>
-#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -30,8 +30,9 @@ class Dopri5 final : public Integrator {
 
  private:
   using Vector = Eigen::VectorXd;
-  using Stepper = boost::numeric::odeint::runge_kutta_dopri5<
-      Vector, double, Vector, double, boost::numeric::odeint::vector_space_algebra>;
+  using Stepper =
+      boost::numeric::odeint::runge_kutta_dopri5<Vector, double, Vector, double,
+                                                 boost::numeric::odeint::vector_space_algebra>;
   /// PI step-size control, in Odeint's StepAdjuster interface.
   class PiAdjuster {
    public:
@@ -56,11 +57,11 @@ class Dopri5 final : public Integrator {
     double previous_ = 1e-4;
     bool rejected_ = false;
   };
-  using Checker = boost::numeric::odeint::default_error_checker<
-      double, boost::numeric::odeint::vector_space_algebra,
-      boost::numeric::odeint::default_operations>;
-  using Controlled =
-      boost::numeric::odeint::controlled_runge_kutta<Stepper, Checker, PiAdjuster>;
+  using Checker =
+      boost::numeric::odeint::default_error_checker<double,
+                                                    boost::numeric::odeint::vector_space_algebra,
+                                                    boost::numeric::odeint::default_operations>;
+  using Controlled = boost::numeric::odeint::controlled_runge_kutta<Stepper, Checker, PiAdjuster>;
 
   Outcome do_advance(OdeProblem& p, double& t, Vector& y, double t_end) override;
   void do_restart() override { have_derivative_ = false; }

@@ -8,7 +8,8 @@
 namespace torsim::integrators {
 
 class Euler final
-    : public FixedStep<odeint::euler<Vector, double, Vector, double, odeint::vector_space_algebra>> {
+    : public FixedStep<
+          odeint::euler<Vector, double, Vector, double, odeint::vector_space_algebra>> {
  public:
   explicit Euler(const ParamSet& p) : FixedStep(p) {}
 };

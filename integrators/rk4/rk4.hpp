@@ -8,8 +8,9 @@
 
 namespace torsim::integrators {
 
-class Rk4 final : public FixedStep<odeint::runge_kutta4<Vector, double, Vector, double,
-                                                         odeint::vector_space_algebra>> {
+class Rk4 final
+    : public FixedStep<
+          odeint::runge_kutta4<Vector, double, Vector, double, odeint::vector_space_algebra>> {
  public:
   explicit Rk4(const ParamSet& p) : FixedStep(p) {}
 };

@@ -90,7 +90,8 @@ TEST(Config, WrongTypeOfPluginParameter) {
   const std::string t = replace(paper_text(), "k_omega_scaling: area-scaled", "k_omega_scaling: 3");
   const std::string m = error_of(t);
   expect_contains(m, "bad.yaml:" + std::to_string(line_of(t, "k_omega_scaling: 3")) + ":");
-  expect_contains(m, "contact.torsion.params.k_omega_scaling: '3' is not one of {area-scaled, literal}");
+  expect_contains(
+      m, "contact.torsion.params.k_omega_scaling: '3' is not one of {area-scaled, literal}");
 }
 
 TEST(Config, OutOfRangeValueGivesTheValidRange) {
@@ -120,10 +121,9 @@ TEST(Config, ScheduleTimesMustIncrease) {
 }
 
 TEST(Config, SetOverridesAnyValue) {
-  const RunConfig c = test::load(
-      "configs/paper.yaml",
-      {"contact.torsion.params.k_omega=250", "task.schedule.1.t=2.5", "hand.bases=[[0,0,0],[0.2,0,0]]",
-       "integrator={plugin: rk4}"});
+  const RunConfig c = test::load("configs/paper.yaml",
+                                 {"contact.torsion.params.k_omega=250", "task.schedule.1.t=2.5",
+                                  "hand.bases=[[0,0,0],[0.2,0,0]]", "integrator={plugin: rk4}"});
   EXPECT_DOUBLE_EQ(c.torsion.params.real("k_omega"), 250);
   EXPECT_DOUBLE_EQ(c.schedule[1].t, 2.5);
   EXPECT_DOUBLE_EQ(c.hand.base[1].x(), 0.2);
@@ -137,8 +137,9 @@ TEST(Config, SetOfAnUnknownKeyIsAnError) {
   expect_contains(error_of(paper_text(), {"no_equals_sign"}), "expected key.path=value");
   expect_contains(error_of(paper_text(), {"task.schedule.9.t=1"}), "past the end");
   // A value set on the command line is located as such, not by a line of the file.
-  expect_contains(error_of(paper_text(), {"integrator.params.rtol=0"}),
-                  "bad.yaml (--set integrator.params.rtol=0): integrator.params.rtol: value 0 is out of range");
+  expect_contains(
+      error_of(paper_text(), {"integrator.params.rtol=0"}),
+      "bad.yaml (--set integrator.params.rtol=0): integrator.params.rtol: value 0 is out of range");
   // Switching plugin keeps the old plugin's parameters: they must fit the new one.
   expect_contains(error_of(paper_text(), {"integrator.plugin=rk4"}),
                   "integrator.params.rtol: unknown key");

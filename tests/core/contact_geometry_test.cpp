@@ -87,8 +87,10 @@ TEST_P(ContactGeometryTest, EveryPfaffianEntryIsTheNoSlipVelocity) {
     for (int k = 0; k < 12; ++k) {
       const Vec12 e = Vec12::Unit(k);
       const Vec3 vr = relative_material_velocity(i, e);
-      EXPECT_NEAR(g[i].row_y(k), -g[i].side * R.col(1).dot(vr), 1e-7) << "finger " << i + 1 << " col " << k;
-      EXPECT_NEAR(g[i].row_z(k), g[i].side * R.col(2).dot(vr), 1e-7) << "finger " << i + 1 << " col " << k;
+      EXPECT_NEAR(g[i].row_y(k), -g[i].side * R.col(1).dot(vr), 1e-7)
+          << "finger " << i + 1 << " col " << k;
+      EXPECT_NEAR(g[i].row_z(k), g[i].side * R.col(2).dot(vr), 1e-7)
+          << "finger " << i + 1 << " col " << k;
     }
   }
 }
@@ -138,8 +140,8 @@ TEST_P(ContactGeometryTest, AdotVMatchesFiniteDifferenceAlongTheMotion) {
   sim_.hand->constraints(yp, Ap, b2);
   sim_.hand->constraints(ym, Am, b2);
   const Eigen::Vector4d fd = (Ap * v - Am * v) / (2 * h);
-  EXPECT_LT((bias - fd).norm(), 1e-7 * std::max(1.0, fd.norm())) << bias.transpose() << " vs "
-                                                                  << fd.transpose();
+  EXPECT_LT((bias - fd).norm(), 1e-7 * std::max(1.0, fd.norm()))
+      << bias.transpose() << " vs " << fd.transpose();
 }
 
 INSTANTIATE_TEST_SUITE_P(RandomStates, ContactGeometryTest, ::testing::Range(1u, 6u));

@@ -32,8 +32,7 @@ Eigen::VectorXd consistent_moving_state(const Simulation& sim, unsigned seed, do
   Eigen::Vector4d b;
   sim.hand->constraints(y, A, b);
   const Eigen::Matrix<double, 12, 12> P =
-      Eigen::Matrix<double, 12, 12>::Identity() -
-      A.transpose() * (A * A.transpose()).inverse() * A;
+      Eigen::Matrix<double, 12, 12>::Identity() - A.transpose() * (A * A.transpose()).inverse() * A;
   y.segment<12>(StateLayout::v) = P * y.segment<12>(StateLayout::v);
   y(sim.hand->layout().dissipated) = 0;
   return y;
@@ -44,9 +43,9 @@ RunResult run_from(Simulation& sim, const Eigen::VectorXd& y0) {
   return run_simulation(sim);
 }
 
-const std::vector<std::string> kPassive = {
-    "task.schedule=[]", "t_end=1.0", "integrator.params.rtol=1e-11",
-    "integrator.params.atol=1e-13", "output.dt=0.01"};
+const std::vector<std::string> kPassive = {"task.schedule=[]", "t_end=1.0",
+                                           "integrator.params.rtol=1e-11",
+                                           "integrator.params.atol=1e-13", "output.dt=0.01"};
 
 TEST(EnergyAudit, ConsistentTorsionClosesTheBalanceUnderPassiveControl) {
   // Constant setpoints: the controller is a potential plus damping, so
@@ -103,7 +102,8 @@ TEST(Constraints, StabilizationDrivesAViolationToZeroAtRateGamma) {
   sim.hand->derivative(y, dy);
   // d/dt (A v) = Ȧv + A v̇ must equal −γ A v.
   const Eigen::Vector4d rate = b + A * dy.segment<12>(StateLayout::v);
-  EXPECT_LT((rate + sim.hand->params().gamma * Av).norm(), 1e-9 * Av.norm() * sim.hand->params().gamma);
+  EXPECT_LT((rate + sim.hand->params().gamma * Av).norm(),
+            1e-9 * Av.norm() * sim.hand->params().gamma);
 }
 
 TEST(RightHandSide, DoesNotAllocate) {
@@ -122,6 +122,38 @@ TEST(RightHandSide, DoesNotAllocate) {
   g_counting = false;
   EXPECT_GT(g_allocations, 0);
   EXPECT_EQ(probe.size(), 1000);
+}
+
+}  // namespace
+}  // namespace torsim
+
+namespace torsim {
+namespace {
+
+TEST(EnergyAudit, RampedSetpointsBookTheirWorkAndTheBalanceCloses) {
+  Simulation sim = test::simulation(
+      "configs/paper-ramps.yaml", {"contact.torsion.plugin=paper-consistent", "t_end=6.0",
+                                   "integrator.params.rtol=1e-10", "integrator.params.atol=1e-12"});
+  const RunResult r = run_simulation(sim);
+  ASSERT_EQ(r.status, RunStatus::Ok) << r.status_message;
+  EXPECT_GT(std::abs(r.samples.back().setpoint_work), 1e-3 * r.initial_energy);
+  EXPECT_LT(r.max_audit_residual, 1e-6 * r.initial_energy);
+}
+
+TEST(Schedule, RampRatesAreTheTimeDerivativeOfTheSetpoints) {
+  const Simulation sim = test::simulation("configs/paper-ramps.yaml");
+  for (double t : {1.02, 1.05, 3.07, 5.01, 7.09}) {
+    const Setpoint s = setpoint_at(sim, t);
+    const double h = 1e-7;
+    const Setpoint a = setpoint_at(sim, t + h), b = setpoint_at(sim, t - h);
+    EXPECT_LT((s.position_rate - (a.position - b.position) / (2 * h)).norm(), 1e-6) << t;
+    EXPECT_NEAR(s.attitude_rate, (a.attitude - b.attitude) / (2 * h), 1e-6) << t;
+    EXPECT_NEAR(s.torsion_rate[0], (a.torsion[0] - b.torsion[0]) / (2 * h), 1e-6) << t;
+  }
+  // After the ramp the new values hold; before it, the old ones.
+  EXPECT_NEAR(setpoint_at(sim, 3.1).attitude, 0.1, 1e-15);
+  EXPECT_NEAR(setpoint_at(sim, 2.99).attitude, 0.0, 1e-15);
+  EXPECT_EQ(setpoint_at(sim, 3.2).attitude_rate, 0.0);
 }
 
 }  // namespace

@@ -29,7 +29,9 @@ Mat3 tip_rotation(const Vec3& q) {
       .toRotationMatrix();
 }
 
-Vec3 vee(const Mat3& W) { return Vec3(W(2, 1) - W(1, 2), W(0, 2) - W(2, 0), W(1, 0) - W(0, 1)) / 2; }
+Vec3 vee(const Mat3& W) {
+  return Vec3(W(2, 1) - W(1, 2), W(0, 2) - W(2, 0), W(1, 0) - W(0, 1)) / 2;
+}
 
 class KinematicsTest : public ::testing::TestWithParam<unsigned> {};
 
@@ -100,8 +102,9 @@ TEST_P(KinematicsTest, CoriolisIsHdotQdotMinusHalfEnergyGradient) {
   Vec3 grad;
   for (int j = 0; j < 3; ++j) {
     const Vec3 dq = h * Vec3::Unit(j);
-    grad(j) = (finger_kinetic_energy(kin(q + dq, qd), qd) -
-               finger_kinetic_energy(kin(q - dq, qd), qd)) / (2 * h);
+    grad(j) =
+        (finger_kinetic_energy(kin(q + dq, qd), qd) - finger_kinetic_energy(kin(q - dq, qd), qd)) /
+        (2 * h);
   }
   EXPECT_LT((kin(q, qd).coriolis - (Hdot_qd - grad)).norm(), 1e-8);
 }

@@ -92,8 +92,8 @@ TEST(PaperScenario, LiteralStiffnessRunsAndLocksTheFingertips) {
 }
 
 TEST(ContactLoss, ReleasingTheGraspLetsTheCubeFallAndIsRecorded) {
-  Simulation sim = test::simulation(
-      "configs/paper.yaml", {"task.schedule=[{t: 0.2, grasp_force: 0.0}]", "t_end=3.0"});
+  Simulation sim = test::simulation("configs/paper.yaml",
+                                    {"task.schedule=[{t: 0.2, grasp_force: 0.0}]", "t_end=3.0"});
   const RunResult r = run_simulation(sim);
   EXPECT_EQ(r.status, RunStatus::ContactLost);
   EXPECT_GT(r.status_time, 0.2);

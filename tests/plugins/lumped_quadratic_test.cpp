@@ -14,7 +14,9 @@ std::shared_ptr<NormalModel> model() {
       default_params(test::registry().find(PluginKind::Normal, "lumped-quadratic").params));
 }
 
-TEST(LumpedQuadratic, PassesThePluginTestKit) { EXPECT_TRUE(testing::check_normal_model(*model())); }
+TEST(LumpedQuadratic, PassesThePluginTestKit) {
+  EXPECT_TRUE(testing::check_normal_model(*model()));
+}
 
 TEST(LumpedQuadratic, IsEquationEightWithTheAreaDependentViscosity) {
   ContactState c;

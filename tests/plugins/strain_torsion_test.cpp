@@ -18,7 +18,8 @@ std::shared_ptr<TorsionModel> model(const std::string& name,
 TEST(PaperConsistentTorsion, PassesThePluginTestKit) {
   EXPECT_TRUE(testing::check_torsion_model(*model("paper-consistent")));
   EXPECT_TRUE(testing::check_torsion_model(*model("paper-consistent", {{"area", "follow"}})));
-  EXPECT_TRUE(testing::check_torsion_model(*model("paper-consistent", {{"k_omega_scaling", "literal"}})));
+  EXPECT_TRUE(
+      testing::check_torsion_model(*model("paper-consistent", {{"k_omega_scaling", "literal"}})));
 }
 
 TEST(PaperTorsion, PassesTheKitsNonEnergyChecks) {

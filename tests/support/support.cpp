@@ -9,7 +9,9 @@ const Registry& registry() {
   return reg;
 }
 
-std::string source_path(const std::string& rel) { return std::string(TORSIM_SOURCE_DIR) + "/" + rel; }
+std::string source_path(const std::string& rel) {
+  return std::string(TORSIM_SOURCE_DIR) + "/" + rel;
+}
 
 RunConfig load(const std::string& rel, const std::vector<std::string>& overrides) {
   std::vector<Override> o;

@@ -30,17 +30,19 @@ struct PluginChoice {
   std::string name;
   PluginKind kind = PluginKind::Normal;
   std::string version;
-  ParamSet params;                 ///< every declared parameter, defaults filled in
+  ParamSet params;  ///< every declared parameter, defaults filled in
   std::vector<ParamSpec> specs;
 };
 
 /// One change of the setpoints at time t; fields left out keep their value.
 struct ScheduleEntry {
   double t = 0;
-  std::optional<Vec3> position_offset;  ///< x_d − x̃(0) [m]
-  std::optional<double> attitude;       ///< θ_d [rad]
+  std::optional<Vec3> position_offset;           ///< x_d − x̃(0) [m]
+  std::optional<double> attitude;                ///< θ_d [rad]
   std::optional<std::array<double, 2>> torsion;  ///< q_13d, q_23d [rad]
-  std::optional<double> grasp_force;    ///< f_d [N]
+  std::optional<double> grasp_force;             ///< f_d [N]
+  double ramp = 0;               ///< 0: a step; > 0: reach the new values over this time [s]
+  std::string shape = "linear";  ///< ramp shape: linear | min-jerk
 };
 
 struct RunConfig {

@@ -8,14 +8,14 @@
 namespace torsim {
 
 struct ContactState {
-  int finger = 0;               ///< 0 for finger 1 (−X face), 1 for finger 2 (+X face)
-  double radius = 0;            ///< r, undeformed fingertip radius [m]
-  double penetration = 0;       ///< Δr_i, eq. (7), > 0 in contact [m]
-  double penetration_rate = 0;  ///< dΔr_i/dt [m/s]
-  double penetration0 = 0;      ///< Δr_i at t = 0 [m]
-  Vec3 normal = Vec3::UnitX();  ///< r_X, the object's X axis [1]
-  Vec3 tangent_y = Vec3::UnitY();  ///< r_Y [1]
-  Vec3 tangent_z = Vec3::UnitZ();  ///< r_Z [1]
+  int finger = 0;                    ///< 0 for finger 1 (−X face), 1 for finger 2 (+X face)
+  double radius = 0;                 ///< r, undeformed fingertip radius [m]
+  double penetration = 0;            ///< Δr_i, eq. (7), > 0 in contact [m]
+  double penetration_rate = 0;       ///< dΔr_i/dt [m/s]
+  double penetration0 = 0;           ///< Δr_i at t = 0 [m]
+  Vec3 normal = Vec3::UnitX();       ///< r_X, the object's X axis [1]
+  Vec3 tangent_y = Vec3::UnitY();    ///< r_Y [1]
+  Vec3 tangent_z = Vec3::UnitZ();    ///< r_Z [1]
   Vec3 omega_object = Vec3::Zero();  ///< ω, object angular velocity [rad/s]
   Vec3 omega_tip = Vec3::Zero();     ///< J_ωi q̇_i, fingertip angular velocity [rad/s]
   Vec3 qdot = Vec3::Zero();          ///< q̇_i, the finger's joint velocities [rad/s]
@@ -23,7 +23,9 @@ struct ContactState {
   Mat3 J_omega0 = Mat3::Zero();      ///< J_ωi(q_i(0)) [1]
 
   /// The contact area π(2 r Δr − Δr²) of a sphere of radius r cut at depth Δr [m²].
-  static double area(double r, double dr) { return 3.14159265358979323846 * (2 * r * dr - dr * dr); }
+  static double area(double r, double dr) {
+    return 3.14159265358979323846 * (2 * r * dr - dr * dr);
+  }
 };
 
 }  // namespace torsim

@@ -21,13 +21,13 @@
 namespace torsim {
 
 struct ContactGeometry {
-  double side = 0;            ///< s_i = (−1)^i
-  double penetration = 0;     ///< Δr_i [m]
-  double penetration_rate = 0;  ///< dΔr_i/dt [m/s]
-  double rho = 0;             ///< ρ_i = r − Δr_i [m]
-  double Y = 0, Z = 0;        ///< Eq. (2) [m]
-  Vec3 point = Vec3::Zero();  ///< p_i [m]
-  RowVec12 row_y, row_z;      ///< Pfaffian rows over v = (q̇_1, q̇_2, ẋ, ω)
+  double side = 0;                ///< s_i = (−1)^i
+  double penetration = 0;         ///< Δr_i [m]
+  double penetration_rate = 0;    ///< dΔr_i/dt [m/s]
+  double rho = 0;                 ///< ρ_i = r − Δr_i [m]
+  double Y = 0, Z = 0;            ///< Eq. (2) [m]
+  Vec3 point = Vec3::Zero();      ///< p_i [m]
+  RowVec12 row_y, row_z;          ///< Pfaffian rows over v = (q̇_1, q̇_2, ẋ, ω)
   double bias_y = 0, bias_z = 0;  ///< (Ȧ v) for each row [m/s²]
   RowVec12 grad_penetration;  ///< ∂Δr_i/∂(q_1, q_2, x, θ), so that Δṙ_i = grad · v [1 or m]
 };

@@ -7,8 +7,10 @@
 // damping dissipates.
 //
 // An implementation must provide do_evaluate(); u must be −∂V/∂q plus a
-// dissipative term whose power is −dissipation, for the energy audit to
-// close with a passive controller.
+// dissipative term whose power is −dissipation, and potential_rate the
+// explicit change of V as the setpoints move (Σ ∂V/∂setpoint · rate), for
+// the energy audit to close: the core books ∫ potential_rate dt (and the
+// jump of V at a setpoint step) as work done on the system.
 #pragma once
 
 #include <array>
@@ -28,20 +30,25 @@ struct FingerSense {
   Mat3 J_omega = Mat3::Zero();       ///< J_ωi [1]
 };
 
-/// The task's setpoints at one instant.
+/// The task's setpoints at one instant, and how fast they move (ramps).
 struct Setpoint {
-  Vec3 position = Vec3::Zero();       ///< x_d [m]
-  double attitude = 0;                ///< θ_d [rad]
-  std::array<double, 2> torsion{};    ///< q_13d, q_23d [rad]
-  double grasp_force = 0;             ///< f_d [N]
+  Vec3 position = Vec3::Zero();          ///< x_d [m]
+  double attitude = 0;                   ///< θ_d [rad]
+  std::array<double, 2> torsion{};       ///< q_13d, q_23d [rad]
+  double grasp_force = 0;                ///< f_d [N]
+  Vec3 position_rate = Vec3::Zero();     ///< dx_d/dt [m/s]
+  double attitude_rate = 0;              ///< dθ_d/dt [rad/s]
+  std::array<double, 2> torsion_rate{};  ///< dq_i3d/dt [rad/s]
+  double grasp_force_rate = 0;           ///< df_d/dt [N/s]
 };
 
 class TORSIM_API Controller : public PluginObject {
  public:
   struct Result {
     std::array<Vec3, 2> u{Vec3::Zero(), Vec3::Zero()};  ///< joint torques [N·m]
-    double potential = 0;    ///< controller potential energy [J]
-    double dissipation = 0;  ///< power absorbed by its damping [W], ≥ 0
+    double potential = 0;                               ///< controller potential energy [J]
+    double dissipation = 0;     ///< power absorbed by its damping [W], ≥ 0
+    double potential_rate = 0;  ///< ∂V/∂t through the moving setpoints [W]
   };
   /// Must not allocate: it is called in the right-hand side.
   Result evaluate(const std::array<FingerSense, 2>& fingers, const Setpoint& sp) const {

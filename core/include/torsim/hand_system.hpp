@@ -12,9 +12,10 @@
 // State vector (the integrator sees one flat vector; the core lays it out):
 //   [q_1 q_2 (6) | x (3) | quat (4) | q̇_1 q̇_2 (6) | ẋ (3) | ω (3) |
 //    normal-model states (per contact) | torsion-model states (per contact) |
-//    dissipated energy (1)]
-// The last entry integrates the total dissipation rate, so the energy audit
-// E(t) + dissipated(t) = E(0) can be checked from the state alone.
+//    dissipated energy (1) | setpoint work (1)]
+// The last two entries integrate the total dissipation rate and the work the
+// moving setpoints do on the controller's potential, so the energy audit
+// E(t) + dissipated(t) − work(t) = E(0) can be checked from the state alone.
 #pragma once
 
 #include <Eigen/Core>
@@ -38,6 +39,7 @@ struct StateLayout {
   std::array<int, 2> normal{}, torsion{};  ///< offsets of each contact's model states
   int normal_size = 0, torsion_size = 0;   ///< states per contact
   int dissipated = 0;                      ///< offset of the dissipation integral
+  int work = 0;                            ///< offset of the setpoint-work integral
   int size = 0;
 };
 
@@ -50,7 +52,7 @@ struct Sample {
   double virtual_attitude = 0;
   std::array<double, 2> penetration{}, normal_force{}, strain_energy{}, strain_norm{};
   Eigen::Vector4d lambda;  ///< (λ_Y1, λ_Z1, λ_Y2, λ_Z2) [N]
-  double kinetic = 0, potential = 0, energy = 0, dissipated = 0;
+  double kinetic = 0, potential = 0, energy = 0, dissipated = 0, setpoint_work = 0;
   double dissipation_rate = 0;
   double constraint_residual = 0;  ///< ‖A v‖ [m/s]
   Setpoint setpoint;
@@ -92,8 +94,7 @@ class TORSIM_API HandSystem final {
 
  private:
   void evaluate(const Eigen::VectorXd& y, Eigen::VectorXd* dy, Sample* s) const;
-  void evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd* dy, Sample* s,
-                       int& stage) const;
+  void evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd* dy, Sample* s, int& stage) const;
 
   HandParams p_;
   FingerInertia inertia_;
@@ -108,7 +109,9 @@ class TORSIM_API HandSystem final {
 };
 
 /// The virtual object position and attitude, Eq. (14).
-inline Vec3 virtual_position(const Vec3& tip1, const Vec3& tip2) { return 0.5 * (tip1 + tip2); }
+inline Vec3 virtual_position(const Vec3& tip1, const Vec3& tip2) {
+  return 0.5 * (tip1 + tip2);
+}
 TORSIM_API double virtual_attitude(const Vec3& tip1, const Vec3& tip2);
 
 }  // namespace torsim

@@ -61,8 +61,7 @@ class TORSIM_API Integrator : public PluginObject {
   }
 
  private:
-  virtual Outcome do_advance(OdeProblem& problem, double& t, Eigen::VectorXd& y,
-                             double t_end) = 0;
+  virtual Outcome do_advance(OdeProblem& problem, double& t, Eigen::VectorXd& y, double t_end) = 0;
   virtual void do_restart() {}
   Stats stats_;
   std::string failure_;

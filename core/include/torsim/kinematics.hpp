@@ -16,21 +16,22 @@
 namespace torsim {
 
 struct FingerInertia {
-  double h_a = 0, h_b = 0, h_c = 0;  ///< H11 = h_a + 2 h_b cos q2, H12 = h_c + h_b cos q2, H22 = h_c
-  double i_axis = 0;                 ///< H33 [kg·m²]
+  double h_a = 0, h_b = 0,
+         h_c = 0;     ///< H11 = h_a + 2 h_b cos q2, H12 = h_c + h_b cos q2, H22 = h_c
+  double i_axis = 0;  ///< H33 [kg·m²]
   static FingerInertia from(const HandParams& p);
 };
 
 struct FingerKinematics {
-  Vec3 tip;            ///< x_0i [m]
-  Vec3 tip_velocity;   ///< ẋ_0i = J_0i q̇_i [m/s]
-  Vec3 tip_bias;       ///< J̇_0i q̇_i [m/s²]
-  Vec3 omega;          ///< J_ωi q̇_i [rad/s]
-  Vec3 omega_bias;     ///< J̇_ωi q̇_i [rad/s²]
-  Mat3 J0;             ///< ∂x_0i/∂q_i [m]
-  Mat3 Jw;             ///< J_ωi [1]
-  Mat3 H;              ///< joint-space inertia [kg·m²]
-  Vec3 coriolis;       ///< (½Ḣ + S) q̇ [N·m]
+  Vec3 tip;           ///< x_0i [m]
+  Vec3 tip_velocity;  ///< ẋ_0i = J_0i q̇_i [m/s]
+  Vec3 tip_bias;      ///< J̇_0i q̇_i [m/s²]
+  Vec3 omega;         ///< J_ωi q̇_i [rad/s]
+  Vec3 omega_bias;    ///< J̇_ωi q̇_i [rad/s²]
+  Mat3 J0;            ///< ∂x_0i/∂q_i [m]
+  Mat3 Jw;            ///< J_ωi [1]
+  Mat3 H;             ///< joint-space inertia [kg·m²]
+  Vec3 coriolis;      ///< (½Ḣ + S) q̇ [N·m]
 };
 
 /// J_ωi(q) = [[0, 0, cos a], [0, 0, sin a], [1, 1, 0]].

@@ -28,7 +28,7 @@ struct ParamSpec {
   ParamValue default_value;
   double min = -std::numeric_limits<double>::infinity();  ///< inclusive
   double max = std::numeric_limits<double>::infinity();   ///< inclusive
-  std::vector<std::string> choices;                      ///< for Choice
+  std::vector<std::string> choices;                       ///< for Choice
   std::string doc;
 };
 

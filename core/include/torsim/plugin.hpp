@@ -34,9 +34,9 @@
 #define TORSIM_DETAIL_STR2(x) #x
 #define TORSIM_DETAIL_STR(x) TORSIM_DETAIL_STR2(x)
 /// Compiler, standard library and language standard a plugin is built with.
-#define TORSIM_ABI_TAG                                                                     \
-  "gcc-" TORSIM_DETAIL_STR(__GNUC__) "." TORSIM_DETAIL_STR(__GNUC_MINOR__) "/libstdc++-" \
-      TORSIM_DETAIL_STR(_GLIBCXX_RELEASE) "/cxx-" TORSIM_DETAIL_STR(__cplusplus)
+#define TORSIM_ABI_TAG                                      \
+  "gcc-" TORSIM_DETAIL_STR(__GNUC__) "." TORSIM_DETAIL_STR( \
+      __GNUC_MINOR__) "/libstdc++-" TORSIM_DETAIL_STR(_GLIBCXX_RELEASE) "/cxx-" TORSIM_DETAIL_STR(__cplusplus)
 
 namespace torsim {
 
@@ -74,16 +74,15 @@ PluginObject* create_plugin(const ParamSet& p) {
 
 }  // namespace torsim
 
-#define TORSIM_PLUGIN(CLASS, KIND, NAME, VERSION, SUMMARY)                                  \
-  namespace {                                                                               \
-  const ::torsim::PluginManifest torsim_plugin_manifest_{                                   \
-      NAME, KIND, VERSION, SUMMARY, &CLASS::params, &::torsim::detail::create_plugin<CLASS>}; \
-  const ::torsim::PluginHandshake* torsim_plugin_handshake_() {                             \
-    static const ::torsim::PluginHandshake h{                                               \
-        ::torsim::kHandshakeMagic, TORSIM_PLUGIN_API_VERSION, TORSIM_ABI_TAG,               \
-        static_cast<std::uint32_t>(sizeof(::torsim::PluginManifest)),                       \
-        &torsim_plugin_manifest_};                                                          \
-    return &h;                                                                              \
-  }                                                                                         \
-  }                                                                                         \
+#define TORSIM_PLUGIN(CLASS, KIND, NAME, VERSION, SUMMARY)                                       \
+  namespace {                                                                                    \
+  const ::torsim::PluginManifest torsim_plugin_manifest_{                                        \
+      NAME, KIND, VERSION, SUMMARY, &CLASS::params, &::torsim::detail::create_plugin<CLASS>};    \
+  const ::torsim::PluginHandshake* torsim_plugin_handshake_() {                                  \
+    static const ::torsim::PluginHandshake h{                                                    \
+        ::torsim::kHandshakeMagic, TORSIM_PLUGIN_API_VERSION, TORSIM_ABI_TAG,                    \
+        static_cast<std::uint32_t>(sizeof(::torsim::PluginManifest)), &torsim_plugin_manifest_}; \
+    return &h;                                                                                   \
+  }                                                                                              \
+  }                                                                                              \
   BOOST_DLL_ALIAS(torsim_plugin_handshake_, torsim_plugin_entry)

@@ -66,8 +66,9 @@ class TORSIM_API Registry final {
                                const ParamSet& params) const {
     std::shared_ptr<PluginObject> o = create(kind, name, params);
     std::shared_ptr<T> t = std::dynamic_pointer_cast<T>(o);
-    if (!t) throw PluginError("plugin '" + name + "' does not implement the " +
-                              to_string(kind) + " interface");
+    if (!t)
+      throw PluginError("plugin '" + name + "' does not implement the " + to_string(kind) +
+                        " interface");
     return t;
   }
 

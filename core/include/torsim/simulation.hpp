@@ -2,10 +2,12 @@
 // config, places it (MODEL.md §6), integrates it on the output grid and
 // records every sample, its status and the energy audit.
 //
-// Setpoint changes of the schedule are breakpoints: the integrator reaches
-// them exactly and restarts after them. The jump of the controller's
-// potential at a change is booked as work done on the system
-// (setpoint_work), so the audit residual
+// Setpoint changes of the schedule are breakpoints (a step, or the start and
+// end of a ramp): the integrator reaches them exactly and restarts after
+// them. The jump of the controller's potential at a step, and its change
+// along a ramp (the controller's potential_rate, integrated with the
+// state), are booked as work done on the system (setpoint_work), so the
+// audit residual
 //   E(t) + dissipated(t) − E(0) − setpoint_work(t)
 // is zero for an energy-consistent model up to the integration error.
 #pragma once
@@ -39,8 +41,12 @@ struct Simulation {
 /// torsim::Error if the fingers cannot reach the requested placement.
 TORSIM_API Simulation build_simulation(const RunConfig& config, const Registry& registry);
 
-/// The setpoints in force at time t (schedule entries with t_e ≤ t applied in order).
+/// The setpoints in force at time t and their rates: schedule entries with
+/// t_e ≤ t applied in order, a ramp blending from the previous values over
+/// [t_e, t_e + ramp] (linear, or minimum-jerk 10τ³ − 15τ⁴ + 6τ⁵).
 TORSIM_API Setpoint setpoint_at(const Simulation& sim, double t);
+/// The same with only the first n_active entries of the schedule.
+TORSIM_API Setpoint setpoint_at(const Simulation& sim, double t, std::size_t n_active);
 
 enum class RunStatus { Ok, ContactLost, Diverged, Failed };
 TORSIM_API const char* to_string(RunStatus s);
@@ -48,7 +54,6 @@ TORSIM_API const char* to_string(RunStatus s);
 struct RunResult {
   std::vector<double> time;
   std::vector<Sample> samples;
-  std::vector<double> setpoint_work;  ///< cumulative work of setpoint jumps [J], per sample
   RunStatus status = RunStatus::Ok;
   double status_time = 0;
   std::string status_message;

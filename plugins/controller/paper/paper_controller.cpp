@@ -30,7 +30,7 @@ Controller::Result PaperController::do_evaluate(const std::array<FingerSense, 2>
   const double len = dx0.norm();
   const Vec3 xt = 0.5 * (f[0].tip + f[1].tip);  // Eq. (14)
   const Vec3 xt_dot = 0.5 * (f[0].tip_velocity + f[1].tip_velocity);
-  const Vec3 d = -dx0;  // x_02 − x_01
+  const Vec3 d = -dx0;                            // x_02 − x_01
   const double theta = std::atan2(d.y(), d.x());  // Eq. (14)
   const double dtheta = theta - sp.attitude;
   const Vec3 dxt = xt - sp.position;
@@ -42,7 +42,7 @@ Controller::Result PaperController::do_evaluate(const std::array<FingerSense, 2>
   for (int i = 0; i < 2; ++i) {
     const double sign = i == 0 ? -1.0 : 1.0;  // (−1)^i
     const Vec3 grad_theta = sign * dtheta_dx2;
-    Vec3 tip_force = sign * sp.grasp_force / len * dx0  // u_si
+    Vec3 tip_force = sign * sp.grasp_force / len * dx0   // u_si
                      - pos_force                         // u_x̃i
                      - kp_theta_ * dtheta * grad_theta;  // u_θ̃i (gradient form)
     Vec3 u = f[i].J0.transpose() * tip_force;
@@ -52,9 +52,14 @@ Controller::Result PaperController::do_evaluate(const std::array<FingerSense, 2>
     r.dissipation += f[i].qdot.dot(c_.cwiseProduct(f[i].qdot));
     r.potential += 0.5 * kp_alpha_ * std::pow(f[i].q(2) - sp.torsion[i], 2);
   }
-  r.potential += sp.grasp_force * len + dxt.dot(kp_.cwiseProduct(dxt)) +
-                 0.5 * kp_theta_ * dtheta * dtheta;
+  r.potential +=
+      sp.grasp_force * len + dxt.dot(kp_.cwiseProduct(dxt)) + 0.5 * kp_theta_ * dtheta * dtheta;
   r.dissipation += 2 * xt_dot.dot(kv_.cwiseProduct(xt_dot));
+  // ∂V/∂t through the setpoints (ramps): Σ ∂V/∂setpoint · rate.
+  r.potential_rate = -2 * dxt.dot(kp_.cwiseProduct(sp.position_rate)) -
+                     kp_theta_ * dtheta * sp.attitude_rate + len * sp.grasp_force_rate;
+  for (int i = 0; i < 2; ++i)
+    r.potential_rate -= kp_alpha_ * (f[i].q(2) - sp.torsion[i]) * sp.torsion_rate[i];
   return r;
 }
 

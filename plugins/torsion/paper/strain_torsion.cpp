@@ -46,7 +46,7 @@ TorsionModel::Result StrainTorsion::do_evaluate(const ContactState& c, StateIn z
     r.finger_torque = (c.J_omega - c.J_omega0).transpose() * elastic +
                       c.J_omega.transpose() * damping;  // Eq. (11)
   }
-  r.energy = 0.5 * k * s.squaredNorm();  // Eq. (9)
+  r.energy = 0.5 * k * s.squaredNorm();    // Eq. (9)
   r.dissipation = b * slip.squaredNorm();  // 2 T_ωi, Eq. (10)
   if (area_scaled_ && follow_) {
     // ∂K/∂Δr = k_ω π (2r − 2Δr) ‖s‖² / 2, acting along ∂Δr like a normal force.

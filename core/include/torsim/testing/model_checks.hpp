@@ -40,16 +40,16 @@
 namespace torsim::testing {
 
 struct CheckOptions {
-  double radius = 0.015;  ///< fingertip radius r [m]
+  double radius = 0.015;                                              ///< fingertip radius r [m]
   std::vector<double> penetrations{1e-5, 2e-4, 1.58e-3, 4e-3, 8e-3};  ///< Δr [m]
-  std::vector<double> rates{-0.05, -1e-3, 0.0, 1e-3, 0.05};          ///< Δṙ [m/s]
-  int random_states = 12;         ///< random frames/velocities/states per (Δr, Δṙ)
-  double angular_speed = 3.0;     ///< scale of ω, J_ω q̇ [rad/s]
-  double state_scale = 0.3;       ///< scale of the model's states
+  std::vector<double> rates{-0.05, -1e-3, 0.0, 1e-3, 0.05};           ///< Δṙ [m/s]
+  int random_states = 12;      ///< random frames/velocities/states per (Δr, Δṙ)
+  double angular_speed = 3.0;  ///< scale of ω, J_ω q̇ [rad/s]
+  double state_scale = 0.3;    ///< scale of the model's states
   unsigned seed = 1;
-  double fd_step = 1e-6;          ///< time step of the finite differences [s]
-  double tolerance = 1e-6;        ///< relative tolerance of the energy balance
-  bool conservative = true;       ///< check the energy balance
+  double fd_step = 1e-6;     ///< time step of the finite differences [s]
+  double tolerance = 1e-6;   ///< relative tolerance of the energy balance
+  bool conservative = true;  ///< check the energy balance
 };
 
 /// A contact moving with constant velocities, evaluated at time t.
@@ -86,7 +86,9 @@ struct ContactMotion {
 
 namespace detail {
 
-inline bool finite(const Vec3& v) { return v.allFinite(); }
+inline bool finite(const Vec3& v) {
+  return v.allFinite();
+}
 
 template <class Model>
 std::vector<double> random_state(const Model& m, std::mt19937& g, double scale) {
@@ -96,8 +98,7 @@ std::vector<double> random_state(const Model& m, std::mt19937& g, double scale) 
   return z;
 }
 
-inline ContactMotion random_motion(std::mt19937& g, const CheckOptions& o, double dr,
-                                   double rate) {
+inline ContactMotion random_motion(std::mt19937& g, const CheckOptions& o, double dr, double rate) {
   std::uniform_real_distribution<double> u(-1, 1);
   ContactMotion m;
   m.finger = g() % 2;
@@ -146,10 +147,12 @@ inline ::testing::AssertionResult check_normal_model(const NormalModel& m,
         if (!std::isfinite(r.force) || !std::isfinite(r.energy) || !std::isfinite(r.dissipation))
           return ::testing::AssertionFailure() << "non-finite output" << at.str();
         if (!detail::all_finite(zd))
-          return ::testing::AssertionFailure() << "state derivative not finite or not written" << at.str();
+          return ::testing::AssertionFailure()
+                 << "state derivative not finite or not written" << at.str();
         const double scale = std::abs(r.force * rate) + std::abs(r.dissipation) + 1e-12;
         if (r.dissipation < -1e-12 * scale)
-          return ::testing::AssertionFailure() << "negative dissipation " << r.dissipation << at.str();
+          return ::testing::AssertionFailure()
+                 << "negative dissipation " << r.dissipation << at.str();
         if (!o.conservative) continue;
         // Small enough that Δr moves by at most 1e-4 of itself.
         const double h = std::min(o.fd_step, 1e-4 * dr / std::max(std::abs(rate), 1e-300));
@@ -163,15 +166,16 @@ inline ::testing::AssertionResult check_normal_model(const NormalModel& m,
           ContactMotion a = mo, b = mo;
           a.dr = dr + hd;
           b.dr = dr - hd;
-          const double dE = (m.evaluate(a.at(0), z, scratch).energy -
-                             m.evaluate(b.at(0), z, scratch).energy) / (2 * hd);
+          const double dE =
+              (m.evaluate(a.at(0), z, scratch).energy - m.evaluate(b.at(0), z, scratch).energy) /
+              (2 * hd);
           if (std::abs(dE - r.force) > o.tolerance * std::max(std::abs(r.force), 1e-9))
             return ::testing::AssertionFailure()
                    << "dE/d(dr) = " << dE << " but the force is " << r.force << at.str();
         }
         if (std::abs(dEdt - expected) > o.tolerance * scale + 1e-14)
-          return ::testing::AssertionFailure()
-                 << "energy balance: dE/dt = " << dEdt << " but f*rate - D = " << expected << at.str();
+          return ::testing::AssertionFailure() << "energy balance: dE/dt = " << dEdt
+                                               << " but f*rate - D = " << expected << at.str();
       }
     }
   }
@@ -198,14 +202,16 @@ inline ::testing::AssertionResult check_torsion_model(const TorsionModel& m,
             !std::isfinite(r.dissipation))
           return ::testing::AssertionFailure() << "non-finite output" << at.str();
         if (!detail::all_finite(zd))
-          return ::testing::AssertionFailure() << "state derivative not finite or not written" << at.str();
-        const double power = r.object_torque.dot(c.omega_object) +
-                             r.finger_torque.dot(c.qdot) - r.normal_force * rate;
+          return ::testing::AssertionFailure()
+                 << "state derivative not finite or not written" << at.str();
+        const double power = r.object_torque.dot(c.omega_object) + r.finger_torque.dot(c.qdot) -
+                             r.normal_force * rate;
         const double scale = std::abs(r.object_torque.dot(c.omega_object)) +
                              std::abs(r.finger_torque.dot(c.qdot)) +
                              std::abs(r.normal_force * rate) + std::abs(r.dissipation) + 1e-15;
         if (r.dissipation < -1e-12 * scale)
-          return ::testing::AssertionFailure() << "negative dissipation " << r.dissipation << at.str();
+          return ::testing::AssertionFailure()
+                 << "negative dissipation " << r.dissipation << at.str();
         if (!o.conservative) continue;
         // Small enough that Δr moves by at most 1e-4 of itself.
         const double h = std::min(o.fd_step, 1e-4 * dr / std::max(std::abs(rate), 1e-300));
@@ -214,8 +220,8 @@ inline ::testing::AssertionResult check_torsion_model(const TorsionModel& m,
         const double dEdt = (ep - em) / (2 * h);
         if (std::abs(dEdt + power + r.dissipation) > o.tolerance * scale + 1e-14)
           return ::testing::AssertionFailure()
-                 << "energy balance: dE/dt = " << dEdt << " but -(power of its forces) - D = "
-                 << -power - r.dissipation << at.str();
+                 << "energy balance: dE/dt = " << dEdt
+                 << " but -(power of its forces) - D = " << -power - r.dissipation << at.str();
       }
     }
   }
@@ -262,9 +268,9 @@ inline ::testing::AssertionResult check_controller(const Controller& ctl, const 
     const double power = r.u[0].dot(qd[0]) + r.u[1].dot(qd[1]);
     const double scale = std::abs(power) + r.dissipation + std::abs(dVdt) + 1e-15;
     if (std::abs(dVdt + power + r.dissipation) > o.tolerance * scale)
-      return ::testing::AssertionFailure() << "energy balance: dV/dt = " << dVdt
-                                           << " but -(u.qdot) - D = " << -power - r.dissipation
-                                           << at.str();
+      return ::testing::AssertionFailure()
+             << "energy balance: dV/dt = " << dVdt
+             << " but -(u.qdot) - D = " << -power - r.dissipation << at.str();
   }
   return ::testing::AssertionSuccess();
 }

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# ctest driver: install torsim into a fresh prefix, copy the plugin template as
+# a researcher would, build it and a consumer program against the installed
+# SDK, run the template's test-kit test, then run the paper scenario with the
+# new plugin through the installed torsim (with the smooth schedule: a spin-only
+# model lets the cube roll freely, and a 0.1 rad step of theta_d throws it out).
+#   run.sh BUILD_DIR SOURCE_DIR WORK_DIR
+set -euo pipefail
+build=$1 src=$2 work=$3/cmake_export
+rm -rf "$work" && mkdir -p "$work"
+cmake --install "$build" --prefix "$work/prefix" >/dev/null
+cp -r "$src/plugins/template" "$work/my-plugin"
+cmake -S "$src/tests/cmake_export" -B "$work/consumer" -DCMAKE_BUILD_TYPE=Release \
+      -DCMAKE_PREFIX_PATH="$work/prefix" -DTEMPLATE_DIR="$work/my-plugin" >/dev/null
+cmake --build "$work/consumer" -j2 >/dev/null
+"$work/consumer/template/template_spin_test"
+export TORSIM_PLUGIN_PATH="$work/consumer/template"
+"$work/prefix/bin/torsim" plugins --kind torsion | grep -q "template-spin"
+"$work/prefix/bin/torsim" run "$src/configs/paper-ramps.yaml" -q -o "$work/template.h5" \
+    --set 'contact.torsion={plugin: template-spin}' --set t_end=10
+"$work/consumer/consumer_run" "$src/configs/paper.yaml" 't_end=2'
+echo "out-of-tree plugin built and run against the installed SDK: ok"

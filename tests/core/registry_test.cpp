@@ -1,0 +1,150 @@
+// Plugin discovery and loading: handshake, broken files, conflicts,
+// exceptions, and the lifetime of what a plugin creates.
+#include "torsim/registry.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "support/support.hpp"
+#include "torsim/error.hpp"
+#include "torsim/torsion_model.hpp"
+
+namespace torsim {
+namespace {
+
+namespace fs = std::filesystem;
+
+const PluginFailure* failure_for(const Registry& r, const std::string& fragment) {
+  for (const PluginFailure& f : r.failures())
+    if (f.file.find(fragment) != std::string::npos) return &f;
+  return nullptr;
+}
+
+void expect_contains(const std::string& msg, const std::string& part) {
+  EXPECT_NE(msg.find(part), std::string::npos) << "message: " << msg << "\nlacks: " << part;
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d =
+      fs::temp_directory_path() / ("torsim-registry-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+TEST(Registry, FindsEveryInTreePlugin) {
+  const Registry& r = test::registry();
+  EXPECT_TRUE(r.failures().empty());
+  EXPECT_EQ(r.names(PluginKind::Normal), std::vector<std::string>{"lumped-quadratic"});
+  EXPECT_EQ(r.names(PluginKind::Torsion), (std::vector<std::string>{"paper", "paper-consistent"}));
+  EXPECT_EQ(r.names(PluginKind::Controller), std::vector<std::string>{"paper"});
+  EXPECT_EQ(r.names(PluginKind::Integrator), (std::vector<std::string>{"dopri5", "euler", "rk4"}));
+}
+
+TEST(Registry, UnknownPluginListsTheAvailableOnes) {
+  try {
+    test::registry().find(PluginKind::Torsion, "nope");
+    FAIL();
+  } catch (const PluginError& e) {
+    expect_contains(e.what(), "unknown torsion plugin 'nope'; available: paper, paper-consistent");
+  }
+}
+
+TEST(Registry, RefusesAPluginBuiltAgainstAnotherSdkVersionShowingBothSides) {
+  const Registry r({TORSIM_BAD_PLUGIN_DIR});
+  const PluginFailure* f = failure_for(r, "future-api");
+  ASSERT_NE(f, nullptr);
+  expect_contains(f->reason, "plugin has API version 99");
+  expect_contains(f->reason, "this torsim has API version 1");
+  EXPECT_THROW(r.find(PluginKind::Torsion, "future-api"), PluginError);
+}
+
+TEST(Registry, ASharedObjectWithoutEntryPointIsListedAsSuch) {
+  const Registry r({TORSIM_BAD_PLUGIN_DIR});
+  const PluginFailure* f = failure_for(r, "noentry");
+  ASSERT_NE(f, nullptr);
+  expect_contains(f->reason, "no 'torsim_plugin_entry' entry point");
+}
+
+TEST(Registry, ATruncatedFileIsAnErrorNotACrash) {
+  const fs::path d = temp_dir("truncated");
+  const std::string src = test::registry().find(PluginKind::Torsion, "paper").file;
+  std::ifstream in(src, std::ios::binary);
+  std::string head(4096, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  std::ofstream(d / "torsim-plugin-torsion-truncated.so", std::ios::binary) << head;
+  const Registry r({d.string()});
+  const PluginFailure* f = failure_for(r, "truncated");
+  ASSERT_NE(f, nullptr);
+  expect_contains(f->reason, "cannot load the shared object");
+  fs::remove_all(d);
+}
+
+TEST(Registry, AFactoryThatThrowsGivesAnErrorNamingThePlugin) {
+  const Registry r({TORSIM_BAD_PLUGIN_DIR});
+  try {
+    r.create(PluginKind::Torsion, "throwing-factory", ParamSet());
+    FAIL();
+  } catch (const PluginError& e) {
+    expect_contains(e.what(), "torsion plugin 'throwing-factory'");
+    expect_contains(e.what(), "failed to construct: no licence for this model");
+  }
+}
+
+TEST(Registry, AModelThatThrowsWhileRunningStopsTheRunNamingThePlugin) {
+  const Registry r({TORSIM_BAD_PLUGIN_DIR});
+  std::vector<Override> o = {parse_override("contact.torsion={plugin: throwing-evaluate}")};
+  Simulation sim = build_simulation(load_config(test::source_path("configs/paper.yaml"), o, r), r);
+  const RunResult res = run_simulation(sim);
+  EXPECT_EQ(res.status, RunStatus::Failed);
+  expect_contains(res.status_message,
+                  "torsion plugin 'throwing-evaluate' threw: spin out of the model's range");
+}
+
+TEST(Registry, TwoFilesWithTheSameNameAreAConflictNamingBoth) {
+  const Registry r({TORSIM_DUPLICATE_PLUGIN_DIR});
+  try {
+    r.find(PluginKind::Torsion, "paper");
+    FAIL();
+  } catch (const PluginError& e) {
+    expect_contains(e.what(), "provided by more than one file");
+    expect_contains(e.what(), "torsim-plugin-torsion-paper.so");
+    expect_contains(e.what(), "torsim-plugin-torsion-duplicate.so");
+  }
+}
+
+TEST(Registry, FindsPluginsOnTorsimPluginPathThroughSymlinksOnce) {
+  const fs::path d = temp_dir("path");
+  fs::create_directory_symlink(TORSIM_BAD_PLUGIN_DIR, d / "link");
+  ::setenv("TORSIM_PLUGIN_PATH", ((d / "link").string() + ":" + TORSIM_BAD_PLUGIN_DIR).c_str(), 1);
+  const Registry r;
+  ::unsetenv("TORSIM_PLUGIN_PATH");
+  int n = 0;
+  for (const PluginInfo& p : r.plugins()) n += p.name == "throwing-evaluate";
+  EXPECT_EQ(n, 1);  // the same file through a symlink and directly: loaded once
+  EXPECT_NO_THROW(r.find(PluginKind::Torsion, "throwing-evaluate"));
+  fs::remove_all(d);
+}
+
+TEST(Registry, ObjectsKeepTheirLibraryLoadedAfterTheRegistryIsGone) {
+  std::shared_ptr<TorsionModel> m;
+  {
+    const Registry r;
+    m = r.create_as<TorsionModel>(
+        PluginKind::Torsion, "paper-consistent",
+        default_params(r.find(PluginKind::Torsion, "paper-consistent").params));
+  }
+  ContactState c;
+  c.penetration = c.penetration0 = 1e-3;
+  c.radius = 0.015;
+  const double z[3] = {0.1, 0, 0};
+  double zd[3];
+  EXPECT_GT(m->evaluate(c, z, zd).energy, 0);  // code of an unloaded library would crash here
+  EXPECT_EQ(m->state_size(), 3);
+}
+
+}  // namespace
+}  // namespace torsim

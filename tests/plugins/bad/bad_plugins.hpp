@@ -1,0 +1,48 @@
+// Deliberately broken plugins for the loader's tests (built with
+// torsim_add_plugin into tests' own folder, never installed).
+#pragma once
+
+#include <stdexcept>
+#include <vector>
+
+#include "torsim/params.hpp"
+#include "torsim/torsion_model.hpp"
+
+namespace torsim::test_plugins {
+
+/// A torsion model with no torque at all; what matters is how it is built.
+class Quiet : public TorsionModel {
+ public:
+  explicit Quiet(const ParamSet&) {}
+  static std::vector<ParamSpec> params() { return {}; }
+
+ private:
+  Result do_evaluate(const ContactState&, StateIn, StateOut) const override { return {}; }
+};
+
+/// Its constructor throws.
+class ThrowingFactory final : public TorsionModel {
+ public:
+  explicit ThrowingFactory(const ParamSet&) {
+    throw std::runtime_error("no licence for this model");
+  }
+  static std::vector<ParamSpec> params() { return {}; }
+
+ private:
+  Result do_evaluate(const ContactState&, StateIn, StateOut) const override { return {}; }
+};
+
+/// It throws once the fingertip spins faster than 1e-3 rad/s.
+class ThrowingEvaluate final : public TorsionModel {
+ public:
+  explicit ThrowingEvaluate(const ParamSet&) {}
+  static std::vector<ParamSpec> params() { return {}; }
+
+ private:
+  Result do_evaluate(const ContactState& c, StateIn, StateOut) const override {
+    if (c.omega_tip.norm() > 1e-3) throw std::domain_error("spin out of the model's range");
+    return {};
+  }
+};
+
+}  // namespace torsim::test_plugins
