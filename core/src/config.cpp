@@ -428,6 +428,7 @@ RunConfig build(const YAML::Node& root, const std::string& name, const Registry&
   c.controller = read_plugin(top, "controller", PluginKind::Controller, "paper", reg);
   c.integrator = read_plugin(top, "integrator", PluginKind::Integrator, "dopri5", reg);
   c.t_end = top.real("t_end", c.t_end, 0, 1e7);
+  c.max_steps = static_cast<long>(top.real("max_steps", static_cast<double>(c.max_steps), 1, 1e12));
   {
     MapReader o = top.map("output");
     c.output_dt = o.real("dt", c.output_dt, 1e-9, 1e6);
@@ -561,6 +562,7 @@ std::string to_yaml(const RunConfig& c) {
   emit_plugin(e, "controller", c.controller);
   emit_plugin(e, "integrator", c.integrator);
   e << YAML::Key << "t_end" << YAML::Value << c.t_end;
+  e << YAML::Key << "max_steps" << YAML::Value << c.max_steps;
   e << YAML::Key << "output" << YAML::Value << YAML::BeginMap << YAML::Key << "dt" << YAML::Value
     << c.output_dt << YAML::EndMap;
   e << YAML::Key << "plugin_path" << YAML::Value << YAML::Flow << c.plugin_path;

@@ -208,7 +208,11 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd* dy, 
   // Generalized forces F − h on the right-hand side.
   Vec12 Q = Vec12::Zero();
   stage = 2;
-  const Controller::Result cr = controller_->evaluate(sense, setpoint_);       // Eq. (17)
+  ObjectSense object;
+  const bool sensing = controller_->uses_object_sensing();
+  if (sensing) object = ObjectSense{x, xd, R, w};
+  const Controller::Result cr =
+      controller_->evaluate(sense, setpoint_, sensing ? &object : nullptr);  // Eq. (17)
   for (int i = 0; i < 2; ++i) Q.segment<3>(3 * i) = cr.u[i] - fk[i].coriolis;  // Eq. (11)
   Q(8) -= p_.object_mass * p_.gravity;                                         // Eq. (12)
   const double ibar = p_.object_inertia();
@@ -238,6 +242,7 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd* dy, 
     stage = 0;
     const NormalModel::Result nr =
         normal_->evaluate(c, zn, StateOut(dyp + L.normal[i], L.normal_size));
+    c.normal_force = nr.force;
     stage = 1;
     const TorsionModel::Result tr =
         torsion_->evaluate(c, zt, StateOut(dyp + L.torsion[i], L.torsion_size));

@@ -54,6 +54,11 @@ class HandProblem final : public OdeProblem {
     hand_.derivative(y, dy);
   }
   Verdict after_step(double t, Eigen::VectorXd& y) override {
+    if (++steps > max_steps) {
+      stop(RunStatus::Diverged, t,
+           "stopped after max_steps = " + std::to_string(max_steps) + " integrator steps");
+      return Verdict::Stop;
+    }
     if (!y.allFinite()) {
       stop(RunStatus::Diverged, t, "the state became non-finite");
       return Verdict::Stop;
@@ -85,6 +90,7 @@ class HandProblem final : public OdeProblem {
   RunStatus status = RunStatus::Ok;
   double time = 0;
   std::string message;
+  long steps = 0, max_steps = 0;
   std::size_t n_active = 0;  ///< schedule entries in force in this segment
   bool ramping = false;      ///< a ramp runs in this segment: setpoints follow t
 
@@ -184,6 +190,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   HandSystem& hand = *sim.hand;
   Integrator& integ = *sim.integrator;
   HandProblem problem(sim);
+  problem.max_steps = c.max_steps;
   RunResult r;
 
   const long n_out = std::max(1L, std::lround(std::ceil(c.t_end / c.output_dt - 1e-9)));

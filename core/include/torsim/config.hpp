@@ -60,6 +60,7 @@ struct RunConfig {
   PluginChoice normal, torsion, controller, integrator;
   double t_end = 10;
   double output_dt = 1e-3;
+  long max_steps = 20'000'000;  ///< a run taking more integrator steps is stopped as diverged
   std::vector<std::string> plugin_path;
 };
 

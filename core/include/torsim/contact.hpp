@@ -13,6 +13,7 @@ struct ContactState {
   double penetration = 0;            ///< Δr_i, eq. (7), > 0 in contact [m]
   double penetration_rate = 0;       ///< dΔr_i/dt [m/s]
   double penetration0 = 0;           ///< Δr_i at t = 0 [m]
+  double normal_force = 0;           ///< f_i of the normal model (given to torsion models) [N]
   Vec3 normal = Vec3::UnitX();       ///< r_X, the object's X axis [1]
   Vec3 tangent_y = Vec3::UnitY();    ///< r_Y [1]
   Vec3 tangent_z = Vec3::UnitZ();    ///< r_Z [1]

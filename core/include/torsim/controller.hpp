@@ -30,6 +30,15 @@ struct FingerSense {
   Mat3 J_omega = Mat3::Zero();       ///< J_ωi [1]
 };
 
+/// The object's true state: given only to a controller that declares it
+/// uses external sensing (uses_object_sensing()), e.g. the `oracle`.
+struct ObjectSense {
+  Vec3 position = Vec3::Zero();  ///< x [m]
+  Vec3 velocity = Vec3::Zero();  ///< ẋ [m/s]
+  Mat3 R = Mat3::Identity();     ///< attitude (r_X, r_Y, r_Z)
+  Vec3 omega = Vec3::Zero();     ///< ω [rad/s]
+};
+
 /// The task's setpoints at one instant, and how fast they move (ramps).
 struct Setpoint {
   Vec3 position = Vec3::Zero();          ///< x_d [m]
@@ -50,14 +59,19 @@ class TORSIM_API Controller : public PluginObject {
     double dissipation = 0;     ///< power absorbed by its damping [W], ≥ 0
     double potential_rate = 0;  ///< ∂V/∂t through the moving setpoints [W]
   };
-  /// Must not allocate: it is called in the right-hand side.
-  Result evaluate(const std::array<FingerSense, 2>& fingers, const Setpoint& sp) const {
-    return do_evaluate(fingers, sp);
+  /// Must not allocate: it is called in the right-hand side. `object` is
+  /// null unless the controller uses external sensing.
+  Result evaluate(const std::array<FingerSense, 2>& fingers, const Setpoint& sp,
+                  const ObjectSense* object = nullptr) const {
+    return do_evaluate(fingers, sp, object);
   }
+  /// True for a controller that reads the object's state (not the paper's premise).
+  bool uses_object_sensing() const { return do_uses_object_sensing(); }
 
  private:
-  virtual Result do_evaluate(const std::array<FingerSense, 2>& fingers,
-                             const Setpoint& sp) const = 0;
+  virtual Result do_evaluate(const std::array<FingerSense, 2>& fingers, const Setpoint& sp,
+                             const ObjectSense* object) const = 0;
+  virtual bool do_uses_object_sensing() const { return false; }
 };
 
 }  // namespace torsim

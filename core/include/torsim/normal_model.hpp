@@ -26,6 +26,16 @@ class TORSIM_API NormalModel : public PluginObject {
     double force = 0;        ///< f_i [N], along +∂Δr (resisting penetration)
     double energy = 0;       ///< stored elastic energy [J]
     double dissipation = 0;  ///< power dissipated [W], ≥ 0
+
+    /// A law f = f_el(Δr) + f_damp clamped at zero (it never pulls), with
+    /// stored energy V (∂V/∂Δr = f_el): the dissipation is (f − f_el) Δṙ.
+    static Result clamped(double elastic, double damping, double energy, double rate) {
+      Result r;
+      r.force = elastic + damping > 0 ? elastic + damping : 0.0;
+      r.energy = energy;
+      r.dissipation = (r.force - elastic) * rate;
+      return r;
+    }
   };
 
   int state_size() const { return do_state_size(); }

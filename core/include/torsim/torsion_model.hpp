@@ -30,6 +30,15 @@ class TORSIM_API TorsionModel : public PluginObject {
     double normal_force = 0;            ///< extra force along +∂Δr [N]
     double energy = 0;                  ///< stored energy [J]
     double dissipation = 0;             ///< power dissipated [W], ≥ 0
+
+    /// A torque M about the contact normal, equal and opposite: −M r_X on the
+    /// object, J_ωiᵀ (M r_X) on the finger.
+    static Result spin(const ContactState& c, double M) {
+      Result r;
+      r.object_torque = -M * c.normal;
+      r.finger_torque = c.J_omega.transpose() * (M * c.normal);
+      return r;
+    }
   };
 
   int state_size() const { return do_state_size(); }

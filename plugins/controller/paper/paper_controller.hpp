@@ -1,5 +1,6 @@
-// Controller `paper`: the external-sensorless manipulation controller of
-// Tahara et al., Eqs. (14)–(17), from joint data only.
+// Controllers `paper`, `paper-no-torsion` and `oracle`: the external-
+// sensorless manipulation controller of Tahara et al., Eqs. (14)–(17), from
+// joint data only, and two variants for comparison.
 //
 //   x̃ = (x_01 + x_02)/2,  θ̃ = atan2(y_02 − y_01, x_02 − x_01),  Δx_0 = x_01 − x_02   Eq. (14)
 //   u_si  = (−1)^i f_d/‖Δx_0‖ J_0iᵀ Δx_0                 (−∇ of f_d ‖Δx_0‖)        Eq. (15)
@@ -27,15 +28,45 @@
 
 namespace torsim::plugins {
 
-class PaperController final : public Controller {
+/// The shared law; the plugins below choose its variant.
+class PaperLaw : public Controller {
  public:
-  explicit PaperController(const ParamSet& p);
   static std::vector<ParamSpec> params();
 
+ protected:
+  enum class Variant { Paper, NoTorsion, Oracle };
+  PaperLaw(const ParamSet& p, Variant v);
+
  private:
-  Result do_evaluate(const std::array<FingerSense, 2>& f, const Setpoint& sp) const override;
+  Result do_evaluate(const std::array<FingerSense, 2>& f, const Setpoint& sp,
+                     const ObjectSense* object) const override;
+  bool do_uses_object_sensing() const override { return variant_ == Variant::Oracle; }
+  Variant variant_;
   Vec3 kp_, kv_, c_;
   double kp_theta_, kp_alpha_;
+};
+
+/// `paper`: Eqs. (14)-(17).
+class PaperController final : public PaperLaw {
+ public:
+  explicit PaperController(const ParamSet& p) : PaperLaw(p, Variant::Paper) {}
+};
+
+/// `paper-no-torsion`: the same without u_α (and without its K_pα
+/// parameter): what the torsional fingertip control adds, measured.
+class PaperNoTorsionController final : public PaperLaw {
+ public:
+  explicit PaperNoTorsionController(const ParamSet& p) : PaperLaw(p, Variant::NoTorsion) {}
+  static std::vector<ParamSpec> params();
+};
+
+/// `oracle`: the same structure driven by the true object state (external
+/// sensing, which the paper's controller does without): x̃ → x, dx̃/dt → ẋ,
+/// θ̃ → the object's yaw atan2(r_X,y, r_X,x). Only the grasp and torsion
+/// terms are potentials of q, so the energy audit does not close with it.
+class OracleController final : public PaperLaw {
+ public:
+  explicit OracleController(const ParamSet& p) : PaperLaw(p, Variant::Oracle) {}
 };
 
 }  // namespace torsim::plugins

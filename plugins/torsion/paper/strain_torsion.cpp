@@ -2,8 +2,8 @@
 
 namespace torsim::plugins {
 
-StrainTorsion::StrainTorsion(const ParamSet& p, bool consistent)
-    : consistent_(consistent),
+StrainTorsion::StrainTorsion(const ParamSet& p, Coupling coupling)
+    : coupling_(coupling),
       k_omega_(p.real("k_omega")),
       b_omega_(p.real("b_omega")),
       area_scaled_(p.choice("k_omega_scaling") == "area-scaled"),
@@ -28,30 +28,42 @@ void StrainTorsion::do_initial_state(const ContactState&, StateOut z) const {
 
 TorsionModel::Result StrainTorsion::do_evaluate(const ContactState& c, StateIn z,
                                                 StateOut zdot) const {
-  const Vec3 s(z[0], z[1], z[2]);
-  const Vec3 slip = c.omega_object - c.omega_tip;  // ω − J_ωi q̇_i
-  zdot[0] = slip.x();
-  zdot[1] = slip.y();
-  zdot[2] = slip.z();
   const double dr_k = follow_ ? c.penetration : c.penetration0;
   const double k = area_scaled_ ? k_omega_ * ContactState::area(c.radius, dr_k) : k_omega_;
   const double b = b_omega_ * ContactState::area(c.radius, c.penetration);
+  const Vec3 slip = c.omega_object - c.omega_tip;  // ω − J_ωi q̇_i
   Result r;
-  const Vec3 elastic = k * s;
-  const Vec3 damping = b * slip;
-  r.object_torque = -elastic - damping;  // Eq. (13)
-  if (consistent_) {
-    r.finger_torque = c.J_omega.transpose() * (elastic + damping);
+  double strain2 = 0;  // ‖s‖² (or φ²)
+  if (coupling_ == Coupling::SpinOnly) {
+    const double spin = c.normal.dot(slip);
+    zdot[0] = spin;
+    const double M = k * z[0] + b * spin;
+    r.object_torque = -M * c.normal;
+    r.finger_torque = c.J_omega.transpose() * (M * c.normal);
+    strain2 = z[0] * z[0];
+    r.dissipation = b * spin * spin;
   } else {
-    r.finger_torque = (c.J_omega - c.J_omega0).transpose() * elastic +
-                      c.J_omega.transpose() * damping;  // Eq. (11)
+    const Vec3 s(z[0], z[1], z[2]);
+    zdot[0] = slip.x();
+    zdot[1] = slip.y();
+    zdot[2] = slip.z();
+    const Vec3 elastic = k * s;
+    const Vec3 damping = b * slip;
+    r.object_torque = -elastic - damping;  // Eq. (13)
+    if (coupling_ == Coupling::Consistent) {
+      r.finger_torque = c.J_omega.transpose() * (elastic + damping);
+    } else {
+      r.finger_torque = (c.J_omega - c.J_omega0).transpose() * elastic +
+                        c.J_omega.transpose() * damping;  // Eq. (11)
+    }
+    strain2 = s.squaredNorm();
+    r.dissipation = b * slip.squaredNorm();  // 2 T_ωi, Eq. (10)
   }
-  r.energy = 0.5 * k * s.squaredNorm();    // Eq. (9)
-  r.dissipation = b * slip.squaredNorm();  // 2 T_ωi, Eq. (10)
+  r.energy = 0.5 * k * strain2;  // Eq. (9)
   if (area_scaled_ && follow_) {
     // ∂K/∂Δr = k_ω π (2r − 2Δr) ‖s‖² / 2, acting along ∂Δr like a normal force.
-    r.normal_force = 0.5 * k_omega_ * 3.14159265358979323846 * (2 * c.radius - 2 * c.penetration) *
-                     s.squaredNorm();
+    r.normal_force =
+        0.5 * k_omega_ * 3.14159265358979323846 * (2 * c.radius - 2 * c.penetration) * strain2;
   }
   return r;
 }

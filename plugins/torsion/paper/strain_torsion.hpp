@@ -1,5 +1,6 @@
-// Torsion models `paper` and `paper-consistent`: the elastic strain
-// potential of Tahara et al., Eqs. (9)–(13).
+// Torsion models `paper`, `paper-consistent` and `spin-only`: the elastic
+// strain potential of Tahara et al., Eqs. (9)–(13), and its restriction to
+// the spin about the contact normal.
 //
 // State per contact: the strain s_i = Ω_obj − Ω_qi ∈ R³ [rad], ṡ_i = ω − J_ωi q̇_i
 // (Ω_obj = ∫ω dt and Ω_qi = ∫J_ωi q̇_i dt enter the model only through their
@@ -12,6 +13,11 @@
 // with ΔJ_ωi = J_ωi(t) − J_ωi(0). Only the consistent variant is the gradient
 // of K_ωi; the paper's pair does work k_ω s_iᵀ(J_ωi(0) q̇_i) that no energy
 // accounts for (MODEL.md §3), which the energy audit reports.
+//
+// spin-only (MODEL.md §3): one state φ_i, φ̇_i = r_Xᵀ(ω − J_ωi q̇_i); the same
+// k_ω and b_ω on that component alone: τ = −(k_ω φ_i + b_ω φ̇_i) r_X on the
+// object and J_ωiᵀ(k_ω φ_i + b_ω φ̇_i) r_X on the finger. It does not resist
+// rolling (a relative rotation about r_Y or r_Z).
 //
 // Parameters
 //   k_omega          torsional stiffness: [N·m/rad] when literal (Table I: 100);
@@ -36,14 +42,15 @@ class StrainTorsion : public TorsionModel {
   static std::vector<ParamSpec> params();
 
  protected:
-  StrainTorsion(const ParamSet& p, bool consistent);
+  enum class Coupling { PaperDeltaJ, Consistent, SpinOnly };
+  StrainTorsion(const ParamSet& p, Coupling coupling);
 
  private:
-  int do_state_size() const override { return 3; }
+  int do_state_size() const override { return coupling_ == Coupling::SpinOnly ? 1 : 3; }
   void do_initial_state(const ContactState&, StateOut z) const override;
   Result do_evaluate(const ContactState& c, StateIn z, StateOut zdot) const override;
 
-  bool consistent_;
+  Coupling coupling_;
   double k_omega_, b_omega_;
   bool area_scaled_, follow_;
 };
@@ -51,13 +58,19 @@ class StrainTorsion : public TorsionModel {
 /// Eqs. (9)–(13) as printed (ΔJ_ω on the finger side).
 class PaperTorsion final : public StrainTorsion {
  public:
-  explicit PaperTorsion(const ParamSet& p) : StrainTorsion(p, false) {}
+  explicit PaperTorsion(const ParamSet& p) : StrainTorsion(p, Coupling::PaperDeltaJ) {}
 };
 
 /// The same potential with J_ω on the finger side: the gradient of K_ωi.
 class PaperConsistentTorsion final : public StrainTorsion {
  public:
-  explicit PaperConsistentTorsion(const ParamSet& p) : StrainTorsion(p, true) {}
+  explicit PaperConsistentTorsion(const ParamSet& p) : StrainTorsion(p, Coupling::Consistent) {}
+};
+
+/// The strain and damping of the spin about the contact normal only.
+class SpinOnlyTorsion final : public StrainTorsion {
+ public:
+  explicit SpinOnlyTorsion(const ParamSet& p) : StrainTorsion(p, Coupling::SpinOnly) {}
 };
 
 }  // namespace torsim::plugins

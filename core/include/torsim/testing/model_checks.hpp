@@ -56,6 +56,7 @@ struct CheckOptions {
 struct ContactMotion {
   int finger = 0;
   double radius = 0.015, dr = 1e-3, dr_rate = 0, dr0 = 1e-3;
+  double force = 0.5, force_rate = 0;  ///< f_i and its rate [N, N/s]
   Vec3 q = Vec3::Zero(), qdot = Vec3::Zero(), q0 = Vec3::Zero();
   Eigen::Quaterniond R = Eigen::Quaterniond::Identity();
   Vec3 omega = Vec3::Zero();
@@ -67,6 +68,7 @@ struct ContactMotion {
     c.penetration = dr + t * dr_rate;
     c.penetration_rate = dr_rate;
     c.penetration0 = dr0;
+    c.normal_force = force + t * force_rate;
     const double wn = omega.norm();
     const Eigen::Quaterniond Rt =
         wn > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(t * wn, omega / wn)) * R : R;
@@ -106,6 +108,8 @@ inline ContactMotion random_motion(std::mt19937& g, const CheckOptions& o, doubl
   m.dr = dr;
   m.dr_rate = rate;
   m.dr0 = o.penetrations[g() % o.penetrations.size()];
+  m.force = 0.5 * (1 + u(g));
+  m.force_rate = 2 * u(g);
   m.q = Vec3(2.1 + 0.5 * u(g), -1.6 + 0.5 * u(g), u(g));
   m.q0 = Vec3(2.1 + 0.5 * u(g), -1.6 + 0.5 * u(g), 0);
   m.qdot = o.angular_speed * Vec3(u(g), u(g), u(g));
@@ -247,7 +251,7 @@ inline ::testing::AssertionResult check_controller(const Controller& ctl, const 
     std::array<Vec3, 2> q{Vec3(2.10 + 0.2 * u(g), -1.63 + 0.2 * u(g), u(g)),
                           Vec3(1.04 + 0.2 * u(g), 1.63 + 0.2 * u(g), u(g))};
     std::array<Vec3, 2> qd{Vec3(u(g), u(g), u(g)), Vec3(u(g), u(g), u(g))};
-    const Controller::Result r = ctl.evaluate(sense(q, qd), sp);
+    const Controller::Result r = ctl.evaluate(sense(q, qd), sp, nullptr);
     std::ostringstream at;
     at << " at sample " << k;
     if (!detail::finite(r.u[0]) || !detail::finite(r.u[1]) || !std::isfinite(r.potential) ||

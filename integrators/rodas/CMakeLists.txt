@@ -1,0 +1,1 @@
+torsim_add_plugin(rodas KIND integrator SOURCES rodas.cpp register.cpp)

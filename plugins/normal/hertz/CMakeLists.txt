@@ -1,0 +1,1 @@
+torsim_add_plugin(hertz KIND normal SOURCES register.cpp)

@@ -1,0 +1,1 @@
+torsim_add_plugin(hunt-crossley KIND normal SOURCES register.cpp)

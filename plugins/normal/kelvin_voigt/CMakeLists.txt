@@ -1,0 +1,1 @@
+torsim_add_plugin(kelvin-voigt KIND normal SOURCES register.cpp)

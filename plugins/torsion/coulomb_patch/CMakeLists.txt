@@ -1,0 +1,1 @@
+torsim_add_plugin(coulomb-patch KIND torsion SOURCES register.cpp)

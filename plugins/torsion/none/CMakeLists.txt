@@ -1,0 +1,1 @@
+torsim_add_plugin(none KIND torsion SOURCES register.cpp)

@@ -1,0 +1,1 @@
+torsim_add_plugin(viscous KIND torsion SOURCES register.cpp)
