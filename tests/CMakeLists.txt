@@ -43,3 +43,4 @@ set_tests_properties(sdk.out_of_tree_plugin PROPERTIES TIMEOUT 600)
 
 add_test(NAME python.plugins_json
   COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_plugins_json.py $<TARGET_FILE:torsim>)
+torsim_add_test(model_library_test plugins/model_library_test.cpp)

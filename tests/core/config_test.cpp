@@ -106,7 +106,8 @@ TEST(Config, UnknownPluginListsTheAvailableOnes) {
                                 "plugin: papr                # Eqs. (9)");
   const std::string m = error_of(t);
   expect_contains(m, "bad.yaml:" + std::to_string(line_of(t, "plugin: papr")) + ":");
-  expect_contains(m, "unknown torsion plugin 'papr'; available: paper, paper-consistent");
+  expect_contains(m, "unknown torsion plugin 'papr'; available: coulomb-patch, lugre-spin, none, paper, "
+                     "paper-consistent, spin-only, viscous");
 }
 
 TEST(Config, YamlSyntaxErrorGivesTheLine) {

@@ -38,10 +38,13 @@ fs::path temp_dir(const std::string& name) {
 TEST(Registry, FindsEveryInTreePlugin) {
   const Registry& r = test::registry();
   EXPECT_TRUE(r.failures().empty());
-  EXPECT_EQ(r.names(PluginKind::Normal), std::vector<std::string>{"lumped-quadratic"});
-  EXPECT_EQ(r.names(PluginKind::Torsion), (std::vector<std::string>{"paper", "paper-consistent"}));
-  EXPECT_EQ(r.names(PluginKind::Controller), std::vector<std::string>{"paper"});
-  EXPECT_EQ(r.names(PluginKind::Integrator), (std::vector<std::string>{"dopri5", "euler", "rk4"}));
+  using V = std::vector<std::string>;
+  EXPECT_EQ(r.names(PluginKind::Normal),
+            (V{"hertz", "hunt-crossley", "kelvin-voigt", "lumped-quadratic"}));
+  EXPECT_EQ(r.names(PluginKind::Torsion), (V{"coulomb-patch", "lugre-spin", "none", "paper",
+                                             "paper-consistent", "spin-only", "viscous"}));
+  EXPECT_EQ(r.names(PluginKind::Controller), (V{"oracle", "paper", "paper-no-torsion"}));
+  EXPECT_EQ(r.names(PluginKind::Integrator), (V{"dopri5", "euler", "rk4", "rodas"}));
 }
 
 TEST(Registry, UnknownPluginListsTheAvailableOnes) {
@@ -49,7 +52,7 @@ TEST(Registry, UnknownPluginListsTheAvailableOnes) {
     test::registry().find(PluginKind::Torsion, "nope");
     FAIL();
   } catch (const PluginError& e) {
-    expect_contains(e.what(), "unknown torsion plugin 'nope'; available: paper, paper-consistent");
+    expect_contains(e.what(), "unknown torsion plugin 'nope'; available: coulomb-patch, lugre-spin");
   }
 }
 

@@ -21,6 +21,13 @@ std::vector<ParamSpec> PaperNoTorsionController::params() {
   return v;
 }
 
+std::vector<ParamSpec> OracleController::params() {
+  std::vector<ParamSpec> v = PaperLaw::params();
+  for (ParamSpec& s : v)
+    if (s.name == "kv_x" || s.name == "kv_y") s.default_value = 20.0;
+  return v;
+}
+
 std::vector<ParamSpec> PaperLaw::params() {
   const double inf = 1e12;
   return {real_param("kp_x", "N/m", 200, 0, inf, "position gain K_px(1,1)"),

@@ -64,9 +64,13 @@ class PaperNoTorsionController final : public PaperLaw {
 /// sensing, which the paper's controller does without): x̃ → x, dx̃/dt → ẋ,
 /// θ̃ → the object's yaw atan2(r_X,y, r_X,x). Only the grasp and torsion
 /// terms are potentials of q, so the energy audit does not close with it.
+// Its default K_vx is 20 N·s/m, not the paper's 200: on the sensed velocity
+// of the 2 g cube, behind the compliant contacts, 200 N·s/m makes the loop
+// unstable (the cube is lost 0.2 s into the paper scenario).
 class OracleController final : public PaperLaw {
  public:
   explicit OracleController(const ParamSet& p) : PaperLaw(p, Variant::Oracle) {}
+  static std::vector<ParamSpec> params();
 };
 
 }  // namespace torsim::plugins
