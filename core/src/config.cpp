@@ -444,7 +444,7 @@ Override parse_override(const std::string& text) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0)
     throw ConfigError("--set '" + text + "': expected key.path=value");
-  return {text.substr(0, eq), text.substr(eq + 1)};
+  return {text.substr(0, eq), text.substr(eq + 1), ""};
 }
 
 RunConfig load_config_text(const std::string& text, const std::string& name,
@@ -463,20 +463,69 @@ RunConfig load_config_text(const std::string& text, const std::string& name,
     for (auto it = overrides.rbegin(); it != overrides.rend(); ++it) {
       const std::string& p = it->path;
       if (key == p || key.rfind(p + ".", 0) == 0 || key.rfind(p + "[", 0) == 0)
-        throw ConfigError(name + " (--set " + p + "=" + it->value + "): " + m.substr(loc_end + 2));
+        throw ConfigError(
+            (it->origin.empty() ? name + " (--set " + p + "=" + it->value + ")" : it->origin) +
+            ": " + m.substr(loc_end + 2));
     }
     throw;
   }
 }
 
+namespace {
+
+/// Resolves `base:`/`set:` derivation: the text of the root config and the
+/// overrides (the derived files' `set` entries first, then `extra`).
+std::pair<std::string, std::string> resolve_base(const std::string& file,
+                                                 std::vector<Override>& overrides, int depth = 0) {
+  const std::string text = read_file(file);
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception&) {
+    return {text, file};  // parse() reports the syntax error
+  }
+  if (!root.IsMap() || !root["base"]) return {text, file};
+  if (depth > 8) throw ConfigError(file + ": base: configs derive from each other in a cycle");
+  MapReader m(root, "", file);
+  const YAML::Node& b = m.require("base");
+  if (!b.IsScalar()) m.fail(b, "base: expected a config file name");
+  std::vector<Override> mine;
+  if (const YAML::Node* set = m.take("set")) {
+    MapReader s(*set, "set", file);
+    for (auto it = set->begin(); it != set->end(); ++it) {
+      const std::string key = it->first.Scalar();
+      s.take(key);
+      YAML::Emitter e;
+      e << YAML::Flow << it->second;
+      mine.push_back({key, e.c_str(), where(file, it->first)});
+    }
+  }
+  m.finish();
+  std::filesystem::path base(b.Scalar());
+  if (base.is_relative()) base = std::filesystem::path(file).parent_path() / base;
+  auto r = resolve_base(base.lexically_normal().string(), overrides, depth + 1);
+  overrides.insert(overrides.end(), mine.begin(), mine.end());
+  return r;
+}
+
+}  // namespace
+
 RunConfig load_config(const std::string& file, const std::vector<Override>& overrides,
                       const Registry& registry) {
-  return load_config_text(read_file(file), file, overrides, registry);
+  std::vector<Override> all;
+  const auto [text, root_file] = resolve_base(file, all);
+  all.insert(all.end(), overrides.begin(), overrides.end());
+  RunConfig c = load_config_text(text, root_file, all, registry);
+  c.source = file;
+  return c;
 }
 
 std::vector<std::string> config_plugin_path(const std::string& file,
                                             const std::vector<Override>& overrides) {
-  return plugin_dirs(parse(read_file(file), file, overrides), file);
+  std::vector<Override> all;
+  const auto [text, root_file] = resolve_base(file, all);
+  all.insert(all.end(), overrides.begin(), overrides.end());
+  return plugin_dirs(parse(text, root_file, all), root_file);
 }
 
 namespace {

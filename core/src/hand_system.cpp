@@ -212,7 +212,7 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd* dy, 
   const bool sensing = controller_->uses_object_sensing();
   if (sensing) object = ObjectSense{x, xd, R, w};
   const Controller::Result cr =
-      controller_->evaluate(sense, setpoint_, sensing ? &object : nullptr);  // Eq. (17)
+      controller_->evaluate(sense, setpoint_, sensing ? &object : nullptr);    // Eq. (17)
   for (int i = 0; i < 2; ++i) Q.segment<3>(3 * i) = cr.u[i] - fk[i].coriolis;  // Eq. (11)
   Q(8) -= p_.object_mass * p_.gravity;                                         // Eq. (12)
   const double ibar = p_.object_inertia();

@@ -92,8 +92,7 @@ void Rodas::step(OdeProblem& p, double t, const Eigen::VectorXd& y, double h) {
   ynew_ = tmp_ + err_;
 }
 
-Integrator::Outcome Rodas::do_advance(OdeProblem& p, double& t, Eigen::VectorXd& y,
-                                      double t_end) {
+Integrator::Outcome Rodas::do_advance(OdeProblem& p, double& t, Eigen::VectorXd& y, double t_end) {
   resize(y.size());
   bool rejected = false;
   while (t < t_end) {
@@ -103,8 +102,8 @@ Integrator::Outcome Rodas::do_advance(OdeProblem& p, double& t, Eigen::VectorXd&
     step(p, t, y, h);
     double e = 0;
     for (Eigen::Index i = 0; i < y.size(); ++i)
-      e = std::max(e, std::abs(err_(i)) /
-                          (atol_ + rtol_ * std::max(std::abs(y(i)), std::abs(ynew_(i)))));
+      e = std::max(
+          e, std::abs(err_(i)) / (atol_ + rtol_ * std::max(std::abs(y(i)), std::abs(ynew_(i)))));
     if (!std::isfinite(e)) e = 1e10;
     double factor = std::clamp(0.9 * std::pow(std::max(e, 1e-10), -0.25), 0.2, 5.0);
     if (e <= 1) {
@@ -122,7 +121,8 @@ Integrator::Outcome Rodas::do_advance(OdeProblem& p, double& t, Eigen::VectorXd&
       dt_ = h * factor;
       if (dt_ < dt_min_) {
         std::ostringstream m;
-        m << "rodas: step size " << dt_ << " s fell below dt_min = " << dt_min_ << " s at t = " << t;
+        m << "rodas: step size " << dt_ << " s fell below dt_min = " << dt_min_
+          << " s at t = " << t;
         return fail(m.str());
       }
     }

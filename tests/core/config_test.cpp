@@ -106,8 +106,10 @@ TEST(Config, UnknownPluginListsTheAvailableOnes) {
                                 "plugin: papr                # Eqs. (9)");
   const std::string m = error_of(t);
   expect_contains(m, "bad.yaml:" + std::to_string(line_of(t, "plugin: papr")) + ":");
-  expect_contains(m, "unknown torsion plugin 'papr'; available: coulomb-patch, lugre-spin, none, paper, "
-                     "paper-consistent, spin-only, viscous");
+  expect_contains(
+      m,
+      "unknown torsion plugin 'papr'; available: coulomb-patch, lugre-spin, none, paper, "
+      "paper-consistent, spin-only, viscous");
 }
 
 TEST(Config, YamlSyntaxErrorGivesTheLine) {
@@ -153,6 +155,45 @@ TEST(Config, ResolvedYamlRoundTrips) {
   EXPECT_EQ(to_yaml(d), y);
   EXPECT_DOUBLE_EQ(d.torsion.params.real("k_omega"), 123);
   EXPECT_DOUBLE_EQ(d.integrator.params.real("dt_max"), 1e-2);  // a default, now explicit
+}
+
+}  // namespace
+}  // namespace torsim
+
+namespace torsim {
+namespace {
+
+TEST(Config, ADerivedConfigIsItsBaseWithItsSetEntries) {
+  const RunConfig c = test::load("configs/spin-only.yaml");
+  EXPECT_EQ(c.torsion.name, "spin-only");
+  ASSERT_EQ(c.schedule.size(), 4u);
+  EXPECT_DOUBLE_EQ(c.schedule[1].ramp, 0.1);             // from paper-ramps.yaml
+  EXPECT_DOUBLE_EQ(c.normal.params.real("k_f"), 2.0e5);  // from paper.yaml
+  EXPECT_EQ(test::load("configs/paper-literal.yaml").torsion.params.choice("k_omega_scaling"),
+            "literal");
+}
+
+TEST(Config, AnErrorInADerivedConfigsSetNamesThatFileAndLine) {
+  const std::string dir = ::testing::TempDir();
+  const std::string file = dir + "/derived.yaml";
+  std::ofstream(file) << "# derived\nbase: " << test::source_path("configs/paper.yaml")
+                      << "\nset:\n  t_end: 5\n  contact.normal.params.k_f: -3\n";
+  try {
+    load_config(file, {}, test::registry());
+    FAIL();
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(file + ":5:3: contact.normal.params.k_f: value -3 is out of range"),
+              std::string::npos)
+        << m;
+  }
+  std::ofstream(file) << "base: " << test::source_path("configs/paper.yaml") << "\nt_end: 3\n";
+  try {
+    load_config(file, {}, test::registry());
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("t_end: unknown key"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

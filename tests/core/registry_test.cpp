@@ -52,7 +52,8 @@ TEST(Registry, UnknownPluginListsTheAvailableOnes) {
     test::registry().find(PluginKind::Torsion, "nope");
     FAIL();
   } catch (const PluginError& e) {
-    expect_contains(e.what(), "unknown torsion plugin 'nope'; available: coulomb-patch, lugre-spin");
+    expect_contains(e.what(),
+                    "unknown torsion plugin 'nope'; available: coulomb-patch, lugre-spin");
   }
 }
 

@@ -28,7 +28,8 @@ TEST_P(NormalLaw, PassesThePluginTestKit) {
 
 TEST_P(NormalLaw, MatchedDefaultsGiveThePapersEquilibriumPenetration) {
   // Each law's defaults are matched to the paper at f_d: same Δr_0 = √(f_d/k_f).
-  const Simulation sim = test::simulation("configs/paper.yaml", {"contact.normal={plugin: " + GetParam() + "}"});
+  const Simulation sim =
+      test::simulation("configs/paper.yaml", {"contact.normal={plugin: " + GetParam() + "}"});
   std::array<ContactGeometry, 2> g;
   sim.hand->contacts(sim.y0, g);
   for (int i = 0; i < 2; ++i) EXPECT_NEAR(g[i].penetration, std::sqrt(0.5 / 2.0e5), 1e-9);
@@ -119,7 +120,8 @@ TEST(CoulombPatch, NeverExceedsThePatchLimit) {
 }
 
 TEST(LugreSpin, ReducesToSpinOnlyWhenItsLimitsAreLarge) {
-  const auto lugre = make<TorsionModel>(PluginKind::Torsion, "lugre-spin", {{"mu", 1e11}, {"mu_s", 1e11}});
+  const auto lugre =
+      make<TorsionModel>(PluginKind::Torsion, "lugre-spin", {{"mu", 1e11}, {"mu_s", 1e11}});
   const auto spin = make<TorsionModel>(PluginKind::Torsion, "spin-only");
   std::mt19937 g(5);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -141,7 +143,8 @@ RunResult drift_run(const std::string& torsion, double t_end) {
   Simulation sim = test::simulation(
       "configs/paper-ramps.yaml",
       {"contact.torsion={plugin: " + torsion + "}", "scenario.object_position=[0.052, 0.085, 0]",
-       "task.schedule=[{t: 1.0, torsion: [6.283, 6.283], ramp: 8.0}]", "t_end=" + std::to_string(t_end)});
+       "task.schedule=[{t: 1.0, torsion: [6.283, 6.283], ramp: 8.0}]",
+       "t_end=" + std::to_string(t_end)});
   return run_simulation(sim);
 }
 
@@ -158,7 +161,8 @@ TEST(LugreSpin, StrainStaysBoundedUnderOneWayRotationWhereThePapersGrows) {
   const RunResult lugre = drift_run("lugre-spin", 10.0);
   ASSERT_EQ(lugre.status, RunStatus::Ok) << lugre.status_message;
   double peak = 0;
-  for (const Sample& s : lugre.samples) peak = std::max(peak, s.strain_energy[0] + s.strain_energy[1]);
+  for (const Sample& s : lugre.samples)
+    peak = std::max(peak, s.strain_energy[0] + s.strain_energy[1]);
   // Bounded by the static limit M_s²/(2σ0) per contact, and not growing with the turns.
   const double sigma0 = 100 * ContactState::area(0.015, std::sqrt(0.5 / 2e5));
   const double a = std::sqrt(ContactState::area(0.015, std::sqrt(0.5 / 2e5)) / M_PI);
@@ -187,7 +191,9 @@ TEST_P(PaperScenarioWith, RunsToTheEndAndClosesTheEnergyAuditWhereConservative) 
   const Sample& s = r.samples.back();
   // The paper's controller (and its variants on its virtual frame) reach x_d;
   // the oracle is a different law whose accuracy is a study's question.
-  if (c.plugin != "oracle") EXPECT_LT((s.virtual_position - s.setpoint.position).norm(), 1e-3);
+  if (c.plugin != "oracle") {
+    EXPECT_LT((s.virtual_position - s.setpoint.position).norm(), 1e-3);
+  }
   for (int i = 0; i < 2; ++i) EXPECT_NEAR(s.normal_force[i], 0.5, 0.05);
   EXPECT_LT(r.max_constraint_residual, 1e-9);
   if (c.conservative) {
@@ -195,7 +201,9 @@ TEST_P(PaperScenarioWith, RunsToTheEndAndClosesTheEnergyAuditWhereConservative) 
   }
 }
 
-void PrintTo(const Combination& c, std::ostream* os) { *os << c.plugin << " on " << c.config; }
+void PrintTo(const Combination& c, std::ostream* os) {
+  *os << c.plugin << " on " << c.config;
+}
 
 std::string name_of(const ::testing::TestParamInfo<Combination>& i) {
   std::string n = i.param.plugin + (i.param.config == "configs/paper.yaml" ? "_steps" : "_ramps");
@@ -206,24 +214,26 @@ std::string name_of(const ::testing::TestParamInfo<Combination>& i) {
 
 INSTANTIATE_TEST_SUITE_P(
     EveryModel, PaperScenarioWith,
-    ::testing::Values(Combination{"configs/paper.yaml", "contact.torsion", "paper-consistent", true},
-                      Combination{"configs/paper-ramps.yaml", "contact.torsion", "spin-only", true},
-                      Combination{"configs/paper-ramps.yaml", "contact.torsion", "viscous", true},
-                      Combination{"configs/paper-ramps.yaml", "contact.torsion", "coulomb-patch", true},
-                      Combination{"configs/paper-ramps.yaml", "contact.torsion", "lugre-spin", true},
-                      Combination{"configs/paper-ramps.yaml", "contact.torsion", "none", true},
-                      Combination{"configs/paper.yaml", "contact.normal", "hertz", true},
-                      Combination{"configs/paper.yaml", "contact.normal", "hunt-crossley", true},
-                      Combination{"configs/paper.yaml", "contact.normal", "kelvin-voigt", true},
-                      Combination{"configs/paper.yaml", "controller", "paper-no-torsion", true},
-                      Combination{"configs/paper-ramps.yaml", "controller", "oracle", false}),
+    ::testing::Values(
+        Combination{"configs/paper.yaml", "contact.torsion", "paper-consistent", true},
+        Combination{"configs/paper-ramps.yaml", "contact.torsion", "spin-only", true},
+        Combination{"configs/paper-ramps.yaml", "contact.torsion", "viscous", true},
+        Combination{"configs/paper-ramps.yaml", "contact.torsion", "coulomb-patch", true},
+        Combination{"configs/paper-ramps.yaml", "contact.torsion", "lugre-spin", true},
+        Combination{"configs/paper-ramps.yaml", "contact.torsion", "none", true},
+        Combination{"configs/paper.yaml", "contact.normal", "hertz", true},
+        Combination{"configs/paper.yaml", "contact.normal", "hunt-crossley", true},
+        Combination{"configs/paper.yaml", "contact.normal", "kelvin-voigt", true},
+        Combination{"configs/paper.yaml", "controller", "paper-no-torsion", true},
+        Combination{"configs/paper-ramps.yaml", "controller", "oracle", false}),
     name_of);
 
 TEST(FreeRollingModels, LoseTheCubeOnTheAttitudeStepAndKeepItWithRamps) {
   // The MuJoCo observation of the issue, on this model: with no resistance to
   // rolling, the 0.1 rad step of θ_d throws the cube out shortly after 3 s.
   for (const char* m : {"spin-only", "none"}) {
-    Simulation sim = test::simulation("configs/paper.yaml", {std::string("contact.torsion={plugin: ") + m + "}"});
+    Simulation sim = test::simulation("configs/paper.yaml",
+                                      {std::string("contact.torsion={plugin: ") + m + "}"});
     const RunResult r = run_simulation(sim);
     EXPECT_EQ(r.status, RunStatus::ContactLost) << m;
     EXPECT_GT(r.status_time, 3.0);
@@ -237,8 +247,8 @@ TEST(Controllers, PaperNoTorsionAndOraclePassTheKit) {
   sp.attitude = 0.1;
   sp.torsion = {0.5, -0.5};
   sp.grasp_force = 0.5;
-  EXPECT_TRUE(testing::check_controller(*make<Controller>(PluginKind::Controller, "paper-no-torsion"),
-                                        HandParams{}, sp));
+  EXPECT_TRUE(testing::check_controller(
+      *make<Controller>(PluginKind::Controller, "paper-no-torsion"), HandParams{}, sp));
   testing::CheckOptions o;
   o.conservative = false;
   const auto oracle = make<Controller>(PluginKind::Controller, "oracle");
@@ -261,7 +271,8 @@ TEST(StiffIntegrator, RodasAgreesWithDopri5AndTakesFarFewerStepsOnStiffFriction)
   const RunResult stiff = with("{plugin: rodas, params: {rtol: 1e-6, atol: 1e-9}}");
   ASSERT_EQ(stiff.status, RunStatus::Ok) << stiff.status_message;
   const Eigen::VectorXd d = (stiff.final_state - ref.final_state).head<StateLayout::base>();
-  EXPECT_LT(d.lpNorm<Eigen::Infinity>() / ref.final_state.head<StateLayout::base>().lpNorm<Eigen::Infinity>(),
+  EXPECT_LT(d.lpNorm<Eigen::Infinity>() /
+                ref.final_state.head<StateLayout::base>().lpNorm<Eigen::Infinity>(),
             1e-5);
   EXPECT_LT(stiff.stats.steps * 10, explicit_.stats.steps)
       << stiff.stats.steps << " vs " << explicit_.stats.steps;

@@ -7,6 +7,11 @@
 // defaults, and the resolved configuration (every value, defaults included)
 // can be written back as YAML.
 //
+// A config may derive from another: a file holding only
+//   base: paper-ramps.yaml          # relative to this file
+//   set: {contact.torsion: {plugin: spin-only}, t_end: 4}
+// is the base with those key paths set (applied like --set, in order).
+//
 // `--set key.path=value` overrides are applied to the YAML tree before
 // validation; the value is parsed as YAML (`--set hand.bases=[[0,0,0],[0.1,0,0]]`),
 // list elements are addressed by index (`task.schedule.1.t=2`).
@@ -67,6 +72,7 @@ struct RunConfig {
 struct Override {
   std::string path;
   std::string value;
+  std::string origin;  ///< where it was given, for messages (empty: "--set path=value")
 };
 /// Parses "key.path=value".
 TORSIM_API Override parse_override(const std::string& text);

@@ -15,9 +15,9 @@ PaperLaw::PaperLaw(const ParamSet& p, Variant v)
 
 std::vector<ParamSpec> PaperNoTorsionController::params() {
   std::vector<ParamSpec> v = PaperLaw::params();
-  v.erase(std::remove_if(v.begin(), v.end(),
-                         [](const ParamSpec& s) { return s.name == "kp_alpha"; }),
-          v.end());
+  v.erase(
+      std::remove_if(v.begin(), v.end(), [](const ParamSpec& s) { return s.name == "kp_alpha"; }),
+      v.end());
   return v;
 }
 
@@ -80,8 +80,8 @@ Controller::Result PaperLaw::do_evaluate(const std::array<FingerSense, 2>& f, co
   if (oracle) return r;  // the sensed terms are not potentials of q
   r.potential += dxt.dot(kp_.cwiseProduct(dxt)) + 0.5 * kp_theta_ * dtheta * dtheta;
   r.dissipation += 2 * xt_dot.dot(kv_.cwiseProduct(xt_dot));
-  r.potential_rate += -2 * dxt.dot(kp_.cwiseProduct(sp.position_rate)) -
-                      kp_theta_ * dtheta * sp.attitude_rate;
+  r.potential_rate +=
+      -2 * dxt.dot(kp_.cwiseProduct(sp.position_rate)) - kp_theta_ * dtheta * sp.attitude_rate;
   return r;
 }
 

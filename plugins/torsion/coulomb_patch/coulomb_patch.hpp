@@ -25,10 +25,9 @@ class CoulombPatch final : public TorsionModel {
   explicit CoulombPatch(const ParamSet& p)
       : patch_(p), mu_(p.real("mu")), eps_(p.real("epsilon")) {}
   static std::vector<ParamSpec> params() {
-    std::vector<ParamSpec> v = {
-        real_param("mu", "1", 1.0, 0, 100, "friction coefficient"),
-        real_param("epsilon", "rad/s", 0.1, 1e-9, 1e3,
-                   "regularization: M = M_max tanh(spin / epsilon)")};
+    std::vector<ParamSpec> v = {real_param("mu", "1", 1.0, 0, 100, "friction coefficient"),
+                                real_param("epsilon", "rad/s", 0.1, 1e-9, 1e3,
+                                           "regularization: M = M_max tanh(spin / epsilon)")};
     for (ParamSpec& s : PatchFriction::params()) v.push_back(std::move(s));
     return v;
   }

@@ -44,7 +44,8 @@ struct PatchFriction {
   double radius(const ContactState& ct) const {
     const double f = std::max(ct.normal_force, 0.0);
     if (power_law) return c * std::pow(f, gamma);
-    return std::sqrt(std::max(2 * ct.radius * ct.penetration - ct.penetration * ct.penetration, 0.0));
+    return std::sqrt(
+        std::max(2 * ct.radius * ct.penetration - ct.penetration * ct.penetration, 0.0));
   }
   /// M_max / μ [N·m].
   double limit_per_mu(const ContactState& ct) const {

@@ -32,15 +32,14 @@ std::vector<ParamSpec> LugreSpin::params() {
   return v;
 }
 
-TorsionModel::Result LugreSpin::do_evaluate(const ContactState& c, StateIn z,
-                                            StateOut zdot) const {
+TorsionModel::Result LugreSpin::do_evaluate(const ContactState& c, StateIn z, StateOut zdot) const {
   const double sigma0 =
       area_scaled_ ? k_omega_ * ContactState::area(c.radius, c.penetration0) : k_omega_;
   const double b = b_omega_ * ContactState::area(c.radius, c.penetration);
   const double spin = c.normal.dot(c.omega_object - c.omega_tip);
   const double unit = patch_.limit_per_mu(c);  // c_p a f
-  const double g = std::max(unit * (mu_ + (mu_s_ - mu_) * std::exp(-(spin / v_s_) * (spin / v_s_))),
-                            1e-15);
+  const double g =
+      std::max(unit * (mu_ + (mu_s_ - mu_) * std::exp(-(spin / v_s_) * (spin / v_s_))), 1e-15);
   const double relax = std::min(sigma0 * std::abs(spin) / g, relax_max_);
   zdot[0] = spin - relax * z[0];
   const double M = sigma0 * z[0] + b * spin;
