@@ -92,7 +92,7 @@ int cmd_run(const std::vector<std::string>& args) {
   if (tty) std::fprintf(stderr, "\r%*s\r", 60, "");
 
   RunMetadata meta;
-  meta.config_yaml = to_yaml(cfg);
+  meta.config_yaml = to_yaml(sim.config);  // effective: placed bases included
   meta.plugins = loaded(cfg, reg);
   write_run_file(out, r, meta);
 

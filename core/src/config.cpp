@@ -371,6 +371,8 @@ RunConfig build(const YAML::Node& root, const std::string& name, const Registry&
   {
     MapReader s = top.map("scenario");
     c.object_position = s.vec3("object_position", c.object_position);
+    if (s.has("approach_angle")) c.approach_angle = s.reals<2>("approach_angle", {0, 0}, -1.5, 1.5);
+    c.initial_noise = s.real("initial_noise", 0, 0, 1);
     c.initial = s.word("initial", c.initial, {"ik", "joints"});
     if (const YAML::Node* j = s.take("joints")) {
       if (!j->IsSequence() || j->size() != 2)
@@ -428,6 +430,7 @@ RunConfig build(const YAML::Node& root, const std::string& name, const Registry&
   c.controller = read_plugin(top, "controller", PluginKind::Controller, "paper", reg);
   c.integrator = read_plugin(top, "integrator", PluginKind::Integrator, "dopri5", reg);
   c.t_end = top.real("t_end", c.t_end, 0, 1e7);
+  c.seed = static_cast<std::uint64_t>(top.real("seed", 1, 0, 9007199254740992.0));
   c.max_steps = static_cast<long>(top.real("max_steps", static_cast<double>(c.max_steps), 1, 1e12));
   {
     MapReader o = top.map("output");
@@ -576,6 +579,11 @@ std::string to_yaml(const RunConfig& c) {
   e << YAML::Key << "joints" << YAML::Value << YAML::BeginSeq;
   for (const Vec3& q : c.joints) emit_vec(e, q.data(), 3);
   e << YAML::EndSeq;
+  if (c.approach_angle) {
+    e << YAML::Key << "approach_angle" << YAML::Value;
+    emit_vec(e, c.approach_angle->data(), 2);
+  }
+  e << YAML::Key << "initial_noise" << YAML::Value << c.initial_noise;
   e << YAML::Key << "initial_penetration" << YAML::Value;
   if (c.initial_penetration)
     e << *c.initial_penetration;
@@ -612,6 +620,7 @@ std::string to_yaml(const RunConfig& c) {
   emit_plugin(e, "integrator", c.integrator);
   e << YAML::Key << "t_end" << YAML::Value << c.t_end;
   e << YAML::Key << "max_steps" << YAML::Value << c.max_steps;
+  e << YAML::Key << "seed" << YAML::Value << c.seed;
   e << YAML::Key << "output" << YAML::Value << YAML::BeginMap << YAML::Key << "dt" << YAML::Value
     << c.output_dt << YAML::EndMap;
   e << YAML::Key << "plugin_path" << YAML::Value << YAML::Flow << c.plugin_path;

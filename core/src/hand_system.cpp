@@ -294,6 +294,7 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd* dy, 
     s->u[i] = cr.u[i];
     s->tip[i] = fk[i].tip;
     s->penetration[i] = g[i].penetration;
+    s->locus[i] = Eigen::Vector2d(g[i].Y, g[i].Z);
     s->normal_force[i] = force[i];
     s->strain_energy[i] = strain[i];
     double n2 = 0;

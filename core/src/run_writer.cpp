@@ -192,6 +192,9 @@ void write_run_file(const std::string& path, const RunResult& r, const RunMetada
     w.variable("rolling_force", {"time", "finger", "dir"}, "N",
                "rolling constraint force lambda_Yi, lambda_Zi",
                [&](std::size_t i) { return S[i / 4].lambda(static_cast<int>(i % 4)); });
+    w.variable("contact_locus", {"time", "finger", "dir"}, "m",
+               "contact point on the object face in the object frame (Y_i, Z_i, Eq. 2)",
+               [&](std::size_t i) { return S[i / 4].locus[(i / 2) % 2](static_cast<int>(i % 2)); });
     w.variable("energy", {"time"}, "J", "total energy E (kinetic + potentials)",
                [&](std::size_t i) { return S[i].energy; });
     w.variable("dissipated", {"time"}, "J", "energy dissipated since t = 0",

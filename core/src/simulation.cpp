@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <sstream>
 
 #include "torsim/error.hpp"
@@ -112,10 +113,7 @@ Simulation build_simulation(const RunConfig& config, const Registry& registry) {
                                                 config.controller.params);
   s.integrator = registry.create_as<Integrator>(PluginKind::Integrator, config.integrator.name,
                                                 config.integrator.params);
-  s.hand = std::make_unique<HandSystem>(config.hand, s.normal, s.torsion, s.controller);
-  s.hand->set_model_names(config.normal.name, config.torsion.name, config.controller.name);
-
-  const HandParams& p = config.hand;
+  HandParams& p = s.config.hand;
   std::array<Vec3, 2> q = config.joints;
   if (config.initial == "ik") {
     // MODEL.md §6: tip centres level with the object's centre, each pressed
@@ -127,6 +125,32 @@ Simulation build_simulation(const RunConfig& config, const Registry& registry) {
     for (int i = 0; i < 2; ++i) {
       const double side = i == 0 ? -1.0 : 1.0;
       const Vec3 tip = config.object_position + Vec3(side * reach, 0, 0);
+      if (config.approach_angle) {
+        // MODEL.md §7: the torsion axis e(a_i) makes β_i with the face's inward
+        // normal (+x for finger 1, −x for finger 2): a_1 = β_1, a_2 = π − β_2.
+        // The distal links end at the tip, so the elbow is at tip − (l2 + l3) e(a);
+        // the base slides along x (its y, z kept) to lie at l1 from the elbow.
+        const double beta = (*config.approach_angle)[i];
+        const double a = i == 0 ? beta : 3.14159265358979323846 - beta;
+        const double L = p.link_length[1] + p.link_length[2], l1 = p.link_length[0];
+        const Vec3 elbow = tip - L * Vec3(std::cos(a), std::sin(a), 0);
+        const double dy = elbow.y() - p.base[i].y();
+        if (std::abs(dy) > l1) {
+          std::ostringstream m;
+          m << "scenario.approach_angle: finger " << i + 1 << " cannot make beta = " << beta
+            << " rad: its elbow would be " << std::abs(dy) << " m from the base line, more than l1 = "
+            << l1 << " m";
+          throw Error(m.str());
+        }
+        const double dx = std::sqrt(l1 * l1 - dy * dy);
+        // Of the two base positions, the one on the finger's outer side
+        // (finger 1's base right of its elbow, finger 2's left: the paper's posture).
+        const double bx = elbow.x() + (i == 0 ? dx : -dx);
+        p.base[i].x() = bx;
+        const double q1 = std::atan2(elbow.y() - p.base[i].y(), elbow.x() - bx);
+        q[i] = Vec3(q1, a - q1, config.joints[i](2));
+        continue;
+      }
       try {
         const Eigen::Vector2d q12 = finger_ik(p, p.base[i], tip, config.joints[i](1));
         q[i] = Vec3(q12(0), q12(1), config.joints[i](2));
@@ -135,6 +159,13 @@ Simulation build_simulation(const RunConfig& config, const Registry& registry) {
       }
     }
   }
+  if (config.initial_noise > 0) {
+    std::mt19937_64 gen(config.seed);
+    std::normal_distribution<double> n(0, config.initial_noise);
+    for (int i = 0; i < 2; ++i) q[i](2) += n(gen);
+  }
+  s.hand = std::make_unique<HandSystem>(p, s.normal, s.torsion, s.controller);
+  s.hand->set_model_names(config.normal.name, config.torsion.name, config.controller.name);
   s.hand->initial_state(q, config.object_position, Eigen::Quaterniond::Identity(), s.y0);
   FingerKinematics k[2];
   const FingerInertia in = FingerInertia::from(p);
