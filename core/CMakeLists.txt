@@ -13,6 +13,9 @@ add_library(torsim_core SHARED
   src/registry.cpp
   src/simulation.cpp
   src/run_writer.cpp
+  src/h5_util.cpp
+  src/study.cpp
+  src/study_file.cpp
   ${git_cpp})
 add_dependencies(torsim_core torsim_git_commit)
 add_library(torsim::core ALIAS torsim_core)

@@ -13,6 +13,7 @@
 #include "torsim/registry.hpp"
 #include "torsim/run_writer.hpp"
 #include "torsim/simulation.hpp"
+#include "torsim/study.hpp"
 
 namespace po = boost::program_options;
 using namespace torsim;
@@ -27,6 +28,9 @@ const char* kUsage =
     "commands:\n"
     "  run CONFIG [-o FILE] [--set key=value ...]   run one simulation into HDF5\n"
     "  plugins [--kind K] [--json]                   list the plugins found\n"
+    "  study STUDY [-o FILE] [--jobs N] [--resume] [--shard K/N]\n"
+    "                                                run a parameter study into one HDF5 file\n"
+    "  merge FILE... -o OUT                          join study shards into one study file\n"
     "\n"
     "torsim <command> --help shows the options of a command.\n";
 
@@ -202,6 +206,101 @@ int cmd_plugins(const std::vector<std::string>& args) {
   return 0;
 }
 
+int cmd_study(const std::vector<std::string>& args) {
+  po::options_description opts("torsim study STUDY [options]");
+  std::string study, out, shard = "1/1";
+  int jobs = 0;
+  opts.add_options()("help,h", "show this help")(
+      "output,o", po::value(&out), "study file to write (default: results/<study name>.h5)")(
+      "jobs,j", po::value(&jobs), "parallel workers (default: all cores)")(
+      "resume", "finish an interrupted study (its FILE.parts folder)")(
+      "shard", po::value(&shard), "run only shard K of N (runs with index % N == K-1)")(
+      "quiet,q", "no progress output");
+  po::options_description hidden;
+  hidden.add_options()("study", po::value(&study));
+  po::options_description all;
+  all.add(opts).add(hidden);
+  po::positional_options_description pos;
+  pos.add("study", 1);
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
+  po::notify(vm);
+  if (vm.count("help")) {
+    std::cout
+        << opts
+        << "\nRuns every point of STUDY (a YAML file, e.g. studies/smoke.yaml) on N workers"
+           " into one HDF5 file (torsim-study/1). Kill it at any time: --resume finishes it.\n";
+    return 0;
+  }
+  if (study.empty()) {
+    std::cerr << "torsim study: a STUDY file is required (see torsim study --help)\n";
+    return 2;
+  }
+  StudyOptions o;
+  o.jobs = jobs;
+  o.resume = vm.count("resume") > 0;
+  o.quiet = vm.count("quiet") > 0;
+  o.progress = isatty(STDERR_FILENO) && !o.quiet;
+  if (std::sscanf(shard.c_str(), "%ld/%ld", &o.shard_k, &o.shard_n) != 2 || o.shard_n < 1 ||
+      o.shard_k < 1 || o.shard_k > o.shard_n) {
+    std::cerr << "torsim study: --shard expects K/N with 1 <= K <= N, got '" << shard << "'\n";
+    return 2;
+  }
+  const StudySpec spec = load_study(study);
+  const Registry reg(config_plugin_path(spec.base, {}));
+  if (out.empty())
+    out = "results/" + std::filesystem::path(study).stem().string() +
+          (o.shard_n > 1 ? "-shard" + std::to_string(o.shard_k) + "of" + std::to_string(o.shard_n)
+                         : "") +
+          ".h5";
+  const std::filesystem::path parent = std::filesystem::path(out).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+  o.output = out;
+  const StudyReport r = run_study(spec, o, reg);
+  if (r.interrupted) {
+    std::printf(
+        "torsim study %s: interrupted with %ld of %ld runs done (kept in %s.parts); "
+        "run again with --resume to finish\n",
+        study.c_str(), r.run + r.skipped, r.total, out.c_str());
+    return 130;
+  }
+  std::printf("torsim study %s -> %s\n", study.c_str(), out.c_str());
+  std::printf("  runs                 %ld (%ld run now, %ld resumed), %ld not ok\n", r.total, r.run,
+              r.skipped, r.failed);
+  std::printf("  wall time            %.2f s (runs %.2f s of CPU, HDF5 %.3f s = %.1f %%)\n",
+              r.wall_seconds, r.run_seconds, r.hdf5_seconds,
+              r.wall_seconds > 0 ? 100 * r.hdf5_seconds / r.wall_seconds : 0.0);
+  return 0;
+}
+
+int cmd_merge(const std::vector<std::string>& args) {
+  po::options_description opts("torsim merge FILE... -o OUT");
+  std::vector<std::string> inputs;
+  std::string out;
+  opts.add_options()("help,h", "show this help")("output,o", po::value(&out), "merged study file");
+  po::options_description hidden;
+  hidden.add_options()("input", po::value(&inputs)->composing());
+  po::options_description all;
+  all.add(opts).add(hidden);
+  po::positional_options_description pos;
+  pos.add("input", -1);
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
+  po::notify(vm);
+  if (vm.count("help")) {
+    std::cout << opts
+              << "\nJoins study files of one study (e.g. the shards of --shard K/N) into one.\n";
+    return 0;
+  }
+  if (inputs.empty() || out.empty()) {
+    std::cerr << "torsim merge: give the input study files and -o OUT\n";
+    return 2;
+  }
+  merge_study_files(inputs, out);
+  std::printf("torsim merge: %zu files -> %s\n", inputs.size(), out.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -222,6 +321,8 @@ int main(int argc, char** argv) {
     }
     if (cmd == "run") return cmd_run(args);
     if (cmd == "plugins") return cmd_plugins(args);
+    if (cmd == "study") return cmd_study(args);
+    if (cmd == "merge") return cmd_merge(args);
     std::cerr << "torsim: unknown command '" << cmd << "'\n\n" << kUsage;
     return 2;
   } catch (const po::error& e) {

@@ -225,6 +225,8 @@ void write_run_file(const std::string& path, const RunResult& r, const RunMetada
     w.root_attr("wall_time", r.wall_seconds);
     w.root_attr("max_constraint_residual", r.max_constraint_residual);
     w.root_attr("max_audit_residual", r.max_audit_residual);
+    for (const auto& [k, v] : meta.extra_numbers) w.root_attr(k.c_str(), v);
+    for (const auto& [k, v] : meta.extra_strings) w.root_attr(k.c_str(), v);
     w.flush();
     w.close();
   } catch (const H5::Exception& e) {

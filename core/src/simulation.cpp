@@ -138,8 +138,8 @@ Simulation build_simulation(const RunConfig& config, const Registry& registry) {
         if (std::abs(dy) > l1) {
           std::ostringstream m;
           m << "scenario.approach_angle: finger " << i + 1 << " cannot make beta = " << beta
-            << " rad: its elbow would be " << std::abs(dy) << " m from the base line, more than l1 = "
-            << l1 << " m";
+            << " rad: its elbow would be " << std::abs(dy)
+            << " m from the base line, more than l1 = " << l1 << " m";
           throw Error(m.str());
         }
         const double dx = std::sqrt(l1 * l1 - dy * dy);

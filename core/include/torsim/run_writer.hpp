@@ -10,6 +10,7 @@
 // are not thread-safe).
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,8 @@ struct LoadedPlugin {
 struct RunMetadata {
   std::string config_yaml;  ///< the fully resolved config
   std::vector<LoadedPlugin> plugins;
+  std::map<std::string, double> extra_numbers;       ///< more root attributes (studies)
+  std::map<std::string, std::string> extra_strings;  ///< more root attributes (studies)
 };
 
 TORSIM_API void write_run_file(const std::string& path, const RunResult& r,

@@ -1,0 +1,98 @@
+// Parameter studies: a YAML spec names a base config and the key paths to
+// sweep; `run_study` runs every point on a pool of workers and writes one
+// HDF5 file (schema "torsim-study/1", docs/file-format.md).
+//
+//   base: ../configs/paper-ramps.yaml        # relative to the study file
+//   set: {t_end: 1.0}                        # fixed overrides (optional)
+//   axes:
+//     - {key: contact.torsion.params.k_omega, logspace: [1, 3, 3]}   # 10, 100, 1000
+//     - {key: scenario.approach_angle, values: [[0.47, 0.47], [0.35, 0.6]]}
+//     - {key: controller.params.kp_theta, linspace: [5, 15, 3]}
+//     - {key: task.grasp_force, range: [0.3, 0.7]}      # for combine: sample
+//   combine: grid          # grid (all combinations) | zip (element-wise) | sample
+//   samples: 16            # combine: sample — number of points
+//   sampling: latin-hypercube   # uniform | latin-hypercube
+//   repeats: 1             # runs per point, each with its own derived seed
+//   seed: 1                # the study seed
+//
+// Every run is the base config with `set`, then the point's axis values, then
+// `seed` = a seed derived from the study seed and the run index (so a run's
+// result does not depend on which worker ran it or in which order).
+//
+// Crash safety: each finished run is written to FILE.parts/run-NNNNNN.h5
+// (temporary name, then rename); `--resume` skips the runs whose part
+// exists; the study file is assembled from the parts at the end (temporary
+// name, then rename). All HDF5 calls are made by the calling thread.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "torsim/config.hpp"
+#include "torsim/export.hpp"
+
+namespace torsim {
+
+class Registry;
+
+struct StudyAxis {
+  std::string key;
+  std::vector<std::string> values;  ///< YAML text of each value (grid/zip)
+  bool numeric = true;              ///< every value is a number
+  double lo = 0, hi = 0;            ///< range (sample)
+  bool log = false;                 ///< sample in log space
+};
+
+struct StudySpec {
+  std::string file;                 ///< the study file
+  std::string base;                 ///< the base config (resolved path)
+  std::vector<Override> set;        ///< fixed overrides
+  std::vector<StudyAxis> axes;
+  std::string combine = "grid";
+  long samples = 0;
+  std::string sampling = "latin-hypercube";
+  long repeats = 1;
+  std::uint64_t seed = 1;
+  std::string text;                 ///< the study YAML as given
+};
+
+struct StudyRun {
+  long index = 0;                   ///< global run index
+  long point = 0, repeat = 0;
+  std::vector<std::string> values;  ///< one per axis (YAML text)
+  std::uint64_t seed = 0;
+  std::vector<Override> overrides;  ///< set + axis values + seed
+};
+
+TORSIM_API StudySpec load_study(const std::string& file);
+/// Every run of the study, in index order.
+TORSIM_API std::vector<StudyRun> expand_study(const StudySpec& spec);
+/// The seed of run `index` of a study with seed `seed` (splitmix64).
+TORSIM_API std::uint64_t derive_seed(std::uint64_t seed, long index);
+
+struct StudyOptions {
+  std::string output;      ///< the study file
+  int jobs = 0;            ///< workers (0: all cores)
+  bool resume = false;
+  long shard_k = 1, shard_n = 1;  ///< run the runs with index % n == k − 1
+  bool progress = false;   ///< a progress bar (else plain lines)
+  bool quiet = false;
+};
+
+struct StudyReport {
+  long total = 0, run = 0, skipped = 0, failed = 0;
+  bool interrupted = false;
+  double wall_seconds = 0, hdf5_seconds = 0, run_seconds = 0;
+};
+
+/// Runs (or resumes) a study. Throws ConfigError for a bad spec or a run
+/// config that does not load; a run that fails is recorded and the study goes on.
+TORSIM_API StudyReport run_study(const StudySpec& spec, const StudyOptions& options,
+                                 const Registry& registry);
+
+/// Joins study files (e.g. shards) into one, runs in index order.
+TORSIM_API void merge_study_files(const std::vector<std::string>& inputs,
+                                  const std::string& output);
+
+}  // namespace torsim

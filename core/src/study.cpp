@@ -1,0 +1,438 @@
+#include "torsim/study.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <queue>
+#include <random>
+#include <sstream>
+#include <thread>
+
+#include "study_file.hpp"
+#include "torsim/error.hpp"
+#include "torsim/registry.hpp"
+#include "torsim/run_writer.hpp"
+#include "torsim/simulation.hpp"
+#include "yaml_reader.hpp"
+
+namespace torsim {
+
+namespace fs = std::filesystem;
+using detail::MapReader;
+using detail::where;
+
+std::uint64_t derive_seed(std::uint64_t seed, long index) {
+  // splitmix64 of the study seed and the run index.
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * static_cast<std::uint64_t>(index + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return (z ^ (z >> 31)) & ((1ull << 53) - 1);  // exactly representable as a double
+}
+
+namespace {
+
+std::string num(double v) {
+  std::ostringstream o;
+  o.precision(17);
+  o << v;
+  return o.str();
+}
+
+std::string emit(const YAML::Node& n) {
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  e << YAML::Flow << n;
+  return e.c_str();
+}
+
+}  // namespace
+
+StudySpec load_study(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw ConfigError(file + ": cannot open the study file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  StudySpec s;
+  s.file = file;
+  s.text = ss.str();
+  YAML::Node root;
+  try {
+    root = YAML::Load(s.text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(file + ":" + std::to_string(e.mark.line + 1) +
+                      ": YAML syntax error: " + e.msg);
+  }
+  MapReader m(root, "", file);
+  const YAML::Node& b = m.require("base");
+  if (!b.IsScalar()) m.fail(b, "base: expected a config file name");
+  fs::path base(b.Scalar());
+  if (base.is_relative()) base = fs::path(file).parent_path() / base;
+  s.base = base.lexically_normal().string();
+  if (const YAML::Node* set = m.take("set")) {
+    MapReader r(*set, "set", file);
+    for (auto it = set->begin(); it != set->end(); ++it) {
+      r.take(it->first.Scalar());
+      s.set.push_back({it->first.Scalar(), emit(it->second), where(file, it->first)});
+    }
+  }
+  s.combine = m.word("combine", "grid", {"grid", "zip", "sample"});
+  s.samples = static_cast<long>(m.real("samples", 0, 0, 1e7));
+  s.sampling = m.word("sampling", "latin-hypercube", {"uniform", "latin-hypercube"});
+  s.repeats = static_cast<long>(m.real("repeats", 1, 1, 1e6));
+  s.seed = static_cast<std::uint64_t>(m.real("seed", 1, 0, 9007199254740992.0));
+  const YAML::Node& axes = m.require("axes");
+  if (!axes.IsSequence() || axes.size() == 0) m.fail(axes, "axes: expected a list of axes");
+  for (std::size_t i = 0; i < axes.size(); ++i) {
+    MapReader a(axes[i], "axes." + std::to_string(i), file);
+    StudyAxis ax;
+    const YAML::Node& key = a.require("key");
+    ax.key = key.Scalar();
+    int given = 0;
+    if (const YAML::Node* v = a.take("values")) {
+      ++given;
+      if (!v->IsSequence() || v->size() == 0) a.fail(*v, "values: expected a non-empty list");
+      for (const YAML::Node& x : *v) {
+        ax.values.push_back(emit(x));
+        bool is_num = x.IsScalar();
+        if (is_num) {
+          try {
+            (void)x.as<double>();
+          } catch (const YAML::Exception&) {
+            is_num = false;
+          }
+        }
+        ax.numeric = ax.numeric && is_num;
+      }
+    }
+    for (const char* kind : {"linspace", "logspace"}) {
+      if (!a.has(kind)) continue;
+      ++given;
+      const auto r = a.reals<3>(kind, {0, 0, 0});
+      const long n = static_cast<long>(r[2]);
+      if (n < 1 || r[2] != static_cast<double>(n))
+        a.fail_key(kind, "expected [start, stop, count] with a whole count ≥ 1");
+      for (long k = 0; k < n; ++k) {
+        const double u =
+            n == 1 ? r[0]
+                   : r[0] + (r[1] - r[0]) * static_cast<double>(k) / static_cast<double>(n - 1);
+        ax.values.push_back(num(std::string(kind) == "logspace" ? std::pow(10.0, u) : u));
+      }
+    }
+    if (a.has("range")) {
+      ++given;
+      const auto r = a.reals<2>("range", {0, 0});
+      ax.lo = r[0];
+      ax.hi = r[1];
+      if (!(ax.hi > ax.lo)) a.fail_key("range", "expected [low, high] with low < high");
+    }
+    ax.log = a.has("log") ? a.word("log", "false", {"true", "false"}) == "true" : false;
+    if (ax.log && ax.lo <= 0 && a.has("range")) a.fail_key("range", "log sampling needs low > 0");
+    a.finish();
+    if (given != 1) a.fail(axes[i], "give exactly one of values, linspace, logspace, range");
+    if (s.combine == "sample" && ax.values.size() > 0)
+      a.fail(axes[i], "combine: sample takes axes with a range");
+    if (s.combine != "sample" && ax.values.empty())
+      a.fail(axes[i], "a range axis needs combine: sample");
+    s.axes.push_back(ax);
+  }
+  if (s.combine == "zip")
+    for (const StudyAxis& a : s.axes)
+      if (a.values.size() != s.axes[0].values.size())
+        throw ConfigError(file + ": combine: zip needs axes of equal length (" + a.key + " has " +
+                          std::to_string(a.values.size()) + ", " + s.axes[0].key + " has " +
+                          std::to_string(s.axes[0].values.size()) + ")");
+  if (s.combine == "sample" && s.samples < 1)
+    throw ConfigError(file + ": combine: sample needs samples ≥ 1");
+  m.finish();
+  return s;
+}
+
+std::vector<StudyRun> expand_study(const StudySpec& s) {
+  std::vector<std::vector<std::string>> points;
+  const std::size_t na = s.axes.size();
+  if (s.combine == "grid") {
+    std::vector<std::size_t> idx(na, 0);
+    bool more = true;
+    while (more) {
+      std::vector<std::string> p;
+      for (std::size_t a = 0; a < na; ++a) p.push_back(s.axes[a].values[idx[a]]);
+      points.push_back(p);
+      // Odometer: the last axis varies fastest.
+      more = false;
+      for (std::size_t a = na; a-- > 0;) {
+        if (++idx[a] < s.axes[a].values.size()) {
+          more = true;
+          break;
+        }
+        idx[a] = 0;
+      }
+    }
+  } else if (s.combine == "zip") {
+    for (std::size_t k = 0; k < s.axes[0].values.size(); ++k) {
+      std::vector<std::string> p;
+      for (const StudyAxis& a : s.axes) p.push_back(a.values[k]);
+      points.push_back(p);
+    }
+  } else {
+    std::mt19937_64 gen(s.seed);
+    std::uniform_real_distribution<double> u(0, 1);
+    const long n = s.samples;
+    std::vector<std::vector<double>> unit(na, std::vector<double>(static_cast<std::size_t>(n)));
+    for (std::size_t a = 0; a < na; ++a) {
+      if (s.sampling == "latin-hypercube") {
+        std::vector<long> perm(static_cast<std::size_t>(n));
+        for (long k = 0; k < n; ++k) perm[static_cast<std::size_t>(k)] = k;
+        std::shuffle(perm.begin(), perm.end(), gen);
+        for (long k = 0; k < n; ++k)
+          unit[a][static_cast<std::size_t>(k)] =
+              (static_cast<double>(perm[static_cast<std::size_t>(k)]) + u(gen)) /
+              static_cast<double>(n);
+      } else {
+        for (long k = 0; k < n; ++k) unit[a][static_cast<std::size_t>(k)] = u(gen);
+      }
+    }
+    for (long k = 0; k < n; ++k) {
+      std::vector<std::string> p;
+      for (std::size_t a = 0; a < na; ++a) {
+        const StudyAxis& ax = s.axes[a];
+        const double t = unit[a][static_cast<std::size_t>(k)];
+        const double v = ax.log
+                             ? std::exp(std::log(ax.lo) + t * (std::log(ax.hi) - std::log(ax.lo)))
+                             : ax.lo + t * (ax.hi - ax.lo);
+        p.push_back(num(v));
+      }
+      points.push_back(p);
+    }
+  }
+  std::vector<StudyRun> runs;
+  long index = 0;
+  for (std::size_t pt = 0; pt < points.size(); ++pt) {
+    for (long rep = 0; rep < s.repeats; ++rep, ++index) {
+      StudyRun r;
+      r.index = index;
+      r.point = static_cast<long>(pt);
+      r.repeat = rep;
+      r.values = points[pt];
+      r.seed = derive_seed(s.seed, index);
+      r.overrides = s.set;
+      for (std::size_t a = 0; a < na; ++a)
+        r.overrides.push_back({s.axes[a].key, points[pt][a],
+                               s.file + ": axes." + std::to_string(a) + " (" + s.axes[a].key + "=" +
+                                   points[pt][a] + ")"});
+      r.overrides.push_back({"seed", std::to_string(r.seed), s.file + ": derived seed"});
+      runs.push_back(std::move(r));
+    }
+  }
+  return runs;
+}
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_sigint(int) {
+  g_interrupted = true;
+}
+
+std::string run_key(const StudySpec& s, const StudyRun& r) {
+  // FNV-1a over the spec text and the run's overrides.
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const std::string& t) {
+    for (unsigned char c : t) h = (h ^ c) * 1099511628211ull;
+    h = (h ^ 0xff) * 1099511628211ull;
+  };
+  mix(s.text);
+  for (const Override& o : r.overrides) {
+    mix(o.path);
+    mix(o.value);
+  }
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+struct Finished {
+  long slot = 0;
+  RunResult result;
+  RunMetadata meta;
+  double seconds = 0;
+};
+
+std::string part_path(const std::string& dir, long index) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "run-%07ld.h5", index);
+  return (fs::path(dir) / buf).string();
+}
+
+}  // namespace
+
+StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Registry& registry) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  StudyReport rep;
+  std::vector<StudyRun> all = expand_study(spec);
+  std::vector<StudyRun> mine;
+  for (StudyRun& r : all)
+    if (r.index % opt.shard_n == opt.shard_k - 1) mine.push_back(std::move(r));
+  rep.total = static_cast<long>(mine.size());
+
+  // Every run's config must load before anything runs: a typo is an error now.
+  std::vector<RunConfig> configs;
+  for (const StudyRun& r : mine) configs.push_back(load_config(spec.base, r.overrides, registry));
+  if (!configs.empty()) {
+    for (const RunConfig& c : configs)
+      if (c.output_dt != configs[0].output_dt)
+        throw ConfigError(spec.file + ": every run of a study needs the same output.dt");
+  }
+
+  const std::string parts = opt.output + ".parts";
+  if (fs::exists(parts) && !opt.resume)
+    throw Error(parts + " exists (an unfinished study): finish it with --resume, or remove it");
+  fs::create_directories(parts);
+
+  std::vector<std::size_t> todo;
+  for (std::size_t k = 0; k < mine.size(); ++k) {
+    const std::string p = part_path(parts, mine[k].index);
+    if (fs::exists(p)) {
+      if (study_detail::part_key(p) != run_key(spec, mine[k]))
+        throw Error(p + " belongs to another study (its spec or overrides differ): remove " +
+                    parts);
+      ++rep.skipped;
+    } else {
+      todo.push_back(k);
+    }
+  }
+
+  g_interrupted = false;
+  auto old = std::signal(SIGINT, on_sigint);
+  const int jobs =
+      std::max(1, opt.jobs > 0 ? opt.jobs : static_cast<int>(std::thread::hardware_concurrency()));
+  std::atomic<std::size_t> next{0};
+  std::mutex mu;
+  std::condition_variable cv;
+  std::queue<Finished> done;
+  int running = jobs;
+
+  auto worker = [&] {
+    while (!g_interrupted) {
+      const std::size_t t = next++;
+      if (t >= todo.size()) break;
+      const std::size_t k = todo[t];
+      const StudyRun& r = mine[k];
+      Finished f;
+      f.slot = static_cast<long>(k);
+      const auto t0 = std::chrono::steady_clock::now();
+      try {
+        Simulation sim = build_simulation(configs[k], registry);
+        f.result = run_simulation(sim);
+        f.meta.config_yaml = to_yaml(sim.config);
+      } catch (const std::exception& e) {
+        f.result.status = RunStatus::Failed;
+        f.result.status_message = e.what();
+        f.meta.config_yaml = to_yaml(configs[k]);
+      }
+      f.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      for (const PluginChoice* p : {&configs[k].normal, &configs[k].torsion, &configs[k].controller,
+                                    &configs[k].integrator})
+        f.meta.plugins.push_back({p->name, to_string(p->kind), p->version, ""});
+      f.meta.extra_numbers = study_detail::metrics(f.result);
+      f.meta.extra_numbers["run_index"] = static_cast<double>(r.index);
+      f.meta.extra_numbers["point"] = static_cast<double>(r.point);
+      f.meta.extra_numbers["repeat"] = static_cast<double>(r.repeat);
+      f.meta.extra_numbers["seed"] = static_cast<double>(r.seed);
+      f.meta.extra_numbers["run_seconds"] = f.seconds;
+      f.meta.extra_strings["run_key"] = run_key(spec, r);
+      for (std::size_t a = 0; a < spec.axes.size(); ++a)
+        f.meta.extra_strings["axis_" + std::to_string(a)] = r.values[a];
+      std::lock_guard<std::mutex> lock(mu);
+      done.push(std::move(f));
+      cv.notify_one();
+    }
+    std::lock_guard<std::mutex> lock(mu);
+    --running;
+    cv.notify_one();
+  };
+  std::vector<std::thread> pool;
+  // Whatever happens on this thread, the workers are stopped and joined.
+  struct Joiner {
+    std::vector<std::thread>& pool;
+    std::atomic<std::size_t>& next;
+    std::size_t end;
+    void (*old_handler)(int);
+    ~Joiner() {
+      next = end;
+      std::signal(SIGINT, old_handler);
+      for (std::thread& t : pool)
+        if (t.joinable()) t.join();
+    }
+  } joiner{pool, next, todo.size(), old};
+  for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
+
+  // This thread owns every HDF5 call: it writes each finished run's part.
+  long finished = 0;
+  auto report = [&](bool final) {
+    if (opt.quiet) return;
+    const double el =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    const long n = finished, total = static_cast<long>(todo.size());
+    const double eta = n > 0 ? el / static_cast<double>(n) * static_cast<double>(total - n) : 0;
+    if (opt.progress) {
+      const int width = 30, bar = total ? static_cast<int>(width * n / total) : width;
+      std::fprintf(stderr, "\r  [%.*s%*s] %ld/%ld runs, %ld failed, ETA %.0f s ", bar,
+                   "##############################", width - bar, "", n + rep.skipped, rep.total,
+                   rep.failed, eta);
+      if (final) std::fprintf(stderr, "\n");
+    } else if (final || n % std::max(1L, total / 10) == 0) {
+      std::fprintf(stderr, "study: %ld/%ld runs done, %ld failed, ETA %.0f s\n", n + rep.skipped,
+                   rep.total, rep.failed, eta);
+    }
+  };
+  while (true) {
+    std::unique_lock<std::mutex> lock(mu);
+    cv.wait(lock, [&] { return !done.empty() || running == 0; });
+    if (done.empty() && running == 0) break;
+    Finished f = std::move(done.front());
+    done.pop();
+    lock.unlock();
+    const auto h0 = std::chrono::steady_clock::now();
+    write_run_file(part_path(parts, mine[static_cast<std::size_t>(f.slot)].index), f.result,
+                   f.meta);
+    rep.hdf5_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - h0).count();
+    rep.run_seconds += f.seconds;
+    ++finished;
+    ++rep.run;
+    if (f.result.status != RunStatus::Ok) ++rep.failed;
+    report(false);
+  }
+  for (std::thread& t : pool) t.join();
+  report(true);
+  rep.interrupted = g_interrupted;
+  if (!rep.interrupted) {
+    std::vector<std::string> files;
+    for (const StudyRun& r : mine) files.push_back(part_path(parts, r.index));
+    const auto h0 = std::chrono::steady_clock::now();
+    study_detail::StudyInfo info{spec.text, spec.file, {}, opt.shard_k, opt.shard_n, rep.total};
+    for (const StudyAxis& a : spec.axes) info.axes.push_back({a.key, a.numeric});
+    study_detail::write_study_from_parts(opt.output, files, info);
+    rep.hdf5_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - h0).count();
+    fs::remove_all(parts);
+  }
+  rep.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return rep;
+}
+
+void merge_study_files(const std::vector<std::string>& inputs, const std::string& output) {
+  study_detail::merge_studies(inputs, output);
+}
+
+}  // namespace torsim

@@ -1,0 +1,184 @@
+// Strict reading of YAML mappings (internal to the core): duplicate keys,
+// unknown keys, wrong types and out-of-range values are ConfigErrors naming
+// the file, line (1-based), column and key path. yaml-cpp 0.7 accepts
+// duplicate keys silently and never reports unknown ones: this does.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <array>
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "torsim/error.hpp"
+#include "torsim/params.hpp"
+#include "torsim/types.hpp"
+
+namespace torsim::detail {
+
+inline std::string where(const std::string& file, const YAML::Node& n) {
+  const YAML::Mark m = n.Mark();
+  if (m.is_null() || m.line < 0) return file + " (--set)";
+  return file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
+}
+
+inline std::string join(const std::vector<std::string>& v) {
+  std::string r;
+  for (std::size_t i = 0; i < v.size(); ++i) r += (i ? ", " : "") + v[i];
+  return r;
+}
+
+/// A YAML mapping read key by key; finish() rejects keys nobody asked for.
+class MapReader {
+ public:
+  MapReader(const YAML::Node& n, std::string path, const std::string& file)
+      : node_(n), path_(std::move(path)), file_(file) {
+    if (!n.IsMap()) fail(n, "expected a mapping");
+    std::set<std::string> seen;
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      const std::string key = it->first.Scalar();
+      if (!seen.insert(key).second)
+        throw ConfigError(where(file_, it->first) + ": " + full(key) + ": duplicate key");
+      keys_.push_back(key);
+      nodes_.push_back(it->second);
+      key_nodes_.push_back(it->first);
+    }
+  }
+
+  std::string full(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  const std::string& path() const { return path_; }
+  const std::string& file() const { return file_; }
+  const YAML::Node& node() const { return node_; }
+
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& msg) const {
+    throw ConfigError(where(file_, n) + ": " + (path_.empty() ? "" : path_ + ": ") + msg);
+  }
+  [[noreturn]] void fail_key(const std::string& key, const std::string& msg) const {
+    const YAML::Node* n = find(key);
+    throw ConfigError(where(file_, n ? *n : node_) + ": " + full(key) + ": " + msg);
+  }
+
+  bool has(const std::string& key) const { return find(key) != nullptr; }
+
+  const YAML::Node* take(const std::string& key) {
+    used_.insert(key);
+    return find(key);
+  }
+
+  const YAML::Node& require(const std::string& key) {
+    const YAML::Node* n = take(key);
+    if (!n) throw ConfigError(where(file_, node_) + ": " + full(key) + ": required key is missing");
+    return *n;
+  }
+
+  double to_real(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsScalar())
+      throw ConfigError(where(file_, n) + ": " + full(key) + ": expected a number");
+    try {
+      const double v = n.as<double>();
+      if (!std::isfinite(v)) throw YAML::Exception(YAML::Mark::null_mark(), "");
+      return v;
+    } catch (const YAML::Exception&) {
+      throw ConfigError(where(file_, n) + ": " + full(key) + ": expected a number, got '" +
+                        n.Scalar() + "'");
+    }
+  }
+
+  void check_range(const YAML::Node& n, const std::string& key, double v, double lo,
+                   double hi) const {
+    if (v < lo || v > hi) {
+      std::ostringstream m;
+      m << where(file_, n) << ": " << full(key) << ": value " << v << " is out of range "
+        << describe_range(real_param("", "", 0, lo, hi, ""));
+      throw ConfigError(m.str());
+    }
+  }
+
+  double real(const std::string& key, double def, double lo = -INFINITY, double hi = INFINITY) {
+    const YAML::Node* n = take(key);
+    if (!n) return def;
+    const double v = to_real(*n, key);
+    check_range(*n, key, v, lo, hi);
+    return v;
+  }
+
+  template <int N>
+  std::array<double, N> reals(const std::string& key, std::array<double, N> def,
+                              double lo = -INFINITY, double hi = INFINITY) {
+    const YAML::Node* n = take(key);
+    if (!n) return def;
+    return reals_of<N>(*n, key, lo, hi);
+  }
+
+  template <int N>
+  std::array<double, N> reals_of(const YAML::Node& n, const std::string& key, double lo,
+                                 double hi) const {
+    if (!n.IsSequence() || n.size() != static_cast<std::size_t>(N))
+      throw ConfigError(where(file_, n) + ": " + full(key) + ": expected a list of " +
+                        std::to_string(N) + " numbers");
+    std::array<double, N> r{};
+    for (int i = 0; i < N; ++i) {
+      r[i] = to_real(n[i], key + "[" + std::to_string(i) + "]");
+      check_range(n[i], key + "[" + std::to_string(i) + "]", r[i], lo, hi);
+    }
+    return r;
+  }
+
+  Vec3 vec3(const std::string& key, const Vec3& def) {
+    auto a = reals<3>(key, {def.x(), def.y(), def.z()});
+    return Vec3(a[0], a[1], a[2]);
+  }
+
+  std::string word(const std::string& key, const std::string& def,
+                   const std::vector<std::string>& choices) {
+    const YAML::Node* n = take(key);
+    if (!n) return def;
+    if (!n->IsScalar()) fail_key(key, "expected one of {" + join(choices) + "}");
+    const std::string v = n->Scalar();
+    if (!choices.empty() && std::find(choices.begin(), choices.end(), v) == choices.end())
+      throw ConfigError(where(file_, *n) + ": " + full(key) + ": '" + v + "' is not one of {" +
+                        join(choices) + "}");
+    return v;
+  }
+
+  MapReader map(const std::string& key) {
+    const YAML::Node* n = take(key);
+    if (!n) return MapReader(YAML::Node(YAML::NodeType::Map), full(key), file_);
+    if (!n->IsMap())
+      throw ConfigError(where(file_, *n) + ": " + full(key) + ": expected a mapping");
+    return MapReader(*n, full(key), file_);
+  }
+
+  void finish() const {
+    for (std::size_t i = 0; i < keys_.size(); ++i) {
+      if (used_.count(keys_[i])) continue;
+      std::vector<std::string> known(used_.begin(), used_.end());
+      throw ConfigError(where(file_, key_nodes_[i]) + ": " + full(keys_[i]) + ": unknown key" +
+                        (known.empty() ? std::string() : " (known here: " + join(known) + ")"));
+    }
+  }
+
+  /// Declares the keys this mapping may have (for the unknown-key message).
+  void allow(std::initializer_list<const char*> keys) {
+    for (const char* k : keys) used_.insert(k);
+  }
+
+ private:
+  const YAML::Node* find(const std::string& key) const {
+    for (std::size_t i = 0; i < keys_.size(); ++i)
+      if (keys_[i] == key) return &nodes_[i];
+    return nullptr;
+  }
+
+  YAML::Node node_;
+  std::string path_;
+  const std::string& file_;
+  std::vector<std::string> keys_;
+  std::vector<YAML::Node> nodes_, key_nodes_;
+  std::set<std::string> used_;
+};
+
+}  // namespace torsim::detail
