@@ -44,3 +44,11 @@ set_tests_properties(sdk.out_of_tree_plugin PROPERTIES TIMEOUT 600)
 add_test(NAME python.plugins_json
   COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_plugins_json.py $<TARGET_FILE:torsim>)
 torsim_add_test(model_library_test plugins/model_library_test.cpp)
+
+torsim_add_test(study_test core/study_test.cpp)
+foreach(mode jobs resume shards failing opens)
+  add_test(NAME python.study_${mode}
+    COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_study.py ${mode}
+            $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(python.study_${mode} PROPERTIES TIMEOUT 600)
+endforeach()

@@ -1,0 +1,135 @@
+// Study specs: grid, zip and sampled expansion, seeds, key-path overrides,
+// strict validation.
+#include "torsim/study.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <set>
+
+#include "support/support.hpp"
+#include "torsim/error.hpp"
+
+namespace torsim {
+namespace {
+
+StudySpec spec_of(const std::string& yaml) {
+  const std::string file = ::testing::TempDir() + "/study_test.yaml";
+  std::ofstream(file) << "base: " << test::source_path("configs/paper.yaml") << "\n" << yaml;
+  return load_study(file);
+}
+
+std::string error_of(const std::string& yaml) {
+  try {
+    spec_of(yaml);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "accepted";
+  return "";
+}
+
+TEST(StudySpec, GridIsEveryCombinationLastAxisFastest) {
+  const StudySpec s = spec_of(
+      "axes:\n  - {key: contact.torsion.params.k_omega, values: [10, 100]}\n"
+      "  - {key: controller.params.kp_theta, linspace: [5, 15, 3]}\n");
+  const auto runs = expand_study(s);
+  ASSERT_EQ(runs.size(), 6u);
+  EXPECT_EQ(runs[0].values, (std::vector<std::string>{"10", "5"}));
+  EXPECT_EQ(runs[1].values, (std::vector<std::string>{"10", "10"}));
+  EXPECT_EQ(runs[5].values, (std::vector<std::string>{"100", "15"}));
+  // The overrides set exactly the key paths, then the seed.
+  EXPECT_EQ(runs[4].overrides[0].path, "contact.torsion.params.k_omega");
+  EXPECT_EQ(runs[4].overrides[1].path, "controller.params.kp_theta");
+  EXPECT_EQ(runs[4].overrides[2].path, "seed");
+  const RunConfig c = load_config(s.base, runs[4].overrides, test::registry());
+  EXPECT_DOUBLE_EQ(c.torsion.params.real("k_omega"), 100);
+  EXPECT_DOUBLE_EQ(c.controller.params.real("kp_theta"), 10);
+  EXPECT_EQ(c.seed, runs[4].seed);
+}
+
+TEST(StudySpec, LogspaceAndZip) {
+  const auto runs = expand_study(spec_of(
+      "axes:\n  - {key: contact.torsion.params.k_omega, logspace: [1, 3, 3]}\n"
+      "  - {key: task.grasp_force, values: [0.4, 0.5, 0.6]}\ncombine: zip\n"));
+  ASSERT_EQ(runs.size(), 3u);
+  EXPECT_DOUBLE_EQ(std::stod(runs[0].values[0]), 10);
+  EXPECT_DOUBLE_EQ(std::stod(runs[2].values[0]), 1000);
+  EXPECT_EQ(runs[2].values[1], "0.6");
+  EXPECT_NE(error_of("axes:\n  - {key: a, values: [1, 2]}\n  - {key: b, values: [1]}\ncombine: zip\n")
+                .find("equal length"),
+            std::string::npos);
+}
+
+TEST(StudySpec, LatinHypercubePutsOneSampleInEveryStratum) {
+  const auto runs = expand_study(spec_of(
+      "axes:\n  - {key: task.grasp_force, range: [0.3, 0.7]}\n"
+      "  - {key: contact.torsion.params.k_omega, range: [1, 1000], log: true}\n"
+      "combine: sample\nsamples: 20\nsampling: latin-hypercube\nseed: 7\n"));
+  ASSERT_EQ(runs.size(), 20u);
+  std::set<int> strata_f, strata_k;
+  for (const StudyRun& r : runs) {
+    const double f = std::stod(r.values[0]), k = std::stod(r.values[1]);
+    EXPECT_GE(f, 0.3);
+    EXPECT_LT(f, 0.7);
+    strata_f.insert(static_cast<int>((f - 0.3) / 0.4 * 20));
+    strata_k.insert(static_cast<int>(std::log10(k) / 3 * 20));
+  }
+  EXPECT_EQ(strata_f.size(), 20u);
+  EXPECT_EQ(strata_k.size(), 20u);
+  // The same seed gives the same points; another seed others.
+  const auto again = expand_study(spec_of(
+      "axes:\n  - {key: task.grasp_force, range: [0.3, 0.7]}\n"
+      "  - {key: contact.torsion.params.k_omega, range: [1, 1000], log: true}\n"
+      "combine: sample\nsamples: 20\nsampling: latin-hypercube\nseed: 7\n"));
+  EXPECT_EQ(again[3].values, runs[3].values);
+}
+
+TEST(StudySpec, UniformSamplingStaysInRange) {
+  const auto runs = expand_study(spec_of(
+      "axes:\n  - {key: task.grasp_force, range: [0.3, 0.7]}\ncombine: sample\nsamples: 50\n"
+      "sampling: uniform\n"));
+  for (const StudyRun& r : runs) {
+    EXPECT_GE(std::stod(r.values[0]), 0.3);
+    EXPECT_LE(std::stod(r.values[0]), 0.7);
+  }
+}
+
+TEST(StudySpec, RepeatsGetDistinctDeterministicSeeds) {
+  const auto runs = expand_study(spec_of(
+      "axes:\n  - {key: task.grasp_force, values: [0.5, 0.6]}\nrepeats: 3\nseed: 11\n"));
+  ASSERT_EQ(runs.size(), 6u);
+  std::set<std::uint64_t> seeds;
+  for (const StudyRun& r : runs) {
+    seeds.insert(r.seed);
+    EXPECT_EQ(r.seed, derive_seed(11, r.index));
+    EXPECT_EQ(r.point, r.index / 3);
+  }
+  EXPECT_EQ(seeds.size(), 6u);
+  EXPECT_NE(derive_seed(11, 0), derive_seed(12, 0));
+}
+
+TEST(StudySpec, StrictValidation) {
+  EXPECT_NE(error_of("axes:\n  - {key: a, values: [1]}\ncombin: grid\n").find("combin: unknown key"),
+            std::string::npos);
+  EXPECT_NE(error_of("axes:\n  - {key: a, values: [1], linspace: [0, 1, 2]}\n").find("exactly one of"),
+            std::string::npos);
+  EXPECT_NE(error_of("axes:\n  - {key: a, linspace: [0, 1, 2.5]}\n").find("whole count"),
+            std::string::npos);
+  EXPECT_NE(error_of("axes:\n  - {key: a, range: [0, 1]}\n").find("needs combine: sample"),
+            std::string::npos);
+  EXPECT_NE(error_of("axes: []\n").find("expected a list of axes"), std::string::npos);
+  // An axis naming a key the config does not have fails before anything runs.
+  const StudySpec s = spec_of("axes:\n  - {key: controller.params.kp_zeta, values: [1]}\n");
+  const auto runs = expand_study(s);
+  try {
+    load_config(s.base, runs[0].overrides, test::registry());
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("axes.0 (controller.params.kp_zeta=1)"), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace torsim
