@@ -267,9 +267,11 @@ int cmd_study(const std::vector<std::string>& args) {
   std::printf("torsim study %s -> %s\n", study.c_str(), out.c_str());
   std::printf("  runs                 %ld (%ld run now, %ld resumed), %ld not ok\n", r.total, r.run,
               r.skipped, r.failed);
-  std::printf("  wall time            %.2f s (runs %.2f s of CPU, HDF5 %.3f s = %.1f %%)\n",
-              r.wall_seconds, r.run_seconds, r.hdf5_seconds,
-              r.wall_seconds > 0 ? 100 * r.hdf5_seconds / r.wall_seconds : 0.0);
+  std::printf(
+      "  wall time            %.2f s (runs %.2f s, HDF5 writing %.3f s CPU = %.1f %% of the "
+      "wall)\n",
+      r.wall_seconds, r.run_seconds, r.hdf5_seconds,
+      r.wall_seconds > 0 ? 100 * r.hdf5_seconds / r.wall_seconds : 0.0);
   return 0;
 }
 

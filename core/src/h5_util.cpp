@@ -1,5 +1,8 @@
 #include "h5_util.hpp"
 
+#include <algorithm>
+#include <sstream>
+
 namespace torsim::h5 {
 
 std::vector<std::string> datasets(H5::H5File& f) {
@@ -48,7 +51,14 @@ Array read_array(H5::H5File& f, const std::string& name) {
   for (hsize_t s : a.shape) n *= s;
   a.data.resize(n);
   if (n) ds.read(a.data.data(), H5::PredType::NATIVE_DOUBLE);
-  a.dims = dim_names(ds);
+  const std::string listed = string_attr(ds, "dimensions");
+  if (!listed.empty()) {
+    std::stringstream ss(listed);
+    std::string d;
+    while (ss >> d) a.dims.push_back(d);
+  } else {
+    a.dims = dim_names(ds);
+  }
   a.units = string_attr(ds, "units");
   a.long_name = string_attr(ds, "long_name");
   return a;
@@ -151,7 +161,11 @@ H5::DataSet write_string_variable(H5::H5File& f, const std::string& name, const 
   H5::DataSet ds = f.createDataSet(name, st, H5::DataSpace(1, &n));
   std::vector<const char*> p;
   for (const std::string& v : values) p.push_back(v.c_str());
-  if (n) ds.write(p.data(), st);
+  // A small conversion buffer: HDF5 callocs the default 1 MB on every
+  // variable-length write.
+  H5::DSetMemXferPropList xfer;
+  xfer.setBuffer(std::max<std::size_t>(64 * 1024, 32 * values.size()), nullptr, nullptr);
+  if (n) ds.write(p.data(), st, H5::DataSpace::ALL, H5::DataSpace::ALL, xfer);
   if (!dim.empty()) {
     H5::DataSet scale = f.openDataSet(dim);
     H5DSattach_scale(ds.getId(), scale.getId(), 0);

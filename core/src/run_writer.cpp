@@ -20,7 +20,16 @@ struct Dim {
 
 class Writer {
  public:
-  explicit Writer(const std::string& path) : file_(path, H5F_ACC_TRUNC) {}
+  Writer(const std::string& path, bool scales)
+      : file_(path, H5F_ACC_TRUNC, creation()), scales_on_(scales) {}
+
+  /// The root group keeps up to 256 attributes in compact storage: HDF5's
+  /// default (8) moves them to dense storage, which makes a write ~8x slower.
+  static H5::FileCreatPropList creation() {
+    H5::FileCreatPropList p;
+    H5Pset_attr_phase_change(p.getId(), 256, 200);
+    return p;
+  }
 
   void coord_numeric(const char* name, const std::vector<double>& v, const char* units,
                      const char* long_name) {
@@ -30,7 +39,7 @@ class Writer {
     if (n) ds.write(v.data(), H5::PredType::NATIVE_DOUBLE);
     attr(ds, "units", units);
     attr(ds, "long_name", long_name);
-    H5DSset_scale(ds.getId(), name);
+    if (scales_on_) H5DSset_scale(ds.getId(), name);
     scales_[name] = ds;
   }
 
@@ -41,9 +50,13 @@ class Writer {
     H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
     st.setCset(H5T_CSET_UTF8);
     H5::DataSet ds = file_.createDataSet(name, st, sp);
-    ds.write(labels.data(), st);
+    // A small conversion buffer: HDF5's default (1 MB, calloc'ed for every
+    // variable-length write) made this the most expensive call of a write.
+    H5::DSetMemXferPropList xfer;
+    xfer.setBuffer(64 * 1024, nullptr, nullptr);
+    ds.write(labels.data(), st, H5::DataSpace::ALL, H5::DataSpace::ALL, xfer);
     attr(ds, "long_name", long_name);
-    H5DSset_scale(ds.getId(), name);
+    if (scales_on_) H5DSset_scale(ds.getId(), name);
     scales_[name] = ds;
   }
 
@@ -64,8 +77,12 @@ class Writer {
     if (total) ds.write(data.data(), H5::PredType::NATIVE_DOUBLE);
     attr(ds, "units", units);
     attr(ds, "long_name", long_name);
-    for (unsigned k = 0; k < dims.size(); ++k)
-      H5DSattach_scale(ds.getId(), scales_.at(dims[k]).getId(), k);
+    std::string names;
+    for (const char* d : dims) names += (names.empty() ? "" : " ") + std::string(d);
+    attr(ds, "dimensions", names);  // also readable without the scales
+    if (scales_on_)
+      for (unsigned k = 0; k < dims.size(); ++k)
+        H5DSattach_scale(ds.getId(), scales_.at(dims[k]).getId(), k);
   }
 
   template <class Obj>
@@ -106,8 +123,38 @@ class Writer {
     return n;
   }
   H5::H5File file_;
+  bool scales_on_;
   std::map<std::string, H5::DataSet> scales_;
 };
+
+/// Tab/newline-escaped text.
+std::string escape_line(const std::string& s) {
+  std::string r;
+  for (char c : s) {
+    if (c == '\\')
+      r += "\\\\";
+    else if (c == '\t')
+      r += "\\t";
+    else if (c == '\n')
+      r += "\\n";
+    else
+      r += c;
+  }
+  return r;
+}
+
+std::string unescape_line(const std::string& s) {
+  std::string r;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '\\' && i + 1 < s.size()) {
+      const char n = s[++i];
+      r += n == 't' ? '\t' : n == 'n' ? '\n' : n;
+    } else {
+      r += s[i];
+    }
+  }
+  return r;
+}
 
 std::string escape(const std::string& s) {
   std::string r;
@@ -119,6 +166,36 @@ std::string escape(const std::string& s) {
 }
 
 }  // namespace
+
+std::string encode_extra(const std::map<std::string, double>& numbers,
+                         const std::map<std::string, std::string>& strings) {
+  std::string out;
+  char buf[64];
+  for (const auto& [k, v] : numbers) {
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    out += "n\t" + escape_line(k) + "\t" + buf + "\n";
+  }
+  for (const auto& [k, v] : strings) out += "s\t" + escape_line(k) + "\t" + escape_line(v) + "\n";
+  return out;
+}
+
+void decode_extra(const std::string& text, std::map<std::string, double>& numbers,
+                  std::map<std::string, std::string>& strings) {
+  std::size_t at = 0;
+  while (at < text.size()) {
+    const std::size_t end = text.find('\n', at);
+    const std::string line =
+        text.substr(at, end == std::string::npos ? std::string::npos : end - at);
+    at = end == std::string::npos ? text.size() : end + 1;
+    const std::size_t t1 = line.find('\t'), t2 = line.find('\t', t1 + 1);
+    if (line.size() < 3 || t1 != 1 || t2 == std::string::npos) continue;
+    const std::string key = unescape_line(line.substr(2, t2 - 2)), value = line.substr(t2 + 1);
+    if (line[0] == 'n')
+      numbers[key] = std::strtod(value.c_str(), nullptr);
+    else
+      strings[key] = unescape_line(value);
+  }
+}
 
 std::string plugins_json(const std::vector<LoadedPlugin>& p) {
   std::string j = "[";
@@ -134,7 +211,7 @@ void write_run_file(const std::string& path, const RunResult& r, const RunMetada
   H5::Exception::dontPrint();
   const std::string tmp = path + ".tmp";
   try {
-    Writer w(tmp);
+    Writer w(tmp, meta.dimension_scales);
     const std::size_t nt = r.time.size();
     const auto& S = r.samples;
     w.coord_numeric("time", r.time, "s", "time");
@@ -225,8 +302,8 @@ void write_run_file(const std::string& path, const RunResult& r, const RunMetada
     w.root_attr("wall_time", r.wall_seconds);
     w.root_attr("max_constraint_residual", r.max_constraint_residual);
     w.root_attr("max_audit_residual", r.max_audit_residual);
-    for (const auto& [k, v] : meta.extra_numbers) w.root_attr(k.c_str(), v);
-    for (const auto& [k, v] : meta.extra_strings) w.root_attr(k.c_str(), v);
+    if (!meta.extra_numbers.empty() || !meta.extra_strings.empty())
+      w.root_attr("extra", encode_extra(meta.extra_numbers, meta.extra_strings));
     w.flush();
     w.close();
   } catch (const H5::Exception& e) {

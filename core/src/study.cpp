@@ -1,5 +1,6 @@
 #include "torsim/study.hpp"
 
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -237,6 +238,14 @@ std::vector<StudyRun> expand_study(const StudySpec& s) {
 
 namespace {
 
+/// CPU time of the calling thread [s]: what HDF5 work costs, not time spent
+/// waiting for a core while the workers run.
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_sigint(int) {
   g_interrupted = true;
@@ -349,6 +358,7 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
       f.meta.extra_numbers["seed"] = static_cast<double>(r.seed);
       f.meta.extra_numbers["run_seconds"] = f.seconds;
       f.meta.extra_strings["run_key"] = run_key(spec, r);
+      f.meta.dimension_scales = false;
       for (std::size_t a = 0; a < spec.axes.size(); ++a)
         f.meta.extra_strings["axis_" + std::to_string(a)] = r.values[a];
       std::lock_guard<std::mutex> lock(mu);
@@ -401,11 +411,10 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
     Finished f = std::move(done.front());
     done.pop();
     lock.unlock();
-    const auto h0 = std::chrono::steady_clock::now();
+    const double h0 = thread_cpu_seconds();
     write_run_file(part_path(parts, mine[static_cast<std::size_t>(f.slot)].index), f.result,
                    f.meta);
-    rep.hdf5_seconds +=
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - h0).count();
+    rep.hdf5_seconds += thread_cpu_seconds() - h0;
     rep.run_seconds += f.seconds;
     ++finished;
     ++rep.run;
@@ -418,12 +427,11 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
   if (!rep.interrupted) {
     std::vector<std::string> files;
     for (const StudyRun& r : mine) files.push_back(part_path(parts, r.index));
-    const auto h0 = std::chrono::steady_clock::now();
+    const double h0 = thread_cpu_seconds();
     study_detail::StudyInfo info{spec.text, spec.file, {}, opt.shard_k, opt.shard_n, rep.total};
     for (const StudyAxis& a : spec.axes) info.axes.push_back({a.key, a.numeric});
     study_detail::write_study_from_parts(opt.output, files, info);
-    rep.hdf5_seconds +=
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - h0).count();
+    rep.hdf5_seconds += thread_cpu_seconds() - h0;
     fs::remove_all(parts);
   }
   rep.wall_seconds =

@@ -79,6 +79,7 @@ Record read_part(const std::string& path, const StudyInfo& info) {
   std::map<std::string, double> nums;
   std::map<std::string, std::string> strs;
   h5::root_attrs(f, nums, strs);
+  decode_extra(strs["extra"], nums, strs);
   r.index = static_cast<long>(nums.at("run_index"));
   r.time = h5::read_array(f, "time").data;
   for (const std::string& n : h5::datasets(f))
@@ -157,7 +158,7 @@ void write_study(const std::string& output, std::vector<Record>& recs, const Stu
         std::copy(it->second.data.begin(), it->second.data.end(),
                   a.data.begin() + static_cast<long>(i * T * row));
       }
-      H5::DataSet ds = h5::write_variable(f, n, a, true);
+      H5::DataSet ds = h5::write_variable(f, n, a, false);
       tag(ds);
     }
 
@@ -287,7 +288,10 @@ std::string part_key(const std::string& part) {
   try {
     H5::H5File f(part, H5F_ACC_RDONLY);
     H5::Group g = f.openGroup("/");
-    return h5::string_attr(g, "run_key");
+    std::map<std::string, double> n;
+    std::map<std::string, std::string> s;
+    decode_extra(h5::string_attr(g, "extra"), n, s);
+    return s["run_key"];
   } catch (const H5::Exception&) {
     return "";
   }

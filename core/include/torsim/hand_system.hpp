@@ -52,7 +52,7 @@ struct Sample {
   double virtual_attitude = 0;
   std::array<double, 2> penetration{}, normal_force{}, strain_energy{}, strain_norm{};
   std::array<Eigen::Vector2d, 2> locus;  ///< contact point on the face, (Y_i, Z_i) of Eq. (2) [m]
-  Eigen::Vector4d lambda;  ///< (λ_Y1, λ_Z1, λ_Y2, λ_Z2) [N]
+  Eigen::Vector4d lambda;                ///< (λ_Y1, λ_Z1, λ_Y2, λ_Z2) [N]
   double kinetic = 0, potential = 0, energy = 0, dissipated = 0, setpoint_work = 0;
   double dissipation_rate = 0;
   double constraint_residual = 0;  ///< ‖A v‖ [m/s]

@@ -28,6 +28,9 @@ struct RunMetadata {
   std::vector<LoadedPlugin> plugins;
   std::map<std::string, double> extra_numbers;       ///< more root attributes (studies)
   std::map<std::string, std::string> extra_strings;  ///< more root attributes (studies)
+  /// Attach HDF5 dimension scales (what xarray needs). A study's internal
+  /// per-run parts skip them: attaching is most of the cost of a write.
+  bool dimension_scales = true;
 };
 
 TORSIM_API void write_run_file(const std::string& path, const RunResult& r,
@@ -35,6 +38,14 @@ TORSIM_API void write_run_file(const std::string& path, const RunResult& r,
 
 /// The git commit torsim was built from ("unknown" outside a checkout).
 TORSIM_API const char* git_commit();
+
+/// The `extra` root attribute: one line per entry, "n<TAB>key<TAB>%.17g" or
+/// "s<TAB>key<TAB>text" (tabs, newlines and backslashes escaped). One
+/// attribute instead of many: HDF5 makes each added root attribute costly.
+TORSIM_API std::string encode_extra(const std::map<std::string, double>& numbers,
+                                    const std::map<std::string, std::string>& strings);
+TORSIM_API void decode_extra(const std::string& text, std::map<std::string, double>& numbers,
+                             std::map<std::string, std::string>& strings);
 
 /// JSON list of the loaded plugins.
 TORSIM_API std::string plugins_json(const std::vector<LoadedPlugin>& p);

@@ -45,20 +45,20 @@ struct StudyAxis {
 };
 
 struct StudySpec {
-  std::string file;                 ///< the study file
-  std::string base;                 ///< the base config (resolved path)
-  std::vector<Override> set;        ///< fixed overrides
+  std::string file;           ///< the study file
+  std::string base;           ///< the base config (resolved path)
+  std::vector<Override> set;  ///< fixed overrides
   std::vector<StudyAxis> axes;
   std::string combine = "grid";
   long samples = 0;
   std::string sampling = "latin-hypercube";
   long repeats = 1;
   std::uint64_t seed = 1;
-  std::string text;                 ///< the study YAML as given
+  std::string text;  ///< the study YAML as given
 };
 
 struct StudyRun {
-  long index = 0;                   ///< global run index
+  long index = 0;  ///< global run index
   long point = 0, repeat = 0;
   std::vector<std::string> values;  ///< one per axis (YAML text)
   std::uint64_t seed = 0;
@@ -72,18 +72,20 @@ TORSIM_API std::vector<StudyRun> expand_study(const StudySpec& spec);
 TORSIM_API std::uint64_t derive_seed(std::uint64_t seed, long index);
 
 struct StudyOptions {
-  std::string output;      ///< the study file
-  int jobs = 0;            ///< workers (0: all cores)
+  std::string output;  ///< the study file
+  int jobs = 0;        ///< workers (0: all cores)
   bool resume = false;
   long shard_k = 1, shard_n = 1;  ///< run the runs with index % n == k − 1
-  bool progress = false;   ///< a progress bar (else plain lines)
+  bool progress = false;          ///< a progress bar (else plain lines)
   bool quiet = false;
 };
 
 struct StudyReport {
   long total = 0, run = 0, skipped = 0, failed = 0;
   bool interrupted = false;
-  double wall_seconds = 0, hdf5_seconds = 0, run_seconds = 0;
+  double wall_seconds = 0;
+  double hdf5_seconds = 0;  ///< CPU time of the writer thread in HDF5 (parts + study file)
+  double run_seconds = 0;   ///< sum of the runs' wall times
 };
 
 /// Runs (or resumes) a study. Throws ConfigError for a bad spec or a run
