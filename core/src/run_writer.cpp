@@ -78,7 +78,10 @@ class Writer {
     attr(ds, "units", units);
     attr(ds, "long_name", long_name);
     std::string names;
-    for (const char* d : dims) names += (names.empty() ? "" : " ") + std::string(d);
+    for (const char* d : dims) {
+      if (!names.empty()) names.push_back(' ');
+      names.append(d);
+    }
     attr(ds, "dimensions", names);  // also readable without the scales
     if (scales_on_)
       for (unsigned k = 0; k < dims.size(); ++k)

@@ -1,0 +1,104 @@
+#!/usr/bin/env python3
+"""Drift of the torsional strain (studies/drift.yaml): heatmaps and curves,
+checked against the first-order predictions of MODEL.md §7.
+
+usage: /usr/bin/python3 studies/analyze_drift.py results/drift.h5 [-o OUTDIR]
+"""
+import argparse
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import xarray as xr  # noqa: E402
+
+R_TIP = 0.015  # fingertip radius r [m]
+DR0 = np.sqrt(0.5 / 2.0e5)  # equilibrium penetration at f_d [m]
+
+
+def summary(path):
+    ds = xr.open_dataset(path, engine="h5netcdf")
+    df = ds.drop_dims(["time", "finger", "joint", "xyz", "quat", "dir"]).to_dataframe()
+    df["dbeta"] = (df.beta_2 - df.beta_1).round(3)
+    df["schedule"] = ["one-way" if s.count("t:") == 1 else "oscillating" for s in df["task.schedule"]]
+    df["model"] = df["contact.torsion.plugin"]
+    df["k_omega"] = df["contact.torsion.params.k_omega"]
+    df["strain_final"] = df.strain_final_1 + df.strain_final_2
+    df["strain_max"] = df.strain_max_1 + df.strain_max_2
+    return ds, df
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("study")
+    ap.add_argument("-o", "--outdir", default="results")
+    a = ap.parse_args()
+    os.makedirs(a.outdir, exist_ok=True)
+    ds, df = summary(a.study)
+    print(f"{len(df)} runs, status: {df.status.value_counts().to_dict()} (0 = ok)")
+
+    # Heatmaps: final strain energy against asymmetry and k_omega, one-way turning.
+    models = sorted(df.model.unique())
+    fig, axes = plt.subplots(1, len(models), figsize=(5 * len(models), 4))
+    for ax, m in zip(np.atleast_1d(axes), models):
+        sub = df[(df.model == m) & (df.schedule == "one-way")]
+        piv = sub.pivot_table(index="k_omega", columns="dbeta", values="strain_final")
+        im = ax.imshow(np.log10(piv.values + 1e-12), origin="lower", aspect="auto", cmap="viridis")
+        ax.set_xticks(range(len(piv.columns)), [f"{c:.2f}" for c in piv.columns])
+        ax.set_yticks(range(len(piv.index)), [f"{i:g}" for i in piv.index])
+        ax.set_xlabel(r"$\beta_2-\beta_1$ [rad]")
+        ax.set_ylabel(r"$k_\omega$ (area-scaled coefficient)")
+        ax.set_title(f"{m}: log10 strain energy after 1 turn [J]")
+        fig.colorbar(im, ax=ax)
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.outdir, "drift_heatmap.png"), dpi=110)
+    plt.close(fig)
+
+    # Curves: strain energy in time, k_omega = 100, each asymmetry, both schedules.
+    fig, axes = plt.subplots(2, len(models), figsize=(5 * len(models), 6), sharex=True)
+    t = ds["time"].values
+    K = ds["strain_potential"].values.sum(axis=2)
+    for j, m in enumerate(models):
+        for i, sched in enumerate(["one-way", "oscillating"]):
+            ax = axes[i, j]
+            sub = df[(df.model == m) & (df.schedule == sched) & (np.isclose(df.k_omega, 100))]
+            for run, row in sub.iterrows():
+                ax.plot(t, K[int(np.where(ds["run"].values == run)[0][0])] * 1e3,
+                        label=f"Δβ={row.dbeta:.2f}")
+            ax.set_title(f"{m}, {sched}, k_ω = 100")
+            ax.set_ylabel("strain energy [mJ]")
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7)
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.outdir, "drift_curves.png"), dpi=110)
+    plt.close(fig)
+
+    # MODEL.md §7 checks.
+    rho = R_TIP - DR0
+    for i in (1, 2):
+        pred = rho * np.tan(df[f"beta_{i}"])
+        err = (df[f"locus_radius_{i}"] - pred) / pred
+        print(f"contact-locus radius, finger {i}: measured/predicted (r - dr) tan(beta) - 1: "
+              f"median {np.nanmedian(err):+.3f}, range [{np.nanmin(err):+.3f}, {np.nanmax(err):+.3f}]")
+    one = df[df.schedule == "one-way"]
+    sym = one[(one.dbeta == 0) & (one.model == "paper")]
+    print("paper model, one way, equal angles: |Omega_obj - Omega_q| after one turn = "
+          f"{sym.strain_norm_final_1.mean():.4f} rad; 2 pi sin(beta) = "
+          f"{2 * np.pi * np.sin(sym.beta_1.mean()):.4f} rad")
+    print("spin-only, one way, k_omega = 10: final spin strain per finger against asymmetry")
+    sp = one[(one.model == "spin-only") & np.isclose(one.k_omega, 10)].sort_values("dbeta")
+    for _, r in sp.iterrows():
+        mism = 2 * np.pi * R_TIP * abs(np.tan(r.beta_1) - np.tan(r.beta_2))
+        print(f"  dbeta {r.dbeta:.2f}: strain {r.strain_norm_final_1:.4f}, {r.strain_norm_final_2:.4f} rad;"
+              f" predicted rolling mismatch 2 pi r |tan b1 - tan b2| = {mism * 1e3:.2f} mm")
+    osc = df[df.schedule == "oscillating"]
+    print(f"oscillating torsion: final/max strain energy, largest ratio {np.nanmax(osc.strain_final / osc.strain_max):.2e}")
+    print(f"wrote {a.outdir}/drift_heatmap.png and drift_curves.png")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,42 @@
+#!/usr/bin/env python3
+"""The smoke study (studies/smoke.yaml): grasp force and strain after 1 s
+against k_omega for the two approach-angle pairs.
+
+usage: /usr/bin/python3 studies/analyze_smoke.py results/smoke.h5 [-o OUTDIR]
+"""
+import argparse
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import xarray as xr  # noqa: E402
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("study")
+    ap.add_argument("-o", "--outdir", default="results")
+    a = ap.parse_args()
+    os.makedirs(a.outdir, exist_ok=True)
+    ds = xr.open_dataset(a.study, engine="h5netcdf")
+    df = ds.drop_dims(["time", "finger", "joint", "xyz", "quat", "dir"]).to_dataframe()
+    print(df[["contact.torsion.params.k_omega", "scenario.approach_angle", "status", "beta_1",
+              "beta_2", "locus_radius_1", "locus_radius_2"]].to_string())
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for beta, sub in df.groupby("scenario.approach_angle"):
+        runs = sub.index.values
+        f = ds.normal_force.sel(run=runs).isel(time=-1, finger=0)
+        ax.semilogx(sub["contact.torsion.params.k_omega"], f, "o-", label=f"beta = {beta}")
+    ax.set_xlabel(r"$k_\omega$ (area-scaled coefficient)")
+    ax.set_ylabel(r"$f_1$ at 1 s [N]")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.outdir, "smoke.png"), dpi=110)
+    print(f"wrote {a.outdir}/smoke.png")
+
+
+if __name__ == "__main__":
+    main()
