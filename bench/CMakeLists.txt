@@ -9,3 +9,7 @@ set_target_properties(torsim_bench PROPERTIES EXCLUDE_FROM_ALL ON)
 # cmake --build build --target bench: builds and runs every benchmark.
 add_custom_target(bench COMMAND torsim_bench --benchmark_counters_tabular=true
                   DEPENDS torsim_bench USES_TERMINAL)
+
+# cmake --build build --target bench-study: study throughput with 1 and 2 workers.
+add_custom_target(bench-study COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study_bench.sh $<TARGET_FILE:torsim>
+                  DEPENDS torsim USES_TERMINAL)
