@@ -4,23 +4,21 @@ checked against the first-order predictions of MODEL.md §7.
 
 usage: /usr/bin/python3 studies/analyze_drift.py results/drift.h5 [-o OUTDIR]
 """
-import argparse
 import os
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from torsim_study import arguments, open_study  # noqa: E402
 import numpy as np  # noqa: E402
-import xarray as xr  # noqa: E402
 
 R_TIP = 0.015  # fingertip radius r [m]
 DR0 = np.sqrt(0.5 / 2.0e5)  # equilibrium penetration at f_d [m]
 
 
 def summary(path):
-    ds = xr.open_dataset(path, engine="h5netcdf")
-    df = ds.drop_dims(["time", "finger", "joint", "xyz", "quat", "dir"]).to_dataframe()
+    ds, df = open_study(path)
     df["dbeta"] = (df.beta_2 - df.beta_1).round(3)
     df["schedule"] = ["one-way" if s.count("t:") == 1 else "oscillating" for s in df["task.schedule"]]
     df["model"] = df["contact.torsion.plugin"]
@@ -31,11 +29,7 @@ def summary(path):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("study")
-    ap.add_argument("-o", "--outdir", default="results")
-    a = ap.parse_args()
-    os.makedirs(a.outdir, exist_ok=True)
+    a = arguments(__doc__)
     ds, df = summary(a.study)
     print(f"{len(df)} runs, status: {df.status.value_counts().to_dict()} (0 = ok)")
 

@@ -4,23 +4,18 @@ comparing theta~, q_13, f_1, lambda_Y1 and K_omega, and a summary table.
 
 usage: /usr/bin/python3 studies/analyze_models.py results/models.h5 [-o OUTDIR]
 """
-import argparse
 import os
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import xarray as xr  # noqa: E402
+from torsim_study import arguments, open_study  # noqa: E402
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("study")
-    ap.add_argument("-o", "--outdir", default="results")
-    a = ap.parse_args()
-    os.makedirs(a.outdir, exist_ok=True)
-    ds = xr.open_dataset(a.study, engine="h5netcdf")
+    a = arguments(__doc__)
+    ds, _ = open_study(a.study)
     names = [s.split("plugin:")[1].strip(" }") for s in ds["contact.torsion"].values]
     fig, ax = plt.subplots(5, 1, figsize=(8, 12), sharex=True)
     t = ds["time"]
@@ -40,7 +35,7 @@ def main():
     ax[0].set_title("torsion models on the paper scenario (0.1 s ramps)")
     fig.tight_layout()
     fig.savefig(os.path.join(a.outdir, "models_comparison.png"), dpi=110)
-    df = ds.drop_dims(["time", "finger", "joint", "xyz", "quat", "dir"]).to_dataframe()
+    df = open_study(a.study)[1]
     df.index = names
     last = ds.isel(time=-1)
     df["theta_err"] = (last.virtual_attitude - last.setpoint_attitude).values

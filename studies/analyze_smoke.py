@@ -4,24 +4,18 @@ against k_omega for the two approach-angle pairs.
 
 usage: /usr/bin/python3 studies/analyze_smoke.py results/smoke.h5 [-o OUTDIR]
 """
-import argparse
 import os
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import xarray as xr  # noqa: E402
+from torsim_study import arguments, open_study  # noqa: E402
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("study")
-    ap.add_argument("-o", "--outdir", default="results")
-    a = ap.parse_args()
-    os.makedirs(a.outdir, exist_ok=True)
-    ds = xr.open_dataset(a.study, engine="h5netcdf")
-    df = ds.drop_dims(["time", "finger", "joint", "xyz", "quat", "dir"]).to_dataframe()
+    a = arguments(__doc__)
+    ds, df = open_study(a.study)
     print(df[["contact.torsion.params.k_omega", "scenario.approach_angle", "status", "beta_1",
               "beta_2", "locus_radius_1", "locus_radius_2"]].to_string())
     fig, ax = plt.subplots(figsize=(6, 4))

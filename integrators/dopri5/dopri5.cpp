@@ -29,9 +29,8 @@ Integrator::Outcome Dopri5::do_advance(OdeProblem& p, double& t, Vector& y, doub
     have_derivative_ = true;
   }
   while (t < t_end) {
-    double h = std::min(dt_, dt_max_);
-    const bool last = t + h >= t_end * (1 - 1e-15) || t_end - (t + h) < 1e-3 * h;
-    if (last) h = t_end - t;
+    bool last = false;
+    const double h = trial_step(t, t_end, dt_, dt_max_, last);
     double t_try = t, h_try = h;
     if (controlled_.try_step(sys, y, dydt_, t_try, h_try) == odeint::success) {
       note_step(h);
@@ -44,12 +43,7 @@ Integrator::Outcome Dopri5::do_advance(OdeProblem& p, double& t, Vector& y, doub
     } else {
       note_rejection();
       dt_ = h_try;
-      if (dt_ < dt_min_) {
-        std::ostringstream m;
-        m << "dopri5: step size " << dt_ << " s fell below dt_min = " << dt_min_
-          << " s at t = " << t;
-        return fail(m.str());
-      }
+      if (step_underflow("dopri5", dt_, dt_min_, t)) return Outcome::Failed;
     }
   }
   return Outcome::Reached;

@@ -96,9 +96,8 @@ Integrator::Outcome Rodas::do_advance(OdeProblem& p, double& t, Eigen::VectorXd&
   resize(y.size());
   bool rejected = false;
   while (t < t_end) {
-    double h = std::min(dt_, dt_max_);
-    const bool last = t + h >= t_end * (1 - 1e-15) || t_end - (t + h) < 1e-3 * h;
-    if (last) h = t_end - t;
+    bool last = false;
+    const double h = trial_step(t, t_end, dt_, dt_max_, last);
     step(p, t, y, h);
     double e = 0;
     for (Eigen::Index i = 0; i < y.size(); ++i)
@@ -119,12 +118,7 @@ Integrator::Outcome Rodas::do_advance(OdeProblem& p, double& t, Eigen::VectorXd&
       note_rejection();
       rejected = true;
       dt_ = h * factor;
-      if (dt_ < dt_min_) {
-        std::ostringstream m;
-        m << "rodas: step size " << dt_ << " s fell below dt_min = " << dt_min_
-          << " s at t = " << t;
-        return fail(m.str());
-      }
+      if (step_underflow("rodas", dt_, dt_min_, t)) return Outcome::Failed;
     }
   }
   return Outcome::Reached;

@@ -49,23 +49,24 @@ TEST(StudySpec, GridIsEveryCombinationLastAxisFastest) {
 }
 
 TEST(StudySpec, LogspaceAndZip) {
-  const auto runs = expand_study(spec_of(
-      "axes:\n  - {key: contact.torsion.params.k_omega, logspace: [1, 3, 3]}\n"
-      "  - {key: task.grasp_force, values: [0.4, 0.5, 0.6]}\ncombine: zip\n"));
+  const auto runs =
+      expand_study(spec_of("axes:\n  - {key: contact.torsion.params.k_omega, logspace: [1, 3, 3]}\n"
+                           "  - {key: task.grasp_force, values: [0.4, 0.5, 0.6]}\ncombine: zip\n"));
   ASSERT_EQ(runs.size(), 3u);
   EXPECT_DOUBLE_EQ(std::stod(runs[0].values[0]), 10);
   EXPECT_DOUBLE_EQ(std::stod(runs[2].values[0]), 1000);
   EXPECT_EQ(runs[2].values[1], "0.6");
-  EXPECT_NE(error_of("axes:\n  - {key: a, values: [1, 2]}\n  - {key: b, values: [1]}\ncombine: zip\n")
-                .find("equal length"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of("axes:\n  - {key: a, values: [1, 2]}\n  - {key: b, values: [1]}\ncombine: zip\n")
+          .find("equal length"),
+      std::string::npos);
 }
 
 TEST(StudySpec, LatinHypercubePutsOneSampleInEveryStratum) {
-  const auto runs = expand_study(spec_of(
-      "axes:\n  - {key: task.grasp_force, range: [0.3, 0.7]}\n"
-      "  - {key: contact.torsion.params.k_omega, range: [1, 1000], log: true}\n"
-      "combine: sample\nsamples: 20\nsampling: latin-hypercube\nseed: 7\n"));
+  const auto runs = expand_study(
+      spec_of("axes:\n  - {key: task.grasp_force, range: [0.3, 0.7]}\n"
+              "  - {key: contact.torsion.params.k_omega, range: [1, 1000], log: true}\n"
+              "combine: sample\nsamples: 20\nsampling: latin-hypercube\nseed: 7\n"));
   ASSERT_EQ(runs.size(), 20u);
   std::set<int> strata_f, strata_k;
   for (const StudyRun& r : runs) {
@@ -78,10 +79,10 @@ TEST(StudySpec, LatinHypercubePutsOneSampleInEveryStratum) {
   EXPECT_EQ(strata_f.size(), 20u);
   EXPECT_EQ(strata_k.size(), 20u);
   // The same seed gives the same points; another seed others.
-  const auto again = expand_study(spec_of(
-      "axes:\n  - {key: task.grasp_force, range: [0.3, 0.7]}\n"
-      "  - {key: contact.torsion.params.k_omega, range: [1, 1000], log: true}\n"
-      "combine: sample\nsamples: 20\nsampling: latin-hypercube\nseed: 7\n"));
+  const auto again = expand_study(
+      spec_of("axes:\n  - {key: task.grasp_force, range: [0.3, 0.7]}\n"
+              "  - {key: contact.torsion.params.k_omega, range: [1, 1000], log: true}\n"
+              "combine: sample\nsamples: 20\nsampling: latin-hypercube\nseed: 7\n"));
   EXPECT_EQ(again[3].values, runs[3].values);
 }
 
@@ -96,8 +97,8 @@ TEST(StudySpec, UniformSamplingStaysInRange) {
 }
 
 TEST(StudySpec, RepeatsGetDistinctDeterministicSeeds) {
-  const auto runs = expand_study(spec_of(
-      "axes:\n  - {key: task.grasp_force, values: [0.5, 0.6]}\nrepeats: 3\nseed: 11\n"));
+  const auto runs = expand_study(
+      spec_of("axes:\n  - {key: task.grasp_force, values: [0.5, 0.6]}\nrepeats: 3\nseed: 11\n"));
   ASSERT_EQ(runs.size(), 6u);
   std::set<std::uint64_t> seeds;
   for (const StudyRun& r : runs) {
@@ -110,10 +111,12 @@ TEST(StudySpec, RepeatsGetDistinctDeterministicSeeds) {
 }
 
 TEST(StudySpec, StrictValidation) {
-  EXPECT_NE(error_of("axes:\n  - {key: a, values: [1]}\ncombin: grid\n").find("combin: unknown key"),
-            std::string::npos);
-  EXPECT_NE(error_of("axes:\n  - {key: a, values: [1], linspace: [0, 1, 2]}\n").find("exactly one of"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of("axes:\n  - {key: a, values: [1]}\ncombin: grid\n").find("combin: unknown key"),
+      std::string::npos);
+  EXPECT_NE(
+      error_of("axes:\n  - {key: a, values: [1], linspace: [0, 1, 2]}\n").find("exactly one of"),
+      std::string::npos);
   EXPECT_NE(error_of("axes:\n  - {key: a, linspace: [0, 1, 2.5]}\n").find("whole count"),
             std::string::npos);
   EXPECT_NE(error_of("axes:\n  - {key: a, range: [0, 1]}\n").find("needs combine: sample"),

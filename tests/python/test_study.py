@@ -124,6 +124,10 @@ def main():
         assert sel.sizes["run"] == 2
         with h5py.File(out) as f:
             assert f["normal_force"].shape == (8, 101, 2)
+        # The smoke study's analysis script runs on it and draws its plot.
+        subprocess.run([sys.executable, os.path.join(src, "studies", "analyze_smoke.py"), out, "-o", work],
+                       check=True, stdout=subprocess.DEVNULL)
+        assert os.path.getsize(os.path.join(work, "smoke.png")) > 10000
     else:
         raise SystemExit("unknown mode " + mode)
     print(mode + ": ok")

@@ -59,6 +59,22 @@ class TORSIM_API Integrator : public PluginObject {
     failure_ = std::move(why);
     return Outcome::Failed;
   }
+  /// For adaptive methods: the trial step from t towards t_end given the
+  /// proposed step h (capped at h_max); `last` is set when it lands on t_end
+  /// (a step that would leave a sliver under 1e-3 h is stretched to t_end).
+  static double trial_step(double t, double t_end, double h, double h_max, bool& last) {
+    double s = h < h_max ? h : h_max;
+    last = t + s >= t_end * (1 - 1e-15) || t_end - (t + s) < 1e-3 * s;
+    return last ? t_end - t : s;
+  }
+  /// For adaptive methods: Failed with a message if the step fell below dt_min.
+  bool step_underflow(const char* method, double dt, double dt_min, double t) {
+    if (dt >= dt_min) return false;
+    failure_ = std::string(method) + ": step size " + std::to_string(dt) +
+               " s fell below dt_min = " + std::to_string(dt_min) +
+               " s at t = " + std::to_string(t);
+    return true;
+  }
 
  private:
   virtual Outcome do_advance(OdeProblem& problem, double& t, Eigen::VectorXd& y, double t_end) = 0;

@@ -1,0 +1,24 @@
+"""Shared helpers of the study analysis scripts: argument parsing and the
+one-line pandas summary of a torsim-study/1 file."""
+import argparse
+import os
+
+import xarray as xr
+
+NON_RUN_DIMS = ["time", "finger", "joint", "xyz", "quat", "dir"]
+
+
+def arguments(doc):
+    """STUDY.h5 [-o OUTDIR]; OUTDIR is created."""
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
+    ap.add_argument("study")
+    ap.add_argument("-o", "--outdir", default="results")
+    a = ap.parse_args()
+    os.makedirs(a.outdir, exist_ok=True)
+    return a
+
+
+def open_study(path):
+    """The dataset and its per-run summary as a pandas DataFrame (index: run)."""
+    ds = xr.open_dataset(path, engine="h5netcdf")
+    return ds, ds.drop_dims(NON_RUN_DIMS).to_dataframe()
