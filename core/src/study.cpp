@@ -286,6 +286,12 @@ std::string part_path(const std::string& dir, long index) {
 StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Registry& registry) {
   const auto wall0 = std::chrono::steady_clock::now();
   StudyReport rep;
+  // Ctrl-C from here on: the runs in progress finish, what is done is kept.
+  g_interrupted = false;
+  struct SignalGuard {
+    void (*old)(int) = std::signal(SIGINT, on_sigint);
+    ~SignalGuard() { std::signal(SIGINT, old); }
+  } signal_guard;
   std::vector<StudyRun> all = expand_study(spec);
   std::vector<StudyRun> mine;
   for (StudyRun& r : all)
@@ -319,8 +325,6 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
     }
   }
 
-  g_interrupted = false;
-  auto old = std::signal(SIGINT, on_sigint);
   const int jobs =
       std::max(1, opt.jobs > 0 ? opt.jobs : static_cast<int>(std::thread::hardware_concurrency()));
   std::atomic<std::size_t> next{0};
@@ -375,14 +379,12 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
     std::vector<std::thread>& pool;
     std::atomic<std::size_t>& next;
     std::size_t end;
-    void (*old_handler)(int);
     ~Joiner() {
       next = end;
-      std::signal(SIGINT, old_handler);
       for (std::thread& t : pool)
         if (t.joinable()) t.join();
     }
-  } joiner{pool, next, todo.size(), old};
+  } joiner{pool, next, todo.size()};
   for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
 
   // This thread owns every HDF5 call: it writes each finished run's part.

@@ -2,7 +2,7 @@
 """Study runner tests against the torsim binary, checked with h5py/xarray.
 
 usage: test_study.py MODE TORSIM SOURCE_DIR WORK_DIR
-MODE: jobs | resume | shards | failing | opens
+MODE: jobs | resume | interrupt | shards | failing | opens
 """
 import os
 import shutil
@@ -91,6 +91,25 @@ def main():
                 runs = list(f["run"][:])
                 assert runs == list(range(12)), runs  # none lost, none duplicated
             print(f"killed after {delay} s with {n} parts done: resumed to an identical file")
+    elif mode == "interrupt":
+        # Ctrl-C: the runs in progress finish, what is done is kept, exit 130; --resume finishes.
+        spec = f"{work}/long.yaml"
+        write(spec, f"base: {src}/configs/paper-ramps.yaml\nset: {{t_end: 5.0, output.dt: 0.01}}\n"
+                    "axes:\n  - {key: contact.torsion.params.k_omega, logspace: [1, 3, 16]}\n")
+        out = f"{work}/int.h5"
+        p = subprocess.Popen([torsim, "study", spec, "-o", out, "--jobs", "1"],
+                             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+        time.sleep(0.6)
+        p.send_signal(signal.SIGINT)
+        stdout, _ = p.communicate(timeout=60)
+        assert p.returncode == 130, (p.returncode, stdout)
+        assert "interrupted" in stdout and "--resume" in stdout, stdout
+        done = len(os.listdir(out + ".parts"))
+        assert 0 < done < 16, done
+        study(torsim, spec, out, "--resume")
+        study(torsim, spec, f"{work}/ref.h5")
+        assert_same(f"{work}/ref.h5", out)
+        print(f"interrupted with {done} of 16 runs done, resumed to an identical file")
     elif mode == "failing":
         spec = f"{work}/failing.yaml"
         write(spec, f"base: {src}/configs/paper-ramps.yaml\nset: {{t_end: 1.5, output.dt: 0.01}}\n"
