@@ -90,17 +90,22 @@ void BM_PaperRun(benchmark::State& st, const std::string& integrator) {
       (y - reference()).lpNorm<Eigen::Infinity>() / reference().lpNorm<Eigen::Infinity>();
   st.counters["ok"] = r.status == RunStatus::Ok ? 1 : 0;
 }
-BENCHMARK_CAPTURE(BM_PaperRun, dopri5_rtol1e - 6,
+// Names are identifiers (clang-format would space out "1e-6").
+BENCHMARK_CAPTURE(BM_PaperRun, dopri5_rtol_1em6,
                   std::string("{plugin: dopri5, params: {rtol: 1e-6, atol: 1e-8}}"))
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_PaperRun, dopri5_rtol1e - 8,
+BENCHMARK_CAPTURE(BM_PaperRun, dopri5_rtol_1em8,
                   std::string("{plugin: dopri5, params: {rtol: 1e-8, atol: 1e-10}}"))
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_PaperRun, rk4_dt1 .6e-4, std::string("{plugin: rk4, params: {dt: 1.6e-4}}"))
+BENCHMARK_CAPTURE(BM_PaperRun, rk4_dt_1_6em4, std::string("{plugin: rk4, params: {dt: 1.6e-4}}"))
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_PaperRun, rk4_dt1e - 4, std::string("{plugin: rk4, params: {dt: 1e-4}}"))
+BENCHMARK_CAPTURE(BM_PaperRun, rk4_dt_1em4, std::string("{plugin: rk4, params: {dt: 1e-4}}"))
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_PaperRun, euler_dt2e - 5, std::string("{plugin: euler, params: {dt: 2e-5}}"))
+BENCHMARK_CAPTURE(BM_PaperRun, rodas_rtol_1em6,
+                  std::string("{plugin: rodas, params: {rtol: 1e-6, atol: 1e-9}}"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2);
+BENCHMARK_CAPTURE(BM_PaperRun, euler_dt_2em5, std::string("{plugin: euler, params: {dt: 2e-5}}"))
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 

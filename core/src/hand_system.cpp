@@ -208,11 +208,13 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd* dy, 
   // Generalized forces F − h on the right-hand side.
   Vec12 Q = Vec12::Zero();
   stage = 2;
-  ObjectSense object;
-  const bool sensing = controller_->uses_object_sensing();
-  if (sensing) object = ObjectSense{x, xd, R, w};
-  const Controller::Result cr =
-      controller_->evaluate(sense, setpoint_, sensing ? &object : nullptr);    // Eq. (17)
+  Controller::Result cr;  // Eq. (17)
+  if (controller_->uses_object_sensing()) {  // only for a controller using external sensing
+    const ObjectSense object{x, xd, R, w};
+    cr = controller_->evaluate(sense, setpoint_, &object);
+  } else {
+    cr = controller_->evaluate(sense, setpoint_, nullptr);
+  }
   for (int i = 0; i < 2; ++i) Q.segment<3>(3 * i) = cr.u[i] - fk[i].coriolis;  // Eq. (11)
   Q(8) -= p_.object_mass * p_.gravity;                                         // Eq. (12)
   const double ibar = p_.object_inertia();
