@@ -43,6 +43,23 @@ std::vector<LoadedPlugin> loaded(const RunConfig& c, const Registry& reg) {
   return v;
 }
 
+/// Parses a command's options with one positional argument (`name`, of
+/// `count` values, -1 for any number) stored by `store`.
+template <class T>
+po::variables_map parse(const std::vector<std::string>& args, const po::options_description& opts,
+                        const char* name, int count, T* store) {
+  po::options_description hidden;
+  hidden.add_options()(name, po::value(store));
+  po::options_description all;
+  all.add(opts).add(hidden);
+  po::positional_options_description pos;
+  pos.add(name, count);
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
+  po::notify(vm);
+  return vm;
+}
+
 int cmd_run(const std::vector<std::string>& args) {
   po::options_description opts("torsim run CONFIG [options]");
   std::string config, out;
@@ -51,15 +68,7 @@ int cmd_run(const std::vector<std::string>& args) {
       "output,o", po::value(&out), "HDF5 file to write (default: results/<config name>.h5)")(
       "set", po::value(&sets)->composing(),
       "override a config value: --set key.path=value (repeatable)")("quiet,q", "no progress bar");
-  po::options_description hidden;
-  hidden.add_options()("config", po::value(&config));
-  po::options_description all;
-  all.add(opts).add(hidden);
-  po::positional_options_description pos;
-  pos.add("config", 1);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
-  po::notify(vm);
+  const po::variables_map vm = parse(args, opts, "config", 1, &config);
   if (vm.count("help")) {
     std::cout << opts
               << "\nRuns one simulation of CONFIG (a YAML file, e.g. configs/paper.yaml)"
@@ -216,15 +225,7 @@ int cmd_study(const std::vector<std::string>& args) {
       "resume", "finish an interrupted study (its FILE.parts folder)")(
       "shard", po::value(&shard), "run only shard K of N (runs with index % N == K-1)")(
       "quiet,q", "no progress output");
-  po::options_description hidden;
-  hidden.add_options()("study", po::value(&study));
-  po::options_description all;
-  all.add(opts).add(hidden);
-  po::positional_options_description pos;
-  pos.add("study", 1);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
-  po::notify(vm);
+  const po::variables_map vm = parse(args, opts, "study", 1, &study);
   if (vm.count("help")) {
     std::cout
         << opts
@@ -280,15 +281,7 @@ int cmd_merge(const std::vector<std::string>& args) {
   std::vector<std::string> inputs;
   std::string out;
   opts.add_options()("help,h", "show this help")("output,o", po::value(&out), "merged study file");
-  po::options_description hidden;
-  hidden.add_options()("input", po::value(&inputs)->composing());
-  po::options_description all;
-  all.add(opts).add(hidden);
-  po::positional_options_description pos;
-  pos.add("input", -1);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
-  po::notify(vm);
+  const po::variables_map vm = parse(args, opts, "input", -1, &inputs);
   if (vm.count("help")) {
     std::cout << opts
               << "\nJoins study files of one study (e.g. the shards of --shard K/N) into one.\n";

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <sstream>
 
+#include "../adaptive_params.hpp"
+
 namespace torsim::integrators {
 
 namespace odeint = boost::numeric::odeint;
@@ -14,11 +16,7 @@ Dopri5::Dopri5(const ParamSet& p)
       controlled_(Checker(p.real("atol"), p.real("rtol"), 1.0, 1.0), PiAdjuster()) {}
 
 std::vector<ParamSpec> Dopri5::params() {
-  return {real_param("rtol", "1", 1e-8, 1e-15, 1, "relative error tolerance per step"),
-          real_param("atol", "state units", 1e-10, 0, 1, "absolute error tolerance per step"),
-          real_param("dt_initial", "s", 1e-5, 1e-12, 1, "first trial step"),
-          real_param("dt_max", "s", 1e-2, 1e-12, 10, "largest step"),
-          real_param("dt_min", "s", 1e-12, 0, 1, "smallest step before the run is failed")};
+  return adaptive_params(1e-8, 1e-10);
 }
 
 Integrator::Outcome Dopri5::do_advance(OdeProblem& p, double& t, Vector& y, double t_end) {

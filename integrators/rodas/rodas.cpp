@@ -5,6 +5,8 @@
 #include <limits>
 #include <sstream>
 
+#include "../adaptive_params.hpp"
+
 namespace torsim::integrators {
 namespace {
 
@@ -37,11 +39,7 @@ Rodas::Rodas(const ParamSet& p)
       dt_(p.real("dt_initial")) {}
 
 std::vector<ParamSpec> Rodas::params() {
-  return {real_param("rtol", "1", 1e-6, 1e-14, 1, "relative error tolerance per step"),
-          real_param("atol", "state units", 1e-9, 0, 1, "absolute error tolerance per step"),
-          real_param("dt_initial", "s", 1e-5, 1e-12, 1, "first trial step"),
-          real_param("dt_max", "s", 1e-2, 1e-12, 10, "largest step"),
-          real_param("dt_min", "s", 1e-12, 0, 1, "smallest step before the run is failed")};
+  return adaptive_params(1e-6, 1e-9);
 }
 
 void Rodas::resize(Eigen::Index n) {
