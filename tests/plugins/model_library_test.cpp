@@ -252,6 +252,8 @@ TEST(Controllers, PaperNoTorsionAndOraclePassTheKit) {
   testing::CheckOptions o;
   o.conservative = false;
   const auto oracle = make<Controller>(PluginKind::Controller, "oracle");
+  // Not a potential law on q: the kit's finite/dissipation checks only.
+  EXPECT_TRUE(testing::check_controller(*oracle, HandParams{}, sp, o));
   EXPECT_TRUE(oracle->uses_object_sensing());
   EXPECT_FALSE(make<Controller>(PluginKind::Controller, "paper")->uses_object_sensing());
 }
