@@ -253,7 +253,9 @@ RunConfig build(const YAML::Node& root, const std::string& name, const Registry&
         if (e.has("torsion")) s.torsion = e.reals<2>("torsion", {0, 0}, -1e4, 1e4);
         if (e.has("grasp_force")) s.grasp_force = e.real("grasp_force", 0, 0, 1e4);
         s.ramp = e.real("ramp", 0, 0, 1e6);
-        s.shape = e.word("shape", "linear", {"linear", "min-jerk"});
+        s.shape = e.word("shape", "linear", {"linear", "min-jerk"}) == "min-jerk"
+                      ? RampShape::MinJerk
+                      : RampShape::Linear;
         e.finish();
         if (!c.schedule.empty() && c.schedule.back().t + c.schedule.back().ramp > s.t)
           e.fail(tn, "t: starts before the previous entry's ramp ends (at " +
@@ -450,7 +452,8 @@ std::string to_yaml(const RunConfig& c) {
     if (s.grasp_force) e << YAML::Key << "grasp_force" << YAML::Value << *s.grasp_force;
     if (s.ramp > 0) {
       e << YAML::Key << "ramp" << YAML::Value << s.ramp;
-      e << YAML::Key << "shape" << YAML::Value << s.shape;
+      e << YAML::Key << "shape" << YAML::Value
+        << (s.shape == RampShape::MinJerk ? "min-jerk" : "linear");
     }
     e << YAML::EndMap;
   }

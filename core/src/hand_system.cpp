@@ -94,6 +94,7 @@ HandSystem::HandSystem(const HandParams& p, std::shared_ptr<const NormalModel> n
   layout_.dissipated = at++;
   layout_.work = at++;
   layout_.size = at;
+  scratch_.resize(layout_.size);
 }
 
 void HandSystem::initial_state(const std::array<Vec3, 2>& q, const Vec3& x,
@@ -111,15 +112,13 @@ void HandSystem::initial_state(const std::array<Vec3, 2>& q, const Vec3& x,
     dr0_[i] = g[i].penetration;
   }
   // Model states start from the contact as it is at t = 0.
-  Sample s;
-  Eigen::VectorXd dy(layout_.size);
+  const Mat3 Rm = u.toRotationMatrix();
   for (int i = 0; i < 2; ++i) {
     ContactState c;
     c.finger = i;
     c.radius = p_.tip_radius;
     c.penetration = c.penetration0 = dr0_[i];
     c.J_omega = c.J_omega0 = Jw0_[i];
-    const Mat3 Rm = u.toRotationMatrix();
     c.normal = Rm.col(0);
     c.tangent_y = Rm.col(1);
     c.tangent_z = Rm.col(2);
@@ -154,12 +153,11 @@ void HandSystem::constraints(const Eigen::VectorXd& y, Eigen::Matrix<double, 4, 
 }
 
 void HandSystem::derivative(const Eigen::VectorXd& y, Eigen::VectorXd& dy) const {
-  evaluate(y, &dy, nullptr);
+  evaluate(y, dy, nullptr);
 }
 
 void HandSystem::sample(const Eigen::VectorXd& y, Sample& s) const {
-  Eigen::VectorXd dy(layout_.size);
-  evaluate(y, &dy, &s);
+  evaluate(y, scratch_, &s);
 }
 
 double HandSystem::energy(const Eigen::VectorXd& y) const {
@@ -174,7 +172,7 @@ void HandSystem::set_model_names(const std::string& normal, const std::string& t
             "controller plugin '" + controller + "'"};
 }
 
-void HandSystem::evaluate(const Eigen::VectorXd& y, Eigen::VectorXd* dy, Sample* s) const {
+void HandSystem::evaluate(const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample* s) const {
   int stage = -1;  // which model is being called, for the message if it throws
   try {
     evaluate_models(y, dy, s, stage);
@@ -187,7 +185,7 @@ void HandSystem::evaluate(const Eigen::VectorXd& y, Eigen::VectorXd* dy, Sample*
   }
 }
 
-void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd* dy, Sample* s,
+void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, Sample* s,
                                  int& stage) const {
   const StateLayout& L = layout_;
   const Eigen::Quaterniond quat_raw(y(L.quat), y(L.quat + 1), y(L.quat + 2), y(L.quat + 3));
@@ -208,7 +206,7 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd* dy, 
   // Generalized forces F − h on the right-hand side.
   Vec12 Q = Vec12::Zero();
   stage = 2;
-  Controller::Result cr;  // Eq. (17)
+  Controller::Result cr;                     // Eq. (17)
   if (controller_->uses_object_sensing()) {  // only for a controller using external sensing
     const ObjectSense object{x, xd, R, w};
     cr = controller_->evaluate(sense, setpoint_, &object);
@@ -240,7 +238,7 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd* dy, 
     c.J_omega0 = Jw0_[i];
     const StateIn zn(y.data() + L.normal[i], L.normal_size);
     const StateIn zt(y.data() + L.torsion[i], L.torsion_size);
-    double* dyp = dy->data();
+    double* dyp = d.data();
     stage = 0;
     const NormalModel::Result nr =
         normal_->evaluate(c, zn, StateOut(dyp + L.normal[i], L.normal_size));
@@ -279,7 +277,6 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd* dy, 
   const Eigen::Vector4d lambda = solve_spd4(S, A * MiQ + bias + p_.gamma * Av);
   const Vec12 vdot = MiQ - MiAt * lambda;
 
-  Eigen::VectorXd& d = *dy;
   d.segment<6>(L.q) = v.head<6>();
   d.segment<3>(L.x) = xd;
   const Vec3 qv(quat_raw.x(), quat_raw.y(), quat_raw.z());

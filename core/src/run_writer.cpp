@@ -215,7 +215,6 @@ void write_run_file(const std::string& path, const RunResult& r, const RunMetada
   const std::string tmp = path + ".tmp";
   try {
     Writer w(tmp, meta.dimension_scales);
-    const std::size_t nt = r.time.size();
     const auto& S = r.samples;
     w.coord_numeric("time", r.time, "s", "time");
     w.coord_numeric("finger", {1, 2}, "1", "finger index i");
@@ -287,7 +286,6 @@ void write_run_file(const std::string& path, const RunResult& r, const RunMetada
                });
     w.variable("constraint_residual", {"time"}, "m/s", "rolling constraint residual |A v|",
                [&](std::size_t i) { return S[i].constraint_residual; });
-    (void)nt;
 
     w.root_attr("schema", std::string("torsim-run/1"));
     w.root_attr("config_yaml", meta.config_yaml);

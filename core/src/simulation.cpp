@@ -33,10 +33,9 @@ double equilibrium_penetration(const NormalModel& m, double r, double f) {
   ContactState c;
   c.radius = r;
   double lo = 0, hi = r;
+  std::vector<double> z(static_cast<std::size_t>(m.state_size()), 0.0), dz(z.size(), 0.0);
   auto force = [&](double dr) {
     c.penetration = c.penetration0 = dr;
-    std::vector<double> z(static_cast<std::size_t>(m.state_size()), 0.0),
-        dz(static_cast<std::size_t>(m.state_size()), 0.0);
     return m.evaluate(c, z, dz).force;
   };
   if (force(hi) < f) throw Error("the normal model cannot reach the grasp force at Δr ≤ r");
@@ -190,7 +189,7 @@ Setpoint setpoint_at(const Simulation& sim, double t, std::size_t n_active) {
     double s = 1, ds = 0;  // blend factor and its time derivative
     if (e.ramp > 0) {
       const double tau = std::clamp((t - e.t) / e.ramp, 0.0, 1.0);
-      if (e.shape == "min-jerk") {
+      if (e.shape == RampShape::MinJerk) {
         s = tau * tau * tau * (10 - 15 * tau + 6 * tau * tau);
         ds = tau < 1 ? 30 * tau * tau * (1 - tau) * (1 - tau) / e.ramp : 0;
       } else {

@@ -177,7 +177,6 @@ void write_study(const std::string& output, std::vector<Record>& recs, const Stu
       H5::DataSet ds = h5::write_variable(f, name, a, false);
       if (!axis) tag(ds);
     }
-    std::vector<std::string> lengths;
     {
       h5::Array a;
       a.dims = {"run"};

@@ -2,6 +2,7 @@
 // exceptions, and the lifetime of what a plugin creates.
 #include "torsim/registry.hpp"
 
+#include <dlfcn.h>
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -133,21 +134,29 @@ TEST(Registry, FindsPluginsOnTorsimPluginPathThroughSymlinksOnce) {
   fs::remove_all(d);
 }
 
+/// Whether a shared object is loaded in this process (without loading it).
+bool loaded(const std::string& file) {
+  void* h = ::dlopen(file.c_str(), RTLD_LAZY | RTLD_NOLOAD);
+  if (h) ::dlclose(h);
+  return h != nullptr;
+}
+
 TEST(Registry, ObjectsKeepTheirLibraryLoadedAfterTheRegistryIsGone) {
+  // A plugin no other live registry of this process holds (the in-tree ones
+  // stay loaded by test::registry()).
+  std::string file;
   std::shared_ptr<TorsionModel> m;
   {
-    const Registry r;
-    m = r.create_as<TorsionModel>(
-        PluginKind::Torsion, "paper-consistent",
-        default_params(r.find(PluginKind::Torsion, "paper-consistent").params));
+    const Registry r({TORSIM_BAD_PLUGIN_DIR});
+    file = r.find(PluginKind::Torsion, "throwing-evaluate").file;
+    m = r.create_as<TorsionModel>(PluginKind::Torsion, "throwing-evaluate", ParamSet());
   }
+  EXPECT_TRUE(loaded(file)) << "the object's library was unloaded with the registry";
   ContactState c;
-  c.penetration = c.penetration0 = 1e-3;
   c.radius = 0.015;
-  const double z[3] = {0.1, 0, 0};
-  double zd[3];
-  EXPECT_GT(m->evaluate(c, z, zd).energy, 0);  // code of an unloaded library would crash here
-  EXPECT_EQ(m->state_size(), 3);
+  EXPECT_EQ(m->evaluate(c, {}, {}).energy, 0.0);  // its code is still there
+  m.reset();
+  EXPECT_FALSE(loaded(file)) << "the last object gone, the library should be unloaded";
 }
 
 }  // namespace

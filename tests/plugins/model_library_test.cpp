@@ -160,13 +160,17 @@ TEST(LugreSpin, StrainStaysBoundedUnderOneWayRotationWhereThePapersGrows) {
   EXPECT_GT(strain_at(paper, 4.0), 2 * strain_at(paper, 2.5)) << "the paper's strain grows";
   const RunResult lugre = drift_run("lugre-spin", 10.0);
   ASSERT_EQ(lugre.status, RunStatus::Ok) << lugre.status_message;
-  double peak = 0;
-  for (const Sample& s : lugre.samples)
+  // Bounded by the static limit M_s²/(2σ0) per contact (M_s = c_p μ_s a f at
+  // the largest patch limit the run reached), and not growing with the turns.
+  double peak = 0, Ms = 0;
+  for (const Sample& s : lugre.samples) {
     peak = std::max(peak, s.strain_energy[0] + s.strain_energy[1]);
-  // Bounded by the static limit M_s²/(2σ0) per contact, and not growing with the turns.
+    for (int i = 0; i < 2; ++i) {
+      const double a = std::sqrt(ContactState::area(0.015, s.penetration[i]) / M_PI);
+      Ms = std::max(Ms, 3 * M_PI / 16 * 1.2 * a * s.normal_force[i]);
+    }
+  }
   const double sigma0 = 100 * ContactState::area(0.015, std::sqrt(0.5 / 2e5));
-  const double a = std::sqrt(ContactState::area(0.015, std::sqrt(0.5 / 2e5)) / M_PI);
-  const double Ms = 3 * M_PI / 16 * 1.2 * a * 0.6;  // f below 0.6 N throughout
   EXPECT_LT(peak, 2 * Ms * Ms / (2 * sigma0));
   EXPECT_LT(strain_at(lugre, 9.0), strain_at(lugre, 3.0));
   EXPECT_LT(strain_at(lugre, 9.0), 0.01 * strain_at(paper, 4.0));

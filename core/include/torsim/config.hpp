@@ -39,6 +39,9 @@ struct PluginChoice {
   std::vector<ParamSpec> specs;
 };
 
+/// How a ramp blends: linear, or minimum-jerk 10τ³ − 15τ⁴ + 6τ⁵.
+enum class RampShape { Linear, MinJerk };
+
 /// One change of the setpoints at time t; fields left out keep their value.
 struct ScheduleEntry {
   double t = 0;
@@ -46,8 +49,8 @@ struct ScheduleEntry {
   std::optional<double> attitude;                ///< θ_d [rad]
   std::optional<std::array<double, 2>> torsion;  ///< q_13d, q_23d [rad]
   std::optional<double> grasp_force;             ///< f_d [N]
-  double ramp = 0;               ///< 0: a step; > 0: reach the new values over this time [s]
-  std::string shape = "linear";  ///< ramp shape: linear | min-jerk
+  double ramp = 0;  ///< 0: a step; > 0: reach the new values over this time [s]
+  RampShape shape = RampShape::Linear;
 };
 
 struct RunConfig {

@@ -94,8 +94,8 @@ class TORSIM_API HandSystem final {
   void contacts(const Eigen::VectorXd& y, std::array<ContactGeometry, 2>& g) const;
 
  private:
-  void evaluate(const Eigen::VectorXd& y, Eigen::VectorXd* dy, Sample* s) const;
-  void evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd* dy, Sample* s, int& stage) const;
+  void evaluate(const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample* s) const;
+  void evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample* s, int& stage) const;
 
   HandParams p_;
   FingerInertia inertia_;
@@ -106,6 +106,9 @@ class TORSIM_API HandSystem final {
   std::array<Mat3, 2> Jw0_{Mat3::Zero(), Mat3::Zero()};
   std::array<double, 2> dr0_{0, 0};
   Setpoint setpoint_;
+  /// Derivative scratch for sample()/energy(): no allocation per output
+  /// sample. A HandSystem belongs to one run on one thread.
+  mutable Eigen::VectorXd scratch_;
   std::array<std::string, 3> names_{"normal model", "torsion model", "controller"};
 };
 

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdio>
 #include <string>
 
 #include "torsim/plugin_object.hpp"
@@ -70,9 +71,10 @@ class TORSIM_API Integrator : public PluginObject {
   /// For adaptive methods: Failed with a message if the step fell below dt_min.
   bool step_underflow(const char* method, double dt, double dt_min, double t) {
     if (dt >= dt_min) return false;
-    failure_ = std::string(method) + ": step size " + std::to_string(dt) +
-               " s fell below dt_min = " + std::to_string(dt_min) +
-               " s at t = " + std::to_string(t);
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s: step size %.3g s fell below dt_min = %.3g s at t = %.9g",
+                  method, dt, dt_min, t);
+    failure_ = buf;
     return true;
   }
 
