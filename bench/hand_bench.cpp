@@ -42,6 +42,18 @@ void BM_RightHandSide(benchmark::State& st) {
 }
 BENCHMARK(BM_RightHandSide);
 
+void BM_OutputSample(benchmark::State& st) {
+  Simulation sim = paper();
+  const Eigen::VectorXd y = moving(sim);
+  Sample s;
+  for (auto _ : st) {
+    sim.hand->sample(y, s);
+    benchmark::DoNotOptimize(&s);
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_OutputSample);
+
 class Plain final : public OdeProblem {
  public:
   explicit Plain(const HandSystem& h) : h_(h) {}
@@ -88,6 +100,8 @@ void BM_PaperRun(benchmark::State& st, const std::string& integrator) {
   st.counters["rhs_evals"] = static_cast<double>(r.stats.evaluations);
   st.counters["rel_error"] =
       (y - reference()).lpNorm<Eigen::Infinity>() / reference().lpNorm<Eigen::Infinity>();
+  st.counters["jacobians"] = static_cast<double>(r.stats.jacobians);
+  st.counters["factorizations"] = static_cast<double>(r.stats.factorizations);
   st.counters["ok"] = r.status == RunStatus::Ok ? 1 : 0;
 }
 // Names are identifiers (clang-format would space out "1e-6").
@@ -100,6 +114,21 @@ BENCHMARK_CAPTURE(BM_PaperRun, dopri5_rtol_1em8,
 BENCHMARK_CAPTURE(BM_PaperRun, rk4_dt_1_6em4, std::string("{plugin: rk4, params: {dt: 1.6e-4}}"))
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_PaperRun, rk4_dt_1em4, std::string("{plugin: rk4, params: {dt: 1e-4}}"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PaperRun, rodas_rtol_1em3,
+                  std::string("{plugin: rodas, params: {rtol: 1e-3, atol: 1e-6}}"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PaperRun, rodas_rtol_1em4,
+                  std::string("{plugin: rodas, params: {rtol: 1e-4, atol: 1e-6}}"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PaperRun, radau5_rtol_1em3,
+                  std::string("{plugin: radau5, params: {rtol: 1e-3, atol: 1e-6}}"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PaperRun, radau5_rtol_1em4,
+                  std::string("{plugin: radau5, params: {rtol: 1e-4, atol: 1e-7}}"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PaperRun, radau5_rtol_1em6,
+                  std::string("{plugin: radau5, params: {rtol: 1e-6, atol: 1e-9}}"))
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_PaperRun, rodas_rtol_1em6,
                   std::string("{plugin: rodas, params: {rtol: 1e-6, atol: 1e-9}}"))

@@ -20,6 +20,8 @@ torsim_add_test(contact_geometry_test core/contact_geometry_test.cpp)
 torsim_add_test(hand_system_test core/hand_system_test.cpp)
 torsim_add_test(config_test core/config_test.cpp)
 torsim_add_test(integrators_test core/integrators_test.cpp)
+torsim_add_test(radau5_test integrators/radau5_test.cpp ${PROJECT_SOURCE_DIR}/integrators/radau5/radau5.cpp)
+target_include_directories(radau5_test PRIVATE ${PROJECT_SOURCE_DIR}/integrators)
 torsim_add_test(paper_scenario_test core/paper_scenario_test.cpp)
 torsim_add_test(registry_test core/registry_test.cpp)
 target_compile_definitions(registry_test PRIVATE TORSIM_BAD_PLUGIN_DIR="${TORSIM_BAD_PLUGIN_DIR}"

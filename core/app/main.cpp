@@ -125,8 +125,11 @@ int cmd_run(const std::vector<std::string>& args) {
               r.max_audit_residual, r.initial_energy);
   std::printf("  wall time            %.3f s (%.2f simulated s per wall s)\n", r.wall_seconds,
               r.wall_seconds > 0 ? sim_time / r.wall_seconds : 0.0);
-  std::printf("  integrator           %s: %ld steps, %ld rejected, %ld rhs evaluations\n",
+  std::printf("  integrator           %s: %ld steps, %ld rejected, %ld rhs evaluations",
               cfg.integrator.name.c_str(), r.stats.steps, r.stats.rejected, r.stats.evaluations);
+  if (r.stats.jacobians > 0 || r.stats.factorizations > 0)
+    std::printf(", %ld Jacobians, %ld factorizations", r.stats.jacobians, r.stats.factorizations);
+  std::printf("\n");
   return r.status == RunStatus::Ok ? 0 : 3;
 }
 

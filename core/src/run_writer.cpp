@@ -298,6 +298,8 @@ void write_run_file(const std::string& path, const RunResult& r, const RunMetada
     w.root_attr("integrator_steps", r.stats.steps);
     w.root_attr("integrator_rejected", r.stats.rejected);
     w.root_attr("integrator_evaluations", r.stats.evaluations);
+    w.root_attr("integrator_jacobians", r.stats.jacobians);
+    w.root_attr("integrator_factorizations", r.stats.factorizations);
     w.root_attr("integrator_min_dt", r.stats.min_dt);
     w.root_attr("integrator_max_dt", r.stats.max_dt);
     w.root_attr("wall_time", r.wall_seconds);

@@ -20,6 +20,7 @@ ConfigError::~ConfigError() = default;
 PluginError::~PluginError() = default;
 PluginObject::~PluginObject() = default;
 OdeProblem::~OdeProblem() = default;
+OutputGrid::~OutputGrid() = default;
 
 void Integrator::note_step(double dt) {
   if (stats_.steps == 0) {
@@ -40,6 +41,31 @@ Integrator::Outcome Integrator::advance(OdeProblem& problem, double& t, Eigen::V
   }
   if (t_end == t) return Outcome::Reached;
   return do_advance(problem, t, y, t_end);
+}
+
+Integrator::Outcome Integrator::advance(OdeProblem& problem, double& t, Eigen::VectorXd& y,
+                                        double t_end, OutputGrid& out) {
+  if (!(t_end >= t)) {
+    std::ostringstream m;
+    m << "integrator asked to go back in time, from t = " << t << " to " << t_end;
+    throw Error(m.str());
+  }
+  if (!(out.next() > t)) {
+    std::ostringstream m;
+    m << "output time " << out.next() << " is not after the current time t = " << t;
+    throw Error(m.str());
+  }
+  return do_advance_dense(problem, t, y, t_end, out);
+}
+
+Integrator::Outcome Integrator::do_advance_dense(OdeProblem& problem, double& t, Eigen::VectorXd& y,
+                                                 double t_end, OutputGrid& out) {
+  for (double tk = out.next(); tk <= t_end; tk = out.next()) {
+    const Outcome o = tk > t ? do_advance(problem, t, y, tk) : Outcome::Reached;
+    if (o != Outcome::Reached) return o;
+    out.report(y);
+  }
+  return t < t_end ? do_advance(problem, t, y, t_end) : Outcome::Reached;
 }
 
 const char* to_string(PluginKind k) {

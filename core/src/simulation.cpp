@@ -2,7 +2,10 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <functional>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -82,6 +85,8 @@ class HandProblem final : public OdeProblem {
     }
     return Verdict::Continue;
   }
+  bool time_dependent() const override { return ramping; }
+  int quadratures() const override { return 2; }  // dissipated energy, setpoint work (last two)
   void stop(RunStatus s, double t, std::string why) {
     status = s;
     time = t;
@@ -250,19 +255,46 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   problem.n_active = active_at(0);
   problem.ramping = ramping_at(0, problem.n_active);
   hand.set_setpoint(setpoint_at(sim, 0, problem.n_active));
-  auto record = [&](double tt) {
+  auto record = [&](double tt, const Eigen::VectorXd& state) {
     hand.set_setpoint(setpoint_at(sim, tt, problem.n_active));
-    Sample s;
-    hand.sample(y, s);
-    if (r.samples.empty()) r.initial_energy = s.energy;
     r.time.push_back(tt);
-    r.samples.push_back(s);
+    Sample& s = r.samples.emplace_back();
+    hand.sample(state, s);
+    if (r.samples.size() == 1) r.initial_energy = s.energy;
     r.max_constraint_residual = std::max(r.max_constraint_residual, s.constraint_residual);
     r.max_audit_residual =
         std::max(r.max_audit_residual,
                  std::abs(s.energy + s.dissipated - r.initial_energy - s.setpoint_work));
+    if (options.progress) options.progress(tt, c.t_end);
   };
-  record(0);
+  record(0, y);
+
+  // The output grid t_k = min(k dt, t_end), k = 1..n_out, reported by the
+  // integrator up to the end of the current segment: strictly before a
+  // breakpoint (a sample at the breakpoint itself is taken after the switch,
+  // with the new setpoint), up to and including t_end in the last segment.
+  struct Grid final : OutputGrid {
+    std::function<void(double, const Eigen::VectorXd&)> sink;
+    long k = 1, n_out = 0;
+    double dt = 0, t_end = 0, limit = 0;
+    bool inclusive = false;
+    double time() const { return std::min(t_end, static_cast<double>(k) * dt); }
+    bool pending() const { return k <= n_out; }
+    double next() const override {
+      if (!pending()) return std::numeric_limits<double>::infinity();
+      const double tk = time();
+      return tk < limit || (inclusive && tk <= limit) ? tk
+                                                      : std::numeric_limits<double>::infinity();
+    }
+    void report(const Eigen::VectorXd& state) override {
+      sink(time(), state);
+      ++k;
+    }
+  } grid;
+  grid.sink = record;
+  grid.n_out = n_out;
+  grid.dt = c.output_dt;
+  grid.t_end = c.t_end;
 
   auto finish = [&](Integrator::Outcome o) {
     if (o == Integrator::Outcome::Stopped) {
@@ -276,34 +308,28 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
     }
   };
 
-  std::size_t next_break = 0;
   const int work = hand.layout().work;
   try {
-    for (long k = 1; k <= n_out && r.status == RunStatus::Ok; ++k) {
-      const double target = std::min(c.t_end, static_cast<double>(k) * c.output_dt);
-      while (true) {
-        const bool at_break = next_break < breaks.size() && breaks[next_break] <= target;
-        const double goal = at_break ? breaks[next_break] : target;
-        const Integrator::Outcome o = integ.advance(problem, t, y, goal);
-        if (o != Integrator::Outcome::Reached) {
-          finish(o);
-          break;
-        }
-        if (!at_break) break;
-        // A breakpoint: a step makes the controller's potential jump; book it as work.
-        hand.set_setpoint(setpoint_at(sim, goal, problem.n_active));
-        const double e_before = hand.energy(y);
-        problem.n_active = active_at(goal);
-        problem.ramping = ramping_at(goal, problem.n_active);
-        hand.set_setpoint(setpoint_at(sim, goal, problem.n_active));
-        y(work) += hand.energy(y) - e_before;
-        integ.restart();
-        ++next_break;
-        if (goal == target) break;
+    for (std::size_t next_break = 0;; ++next_break) {
+      const bool at_break = next_break < breaks.size();
+      const double goal = at_break ? breaks[next_break] : c.t_end;
+      grid.limit = goal;
+      grid.inclusive = !at_break;
+      const Integrator::Outcome o = integ.advance(problem, t, y, goal, grid);
+      if (o != Integrator::Outcome::Reached) {
+        finish(o);
+        break;
       }
-      if (r.status != RunStatus::Ok) break;
-      record(target);
-      if (options.progress) options.progress(target, c.t_end);
+      if (!at_break) break;
+      // A breakpoint: a step makes the controller's potential jump; book it as work.
+      hand.set_setpoint(setpoint_at(sim, goal, problem.n_active));
+      const double e_before = hand.energy(y);
+      problem.n_active = active_at(goal);
+      problem.ramping = ramping_at(goal, problem.n_active);
+      hand.set_setpoint(setpoint_at(sim, goal, problem.n_active));
+      y(work) += hand.energy(y) - e_before;
+      integ.restart();
+      if (grid.pending() && grid.time() == goal) grid.report(y);
     }
   } catch (const std::exception& e) {
     r.status = RunStatus::Failed;

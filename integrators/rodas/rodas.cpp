@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
-#include <sstream>
 
 #include "../adaptive_params.hpp"
 
@@ -31,95 +29,44 @@ constexpr double c61 = 0.8083246795921522e+01, c62 = -0.7981132988064893e+01,
 
 }  // namespace
 
-Rodas::Rodas(const ParamSet& p)
-    : rtol_(p.real("rtol")),
-      atol_(p.real("atol")),
-      dt_max_(p.real("dt_max")),
-      dt_min_(p.real("dt_min")),
-      dt_(p.real("dt_initial")) {}
+Rodas::Rodas(const ParamSet& p) : LinearlyImplicit(p, kGamma, 3) {}
 
 std::vector<ParamSpec> Rodas::params() {
   return adaptive_params(1e-6, 1e-9);
 }
 
-void Rodas::resize(Eigen::Index n) {
-  if (f0_.size() == n) return;
-  J_.resize(n, n);
-  W_.resize(n, n);
-  for (Eigen::VectorXd* v : {&f0_, &ft_, &fx_, &tmp_, &ynew_, &err_}) v->resize(n);
-  for (Eigen::VectorXd& g : g_) g.resize(n);
-}
-
-void Rodas::step(OdeProblem& p, double t, const Eigen::VectorXd& y, double h) {
-  const Eigen::Index n = y.size();
-  const double sq = std::sqrt(std::numeric_limits<double>::epsilon());
-  // Jacobian and ∂f/∂t by forward differences.
-  evaluate(p, t, y, f0_);
-  tmp_ = y;
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const double hj = sq * std::max(std::abs(y(j)), 1e-3);
-    tmp_(j) = y(j) + hj;
-    evaluate(p, t, tmp_, fx_);
-    J_.col(j) = (fx_ - f0_) / hj;
-    tmp_(j) = y(j);
-  }
-  const double ht = sq * std::max(std::abs(t), 1e-3);
-  evaluate(p, t + ht, y, fx_);
-  ft_ = (fx_ - f0_) / ht;
-
-  W_ = -J_;
-  W_.diagonal().array() += 1.0 / (kGamma * h);
-  lu_.compute(W_);
+void Rodas::trial(OdeProblem& p, double t, const Eigen::VectorXd& y, double h) {
+  if (g_[0].size() != y.size())
+    for (Eigen::VectorXd& g : g_) g.resize(y.size());
   auto& g = g_;
-  g[0] = lu_.solve(f0_ + h * d1 * ft_);
+  const bool td = time_dependent_;
+  auto stage = [&](Eigen::VectorXd& out, double d) {  // out ← M⁻¹(out + h d ∂f/∂t)
+    if (td) out += (h * d) * ft_;
+    solve(out);
+  };
+  g[0] = f0_;
+  stage(g[0], d1);
   tmp_ = y + a21 * g[0];
   evaluate(p, t + c2 * h, tmp_, fx_);
-  g[1] = lu_.solve(fx_ + h * d2 * ft_ + c21 / h * g[0]);
+  g[1] = fx_ + (c21 / h) * g[0];
+  stage(g[1], d2);
   tmp_ = y + a31 * g[0] + a32 * g[1];
   evaluate(p, t + c3 * h, tmp_, fx_);
-  g[2] = lu_.solve(fx_ + h * d3 * ft_ + (c31 * g[0] + c32 * g[1]) / h);
+  g[2] = fx_ + (c31 * g[0] + c32 * g[1]) / h;
+  stage(g[2], d3);
   tmp_ = y + a41 * g[0] + a42 * g[1] + a43 * g[2];
   evaluate(p, t + c4 * h, tmp_, fx_);
-  g[3] = lu_.solve(fx_ + h * d4 * ft_ + (c41 * g[0] + c42 * g[1] + c43 * g[2]) / h);
+  g[3] = fx_ + (c41 * g[0] + c42 * g[1] + c43 * g[2]) / h;
+  stage(g[3], d4);
   tmp_ = y + a51 * g[0] + a52 * g[1] + a53 * g[2] + a54 * g[3];
   evaluate(p, t + h, tmp_, fx_);
-  g[4] = lu_.solve(fx_ + (c51 * g[0] + c52 * g[1] + c53 * g[2] + c54 * g[3]) / h);
+  g[4] = fx_ + (c51 * g[0] + c52 * g[1] + c53 * g[2] + c54 * g[3]) / h;
+  solve(g[4]);
   tmp_ += g[4];
   evaluate(p, t + h, tmp_, fx_);
-  err_ = lu_.solve(fx_ + (c61 * g[0] + c62 * g[1] + c63 * g[2] + c64 * g[3] + c65 * g[4]) / h);
+  err_ = fx_ + (c61 * g[0] + c62 * g[1] + c63 * g[2] + c64 * g[3] + c65 * g[4]) / h;
+  solve(err_);
   ynew_ = tmp_ + err_;
-}
-
-Integrator::Outcome Rodas::do_advance(OdeProblem& p, double& t, Eigen::VectorXd& y, double t_end) {
-  resize(y.size());
-  bool rejected = false;
-  while (t < t_end) {
-    bool last = false;
-    const double h = trial_step(t, t_end, dt_, dt_max_, last);
-    step(p, t, y, h);
-    double e = 0;
-    for (Eigen::Index i = 0; i < y.size(); ++i)
-      e = std::max(
-          e, std::abs(err_(i)) / (atol_ + rtol_ * std::max(std::abs(y(i)), std::abs(ynew_(i)))));
-    if (!std::isfinite(e)) e = 1e10;
-    double factor = std::clamp(0.9 * std::pow(std::max(e, 1e-10), -0.25), 0.2, 5.0);
-    if (e <= 1) {
-      note_step(h);
-      y = ynew_;
-      t = last ? t_end : t + h;
-      if (rejected) factor = std::min(factor, 1.0);
-      rejected = false;
-      const double next = h * factor;
-      dt_ = last ? std::max(dt_, next) : next;
-      if (p.after_step(t, y) == OdeProblem::Verdict::Stop) return Outcome::Stopped;
-    } else {
-      note_rejection();
-      rejected = true;
-      dt_ = h * factor;
-      if (step_underflow("rodas", dt_, dt_min_, t)) return Outcome::Failed;
-    }
-  }
-  return Outcome::Reached;
 }
 
 }  // namespace torsim::integrators

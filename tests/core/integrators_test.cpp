@@ -1,7 +1,9 @@
 // Integrators on the full hand model: convergence order of the fixed-step
-// methods, and the adaptive method's accuracy against a tight reference.
+// methods, the adaptive methods' accuracy against a tight reference, dense
+// output between steps, and what the implicit methods buy in stiff regimes.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <sstream>
 
 #include "support/support.hpp"
@@ -90,6 +92,157 @@ TEST(IntegratorAccuracy, Dopri5ReportsItsWork) {
   EXPECT_GT(r.stats.steps, 0);
   // FSAL: six new evaluations per trial step, plus the first one.
   EXPECT_EQ(r.stats.evaluations, 6 * (r.stats.steps + r.stats.rejected) + 1);
+}
+
+TEST(IntegratorAccuracy, ImplicitMethodsMeetTheirToleranceAgainstATightReference) {
+  for (const char* name : {"rodas", "radau5"}) {
+    for (double rtol : {1e-5, 1e-7, 1e-9}) {
+      RunResult r;
+      const Eigen::VectorXd y = final_state(
+          {integrator(name, "rtol: " + num(rtol) + ", atol: " + num(rtol * 1e-2))}, kT, &r);
+      const double rel = error(y, reference()) / reference().lpNorm<Eigen::Infinity>();
+      EXPECT_LT(rel, rtol) << name << " rtol " << rtol << ": relative error " << rel << " after "
+                           << r.stats.steps << " steps";
+    }
+  }
+}
+
+// ---- Dense output: y'' = -y, y(0) = 1, reported on a fine grid ----
+
+class Oscillator final : public OdeProblem {
+ public:
+  void derivative(double, const Eigen::VectorXd& y, Eigen::VectorXd& dy) override {
+    dy(0) = y(1);
+    dy(1) = -y(0);
+  }
+  Verdict after_step(double, Eigen::VectorXd&) override { return Verdict::Continue; }
+  bool time_dependent() const override { return false; }
+};
+
+class Grid final : public OutputGrid {
+ public:
+  explicit Grid(double dt) : dt_(dt) {}
+  double next() const override { return static_cast<double>(k_) * dt_; }
+  void report(const Eigen::VectorXd& y) override {
+    max_error = std::max(max_error, std::abs(y(0) - std::cos(next())));
+    ++k_;
+  }
+  long reported() const { return k_ - 1; }
+  double max_error = 0;
+
+ private:
+  double dt_;
+  long k_ = 1;
+};
+
+std::shared_ptr<Integrator> make_integrator(const std::string& name,
+                                            const std::map<std::string, double>& values) {
+  ParamSet p = default_params(test::registry().find(PluginKind::Integrator, name).params);
+  for (const auto& [k, v] : values) p.set(k, v);
+  return test::registry().create_as<Integrator>(PluginKind::Integrator, name, p);
+}
+
+TEST(DenseOutput, ImplicitMethodsInterpolateBetweenLongStepsToTheirTolerance) {
+  for (const char* name : {"rodas", "radau5"}) {
+    for (double rtol : {1e-5, 1e-8}) {
+      auto integ = make_integrator(name, {{"rtol", rtol}, {"atol", rtol}, {"dt_max", 1.0}});
+      Oscillator p;
+      Grid grid(1e-3);
+      Eigen::VectorXd y(2);
+      y << 1, 0;
+      double t = 0;
+      ASSERT_EQ(integ->advance(p, t, y, 2 * M_PI, grid), Integrator::Outcome::Reached);
+      EXPECT_EQ(grid.reported(), 6283);  // every grid time ≤ 2π
+      // Steps far longer than the grid, and samples between them as accurate
+      // as the steps' own tolerance.
+      EXPECT_LT(integ->stats().steps * 10, grid.reported()) << name;
+      EXPECT_LT(grid.max_error, 10 * rtol) << name << " rtol " << rtol;
+      EXPECT_NEAR(y(0), 1, 10 * rtol) << name;
+    }
+  }
+}
+
+TEST(DenseOutput, OnThePaperRunTheOutputGridDoesNotLimitTheStep) {
+  // Two setpoint steps inside the window: samples at and after each breakpoint
+  // carry the new setpoint, as with a method that steps to every output time.
+  const std::vector<std::string> o = {"t_end=1.5",
+                                      "task.schedule=[{t: 0.5, position_offset: "
+                                      "[0.002, 0.004, 0]}, {t: 1.0, attitude: 0.05}]"};
+  auto run = [&](const std::string& integ) {
+    auto oo = o;
+    oo.push_back(integ);
+    Simulation sim = test::simulation("configs/paper.yaml", oo);
+    return run_simulation(sim);
+  };
+  const RunResult ref = run(integrator("dopri5", "rtol: 1e-11, atol: 1e-13"));
+  const RunResult r = run(integrator("radau5", "rtol: 1e-6, atol: 1e-9"));
+  ASSERT_EQ(r.status, RunStatus::Ok) << r.status_message;
+  ASSERT_EQ(r.samples.size(), ref.samples.size());
+  EXPECT_GT(r.stats.max_dt, 10 * 1e-3);
+  EXPECT_LT(r.stats.steps, static_cast<long>(r.samples.size()));  // fewer steps than samples
+  double err = 0, scale = 0;
+  for (std::size_t k = 0; k < r.samples.size(); ++k) {
+    ASSERT_EQ(r.time[k], ref.time[k]);
+    ASSERT_EQ(r.samples[k].setpoint.position, ref.samples[k].setpoint.position) << r.time[k];
+    ASSERT_EQ(r.samples[k].setpoint.attitude, ref.samples[k].setpoint.attitude) << r.time[k];
+    for (int i = 0; i < 2; ++i) {
+      err = std::max(err, (r.samples[k].q[i] - ref.samples[k].q[i]).lpNorm<Eigen::Infinity>());
+      scale = std::max(scale, ref.samples[k].q[i].lpNorm<Eigen::Infinity>());
+    }
+  }
+  EXPECT_LT(err / scale, 1e-6) << "joint angles between steps, relative";
+}
+
+TEST(StiffIntegrator, Radau5KeepsItsJacobianOverManyStepsAndReachesTheReference) {
+  const std::vector<std::string> base = {"t_end=2"};
+  auto run = [&](const std::string& integ) {
+    auto o = base;
+    o.push_back(integ);
+    Simulation sim = test::simulation("configs/paper.yaml", o);
+    return run_simulation(sim);
+  };
+  const RunResult ref = run(integrator("dopri5", "rtol: 1e-11, atol: 1e-13"));
+  const RunResult r = run(integrator("radau5", "rtol: 1e-4, atol: 1e-7"));
+  ASSERT_EQ(r.status, RunStatus::Ok) << r.status_message;
+  const Eigen::VectorXd d = (r.final_state - ref.final_state).head<StateLayout::base>();
+  EXPECT_LT(d.lpNorm<Eigen::Infinity>() /
+                ref.final_state.head<StateLayout::base>().lpNorm<Eigen::Infinity>(),
+            1e-6);
+  EXPECT_LT(r.stats.jacobians * 5, r.stats.steps) << r.stats.jacobians << " Jacobians";
+  EXPECT_LT(r.stats.factorizations * 2, r.stats.steps) << r.stats.factorizations;
+}
+
+TEST(StiffIntegrator, AtLargeKOmegaTheImplicitMethodsNeedFarFewerEvaluationsThanDopri5) {
+  // k_ω = 1e4 (area-scaled): the spin mode stiffens a hundredfold.
+  const std::vector<std::string> base = {"contact.torsion.params.k_omega=1e4", "t_end=2",
+                                         "task.schedule=[]"};
+  auto run = [&](const std::string& integ) {
+    auto o = base;
+    o.push_back(integ);
+    Simulation sim = test::simulation("configs/paper.yaml", o);
+    Eigen::VectorXd y = test::moving_state(sim, 3);
+    y.segment<12>(StateLayout::v) *= 0.1;
+    Eigen::Matrix<double, 4, 12> A;
+    Eigen::Vector4d b;
+    sim.hand->constraints(y, A, b);
+    y.segment<12>(StateLayout::v) -=
+        A.transpose() * (A * A.transpose()).ldlt().solve(A * y.segment<12>(StateLayout::v));
+    sim.y0 = y;
+    return run_simulation(sim);
+  };
+  const RunResult ref = run(integrator("dopri5", "rtol: 1e-12, atol: 1e-14"));
+  const RunResult explicit_ = run(integrator("dopri5", "rtol: 1e-6, atol: 1e-9"));
+  const double scale = ref.final_state.head<StateLayout::base>().lpNorm<Eigen::Infinity>();
+  for (const char* name : {"radau5", "rodas"}) {
+    const RunResult r = run(integrator(name, "rtol: 1e-6, atol: 1e-9"));
+    ASSERT_EQ(r.status, RunStatus::Ok) << name << ": " << r.status_message;
+    const Eigen::VectorXd d = (r.final_state - ref.final_state).head<StateLayout::base>();
+    EXPECT_LT(d.lpNorm<Eigen::Infinity>() / scale, 1e-6) << name;
+    if (std::string(name) == "radau5") {
+      EXPECT_LT(r.stats.evaluations * 3, explicit_.stats.evaluations)
+          << r.stats.evaluations << " vs " << explicit_.stats.evaluations;
+    }
+  }
 }
 
 }  // namespace

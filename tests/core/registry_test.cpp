@@ -45,7 +45,7 @@ TEST(Registry, FindsEveryInTreePlugin) {
   EXPECT_EQ(r.names(PluginKind::Torsion), (V{"coulomb-patch", "lugre-spin", "none", "paper",
                                              "paper-consistent", "spin-only", "viscous"}));
   EXPECT_EQ(r.names(PluginKind::Controller), (V{"oracle", "paper", "paper-no-torsion"}));
-  EXPECT_EQ(r.names(PluginKind::Integrator), (V{"dopri5", "euler", "rk4", "rodas"}));
+  EXPECT_EQ(r.names(PluginKind::Integrator), (V{"dopri5", "euler", "radau5", "rk4", "rodas"}));
 }
 
 TEST(Registry, UnknownPluginListsTheAvailableOnes) {
@@ -63,7 +63,7 @@ TEST(Registry, RefusesAPluginBuiltAgainstAnotherSdkVersionShowingBothSides) {
   const PluginFailure* f = failure_for(r, "future-api");
   ASSERT_NE(f, nullptr);
   expect_contains(f->reason, "plugin has API version 99");
-  expect_contains(f->reason, "this torsim has API version 1");
+  expect_contains(f->reason, "this torsim has API version " + std::to_string(kApiVersion));
   EXPECT_THROW(r.find(PluginKind::Torsion, "future-api"), PluginError);
 }
 

@@ -10,7 +10,11 @@
 // right-hand side (so the base counts them), note_step()/note_rejection() for
 // its statistics, and must honour after_step()'s verdict. An adaptive one
 // also overrides do_restart() to forget its history after a discontinuity.
-// How to check one: the convergence-order test (tests/integrators) and the
+// One with dense output overrides do_advance_dense() to report the output
+// times that fall inside its steps from its interpolant, so that the output
+// grid does not cap its step size; without it, the base steps to each output
+// time in turn. How to check one: the convergence-order test
+// (tests/core/integrators_test.cpp), the dense-output accuracy test, and the
 // accuracy check against a tight reference.
 #pragma once
 
@@ -29,14 +33,34 @@ class TORSIM_API OdeProblem {
   virtual void derivative(double t, const Eigen::VectorXd& y, Eigen::VectorXd& dydt) = 0;
   /// Called after each accepted step; may change y (then returns Projected).
   virtual Verdict after_step(double t, Eigen::VectorXd& y) = 0;
+  /// False when f does not depend on t explicitly (an implicit method then
+  /// skips ∂f/∂t). Default: true.
+  virtual bool time_dependent() const { return true; }
+  /// How many trailing components of y no right-hand side depends on
+  /// (running integrals such as dissipated energy); an implicit method may
+  /// skip their Jacobian columns. Default: 0.
+  virtual int quadratures() const { return 0; }
+};
+
+/// The output times a run records, in increasing order. An integrator with
+/// dense output reports those inside its steps from its interpolant.
+class TORSIM_API OutputGrid {
+ public:
+  virtual ~OutputGrid();
+  /// The next output time still to report; +∞ when none is left in reach.
+  virtual double next() const = 0;
+  /// Receives the state at next() and moves on to the following time.
+  virtual void report(const Eigen::VectorXd& y) = 0;
 };
 
 class TORSIM_API Integrator : public PluginObject {
  public:
   struct Stats {
-    long steps = 0;        ///< accepted steps
-    long rejected = 0;     ///< rejected trial steps
-    long evaluations = 0;  ///< right-hand-side evaluations
+    long steps = 0;           ///< accepted steps
+    long rejected = 0;        ///< rejected trial steps
+    long evaluations = 0;     ///< right-hand-side evaluations
+    long jacobians = 0;       ///< Jacobians formed (implicit methods)
+    long factorizations = 0;  ///< LU factorizations of the iteration matrices
     double min_dt = 0, max_dt = 0;
   };
   enum class Outcome { Reached, Stopped, Failed };
@@ -44,6 +68,10 @@ class TORSIM_API Integrator : public PluginObject {
   /// Advances (t, y) to t_end. Returns Reached (t == t_end), Stopped (the
   /// problem's after_step() said so) or Failed (see failure()).
   Outcome advance(OdeProblem& problem, double& t, Eigen::VectorXd& y, double t_end);
+  /// Like advance(), and reports the state at every output time of `out`
+  /// that is ≤ t_end (interpolated by an integrator with dense output).
+  Outcome advance(OdeProblem& problem, double& t, Eigen::VectorXd& y, double t_end,
+                  OutputGrid& out);
   /// Forget step history (call after a discontinuity of the right-hand side).
   void restart() { do_restart(); }
   const Stats& stats() const { return stats_; }
@@ -56,6 +84,8 @@ class TORSIM_API Integrator : public PluginObject {
   }
   void note_step(double dt);
   void note_rejection() { ++stats_.rejected; }
+  void note_jacobian() { ++stats_.jacobians; }
+  void note_factorization() { ++stats_.factorizations; }
   Outcome fail(std::string why) {
     failure_ = std::move(why);
     return Outcome::Failed;
@@ -81,6 +111,9 @@ class TORSIM_API Integrator : public PluginObject {
  private:
   virtual Outcome do_advance(OdeProblem& problem, double& t, Eigen::VectorXd& y, double t_end) = 0;
   virtual void do_restart() {}
+  /// Default: do_advance() to each output time in turn, then to t_end.
+  virtual Outcome do_advance_dense(OdeProblem& problem, double& t, Eigen::VectorXd& y, double t_end,
+                                   OutputGrid& out);
   Stats stats_;
   std::string failure_;
 };

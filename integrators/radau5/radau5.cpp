@@ -1,0 +1,297 @@
+#include "radau5.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "../adaptive_params.hpp"
+#include "../fd_jacobian.hpp"
+
+namespace torsim::integrators {
+
+const RadauTableau& RadauTableau::get() {
+  static const RadauTableau tab = [] {
+    RadauTableau r;
+    const double s6 = std::sqrt(6.0);
+    r.c << (4 - s6) / 10, (4 + s6) / 10, 1;
+    // Radau IIA, s = 3 (Hairer & Wanner II, Table 5.6).
+    r.A << (88 - 7 * s6) / 360, (296 - 169 * s6) / 1800, (-2 + 3 * s6) / 225,  //
+        (296 + 169 * s6) / 1800, (88 + 7 * s6) / 360, (-2 - 3 * s6) / 225,     //
+        (16 - s6) / 36, (16 + s6) / 36, 1.0 / 9;
+    // A⁻¹ = T Λ T⁻¹ with T = [real eigenvector, Re v, Im v] of A⁻¹.
+    const Eigen::Matrix3d Ainv = r.A.inverse();
+    Eigen::EigenSolver<Eigen::Matrix3d> es(Ainv);
+    int real = -1, cplx = -1;
+    for (int k = 0; k < 3; ++k) {
+      const double im = es.eigenvalues()(k).imag();
+      if (std::abs(im) < 1e-12)
+        real = k;
+      else if (im > 0)
+        cplx = k;
+    }
+    if (real < 0 || cplx < 0) throw std::logic_error("radau5: unexpected spectrum of A^-1");
+    r.T.col(0) = es.eigenvectors().col(real).real();
+    r.T.col(1) = es.eigenvectors().col(cplx).real();
+    r.T.col(2) = es.eigenvectors().col(cplx).imag();
+    r.Tinv = r.T.inverse();
+    const Eigen::Matrix3d L = r.Tinv * Ainv * r.T;  // diag(γ, [[α, β], [−β, α]])
+    r.gamma = L(0, 0);
+    r.mu = {L(1, 1), L(2, 1)};
+    const double s = 1.0 / 3;
+    r.e << -(13 + 7 * s6) * s, (-13 + 7 * s6) * s, -s;  // Eq. (8.20)
+    return r;
+  }();
+  return tab;
+}
+
+Radau5::Radau5(const ParamSet& p)
+    : tab_(RadauTableau::get()),
+      dt_max_(p.real("dt_max")),
+      dt_min_(p.real("dt_min")),
+      dt_(p.real("dt_initial")),
+      jac_theta_(p.real("jacobian_theta")),
+      nit_(static_cast<int>(p.integer("newton_iterations"))),
+      keep_lo_(p.real("keep_step_min")),
+      keep_hi_(p.real("keep_step_max")) {
+  // The tolerances as RADAU5 applies them (see the header).
+  const double rtol = p.real("rtol"), atol = p.real("atol");
+  rtol_ = 0.1 * std::pow(rtol, 2.0 / 3.0);
+  atol_ = rtol_ * atol / rtol;
+  const double eps = std::numeric_limits<double>::epsilon();
+  fnewt_ = std::max(10 * eps / rtol_, std::min(0.03, std::sqrt(rtol_)));
+}
+
+std::vector<ParamSpec> Radau5::params() {
+  std::vector<ParamSpec> s = adaptive_params(1e-6, 1e-9, 0.5);
+  s.push_back(real_param("jacobian_theta", "1", 0.1, 0, 1,
+                         "keep the Jacobian after a step whose Newton contraction is at most "
+                         "this (larger: fewer Jacobians, slower Newton)"));
+  s.push_back(integer_param("newton_iterations", "1", 7, 2, 50,
+                            "Newton iterations per step before the step is retried smaller"));
+  s.push_back(real_param("keep_step_min", "1", 1.0, 0.1, 1,
+                         "keep the step (and its factorizations) when the proposed one is "
+                         "between keep_step_min and keep_step_max times it"));
+  s.push_back(real_param("keep_step_max", "1", 3, 1, 10, "see keep_step_min"));
+  return s;
+}
+
+void Radau5::resize(Eigen::Index n) {
+  if (n_ == n) return;
+  n_ = n;
+  J_.resize(n, n);
+  E1_.resize(n, n);
+  E2_.resize(n, n);
+  for (auto* a : {&Z_, &W_, &F_, &Zold_})
+    for (Eigen::VectorXd& v : *a) v.setZero(n);
+  for (Eigen::VectorXd* v : {&f0_, &fx_, &tmp_, &scal_, &cont_, &ynew_, &fy_}) v->setZero(n);
+  c2_.setZero(n);
+  f_valid_ = jac_valid_ = have_poly_ = false;
+}
+
+void Radau5::jacobian(OdeProblem& p, double t, const Eigen::VectorXd& y) {
+  auto eval = [&](double tt, const Eigen::VectorXd& yy, Eigen::VectorXd& f) {
+    evaluate(p, tt, yy, f);
+  };
+  fd_jacobian(eval, t, y, f0_, p.quadratures(), J_, tmp_, fx_);
+  note_jacobian();
+  jac_valid_ = fresh_jac_ = true;
+  lu_h_ = 0;
+}
+
+void Radau5::factorize(double h) {
+  E1_ = -J_;
+  E1_.diagonal().array() += tab_.gamma / h;
+  lu1_.compute(E1_);
+  E2_ = -J_.cast<std::complex<double>>();
+  E2_.diagonal().array() += tab_.mu / h;
+  lu2_.compute(E2_);
+  note_factorization();
+  lu_h_ = h;
+}
+
+double Radau5::rms(const Eigen::VectorXd& v) const {
+  return std::sqrt((v.array() / scal_.array()).square().mean());
+}
+
+void Radau5::poly(const std::array<Eigen::VectorXd, 3>& Z, double s, Eigen::VectorXd& out) const {
+  // Lagrange basis on the nodes {0, c1, c2, 1}; node 0 carries Z = 0.
+  const Eigen::Vector3d& c = tab_.c;
+  out.setZero();
+  for (int i = 0; i < 3; ++i) {
+    double l = s / c(i);
+    for (int j = 0; j < 3; ++j)
+      if (j != i) l *= (s - c(j)) / (c(i) - c(j));
+    out += l * Z[static_cast<std::size_t>(i)];
+  }
+}
+
+bool Radau5::newton(OdeProblem& p, double t, const Eigen::VectorXd& y, double h, double& h_retry) {
+  const Eigen::Vector3d& c = tab_.c;
+  const Eigen::Matrix3d& T = tab_.T;
+  const Eigen::Matrix3d& Ti = tab_.Tinv;
+  const double eps = std::numeric_limits<double>::epsilon();
+  for (int k = 0; k < 3; ++k) {
+    W_[k] = Ti(k, 0) * Z_[0] + Ti(k, 1) * Z_[1] + Ti(k, 2) * Z_[2];
+  }
+  newt_ = 0;
+  faccon_ = std::pow(std::max(faccon_, eps), 0.8);
+  theta_ = std::abs(jac_theta_);
+  double dynold = 0;
+  while (true) {
+    if (newt_ >= nit_) {
+      h_retry = 0.5 * h;
+      return false;
+    }
+    for (int k = 0; k < 3; ++k) {
+      tmp_ = y + Z_[k];
+      evaluate(p, t + c(k) * h, tmp_, F_[k]);
+    }
+    // Right-hand sides in W coordinates, then the two linear systems.
+    fx_ = Ti(0, 0) * F_[0] + Ti(0, 1) * F_[1] + Ti(0, 2) * F_[2] - (tab_.gamma / h) * W_[0];
+    fx_ = lu1_.solve(fx_);
+    const std::complex<double> muh = tab_.mu / h;
+    for (Eigen::Index i = 0; i < n_; ++i) {
+      const double g2 = Ti(1, 0) * F_[0](i) + Ti(1, 1) * F_[1](i) + Ti(1, 2) * F_[2](i);
+      const double g3 = Ti(2, 0) * F_[0](i) + Ti(2, 1) * F_[1](i) + Ti(2, 2) * F_[2](i);
+      c2_(i) = std::complex<double>(g2, g3) - muh * std::complex<double>(W_[1](i), W_[2](i));
+    }
+    c2_ = lu2_.solve(c2_);
+    ++newt_;
+    double dyno = 0;
+    for (Eigen::Index i = 0; i < n_; ++i) {
+      const double d1 = fx_(i), d2 = c2_(i).real(), d3 = c2_(i).imag();
+      W_[0](i) += d1;
+      W_[1](i) += d2;
+      W_[2](i) += d3;
+      const double s2 = scal_(i) * scal_(i);
+      dyno += (d1 * d1 + d2 * d2 + d3 * d3) / s2;
+    }
+    dyno = std::sqrt(dyno / static_cast<double>(3 * n_));
+    if (newt_ >= 2 && newt_ < nit_) {
+      theta_ = dyno / dynold;
+      if (theta_ < 0.99) {
+        faccon_ = theta_ / (1 - theta_);
+        const double dyth = faccon_ * dyno * std::pow(theta_, nit_ - 1 - newt_) / fnewt_;
+        if (dyth >= 1) {  // too slow: retry with a smaller step
+          const double qnewt = std::clamp(dyth, 1e-4, 20.0);
+          h_retry = h * 0.8 * std::pow(qnewt, -1.0 / (4 + nit_ - 1 - newt_));
+          return false;
+        }
+      } else {  // diverging
+        h_retry = 0.5 * h;
+        return false;
+      }
+    }
+    dynold = std::max(dyno, eps);
+    for (int k = 0; k < 3; ++k) Z_[k] = T(k, 0) * W_[0] + T(k, 1) * W_[1] + T(k, 2) * W_[2];
+    if (faccon_ * dyno <= fnewt_) return true;
+  }
+}
+
+Integrator::Outcome Radau5::run(OdeProblem& p, double& t, Eigen::VectorXd& y, double t_end,
+                                OutputGrid* out) {
+  resize(y.size());
+  if (!f_valid_ || t != t_f_ || y != fy_) {
+    evaluate(p, t, y, f0_);
+    f_valid_ = true;
+    jac_valid_ = have_poly_ = false;
+    first_ = true;
+  }
+  scal_ = atol_ + rtol_ * y.array().abs();
+  const Eigen::Vector3d& c = tab_.c;
+  const double safe = 0.9, cfac = safe * (1 + 2 * nit_);
+  bool rejected = false;
+  while (t < t_end) {
+    bool last = false;
+    const double h = trial_step(t, t_end, dt_, dt_max_, last);
+    if (!jac_valid_) jacobian(p, t, y);
+    if (h != lu_h_) factorize(h);
+    // Starting values: the last step's collocation polynomial, extrapolated.
+    if (have_poly_) {
+      const double r = h / h_old_;
+      for (int k = 0; k < 3; ++k) {
+        poly(Zold_, 1 + c(k) * r, Z_[k]);
+        Z_[k] -= Zold_[2];
+      }
+    } else {
+      for (Eigen::VectorXd& z : Z_) z.setZero();
+    }
+    double h_retry = h;
+    if (!newton(p, t, y, h, h_retry)) {
+      note_rejection();
+      rejected = true;
+      dt_ = h_retry;
+      if (!fresh_jac_) jac_valid_ = false;
+      if (step_underflow("radau5", dt_, dt_min_, t)) return Outcome::Failed;
+      continue;
+    }
+    // Error estimate, Eq. (8.20).
+    const Eigen::Vector3d& e = tab_.e;
+    fx_ = (e(0) * Z_[0] + e(1) * Z_[1] + e(2) * Z_[2]) / h;
+    cont_ = lu1_.solve(f0_ + fx_);
+    double err = std::max(rms(cont_), 1e-10);
+    if (err >= 1 && (first_ || rejected)) {
+      tmp_ = y + cont_;
+      evaluate(p, t, tmp_, cont_);
+      cont_ = lu1_.solve(cont_ + fx_);
+      err = std::max(rms(cont_), 1e-10);
+    }
+    if (!std::isfinite(err)) err = 1e10;
+    const double fac = std::min(safe, cfac / (newt_ + 2 * nit_));
+    const double quot = std::clamp(std::pow(err, 0.25) / fac, 0.125, 5.0);
+    double h_new = h / quot;
+    if (err < 1) {
+      note_step(h);
+      const double t1 = last ? t_end : t + h;
+      ynew_ = y + Z_[2];
+      // Dense output from the collocation polynomial of this step.
+      if (out) {
+        for (double tk = out->next(); tk <= t1; tk = out->next()) {
+          if (tk == t1) {
+            out->report(ynew_);
+            continue;
+          }
+          poly(Z_, (tk - t) / h, tmp_);
+          tmp_ += y;
+          out->report(tmp_);
+        }
+      }
+      y = ynew_;
+      if (p.after_step(t1, y) == OdeProblem::Verdict::Stop) {
+        t = t1;
+        f_valid_ = jac_valid_ = have_poly_ = false;
+        return Outcome::Stopped;
+      }
+      evaluate(p, t1, y, f0_);
+      t = t1;
+      t_f_ = t;
+      fy_ = y;
+      std::swap(Zold_, Z_);
+      h_old_ = h;
+      have_poly_ = true;
+      first_ = false;
+      fresh_jac_ = false;
+      scal_ = atol_ + rtol_ * y.array().abs();
+      if (rejected) h_new = std::min(h_new, h);
+      rejected = false;
+      h_new = std::min(h_new, dt_max_);
+      const double qt = h_new / h;
+      const bool keep_jac = theta_ <= jac_theta_;
+      if (!keep_jac) jac_valid_ = false;
+      // Keep the step (and the factorizations) when it would grow by < 20 %.
+      dt_ = keep_jac && qt >= keep_lo_ && qt <= keep_hi_ ? h : h_new;
+      if (last) dt_ = std::max(dt_, h);
+    } else {
+      note_rejection();
+      rejected = true;
+      dt_ = first_ ? 0.1 * h : h_new;
+      if (!fresh_jac_) jac_valid_ = false;
+      if (step_underflow("radau5", dt_, dt_min_, t)) return Outcome::Failed;
+    }
+  }
+  return Outcome::Reached;
+}
+
+}  // namespace torsim::integrators

@@ -1,0 +1,100 @@
+// Integrator `radau5`: the three-stage Radau IIA collocation method, order 5,
+// L-stable and stiffly accurate, with simplified Newton iterations that keep
+// one Jacobian over many steps (Hairer & Wanner, Solving ODEs II, §IV.8, the
+// method of their code RADAU5). For the stiff regimes: large k_ω, stiff
+// normal laws, regularized friction.
+//
+// Stages. Z_i = h Σ_j a_ij f(t + c_j h, y + Z_j), c = ((4 − √6)/10, (4 + √6)/10, 1),
+// y₁ = y + Z_3 (Eq. (8.2b) of §IV.8). With A⁻¹ = T Λ T⁻¹, Λ = diag(γ, [[α, β],
+// [−β, α]]) (γ ≈ 3.6378, α ± iβ ≈ 2.6811 ± 3.0504i the eigenvalues of A⁻¹, T and Λ
+// computed from A at start), the Newton correction in W = (T⁻¹ ⊗ I) Z splits
+// into one real and one complex n × n system (Eqs. (8.16)–(8.19)), μ = α − iβ:
+//   (γ/h − J) ΔW₁ = (T⁻¹F)₁ − (γ/h) W₁,
+//   (μ/h − J)(ΔW₂ + iΔW₃) = (T⁻¹F)₂ + i(T⁻¹F)₃ − (μ/h)(W₂ + iW₃).
+// The iteration starts from the previous step's collocation polynomial and
+// stops when its contraction θ predicts ‖ΔW‖ below κ = min(0.03, √rtol').
+//
+// Jacobian reuse. J (forward differences, n evaluations) is kept after an
+// accepted step whose Newton contraction θ ≤ `jacobian_theta`; it is
+// recomputed after a rejection with an older one. The factorizations are kept
+// while the new step is within [1, 1.2] of the old one (the step is then kept).
+//
+// Error. err = (γ/h − J)⁻¹ (f(t, y) + (e₁Z₁ + e₂Z₂ + e₃Z₃)/h) with
+// e = (−(13 + 7√6)/3, (−13 + 7√6)/3, −1/3) (Eq. (8.20)), in the RMS norm
+// scaled by atol' + rtol' |y|, and filtered once more on a first or rejected
+// step. rtol, atol are the user's tolerances, applied as in RADAU5:
+// rtol' = 0.1 rtol^(2/3), atol' = rtol' atol / rtol (so rtol bounds the
+// global error rather than the local one). h ← h / clamp(err^¼ / fac, 1/8, 5),
+// fac = 0.9 (2 k_max + 1) / (k + 2 k_max), k the Newton iterations taken.
+//
+// Dense output: the collocation polynomial through (0, y), (c_i, y + Z_i).
+// Parameters: rtol [1], atol [state units], dt_initial, dt_max, dt_min [s],
+// jacobian_theta [1], newton_iterations [1].
+#pragma once
+
+#include <Eigen/Dense>
+#include <array>
+#include <complex>
+#include <vector>
+
+#include "torsim/integrator.hpp"
+#include "torsim/params.hpp"
+
+namespace torsim::integrators {
+
+/// The Radau IIA (s = 3) constants: c, A, and the real Schur-like split of A⁻¹.
+struct RadauTableau {
+  Eigen::Vector3d c;
+  Eigen::Matrix3d A, T, Tinv;
+  double gamma;             ///< the real eigenvalue of A⁻¹
+  std::complex<double> mu;  ///< the complex eigenvalue α − iβ of A⁻¹ that W₂ + iW₃ carries
+  Eigen::Vector3d e;        ///< error-estimate weights of Eq. (8.20)
+  static const RadauTableau& get();
+};
+
+class Radau5 final : public Integrator {
+ public:
+  explicit Radau5(const ParamSet& p);
+  static std::vector<ParamSpec> params();
+
+ private:
+  Outcome do_advance(OdeProblem& p, double& t, Eigen::VectorXd& y, double t_end) override {
+    return run(p, t, y, t_end, nullptr);
+  }
+  Outcome do_advance_dense(OdeProblem& p, double& t, Eigen::VectorXd& y, double t_end,
+                           OutputGrid& out) override {
+    return run(p, t, y, t_end, &out);
+  }
+  void do_restart() override { f_valid_ = jac_valid_ = have_poly_ = false; }
+
+  Outcome run(OdeProblem& p, double& t, Eigen::VectorXd& y, double t_end, OutputGrid* out);
+  void resize(Eigen::Index n);
+  void jacobian(OdeProblem& p, double t, const Eigen::VectorXd& y);
+  void factorize(double h);
+  /// Newton iterations for the stages of a step of size h; false if they diverge
+  /// or are too slow (then h_retry is the step to retry with).
+  bool newton(OdeProblem& p, double t, const Eigen::VectorXd& y, double h, double& h_retry);
+  double rms(const Eigen::VectorXd& v) const;
+  /// Σ_i L_i(s) Z_i: the collocation polynomial minus y at s = (τ − t)/h.
+  void poly(const std::array<Eigen::VectorXd, 3>& Z, double s, Eigen::VectorXd& out) const;
+
+  const RadauTableau& tab_;
+  double rtol_, atol_, dt_max_, dt_min_, dt_, jac_theta_;
+  int nit_;
+  double keep_lo_, keep_hi_;
+  double fnewt_;
+  Eigen::Index n_ = -1;
+  Eigen::MatrixXd J_, E1_;
+  Eigen::MatrixXcd E2_;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu1_;
+  Eigen::PartialPivLU<Eigen::MatrixXcd> lu2_;
+  std::array<Eigen::VectorXd, 3> Z_, W_, F_, Zold_;
+  Eigen::VectorXd f0_, fx_, tmp_, scal_, cont_, ynew_, fy_;
+  Eigen::VectorXcd c2_;
+  bool f_valid_ = false, jac_valid_ = false, have_poly_ = false, first_ = true;
+  bool fresh_jac_ = false;
+  double t_f_ = 0, lu_h_ = 0, h_old_ = 0, theta_ = 0, faccon_ = 1;
+  int newt_ = 0;
+};
+
+}  // namespace torsim::integrators
