@@ -11,6 +11,8 @@ namespace {
 
 using namespace torsim;
 
+const char* const kStiff = "contact.torsion.params.k_omega=1e4";
+
 const Registry& registry() {
   static const Registry r;
   return r;
@@ -78,31 +80,44 @@ void BM_Rk4Step(benchmark::State& st) {
 }
 BENCHMARK(BM_Rk4Step);
 
-const Eigen::VectorXd& reference() {
-  static const Eigen::VectorXd ref = [] {
-    Simulation sim = paper({"integrator={plugin: dopri5, params: {rtol: 1e-12, atol: 1e-14}}"});
+/// The final mechanical state of a tight dopri5 run (k_ω = 1e4 when `stiff`).
+const Eigen::VectorXd& reference(bool stiff) {
+  auto make = [](bool st) {
+    std::vector<std::string> o = {
+        "integrator={plugin: dopri5, params: {rtol: 1e-12, atol: 1e-14}}"};
+    if (st) o.push_back(kStiff);
+    Simulation sim = paper(o);
     return Eigen::VectorXd(run_simulation(sim).final_state.head<StateLayout::base>());
-  }();
-  return ref;
+  };
+  static const Eigen::VectorXd ref = make(false), ref_stiff = make(true);
+  return stiff ? ref_stiff : ref;
 }
 
-void BM_PaperRun(benchmark::State& st, const std::string& integrator) {
-  reference();
+/// The 10 s paper run (output every 1 ms) with one integrator; `stiff` sets k_ω = 1e4.
+void run_paper(benchmark::State& st, const std::string& integrator, bool stiff) {
+  const Eigen::VectorXd& ref = reference(stiff);
+  std::vector<std::string> o = {"integrator=" + integrator};
+  if (stiff) o.push_back(kStiff);
   RunResult r;
   for (auto _ : st) {
     st.PauseTiming();
-    Simulation sim = paper({"integrator=" + integrator});
+    Simulation sim = paper(o);
     st.ResumeTiming();
     r = run_simulation(sim);
   }
   const Eigen::VectorXd y = r.final_state.head<StateLayout::base>();
   st.counters["steps"] = static_cast<double>(r.stats.steps);
   st.counters["rhs_evals"] = static_cast<double>(r.stats.evaluations);
-  st.counters["rel_error"] =
-      (y - reference()).lpNorm<Eigen::Infinity>() / reference().lpNorm<Eigen::Infinity>();
+  st.counters["rel_error"] = (y - ref).lpNorm<Eigen::Infinity>() / ref.lpNorm<Eigen::Infinity>();
   st.counters["jacobians"] = static_cast<double>(r.stats.jacobians);
   st.counters["factorizations"] = static_cast<double>(r.stats.factorizations);
   st.counters["ok"] = r.status == RunStatus::Ok ? 1 : 0;
+}
+void BM_PaperRun(benchmark::State& st, const std::string& integrator) {
+  run_paper(st, integrator, false);
+}
+void BM_StiffPaperRun(benchmark::State& st, const std::string& integrator) {
+  run_paper(st, integrator, true);
 }
 // Names are identifiers (clang-format would space out "1e-6").
 BENCHMARK_CAPTURE(BM_PaperRun, dopri5_rtol_1em6,
@@ -138,4 +153,30 @@ BENCHMARK_CAPTURE(BM_PaperRun, euler_dt_2em5, std::string("{plugin: euler, param
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
+// k_ω = 1e4: each integrator at the setting that reaches 1e-6 on the final state.
+BENCHMARK_CAPTURE(BM_StiffPaperRun, dopri5_rtol_1em6,
+                  std::string("{plugin: dopri5, params: {rtol: 1e-6, atol: 1e-8}}"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_StiffPaperRun, rk4_dt_1em4, std::string("{plugin: rk4, params: {dt: 1e-4}}"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_StiffPaperRun, euler_dt_2em6,
+                  std::string("{plugin: euler, params: {dt: 2e-6}}"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK_CAPTURE(BM_StiffPaperRun, rodas_rtol_1em4,
+                  std::string("{plugin: rodas, params: {rtol: 1e-4, atol: 1e-6}}"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_StiffPaperRun, radau5_rtol_1em4,
+                  std::string("{plugin: radau5, params: {rtol: 1e-4, atol: 1e-7}}"))
+    ->Unit(benchmark::kMillisecond);
+
 }  // namespace
+
+int main(int argc, char** argv) {
+  torsim::retain_freed_memory();  // as the torsim CLI does for studies
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

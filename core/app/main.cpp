@@ -302,6 +302,7 @@ int cmd_merge(const std::vector<std::string>& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  torsim::retain_freed_memory();
   if (argc < 2) {
     std::cerr << kUsage;
     return 2;
