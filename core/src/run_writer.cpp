@@ -8,6 +8,7 @@
 #include <functional>
 #include <map>
 
+#include "run_record.hpp"
 #include "torsim/error.hpp"
 
 namespace torsim {
@@ -60,32 +61,23 @@ class Writer {
     scales_[name] = ds;
   }
 
-  /// A double variable over `dims`; fill(i) gives element i in row-major order.
-  void variable(const char* name, std::vector<const char*> dims, const char* units,
-                const char* long_name, const std::function<double(std::size_t)>& fill) {
-    std::vector<hsize_t> shape;
-    std::size_t total = 1;
-    for (const char* d : dims) {
-      const hsize_t n = size_of(d);
-      shape.push_back(n);
-      total *= n;
-    }
-    std::vector<double> data(total);
-    for (std::size_t i = 0; i < total; ++i) data[i] = fill(i);
+  /// A double variable over named dimensions (each already a coordinate here).
+  void variable(const RunVariable& v) {
+    std::vector<hsize_t> shape(v.shape.begin(), v.shape.end());
     H5::DataSpace sp(static_cast<int>(shape.size()), shape.data());
-    H5::DataSet ds = file_.createDataSet(name, H5::PredType::NATIVE_DOUBLE, sp);
-    if (total) ds.write(data.data(), H5::PredType::NATIVE_DOUBLE);
-    attr(ds, "units", units);
-    attr(ds, "long_name", long_name);
+    H5::DataSet ds = file_.createDataSet(v.name, H5::PredType::NATIVE_DOUBLE, sp);
+    if (!v.data.empty()) ds.write(v.data.data(), H5::PredType::NATIVE_DOUBLE);
+    attr(ds, "units", v.units);
+    attr(ds, "long_name", v.long_name);
     std::string names;
-    for (const char* d : dims) {
+    for (const std::string& d : v.dims) {
       if (!names.empty()) names.push_back(' ');
       names.append(d);
     }
     attr(ds, "dimensions", names);  // also readable without the scales
     if (scales_on_)
-      for (unsigned k = 0; k < dims.size(); ++k)
-        H5DSattach_scale(ds.getId(), scales_.at(dims[k]).getId(), k);
+      for (unsigned k = 0; k < v.dims.size(); ++k)
+        H5DSattach_scale(ds.getId(), scales_.at(v.dims[k]).getId(), k);
   }
 
   template <class Obj>
@@ -106,6 +98,7 @@ class Writer {
         g.createAttribute(key, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR));
     a.write(H5::PredType::NATIVE_DOUBLE, &value);
   }
+  void root_attr(const std::string& key, double value) { root_attr(key.c_str(), value); }
   void root_attr(const char* key, long value) {
     H5::Group g = file_.openGroup("/");
     const long long v = value;
@@ -119,12 +112,6 @@ class Writer {
   }
 
  private:
-  hsize_t size_of(const char* dim) const {
-    H5::DataSet ds = scales_.at(dim);
-    hsize_t n = 0;
-    ds.getSpace().getSimpleExtentDims(&n);
-    return n;
-  }
   H5::H5File file_;
   bool scales_on_;
   std::map<std::string, H5::DataSet> scales_;
@@ -210,82 +197,122 @@ std::string plugins_json(const std::vector<LoadedPlugin>& p) {
   return j + "]";
 }
 
+std::vector<RunVariable> run_variables(const RunResult& r) {
+  std::vector<RunVariable> out;
+  const auto& S = r.samples;
+  auto size_of = [&](const std::string& d) -> std::size_t {
+    if (d == "time") return S.size();
+    if (d == "finger" || d == "dir") return 2;
+    if (d == "joint" || d == "xyz") return 3;
+    return 4;  // quat
+  };
+  auto var = [&](const char* name, std::vector<std::string> dims, const char* units,
+                 const char* long_name, const std::function<double(std::size_t)>& fill) {
+    RunVariable v;
+    v.name = name;
+    v.units = units;
+    v.long_name = long_name;
+    std::size_t total = 1;
+    for (const std::string& d : dims) {
+      v.shape.push_back(size_of(d));
+      total *= v.shape.back();
+    }
+    v.dims = std::move(dims);
+    v.data.resize(total);
+    for (std::size_t i = 0; i < total; ++i) v.data[i] = fill(i);
+    out.push_back(std::move(v));
+  };
+  auto per_finger_joint = [&](const char* name, const char* units, const char* ln, auto get) {
+    var(name, {"time", "finger", "joint"}, units, ln, [&](std::size_t i) {
+      return get(S[i / 6], static_cast<int>((i / 3) % 2))(static_cast<int>(i % 3));
+    });
+  };
+  per_finger_joint("q", "rad", "joint angle", [](const Sample& s, int f) { return s.q[f]; });
+  per_finger_joint("qdot", "rad/s", "joint velocity",
+                   [](const Sample& s, int f) { return s.qd[f]; });
+  per_finger_joint("u", "N m", "joint torque", [](const Sample& s, int f) { return s.u[f]; });
+  var("tip_position", {"time", "finger", "xyz"}, "m", "fingertip centre x_0i",
+      [&](std::size_t i) { return S[i / 6].tip[(i / 3) % 2](static_cast<int>(i % 3)); });
+  auto vec3 = [&](const char* name, const char* units, const char* ln, auto get) {
+    var(name, {"time", "xyz"}, units, ln,
+        [&](std::size_t i) { return get(S[i / 3])(static_cast<int>(i % 3)); });
+  };
+  vec3("object_position", "m", "object centre of mass x", [](const Sample& s) { return s.x; });
+  vec3("object_velocity", "m/s", "object velocity", [](const Sample& s) { return s.xd; });
+  vec3("object_omega", "rad/s", "object angular velocity (inertial frame)",
+       [](const Sample& s) { return s.w; });
+  var("object_quaternion", {"time", "quat"}, "1", "object attitude (w, x, y, z)",
+      [&](std::size_t i) { return S[i / 4].quat(static_cast<int>(i % 4)); });
+  vec3("virtual_position", "m", "virtual object position x~ (Eq. 14)",
+       [](const Sample& s) { return s.virtual_position; });
+  var("virtual_attitude", {"time"}, "rad", "virtual object attitude theta~ (Eq. 14)",
+      [&](std::size_t i) { return S[i].virtual_attitude; });
+  vec3("setpoint_position", "m", "desired virtual position x_d",
+       [](const Sample& s) { return s.setpoint.position; });
+  var("setpoint_attitude", {"time"}, "rad", "desired virtual attitude theta_d",
+      [&](std::size_t i) { return S[i].setpoint.attitude; });
+  var("setpoint_torsion", {"time", "finger"}, "rad", "desired torsion angle q_i3d",
+      [&](std::size_t i) { return S[i / 2].setpoint.torsion[i % 2]; });
+  var("setpoint_grasp_force", {"time"}, "N", "desired grasping force f_d",
+      [&](std::size_t i) { return S[i].setpoint.grasp_force; });
+  auto per_finger = [&](const char* name, const char* units, const char* ln, auto get) {
+    var(name, {"time", "finger"}, units, ln, [&](std::size_t i) { return get(S[i / 2])[i % 2]; });
+  };
+  per_finger("penetration", "m", "fingertip penetration Delta r_i (Eq. 7)",
+             [](const Sample& s) { return s.penetration; });
+  per_finger("normal_force", "N", "grasping force f_i (Eq. 8)",
+             [](const Sample& s) { return s.normal_force; });
+  per_finger("strain_potential", "J", "torsional strain potential K_omega_i (Eq. 9)",
+             [](const Sample& s) { return s.strain_energy; });
+  per_finger("strain_norm", "rad", "torsion model state norm |Omega_obj - Omega_qi|",
+             [](const Sample& s) { return s.strain_norm; });
+  var("rolling_force", {"time", "finger", "dir"}, "N",
+      "rolling constraint force lambda_Yi, lambda_Zi",
+      [&](std::size_t i) { return S[i / 4].lambda(static_cast<int>(i % 4)); });
+  var("contact_locus", {"time", "finger", "dir"}, "m",
+      "contact point on the object face in the object frame (Y_i, Z_i, Eq. 2)",
+      [&](std::size_t i) { return S[i / 4].locus[(i / 2) % 2](static_cast<int>(i % 2)); });
+  var("energy", {"time"}, "J", "total energy E (kinetic + potentials)",
+      [&](std::size_t i) { return S[i].energy; });
+  var("dissipated", {"time"}, "J", "energy dissipated since t = 0",
+      [&](std::size_t i) { return S[i].dissipated; });
+  var("setpoint_work", {"time"}, "J", "work done by setpoint changes since t = 0",
+      [&](std::size_t i) { return S[i].setpoint_work; });
+  var("audit_residual", {"time"}, "J", "E + dissipated - E(0) - setpoint_work", [&](std::size_t i) {
+    return S[i].energy + S[i].dissipated - r.initial_energy - S[i].setpoint_work;
+  });
+  var("constraint_residual", {"time"}, "m/s", "rolling constraint residual |A v|",
+      [&](std::size_t i) { return S[i].constraint_residual; });
+
+  return out;
+}
+
+std::map<std::string, double> run_numbers(const RunResult& r) {
+  return {{"status_time", r.status_time},
+          {"integrator_steps", static_cast<double>(r.stats.steps)},
+          {"integrator_rejected", static_cast<double>(r.stats.rejected)},
+          {"integrator_evaluations", static_cast<double>(r.stats.evaluations)},
+          {"integrator_jacobians", static_cast<double>(r.stats.jacobians)},
+          {"integrator_factorizations", static_cast<double>(r.stats.factorizations)},
+          {"integrator_min_dt", r.stats.min_dt},
+          {"integrator_max_dt", r.stats.max_dt},
+          {"wall_time", r.wall_seconds},
+          {"max_constraint_residual", r.max_constraint_residual},
+          {"max_audit_residual", r.max_audit_residual}};
+}
+
 void write_run_file(const std::string& path, const RunResult& r, const RunMetadata& meta) {
   H5::Exception::dontPrint();
   const std::string tmp = path + ".tmp";
   try {
     Writer w(tmp, meta.dimension_scales);
-    const auto& S = r.samples;
     w.coord_numeric("time", r.time, "s", "time");
     w.coord_numeric("finger", {1, 2}, "1", "finger index i");
     w.coord_numeric("joint", {1, 2, 3}, "1", "joint index j (3: torsional fingertip joint)");
     w.coord_labels("xyz", {"x", "y", "z"}, "inertial axis");
     w.coord_labels("quat", {"w", "x", "y", "z"}, "quaternion component");
     w.coord_labels("dir", {"Y", "Z"}, "object-frame tangent direction");
-
-    auto per_finger_joint = [&](const char* name, const char* units, const char* ln, auto get) {
-      w.variable(name, {"time", "finger", "joint"}, units, ln, [&](std::size_t i) {
-        return get(S[i / 6], static_cast<int>((i / 3) % 2))(static_cast<int>(i % 3));
-      });
-    };
-    per_finger_joint("q", "rad", "joint angle", [](const Sample& s, int f) { return s.q[f]; });
-    per_finger_joint("qdot", "rad/s", "joint velocity",
-                     [](const Sample& s, int f) { return s.qd[f]; });
-    per_finger_joint("u", "N m", "joint torque", [](const Sample& s, int f) { return s.u[f]; });
-    w.variable("tip_position", {"time", "finger", "xyz"}, "m", "fingertip centre x_0i",
-               [&](std::size_t i) { return S[i / 6].tip[(i / 3) % 2](static_cast<int>(i % 3)); });
-    auto vec3 = [&](const char* name, const char* units, const char* ln, auto get) {
-      w.variable(name, {"time", "xyz"}, units, ln,
-                 [&](std::size_t i) { return get(S[i / 3])(static_cast<int>(i % 3)); });
-    };
-    vec3("object_position", "m", "object centre of mass x", [](const Sample& s) { return s.x; });
-    vec3("object_velocity", "m/s", "object velocity", [](const Sample& s) { return s.xd; });
-    vec3("object_omega", "rad/s", "object angular velocity (inertial frame)",
-         [](const Sample& s) { return s.w; });
-    w.variable("object_quaternion", {"time", "quat"}, "1", "object attitude (w, x, y, z)",
-               [&](std::size_t i) { return S[i / 4].quat(static_cast<int>(i % 4)); });
-    vec3("virtual_position", "m", "virtual object position x~ (Eq. 14)",
-         [](const Sample& s) { return s.virtual_position; });
-    w.variable("virtual_attitude", {"time"}, "rad", "virtual object attitude theta~ (Eq. 14)",
-               [&](std::size_t i) { return S[i].virtual_attitude; });
-    vec3("setpoint_position", "m", "desired virtual position x_d",
-         [](const Sample& s) { return s.setpoint.position; });
-    w.variable("setpoint_attitude", {"time"}, "rad", "desired virtual attitude theta_d",
-               [&](std::size_t i) { return S[i].setpoint.attitude; });
-    w.variable("setpoint_torsion", {"time", "finger"}, "rad", "desired torsion angle q_i3d",
-               [&](std::size_t i) { return S[i / 2].setpoint.torsion[i % 2]; });
-    w.variable("setpoint_grasp_force", {"time"}, "N", "desired grasping force f_d",
-               [&](std::size_t i) { return S[i].setpoint.grasp_force; });
-    auto per_finger = [&](const char* name, const char* units, const char* ln, auto get) {
-      w.variable(name, {"time", "finger"}, units, ln,
-                 [&](std::size_t i) { return get(S[i / 2])[i % 2]; });
-    };
-    per_finger("penetration", "m", "fingertip penetration Delta r_i (Eq. 7)",
-               [](const Sample& s) { return s.penetration; });
-    per_finger("normal_force", "N", "grasping force f_i (Eq. 8)",
-               [](const Sample& s) { return s.normal_force; });
-    per_finger("strain_potential", "J", "torsional strain potential K_omega_i (Eq. 9)",
-               [](const Sample& s) { return s.strain_energy; });
-    per_finger("strain_norm", "rad", "torsion model state norm |Omega_obj - Omega_qi|",
-               [](const Sample& s) { return s.strain_norm; });
-    w.variable("rolling_force", {"time", "finger", "dir"}, "N",
-               "rolling constraint force lambda_Yi, lambda_Zi",
-               [&](std::size_t i) { return S[i / 4].lambda(static_cast<int>(i % 4)); });
-    w.variable("contact_locus", {"time", "finger", "dir"}, "m",
-               "contact point on the object face in the object frame (Y_i, Z_i, Eq. 2)",
-               [&](std::size_t i) { return S[i / 4].locus[(i / 2) % 2](static_cast<int>(i % 2)); });
-    w.variable("energy", {"time"}, "J", "total energy E (kinetic + potentials)",
-               [&](std::size_t i) { return S[i].energy; });
-    w.variable("dissipated", {"time"}, "J", "energy dissipated since t = 0",
-               [&](std::size_t i) { return S[i].dissipated; });
-    w.variable("setpoint_work", {"time"}, "J", "work done by setpoint changes since t = 0",
-               [&](std::size_t i) { return S[i].setpoint_work; });
-    w.variable("audit_residual", {"time"}, "J", "E + dissipated - E(0) - setpoint_work",
-               [&](std::size_t i) {
-                 return S[i].energy + S[i].dissipated - r.initial_energy - S[i].setpoint_work;
-               });
-    w.variable("constraint_residual", {"time"}, "m/s", "rolling constraint residual |A v|",
-               [&](std::size_t i) { return S[i].constraint_residual; });
+    for (const RunVariable& v : run_variables(r)) w.variable(v);
 
     w.root_attr("schema", std::string("torsim-run/1"));
     w.root_attr("config_yaml", meta.config_yaml);

@@ -221,6 +221,21 @@ Setpoint setpoint_at(const Simulation& sim, double t, std::size_t n_active) {
   return sp;
 }
 
+namespace {
+long output_count(const RunConfig& c) {
+  return std::max(1L, std::lround(std::ceil(c.t_end / c.output_dt - 1e-9)));
+}
+double output_time(const RunConfig& c, long k) {
+  return std::min(c.t_end, static_cast<double>(k) * c.output_dt);
+}
+}  // namespace
+
+std::vector<double> output_times(const RunConfig& c) {
+  std::vector<double> t = {0.0};
+  for (long k = 1, n = output_count(c); k <= n; ++k) t.push_back(output_time(c, k));
+  return t;
+}
+
 RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   const auto wall0 = std::chrono::steady_clock::now();
   const RunConfig& c = sim.config;
@@ -230,7 +245,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   problem.max_steps = c.max_steps;
   RunResult r;
 
-  const long n_out = std::max(1L, std::lround(std::ceil(c.t_end / c.output_dt - 1e-9)));
+  const long n_out = output_count(c);
   r.time.reserve(static_cast<std::size_t>(n_out + 1));
   r.samples.reserve(static_cast<std::size_t>(n_out + 1));
   // Breakpoints: steps, and the start and end of each ramp.
@@ -277,10 +292,11 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   // with the new setpoint), up to and including t_end in the last segment.
   struct Grid final : OutputGrid {
     std::function<void(double, const Eigen::VectorXd&)> sink;
+    const RunConfig* config = nullptr;
     long k = 1, n_out = 0;
-    double dt = 0, t_end = 0, limit = 0;
+    double limit = 0;
     bool inclusive = false;
-    double time() const { return std::min(t_end, static_cast<double>(k) * dt); }
+    double time() const { return output_time(*config, k); }
     bool pending() const { return k <= n_out; }
     double next() const override {
       if (!pending()) return std::numeric_limits<double>::infinity();
@@ -295,8 +311,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   } grid;
   grid.sink = record;
   grid.n_out = n_out;
-  grid.dt = c.output_dt;
-  grid.t_end = c.t_end;
+  grid.config = &c;
 
   auto finish = [&](Integrator::Outcome o) {
     if (o == Integrator::Outcome::Stopped) {

@@ -12,7 +12,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <mutex>
+#include <optional>
 #include <queue>
 #include <random>
 #include <sstream>
@@ -269,15 +271,15 @@ std::string run_key(const StudySpec& s, const StudyRun& r) {
 }
 
 struct Finished {
-  long slot = 0;
-  RunResult result;
-  RunMetadata meta;
+  std::size_t slot = 0;  ///< row in this study (shard) file
+  study_detail::Record record;
   double seconds = 0;
+  bool ok = true;
 };
 
 std::string part_path(const std::string& dir, long index) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "run-%07ld.h5", index);
+  std::snprintf(buf, sizeof buf, "run-%07ld.part", index);
   return (fs::path(dir) / buf).string();
 }
 
@@ -325,6 +327,33 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
     }
   }
 
+  // The study file is written row by row as runs finish, by this thread only
+  // (HDF5); rows come from the parts of an earlier attempt, then from the workers.
+  std::vector<long> indices;
+  std::size_t longest = 0;  // every run has the same output.dt: the longest t_end has most samples
+  for (std::size_t k = 0; k < mine.size(); ++k) {
+    indices.push_back(mine[k].index);
+    if (configs[k].t_end > configs[longest].t_end) longest = k;
+  }
+  study_detail::StudyInfo info{spec.text, spec.file, {}, opt.shard_k, opt.shard_n, rep.total};
+  for (const StudyAxis& a : spec.axes) info.axes.push_back({a.key, a.numeric});
+  double h0 = thread_cpu_seconds();
+  std::optional<study_detail::StudyWriter> writer;
+  writer.emplace(opt.output, info, indices,
+                 mine.empty() ? std::vector<double>{} : output_times(configs[longest]),
+                 std::to_string(opt.shard_k) + "/" + std::to_string(opt.shard_n));
+  rep.hdf5_seconds += thread_cpu_seconds() - h0;
+
+  // The runs an earlier attempt finished: their rows from their parts, before
+  // any new run (a damaged part stops the study here, with nothing changed).
+  for (std::size_t k = 0; k < mine.size(); ++k) {
+    if (std::find(todo.begin(), todo.end(), k) != todo.end()) continue;
+    study_detail::Record rec = study_detail::read_part(part_path(parts, mine[k].index));
+    h0 = thread_cpu_seconds();
+    writer->add(k, rec);
+    rep.hdf5_seconds += thread_cpu_seconds() - h0;
+  }
+
   const int jobs =
       std::max(1, opt.jobs > 0 ? opt.jobs : static_cast<int>(std::thread::hardware_concurrency()));
   std::atomic<std::size_t> next{0};
@@ -332,6 +361,7 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
   std::condition_variable cv;
   std::queue<Finished> done;
   int running = jobs;
+  std::string worker_error;
 
   auto worker = [&] {
     while (!g_interrupted) {
@@ -340,31 +370,49 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
       const std::size_t k = todo[t];
       const StudyRun& r = mine[k];
       Finished f;
-      f.slot = static_cast<long>(k);
+      f.slot = k;
       const auto t0 = std::chrono::steady_clock::now();
+      RunResult result;
+      std::string config_yaml;
       try {
         Simulation sim = build_simulation(configs[k], registry);
-        f.result = run_simulation(sim);
-        f.meta.config_yaml = to_yaml(sim.config);
+        result = run_simulation(sim);
+        config_yaml = to_yaml(sim.config);
       } catch (const std::exception& e) {
-        f.result.status = RunStatus::Failed;
-        f.result.status_message = e.what();
-        f.meta.config_yaml = to_yaml(configs[k]);
+        result.status = RunStatus::Failed;
+        result.status_message = e.what();
+        config_yaml = to_yaml(configs[k]);
       }
       f.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::vector<LoadedPlugin> plugins;
       for (const PluginChoice* p : {&configs[k].normal, &configs[k].torsion, &configs[k].controller,
                                     &configs[k].integrator})
-        f.meta.plugins.push_back({p->name, to_string(p->kind), p->version, ""});
-      f.meta.extra_numbers = study_detail::metrics(f.result);
-      f.meta.extra_numbers["run_index"] = static_cast<double>(r.index);
-      f.meta.extra_numbers["point"] = static_cast<double>(r.point);
-      f.meta.extra_numbers["repeat"] = static_cast<double>(r.repeat);
-      f.meta.extra_numbers["seed"] = static_cast<double>(r.seed);
-      f.meta.extra_numbers["run_seconds"] = f.seconds;
-      f.meta.extra_strings["run_key"] = run_key(spec, r);
-      f.meta.dimension_scales = false;
-      for (std::size_t a = 0; a < spec.axes.size(); ++a)
-        f.meta.extra_strings["axis_" + std::to_string(a)] = r.values[a];
+        plugins.push_back({p->name, to_string(p->kind), p->version, ""});
+      std::map<std::string, double> extra = study_detail::metrics(result);
+      extra["point"] = static_cast<double>(r.point);
+      extra["repeat"] = static_cast<double>(r.repeat);
+      extra["seed"] = static_cast<double>(r.seed);
+      extra["run_seconds"] = f.seconds;
+      std::map<std::string, std::string> strings = {{"config_yaml", config_yaml},
+                                                    {"plugins", plugins_json(plugins)},
+                                                    {"run_key", run_key(spec, r)}};
+      for (std::size_t a = 0; a < spec.axes.size(); ++a) {
+        if (spec.axes[a].numeric)
+          extra["axis:" + spec.axes[a].key] = std::stod(r.values[a]);
+        else
+          strings["axis:" + spec.axes[a].key] = r.values[a];
+      }
+      f.ok = result.status == RunStatus::Ok;
+      f.record = study_detail::make_record(r.index, result, std::move(extra), std::move(strings));
+      try {
+        // The part is the durable copy (resume reads it); no HDF5 here.
+        study_detail::write_part(part_path(parts, r.index), f.record);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (worker_error.empty()) worker_error = e.what();
+        g_interrupted = true;
+        break;
+      }
       std::lock_guard<std::mutex> lock(mu);
       done.push(std::move(f));
       cv.notify_one();
@@ -387,7 +435,6 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
   } joiner{pool, next, todo.size()};
   for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
 
-  // This thread owns every HDF5 call: it writes each finished run's part.
   long finished = 0;
   auto report = [&](bool final) {
     if (opt.quiet) return;
@@ -413,29 +460,26 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
     Finished f = std::move(done.front());
     done.pop();
     lock.unlock();
-    const double h0 = thread_cpu_seconds();
-    write_run_file(part_path(parts, mine[static_cast<std::size_t>(f.slot)].index), f.result,
-                   f.meta);
+    h0 = thread_cpu_seconds();
+    writer->add(f.slot, f.record);
     rep.hdf5_seconds += thread_cpu_seconds() - h0;
     rep.run_seconds += f.seconds;
     ++finished;
     ++rep.run;
-    if (f.result.status != RunStatus::Ok) ++rep.failed;
+    if (!f.ok) ++rep.failed;
     report(false);
   }
   for (std::thread& t : pool) t.join();
+  if (!worker_error.empty()) throw Error(worker_error);
   report(true);
   rep.interrupted = g_interrupted;
   if (!rep.interrupted) {
-    std::vector<std::string> files;
-    for (const StudyRun& r : mine) files.push_back(part_path(parts, r.index));
-    const double h0 = thread_cpu_seconds();
-    study_detail::StudyInfo info{spec.text, spec.file, {}, opt.shard_k, opt.shard_n, rep.total};
-    for (const StudyAxis& a : spec.axes) info.axes.push_back({a.key, a.numeric});
-    study_detail::write_study_from_parts(opt.output, files, info);
+    h0 = thread_cpu_seconds();
+    writer->finish();
     rep.hdf5_seconds += thread_cpu_seconds() - h0;
     fs::remove_all(parts);
   }
+  writer.reset();
   rep.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return rep;

@@ -3,8 +3,11 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -53,14 +56,6 @@ double circle_radius(const std::vector<Eigen::Vector2d>& p) {
   return (r2 > 0 && spread > 1e-9) ? std::sqrt(r2) : kNaN;
 }
 
-struct Record {
-  long index = 0;
-  std::vector<double> time;
-  std::map<std::string, h5::Array> vars;  // time-dependent
-  std::map<std::string, double> numbers;  // per-run numbers (axis:<key> for numeric axes)
-  std::map<std::string, std::string> strings;
-};
-
 bool is_coord(const std::string& n) {
   for (const char* c : kCoords)
     if (n == c) return true;
@@ -73,169 +68,74 @@ int status_code(const std::string& s) {
   return 3;
 }
 
-Record read_part(const std::string& path, const StudyInfo& info) {
-  H5::H5File f(path, H5F_ACC_RDONLY);
-  Record r;
-  std::map<std::string, double> nums;
-  std::map<std::string, std::string> strs;
-  h5::root_attrs(f, nums, strs);
-  decode_extra(strs["extra"], nums, strs);
-  r.index = static_cast<long>(nums.at("run_index"));
-  r.time = h5::read_array(f, "time").data;
-  for (const std::string& n : h5::datasets(f))
-    if (!is_coord(n)) r.vars[n] = h5::read_array(f, n);
-  for (const auto& [k, v] : nums)
-    if (k != "run_index") r.numbers[k] = v;
-  for (const char* k : {"status", "status_message", "config_yaml", "plugins", "run_key"})
-    r.strings[k] = strs[k];
-  for (std::size_t a = 0; a < info.axes.size(); ++a) {
-    const std::string v = strs["axis_" + std::to_string(a)];
-    if (info.axes[a].numeric)
-      r.numbers["axis:" + info.axes[a].key] = std::stod(v);
-    else
-      r.strings["axis:" + info.axes[a].key] = v;
+// ---- Part files: "TSIMPART" v1, then length-prefixed fields ----
+
+constexpr char kPartMagic[8] = {'T', 'S', 'I', 'M', 'P', 'R', 'T', '1'};
+
+class Out {
+ public:
+  template <class T>
+  void pod(const T& v) {
+    buf.append(reinterpret_cast<const char*>(&v), sizeof v);
   }
-  return r;
+  void str(const std::string& s) {
+    pod<std::uint64_t>(s.size());
+    buf.append(s);
+  }
+  std::string buf;
+};
+
+class In {
+ public:
+  In(std::string data, std::string path) : d_(std::move(data)), path_(std::move(path)) {}
+  template <class T>
+  T pod() {
+    need(sizeof(T));
+    T v;
+    std::memcpy(&v, d_.data() + at_, sizeof v);
+    at_ += sizeof v;
+    return v;
+  }
+  std::string str() {
+    const auto n = static_cast<std::size_t>(pod<std::uint64_t>());
+    need(n);
+    std::string s = d_.substr(at_, n);
+    at_ += n;
+    return s;
+  }
+  void doubles(std::vector<double>& v, std::size_t n) {
+    need(n * sizeof(double));
+    v.resize(n);
+    if (n) std::memcpy(v.data(), d_.data() + at_, n * sizeof(double));
+    at_ += n * sizeof(double);
+  }
+  bool done() const { return at_ == d_.size(); }
+  [[noreturn]] void damaged() const {
+    throw Error("study part " + path_ + " is damaged: remove it and resume to rerun that run");
+  }
+
+ private:
+  void need(std::size_t n) const {
+    if (n > d_.size() - at_) damaged();
+  }
+  std::string d_, path_;
+  std::size_t at_ = 0;
+};
+
+std::string read_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw Error("cannot read " + path);
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
 }
 
-void write_study(const std::string& output, std::vector<Record>& recs, const StudyInfo& info,
-                 const std::string& shard) {
-  std::sort(recs.begin(), recs.end(),
-            [](const Record& a, const Record& b) { return a.index < b.index; });
-  for (std::size_t i = 1; i < recs.size(); ++i)
-    if (recs[i].index == recs[i - 1].index)
-      throw Error("run " + std::to_string(recs[i].index) + " appears twice in the study inputs");
-  const hsize_t R = recs.size();
-  std::vector<double> time;
-  for (const Record& r : recs)
-    if (r.time.size() > time.size()) time = r.time;
-  const hsize_t T = time.size();
-
-  const std::string tmp = output + ".tmp";
-  {
-    H5::H5File f(tmp, H5F_ACC_TRUNC);
-    std::vector<double> run_idx;
-    for (const Record& r : recs) run_idx.push_back(static_cast<double>(r.index));
-    h5::write_scale(f, "run", run_idx, "1", "run index in the study");
-    h5::write_scale(f, "time", time, "s", "time");
-    h5::write_scale(f, "finger", {1, 2}, "1", "finger index i");
-    h5::write_scale(f, "joint", {1, 2, 3}, "1", "joint index j (3: torsional fingertip joint)");
-    h5::write_label_scale(f, "xyz", {"x", "y", "z"}, "inertial axis");
-    h5::write_label_scale(f, "quat", {"w", "x", "y", "z"}, "quaternion component");
-    h5::write_label_scale(f, "dir", {"Y", "Z"}, "object-frame tangent direction");
-
-    std::string coords;
-    for (const AxisInfo& a : info.axes) coords += (coords.empty() ? "" : " ") + a.key;
-    auto tag = [&](H5::DataSet& ds) {
-      if (!coords.empty()) h5::write_string_attr(ds, "coordinates", coords);
-    };
-
-    // Time-dependent variables, NaN after a run stops.
-    std::vector<std::string> names;
-    for (const Record& r : recs)
-      for (const auto& [n, a] : r.vars)
-        if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
-    for (const std::string& n : names) {
-      const h5::Array* proto = nullptr;
-      for (const Record& r : recs)
-        if (r.vars.count(n) && !r.vars.at(n).shape.empty()) proto = &r.vars.at(n);
-      if (!proto) continue;
-      h5::Array a;
-      a.dims = {"run"};
-      a.dims.insert(a.dims.end(), proto->dims.begin(), proto->dims.end());
-      a.shape = {R, T};
-      std::size_t row = 1;
-      for (std::size_t k = 1; k < proto->shape.size(); ++k) {
-        a.shape.push_back(proto->shape[k]);
-        row *= proto->shape[k];
-      }
-      a.units = proto->units;
-      a.long_name = proto->long_name;
-      a.data.assign(R * T * row, kNaN);
-      for (std::size_t i = 0; i < recs.size(); ++i) {
-        auto it = recs[i].vars.find(n);
-        if (it == recs[i].vars.end()) continue;
-        std::copy(it->second.data.begin(), it->second.data.end(),
-                  a.data.begin() + static_cast<long>(i * T * row));
-      }
-      H5::DataSet ds = h5::write_variable(f, n, a, false);
-      tag(ds);
-    }
-
-    // Per-run numbers: metrics, integrator statistics, swept parameters.
-    std::set<std::string> numeric;
-    for (const Record& r : recs)
-      for (const auto& [k, v] : r.numbers) numeric.insert(k);
-    for (const std::string& k : numeric) {
-      h5::Array a;
-      a.dims = {"run"};
-      a.shape = {R};
-      for (const Record& r : recs) a.data.push_back(r.numbers.count(k) ? r.numbers.at(k) : kNaN);
-      const bool axis = k.rfind("axis:", 0) == 0;
-      const std::string name = axis ? k.substr(5) : k;
-      a.long_name = axis ? "swept parameter " + name : name;
-      H5::DataSet ds = h5::write_variable(f, name, a, false);
-      if (!axis) tag(ds);
-    }
-    {
-      h5::Array a;
-      a.dims = {"run"};
-      a.shape = {R};
-      for (const Record& r : recs) a.data.push_back(static_cast<double>(r.time.size()));
-      a.long_name = "number of time samples the run computed";
-      H5::DataSet ds = h5::write_variable(f, "n_time", a, false);
-      tag(ds);
-    }
-    // Status as CF flags, and the strings.
-    {
-      std::vector<signed char> codes;
-      for (const Record& r : recs)
-        codes.push_back(static_cast<signed char>(status_code(r.strings.at("status"))));
-      H5::DataSet ds = f.createDataSet("status", H5::PredType::NATIVE_SCHAR, H5::DataSpace(1, &R));
-      if (R) ds.write(codes.data(), H5::PredType::NATIVE_SCHAR);
-      const signed char flags[4] = {0, 1, 2, 3};
-      const hsize_t four = 4;
-      H5::Attribute fv =
-          ds.createAttribute("flag_values", H5::PredType::NATIVE_SCHAR, H5::DataSpace(1, &four));
-      fv.write(H5::PredType::NATIVE_SCHAR, flags);
-      h5::write_string_attr(ds, "flag_meanings", "ok contact_lost diverged failed");
-      h5::write_string_attr(ds, "long_name", "run status");
-      tag(ds);
-      H5::DataSet run = f.openDataSet("run");
-      H5DSattach_scale(ds.getId(), run.getId(), 0);
-    }
-    std::set<std::string> strkeys;
-    for (const Record& r : recs)
-      for (const auto& [k, v] : r.strings) strkeys.insert(k);
-    for (const std::string& k : strkeys) {
-      if (k == "status" || k == "run_key" || k == "plugins") continue;
-      std::vector<std::string> vals;
-      for (const Record& r : recs) vals.push_back(r.strings.count(k) ? r.strings.at(k) : "");
-      const bool axis = k.rfind("axis:", 0) == 0;
-      H5::DataSet ds = h5::write_string_variable(f, axis ? k.substr(5) : k, "run", vals);
-      if (!axis) tag(ds);
-    }
-
-    H5::Group root = f.openGroup("/");
-    h5::write_string_attr(root, "schema", "torsim-study/1");
-    h5::write_string_attr(root, "study_yaml", info.text);
-    h5::write_string_attr(root, "study_file", info.file);
-    h5::write_string_attr(root, "git_commit", git_commit());
-    h5::write_string_attr(root, "plugins", recs.empty() ? "[]" : recs.front().strings["plugins"]);
-    std::string swept, kinds;
-    for (const AxisInfo& a : info.axes) {
-      swept += (swept.empty() ? "" : "\n") + a.key;
-      kinds += (kinds.empty() ? "" : "\n") + std::string(a.numeric ? "numeric" : "text");
-    }
-    h5::write_string_attr(root, "swept", swept);
-    h5::write_string_attr(root, "swept_kinds", kinds);
-    h5::write_string_attr(root, "shard", shard);
-    h5::write_number_attr(root, "total_runs", static_cast<double>(info.total));
-    f.flush(H5F_SCOPE_GLOBAL);
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, output, ec);
-  if (ec) throw Error("cannot rename " + tmp + " to " + output + ": " + ec.message());
+/// The header fields of a part up to the key (for part_key without the rest).
+In open_part(const std::string& path) {
+  In in(read_file(path), path);
+  for (char c : kPartMagic)
+    if (in.pod<char>() != c) in.damaged();
+  return in;
 }
 
 }  // namespace
@@ -282,30 +182,329 @@ std::map<std::string, double> metrics(const RunResult& r) {
   return m;
 }
 
-std::string part_key(const std::string& part) {
-  H5::Exception::dontPrint();
+Record make_record(long index, const RunResult& r, std::map<std::string, double> extra,
+                   std::map<std::string, std::string> strings) {
+  Record rec;
+  rec.index = index;
+  rec.n_time = r.samples.size();
+  rec.vars = run_variables(r);
+  rec.numbers = run_numbers(r);
+  for (auto& [k, v] : extra) rec.numbers[k] = v;
+  rec.strings = std::move(strings);
+  rec.strings["status"] = to_string(r.status);
+  rec.strings["status_message"] = r.status_message;
+  return rec;
+}
+
+void write_part(const std::string& path, const Record& r) {
+  Out o;
+  o.buf.append(kPartMagic, sizeof kPartMagic);
+  o.str(r.strings.count("run_key") ? r.strings.at("run_key") : std::string());
+  o.pod<std::int64_t>(r.index);
+  o.pod<std::uint64_t>(r.n_time);
+  o.pod<std::uint64_t>(r.numbers.size());
+  for (const auto& [k, v] : r.numbers) {
+    o.str(k);
+    o.pod(v);
+  }
+  o.pod<std::uint64_t>(r.strings.size());
+  for (const auto& [k, v] : r.strings) {
+    o.str(k);
+    o.str(v);
+  }
+  o.pod<std::uint64_t>(r.vars.size());
+  for (const RunVariable& v : r.vars) {
+    o.str(v.name);
+    o.pod<std::uint64_t>(v.dims.size());
+    for (std::size_t k = 0; k < v.dims.size(); ++k) {
+      o.str(v.dims[k]);
+      o.pod<std::uint64_t>(v.shape[k]);
+    }
+    o.str(v.units);
+    o.str(v.long_name);
+    o.pod<std::uint64_t>(v.data.size());
+    o.buf.append(reinterpret_cast<const char*>(v.data.data()), v.data.size() * sizeof(double));
+  }
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    f.write(o.buf.data(), static_cast<std::streamsize>(o.buf.size()));
+    f.flush();
+    if (!f) {
+      std::remove(tmp.c_str());
+      throw Error("cannot write the study part " + tmp);
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw Error("cannot rename " + tmp + " to " + path + ": " + ec.message());
+}
+
+Record read_part(const std::string& path) {
+  In in = open_part(path);
+  Record r;
+  r.strings["run_key"] = in.str();
+  r.index = static_cast<long>(in.pod<std::int64_t>());
+  r.n_time = static_cast<std::size_t>(in.pod<std::uint64_t>());
+  for (auto n = in.pod<std::uint64_t>(); n > 0; --n) {
+    std::string k = in.str();
+    r.numbers[k] = in.pod<double>();
+  }
+  for (auto n = in.pod<std::uint64_t>(); n > 0; --n) {
+    std::string k = in.str();
+    r.strings[k] = in.str();
+  }
+  for (auto n = in.pod<std::uint64_t>(); n > 0; --n) {
+    RunVariable v;
+    v.name = in.str();
+    std::size_t total = 1;
+    for (auto d = in.pod<std::uint64_t>(); d > 0; --d) {
+      v.dims.push_back(in.str());
+      v.shape.push_back(static_cast<std::size_t>(in.pod<std::uint64_t>()));
+      total *= v.shape.back();
+    }
+    v.units = in.str();
+    v.long_name = in.str();
+    const auto count = static_cast<std::size_t>(in.pod<std::uint64_t>());
+    if (count != total) in.damaged();
+    in.doubles(v.data, count);
+    r.vars.push_back(std::move(v));
+  }
+  if (!in.done()) in.damaged();
+  return r;
+}
+
+std::string part_key(const std::string& path) {
   try {
-    H5::H5File f(part, H5F_ACC_RDONLY);
-    H5::Group g = f.openGroup("/");
-    std::map<std::string, double> n;
-    std::map<std::string, std::string> s;
-    decode_extra(h5::string_attr(g, "extra"), n, s);
-    return s["run_key"];
-  } catch (const H5::Exception&) {
+    In in = open_part(path);
+    return in.str();
+  } catch (const Error&) {
     return "";
   }
 }
 
-void write_study_from_parts(const std::string& output, const std::vector<std::string>& parts,
-                            const StudyInfo& info) {
+struct StudyWriter::Impl {
+  std::string output, tmp, shard;
+  StudyInfo info;
+  std::vector<long> runs;
+  std::vector<double> time;
+  std::string coords;
+  std::unique_ptr<H5::H5File> file;
+  std::map<std::string, H5::DataSet> vars;  // time-dependent, created on first use
+  std::vector<bool> added;
+  std::vector<std::size_t> n_time;
+  std::vector<std::map<std::string, double>> numbers;
+  std::vector<std::map<std::string, std::string>> strings;
+  bool finished = false;
+
+  void tag(H5::DataSet& ds) const {
+    if (!coords.empty()) h5::write_string_attr(ds, "coordinates", coords);
+  }
+
+  H5::DataSet& variable(const RunVariable& v) {
+    auto it = vars.find(v.name);
+    if (it != vars.end()) return it->second;
+    std::vector<hsize_t> shape = {runs.size(), time.size()},
+                         chunk = {1, std::max<hsize_t>(1, time.size())};
+    for (std::size_t k = 1; k < v.shape.size(); ++k) {
+      shape.push_back(v.shape[k]);
+      chunk.push_back(std::max<hsize_t>(1, v.shape[k]));
+    }
+    H5::DSetCreatPropList pl;
+    pl.setChunk(static_cast<int>(chunk.size()), chunk.data());  // one run per chunk
+    pl.setFillValue(H5::PredType::NATIVE_DOUBLE, &kNaN);        // NaN where no run wrote
+    pl.setAllocTime(H5D_ALLOC_TIME_INCR);
+    // No chunk cache: each row is one whole chunk, written once, straight to the file.
+    H5::DSetAccPropList ap;
+    ap.setChunkCache(0, 0, 1.0);
+    H5::DataSet ds =
+        file->createDataSet(v.name, H5::PredType::NATIVE_DOUBLE,
+                            H5::DataSpace(static_cast<int>(shape.size()), shape.data()), pl, ap);
+    if (!v.units.empty()) h5::write_string_attr(ds, "units", v.units);
+    if (!v.long_name.empty()) h5::write_string_attr(ds, "long_name", v.long_name);
+    std::vector<std::string> dims = {"run"};
+    dims.insert(dims.end(), v.dims.begin(), v.dims.end());
+    for (unsigned k = 0; k < dims.size(); ++k) {
+      H5::DataSet scale = file->openDataSet(dims[k]);
+      H5DSattach_scale(ds.getId(), scale.getId(), k);
+    }
+    tag(ds);
+    return vars.emplace(v.name, ds).first->second;
+  }
+
+  void add(std::size_t row, const Record& r) {
+    if (row >= runs.size() || added[row] || runs[row] != r.index)
+      throw Error("run " + std::to_string(r.index) + " does not belong in row " +
+                  std::to_string(row) + " of " + output + " (or appears twice)");
+    added[row] = true;
+    n_time[row] = r.n_time;
+    numbers[row] = r.numbers;
+    strings[row] = r.strings;
+    for (const RunVariable& v : r.vars) {
+      H5::DataSet& ds = variable(v);
+      const std::size_t n = std::min<std::size_t>(v.shape.empty() ? 0 : v.shape[0], time.size());
+      if (n == 0) continue;
+      H5::DataSpace fs = ds.getSpace();
+      const int rank = fs.getSimpleExtentNdims();
+      std::vector<hsize_t> start(static_cast<std::size_t>(rank), 0), count(start.size());
+      fs.getSimpleExtentDims(count.data());
+      start[0] = row;
+      count[0] = 1;
+      count[1] = n;
+      fs.selectHyperslab(H5S_SELECT_SET, count.data(), start.data());
+      H5::DataSpace ms(rank, count.data());
+      ds.write(v.data.data(), H5::PredType::NATIVE_DOUBLE, ms, fs);
+    }
+  }
+
+  void finish() {
+    const hsize_t R = runs.size();
+    for (std::size_t i = 0; i < R; ++i)
+      if (!added[i]) throw Error("run " + std::to_string(runs[i]) + " is missing from " + output);
+    H5::H5File& f = *file;
+    // Per-run numbers: metrics, integrator statistics, swept parameters.
+    std::set<std::string> numeric;
+    for (const auto& m : numbers)
+      for (const auto& [k, v] : m) numeric.insert(k);
+    for (const std::string& k : numeric) {
+      h5::Array a;
+      a.dims = {"run"};
+      a.shape = {R};
+      for (const auto& m : numbers) a.data.push_back(m.count(k) ? m.at(k) : kNaN);
+      const bool axis = k.rfind("axis:", 0) == 0;
+      const std::string name = axis ? k.substr(5) : k;
+      a.long_name = axis ? "swept parameter " + name : name;
+      H5::DataSet ds = h5::write_variable(f, name, a, false);
+      if (!axis) tag(ds);
+    }
+    {
+      h5::Array a;
+      a.dims = {"run"};
+      a.shape = {R};
+      for (std::size_t n : n_time) a.data.push_back(static_cast<double>(n));
+      a.long_name = "number of time samples the run computed";
+      H5::DataSet ds = h5::write_variable(f, "n_time", a, false);
+      tag(ds);
+    }
+    // Status as CF flags, and the strings.
+    {
+      std::vector<signed char> codes;
+      for (const auto& m : strings)
+        codes.push_back(
+            static_cast<signed char>(status_code(m.count("status") ? m.at("status") : "")));
+      H5::DataSet ds = f.createDataSet("status", H5::PredType::NATIVE_SCHAR, H5::DataSpace(1, &R));
+      if (R) ds.write(codes.data(), H5::PredType::NATIVE_SCHAR);
+      const signed char flags[4] = {0, 1, 2, 3};
+      const hsize_t four = 4;
+      H5::Attribute fv =
+          ds.createAttribute("flag_values", H5::PredType::NATIVE_SCHAR, H5::DataSpace(1, &four));
+      fv.write(H5::PredType::NATIVE_SCHAR, flags);
+      h5::write_string_attr(ds, "flag_meanings", "ok contact_lost diverged failed");
+      h5::write_string_attr(ds, "long_name", "run status");
+      tag(ds);
+      H5::DataSet run = f.openDataSet("run");
+      H5DSattach_scale(ds.getId(), run.getId(), 0);
+    }
+    std::set<std::string> strkeys;
+    for (const auto& m : strings)
+      for (const auto& [k, v] : m) strkeys.insert(k);
+    for (const std::string& k : strkeys) {
+      if (k == "status" || k == "run_key" || k == "plugins") continue;
+      std::vector<std::string> vals;
+      for (const auto& m : strings) vals.push_back(m.count(k) ? m.at(k) : "");
+      const bool axis = k.rfind("axis:", 0) == 0;
+      H5::DataSet ds = h5::write_string_variable(f, axis ? k.substr(5) : k, "run", vals);
+      if (!axis) tag(ds);
+    }
+
+    H5::Group root = f.openGroup("/");
+    h5::write_string_attr(root, "schema", "torsim-study/1");
+    h5::write_string_attr(root, "study_yaml", info.text);
+    h5::write_string_attr(root, "study_file", info.file);
+    h5::write_string_attr(root, "git_commit", git_commit());
+    h5::write_string_attr(root, "plugins",
+                          strings.empty() || !strings.front().count("plugins")
+                              ? "[]"
+                              : strings.front().at("plugins"));
+    std::string swept, kinds;
+    for (const AxisInfo& a : info.axes) {
+      swept += (swept.empty() ? "" : "\n") + a.key;
+      kinds += (kinds.empty() ? "" : "\n") + std::string(a.numeric ? "numeric" : "text");
+    }
+    h5::write_string_attr(root, "swept", swept);
+    h5::write_string_attr(root, "swept_kinds", kinds);
+    h5::write_string_attr(root, "shard", shard);
+    h5::write_number_attr(root, "total_runs", static_cast<double>(info.total));
+    f.flush(H5F_SCOPE_GLOBAL);
+    vars.clear();
+    file->close();
+    file.reset();
+    std::error_code ec;
+    std::filesystem::rename(tmp, output, ec);
+    if (ec) throw Error("cannot rename " + tmp + " to " + output + ": " + ec.message());
+    finished = true;
+  }
+};
+
+StudyWriter::StudyWriter(const std::string& output, const StudyInfo& info,
+                         std::vector<long> run_indices, std::vector<double> time, std::string shard)
+    : impl_(std::make_unique<Impl>()) {
   H5::Exception::dontPrint();
+  Impl& w = *impl_;
+  w.output = output;
+  w.tmp = output + ".tmp";
+  w.shard = std::move(shard);
+  w.info = info;
+  w.runs = std::move(run_indices);
+  w.time = std::move(time);
+  for (std::size_t i = 1; i < w.runs.size(); ++i)
+    if (w.runs[i] <= w.runs[i - 1])
+      throw Error("run " + std::to_string(w.runs[i]) + " appears twice in the study inputs");
+  for (const AxisInfo& a : info.axes) w.coords += (w.coords.empty() ? "" : " ") + a.key;
+  w.added.assign(w.runs.size(), false);
+  w.n_time.assign(w.runs.size(), 0);
+  w.numbers.resize(w.runs.size());
+  w.strings.resize(w.runs.size());
   try {
-    std::vector<Record> recs;
-    for (const std::string& p : parts) recs.push_back(read_part(p, info));
-    write_study(output, recs, info,
-                std::to_string(info.shard_k) + "/" + std::to_string(info.shard_n));
+    w.file = std::make_unique<H5::H5File>(w.tmp, H5F_ACC_TRUNC);
+    std::vector<double> run_idx(w.runs.begin(), w.runs.end());
+    h5::write_scale(*w.file, "run", run_idx, "1", "run index in the study");
+    h5::write_scale(*w.file, "time", w.time, "s", "time");
+    h5::write_scale(*w.file, "finger", {1, 2}, "1", "finger index i");
+    h5::write_scale(*w.file, "joint", {1, 2, 3}, "1",
+                    "joint index j (3: torsional fingertip joint)");
+    h5::write_label_scale(*w.file, "xyz", {"x", "y", "z"}, "inertial axis");
+    h5::write_label_scale(*w.file, "quat", {"w", "x", "y", "z"}, "quaternion component");
+    h5::write_label_scale(*w.file, "dir", {"Y", "Z"}, "object-frame tangent direction");
   } catch (const H5::Exception& e) {
-    throw Error("cannot write the study file " + output + ": HDF5: " + e.getDetailMsg());
+    throw Error("cannot write the study file " + w.tmp + ": HDF5: " + e.getDetailMsg());
+  }
+}
+
+StudyWriter::~StudyWriter() {
+  if (impl_->finished) return;
+  try {
+    impl_->vars.clear();
+    if (impl_->file) impl_->file->close();
+  } catch (const H5::Exception&) {
+  }
+  std::remove(impl_->tmp.c_str());
+}
+
+void StudyWriter::add(std::size_t row, const Record& r) {
+  try {
+    impl_->add(row, r);
+  } catch (const H5::Exception& e) {
+    throw Error("cannot write run " + std::to_string(r.index) + " to " + impl_->tmp +
+                ": HDF5: " + e.getDetailMsg());
+  }
+}
+
+void StudyWriter::finish() {
+  try {
+    impl_->finish();
+  } catch (const H5::Exception& e) {
+    throw Error("cannot write the study file " + impl_->tmp + ": HDF5: " + e.getDetailMsg());
   }
 }
 
@@ -314,6 +513,7 @@ void merge_studies(const std::vector<std::string>& inputs, const std::string& ou
   try {
     std::vector<Record> recs;
     StudyInfo info;
+    std::vector<double> longest;
     for (std::size_t n = 0; n < inputs.size(); ++n) {
       H5::H5File f(inputs[n], H5F_ACC_RDONLY);
       H5::Group root = f.openGroup("/");
@@ -339,10 +539,11 @@ void merge_studies(const std::vector<std::string>& inputs, const std::string& ou
       const std::vector<double> runs = h5::read_array(f, "run").data;
       const std::vector<double> time = h5::read_array(f, "time").data;
       const std::vector<double> ntime = h5::read_array(f, "n_time").data;
+      if (time.size() > longest.size()) longest = time;
       std::vector<Record> here(runs.size());
       for (std::size_t i = 0; i < runs.size(); ++i) {
         here[i].index = static_cast<long>(runs[i]);
-        here[i].time.assign(time.begin(), time.begin() + static_cast<long>(ntime[i]));
+        here[i].n_time = static_cast<std::size_t>(ntime[i]);
         here[i].strings["plugins"] = h5::string_attr(root, "plugins");
       }
       std::vector<signed char> codes(runs.size());
@@ -368,20 +569,27 @@ void merge_studies(const std::vector<std::string>& inputs, const std::string& ou
         std::size_t row = 1;
         for (std::size_t k = 2; k < a.shape.size(); ++k) row *= a.shape[k];
         for (std::size_t i = 0; i < runs.size(); ++i) {
-          h5::Array v;
+          RunVariable v;
+          v.name = name;
           v.dims.assign(a.dims.begin() + 1, a.dims.end());
           v.shape.assign(a.shape.begin() + 1, a.shape.end());
-          v.shape[0] = static_cast<hsize_t>(ntime[i]);
+          v.shape[0] = static_cast<std::size_t>(ntime[i]);
           v.units = a.units;
           v.long_name = a.long_name;
           const auto start = a.data.begin() + static_cast<long>(i * a.shape[1] * row);
           v.data.assign(start, start + static_cast<long>(v.shape[0] * row));
-          here[i].vars[name] = std::move(v);
+          here[i].vars.push_back(std::move(v));
         }
       }
       for (Record& r : here) recs.push_back(std::move(r));
     }
-    write_study(output, recs, info, "merged");
+    std::sort(recs.begin(), recs.end(),
+              [](const Record& a, const Record& b) { return a.index < b.index; });
+    std::vector<long> index;
+    for (const Record& r : recs) index.push_back(r.index);
+    StudyWriter w(output, info, index, longest, "merged");
+    for (std::size_t i = 0; i < recs.size(); ++i) w.add(i, recs[i]);
+    w.finish();
   } catch (const H5::Exception& e) {
     throw Error("cannot merge into " + output + ": HDF5: " + e.getDetailMsg());
   }

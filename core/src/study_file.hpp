@@ -1,11 +1,20 @@
-// The study file (schema torsim-study/1) and the per-run parts it is
-// assembled from (internal to the core). All calls on one thread.
+// The study file (schema torsim-study/1), the per-run records it is built
+// from, and the crash-safe per-run part files (internal to the core).
+//
+// A finished run becomes a Record on its worker thread and is saved there as
+// a part (a small binary file written to NAME.tmp and renamed, so a part that
+// exists is complete); the study's one HDF5 thread writes the record's rows
+// straight into the study file as it arrives (no part is read back unless a
+// study resumes), and keeps only its per-run numbers and strings.
 #pragma once
 
+#include <cstddef>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "run_record.hpp"
 #include "torsim/simulation.hpp"
 
 namespace torsim::study_detail {
@@ -23,15 +32,48 @@ struct StudyInfo {
   long total = 0;
 };
 
+/// One run as the study stores it.
+struct Record {
+  long index = 0;
+  std::size_t n_time = 0;                      ///< samples the run computed
+  std::vector<RunVariable> vars;               ///< time-dependent (dims[0] = time)
+  std::map<std::string, double> numbers;       ///< per-run numbers ("axis:<key>" for numeric axes)
+  std::map<std::string, std::string> strings;  ///< status, status_message, config_yaml, plugins,
+                                               ///< run_key, "axis:<key>" for text axes
+};
+
 /// Drift metrics of one run (MODEL.md §7): strain maxima and final values,
 /// turns of the torsional joints, strain per revolution, contact-locus radii.
 std::map<std::string, double> metrics(const RunResult& r);
 
-/// The run_key attribute of a part file ("" if the file is unreadable).
-std::string part_key(const std::string& part);
+/// The record of a finished run: its variables, run_numbers(), metrics and `extra`.
+Record make_record(long index, const RunResult& r, std::map<std::string, double> extra,
+                   std::map<std::string, std::string> strings);
 
-void write_study_from_parts(const std::string& output, const std::vector<std::string>& parts,
-                            const StudyInfo& info);
+/// Saves / loads a part (native byte order; Error if damaged).
+void write_part(const std::string& path, const Record& r);
+Record read_part(const std::string& path);
+/// The run_key of a part ("" if the file is unreadable).
+std::string part_key(const std::string& path);
+
+/// Writes a study file row by row. Rows are the runs in index order; add()
+/// each once, in any order, then finish(), which renames FILE.tmp to FILE.
+/// Destroyed unfinished, it removes FILE.tmp. One thread only (HDF5).
+class StudyWriter {
+ public:
+  StudyWriter(const std::string& output, const StudyInfo& info, std::vector<long> run_indices,
+              std::vector<double> time, std::string shard);
+  ~StudyWriter();
+  StudyWriter(const StudyWriter&) = delete;
+  StudyWriter& operator=(const StudyWriter&) = delete;
+  void add(std::size_t row, const Record& r);
+  void finish();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 void merge_studies(const std::vector<std::string>& inputs, const std::string& output);
 
 }  // namespace torsim::study_detail

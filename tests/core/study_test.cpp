@@ -14,7 +14,10 @@ namespace torsim {
 namespace {
 
 StudySpec spec_of(const std::string& yaml) {
-  const std::string file = ::testing::TempDir() + "/study_test.yaml";
+  // One file per test: ctest runs the cases of this binary in parallel processes.
+  const std::string file = ::testing::TempDir() + "/study_test_" +
+                           ::testing::UnitTest::GetInstance()->current_test_info()->name() +
+                           ".yaml";
   std::ofstream(file) << "base: " << test::source_path("configs/paper.yaml") << "\n" << yaml;
   return load_study(file);
 }

@@ -79,7 +79,7 @@ def main():
             p.send_signal(signal.SIGKILL)
             p.wait()
             parts = os.path.join(out + ".parts")
-            n = len([f for f in os.listdir(parts) if f.endswith(".h5")]) if os.path.isdir(parts) else -1
+            n = len([f for f in os.listdir(parts) if f.endswith(".part")]) if os.path.isdir(parts) else -1
             # Rerunning without --resume refuses to overwrite the parts.
             if os.path.isdir(parts):
                 r = subprocess.run([torsim, "study", spec, "-o", out, "-q"], capture_output=True,
@@ -104,8 +104,18 @@ def main():
         stdout, _ = p.communicate(timeout=60)
         assert p.returncode == 130, (p.returncode, stdout)
         assert "interrupted" in stdout and "--resume" in stdout, stdout
-        done = len(os.listdir(out + ".parts"))
+        parts = sorted(os.listdir(out + ".parts"))
+        done = len(parts)
         assert 0 < done < 16, done
+        # A damaged part stops the resume with a message naming it; the other parts survive.
+        victim = os.path.join(out + ".parts", parts[0])
+        with open(victim, "r+b") as f:
+            f.truncate(os.path.getsize(victim) // 2)
+        r = subprocess.run([torsim, "study", spec, "-o", out, "-q", "--resume"],
+                           capture_output=True, text=True)
+        assert r.returncode != 0 and "damaged" in r.stderr and parts[0] in r.stderr, r.stderr
+        assert sorted(os.listdir(out + ".parts")) == parts
+        os.remove(victim)
         study(torsim, spec, out, "--resume")
         study(torsim, spec, f"{work}/ref.h5")
         assert_same(f"{work}/ref.h5", out)

@@ -70,6 +70,10 @@ struct RunOptions {
   std::function<void(double, double)> progress;
 };
 
+/// The output times of a run: 0, then min(k output.dt, t_end) for k = 1, 2, ...
+/// up to t_end (what run_simulation records when the run reaches t_end).
+TORSIM_API std::vector<double> output_times(const RunConfig& c);
+
 /// Integrates the simulation to config.t_end (or until it stops).
 TORSIM_API RunResult run_simulation(Simulation& sim, const RunOptions& options = {});
 

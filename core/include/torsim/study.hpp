@@ -19,10 +19,11 @@
 // `seed` = a seed derived from the study seed and the run index (so a run's
 // result does not depend on which worker ran it or in which order).
 //
-// Crash safety: each finished run is written to FILE.parts/run-NNNNNN.h5
-// (temporary name, then rename); `--resume` skips the runs whose part
-// exists; the study file is assembled from the parts at the end (temporary
-// name, then rename). All HDF5 calls are made by the calling thread.
+// Crash safety: each finished run is saved by its worker to
+// FILE.parts/run-NNNNNNN.part (temporary name, then rename; no HDF5), and its
+// rows are written into FILE.tmp by the calling thread, which makes every
+// HDF5 call; FILE.tmp becomes FILE when the last run is in. `--resume`
+// rewrites the rows of the runs whose part exists and runs the others.
 #pragma once
 
 #include <cstdint>
