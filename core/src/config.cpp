@@ -22,7 +22,7 @@ using detail::where;
 
 ParamValue read_param(const MapReader& m, const YAML::Node& n, const ParamSpec& s) {
   const std::string key = s.name;
-  const std::string loc = where(m.file(), n) + ": " + m.full(key) + ": ";
+  const std::string loc = m.locate(n, m.full(key));
   switch (s.type) {
     case ParamType::Real: {
       const double v = m.to_real(n, key);
@@ -182,10 +182,11 @@ std::vector<std::string> plugin_dirs(const YAML::Node& root, const std::string& 
   return dirs;
 }
 
-RunConfig build(const YAML::Node& root, const std::string& name, const Registry& reg) {
+RunConfig build(const YAML::Node& root, const std::string& name, const Registry& reg,
+                const std::shared_ptr<const detail::Source>& src) {
   RunConfig c;
   c.source = name;
-  MapReader top(root, "", name);
+  MapReader top(root, "", src);
   top.allow({"plugin_path"});
   c.plugin_path = plugin_dirs(root, name);
 
@@ -241,7 +242,7 @@ RunConfig build(const YAML::Node& root, const std::string& name, const Registry&
       if (!sch->IsSequence()) t.fail(*sch, "schedule: expected a list of setpoint changes");
       double last = -1;
       for (std::size_t i = 0; i < sch->size(); ++i) {
-        MapReader e((*sch)[i], t.full("schedule." + std::to_string(i)), name);
+        MapReader e((*sch)[i], t.full("schedule." + std::to_string(i)), src);
         ScheduleEntry s;
         const YAML::Node& tn = e.require("t");
         s.t = e.to_real(tn, "t");
@@ -297,26 +298,14 @@ Override parse_override(const std::string& text) {
 
 RunConfig load_config_text(const std::string& text, const std::string& name,
                            const std::vector<Override>& overrides, const Registry& registry) {
-  try {
-    return build(parse(text, name, overrides), name, registry);
-  } catch (const ConfigError& e) {
-    // Messages read "<file>:<line>:<col>: <key.path>: ..."; a key set on the
-    // command line has no line in the file: say where it came from instead.
-    const std::string m = e.what();
-    const auto loc_end = m.find(": ");
-    if (loc_end == std::string::npos) throw;
-    const auto key_end = m.find(": ", loc_end + 2);
-    const std::string key = m.substr(
-        loc_end + 2, key_end == std::string::npos ? std::string::npos : key_end - loc_end - 2);
-    for (auto it = overrides.rbegin(); it != overrides.rend(); ++it) {
-      const std::string& p = it->path;
-      if (key == p || key.rfind(p + ".", 0) == 0 || key.rfind(p + "[", 0) == 0)
-        throw ConfigError(
-            (it->origin.empty() ? name + " (--set " + p + "=" + it->value + ")" : it->origin) +
-            ": " + m.substr(loc_end + 2));
-    }
-    throw;
-  }
+  // A key set on the command line (or by a derived config or a study axis)
+  // has no line in this file: its messages name where it came from.
+  auto src = std::make_shared<detail::Source>();
+  src->file = name;
+  for (const Override& o : overrides)
+    src->origins.emplace_back(
+        o.path, o.origin.empty() ? name + " (--set " + o.path + "=" + o.value + ")" : o.origin);
+  return build(parse(text, name, overrides), name, registry, src);
 }
 
 namespace {

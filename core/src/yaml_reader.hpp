@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cmath>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <string>
@@ -31,17 +32,38 @@ inline std::string join(const std::vector<std::string>& v) {
   return r;
 }
 
+/// Where the text being read came from: a file, and the key paths whose
+/// values were set elsewhere (--set, a derived config's `set:`, a study axis),
+/// with that origin. A message about such a key names its origin, not the
+/// line of the file the value never appeared on.
+struct Source {
+  std::string file;
+  std::vector<std::pair<std::string, std::string>> origins;  ///< key path → origin, in order
+
+  /// "file:line:col: key: " or "origin: key: " for a key set elsewhere.
+  std::string locate(const YAML::Node& n, const std::string& key) const {
+    for (auto it = origins.rbegin(); it != origins.rend(); ++it) {
+      const std::string& p = it->first;
+      if (key == p || key.rfind(p + ".", 0) == 0 || key.rfind(p + "[", 0) == 0)
+        return it->second + ": " + key + ": ";
+    }
+    return where(file, n) + ": " + (key.empty() ? std::string() : key + ": ");
+  }
+};
+
 /// A YAML mapping read key by key; finish() rejects keys nobody asked for.
 class MapReader {
  public:
   MapReader(const YAML::Node& n, std::string path, const std::string& file)
-      : node_(n), path_(std::move(path)), file_(file) {
+      : MapReader(n, std::move(path), std::make_shared<const Source>(Source{file, {}})) {}
+  MapReader(const YAML::Node& n, std::string path, std::shared_ptr<const Source> src)
+      : node_(n), path_(std::move(path)), src_(std::move(src)) {
     if (!n.IsMap()) fail(n, "expected a mapping");
     std::set<std::string> seen;
     for (auto it = n.begin(); it != n.end(); ++it) {
       const std::string key = it->first.Scalar();
       if (!seen.insert(key).second)
-        throw ConfigError(where(file_, it->first) + ": " + full(key) + ": duplicate key");
+        throw ConfigError(src_->locate(it->first, full(key)) + "duplicate key");
       keys_.push_back(key);
       nodes_.push_back(it->second);
       key_nodes_.push_back(it->first);
@@ -50,15 +72,19 @@ class MapReader {
 
   std::string full(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
   const std::string& path() const { return path_; }
-  const std::string& file() const { return file_; }
+  const std::string& file() const { return src_->file; }
+  /// "file:line:col: key: " for node n under `key`, or the key's origin.
+  std::string locate(const YAML::Node& n, const std::string& key) const {
+    return src_->locate(n, key);
+  }
   const YAML::Node& node() const { return node_; }
 
   [[noreturn]] void fail(const YAML::Node& n, const std::string& msg) const {
-    throw ConfigError(where(file_, n) + ": " + (path_.empty() ? "" : path_ + ": ") + msg);
+    throw ConfigError(src_->locate(n, path_) + msg);
   }
   [[noreturn]] void fail_key(const std::string& key, const std::string& msg) const {
     const YAML::Node* n = find(key);
-    throw ConfigError(where(file_, n ? *n : node_) + ": " + full(key) + ": " + msg);
+    throw ConfigError(src_->locate(n ? *n : node_, full(key)) + msg);
   }
 
   bool has(const std::string& key) const { return find(key) != nullptr; }
@@ -70,20 +96,18 @@ class MapReader {
 
   const YAML::Node& require(const std::string& key) {
     const YAML::Node* n = take(key);
-    if (!n) throw ConfigError(where(file_, node_) + ": " + full(key) + ": required key is missing");
+    if (!n) throw ConfigError(src_->locate(node_, full(key)) + "required key is missing");
     return *n;
   }
 
   double to_real(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar())
-      throw ConfigError(where(file_, n) + ": " + full(key) + ": expected a number");
+    if (!n.IsScalar()) throw ConfigError(src_->locate(n, full(key)) + "expected a number");
     try {
       const double v = n.as<double>();
       if (!std::isfinite(v)) throw YAML::Exception(YAML::Mark::null_mark(), "");
       return v;
     } catch (const YAML::Exception&) {
-      throw ConfigError(where(file_, n) + ": " + full(key) + ": expected a number, got '" +
-                        n.Scalar() + "'");
+      throw ConfigError(src_->locate(n, full(key)) + "expected a number, got '" + n.Scalar() + "'");
     }
   }
 
@@ -91,7 +115,7 @@ class MapReader {
                    double hi) const {
     if (v < lo || v > hi) {
       std::ostringstream m;
-      m << where(file_, n) << ": " << full(key) << ": value " << v << " is out of range "
+      m << src_->locate(n, full(key)) << "value " << v << " is out of range "
         << describe_range(real_param("", "", 0, lo, hi, ""));
       throw ConfigError(m.str());
     }
@@ -117,8 +141,8 @@ class MapReader {
   std::array<double, N> reals_of(const YAML::Node& n, const std::string& key, double lo,
                                  double hi) const {
     if (!n.IsSequence() || n.size() != static_cast<std::size_t>(N))
-      throw ConfigError(where(file_, n) + ": " + full(key) + ": expected a list of " +
-                        std::to_string(N) + " numbers");
+      throw ConfigError(src_->locate(n, full(key)) + "expected a list of " + std::to_string(N) +
+                        " numbers");
     std::array<double, N> r{};
     for (int i = 0; i < N; ++i) {
       r[i] = to_real(n[i], key + "[" + std::to_string(i) + "]");
@@ -139,24 +163,23 @@ class MapReader {
     if (!n->IsScalar()) fail_key(key, "expected one of {" + join(choices) + "}");
     const std::string v = n->Scalar();
     if (!choices.empty() && std::find(choices.begin(), choices.end(), v) == choices.end())
-      throw ConfigError(where(file_, *n) + ": " + full(key) + ": '" + v + "' is not one of {" +
+      throw ConfigError(src_->locate(*n, full(key)) + "'" + v + "' is not one of {" +
                         join(choices) + "}");
     return v;
   }
 
   MapReader map(const std::string& key) {
     const YAML::Node* n = take(key);
-    if (!n) return MapReader(YAML::Node(YAML::NodeType::Map), full(key), file_);
-    if (!n->IsMap())
-      throw ConfigError(where(file_, *n) + ": " + full(key) + ": expected a mapping");
-    return MapReader(*n, full(key), file_);
+    if (!n) return MapReader(YAML::Node(YAML::NodeType::Map), full(key), src_);
+    if (!n->IsMap()) throw ConfigError(src_->locate(*n, full(key)) + "expected a mapping");
+    return MapReader(*n, full(key), src_);
   }
 
   void finish() const {
     for (std::size_t i = 0; i < keys_.size(); ++i) {
       if (used_.count(keys_[i])) continue;
       std::vector<std::string> known(used_.begin(), used_.end());
-      throw ConfigError(where(file_, key_nodes_[i]) + ": " + full(keys_[i]) + ": unknown key" +
+      throw ConfigError(src_->locate(key_nodes_[i], full(keys_[i])) + "unknown key" +
                         (known.empty() ? std::string() : " (known here: " + join(known) + ")"));
     }
   }
@@ -175,7 +198,7 @@ class MapReader {
 
   YAML::Node node_;
   std::string path_;
-  const std::string& file_;
+  std::shared_ptr<const Source> src_;
   std::vector<std::string> keys_;
   std::vector<YAML::Node> nodes_, key_nodes_;
   std::set<std::string> used_;
