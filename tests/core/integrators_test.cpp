@@ -162,20 +162,28 @@ TEST(DenseOutput, ImplicitMethodsInterpolateBetweenLongStepsToTheirTolerance) {
   }
 }
 
+/// The paper run with overrides and one integrator ("integrator=..." text).
+RunResult paper_run(std::vector<std::string> overrides, const std::string& integ) {
+  overrides.push_back(integ);
+  Simulation sim = test::simulation("configs/paper.yaml", overrides);
+  return run_simulation(sim);
+}
+
+/// Relative max-norm distance of two runs' final mechanical states.
+double final_distance(const RunResult& r, const RunResult& ref) {
+  const Eigen::VectorXd d = (r.final_state - ref.final_state).head<StateLayout::base>();
+  return d.lpNorm<Eigen::Infinity>() /
+         ref.final_state.head<StateLayout::base>().lpNorm<Eigen::Infinity>();
+}
+
 TEST(DenseOutput, OnThePaperRunTheOutputGridDoesNotLimitTheStep) {
   // Two setpoint steps inside the window: samples at and after each breakpoint
   // carry the new setpoint, as with a method that steps to every output time.
   const std::vector<std::string> o = {"t_end=1.5",
                                       "task.schedule=[{t: 0.5, position_offset: "
                                       "[0.002, 0.004, 0]}, {t: 1.0, attitude: 0.05}]"};
-  auto run = [&](const std::string& integ) {
-    auto oo = o;
-    oo.push_back(integ);
-    Simulation sim = test::simulation("configs/paper.yaml", oo);
-    return run_simulation(sim);
-  };
-  const RunResult ref = run(integrator("dopri5", "rtol: 1e-11, atol: 1e-13"));
-  const RunResult r = run(integrator("radau5", "rtol: 1e-6, atol: 1e-9"));
+  const RunResult ref = paper_run(o, integrator("dopri5", "rtol: 1e-11, atol: 1e-13"));
+  const RunResult r = paper_run(o, integrator("radau5", "rtol: 1e-6, atol: 1e-9"));
   ASSERT_EQ(r.status, RunStatus::Ok) << r.status_message;
   ASSERT_EQ(r.samples.size(), ref.samples.size());
   EXPECT_GT(r.stats.max_dt, 10 * 1e-3);
@@ -194,20 +202,10 @@ TEST(DenseOutput, OnThePaperRunTheOutputGridDoesNotLimitTheStep) {
 }
 
 TEST(StiffIntegrator, Radau5KeepsItsJacobianOverManyStepsAndReachesTheReference) {
-  const std::vector<std::string> base = {"t_end=2"};
-  auto run = [&](const std::string& integ) {
-    auto o = base;
-    o.push_back(integ);
-    Simulation sim = test::simulation("configs/paper.yaml", o);
-    return run_simulation(sim);
-  };
-  const RunResult ref = run(integrator("dopri5", "rtol: 1e-11, atol: 1e-13"));
-  const RunResult r = run(integrator("radau5", "rtol: 1e-4, atol: 1e-7"));
+  const RunResult ref = paper_run({"t_end=2"}, integrator("dopri5", "rtol: 1e-11, atol: 1e-13"));
+  const RunResult r = paper_run({"t_end=2"}, integrator("radau5", "rtol: 1e-4, atol: 1e-7"));
   ASSERT_EQ(r.status, RunStatus::Ok) << r.status_message;
-  const Eigen::VectorXd d = (r.final_state - ref.final_state).head<StateLayout::base>();
-  EXPECT_LT(d.lpNorm<Eigen::Infinity>() /
-                ref.final_state.head<StateLayout::base>().lpNorm<Eigen::Infinity>(),
-            1e-6);
+  EXPECT_LT(final_distance(r, ref), 1e-6);
   EXPECT_LT(r.stats.jacobians * 5, r.stats.steps) << r.stats.jacobians << " Jacobians";
   EXPECT_LT(r.stats.factorizations * 2, r.stats.steps) << r.stats.factorizations;
 }
@@ -232,12 +230,10 @@ TEST(StiffIntegrator, AtLargeKOmegaTheImplicitMethodsNeedFarFewerEvaluationsThan
   };
   const RunResult ref = run(integrator("dopri5", "rtol: 1e-12, atol: 1e-14"));
   const RunResult explicit_ = run(integrator("dopri5", "rtol: 1e-6, atol: 1e-9"));
-  const double scale = ref.final_state.head<StateLayout::base>().lpNorm<Eigen::Infinity>();
   for (const char* name : {"radau5", "rodas"}) {
     const RunResult r = run(integrator(name, "rtol: 1e-6, atol: 1e-9"));
     ASSERT_EQ(r.status, RunStatus::Ok) << name << ": " << r.status_message;
-    const Eigen::VectorXd d = (r.final_state - ref.final_state).head<StateLayout::base>();
-    EXPECT_LT(d.lpNorm<Eigen::Infinity>() / scale, 1e-6) << name;
+    EXPECT_LT(final_distance(r, ref), 1e-6) << name;
     if (std::string(name) == "radau5") {
       EXPECT_LT(r.stats.evaluations * 3, explicit_.stats.evaluations)
           << r.stats.evaluations << " vs " << explicit_.stats.evaluations;

@@ -131,6 +131,29 @@ inline bool all_finite(const std::vector<double>& v) {
   return true;
 }
 
+/// dE/dt along the motion by a central difference, the step small enough that
+/// Δr moves by at most 1e-4 of itself.
+template <class Model>
+double energy_rate(const Model& m, const ContactMotion& mo, const std::vector<double>& z,
+                   const std::vector<double>& zd, std::vector<double>& scratch, double dr,
+                   double rate, double fd_step) {
+  const double h = std::min(fd_step, 1e-4 * dr / std::max(std::abs(rate), 1e-300));
+  const double ep = m.evaluate(mo.at(h), advanced(z, zd, h), scratch).energy;
+  const double em = m.evaluate(mo.at(-h), advanced(z, zd, -h), scratch).energy;
+  return (ep - em) / (2 * h);
+}
+
+/// The state derivative is written and finite, and the dissipation is not negative.
+inline ::testing::AssertionResult derivative_and_dissipation(const std::vector<double>& zd,
+                                                             double dissipation, double scale,
+                                                             const std::string& at) {
+  if (!all_finite(zd))
+    return ::testing::AssertionFailure() << "state derivative not finite or not written" << at;
+  if (dissipation < -1e-12 * scale)
+    return ::testing::AssertionFailure() << "negative dissipation " << dissipation << at;
+  return ::testing::AssertionSuccess();
+}
+
 }  // namespace detail
 
 /// Runs the standard checks on a normal model.
@@ -150,19 +173,11 @@ inline ::testing::AssertionResult check_normal_model(const NormalModel& m,
         at << " at dr = " << dr << " m, rate = " << rate << " m/s";
         if (!std::isfinite(r.force) || !std::isfinite(r.energy) || !std::isfinite(r.dissipation))
           return ::testing::AssertionFailure() << "non-finite output" << at.str();
-        if (!detail::all_finite(zd))
-          return ::testing::AssertionFailure()
-                 << "state derivative not finite or not written" << at.str();
         const double scale = std::abs(r.force * rate) + std::abs(r.dissipation) + 1e-12;
-        if (r.dissipation < -1e-12 * scale)
-          return ::testing::AssertionFailure()
-                 << "negative dissipation " << r.dissipation << at.str();
+        if (auto ok = detail::derivative_and_dissipation(zd, r.dissipation, scale, at.str()); !ok)
+          return ok;
         if (!o.conservative) continue;
-        // Small enough that Δr moves by at most 1e-4 of itself.
-        const double h = std::min(o.fd_step, 1e-4 * dr / std::max(std::abs(rate), 1e-300));
-        const double ep = m.evaluate(mo.at(h), detail::advanced(z, zd, h), scratch).energy;
-        const double em = m.evaluate(mo.at(-h), detail::advanced(z, zd, -h), scratch).energy;
-        const double dEdt = (ep - em) / (2 * h);
+        const double dEdt = detail::energy_rate(m, mo, z, zd, scratch, dr, rate, o.fd_step);
         const double expected = r.force * rate - r.dissipation;
         // Static consistency: at zero rate, ∂E/∂Δr is the force.
         if (rate == 0 && z.empty()) {
@@ -205,23 +220,15 @@ inline ::testing::AssertionResult check_torsion_model(const TorsionModel& m,
             !std::isfinite(r.normal_force) || !std::isfinite(r.energy) ||
             !std::isfinite(r.dissipation))
           return ::testing::AssertionFailure() << "non-finite output" << at.str();
-        if (!detail::all_finite(zd))
-          return ::testing::AssertionFailure()
-                 << "state derivative not finite or not written" << at.str();
         const double power = r.object_torque.dot(c.omega_object) + r.finger_torque.dot(c.qdot) -
                              r.normal_force * rate;
         const double scale = std::abs(r.object_torque.dot(c.omega_object)) +
                              std::abs(r.finger_torque.dot(c.qdot)) +
                              std::abs(r.normal_force * rate) + std::abs(r.dissipation) + 1e-15;
-        if (r.dissipation < -1e-12 * scale)
-          return ::testing::AssertionFailure()
-                 << "negative dissipation " << r.dissipation << at.str();
+        if (auto ok = detail::derivative_and_dissipation(zd, r.dissipation, scale, at.str()); !ok)
+          return ok;
         if (!o.conservative) continue;
-        // Small enough that Δr moves by at most 1e-4 of itself.
-        const double h = std::min(o.fd_step, 1e-4 * dr / std::max(std::abs(rate), 1e-300));
-        const double ep = m.evaluate(mo.at(h), detail::advanced(z, zd, h), scratch).energy;
-        const double em = m.evaluate(mo.at(-h), detail::advanced(z, zd, -h), scratch).energy;
-        const double dEdt = (ep - em) / (2 * h);
+        const double dEdt = detail::energy_rate(m, mo, z, zd, scratch, dr, rate, o.fd_step);
         if (std::abs(dEdt + power + r.dissipation) > o.tolerance * scale + 1e-14)
           return ::testing::AssertionFailure()
                  << "energy balance: dE/dt = " << dEdt
