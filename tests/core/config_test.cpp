@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -194,6 +195,23 @@ TEST(Config, AnErrorInADerivedConfigsSetNamesThatFileAndLine) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("t_end: unknown key"), std::string::npos) << e.what();
   }
+}
+
+TEST(Config, EveryShippedConfigLoadsWithPluginsThatExist) {
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(test::source_path("configs"))) {
+    if (e.path().extension() != ".yaml") continue;
+    ++n;
+    try {
+      const RunConfig c = load_config(e.path().string(), {}, test::registry());
+      EXPECT_GT(c.t_end, 0) << e.path();
+      for (const PluginChoice* p : {&c.normal, &c.torsion, &c.controller, &c.integrator})
+        EXPECT_NO_THROW(test::registry().find(p->kind, p->name)) << e.path();
+    } catch (const std::exception& ex) {
+      ADD_FAILURE() << e.path() << ": " << ex.what();
+    }
+  }
+  EXPECT_GE(n, 11);
 }
 
 }  // namespace
