@@ -35,8 +35,9 @@ TEST_P(NormalLaw, MatchedDefaultsGiveThePapersEquilibriumPenetration) {
   for (int i = 0; i < 2; ++i) EXPECT_NEAR(g[i].penetration, std::sqrt(0.5 / 2.0e5), 1e-9);
 }
 
-TEST_P(NormalLaw, NeverPulls) {
-  if (GetParam() == "lumped-quadratic") GTEST_SKIP() << "Eq. (8) as printed may pull";
+class ClampedNormalLaw : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ClampedNormalLaw, NeverPulls) {
   const auto m = make<NormalModel>(PluginKind::Normal, GetParam());
   for (double dr : {1e-5, 1e-3, 4e-3})
     for (double rate : {-10.0, -1.0, -0.1, 0.0, 0.1}) {
@@ -53,6 +54,21 @@ TEST_P(NormalLaw, NeverPulls) {
 INSTANTIATE_TEST_SUITE_P(Library, NormalLaw,
                          ::testing::Values("lumped-quadratic", "hertz", "hunt-crossley",
                                            "kelvin-voigt"));
+INSTANTIATE_TEST_SUITE_P(Library, ClampedNormalLaw,
+                         ::testing::Values("hertz", "hunt-crossley", "kelvin-voigt"));
+
+TEST(LumpedQuadratic, PullsWhenSeparatingFastAsEquationEightIsPrinted) {
+  // f = k_f Δr² + b_f Δṙ is not clamped in the paper: the damping term wins
+  // over the spring when Δṙ < −k_f Δr² / b_f, which the clamped laws prevent.
+  const auto m = make<NormalModel>(PluginKind::Normal, "lumped-quadratic");
+  ContactState c;
+  c.radius = 0.015;
+  c.penetration = c.penetration0 = 1e-3;
+  c.penetration_rate = -10.0;
+  EXPECT_LT(m->evaluate(c, {}, {}).force, 0.0);
+  c.penetration_rate = 0.0;
+  EXPECT_GT(m->evaluate(c, {}, {}).force, 0.0);
+}
 
 TEST_P(TorsionLaw, PassesThePluginTestKit) {
   EXPECT_TRUE(testing::check_torsion_model(*make<TorsionModel>(PluginKind::Torsion, GetParam())));
