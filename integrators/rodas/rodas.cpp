@@ -10,7 +10,8 @@ namespace {
 
 // RODAS coefficients (Hairer & Wanner; as in Boost.Odeint's rosenbrock4).
 constexpr double kGamma = 0.25;
-constexpr double d1 = 0.25, d2 = -0.1043, d3 = 0.1035, d4 = 0.3620000000000023e-01;
+// d_i = γ_i, the row sums of Γ (d4 < 0: checked against c in the tests).
+constexpr double d1 = 0.25, d2 = -0.1043, d3 = 0.1035, d4 = -0.3620000000000023e-01;
 constexpr double c2 = 0.386, c3 = 0.21, c4 = 0.63;
 constexpr double c21 = -0.5668800000000000e+01, a21 = 0.1544000000000000e+01;
 constexpr double c31 = -0.2430093356833875e+01, c32 = -0.2063599157091915e+00;

@@ -142,6 +142,39 @@ std::shared_ptr<Integrator> make_integrator(const std::string& name,
   return test::registry().create_as<Integrator>(PluginKind::Integrator, name, p);
 }
 
+std::shared_ptr<Integrator> make_integrator(const std::string& name,
+                                            const std::map<std::string, double>& values);
+
+/// y' = −50 (y − sin t) + cos t: stiff, and time-dependent (the exact
+/// solution is y = sin t + (y0 − 0) e^(−50 t)).
+class Forced final : public OdeProblem {
+ public:
+  void derivative(double t, const Eigen::VectorXd& y, Eigen::VectorXd& dy) override {
+    dy(0) = -50 * (y(0) - std::sin(t)) + std::cos(t);
+  }
+  Verdict after_step(double, Eigen::VectorXd&) override { return Verdict::Continue; }
+};
+
+TEST(IntegratorAccuracy, ImplicitMethodsFollowATimeDependentRightHandSide) {
+  // Caught rodas' ∂f/∂t weight d4 with the wrong sign (as in Boost 1.74's
+  // rosenbrock4): the error then stalled near 1e-6 whatever the tolerance.
+  for (const char* name : {"rodas", "radau5"}) {
+    auto error_at = [&](double rtol) {
+      auto integ = make_integrator(name, {{"rtol", rtol}, {"atol", rtol}, {"dt_max", 1.0}});
+      Forced p;
+      Eigen::VectorXd y(1);
+      y << 1;
+      double t = 0;
+      EXPECT_EQ(integ->advance(p, t, y, 10.0), Integrator::Outcome::Reached);
+      return std::abs(y(0) - (std::sin(10.0) + std::exp(-500.0)));
+    };
+    const double e6 = error_at(1e-6), e9 = error_at(1e-9);
+    EXPECT_LT(e6, 1e-5) << name;
+    // Tolerance proportionality: 1000x tighter, at least 100x more accurate.
+    EXPECT_LT(e9, e6 / 100) << name << ": " << e6 << " then " << e9;
+  }
+}
+
 TEST(DenseOutput, ImplicitMethodsInterpolateBetweenLongStepsToTheirTolerance) {
   for (const char* name : {"rodas", "radau5"}) {
     for (double rtol : {1e-5, 1e-8}) {
