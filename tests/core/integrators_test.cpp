@@ -11,6 +11,18 @@
 namespace torsim {
 namespace {
 
+/// A moving state (velocities scaled by 0.1) projected onto the rolling constraints A v = 0.
+Eigen::VectorXd consistent_moving_state(const Simulation& sim, unsigned seed) {
+  Eigen::VectorXd y = test::moving_state(sim, seed);
+  y.segment<12>(StateLayout::v) *= 0.1;
+  Eigen::Matrix<double, 4, 12> A;
+  Eigen::Vector4d b;
+  sim.hand->constraints(y, A, b);
+  y.segment<12>(StateLayout::v) -=
+      A.transpose() * (A * A.transpose()).ldlt().solve(A * y.segment<12>(StateLayout::v));
+  return y;
+}
+
 /// The paper's hand, set moving (constraint-consistent), integrated over t_end.
 Eigen::VectorXd final_state(const std::vector<std::string>& integrator, double t_end,
                             RunResult* out = nullptr) {
@@ -18,13 +30,7 @@ Eigen::VectorXd final_state(const std::vector<std::string>& integrator, double t
                                 "output.dt=" + std::to_string(t_end)};
   o.insert(o.end(), integrator.begin(), integrator.end());
   Simulation sim = test::simulation("configs/paper.yaml", o);
-  Eigen::VectorXd y = test::moving_state(sim, 7);
-  y.segment<12>(StateLayout::v) *= 0.1;
-  Eigen::Matrix<double, 4, 12> A;
-  Eigen::Vector4d b;
-  sim.hand->constraints(y, A, b);
-  y.segment<12>(StateLayout::v) -=
-      A.transpose() * (A * A.transpose()).ldlt().solve(A * y.segment<12>(StateLayout::v));
+  Eigen::VectorXd y = consistent_moving_state(sim, 7);
   y(sim.hand->layout().dissipated) = 0;
   sim.y0 = y;
   RunResult r = run_simulation(sim);
@@ -251,14 +257,7 @@ TEST(StiffIntegrator, AtLargeKOmegaTheImplicitMethodsNeedFarFewerEvaluationsThan
     auto o = base;
     o.push_back(integ);
     Simulation sim = test::simulation("configs/paper.yaml", o);
-    Eigen::VectorXd y = test::moving_state(sim, 3);
-    y.segment<12>(StateLayout::v) *= 0.1;
-    Eigen::Matrix<double, 4, 12> A;
-    Eigen::Vector4d b;
-    sim.hand->constraints(y, A, b);
-    y.segment<12>(StateLayout::v) -=
-        A.transpose() * (A * A.transpose()).ldlt().solve(A * y.segment<12>(StateLayout::v));
-    sim.y0 = y;
+    sim.y0 = consistent_moving_state(sim, 3);
     return run_simulation(sim);
   };
   const RunResult ref = run(integrator("dopri5", "rtol: 1e-12, atol: 1e-14"));
