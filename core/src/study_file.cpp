@@ -511,9 +511,10 @@ void StudyWriter::finish() {
 void merge_studies(const std::vector<std::string>& inputs, const std::string& output) {
   H5::Exception::dontPrint();
   try {
-    std::vector<Record> recs;
+    // First pass: the study, and every input's run indices and time grid.
     StudyInfo info;
     std::vector<double> longest;
+    std::vector<long> index;
     for (std::size_t n = 0; n < inputs.size(); ++n) {
       H5::H5File f(inputs[n], H5F_ACC_RDONLY);
       H5::Group root = f.openGroup("/");
@@ -536,10 +537,22 @@ void merge_studies(const std::vector<std::string>& inputs, const std::string& ou
         throw Error(inputs[n] + " comes from another study than " + inputs[0] +
                     " (study_yaml differs)");
       }
-      const std::vector<double> runs = h5::read_array(f, "run").data;
+      for (double r : h5::read_array(f, "run").data) index.push_back(static_cast<long>(r));
       const std::vector<double> time = h5::read_array(f, "time").data;
-      const std::vector<double> ntime = h5::read_array(f, "n_time").data;
       if (time.size() > longest.size()) longest = time;
+    }
+    std::sort(index.begin(), index.end());
+    StudyWriter w(output, info, index, longest, "merged");
+    auto row_of = [&](long run) {
+      return static_cast<std::size_t>(std::lower_bound(index.begin(), index.end(), run) -
+                                      index.begin());
+    };
+    // Second pass: one input in memory at a time, its rows written as read.
+    for (std::size_t n = 0; n < inputs.size(); ++n) {
+      H5::H5File f(inputs[n], H5F_ACC_RDONLY);
+      H5::Group root = f.openGroup("/");
+      const std::vector<double> runs = h5::read_array(f, "run").data;
+      const std::vector<double> ntime = h5::read_array(f, "n_time").data;
       std::vector<Record> here(runs.size());
       for (std::size_t i = 0; i < runs.size(); ++i) {
         here[i].index = static_cast<long>(runs[i]);
@@ -581,14 +594,8 @@ void merge_studies(const std::vector<std::string>& inputs, const std::string& ou
           here[i].vars.push_back(std::move(v));
         }
       }
-      for (Record& r : here) recs.push_back(std::move(r));
+      for (const Record& r : here) w.add(row_of(r.index), r);
     }
-    std::sort(recs.begin(), recs.end(),
-              [](const Record& a, const Record& b) { return a.index < b.index; });
-    std::vector<long> index;
-    for (const Record& r : recs) index.push_back(r.index);
-    StudyWriter w(output, info, index, longest, "merged");
-    for (std::size_t i = 0; i < recs.size(); ++i) w.add(i, recs[i]);
     w.finish();
   } catch (const H5::Exception& e) {
     throw Error("cannot merge into " + output + ": HDF5: " + e.getDetailMsg());
