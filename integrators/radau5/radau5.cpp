@@ -85,7 +85,8 @@ void Radau5::resize(Eigen::Index n) {
   E2_.resize(n, n);
   for (auto* a : {&Z_, &W_, &F_, &Zold_})
     for (Eigen::VectorXd& v : *a) v.setZero(n);
-  for (Eigen::VectorXd* v : {&f0_, &fx_, &tmp_, &scal_, &cont_, &ynew_, &fy_}) v->setZero(n);
+  for (Eigen::VectorXd* v : {&f0_, &fx_, &tmp_, &scal_, &cont_, &ynew_, &yold_, &fy_})
+    v->setZero(n);
   c2_.setZero(n);
   f_valid_ = jac_valid_ = have_poly_ = false;
 }
@@ -246,23 +247,24 @@ Integrator::Outcome Radau5::run(OdeProblem& p, double& t, Eigen::VectorXd& y, do
       note_step(h);
       const double t1 = last ? t_end : t + h;
       ynew_ = y + Z_[2];
-      // Dense output from the collocation polynomial of this step.
-      if (out) {
-        for (double tk = out->next(); tk <= t1; tk = out->next()) {
-          if (tk == t1) {
-            out->report(ynew_);
-            continue;
-          }
-          poly(Z_, (tk - t) / h, tmp_);
-          tmp_ += y;
-          out->report(tmp_);
-        }
-      }
+      yold_ = y;
       y = ynew_;
       if (p.after_step(t1, y) == OdeProblem::Verdict::Stop) {
         t = t1;
         f_valid_ = jac_valid_ = have_poly_ = false;
-        return Outcome::Stopped;
+        return Outcome::Stopped;  // no sample from a step that ended the run
+      }
+      // Dense output from this step's collocation polynomial.
+      if (out) {
+        for (double tk = out->next(); tk <= t1; tk = out->next()) {
+          if (tk == t1) {
+            out->report(y);  // as after_step() left it
+            continue;
+          }
+          poly(Z_, (tk - t) / h, tmp_);
+          tmp_ += yold_;
+          out->report(tmp_);
+        }
       }
       evaluate(p, t1, y, f0_);
       t = t1;

@@ -89,7 +89,7 @@ class Radau5 final : public Integrator {
   Eigen::PartialPivLU<Eigen::MatrixXd> lu1_;
   Eigen::PartialPivLU<Eigen::MatrixXcd> lu2_;
   std::array<Eigen::VectorXd, 3> Z_, W_, F_, Zold_;
-  Eigen::VectorXd f0_, fx_, tmp_, scal_, cont_, ynew_, fy_;
+  Eigen::VectorXd f0_, fx_, tmp_, scal_, cont_, ynew_, yold_, fy_;
   Eigen::VectorXcd c2_;
   bool f_valid_ = false, jac_valid_ = false, have_poly_ = false, first_ = true;
   bool fresh_jac_ = false;
