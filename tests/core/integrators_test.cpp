@@ -240,6 +240,21 @@ TEST(DenseOutput, OnThePaperRunTheOutputGridDoesNotLimitTheStep) {
   EXPECT_LT(err / scale, 1e-6) << "joint angles between steps, relative";
 }
 
+TEST(DenseOutput, ARunThatLosesContactKeepsOnlySamplesWithContact) {
+  // spin-only on the step schedule loses the cube ~50 ms after the θ step at 3 s.
+  const std::vector<std::string> o = {"contact.torsion={plugin: spin-only}", "t_end=3.3"};
+  for (const char* name : {"dopri5", "rodas", "radau5"}) {
+    const RunResult r = paper_run(o, integrator(name, ""));
+    ASSERT_EQ(r.status, RunStatus::ContactLost) << name << ": " << r.status_message;
+    EXPECT_GT(r.status_time, 3.0) << name;
+    EXPECT_LT(r.status_time, 3.1) << name;
+    EXPECT_LE(r.time.back(), r.status_time) << name;
+    EXPECT_GT(r.time.back(), r.status_time - 0.01) << name;  // samples up to the last good step
+    for (const Sample& s : r.samples)
+      EXPECT_GT(std::min(s.penetration[0], s.penetration[1]), 0) << name;
+  }
+}
+
 TEST(StiffIntegrator, Radau5KeepsItsJacobianOverManyStepsAndReachesTheReference) {
   const RunResult ref = paper_run({"t_end=2"}, integrator("dopri5", "rtol: 1e-11, atol: 1e-13"));
   const RunResult r = paper_run({"t_end=2"}, integrator("radau5", "rtol: 1e-4, atol: 1e-7"));
