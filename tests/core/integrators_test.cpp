@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "support/support.hpp"
+#include "torsim/testing/integrator_checks.hpp"
 
 namespace torsim {
 namespace {
@@ -113,34 +114,6 @@ TEST(IntegratorAccuracy, ImplicitMethodsMeetTheirToleranceAgainstATightReference
   }
 }
 
-// ---- Dense output: y'' = -y, y(0) = 1, reported on a fine grid ----
-
-class Oscillator final : public OdeProblem {
- public:
-  void derivative(double, const Eigen::VectorXd& y, Eigen::VectorXd& dy) override {
-    dy(0) = y(1);
-    dy(1) = -y(0);
-  }
-  Verdict after_step(double, Eigen::VectorXd&) override { return Verdict::Continue; }
-  bool time_dependent() const override { return false; }
-};
-
-class Grid final : public OutputGrid {
- public:
-  explicit Grid(double dt) : dt_(dt) {}
-  double next() const override { return static_cast<double>(k_) * dt_; }
-  void report(const Eigen::VectorXd& y) override {
-    max_error = std::max(max_error, std::abs(y(0) - std::cos(next())));
-    ++k_;
-  }
-  long reported() const { return k_ - 1; }
-  double max_error = 0;
-
- private:
-  double dt_;
-  long k_ = 1;
-};
-
 std::shared_ptr<Integrator> make_integrator(const std::string& name,
                                             const std::map<std::string, double>& values) {
   ParamSet p = default_params(test::registry().find(PluginKind::Integrator, name).params);
@@ -148,26 +121,13 @@ std::shared_ptr<Integrator> make_integrator(const std::string& name,
   return test::registry().create_as<Integrator>(PluginKind::Integrator, name, p);
 }
 
-std::shared_ptr<Integrator> make_integrator(const std::string& name,
-                                            const std::map<std::string, double>& values);
-
-/// y' = −50 (y − sin t) + cos t: stiff, and time-dependent (the exact
-/// solution is y = sin t + (y0 − 0) e^(−50 t)).
-class Forced final : public OdeProblem {
- public:
-  void derivative(double t, const Eigen::VectorXd& y, Eigen::VectorXd& dy) override {
-    dy(0) = -50 * (y(0) - std::sin(t)) + std::cos(t);
-  }
-  Verdict after_step(double, Eigen::VectorXd&) override { return Verdict::Continue; }
-};
-
 TEST(IntegratorAccuracy, ImplicitMethodsFollowATimeDependentRightHandSide) {
   // Caught rodas' ∂f/∂t weight d4 with the wrong sign (as in Boost 1.74's
   // rosenbrock4): the error then stalled near 1e-6 whatever the tolerance.
   for (const char* name : {"rodas", "radau5"}) {
     auto error_at = [&](double rtol) {
       auto integ = make_integrator(name, {{"rtol", rtol}, {"atol", rtol}, {"dt_max", 1.0}});
-      Forced p;
+      testing::detail::Forced p;
       Eigen::VectorXd y(1);
       y << 1;
       double t = 0;
@@ -181,12 +141,36 @@ TEST(IntegratorAccuracy, ImplicitMethodsFollowATimeDependentRightHandSide) {
   }
 }
 
+TEST(IntegratorKit, EveryInTreeIntegratorPassesTheTestKit) {
+  struct Case {
+    const char* name;
+    std::map<std::string, double> params;
+    double accuracy;
+  };
+  const Case cases[] = {{"euler", {{"dt", 1e-5}}, 1e-4},
+                        {"rk4", {{"dt", 1e-3}}, 1e-9},
+                        {"dopri5", {{"rtol", 1e-8}, {"atol", 1e-10}}, 1e-6},
+                        {"rodas", {{"rtol", 1e-8}, {"atol", 1e-8}, {"dt_max", 1.0}}, 1e-6},
+                        {"radau5", {{"rtol", 1e-8}, {"atol", 1e-8}, {"dt_max", 1.0}}, 1e-6}};
+  for (const Case& c : cases) {
+    auto integ = make_integrator(c.name, c.params);
+    EXPECT_TRUE(testing::check_integrator(*integ, {c.accuracy})) << c.name;
+  }
+}
+
+TEST(IntegratorKit, RejectsAnIntegratorLessAccurateThanClaimed) {
+  auto euler = make_integrator("euler", {{"dt", 1e-3}});  // error ~3e-3 over one period
+  const ::testing::AssertionResult r = testing::check_integrator(*euler, {1e-4});
+  EXPECT_FALSE(r);
+  EXPECT_NE(std::string(r.message()).find("oscillator"), std::string::npos) << r.message();
+}
+
 TEST(DenseOutput, ImplicitMethodsInterpolateBetweenLongStepsToTheirTolerance) {
   for (const char* name : {"rodas", "radau5"}) {
     for (double rtol : {1e-5, 1e-8}) {
       auto integ = make_integrator(name, {{"rtol", rtol}, {"atol", rtol}, {"dt_max", 1.0}});
-      Oscillator p;
-      Grid grid(1e-3);
+      testing::detail::Oscillator p;
+      testing::detail::CosineGrid grid(2 * M_PI);
       Eigen::VectorXd y(2);
       y << 1, 0;
       double t = 0;
