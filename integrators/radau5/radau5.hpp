@@ -21,8 +21,9 @@
 // factorizations, is kept while the controller proposes between
 // `keep_step_min` and `keep_step_max` times it (default [1, 3]; RADAU5's
 // [1, 1.2] refactorized 589 times instead of 171, and the extra steps cost
-// less than the factorizations). Both keep the method's order: they change
-// only how fast the Newton iteration converges.
+// less than the factorizations). Neither changes the solution the Newton
+// iteration converges to (the collocation solution), only how fast it gets
+// there and the (γ/h − J)⁻¹ filter of the error estimate.
 //
 // Error. err = (γ/h − J)⁻¹ (f(t, y) + (e₁Z₁ + e₂Z₂ + e₃Z₃)/h) with
 // e = (−(13 + 7√6)/3, (−13 + 7√6)/3, −1/3) (Eq. (8.20)), in the RMS norm
