@@ -104,12 +104,17 @@ class LinearlyImplicit : public Integrator {
     lu_h_ = h;
   }
 
+  /// The scaled max-norm of err_; 1e10 (reject) if anything in the trial is
+  /// not finite (std::max would silently drop a NaN).
   double error_norm(const Eigen::VectorXd& y) const {
     double e = 0;
-    for (Eigen::Index i = 0; i < y.size(); ++i)
-      e = std::max(
-          e, std::abs(err_(i)) / (atol_ + rtol_ * std::max(std::abs(y(i)), std::abs(ynew_(i)))));
-    return std::isfinite(e) ? e : 1e10;
+    for (Eigen::Index i = 0; i < y.size(); ++i) {
+      const double ei =
+          std::abs(err_(i)) / (atol_ + rtol_ * std::max(std::abs(y(i)), std::abs(ynew_(i))));
+      if (!std::isfinite(ei) || !std::isfinite(ynew_(i))) return 1e10;
+      e = std::max(e, ei);
+    }
+    return e;
   }
 
   /// Reports the output times in (t0, t1] from the Hermite interpolant.

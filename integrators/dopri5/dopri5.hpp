@@ -5,7 +5,8 @@
 // The step size follows a PI controller (Gustafsson; Hairer & Wanner, Solving
 // ODEs II, IV.2, as in Hairer's DOPRI5 code): h ← h · 0.9 · err^(−α) · err_prev^β
 // with α = 0.2 − 0.75 β, β = 0.04, the factor in [0.2, 10], and no growth
-// right after a rejection. On this model the step is limited by stability
+// right after a rejection; a trial step whose state or derivative is not
+// finite is rejected (h ← h/4). On this model the step is limited by stability
 // (a mode near 1e4 1/s); the integral controller alone oscillates across the
 // stability boundary and rejects about one step in four, the PI controller
 // damps that.
@@ -68,7 +69,7 @@ class Dopri5 final : public Integrator {
 
   double dt_max_, dt_min_, dt_;
   Controlled controlled_;
-  Vector dydt_;
+  Vector dydt_, y_save_, dydt_save_;
   bool have_derivative_ = false;
 };
 

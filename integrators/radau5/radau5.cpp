@@ -199,6 +199,7 @@ Integrator::Outcome Radau5::run(OdeProblem& p, double& t, Eigen::VectorXd& y, do
     f_valid_ = true;
     jac_valid_ = have_poly_ = false;
     first_ = true;
+    faccon_ = 1;
   }
   scal_ = atol_ + rtol_ * y.array().abs();
   const Eigen::Vector3d& c = tab_.c;

@@ -73,7 +73,11 @@ class Radau5 final : public Integrator {
                            OutputGrid& out) override {
     return run(p, t, y, t_end, &out);
   }
-  void do_restart() override { f_valid_ = jac_valid_ = have_poly_ = false; }
+  /// A discontinuity: forget f, J, the polynomial and the Newton history.
+  void do_restart() override {
+    f_valid_ = jac_valid_ = have_poly_ = false;
+    faccon_ = 1;
+  }
 
   Outcome run(OdeProblem& p, double& t, Eigen::VectorXd& y, double t_end, OutputGrid* out);
   void resize(Eigen::Index n);

@@ -146,15 +146,16 @@ TEST(IntegratorKit, EveryInTreeIntegratorPassesTheTestKit) {
     const char* name;
     std::map<std::string, double> params;
     double accuracy;
+    bool adaptive;
   };
-  const Case cases[] = {{"euler", {{"dt", 1e-5}}, 1e-4},
-                        {"rk4", {{"dt", 1e-3}}, 1e-9},
-                        {"dopri5", {{"rtol", 1e-8}, {"atol", 1e-10}}, 1e-6},
-                        {"rodas", {{"rtol", 1e-8}, {"atol", 1e-8}, {"dt_max", 1.0}}, 1e-6},
-                        {"radau5", {{"rtol", 1e-8}, {"atol", 1e-8}, {"dt_max", 1.0}}, 1e-6}};
+  const Case cases[] = {{"euler", {{"dt", 1e-5}}, 1e-4, false},
+                        {"rk4", {{"dt", 1e-3}}, 1e-9, false},
+                        {"dopri5", {{"rtol", 1e-8}, {"atol", 1e-10}}, 1e-6, true},
+                        {"rodas", {{"rtol", 1e-8}, {"atol", 1e-8}, {"dt_max", 1.0}}, 1e-6, true},
+                        {"radau5", {{"rtol", 1e-8}, {"atol", 1e-8}, {"dt_max", 1.0}}, 1e-6, true}};
   for (const Case& c : cases) {
     auto integ = make_integrator(c.name, c.params);
-    EXPECT_TRUE(testing::check_integrator(*integ, {c.accuracy})) << c.name;
+    EXPECT_TRUE(testing::check_integrator(*integ, {c.accuracy, c.adaptive})) << c.name;
   }
 }
 

@@ -17,7 +17,10 @@
 //     10 s (solution sin t + e^(−50 t)): the final state within `accuracy`
 //     (an implicit method that mistreats ∂f/∂t fails here);
 //   - after_step(): an integrator must call it after every accepted step and
-//     stop when it says Stop (Outcome::Stopped, no further step).
+//     stop when it says Stop (Outcome::Stopped, no further step);
+//   - (adaptive methods) a right-hand side that turns NaN past y = 0.5 of
+//     y' = 1: no step reaching into it is accepted (after_step() never sees a
+//     non-finite state) and the advance fails instead of going on.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -33,6 +36,7 @@ namespace torsim::testing {
 
 struct IntegratorCheckOptions {
   double accuracy = 1e-5;  ///< error allowed on the reference problems, as configured
+  bool adaptive = true;    ///< has error control (then must reject non-finite trial steps)
 };
 
 namespace detail {
@@ -69,6 +73,19 @@ class Stopper final : public OdeProblem {
   }
   int calls = 0;
   double stopped_at = -1;
+};
+
+/// y' = 1, but NaN once y > 0.5; records whether after_step() saw a non-finite y.
+class NanBeyondHalf final : public OdeProblem {
+ public:
+  void derivative(double, const Eigen::VectorXd& y, Eigen::VectorXd& dy) override {
+    dy(0) = y(0) > 0.5 ? std::numeric_limits<double>::quiet_NaN() : 1.0;
+  }
+  Verdict after_step(double, Eigen::VectorXd& y) override {
+    if (!y.allFinite()) saw_nan = true;
+    return Verdict::Continue;
+  }
+  bool saw_nan = false;
 };
 
 /// The 1 ms grid up to t_end, comparing each reported state with cos t.
@@ -140,6 +157,18 @@ inline ::testing::AssertionResult check_integrator(Integrator& integ,
     if (p.calls == 0 || t != p.stopped_at)
       return ::testing::AssertionFailure()
              << "stopped at t = " << t << ", after_step() said Stop at " << p.stopped_at;
+  }
+  if (o.adaptive) {
+    integ.restart();
+    detail::NanBeyondHalf p;
+    Eigen::VectorXd y(1);
+    y << 0;
+    double t = 0;
+    const Integrator::Outcome out = integ.advance(p, t, y, 1.0);
+    if (p.saw_nan || !y.allFinite())
+      return ::testing::AssertionFailure() << "accepted a step with a non-finite state";
+    if (out == Integrator::Outcome::Reached)
+      return ::testing::AssertionFailure() << "reached t_end through a NaN right-hand side";
   }
   return ::testing::AssertionSuccess();
 }
