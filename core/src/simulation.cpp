@@ -53,6 +53,7 @@ double equilibrium_penetration(const NormalModel& m, double r, double f) {
 
 class HandProblem final : public OdeProblem {
  public:
+  static constexpr double kBlowUp = 1e6;
   explicit HandProblem(Simulation& sim) : sim_(sim), hand_(*sim.hand) {}
   void derivative(double t, const Eigen::VectorXd& y, Eigen::VectorXd& dy) override {
     if (ramping) hand_.set_setpoint(setpoint_at(sim_, t, n_active));
@@ -66,6 +67,17 @@ class HandProblem final : public OdeProblem {
     }
     if (!y.allFinite()) {
       stop(RunStatus::Diverged, t, "the state became non-finite");
+      return Verdict::Stop;
+    }
+    // No physical quantity of the hand comes near 1e6 in SI units (m, rad,
+    // m/s, rad/s, J): a state that does has blown up numerically, and would
+    // otherwise be reported as a lost contact at an absurd penetration.
+    Eigen::Index big = 0;
+    if (const double m = y.cwiseAbs().maxCoeff(&big); m > kBlowUp) {
+      std::ostringstream msg;
+      msg << "the state blew up: |y[" << big << "]| = " << m << " > " << kBlowUp
+          << " (numerical instability: a smaller step or an implicit integrator)";
+      stop(RunStatus::Diverged, t, msg.str());
       return Verdict::Stop;
     }
     std::array<ContactGeometry, 2> g;

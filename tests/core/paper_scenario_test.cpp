@@ -105,5 +105,31 @@ TEST(ContactLoss, ReleasingTheGraspLetsTheCubeFallAndIsRecorded) {
   EXPECT_GT(r.time.back(), r.status_time - 2 * sim.config.output_dt);
 }
 
+TEST(Divergence, AnUnstableStepIsRecordedAsDivergedWithTimeAndReason) {
+  // RK4 at dt = 2e-3, ten times its stability limit on this model.
+  Simulation sim = test::simulation("configs/paper.yaml",
+                                    {"integrator={plugin: rk4, params: {dt: 2e-3}}", "t_end=1.0"});
+  const RunResult r = run_simulation(sim);
+  EXPECT_EQ(r.status, RunStatus::Diverged) << r.status_message;
+  EXPECT_GT(r.status_time, 0);
+  EXPECT_LT(r.status_time, 0.1);
+  EXPECT_NE(r.status_message.find("blew up"), std::string::npos) << r.status_message;
+  EXPECT_LE(r.time.back(), r.status_time);  // the samples up to it are kept
+}
+
+TEST(Divergence, AStepSizeBelowDtMinAndTheStepBudgetAreRecordedAsDiverged) {
+  Simulation a = test::simulation(
+      "configs/paper.yaml",
+      {"integrator={plugin: dopri5, params: {dt_initial: 1e-3, dt_min: 1e-3}}", "t_end=1.0"});
+  const RunResult ra = run_simulation(a);
+  EXPECT_EQ(ra.status, RunStatus::Diverged);
+  EXPECT_NE(ra.status_message.find("fell below dt_min"), std::string::npos) << ra.status_message;
+  Simulation b = test::simulation("configs/paper.yaml", {"max_steps=100", "t_end=1.0"});
+  const RunResult rb = run_simulation(b);
+  EXPECT_EQ(rb.status, RunStatus::Diverged);
+  EXPECT_NE(rb.status_message.find("max_steps = 100"), std::string::npos) << rb.status_message;
+  EXPECT_GT(rb.status_time, 0);
+}
+
 }  // namespace
 }  // namespace torsim
