@@ -158,7 +158,7 @@ bool Radau5::newton(OdeProblem& p, double t, const Eigen::VectorXd& y, double h,
       const double g3 = Ti(2, 0) * F_[0](i) + Ti(2, 1) * F_[1](i) + Ti(2, 2) * F_[2](i);
       c2_(i) = std::complex<double>(g2, g3) - muh * std::complex<double>(W_[1](i), W_[2](i));
     }
-    c2_ = lu2_.solve(c2_);
+    lu2_.solve(c2_);
     ++newt_;
     double dyno = 0;
     for (Eigen::Index i = 0; i < n_; ++i) {

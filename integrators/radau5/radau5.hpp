@@ -45,6 +45,7 @@
 #include <complex>
 #include <vector>
 
+#include "complex_lu.hpp"
 #include "torsim/integrator.hpp"
 #include "torsim/params.hpp"
 
@@ -99,7 +100,7 @@ class Radau5 final : public Integrator {
   Eigen::MatrixXd J_, E1_;
   Eigen::MatrixXcd E2_;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu1_;
-  Eigen::PartialPivLU<Eigen::MatrixXcd> lu2_;
+  ComplexLU lu2_;
   std::array<Eigen::VectorXd, 3> Z_, W_, F_, Zold_;
   Eigen::VectorXd f0_, fx_, tmp_, scal_, cont_, ynew_, yold_, fy_;
   Eigen::VectorXcd c2_;
