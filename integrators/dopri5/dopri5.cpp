@@ -30,17 +30,7 @@ Integrator::Outcome Dopri5::do_advance(OdeProblem& p, double& t, Vector& y, doub
     bool last = false;
     const double h = trial_step(t, t_end, dt_, dt_max_, last);
     double t_try = t, h_try = h;
-    y_save_ = y;
-    dydt_save_ = dydt_;
-    odeint::controlled_step_result res = controlled_.try_step(sys, y, dydt_, t_try, h_try);
-    if (res == odeint::success && !(y.allFinite() && dydt_.allFinite())) {
-      // Odeint's max-norm drops a NaN error: a non-finite trial is a rejection here.
-      y = y_save_;
-      dydt_ = dydt_save_;
-      h_try = 0.25 * h;
-      res = odeint::fail;
-    }
-    if (res == odeint::success) {
+    if (controlled_.try_step(sys, y, dydt_, t_try, h_try) == odeint::success) {
       note_step(h);
       t = last ? t_end : t_try;
       // Odeint proposes the next step; a step shortened to land on t_end keeps the old one.

@@ -5,8 +5,8 @@
 // The step size follows a PI controller (Gustafsson; Hairer & Wanner, Solving
 // ODEs II, IV.2, as in Hairer's DOPRI5 code): h ← h · 0.9 · err^(−α) · err_prev^β
 // with α = 0.2 − 0.75 β, β = 0.04, the factor in [0.2, 10], and no growth
-// right after a rejection; a trial step whose state or derivative is not
-// finite is rejected (h ← h/4). On this model the step is limited by stability
+// right after a rejection; a trial step with a non-finite error estimate is
+// rejected (the Checker below). On this model the step is limited by stability
 // (a mode near 1e4 1/s); the integral controller alone oscillates across the
 // stability boundary and rejects about one step in four, the PI controller
 // damps that.
@@ -58,10 +58,25 @@ class Dopri5 final : public Integrator {
     double previous_ = 1e-4;
     bool rejected_ = false;
   };
-  using Checker =
+  using BaseChecker =
       boost::numeric::odeint::default_error_checker<double,
                                                     boost::numeric::odeint::vector_space_algebra,
                                                     boost::numeric::odeint::default_operations>;
+  /// Odeint's error checker, except that a non-finite error estimate rejects
+  /// the step: its max-norm drops a NaN, which would accept it. Every stage
+  /// enters dopri5's estimate (the FSAL one too), so a finite estimate means a
+  /// finite new state and derivative.
+  class Checker : public BaseChecker {
+   public:
+    using BaseChecker::BaseChecker;
+    template <class State, class Deriv, class Err, class Time>
+    double error(algebra_type& a, const State& x_old, const Deriv& dxdt_old, Err& x_err,
+                 Time dt) const {
+      const bool finite = x_err.allFinite();
+      const double e = BaseChecker::error(a, x_old, dxdt_old, x_err, dt);
+      return finite && std::isfinite(e) ? e : 1e10;
+    }
+  };
   using Controlled = boost::numeric::odeint::controlled_runge_kutta<Stepper, Checker, PiAdjuster>;
 
   Outcome do_advance(OdeProblem& p, double& t, Vector& y, double t_end) override;
@@ -69,7 +84,7 @@ class Dopri5 final : public Integrator {
 
   double dt_max_, dt_min_, dt_;
   Controlled controlled_;
-  Vector dydt_, y_save_, dydt_save_;
+  Vector dydt_;
   bool have_derivative_ = false;
 };
 
