@@ -23,7 +23,15 @@ struct RunVariable {
 
 /// The variables of torsim-run/1 in file order, from the run's samples.
 std::vector<RunVariable> run_variables(const RunResult& r);
-/// The run's status time, integrator statistics and residuals, by name.
-std::map<std::string, double> run_numbers(const RunResult& r);
+/// One per-run number: a root attribute of torsim-run/1 (an integer there
+/// when `count`) and a variable along `run` in torsim-study/1.
+struct RunNumber {
+  const char* name;
+  double value;
+  bool count;
+};
+
+/// The run's status time, integrator statistics and residuals, in file order.
+std::vector<RunNumber> run_numbers(const RunResult& r);
 
 }  // namespace torsim

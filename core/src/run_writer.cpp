@@ -98,7 +98,6 @@ class Writer {
         g.createAttribute(key, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR));
     a.write(H5::PredType::NATIVE_DOUBLE, &value);
   }
-  void root_attr(const std::string& key, double value) { root_attr(key.c_str(), value); }
   void root_attr(const char* key, long value) {
     H5::Group g = file_.openGroup("/");
     const long long v = value;
@@ -287,18 +286,19 @@ std::vector<RunVariable> run_variables(const RunResult& r) {
   return out;
 }
 
-std::map<std::string, double> run_numbers(const RunResult& r) {
-  return {{"status_time", r.status_time},
-          {"integrator_steps", static_cast<double>(r.stats.steps)},
-          {"integrator_rejected", static_cast<double>(r.stats.rejected)},
-          {"integrator_evaluations", static_cast<double>(r.stats.evaluations)},
-          {"integrator_jacobians", static_cast<double>(r.stats.jacobians)},
-          {"integrator_factorizations", static_cast<double>(r.stats.factorizations)},
-          {"integrator_min_dt", r.stats.min_dt},
-          {"integrator_max_dt", r.stats.max_dt},
-          {"wall_time", r.wall_seconds},
-          {"max_constraint_residual", r.max_constraint_residual},
-          {"max_audit_residual", r.max_audit_residual}};
+std::vector<RunNumber> run_numbers(const RunResult& r) {
+  auto n = [](long v) { return static_cast<double>(v); };
+  return {{"status_time", r.status_time, false},
+          {"integrator_steps", n(r.stats.steps), true},
+          {"integrator_rejected", n(r.stats.rejected), true},
+          {"integrator_evaluations", n(r.stats.evaluations), true},
+          {"integrator_jacobians", n(r.stats.jacobians), true},
+          {"integrator_factorizations", n(r.stats.factorizations), true},
+          {"integrator_min_dt", r.stats.min_dt, false},
+          {"integrator_max_dt", r.stats.max_dt, false},
+          {"wall_time", r.wall_seconds, false},
+          {"max_constraint_residual", r.max_constraint_residual, false},
+          {"max_audit_residual", r.max_audit_residual, false}};
 }
 
 void write_run_file(const std::string& path, const RunResult& r, const RunMetadata& meta) {
@@ -320,18 +320,13 @@ void write_run_file(const std::string& path, const RunResult& r, const RunMetada
     w.root_attr("plugins", plugins_json(meta.plugins));
     w.root_attr("status", std::string(to_string(r.status)));
     w.root_attr("status_flags", std::string("ok, contact_lost, diverged, failed"));
-    w.root_attr("status_time", r.status_time);
     w.root_attr("status_message", r.status_message);
-    w.root_attr("integrator_steps", r.stats.steps);
-    w.root_attr("integrator_rejected", r.stats.rejected);
-    w.root_attr("integrator_evaluations", r.stats.evaluations);
-    w.root_attr("integrator_jacobians", r.stats.jacobians);
-    w.root_attr("integrator_factorizations", r.stats.factorizations);
-    w.root_attr("integrator_min_dt", r.stats.min_dt);
-    w.root_attr("integrator_max_dt", r.stats.max_dt);
-    w.root_attr("wall_time", r.wall_seconds);
-    w.root_attr("max_constraint_residual", r.max_constraint_residual);
-    w.root_attr("max_audit_residual", r.max_audit_residual);
+    for (const RunNumber& n : run_numbers(r)) {
+      if (n.count)
+        w.root_attr(n.name, static_cast<long>(n.value));
+      else
+        w.root_attr(n.name, n.value);
+    }
     if (!meta.extra_numbers.empty() || !meta.extra_strings.empty())
       w.root_attr("extra", encode_extra(meta.extra_numbers, meta.extra_strings));
     w.flush();

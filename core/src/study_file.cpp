@@ -188,7 +188,7 @@ Record make_record(long index, const RunResult& r, std::map<std::string, double>
   rec.index = index;
   rec.n_time = r.samples.size();
   rec.vars = run_variables(r);
-  rec.numbers = run_numbers(r);
+  for (const RunNumber& n : run_numbers(r)) rec.numbers[n.name] = n.value;
   for (auto& [k, v] : extra) rec.numbers[k] = v;
   rec.strings = std::move(strings);
   rec.strings["status"] = to_string(r.status);
