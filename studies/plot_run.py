@@ -16,6 +16,17 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
+def finish(fig, ax, title, path):
+    """Grid and legend on every panel, the title on the first, saved and closed."""
+    for x in ax:
+        x.grid(alpha=0.3)
+        x.legend(loc="best", fontsize=8, ncol=2)
+    ax[0].set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("run")
@@ -50,13 +61,7 @@ def main():
         ax[2].plot(t, q3d[:, i], "--", label=f"$q_{{{i + 1}3d}}$")
     ax[2].set_ylabel("torsion angle [rad]")
     ax[2].set_xlabel("time [s]")
-    for x in ax:
-        x.grid(alpha=0.3)
-        x.legend(loc="best", fontsize=8, ncol=2)
-    ax[0].set_title("Fig. 4 analogue: " + title)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, f"{stem}_fig4.png"), dpi=120)
-    plt.close(fig)
+    finish(fig, ax, "Fig. 4 analogue: " + title, os.path.join(out, f"{stem}_fig4.png"))
 
     fig, ax = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
     for i in range(2):
@@ -71,13 +76,7 @@ def main():
         ax[2].plot(t, K[:, i] * 1e3, label=f"$K_{{\\omega {i + 1}}}$")
     ax[2].set_ylabel("strain potential [mJ]")
     ax[2].set_xlabel("time [s]")
-    for x in ax:
-        x.grid(alpha=0.3)
-        x.legend(loc="best", fontsize=8, ncol=2)
-    ax[0].set_title("Fig. 5 analogue: " + title)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, f"{stem}_fig5.png"), dpi=120)
-    plt.close(fig)
+    finish(fig, ax, "Fig. 5 analogue: " + title, os.path.join(out, f"{stem}_fig5.png"))
     print(f"wrote {out}/{stem}_fig4.png and {stem}_fig5.png")
 
 

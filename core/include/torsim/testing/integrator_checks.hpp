@@ -107,6 +107,16 @@ class CosineGrid final : public OutputGrid {
   long n_, k_ = 1;
 };
 
+/// Restarts `integ` and advances the scalar problem p from y(0) = y0 to t_end.
+inline Integrator::Outcome advance_scalar(Integrator& integ, OdeProblem& p, double y0, double t_end,
+                                          double& t, Eigen::VectorXd& y) {
+  integ.restart();
+  y.resize(1);
+  y(0) = y0;
+  t = 0;
+  return integ.advance(p, t, y, t_end);
+}
+
 }  // namespace detail
 
 /// Runs the reference problems through `integ` (see the file comment).
@@ -134,37 +144,27 @@ inline ::testing::AssertionResult check_integrator(Integrator& integ,
       return ::testing::AssertionFailure()
              << "oscillator: error " << grid.max_error << " at the output times";
   }
+  Eigen::VectorXd y;
+  double t = 0;
   {
-    integ.restart();
     detail::Forced p;
-    Eigen::VectorXd y(1);
-    y << 1;
-    double t = 0;
-    if (integ.advance(p, t, y, 10.0) != Integrator::Outcome::Reached)
+    if (detail::advance_scalar(integ, p, 1, 10.0, t, y) != Integrator::Outcome::Reached)
       return ::testing::AssertionFailure() << "forced: did not reach t_end: " << integ.failure();
     const double e = std::abs(y(0) - std::sin(10.0) - std::exp(-500.0));
     if (!(e <= o.accuracy))
       return ::testing::AssertionFailure() << "forced (stiff, time-dependent): final error " << e;
   }
   {
-    integ.restart();
     detail::Stopper p;
-    Eigen::VectorXd y(1);
-    y << 0;
-    double t = 0;
-    if (integ.advance(p, t, y, 2.0) != Integrator::Outcome::Stopped)
+    if (detail::advance_scalar(integ, p, 0, 2.0, t, y) != Integrator::Outcome::Stopped)
       return ::testing::AssertionFailure() << "after_step() said Stop, the integrator went on";
     if (p.calls == 0 || t != p.stopped_at)
       return ::testing::AssertionFailure()
              << "stopped at t = " << t << ", after_step() said Stop at " << p.stopped_at;
   }
   if (o.adaptive) {
-    integ.restart();
     detail::NanBeyondHalf p;
-    Eigen::VectorXd y(1);
-    y << 0;
-    double t = 0;
-    const Integrator::Outcome out = integ.advance(p, t, y, 1.0);
+    const Integrator::Outcome out = detail::advance_scalar(integ, p, 0, 1.0, t, y);
     if (p.saw_nan || !y.allFinite())
       return ::testing::AssertionFailure() << "accepted a step with a non-finite state";
     if (out == Integrator::Outcome::Reached)
