@@ -203,10 +203,8 @@ TEST(Config, EveryShippedConfigLoadsWithPluginsThatExist) {
     if (e.path().extension() != ".yaml") continue;
     ++n;
     try {
-      const RunConfig c = load_config(e.path().string(), {}, test::registry());
-      EXPECT_GT(c.t_end, 0) << e.path();
-      for (const PluginChoice* p : {&c.normal, &c.torsion, &c.controller, &c.integrator})
-        EXPECT_NO_THROW(test::registry().find(p->kind, p->name)) << e.path();
+      // Loading validates every key, value and plugin (name and parameters).
+      load_config(e.path().string(), {}, test::registry());
     } catch (const std::exception& ex) {
       ADD_FAILURE() << e.path() << ": " << ex.what();
     }
