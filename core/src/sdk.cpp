@@ -32,24 +32,26 @@ void Integrator::note_step(double dt) {
   ++stats_.steps;
 }
 
-Integrator::Outcome Integrator::advance(OdeProblem& problem, double& t, Eigen::VectorXd& y,
-                                        double t_end) {
+namespace {
+void check_forward(double t, double t_end) {
   if (!(t_end >= t)) {
     std::ostringstream m;
     m << "integrator asked to go back in time, from t = " << t << " to " << t_end;
     throw Error(m.str());
   }
+}
+}  // namespace
+
+Integrator::Outcome Integrator::advance(OdeProblem& problem, double& t, Eigen::VectorXd& y,
+                                        double t_end) {
+  check_forward(t, t_end);
   if (t_end == t) return Outcome::Reached;
   return do_advance(problem, t, y, t_end);
 }
 
 Integrator::Outcome Integrator::advance(OdeProblem& problem, double& t, Eigen::VectorXd& y,
                                         double t_end, OutputGrid& out) {
-  if (!(t_end >= t)) {
-    std::ostringstream m;
-    m << "integrator asked to go back in time, from t = " << t << " to " << t_end;
-    throw Error(m.str());
-  }
+  check_forward(t, t_end);
   if (!(out.next() > t)) {
     std::ostringstream m;
     m << "output time " << out.next() << " is not after the current time t = " << t;

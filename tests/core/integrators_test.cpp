@@ -159,6 +159,18 @@ TEST(IntegratorKit, EveryInTreeIntegratorPassesTheTestKit) {
   }
 }
 
+TEST(IntegratorKit, AdvanceRefusesToGoBackInTimeOrToReportThePast) {
+  auto integ = make_integrator("radau5", {});
+  testing::detail::Oscillator p;
+  Eigen::VectorXd y(2);
+  y << 1, 0;
+  double t = 1;
+  EXPECT_THROW(integ->advance(p, t, y, 0.5), Error);
+  testing::detail::CosineGrid grid(2.0);  // its first time, 1 ms, is behind t = 1
+  EXPECT_THROW(integ->advance(p, t, y, 2.0, grid), Error);
+  EXPECT_EQ(t, 1);
+}
+
 TEST(IntegratorKit, RejectsAnIntegratorLessAccurateThanClaimed) {
   auto euler = make_integrator("euler", {{"dt", 1e-3}});  // error ~3e-3 over one period
   const ::testing::AssertionResult r = testing::check_integrator(*euler, {1e-4});
