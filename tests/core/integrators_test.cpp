@@ -159,7 +159,7 @@ TEST(IntegratorKit, EveryInTreeIntegratorPassesTheTestKit) {
   }
 }
 
-TEST(IntegratorKit, AdvanceRefusesToGoBackInTimeOrToReportThePast) {
+TEST(IntegratorInterface, AdvanceRefusesToGoBackInTimeOrToReportThePast) {
   auto integ = make_integrator("radau5", {});
   testing::detail::Oscillator p;
   Eigen::VectorXd y(2);
