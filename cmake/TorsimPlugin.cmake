@@ -1,4 +1,4 @@
-# torsim_add_plugin(NAME KIND <normal|torsion|controller|integrator> SOURCES ...
+# torsim_add_plugin(NAME KIND <normal|torsion|tangential|controller|integrator> SOURCES ...
 #                   [OUTPUT_DIRECTORY dir] [NO_INSTALL])
 #
 # Builds a torsim plugin: a shared object named torsim-plugin-<kind>-<name>.so
@@ -7,7 +7,7 @@
 # <libdir>/torsim/plugins. The in-tree plugins use this very function.
 function(torsim_add_plugin NAME)
   cmake_parse_arguments(ARG "NO_INSTALL" "KIND;OUTPUT_DIRECTORY" "SOURCES" ${ARGN})
-  set(kinds normal torsion controller integrator)
+  set(kinds normal torsion tangential controller integrator)
   if(NOT ARG_KIND IN_LIST kinds)
     message(FATAL_ERROR "torsim_add_plugin(${NAME}): KIND must be one of ${kinds}")
   endif()

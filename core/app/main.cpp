@@ -36,7 +36,7 @@ const char* kUsage =
 
 std::vector<LoadedPlugin> loaded(const RunConfig& c, const Registry& reg) {
   std::vector<LoadedPlugin> v;
-  for (const PluginChoice* p : {&c.normal, &c.torsion, &c.controller, &c.integrator}) {
+  for (const PluginChoice* p : {&c.normal, &c.torsion, &c.tangential, &c.controller, &c.integrator}) {
     const PluginInfo& i = reg.find(p->kind, p->name);
     v.push_back({i.name, to_string(i.kind), i.version, i.file});
   }
@@ -151,7 +151,7 @@ int cmd_plugins(const std::vector<std::string>& args) {
   std::string kind;
   opts.add_options()("help,h", "show this help")(
       "kind", po::value(&kind),
-      "only plugins of this kind: normal, torsion, controller, integrator")(
+      "only plugins of this kind: normal, torsion, tangential, controller, integrator")(
       "json", "machine-readable output");
   po::variables_map vm;
   po::store(po::command_line_parser(args).options(opts).run(), vm);
@@ -160,10 +160,10 @@ int cmd_plugins(const std::vector<std::string>& args) {
     std::cout << opts;
     return 0;
   }
-  if (!kind.empty() && kind != "normal" && kind != "torsion" && kind != "controller" &&
-      kind != "integrator") {
+  if (!kind.empty() && kind != "normal" && kind != "torsion" && kind != "tangential" &&
+      kind != "controller" && kind != "integrator") {
     std::cerr << "torsim plugins: unknown kind '" << kind
-              << "' (normal, torsion, controller, integrator)\n";
+              << "' (normal, torsion, tangential, controller, integrator)\n";
     return 2;
   }
   const Registry reg;

@@ -11,6 +11,7 @@
 
 #include "torsim/error.hpp"
 #include "torsim/registry.hpp"
+#include "torsim/simulation.hpp"
 #include "yaml_reader.hpp"
 
 namespace torsim {
@@ -94,6 +95,20 @@ PluginChoice read_plugin(MapReader& parent, const std::string& key, PluginKind k
   }
   m.finish();
   return c;
+}
+
+/// A slipping tangential model with a torsion model that is itself a patch
+/// friction law is an error at contact.tangential.plugin.
+void check_combination(const RunConfig& c, const Registry& reg, const MapReader& tangential) {
+  const auto tan = reg.create_as<TangentialModel>(PluginKind::Tangential, c.tangential.name,
+                                                  c.tangential.params);
+  const auto tor =
+      reg.create_as<TorsionModel>(PluginKind::Torsion, c.torsion.name, c.torsion.params);
+  try {
+    check_slip_coupling(*tan, c.tangential.name, *tor, c.torsion.name);
+  } catch (const Error& e) {
+    tangential.fail_key("plugin", e.what());
+  }
 }
 
 void apply_override(YAML::Node& root, const Override& o) {
@@ -270,6 +285,21 @@ RunConfig build(const YAML::Node& root, const std::string& name, const Registry&
     MapReader k = top.map("contact");
     c.normal = read_plugin(k, "normal", PluginKind::Normal, "lumped-quadratic", reg);
     c.torsion = read_plugin(k, "torsion", PluginKind::Torsion, "paper", reg);
+    const bool tangential_given = k.has("tangential");
+    c.tangential = read_plugin(k, "tangential", PluginKind::Tangential, "rolling", reg);
+    if (tangential_given)
+      check_combination(c, reg, MapReader(k.node()["tangential"], k.full("tangential"), src));
+    {
+      MapReader f = k.map("friction");
+      if (const YAML::Node* mu = f.take("mu")) {
+        const double v = f.to_real(*mu, "mu");
+        if (!(v > 0) || v > 1e6) f.fail(*mu, "mu: the friction coefficient must be in (0, 1e6]");
+        c.hand.friction_mu = v;
+      }
+      c.friction_patch = f.word("patch", c.friction_patch, {"hertz", "uniform"});
+      c.hand.friction_c = c.friction_patch == "hertz" ? 3 * 3.14159265358979323846 / 16 : 2.0 / 3.0;
+      f.finish();
+    }
     c.hand.gamma = k.real("stabilization", c.hand.gamma, 0, 1e9);
     k.finish();
   }
@@ -450,6 +480,10 @@ std::string to_yaml(const RunConfig& c) {
   e << YAML::Key << "contact" << YAML::Value << YAML::BeginMap;
   emit_plugin(e, "normal", c.normal);
   emit_plugin(e, "torsion", c.torsion);
+  emit_plugin(e, "tangential", c.tangential);
+  e << YAML::Key << "friction" << YAML::Value << YAML::BeginMap << YAML::Key << "mu"
+    << YAML::Value << c.hand.friction_mu << YAML::Key << "patch" << YAML::Value
+    << c.friction_patch << YAML::EndMap;
   e << YAML::Key << "stabilization" << YAML::Value << c.hand.gamma << YAML::EndMap;
   emit_plugin(e, "controller", c.controller);
   emit_plugin(e, "integrator", c.integrator);

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
 
 #include "torsim/error.hpp"
 
@@ -74,14 +75,18 @@ double virtual_attitude(const Vec3& tip1, const Vec3& tip2) {
 
 HandSystem::HandSystem(const HandParams& p, std::shared_ptr<const NormalModel> normal,
                        std::shared_ptr<const TorsionModel> torsion,
+                       std::shared_ptr<const TangentialModel> tangential,
                        std::shared_ptr<const Controller> controller)
     : p_(p),
       inertia_(FingerInertia::from(p)),
       normal_(std::move(normal)),
       torsion_(std::move(torsion)),
+      tangential_(std::move(tangential)),
       controller_(std::move(controller)) {
+  rolling_ = tangential_->constraint();
   layout_.normal_size = normal_->state_size();
   layout_.torsion_size = torsion_->state_size();
+  layout_.tangential_size = rolling_ ? 0 : tangential_->state_size();
   int at = StateLayout::base;
   for (int i = 0; i < 2; ++i) {
     layout_.normal[i] = at;
@@ -90,6 +95,10 @@ HandSystem::HandSystem(const HandParams& p, std::shared_ptr<const NormalModel> n
   for (int i = 0; i < 2; ++i) {
     layout_.torsion[i] = at;
     at += layout_.torsion_size;
+  }
+  for (int i = 0; i < 2; ++i) {
+    layout_.tangential[i] = at;
+    at += layout_.tangential_size;
   }
   layout_.dissipated = at++;
   layout_.work = at++;
@@ -124,6 +133,41 @@ void HandSystem::initial_state(const std::array<Vec3, 2>& q, const Vec3& x,
     c.tangent_z = Rm.col(2);
     normal_->initial_state(c, StateOut(y.data() + layout_.normal[i], layout_.normal_size));
     torsion_->initial_state(c, StateOut(y.data() + layout_.torsion[i], layout_.torsion_size));
+  }
+}
+
+void HandSystem::initial_tangential_state(Eigen::VectorXd& y) const {
+  if (rolling_) return;
+  Sample s;
+  force_rolling_ = true;
+  try {
+    sample(y, s);
+  } catch (...) {
+    force_rolling_ = false;
+    throw;
+  }
+  force_rolling_ = false;
+  std::array<ContactGeometry, 2> g;
+  contacts(y, g);
+  const Eigen::Quaterniond u(y(StateLayout::quat), y(StateLayout::quat + 1),
+                             y(StateLayout::quat + 2), y(StateLayout::quat + 3));
+  const Mat3 Rm = u.normalized().toRotationMatrix();
+  for (int i = 0; i < 2; ++i) {
+    ContactState c;
+    c.finger = i;
+    c.radius = p_.tip_radius;
+    c.penetration = c.penetration0 = g[i].penetration;
+    c.normal_force = s.normal_force[i];
+    c.J_omega = c.J_omega0 = Jw0_[i];
+    c.normal = Rm.col(0);
+    c.tangent_y = Rm.col(1);
+    c.tangent_z = Rm.col(2);
+    c.mu = p_.friction_mu;
+    c.patch_c = p_.friction_c;
+    c.patch_radius = ContactState::contact_radius(c.radius, c.penetration);
+    c.initial_force = s.lambda.segment<2>(2 * i);
+    tangential_->initial_state(
+        c, StateOut(y.data() + layout_.tangential[i], layout_.tangential_size));
   }
 }
 
@@ -167,9 +211,9 @@ double HandSystem::energy(const Eigen::VectorXd& y) const {
 }
 
 void HandSystem::set_model_names(const std::string& normal, const std::string& torsion,
-                                 const std::string& controller) {
+                                 const std::string& controller, const std::string& tangential) {
   names_ = {"normal plugin '" + normal + "'", "torsion plugin '" + torsion + "'",
-            "controller plugin '" + controller + "'"};
+            "controller plugin '" + controller + "'", "tangential plugin '" + tangential + "'"};
 }
 
 void HandSystem::evaluate(const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample* s) const {
@@ -220,7 +264,9 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, S
   Q.segment<3>(9) -= w.cross(Iw);  // Eq. (13)
 
   double dissipation = cr.dissipation, contact_energy = 0;
-  std::array<double, 2> force{}, strain{};
+  std::array<double, 2> force{}, strain{}, spin_moment{}, spin_slip{};
+  std::array<Eigen::Vector2d, 2> tangential_force, slip;
+  const bool rolling = rolling_ || force_rolling_;
   for (int i = 0; i < 2; ++i) {
     ContactState c;
     c.finger = i;
@@ -253,6 +299,33 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, S
     dissipation += nr.dissipation + tr.dissipation;
     contact_energy += nr.energy + tr.energy;
     strain[i] = tr.energy;
+    spin_moment[i] = c.normal.dot(tr.object_torque);
+    if (rolling) {
+      if (s != nullptr) slip[i] = Eigen::Vector2d(g[i].row_y.dot(v), g[i].row_z.dot(v));
+      continue;
+    }
+    slip[i] = Eigen::Vector2d(g[i].row_y.dot(v), g[i].row_z.dot(v));
+    // A compliant tangential model: the patch in series with the strain.
+    c.normal_force = force[i];
+    c.mu = p_.friction_mu;
+    c.patch_c = p_.friction_c;
+    c.patch_radius = ContactState::contact_radius(c.radius, c.penetration);
+    c.slip_velocity = slip[i];
+    c.spin = c.normal.dot(w - fk[i].omega);
+    const TorsionModel::SpinStrain ss = torsion_->spin_strain(c, zt);
+    c.strain_moment = ss.moment;
+    c.strain_stiffness = ss.stiffness;
+    stage = 3;
+    const StateIn zs(y.data() + L.tangential[i], L.tangential_size);
+    const TangentialModel::Result gr =
+        tangential_->evaluate(c, zs, StateOut(dyp + L.tangential[i], L.tangential_size));
+    stage = 1;
+    torsion_->relieve(c, zt, gr.spin_slip, StateOut(dyp + L.torsion[i], L.torsion_size));
+    Q.noalias() -= gr.force(0) * g[i].row_y.transpose() + gr.force(1) * g[i].row_z.transpose();
+    dissipation += gr.dissipation;
+    contact_energy += gr.energy;
+    tangential_force[i] = gr.force;
+    spin_slip[i] = gr.spin_slip;
   }
 
   stage = -1;
@@ -270,12 +343,18 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, S
   for (int i = 0; i < 2; ++i) Minv.finger[i] = invert_finger_inertia(fk[i].H);
   Minv.inv_mass = 1.0 / p_.object_mass;
   Minv.rot = Mat3::Identity() / ibar;
-  const Eigen::Matrix<double, 12, 4> MiAt = Minv.apply<4>(A.transpose());
   const Vec12 MiQ = Minv.apply<1>(Q);
-  const Eigen::Matrix4d S = A.lazyProduct(MiAt);  // small: coefficient-based, not GEMM
   const Eigen::Vector4d Av = A * v;
-  const Eigen::Vector4d lambda = solve_spd4(S, A * MiQ + bias + p_.gamma * Av);
-  const Vec12 vdot = MiQ - MiAt * lambda;
+  Eigen::Vector4d lambda = Eigen::Vector4d::Zero();
+  Vec12 vdot;
+  if (rolling) {
+    const Eigen::Matrix<double, 12, 4> MiAt = Minv.apply<4>(A.transpose());
+    const Eigen::Matrix4d S = A.lazyProduct(MiAt);  // small: coefficient-based, not GEMM
+    lambda = solve_spd4(S, A * MiQ + bias + p_.gamma * Av);
+    vdot = MiQ - MiAt * lambda;
+  } else {
+    vdot = MiQ;  // the tangential forces are in Q
+  }
 
   d.segment<6>(L.q) = v.head<6>();
   d.segment<3>(L.x) = xd;
@@ -317,6 +396,25 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, S
   s->dissipation_rate = dissipation;
   s->constraint_residual = Av.norm();
   s->setpoint = setpoint_;
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::Vector2d F = rolling ? Eigen::Vector2d(lambda.segment<2>(2 * i)) : tangential_force[i];
+    const double f = force[i], a = ContactState::contact_radius(p_.tip_radius, g[i].penetration);
+    const double Ft = F.norm(), M = std::abs(spin_moment[i]);
+    s->tangential_force[i] = F;
+    s->slip_velocity[i] = slip[i];
+    s->spin_moment[i] = spin_moment[i];
+    s->spin_slip[i] = rolling ? 0.0 : spin_slip[i];
+    s->patch_radius[i] = a;
+    const double inf = std::numeric_limits<double>::infinity();
+    // Out of contact (f ≤ 0 or a = 0) the contact can carry nothing.
+    const double rt = f > 0 ? Ft / f : (Ft > 0 ? inf : 0.0);
+    const double rm = f > 0 && a > 0 ? M / (f * a) : (M > 0 ? inf : 0.0);
+    const double c = p_.friction_c, mu = p_.friction_mu;
+    s->tangential_ratio[i] = rt;
+    s->torsional_ratio[i] = rm;
+    s->mu_needed[i] = std::sqrt(rt * rt + (rm / c) * (rm / c));
+    s->utilization[i] = (rt / mu) * (rt / mu) + (rm / (c * mu)) * (rm / (c * mu));
+  }
 }
 
 }  // namespace torsim

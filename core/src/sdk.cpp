@@ -80,6 +80,8 @@ const char* to_string(PluginKind k) {
       return "controller";
     case PluginKind::Integrator:
       return "integrator";
+    case PluginKind::Tangential:
+      return "tangential";
   }
   return "?";
 }

@@ -127,6 +127,9 @@ Simulation build_simulation(const RunConfig& config, const Registry& registry) {
       registry.create_as<NormalModel>(PluginKind::Normal, config.normal.name, config.normal.params);
   s.torsion = registry.create_as<TorsionModel>(PluginKind::Torsion, config.torsion.name,
                                                config.torsion.params);
+  s.tangential = registry.create_as<TangentialModel>(
+      PluginKind::Tangential, config.tangential.name, config.tangential.params);
+  check_slip_coupling(*s.tangential, config.tangential.name, *s.torsion, config.torsion.name);
   s.controller = registry.create_as<Controller>(PluginKind::Controller, config.controller.name,
                                                 config.controller.params);
   s.integrator = registry.create_as<Integrator>(PluginKind::Integrator, config.integrator.name,
@@ -182,8 +185,9 @@ Simulation build_simulation(const RunConfig& config, const Registry& registry) {
     std::normal_distribution<double> n(0, config.initial_noise);
     for (int i = 0; i < 2; ++i) q[i](2) += n(gen);
   }
-  s.hand = std::make_unique<HandSystem>(p, s.normal, s.torsion, s.controller);
-  s.hand->set_model_names(config.normal.name, config.torsion.name, config.controller.name);
+  s.hand = std::make_unique<HandSystem>(p, s.normal, s.torsion, s.tangential, s.controller);
+  s.hand->set_model_names(config.normal.name, config.torsion.name, config.controller.name,
+                          config.tangential.name);
   s.hand->initial_state(q, config.object_position, Eigen::Quaterniond::Identity(), s.y0);
   FingerKinematics k[2];
   const FingerInertia in = FingerInertia::from(p);
@@ -192,7 +196,23 @@ Simulation build_simulation(const RunConfig& config, const Registry& registry) {
   s.initial_setpoint.attitude = virtual_attitude(k[0].tip, k[1].tip);
   s.initial_setpoint.torsion = {q[0](2), q[1](2)};
   s.initial_setpoint.grasp_force = config.grasp_force;
+  if (!s.hand->rolling()) {
+    s.hand->set_setpoint(setpoint_at(s, 0));
+    s.hand->initial_tangential_state(s.y0);
+  }
   return s;
+}
+
+void check_slip_coupling(const TangentialModel& tangential, const std::string& tangential_name,
+                         const TorsionModel& torsion, const std::string& torsion_name) {
+  if (tangential.constraint() ||
+      torsion.slip_coupling() != TorsionModel::SlipCoupling::PatchLaw)
+    return;
+  throw Error("tangential plugin '" + tangential_name +
+              "' lets the patch slip, and torsion plugin '" + torsion_name +
+              "' is itself a friction law of the patch: the two cannot be combined. With a "
+              "slipping tangential model use a strain torsion model (paper, paper-consistent, "
+              "spin-only) or none; or keep tangential 'rolling'");
 }
 
 Setpoint setpoint_at(const Simulation& sim, double t) {

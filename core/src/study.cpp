@@ -385,8 +385,8 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
       }
       f.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::vector<LoadedPlugin> plugins;
-      for (const PluginChoice* p : {&configs[k].normal, &configs[k].torsion, &configs[k].controller,
-                                    &configs[k].integrator})
+      for (const PluginChoice* p : {&configs[k].normal, &configs[k].torsion, &configs[k].tangential,
+                                    &configs[k].controller, &configs[k].integrator})
         plugins.push_back({p->name, to_string(p->kind), p->version, ""});
       std::map<std::string, double> extra = study_detail::metrics(result);
       extra["point"] = static_cast<double>(r.point);

@@ -162,6 +162,25 @@ std::map<std::string, double> metrics(const RunResult& r) {
                         : (i == 0 ? S.front().q[0](0) + S.front().q[0](1)
                                   : 3.14159265358979323846 - S.front().q[1](0) - S.front().q[1](1));
   }
+  // Friction demand (MODEL.md §8): the worst utilization, how long it was
+  // above 1 (the contact slips or would), the μ the run needs, the fastest slip.
+  for (int i = 0; i < 2; ++i) {
+    const std::string f = "_" + std::to_string(i + 1);
+    double smax = S.empty() ? kNaN : 0, mu = smax, slip = smax, above = smax;
+    for (std::size_t k = 0; k < S.size(); ++k) {
+      smax = std::max(smax, S[k].utilization[i]);
+      mu = std::max(mu, S[k].mu_needed[i]);
+      slip = std::max(slip, S[k].slip_velocity[i].norm());
+      if (k > 0)
+        above += (r.time[k] - r.time[k - 1]) *
+                 0.5 * ((S[k].utilization[i] > 1 ? 1 : 0) + (S[k - 1].utilization[i] > 1 ? 1 : 0));
+    }
+    m["utilization_max" + f] = smax;
+    m["time_above_limit" + f] = above;
+    m["mu_needed_max" + f] = mu;
+    m["slip_speed_max" + f] = slip;
+  }
+  m["mu_needed_max"] = std::max(m["mu_needed_max_1"], m["mu_needed_max_2"]);
   // Turns of the torsional joints (mean of both) and the strain per turn.
   std::vector<double> turns, strain, n1, n2;
   double tmax = 0;

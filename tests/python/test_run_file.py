@@ -50,7 +50,7 @@ def main():
     f = ds["normal_force"].sel(time=1.0, method="nearest")
     assert np.all(np.abs(f.values - 0.5) < 0.05), f.values
     plugins = json.loads(ds.attrs["plugins"])
-    assert {p["kind"] for p in plugins} == {"normal", "torsion", "controller", "integrator"}
+    assert {p["kind"] for p in plugins} == {"normal", "torsion", "tangential", "controller", "integrator"}
     assert "contact:" in ds.attrs["config_yaml"]
     ds.close()
 

@@ -10,6 +10,10 @@
 // A config may derive from another: a file holding only
 //   base: paper-ramps.yaml          # relative to this file
 //   set: {contact.torsion: {plugin: spin-only}, t_end: 4}
+//
+// contact.friction: {mu: 1.0, patch: hertz} sets the friction budget: the
+// friction demand every run reports (hand_system.hpp) and the limit surface
+// of a slipping tangential model (contact.tangential, default rolling).
 // is the base with those key paths set (applied like --set, in order).
 //
 // `--set key.path=value` overrides are applied to the YAML tree before
@@ -70,7 +74,8 @@ struct RunConfig {
   double grasp_force = 0.5;
   std::vector<ScheduleEntry> schedule;
   // models
-  PluginChoice normal, torsion, controller, integrator;
+  PluginChoice normal, torsion, tangential, controller, integrator;
+  std::string friction_patch = "hertz";  ///< contact.friction.patch: hertz (c = 3π/16) | uniform (2/3)
   double t_end = 10;
   double output_dt = 1e-3;
   long max_steps = 20'000'000;  ///< a run taking more integrator steps is stopped as diverged

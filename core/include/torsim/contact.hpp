@@ -3,6 +3,8 @@
 // the state; a model never reads the global state vector.
 #pragma once
 
+#include <cmath>
+
 #include "torsim/types.hpp"
 
 namespace torsim {
@@ -23,9 +25,32 @@ struct ContactState {
   Mat3 J_omega = Mat3::Zero();       ///< J_ωi(q_i(t)) [1]
   Mat3 J_omega0 = Mat3::Zero();      ///< J_ωi(q_i(0)) [1]
 
+  // The friction side of the contact (contact.friction; tangential models).
+  double mu = 1.0;  ///< friction coefficient μ of contact.friction [1]
+  /// c of the soft-finger limit surface (|F_t|/μf)² + (|M|/(c μ f a))² ≤ 1:
+  /// 3π/16 for a Hertzian pressure over the patch, 2/3 for a uniform one [1]
+  double patch_c = 3 * 3.14159265358979323846 / 16;
+  double patch_radius = 0;  ///< a = √(2 r Δr − Δr²), the radius of the area used for b_f, b_ω [m]
+  /// A_i v: the relative sliding velocity of the object's and the fingertip's
+  /// material points at the contact, along the Pfaffian rows (Y, Z) [m/s]
+  Eigen::Vector2d slip_velocity = Eigen::Vector2d::Zero();
+  double spin = 0;  ///< r_Xᵀ(ω − J_ωi q̇_i), the relative spin about the normal [rad/s]
+  /// The moment about r_X that the torsion model's elastic strain carries
+  /// through the patch, M_s = −∂E/∂φ for a patch slip φ [N·m] (TorsionModel::spin_strain)
+  double strain_moment = 0;
+  double strain_stiffness = 0;  ///< ∂M_s/∂(rotation of the object about r_X) ≥ 0 [N·m/rad]
+  /// Tangential force at the start (initial_state only): the rolling
+  /// constraint force λ_i that holds the object at t = 0 [N]
+  Eigen::Vector2d initial_force = Eigen::Vector2d::Zero();
+
   /// The contact area π(2 r Δr − Δr²) of a sphere of radius r cut at depth Δr [m²].
   static double area(double r, double dr) {
     return 3.14159265358979323846 * (2 * r * dr - dr * dr);
+  }
+  /// The radius √(2 r Δr − Δr²) of that area (0 out of contact) [m].
+  static double contact_radius(double r, double dr) {
+    const double a2 = 2 * r * dr - dr * dr;
+    return a2 > 0 ? std::sqrt(a2) : 0.0;
   }
 };
 

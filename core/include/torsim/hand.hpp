@@ -16,6 +16,10 @@ struct HandParams {
   double object_size = 0.048;                                ///< cube edge 2W [m]
   double gravity = 9.81;                                     ///< g [m/s²]
   double gamma = 1000;  ///< constraint stabilization rate γ [1/s]
+  /// contact.friction: μ and the limit-surface constant c (3π/16 Hertzian
+  /// pressure, 2/3 uniform) of (|F_t|/μf)² + (|M|/(c μ f a))² ≤ 1 (MODEL.md §8)
+  double friction_mu = 1.0;
+  double friction_c = 3 * 3.14159265358979323846 / 16;
 
   double half_width() const { return 0.5 * object_size; }
   /// Principal inertia of the cube, m a²/6 [kg·m²].

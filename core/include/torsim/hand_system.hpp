@@ -12,7 +12,19 @@
 // State vector (the integrator sees one flat vector; the core lays it out):
 //   [q_1 q_2 (6) | x (3) | quat (4) | q̇_1 q̇_2 (6) | ẋ (3) | ω (3) |
 //    normal-model states (per contact) | torsion-model states (per contact) |
-//    dissipated energy (1) | setpoint work (1)]
+//    tangential-model states (per contact) | dissipated energy (1) | setpoint work (1)]
+// With the `rolling` tangential model the Pfaffian rows are constraints
+// (λ solved as above); with a compliant one they measure the sliding
+// velocity v_slip,i = A_i v, the model's force enters F as −A_iᵀ F_t,i, and
+// its patch slip σ_i relieves the torsion model's strain (tangential_model.hpp).
+//
+// Friction demand (MODEL.md §8, reported for every model, never fed back):
+// with F_t,i the tangential force (λ_i for rolling), M_i = r_Xᵀτ_i the spin
+// moment of the torsion model's object torque, f_i the normal force and
+// a_i = √(2 r Δr_i − Δr_i²) the radius of the contact area of b_f and b_ω,
+//   tangential ratio |F_t,i|/f_i, torsional ratio |M_i|/(f_i a_i),
+//   utilization s_i = (|F_t,i|/μ f_i)² + (|M_i|/(c μ f_i a_i))²,
+//   μ needed √((|F_t,i|/f_i)² + (|M_i|/(c f_i a_i))²)   (s_i = 1 at that μ).
 // The last two entries integrate the total dissipation rate and the work the
 // moving setpoints do on the controller's potential, so the energy audit
 // E(t) + dissipated(t) − work(t) = E(0) can be checked from the state alone.
@@ -30,14 +42,15 @@
 #include "torsim/hand.hpp"
 #include "torsim/kinematics.hpp"
 #include "torsim/normal_model.hpp"
+#include "torsim/tangential_model.hpp"
 #include "torsim/torsion_model.hpp"
 
 namespace torsim {
 
 struct StateLayout {
   static constexpr int q = 0, x = 6, quat = 9, v = 13, qd = 13, xd = 19, w = 22, base = 25;
-  std::array<int, 2> normal{}, torsion{};  ///< offsets of each contact's model states
-  int normal_size = 0, torsion_size = 0;   ///< states per contact
+  std::array<int, 2> normal{}, torsion{}, tangential{};  ///< offsets of each contact's model states
+  int normal_size = 0, torsion_size = 0, tangential_size = 0;  ///< states per contact
   int dissipated = 0;                      ///< offset of the dissipation integral
   int work = 0;                            ///< offset of the setpoint-work integral
   int size = 0;
@@ -57,6 +70,11 @@ struct Sample {
   double dissipation_rate = 0;
   double constraint_residual = 0;  ///< ‖A v‖ [m/s]
   Setpoint setpoint;
+  // Friction demand (see the header comment) and the slip of the patch.
+  std::array<Eigen::Vector2d, 2> tangential_force;  ///< F_t,i along (Y, Z) [N] (λ_i for rolling)
+  std::array<Eigen::Vector2d, 2> slip_velocity;     ///< A_i v [m/s]
+  std::array<double, 2> spin_moment{}, patch_radius{}, spin_slip{};  ///< M_i [N·m], a_i [m], σ_i [rad/s]
+  std::array<double, 2> tangential_ratio{}, torsional_ratio{}, utilization{}, mu_needed{};
 };
 
 /// The generalized equations of motion, evaluated without allocation.
@@ -64,6 +82,7 @@ class TORSIM_API HandSystem final {
  public:
   HandSystem(const HandParams& p, std::shared_ptr<const NormalModel> normal,
              std::shared_ptr<const TorsionModel> torsion,
+             std::shared_ptr<const TangentialModel> tangential,
              std::shared_ptr<const Controller> controller);
 
   const StateLayout& layout() const { return layout_; }
@@ -74,10 +93,17 @@ class TORSIM_API HandSystem final {
   void initial_state(const std::array<Vec3, 2>& q, const Vec3& x, const Eigen::Quaterniond& R,
                      Eigen::VectorXd& y);
 
+  /// Sets the tangential model's states of y from the rolling force that
+  /// holds the object at y under the current setpoint (call after
+  /// initial_state() and set_setpoint(); nothing to do for `rolling`).
+  void initial_tangential_state(Eigen::VectorXd& y) const;
+  /// True when the tangential model is the rolling constraint.
+  bool rolling() const { return rolling_; }
+
   void set_setpoint(const Setpoint& sp) { setpoint_ = sp; }
   /// Names used when a model throws: "<kind> plugin '<name>' threw: ...".
   void set_model_names(const std::string& normal, const std::string& torsion,
-                       const std::string& controller);
+                       const std::string& controller, const std::string& tangential = "rolling");
   const Setpoint& setpoint() const { return setpoint_; }
 
   /// dy = f(y). No allocation.
@@ -101,7 +127,10 @@ class TORSIM_API HandSystem final {
   FingerInertia inertia_;
   std::shared_ptr<const NormalModel> normal_;
   std::shared_ptr<const TorsionModel> torsion_;
+  std::shared_ptr<const TangentialModel> tangential_;
   std::shared_ptr<const Controller> controller_;
+  bool rolling_ = true;
+  mutable bool force_rolling_ = false;  ///< initial_tangential_state(): solve λ as if rolling
   StateLayout layout_;
   std::array<Mat3, 2> Jw0_{Mat3::Zero(), Mat3::Zero()};
   std::array<double, 2> dr0_{0, 0};
@@ -109,7 +138,8 @@ class TORSIM_API HandSystem final {
   /// Derivative scratch for sample()/energy(): no allocation per output
   /// sample. A HandSystem belongs to one run on one thread.
   mutable Eigen::VectorXd scratch_;
-  std::array<std::string, 3> names_{"normal model", "torsion model", "controller"};
+  std::array<std::string, 4> names_{"normal model", "torsion model", "controller",
+                                    "tangential model"};
 };
 
 /// The virtual object position and attitude, Eq. (14).

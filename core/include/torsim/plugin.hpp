@@ -28,7 +28,7 @@
 
 #ifndef TORSIM_PLUGIN_API_VERSION
 /// The SDK API version a plugin is compiled against.
-#define TORSIM_PLUGIN_API_VERSION 2
+#define TORSIM_PLUGIN_API_VERSION 3
 #endif
 
 #define TORSIM_DETAIL_STR2(x) #x
@@ -41,10 +41,10 @@
 namespace torsim {
 
 /// The API version of this SDK: a plugin must be built against the same.
-inline constexpr std::uint32_t kApiVersion = 2;
+inline constexpr std::uint32_t kApiVersion = 3;
 inline constexpr std::uint32_t kHandshakeMagic = 0x4D495354;  // "TSIM"
 
-enum class PluginKind { Normal, Torsion, Controller, Integrator };
+enum class PluginKind { Normal, Torsion, Controller, Integrator, Tangential };
 TORSIM_API const char* to_string(PluginKind k);
 
 struct PluginManifest {

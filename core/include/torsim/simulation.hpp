@@ -30,6 +30,7 @@ struct Simulation {
   RunConfig config;
   std::shared_ptr<const NormalModel> normal;
   std::shared_ptr<const TorsionModel> torsion;
+  std::shared_ptr<const TangentialModel> tangential;
   std::shared_ptr<const Controller> controller;
   std::shared_ptr<Integrator> integrator;
   std::unique_ptr<HandSystem> hand;
@@ -40,6 +41,12 @@ struct Simulation {
 /// Creates the plugins named in the config and the initial state. Throws
 /// torsim::Error if the fingers cannot reach the requested placement.
 TORSIM_API Simulation build_simulation(const RunConfig& config, const Registry& registry);
+
+/// Throws torsim::Error if a slipping tangential model meets a torsion model
+/// that is itself a friction law of the patch (TorsionModel::SlipCoupling).
+TORSIM_API void check_slip_coupling(const TangentialModel& tangential,
+                                    const std::string& tangential_name,
+                                    const TorsionModel& torsion, const std::string& torsion_name);
 
 /// The setpoints in force at time t and their rates: schedule entries with
 /// t_e ≤ t applied in order, a ramp blending from the previous values over

@@ -14,6 +14,15 @@
 //   - do_state_size()/do_initial_state(): the states it needs (the paper's
 //     strain Ω_obj − Ω_qi is three of them); the core integrates them and
 //     hands the model its own slice; do_evaluate() writes their derivatives.
+//   - optionally, for a strain that a slipping patch relieves (a tangential
+//     model that is not `rolling`, tangential_model.hpp): do_slip_coupling()
+//     returning Strain, do_spin_strain() (the moment its strain carries
+//     about r_X and its stiffness) and do_relieve() (how a patch slip at
+//     rate σ about r_X changes its states). The patch and the strain are
+//     then in series: E(z) loses M_s σ, which the tangential model books as
+//     dissipation (checked by the test kit). A model that is itself a
+//     friction law of the patch says PatchLaw and cannot be combined with a
+//     slipping tangential model; one with no spin interaction says None.
 // How to check one: torsim/testing/model_checks.hpp.
 #pragma once
 
@@ -41,6 +50,22 @@ class TORSIM_API TorsionModel : public PluginObject {
     }
   };
 
+  /// How the model meets a slipping patch (see the header comment).
+  enum class SlipCoupling { PatchLaw, Strain, None };
+  struct SpinStrain {
+    double moment = 0;     ///< M_s = −∂E/∂φ [N·m]
+    double stiffness = 0;  ///< ∂M_s/∂θ_n ≥ 0 for a rotation θ_n of the object about r_X [N·m/rad]
+  };
+
+  SlipCoupling slip_coupling() const { return do_slip_coupling(); }
+  /// The elastic moment about r_X the strain carries. Must not allocate.
+  SpinStrain spin_strain(const ContactState& c, StateIn z) const { return do_spin_strain(c, z); }
+  /// Adds the effect of a patch slip at rate sigma [rad/s] about r_X (the
+  /// object turning relative to the patch) to zdot. Must not allocate.
+  void relieve(const ContactState& c, StateIn z, double sigma, StateOut zdot) const {
+    do_relieve(c, z, sigma, zdot);
+  }
+
   int state_size() const { return do_state_size(); }
   void initial_state(const ContactState& c, StateOut z) const { do_initial_state(c, z); }
   /// Must not allocate: it is called in the right-hand side.
@@ -52,6 +77,9 @@ class TORSIM_API TorsionModel : public PluginObject {
   virtual int do_state_size() const { return 0; }
   virtual void do_initial_state(const ContactState&, StateOut) const {}
   virtual Result do_evaluate(const ContactState& c, StateIn z, StateOut zdot) const = 0;
+  virtual SlipCoupling do_slip_coupling() const { return SlipCoupling::PatchLaw; }
+  virtual SpinStrain do_spin_strain(const ContactState&, StateIn) const { return {}; }
+  virtual void do_relieve(const ContactState&, StateIn, double, StateOut) const {}
 };
 
 }  // namespace torsim

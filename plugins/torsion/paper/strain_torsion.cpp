@@ -26,10 +26,28 @@ void StrainTorsion::do_initial_state(const ContactState&, StateOut z) const {
   for (double& v : z) v = 0;  // Ω_obj(0) = Ω_qi(0) = 0
 }
 
+double StrainTorsion::stiffness(const ContactState& c) const {
+  const double dr_k = follow_ ? c.penetration : c.penetration0;
+  return area_scaled_ ? k_omega_ * ContactState::area(c.radius, dr_k) : k_omega_;
+}
+
+TorsionModel::SpinStrain StrainTorsion::do_spin_strain(const ContactState& c, StateIn z) const {
+  const double k = stiffness(c);
+  const double s_n = coupling_ == Coupling::SpinOnly ? z[0] : c.normal.dot(Vec3(z[0], z[1], z[2]));
+  return {k * s_n, k};
+}
+
+void StrainTorsion::do_relieve(const ContactState& c, StateIn, double sigma, StateOut zdot) const {
+  if (coupling_ == Coupling::SpinOnly) {
+    zdot[0] -= sigma;
+    return;
+  }
+  for (int a = 0; a < 3; ++a) zdot[static_cast<std::size_t>(a)] -= sigma * c.normal(a);
+}
+
 TorsionModel::Result StrainTorsion::do_evaluate(const ContactState& c, StateIn z,
                                                 StateOut zdot) const {
-  const double dr_k = follow_ ? c.penetration : c.penetration0;
-  const double k = area_scaled_ ? k_omega_ * ContactState::area(c.radius, dr_k) : k_omega_;
+  const double k = stiffness(c);
   const double b = b_omega_ * ContactState::area(c.radius, c.penetration);
   const Vec3 slip = c.omega_object - c.omega_tip;  // ω − J_ωi q̇_i
   Result r;

@@ -28,6 +28,14 @@
 //                    is applied as an extra normal force so the energy balance closes)
 //   b_omega          damping coefficient [N·m·s/(rad·m²)] times the contact area
 //                    at Δr(t) (Table I: 30)
+//
+// With a slipping patch (a compliant tangential model, MODEL.md §8) the strain
+// is in series with the patch: a patch slip at rate σ about r_X relieves it,
+//   ṡ_i = ω − J_ωi q̇_i − σ r_X   (spin-only: φ̇_i = r_Xᵀ(ω − J_ωi q̇_i) − σ),
+// and the patch carries the strain's elastic moment M_s = k_ω r_Xᵀ s_i
+// (spin-only: k_ω φ_i), of stiffness k_ω. The damping b_ω acts on the whole
+// relative rotation, in parallel with the patch. With `rolling` nothing slips
+// (σ = 0) and the model is the paper's.
 #pragma once
 
 #include <vector>
@@ -49,6 +57,11 @@ class StrainTorsion : public TorsionModel {
   int do_state_size() const override { return coupling_ == Coupling::SpinOnly ? 1 : 3; }
   void do_initial_state(const ContactState&, StateOut z) const override;
   Result do_evaluate(const ContactState& c, StateIn z, StateOut zdot) const override;
+  SlipCoupling do_slip_coupling() const override { return SlipCoupling::Strain; }
+  SpinStrain do_spin_strain(const ContactState& c, StateIn z) const override;
+  void do_relieve(const ContactState& c, StateIn z, double sigma, StateOut zdot) const override;
+  /// k of K = k/2 ‖s‖² at this contact [N·m/rad].
+  double stiffness(const ContactState& c) const;
 
   Coupling coupling_;
   double k_omega_, b_omega_;

@@ -1,0 +1,1 @@
+torsim_add_plugin(elasto-plastic KIND tangential SOURCES elasto_plastic.cpp register.cpp)

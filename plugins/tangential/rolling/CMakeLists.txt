@@ -1,0 +1,1 @@
+torsim_add_plugin(rolling KIND tangential SOURCES register.cpp)
