@@ -37,6 +37,8 @@ set_tests_properties(python.run_file_opens PROPERTIES TIMEOUT 300)
 torsim_add_test(lumped_quadratic_test plugins/lumped_quadratic_test.cpp)
 torsim_add_test(strain_torsion_test plugins/strain_torsion_test.cpp)
 torsim_add_test(paper_controller_test plugins/paper_controller_test.cpp)
+torsim_add_test(elasto_plastic_test plugins/elasto_plastic_test.cpp)
+torsim_add_test(slip_test core/slip_test.cpp)
 
 add_test(NAME sdk.out_of_tree_plugin
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cmake_export/run.sh ${PROJECT_BINARY_DIR}

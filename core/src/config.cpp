@@ -293,7 +293,7 @@ RunConfig build(const YAML::Node& root, const std::string& name, const Registry&
       MapReader f = k.map("friction");
       if (const YAML::Node* mu = f.take("mu")) {
         const double v = f.to_real(*mu, "mu");
-        if (!(v > 0) || v > 1e6) f.fail(*mu, "mu: the friction coefficient must be in (0, 1e6]");
+        if (!(v > 0) || v > 1e6) f.fail_key("mu", "the friction coefficient must be in (0, 1e6], got " + mu->Scalar());
         c.hand.friction_mu = v;
       }
       c.friction_patch = f.word("patch", c.friction_patch, {"hertz", "uniform"});

@@ -65,5 +65,18 @@ TEST(PaperTorsion, FingerFeelsNoStrainUntilItsTorsionAxisTurns) {
   EXPECT_GT(model("paper-consistent")->evaluate(c, z, zd).finger_torque.norm(), 1e-4);
 }
 
+TEST(StrainTorsion, ASlippingPatchRelievesTheStrainItCarries) {
+  for (const char* name : {"paper", "paper-consistent", "spin-only"}) {
+    EXPECT_TRUE(testing::check_torsion_slip(*model(name))) << name;
+    EXPECT_TRUE(testing::check_torsion_slip(*model(name, {{"area", "follow"}}))) << name;
+  }
+}
+
+TEST(TorsionModels, ThosePatchFrictionLawsCannotMeetASlippingPatch) {
+  for (const char* name : {"coulomb-patch", "lugre-spin", "viscous"})
+    EXPECT_EQ(model(name)->slip_coupling(), TorsionModel::SlipCoupling::PatchLaw) << name;
+  EXPECT_EQ(model("none")->slip_coupling(), TorsionModel::SlipCoupling::None);
+}
+
 }  // namespace
 }  // namespace torsim

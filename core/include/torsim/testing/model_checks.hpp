@@ -18,6 +18,10 @@
 //       normal:  dE/dt = f Δṙ − D
 //       torsion: dE/dt = −(τ_obj·ω + τ_fingerᵀ q̇ − f_n Δṙ) − D
 //       controller: dV/dt = u·q̇ + D (u = −∂V/∂q − damping)
+//       tangential: dE/dt = F_t·v_slip + M_s σ − D  (D ≥ 0: the patch is passive)
+//   - a torsion model whose strain a slipping patch relieves
+//     (check_torsion_slip): relieving it by a patch slip δφ changes its
+//     energy by −M_s δφ and its moment by −k_φ δφ (spin_strain()).
 //     checked by central finite differences of E along the motion.
 // A model that is not energy-consistent by design (the paper's ΔJ_ω torsion)
 // sets conservative = false and still gets the other checks.
@@ -35,6 +39,7 @@
 #include "torsim/hand.hpp"
 #include "torsim/kinematics.hpp"
 #include "torsim/normal_model.hpp"
+#include "torsim/tangential_model.hpp"
 #include "torsim/torsion_model.hpp"
 
 namespace torsim::testing {
@@ -50,6 +55,7 @@ struct CheckOptions {
   double fd_step = 1e-6;     ///< time step of the finite differences [s]
   double tolerance = 1e-6;   ///< relative tolerance of the energy balance
   bool conservative = true;  ///< check the energy balance
+  double tangential_state_scale = 2e-4;  ///< scale of a tangential model's states [m, rad]
 };
 
 /// A contact moving with constant velocities, evaluated at time t.
@@ -282,6 +288,102 @@ inline ::testing::AssertionResult check_controller(const Controller& ctl, const 
       return ::testing::AssertionFailure()
              << "energy balance: dV/dt = " << dVdt
              << " but -(u.qdot) - D = " << -power - r.dissipation << at.str();
+  }
+  return ::testing::AssertionSuccess();
+}
+
+/// Runs the standard checks on a compliant tangential model, over sliding
+/// velocities, spins, normal forces, patch radii, friction coefficients,
+/// strain moments inside and outside the limit surface and model states.
+inline ::testing::AssertionResult check_tangential_model(const TangentialModel& m,
+                                                         const CheckOptions& o = {}) {
+  if (m.constraint()) return ::testing::AssertionSuccess();  // rolling: nothing to evaluate
+  std::mt19937 g(o.seed);
+  std::uniform_real_distribution<double> u(-1, 1), p(0, 1);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::size_t n = static_cast<std::size_t>(m.state_size());
+  for (double mu : {0.3, 1.0, 3.0}) {
+    for (int k = 0; k < 8 * o.random_states; ++k) {
+      ContactState c;
+      c.radius = o.radius;
+      c.penetration = o.penetrations[g() % o.penetrations.size()];
+      c.normal_force = 0.05 + p(g);
+      c.mu = mu;
+      c.patch_c = (k % 2) ? 2.0 / 3.0 : 3 * 3.14159265358979323846 / 16;
+      c.patch_radius = ContactState::contact_radius(c.radius, c.penetration);
+      c.slip_velocity = 0.1 * Eigen::Vector2d(u(g), u(g)) * (k % 3 == 0 ? 1e-3 : 1.0);
+      c.spin = o.angular_speed * u(g);
+      const double M_max = c.patch_c * mu * c.normal_force * c.patch_radius;
+      c.strain_moment = 1.5 * M_max * u(g);
+      c.strain_stiffness = (k % 4 == 0) ? 0.0 : 0.01 + p(g);
+      std::vector<double> z(n), zd(n, nan), scratch(n, nan);
+      for (double& v : z) v = o.tangential_state_scale * u(g);
+      const TangentialModel::Result r = m.evaluate(c, z, zd);
+      std::ostringstream at;
+      at << " at mu = " << mu << ", f = " << c.normal_force << " N, v_slip = ("
+         << c.slip_velocity.transpose() << ") m/s, spin = " << c.spin
+         << " rad/s, M_s = " << c.strain_moment << " N m, sample " << k;
+      if (!r.force.allFinite() || !std::isfinite(r.spin_slip) || !std::isfinite(r.energy) ||
+          !std::isfinite(r.dissipation))
+        return ::testing::AssertionFailure() << "non-finite output" << at.str();
+      const double power = r.force.dot(c.slip_velocity) + c.strain_moment * r.spin_slip;
+      const double scale = std::abs(r.force.dot(c.slip_velocity)) +
+                           std::abs(c.strain_moment * r.spin_slip) + std::abs(r.dissipation) +
+                           1e-15;
+      if (auto ok = detail::derivative_and_dissipation(zd, r.dissipation, scale, at.str()); !ok)
+        return ok;
+      if (!o.conservative) continue;
+      const double h = o.fd_step;
+      const double dEdt = (m.evaluate(c, detail::advanced(z, zd, h), scratch).energy -
+                           m.evaluate(c, detail::advanced(z, zd, -h), scratch).energy) /
+                          (2 * h);
+      if (std::abs(dEdt - power + r.dissipation) > o.tolerance * scale + 1e-14)
+        return ::testing::AssertionFailure() << "energy balance: dE/dt = " << dEdt
+                                             << " but F_t.v + M_s sigma - D = "
+                                             << power - r.dissipation << at.str();
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+/// Checks a torsion model's coupling to a slipping patch (SlipCoupling::Strain):
+/// a relief δφ = h (relieve() with σ = 1 over a time h) changes E by −M_s h
+/// and M_s by −k_φ h.
+inline ::testing::AssertionResult check_torsion_slip(const TorsionModel& m,
+                                                     const CheckOptions& o = {}) {
+  if (m.slip_coupling() != TorsionModel::SlipCoupling::Strain)
+    return ::testing::AssertionFailure() << "the model does not declare a strain a patch relieves";
+  std::mt19937 g(o.seed);
+  const std::size_t n = static_cast<std::size_t>(m.state_size());
+  for (double dr : o.penetrations) {
+    for (int k = 0; k < o.random_states; ++k) {
+      const ContactMotion mo = detail::random_motion(g, o, dr, 0.0);
+      ContactState c = mo.at(0);
+      c.omega_object = c.omega_tip;  // no relative rotation: only the relief moves the state
+      const std::vector<double> z = detail::random_state(m, g, o.state_scale);
+      std::vector<double> zd(n), dz(n, 0.0), scratch(n);
+      m.relieve(c, z, 1.0, dz);
+      const TorsionModel::SpinStrain ss = m.spin_strain(c, z);
+      const double h = 1e-6;
+      const double ep = m.evaluate(c, detail::advanced(z, dz, h), scratch).energy;
+      const double em = m.evaluate(c, detail::advanced(z, dz, -h), scratch).energy;
+      const double dE = (ep - em) / (2 * h);
+      const double dM =
+          (m.spin_strain(c, detail::advanced(z, dz, h)).moment -
+           m.spin_strain(c, detail::advanced(z, dz, -h)).moment) /
+          (2 * h);
+      std::ostringstream at;
+      at << " at dr = " << dr << " m, sample " << k;
+      const double tol = o.tolerance * (std::abs(ss.moment) + std::abs(ss.stiffness) + 1e-12);
+      if (std::abs(dE + ss.moment) > tol)
+        return ::testing::AssertionFailure()
+               << "relief: dE/dphi = " << dE << " but -M_s = " << -ss.moment << at.str();
+      if (std::abs(dM + ss.stiffness) > tol)
+        return ::testing::AssertionFailure()
+               << "relief: dM_s/dphi = " << dM << " but -k_phi = " << -ss.stiffness << at.str();
+      if (ss.stiffness < 0)
+        return ::testing::AssertionFailure() << "negative spin stiffness " << ss.stiffness << at.str();
+    }
   }
   return ::testing::AssertionSuccess();
 }

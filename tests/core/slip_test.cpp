@@ -1,0 +1,228 @@
+// Friction demand on every run and the slipping tangential model on the hand
+// (MODEL.md §8): what the rolling contact would need, that the slipping one
+// tends to it, closes the energy audit, slips where the demand exceeds μ, and
+// that bad friction input is refused with its key and line.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "support/support.hpp"
+#include "torsim/error.hpp"
+
+namespace torsim {
+namespace {
+
+std::size_t at(const RunResult& r, double t) {
+  const auto it = std::lower_bound(r.time.begin(), r.time.end(), t - 1e-12);
+  return static_cast<std::size_t>(it - r.time.begin());
+}
+
+const RunResult& rolling_paper() {
+  static const RunResult r = [] {
+    Simulation s = test::simulation("configs/paper.yaml");
+    return run_simulation(s);
+  }();
+  return r;
+}
+
+RunResult run(const std::string& config, const std::vector<std::string>& sets) {
+  Simulation s = test::simulation(config, sets);
+  return run_simulation(s);
+}
+
+TEST(FrictionDemand, RollingForceIsTheTangentialForceAndTheRatiosFollowTheirDefinitions) {
+  const RunResult& r = rolling_paper();
+  const double c = 3 * 3.14159265358979323846 / 16, mu = 1.0;  // paper.yaml's defaults
+  for (const Sample& s : r.samples) {
+    for (int i = 0; i < 2; ++i) {
+      ASSERT_EQ(s.tangential_force[i], Eigen::Vector2d(s.lambda.segment<2>(2 * i)));
+      const double f = s.normal_force[i], a = s.patch_radius[i];
+      EXPECT_NEAR(a * a, 2 * 0.015 * s.penetration[i] - s.penetration[i] * s.penetration[i],
+                  1e-15);
+      EXPECT_DOUBLE_EQ(s.tangential_ratio[i], s.tangential_force[i].norm() / f);
+      EXPECT_DOUBLE_EQ(s.torsional_ratio[i], std::abs(s.spin_moment[i]) / (f * a));
+      const double u = std::pow(s.tangential_ratio[i] / mu, 2) +
+                       std::pow(s.torsional_ratio[i] / (c * mu), 2);
+      EXPECT_NEAR(s.utilization[i], u, 1e-12 * u);
+      EXPECT_NEAR(s.mu_needed[i] * s.mu_needed[i], s.utilization[i] * mu * mu, 1e-12 * u);
+    }
+  }
+}
+
+TEST(FrictionDemand, BeforeTheSetpointsMoveEachContactNeedsHalfTheWeightOverTheGraspForce) {
+  const RunResult& r = rolling_paper();
+  const double half_weight = 0.5 * 0.0021 * 9.81;
+  const Sample& s = r.samples[at(r, 0.9)];
+  for (int i = 0; i < 2; ++i)
+    EXPECT_NEAR(s.tangential_ratio[i], half_weight / s.normal_force[i],
+                2e-3 * half_weight / s.normal_force[i]);
+}
+
+TEST(FrictionDemand, ThePapersOwnAttitudeStepNeedsAFrictionCoefficientNearSeven) {
+  const RunResult& r = rolling_paper();
+  double worst = 0, t_worst = 0;
+  for (std::size_t k = 0; k < r.samples.size(); ++k)
+    for (int i = 0; i < 2; ++i)
+      if (r.samples[k].tangential_ratio[i] > worst) {
+        worst = r.samples[k].tangential_ratio[i];
+        t_worst = r.time[k];
+      }
+  EXPECT_GT(worst, 5.0);  // far beyond silicone's μ ≈ 0.5–1.2
+  EXPECT_NEAR(t_worst, 3.0, 0.05);
+}
+
+TEST(FrictionDemand, OnlyReportsTheRollingModelDoesNotDependOnMu) {
+  const RunResult a = run("configs/paper.yaml", {"t_end=3.2", "contact.friction.mu=0.5"});
+  const RunResult b = run("configs/paper.yaml", {"t_end=3.2", "contact.friction.mu=2"});
+  ASSERT_EQ(a.final_state.size(), b.final_state.size());
+  EXPECT_EQ(a.final_state, b.final_state);  // bit for bit
+  const Sample& s = a.samples[at(a, 3.01)];
+  const Sample& q = b.samples[at(b, 3.01)];
+  EXPECT_NEAR(s.utilization[0], 16 * q.utilization[0], 1e-9 * s.utilization[0]);
+  EXPECT_GT(s.utilization[0], 1);  // μ = 0.5 would slip here
+}
+
+// The slipping model tends to rolling as its bristles stiffen (μ large, so
+// nothing slips): object pose and joint angles at t = 2, 4, 6, 8, 10 s.
+TEST(ElastoPlasticHand, ConvergesToRollingAsTheTangentialStiffnessGrows) {
+  const RunResult& ref = rolling_paper();
+  std::vector<double> err;
+  for (double k : {1e3, 1e4, 1e5}) {
+    std::ostringstream sets;
+    const double b = 0.2 * std::sqrt(k / 2000);  // the same damping ratio
+    const RunResult r = run("configs/paper.yaml",
+                            {"contact.tangential={plugin: elasto-plastic, params: {stiffness: " +
+                                 std::to_string(k) + ", damping: " + std::to_string(b) + "}}",
+                             "contact.friction.mu=1000"});
+    ASSERT_EQ(r.status, RunStatus::Ok) << r.status_message;
+    double e = 0;
+    for (double t : {2.0, 4.0, 6.0, 8.0, 10.0}) {
+      const Sample& s = r.samples[at(r, t)];
+      const Sample& q = ref.samples[at(ref, t)];
+      e = std::max(e, (s.x - q.x).norm() / 0.01);  // position on the 10 mm scale of the moves
+      e = std::max(e, (s.quat - q.quat).norm());
+      for (int i = 0; i < 2; ++i) e = std::max(e, (s.q[i] - q.q[i]).norm());
+    }
+    err.push_back(e);
+  }
+  for (std::size_t i = 1; i < err.size(); ++i)
+    EXPECT_LT(err[i], 0.5 * err[i - 1]) << "k_t step " << i << ": " << err[i - 1] << " -> " << err[i];
+  EXPECT_LT(err.back(), 2e-3);
+}
+
+TEST(ElastoPlasticHand, EnergyAuditClosesWithTheConsistentStrain) {
+  for (const char* mu : {"10", "1"}) {
+    const RunResult r = run("configs/paper-consistent.yaml",
+                            {"contact.tangential.plugin=elasto-plastic",
+                             std::string("contact.friction.mu=") + mu});
+    ASSERT_EQ(r.status, RunStatus::Ok) << r.status_message;
+    // paper-consistent with rolling closes to ~1e-10 relative (docs/model.md)
+    EXPECT_LT(r.max_audit_residual, 1e-10 * r.initial_energy) << "mu = " << mu;
+  }
+}
+
+TEST(ElastoPlasticHand, WithMuOneHalfTheContactSlipsAtTheAttitudeStep) {
+  const RunResult r = run("configs/paper.yaml", {"contact.tangential.plugin=elasto-plastic",
+                                                 "contact.friction.mu=0.5", "t_end=4"});
+  double first_limit = -1, slip = 0;
+  for (std::size_t k = 0; k < r.samples.size(); ++k) {
+    const Sample& s = r.samples[k];
+    for (int i = 0; i < 2; ++i) {
+      if (first_limit < 0 && s.utilization[i] >= 0.999) first_limit = r.time[k];
+      slip = std::max(slip, std::abs(s.spin_slip[i]) + s.slip_velocity[i].norm());
+    }
+  }
+  EXPECT_GE(first_limit, 3.0);  // not before the attitude step ...
+  EXPECT_LT(first_limit, 3.05);  // ... at it
+  EXPECT_GT(slip, 1e-2);         // and the patch slips: recorded in the samples
+}
+
+std::string error_of(const std::vector<std::string>& sets) {
+  try {
+    test::load("configs/paper.yaml", sets);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "accepted";
+  return "";
+}
+
+void expect_contains(const std::string& msg, const std::string& part) {
+  EXPECT_NE(msg.find(part), std::string::npos) << "message: " << msg << "\nlacks: " << part;
+}
+
+TEST(FrictionConfig, MuMustBePositive) {
+  for (const char* v : {"0", "-1"}) {
+    const std::string m = error_of({std::string("contact.friction.mu=") + v});
+    expect_contains(m, "contact.friction.mu");
+    expect_contains(m, "must be in (0, 1e6]");
+  }
+}
+
+TEST(FrictionConfig, ErrorsInAFileNameTheLine) {
+  std::ifstream in(test::source_path("configs/paper.yaml"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const std::string anchor = "  stabilization: 1000";
+  const auto where = text.find(anchor);
+  ASSERT_NE(where, std::string::npos);
+  const int line =
+      1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(where), '\n'));
+  auto load_with = [&](const std::string& block) {
+    std::string t = text;
+    t.insert(where, block);
+    try {
+      load_config_text(t, "bad.yaml", {}, test::registry());
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    ADD_FAILURE() << "accepted";
+    return std::string();
+  };
+  std::string m = load_with("  friction: {mu: 0}\n");
+  expect_contains(m, "bad.yaml:" + std::to_string(line) + ":");
+  expect_contains(m, "contact.friction.mu");
+  m = load_with("  tangential: {plugin: sliding}\n");
+  expect_contains(m, "bad.yaml:" + std::to_string(line) + ":");
+  expect_contains(m, "unknown tangential plugin 'sliding'");
+  expect_contains(m, "elasto-plastic");
+  expect_contains(m, "rolling");
+  // A slipping patch with a torsion model that is itself a patch friction law.
+  std::string t2 = text;
+  const std::string paper_plugin = "plugin: paper                # Eqs. (9)-(13) as printed";
+  t2.replace(t2.find(paper_plugin), paper_plugin.size(), "plugin: lugre-spin\n    params: {}");
+  // drop the paper's params block of the torsion model
+  const auto p0 = t2.find("    params:\n      k_omega: 100");
+  const auto p1 = t2.find("  stabilization");
+  t2.erase(p0, p1 - p0);
+  const auto w2 = t2.find("  stabilization");
+  const int line2 =
+      1 + static_cast<int>(std::count(t2.begin(), t2.begin() + static_cast<long>(w2), '\n'));
+  t2.insert(w2, "  tangential:\n    plugin: elasto-plastic\n");
+  try {
+    load_config_text(t2, "bad.yaml", {}, test::registry());
+    ADD_FAILURE() << "accepted";
+  } catch (const Error& e) {
+    m = e.what();
+  }
+  expect_contains(m, "bad.yaml:" + std::to_string(line2 + 1) + ":");
+  expect_contains(m, "contact.tangential.plugin");
+  expect_contains(m, "'lugre-spin' is itself a friction law of the patch");
+}
+
+TEST(FrictionConfig, TheResolvedConfigRecordsTheFrictionBudget) {
+  const RunConfig c = test::load("configs/paper.yaml", {"contact.friction={mu: 0.7, patch: uniform}"});
+  EXPECT_DOUBLE_EQ(c.hand.friction_mu, 0.7);
+  EXPECT_DOUBLE_EQ(c.hand.friction_c, 2.0 / 3.0);
+  const std::string y = to_yaml(c);
+  expect_contains(y, "friction:");
+  expect_contains(y, "patch: uniform");
+  expect_contains(y, "tangential:");
+  EXPECT_DOUBLE_EQ(test::load("configs/paper.yaml").hand.friction_mu, 1.0);
+}
+
+}  // namespace
+}  // namespace torsim

@@ -1,0 +1,175 @@
+// Tangential model elasto-plastic: the friction law alone, on a free rigid
+// disk pressed on a fixed plane (not the hand), and the plugin test kit.
+//
+// The disk (mass m, spin inertia J = m a²/2 about the normal) slides with
+// velocity v and spins at rate ω on its patch of radius a under a constant
+// normal force f. The patch's spin elasticity, which in the hand is the
+// torsion model's strain, is a torsional spring k_φ in series with the patch:
+// θ̇_e = ω − σ, M_s = k_φ θ_e. The disk feels −F_t and −M_s.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+
+#include "support/support.hpp"
+#include "torsim/tangential_model.hpp"
+#include "torsim/testing/model_checks.hpp"
+
+namespace torsim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::shared_ptr<TangentialModel> model(const std::map<std::string, double>& reals = {}) {
+  ParamSet p =
+      default_params(test::registry().find(PluginKind::Tangential, "elasto-plastic").params);
+  for (const auto& [k, v] : reals) p.set(k, v);
+  return test::registry().create_as<TangentialModel>(PluginKind::Tangential, "elasto-plastic", p);
+}
+
+struct Disk {
+  double m = 0.01, a = 0.005, f = 0.1, mu = 0.5, c = 2.0 / 3.0;  // uniform pressure (Farkas)
+  double k_phi = 1;                                              // spin spring [N m/rad]
+  double J() const { return 0.5 * m * a * a; }
+  double F_max() const { return mu * f; }
+  double M_max() const { return c * mu * f * a; }
+};
+
+/// State: v (2), ω, z_Y, z_Z, φ (the model's), θ_e (the spring in series).
+using State = std::array<double, 7>;
+
+struct Trace {
+  double t_slide = -1, t_spin = -1;  ///< first times |v| < 1 % v0 and |ω| < 1 % ω0
+  double max_eta = 0;                ///< worst |η| of the friction pair
+  double energy_error = 0;           ///< max |E + D − E0| / E0
+};
+
+Trace run_disk(const TangentialModel& law, const Disk& d, double v0, double w0, double t_end) {
+  ContactState c;
+  c.normal_force = d.f;
+  c.mu = d.mu;
+  c.patch_c = d.c;
+  c.patch_radius = d.a;
+  auto rhs = [&](const State& y, State& dy, double* dissipation, double* eta) {
+    c.slip_velocity = Eigen::Vector2d(y[0], y[1]);
+    c.spin = y[2];
+    c.strain_moment = d.k_phi * y[6];
+    c.strain_stiffness = d.k_phi;
+    std::array<double, 3> z{y[3], y[4], y[5]}, dz{};
+    const TangentialModel::Result r = law.evaluate(c, z, dz);
+    dy[0] = -r.force(0) / d.m;
+    dy[1] = -r.force(1) / d.m;
+    dy[2] = -c.strain_moment / d.J();
+    dy[3] = dz[0];
+    dy[4] = dz[1];
+    dy[5] = dz[2];
+    dy[6] = y[2] - r.spin_slip;
+    if (dissipation) *dissipation = r.dissipation;
+    if (eta)  // the friction pair (the laws here have no viscous term: F_t = F_e)
+      *eta = std::sqrt(r.force.squaredNorm() / (d.F_max() * d.F_max()) +
+                       std::pow(c.strain_moment / d.M_max(), 2));
+    return r.energy;
+  };
+  State y{v0, 0, w0, 0, 0, 0, 0};
+  auto energy = [&](const State& s, double stored) {
+    return 0.5 * d.m * (s[0] * s[0] + s[1] * s[1]) + 0.5 * d.J() * s[2] * s[2] +
+           0.5 * d.k_phi * s[6] * s[6] + stored;
+  };
+  State k1, k2, k3, k4, tmp;
+  double D1, D2, D3, D4, dissipated = 0;
+  const double dt = 1e-7;  // resolves the bristles' loading, F_max/(k_t v0) = 5 µs
+  Trace tr;
+  const double E0 = energy(y, 0);
+  for (double t = 0; t < t_end; t += dt) {
+    double eta = 0;
+    const double stored = rhs(y, k1, &D1, &eta);
+    tr.max_eta = std::max(tr.max_eta, eta);
+    tr.energy_error = std::max(tr.energy_error, std::abs(energy(y, stored) + dissipated - E0) / E0);
+    const double speed = std::hypot(y[0], y[1]);
+    if (tr.t_slide < 0 && v0 > 0 && speed < 0.01 * v0) tr.t_slide = t;
+    if (tr.t_spin < 0 && w0 > 0 && std::abs(y[2]) < 0.01 * w0) tr.t_spin = t;
+    for (int i = 0; i < 7; ++i) tmp[i] = y[i] + 0.5 * dt * k1[i];
+    rhs(tmp, k2, &D2, nullptr);
+    for (int i = 0; i < 7; ++i) tmp[i] = y[i] + 0.5 * dt * k2[i];
+    rhs(tmp, k3, &D3, nullptr);
+    for (int i = 0; i < 7; ++i) tmp[i] = y[i] + dt * k3[i];
+    rhs(tmp, k4, &D4, nullptr);
+    for (int i = 0; i < 7; ++i) y[i] += dt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+    dissipated += dt / 6 * (D1 + 2 * D2 + 2 * D3 + D4);
+  }
+  return tr;
+}
+
+// Stiff bristles and no viscous term: the law itself, close to rigid Coulomb.
+std::shared_ptr<TangentialModel> stiff_law() {
+  return model({{"stiffness", 1e5}, {"damping", 0}, {"return_rate", 1e4}});
+}
+
+TEST(ElastoPlasticDisk, PureSlidingDeceleratesAtTheCoulombRate) {
+  const Disk d;
+  const double v0 = 0.1, t_coulomb = d.m * v0 / d.F_max();  // 0.02 s
+  const Trace tr = run_disk(*stiff_law(), d, v0, 0, 1.3 * t_coulomb);
+  ASSERT_GT(tr.t_slide, 0);
+  // |v| < 1 % v0 is reached 1 % before the rigid stop; the bristle adds
+  // its loading time F_max/(k v0) (5e-4 s here: 2.5 %).
+  EXPECT_NEAR(tr.t_slide / t_coulomb, 0.99, 0.03);
+}
+
+TEST(ElastoPlasticDisk, PureSpinningDeceleratesAtTheCoulombRate) {
+  const Disk d;
+  const double w0 = 20, t_coulomb = d.J() * w0 / d.M_max();  // 0.015 s
+  const Trace tr = run_disk(*stiff_law(), d, 0, w0, 1.3 * t_coulomb);
+  ASSERT_GT(tr.t_spin, 0);
+  EXPECT_NEAR(tr.t_spin / t_coulomb, 0.99, 0.03);
+}
+
+// Farkas, Bartels, Unger & Wolf (PRL 90, 248302, 2003): with Coulomb friction
+// over the patch, a disk that slides and spins at once stops sliding and
+// spinning at the same instant, whatever the initial ratio, and later than
+// either motion alone would.
+TEST(ElastoPlasticDisk, SlidingAndSpinningStopAtTheSameInstant) {
+  const Disk d;
+  for (const auto& [v0, w0] : {std::pair{0.1, 20.0}, std::pair{0.1, 60.0}, std::pair{0.3, 20.0}}) {
+    const double t_slide_alone = d.m * v0 / d.F_max(), t_spin_alone = d.J() * w0 / d.M_max();
+    const Trace tr = run_disk(*stiff_law(), d, v0, w0, 2 * (t_slide_alone + t_spin_alone));
+    ASSERT_GT(tr.t_slide, 0) << "v0 = " << v0 << ", w0 = " << w0;
+    ASSERT_GT(tr.t_spin, 0) << "v0 = " << v0 << ", w0 = " << w0;
+    const double t_stop = std::max(tr.t_slide, tr.t_spin);
+    EXPECT_LT(std::abs(tr.t_slide - tr.t_spin), 0.03 * t_stop)
+        << "v0 = " << v0 << ", w0 = " << w0 << ": slide stops at " << tr.t_slide
+        << " s, spin at " << tr.t_spin << " s";
+    // Uncoupled laws would stop them apart (by ≥ 20 % here) ...
+    EXPECT_GT(std::abs(t_slide_alone - t_spin_alone), 0.2 * std::max(t_slide_alone, t_spin_alone));
+    // ... and sooner: the shared budget lowers both decelerations.
+    EXPECT_GT(t_stop, std::max(t_slide_alone, t_spin_alone));
+  }
+}
+
+TEST(ElastoPlasticDisk, FrictionPairNeverLeavesTheLimitSurface) {
+  const Disk d;
+  for (const auto& [v0, w0] : {std::pair{0.1, 20.0}, std::pair{0.3, 5.0}, std::pair{0.01, 60.0}}) {
+    const Trace tr = run_disk(*stiff_law(), d, v0, w0, 0.06);
+    EXPECT_LE(tr.max_eta, 1 + 1e-6) << "v0 = " << v0 << ", w0 = " << w0;
+    EXPECT_GT(tr.max_eta, 0.999) << "the disk must have slid on the surface";
+  }
+}
+
+TEST(ElastoPlasticDisk, EnergyIsStoredOrDissipatedNeverCreated) {
+  const Disk d;
+  const Trace tr = run_disk(*model({{"stiffness", 1e5}, {"damping", 0.01}}), d, 0.1, 20, 0.05);
+  EXPECT_LT(tr.energy_error, 1e-8);
+}
+
+TEST(ElastoPlastic, PassesThePluginTestKit) {
+  EXPECT_TRUE(testing::check_tangential_model(*model()));
+  EXPECT_TRUE(testing::check_tangential_model(*model({{"breakaway", 0.0}, {"damping", 0}})));
+}
+
+TEST(Rolling, IsTheConstraint) {
+  const auto r = test::registry().create_as<TangentialModel>(PluginKind::Tangential, "rolling", {});
+  EXPECT_TRUE(r->constraint());
+  EXPECT_EQ(r->state_size(), 0);
+}
+
+}  // namespace
+}  // namespace torsim
