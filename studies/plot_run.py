@@ -3,8 +3,10 @@
 
 usage: /usr/bin/python3 studies/plot_run.py RUN.h5 [-o OUTDIR]
 
-Writes OUTDIR/<run>_fig4.png (x~, theta~, q_i3 against their setpoints) and
-OUTDIR/<run>_fig5.png (f_i, lambda_Yi and lambda_Zi, K_omega_i).
+Writes OUTDIR/<run>_fig4.png (x~, theta~, q_i3 against their setpoints),
+OUTDIR/<run>_fig5.png (f_i, lambda_Yi and lambda_Zi, K_omega_i) and
+OUTDIR/<run>_friction.png (the friction demand: |F_t|/f, |M|/(f a), the
+limit-surface utilization s_i against 1 for the run's mu, and the slip).
 """
 import argparse
 import os
@@ -44,6 +46,10 @@ def main():
         fn, fd = f["normal_force"][:], f["setpoint_grasp_force"][:]
         lam, K = f["rolling_force"][:], f["strain_potential"][:]
         status = f.attrs["status"]
+        friction = {k: f[k][:] for k in ("tangential_ratio", "torsional_ratio",
+                                         "friction_utilization", "slip_velocity",
+                                         "spin_slip_rate") if k in f}
+        cfg = f.attrs["config_yaml"]
         torsion = next((line.split(":")[1].strip() for line in f.attrs["config_yaml"].splitlines()
                         if line.strip().startswith("plugin:")), "")
     title = f"{stem} ({status})"
@@ -77,7 +83,27 @@ def main():
     ax[2].set_ylabel("strain potential [mJ]")
     ax[2].set_xlabel("time [s]")
     finish(fig, ax, "Fig. 5 analogue: " + title, os.path.join(out, f"{stem}_fig5.png"))
-    print(f"wrote {out}/{stem}_fig4.png and {stem}_fig5.png")
+    wrote = [f"{stem}_fig4.png", f"{stem}_fig5.png"]
+    if friction:
+        mu = next((line.split(":")[1].strip() for line in cfg.splitlines()
+                   if line.strip().startswith("mu:")), "?")
+        fig, ax = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
+        for i in range(2):
+            ax[0].plot(t, friction["tangential_ratio"][:, i], label=f"$|F_{{t{i + 1}}}|/f_{i + 1}$")
+            ax[0].plot(t, friction["torsional_ratio"][:, i], "--",
+                       label=f"$|M_{i + 1}|/(f_{i + 1} a_{i + 1})$")
+            ax[1].semilogy(t, friction["friction_utilization"][:, i], label=f"$s_{i + 1}$")
+            slip = (abs(friction["slip_velocity"][:, i, 0]) + abs(friction["slip_velocity"][:, i, 1]))
+            ax[2].plot(t, slip * 1e3, label=f"$|A_{i + 1} v|_1$ [mm/s]")
+            ax[2].plot(t, friction["spin_slip_rate"][:, i], "--", label=f"$\sigma_{i + 1}$ [rad/s]")
+        ax[0].set_ylabel("friction demand [1]")
+        ax[1].axhline(1.0, color="k", lw=0.8, ls=":", label="limit surface")
+        ax[1].set_ylabel(f"utilization at $\mu$ = {mu}")
+        ax[2].set_ylabel("slip")
+        ax[2].set_xlabel("time [s]")
+        finish(fig, ax, "friction demand: " + title, os.path.join(out, f"{stem}_friction.png"))
+        wrote.append(f"{stem}_friction.png")
+    print(f"wrote {out}/" + ", ".join(wrote))
 
 
 if __name__ == "__main__":

@@ -1,0 +1,38 @@
+"""The rolling contact is the paper's, bit for bit: every variable the paper
+run wrote before tangential models existed is unchanged (SHA-256 of its
+float64 data against tests/data/paper_rolling_sha256.json).
+
+usage: test_rolling_unchanged.py TORSIM SOURCE_DIR WORK_DIR BUILD_TYPE"""
+import hashlib
+import json
+import pathlib
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+
+torsim, src, work, build_type = sys.argv[1:5]
+if build_type != "Release":
+    # The fingerprints are of the Release build's arithmetic; other flags
+    # (Debug, sanitizers) round differently.
+    print(f"SKIP: fingerprints are for the Release build, this is '{build_type}'")
+    sys.exit(77)
+ref = json.loads((pathlib.Path(src) / "tests/data/paper_rolling_sha256.json").read_text())
+out = pathlib.Path(work) / "rolling_unchanged.h5"
+subprocess.run([torsim, "run", str(pathlib.Path(src) / "configs/paper.yaml"), "-o", str(out), "-q"],
+               check=True)
+bad = []
+with h5py.File(out, "r") as f:
+    assert f["rolling_force"].attrs["units"] in (b"N", "N")
+    for name, digest in ref["sha256_of_float64_le"].items():
+        data = np.ascontiguousarray(f[name][()]).astype("<f8").tobytes()
+        if hashlib.sha256(data).hexdigest() != digest:
+            bad.append(name)
+    # the friction demand is new and consistent with the rolling force
+    lam = f["rolling_force"][()]
+    assert np.array_equal(f["tangential_force"][()], lam)
+if bad:
+    print("changed since", ref["source"], ":", ", ".join(bad))
+    sys.exit(1)
+print(f"{len(ref['sha256_of_float64_le'])} variables bit-identical to {ref['source']}")
