@@ -81,23 +81,37 @@ void BM_Rk4Step(benchmark::State& st) {
 BENCHMARK(BM_Rk4Step);
 
 /// The final mechanical state of a tight dopri5 run (k_ω = 1e4 when `stiff`).
-const Eigen::VectorXd& reference(bool stiff) {
-  auto make = [](bool st) {
+/// The slipping patch (issue 9): elasto-plastic with μ = 2, which holds the
+/// cube through the paper's steps and slips at the attitude step.
+const std::vector<std::string> kSlip = {"contact.tangential.plugin=elasto-plastic",
+                                        "contact.friction.mu=2"};
+
+enum class Variant { Paper, Stiff, Slip };
+
+std::vector<std::string> variant_overrides(Variant v) {
+  if (v == Variant::Stiff) return {kStiff};
+  if (v == Variant::Slip) return kSlip;
+  return {};
+}
+
+const Eigen::VectorXd& reference(Variant v) {
+  auto make = [](Variant w) {
     std::vector<std::string> o = {
         "integrator={plugin: dopri5, params: {rtol: 1e-12, atol: 1e-14}}"};
-    if (st) o.push_back(kStiff);
+    for (const std::string& e : variant_overrides(w)) o.push_back(e);
     Simulation sim = paper(o);
     return Eigen::VectorXd(run_simulation(sim).final_state.head<StateLayout::base>());
   };
-  static const Eigen::VectorXd ref = make(false), ref_stiff = make(true);
-  return stiff ? ref_stiff : ref;
+  static const Eigen::VectorXd ref = make(Variant::Paper), ref_stiff = make(Variant::Stiff),
+                               ref_slip = make(Variant::Slip);
+  return v == Variant::Stiff ? ref_stiff : v == Variant::Slip ? ref_slip : ref;
 }
 
 /// The 10 s paper run (output every 1 ms) with one integrator; `stiff` sets k_ω = 1e4.
-void run_paper(benchmark::State& st, const std::string& integrator, bool stiff) {
-  const Eigen::VectorXd& ref = reference(stiff);
+void run_paper(benchmark::State& st, const std::string& integrator, Variant variant) {
+  const Eigen::VectorXd& ref = reference(variant);
   std::vector<std::string> o = {"integrator=" + integrator};
-  if (stiff) o.push_back(kStiff);
+  for (const std::string& e : variant_overrides(variant)) o.push_back(e);
   RunResult r;
   for (auto _ : st) {
     st.PauseTiming();
@@ -114,10 +128,13 @@ void run_paper(benchmark::State& st, const std::string& integrator, bool stiff) 
   st.counters["ok"] = r.status == RunStatus::Ok ? 1 : 0;
 }
 void BM_PaperRun(benchmark::State& st, const std::string& integrator) {
-  run_paper(st, integrator, false);
+  run_paper(st, integrator, Variant::Paper);
 }
 void BM_StiffPaperRun(benchmark::State& st, const std::string& integrator) {
-  run_paper(st, integrator, true);
+  run_paper(st, integrator, Variant::Stiff);
+}
+void BM_SlipPaperRun(benchmark::State& st, const std::string& integrator) {
+  run_paper(st, integrator, Variant::Slip);
 }
 // Names are identifiers (clang-format would space out "1e-6").
 BENCHMARK_CAPTURE(BM_PaperRun, dopri5_rtol_1em6,
@@ -168,6 +185,20 @@ BENCHMARK_CAPTURE(BM_StiffPaperRun, rodas_rtol_1em4,
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_StiffPaperRun, radau5_rtol_1em4,
                   std::string("{plugin: radau5, params: {rtol: 1e-4, atol: 1e-7}}"))
+    ->Unit(benchmark::kMillisecond);
+
+// The slipping patch (μ = 2): against the rolling BM_PaperRun at the same rel_error.
+BENCHMARK_CAPTURE(BM_SlipPaperRun, radau5_rtol_1em3,
+                  std::string("{plugin: radau5, params: {rtol: 1e-3, atol: 1e-6}}"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SlipPaperRun, radau5_rtol_1em4,
+                  std::string("{plugin: radau5, params: {rtol: 1e-4, atol: 1e-7}}"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SlipPaperRun, radau5_rtol_1em6,
+                  std::string("{plugin: radau5, params: {rtol: 1e-6, atol: 1e-9}}"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SlipPaperRun, dopri5_rtol_1em6,
+                  std::string("{plugin: dopri5, params: {rtol: 1e-6, atol: 1e-8}}"))
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -16,7 +16,7 @@ struct InverseMass {
   Mat3 rot;
 
   template <int N>
-  Eigen::Matrix<double, 12, N> apply(const Eigen::Matrix<double, 12, N>& b) const {
+  [[gnu::always_inline]] inline Eigen::Matrix<double, 12, N> apply(const Eigen::Matrix<double, 12, N>& b) const {
     Eigen::Matrix<double, 12, N> r;
     r.template middleRows<3>(0).noalias() = finger[0] * b.template middleRows<3>(0);
     r.template middleRows<3>(3).noalias() = finger[1] * b.template middleRows<3>(3);
@@ -65,6 +65,28 @@ Mat3 invert_finger_inertia(const Mat3& H) {
   inv(1, 1) = H(0, 0) / det;
   inv(2, 2) = 1.0 / H(2, 2);
   return inv;
+}
+
+/// The friction demand of contact i (hand_system.hpp), into the sample.
+[[gnu::noinline]] void friction_demand(const HandParams& p, int i, const Eigen::Vector2d& F,
+                                       double f, double penetration, double spin_moment,
+                                       const Eigen::Vector2d& slip, double spin_slip, Sample& s) {
+  const double a = ContactState::contact_radius(p.tip_radius, penetration);
+  const double Ft = F.norm(), M = std::abs(spin_moment);
+  s.tangential_force[i] = F;
+  s.slip_velocity[i] = slip;
+  s.spin_moment[i] = spin_moment;
+  s.spin_slip[i] = spin_slip;
+  s.patch_radius[i] = a;
+  const double inf = std::numeric_limits<double>::infinity();
+  // Out of contact (f ≤ 0 or a = 0) the contact can carry nothing.
+  const double rt = f > 0 ? Ft / f : (Ft > 0 ? inf : 0.0);
+  const double rm = f > 0 && a > 0 ? M / (f * a) : (M > 0 ? inf : 0.0);
+  const double c = p.friction_c, mu = p.friction_mu;
+  s.tangential_ratio[i] = rt;
+  s.torsional_ratio[i] = rm;
+  s.mu_needed[i] = std::sqrt(rt * rt + (rm / c) * (rm / c));
+  s.utilization[i] = (rt / mu) * (rt / mu) + (rm / (c * mu)) * (rm / (c * mu));
 }
 
 }  // namespace
@@ -229,6 +251,27 @@ void HandSystem::evaluate(const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample*
   }
 }
 
+TangentialModel::Result HandSystem::evaluate_patch(int i, ContactState& c, StateIn zt,
+                                                  const Eigen::VectorXd& y, Eigen::VectorXd& d,
+                                                  int& stage) const {
+  // A compliant tangential model: the patch in series with the strain.
+  const StateLayout& L = layout_;
+  c.mu = p_.friction_mu;
+  c.patch_c = p_.friction_c;
+  c.patch_radius = ContactState::contact_radius(c.radius, c.penetration);
+  stage = 1;
+  const TorsionModel::SpinStrain ss = torsion_->spin_strain(c, zt);
+  c.strain_moment = ss.moment;
+  c.strain_stiffness = ss.stiffness;
+  stage = 3;
+  const StateIn zs(y.data() + L.tangential[i], L.tangential_size);
+  const TangentialModel::Result gr =
+      tangential_->evaluate(c, zs, StateOut(d.data() + L.tangential[i], L.tangential_size));
+  stage = 1;
+  torsion_->relieve(c, zt, gr.spin_slip, StateOut(d.data() + L.torsion[i], L.torsion_size));
+  return gr;
+}
+
 void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, Sample* s,
                                  int& stage) const {
   const StateLayout& L = layout_;
@@ -299,28 +342,19 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, S
     dissipation += nr.dissipation + tr.dissipation;
     contact_energy += nr.energy + tr.energy;
     strain[i] = tr.energy;
-    spin_moment[i] = c.normal.dot(tr.object_torque);
     if (rolling) {
-      if (s != nullptr) slip[i] = Eigen::Vector2d(g[i].row_y.dot(v), g[i].row_z.dot(v));
+      if (s != nullptr) {
+        spin_moment[i] = c.normal.dot(tr.object_torque);
+        slip[i] = Eigen::Vector2d(g[i].row_y.dot(v), g[i].row_z.dot(v));
+      }
       continue;
     }
+    spin_moment[i] = c.normal.dot(tr.object_torque);
     slip[i] = Eigen::Vector2d(g[i].row_y.dot(v), g[i].row_z.dot(v));
-    // A compliant tangential model: the patch in series with the strain.
     c.normal_force = force[i];
-    c.mu = p_.friction_mu;
-    c.patch_c = p_.friction_c;
-    c.patch_radius = ContactState::contact_radius(c.radius, c.penetration);
     c.slip_velocity = slip[i];
     c.spin = c.normal.dot(w - fk[i].omega);
-    const TorsionModel::SpinStrain ss = torsion_->spin_strain(c, zt);
-    c.strain_moment = ss.moment;
-    c.strain_stiffness = ss.stiffness;
-    stage = 3;
-    const StateIn zs(y.data() + L.tangential[i], L.tangential_size);
-    const TangentialModel::Result gr =
-        tangential_->evaluate(c, zs, StateOut(dyp + L.tangential[i], L.tangential_size));
-    stage = 1;
-    torsion_->relieve(c, zt, gr.spin_slip, StateOut(dyp + L.torsion[i], L.torsion_size));
+    const TangentialModel::Result gr = evaluate_patch(i, c, zt, y, d, stage);
     Q.noalias() -= gr.force(0) * g[i].row_y.transpose() + gr.force(1) * g[i].row_z.transpose();
     dissipation += gr.dissipation;
     contact_energy += gr.energy;
@@ -343,17 +377,19 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, S
   for (int i = 0; i < 2; ++i) Minv.finger[i] = invert_finger_inertia(fk[i].H);
   Minv.inv_mass = 1.0 / p_.object_mass;
   Minv.rot = Mat3::Identity() / ibar;
-  const Vec12 MiQ = Minv.apply<1>(Q);
-  const Eigen::Vector4d Av = A * v;
-  Eigen::Vector4d lambda = Eigen::Vector4d::Zero();
+  Eigen::Vector4d Av, lambda;
   Vec12 vdot;
   if (rolling) {
     const Eigen::Matrix<double, 12, 4> MiAt = Minv.apply<4>(A.transpose());
+    const Vec12 MiQ = Minv.apply<1>(Q);
     const Eigen::Matrix4d S = A.lazyProduct(MiAt);  // small: coefficient-based, not GEMM
+    Av = A * v;
     lambda = solve_spd4(S, A * MiQ + bias + p_.gamma * Av);
     vdot = MiQ - MiAt * lambda;
   } else {
-    vdot = MiQ;  // the tangential forces are in Q
+    vdot = Minv.apply<1>(Q);  // the tangential forces are in Q
+    Av = A * v;
+    lambda.setZero();
   }
 
   d.segment<6>(L.q) = v.head<6>();
@@ -398,22 +434,8 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, S
   s->setpoint = setpoint_;
   for (int i = 0; i < 2; ++i) {
     const Eigen::Vector2d F = rolling ? Eigen::Vector2d(lambda.segment<2>(2 * i)) : tangential_force[i];
-    const double f = force[i], a = ContactState::contact_radius(p_.tip_radius, g[i].penetration);
-    const double Ft = F.norm(), M = std::abs(spin_moment[i]);
-    s->tangential_force[i] = F;
-    s->slip_velocity[i] = slip[i];
-    s->spin_moment[i] = spin_moment[i];
-    s->spin_slip[i] = rolling ? 0.0 : spin_slip[i];
-    s->patch_radius[i] = a;
-    const double inf = std::numeric_limits<double>::infinity();
-    // Out of contact (f ≤ 0 or a = 0) the contact can carry nothing.
-    const double rt = f > 0 ? Ft / f : (Ft > 0 ? inf : 0.0);
-    const double rm = f > 0 && a > 0 ? M / (f * a) : (M > 0 ? inf : 0.0);
-    const double c = p_.friction_c, mu = p_.friction_mu;
-    s->tangential_ratio[i] = rt;
-    s->torsional_ratio[i] = rm;
-    s->mu_needed[i] = std::sqrt(rt * rt + (rm / c) * (rm / c));
-    s->utilization[i] = (rt / mu) * (rt / mu) + (rm / (c * mu)) * (rm / (c * mu));
+    friction_demand(p_, i, F, force[i], g[i].penetration, spin_moment[i], slip[i],
+                    rolling ? 0.0 : spin_slip[i], *s);
   }
 }
 

@@ -122,6 +122,10 @@ class TORSIM_API HandSystem final {
  private:
   void evaluate(const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample* s) const;
   void evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample* s, int& stage) const;
+  /// The compliant tangential model of contact i and the strain's relief.
+  [[gnu::noinline]] TangentialModel::Result evaluate_patch(int i, ContactState& c, StateIn zt,
+                                                           const Eigen::VectorXd& y,
+                                                           Eigen::VectorXd& d, int& stage) const;
 
   HandParams p_;
   FingerInertia inertia_;
