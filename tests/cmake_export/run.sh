@@ -14,9 +14,13 @@ cmake -S "$src/tests/cmake_export" -B "$work/consumer" -DCMAKE_BUILD_TYPE=Releas
       -DCMAKE_PREFIX_PATH="$work/prefix" -DTEMPLATE_DIR="$work/my-plugin" >/dev/null
 cmake --build "$work/consumer" -j2 >/dev/null
 "$work/consumer/template/template_spin_test"
+"$work/consumer/template/template_slip_test"
 export TORSIM_PLUGIN_PATH="$work/consumer/template"
 "$work/prefix/bin/torsim" plugins --kind torsion | grep -q "template-spin"
 "$work/prefix/bin/torsim" run "$src/configs/paper-ramps.yaml" -q -o "$work/template.h5" \
     --set 'contact.torsion={plugin: template-spin}' --set t_end=10
+"$work/prefix/bin/torsim" plugins --kind tangential | grep -q "template-slip"
+"$work/prefix/bin/torsim" run "$src/configs/paper-ramps.yaml" -q -o "$work/template-slip.h5" \
+    --set contact.tangential.plugin=template-slip --set contact.friction.mu=2 --set t_end=4
 "$work/consumer/consumer_run" "$src/configs/paper.yaml" 't_end=2'
 echo "out-of-tree plugin built and run against the installed SDK: ok"

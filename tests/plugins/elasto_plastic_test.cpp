@@ -165,6 +165,42 @@ TEST(ElastoPlastic, PassesThePluginTestKit) {
   EXPECT_TRUE(testing::check_tangential_model(*model({{"breakaway", 0.0}, {"damping", 0}})));
 }
 
+// A bristle whose "damping" pushes along the slip: it creates energy, and
+// the kit must say so.
+class PushingBristle final : public TangentialModel {
+  int do_state_size() const override { return 2; }
+  Result do_evaluate(const ContactState& c, StateIn z, StateOut zd) const override {
+    zd[0] = c.slip_velocity(0);
+    zd[1] = c.slip_velocity(1);
+    Result r;
+    r.force = 1000 * Eigen::Vector2d(z[0], z[1]) - 0.5 * c.slip_velocity;
+    r.energy = 500 * (z[0] * z[0] + z[1] * z[1]);
+    r.dissipation = -0.5 * c.slip_velocity.squaredNorm();  // honest, and negative
+    return r;
+  }
+};
+class HiddenSource final : public TangentialModel {  // the same, claiming D = 0
+  int do_state_size() const override { return 2; }
+  Result do_evaluate(const ContactState& c, StateIn z, StateOut zd) const override {
+    zd[0] = c.slip_velocity(0);
+    zd[1] = c.slip_velocity(1);
+    Result r;
+    r.force = 1000 * Eigen::Vector2d(z[0], z[1]) - 0.5 * c.slip_velocity;
+    r.energy = 500 * (z[0] * z[0] + z[1] * z[1]);
+    return r;
+  }
+};
+
+TEST(TangentialKit, RejectsAModelThatCreatesEnergy) {
+  const ::testing::AssertionResult a = testing::check_tangential_model(PushingBristle{});
+  ASSERT_FALSE(a);
+  EXPECT_NE(std::string(a.message()).find("negative dissipation"), std::string::npos)
+      << a.message();
+  const ::testing::AssertionResult b = testing::check_tangential_model(HiddenSource{});
+  ASSERT_FALSE(b);
+  EXPECT_NE(std::string(b.message()).find("energy balance"), std::string::npos) << b.message();
+}
+
 TEST(Rolling, IsTheConstraint) {
   const auto r = test::registry().create_as<TangentialModel>(PluginKind::Tangential, "rolling", {});
   EXPECT_TRUE(r->constraint());
