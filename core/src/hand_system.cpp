@@ -67,29 +67,40 @@ Mat3 invert_finger_inertia(const Mat3& H) {
   return inv;
 }
 
-/// The friction demand of contact i (hand_system.hpp), into the sample.
-[[gnu::noinline]] void friction_demand(const HandParams& p, int i, const Eigen::Vector2d& F,
-                                       double f, double penetration, double spin_moment,
-                                       const Eigen::Vector2d& slip, double spin_slip, Sample& s) {
-  const double a = ContactState::contact_radius(p.tip_radius, penetration);
-  const double Ft = F.norm(), M = std::abs(spin_moment);
-  s.tangential_force[i] = F;
-  s.slip_velocity[i] = slip;
-  s.spin_moment[i] = spin_moment;
-  s.spin_slip[i] = spin_slip;
-  s.patch_radius[i] = a;
-  const double inf = std::numeric_limits<double>::infinity();
-  // Out of contact (f ≤ 0 or a = 0) the contact can carry nothing.
-  const double rt = f > 0 ? Ft / f : (Ft > 0 ? inf : 0.0);
-  const double rm = f > 0 && a > 0 ? M / (f * a) : (M > 0 ? inf : 0.0);
-  const double c = p.friction_c, mu = p.friction_mu;
-  s.tangential_ratio[i] = rt;
-  s.torsional_ratio[i] = rm;
-  s.mu_needed[i] = std::sqrt(rt * rt + (rm / c) * (rm / c));
-  s.utilization[i] = (rt / mu) * (rt / mu) + (rm / (c * mu)) * (rm / (c * mu));
+/// The rolling constraint solve (MODEL.md §4): λ = (A M⁻¹ Aᵀ)⁻¹ (A M⁻¹ Q + Ȧv + γ A v),
+/// v̇ = M⁻¹ (Q − Aᵀ λ). Its own function, so that its small fixed-size
+/// products are inlined here rather than competing for the caller's budget.
+[[gnu::noinline]] void constrained_acceleration(const InverseMass& Minv,
+                                                const Eigen::Matrix<double, 4, 12>& A,
+                                                const Eigen::Vector4d& bias, const Vec12& Q,
+                                                const Vec12& v, double gamma, Vec12& vdot,
+                                                Eigen::Vector4d& lambda, Eigen::Vector4d& Av) {
+  const Eigen::Matrix<double, 12, 4> MiAt = Minv.apply<4>(A.transpose());
+  const Vec12 MiQ = Minv.apply<1>(Q);
+  const Eigen::Matrix4d S = A.lazyProduct(MiAt);  // small: coefficient-based, not GEMM
+  Av = A * v;
+  lambda = solve_spd4(S, A * MiQ + bias + gamma * Av);
+  vdot = MiQ - MiAt * lambda;
 }
 
 }  // namespace
+
+FrictionDemand friction_demand(const Sample& s, int i, const HandParams& p) {
+  FrictionDemand d;
+  const double f = s.normal_force[i];
+  const double a = ContactState::contact_radius(p.tip_radius, s.penetration[i]);
+  const double Ft = s.tangential_force[i].norm(), M = std::abs(s.spin_moment[i]);
+  const double inf = std::numeric_limits<double>::infinity();
+  const double rt = f > 0 ? Ft / f : (Ft > 0 ? inf : 0.0);
+  const double rm = f > 0 && a > 0 ? M / (f * a) : (M > 0 ? inf : 0.0);
+  const double c = p.friction_c, mu = p.friction_mu;
+  d.patch_radius = a;
+  d.tangential_ratio = rt;
+  d.torsional_ratio = rm;
+  d.mu_needed = std::sqrt(rt * rt + (rm / c) * (rm / c));
+  d.utilization = (rt / mu) * (rt / mu) + (rm / (c * mu)) * (rm / (c * mu));
+  return d;
+}
 
 double virtual_attitude(const Vec3& tip1, const Vec3& tip2) {
   return std::atan2(tip2.y() - tip1.y(), tip2.x() - tip1.x());  // Eq. (14)
@@ -311,9 +322,12 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, S
   std::array<Eigen::Vector2d, 2> tangential_force, slip;
   const bool rolling = rolling_ || force_rolling_;
   for (int i = 0; i < 2; ++i) {
-    ContactState c;
+    // Reused across evaluations (built once: the struct is large); every
+    // field a model reads in this call is set below, or by evaluate_patch().
+    ContactState& c = contact_[static_cast<std::size_t>(i)];
     c.finger = i;
     c.radius = p_.tip_radius;
+    c.normal_force = 0;
     c.penetration = g[i].penetration;
     c.penetration_rate = g[i].penetration_rate;
     c.penetration0 = dr0_[i];
@@ -380,12 +394,7 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, S
   Eigen::Vector4d Av, lambda;
   Vec12 vdot;
   if (rolling) {
-    const Eigen::Matrix<double, 12, 4> MiAt = Minv.apply<4>(A.transpose());
-    const Vec12 MiQ = Minv.apply<1>(Q);
-    const Eigen::Matrix4d S = A.lazyProduct(MiAt);  // small: coefficient-based, not GEMM
-    Av = A * v;
-    lambda = solve_spd4(S, A * MiQ + bias + p_.gamma * Av);
-    vdot = MiQ - MiAt * lambda;
+    constrained_acceleration(Minv, A, bias, Q, v, p_.gamma, vdot, lambda, Av);
   } else {
     vdot = Minv.apply<1>(Q);  // the tangential forces are in Q
     Av = A * v;
@@ -433,9 +442,11 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, S
   s->constraint_residual = Av.norm();
   s->setpoint = setpoint_;
   for (int i = 0; i < 2; ++i) {
-    const Eigen::Vector2d F = rolling ? Eigen::Vector2d(lambda.segment<2>(2 * i)) : tangential_force[i];
-    friction_demand(p_, i, F, force[i], g[i].penetration, spin_moment[i], slip[i],
-                    rolling ? 0.0 : spin_slip[i], *s);
+    s->tangential_force[i] =
+        rolling ? Eigen::Vector2d(lambda.segment<2>(2 * i)) : tangential_force[i];
+    s->slip_velocity[i] = slip[i];
+    s->spin_moment[i] = spin_moment[i];
+    s->spin_slip[i] = rolling ? 0.0 : spin_slip[i];
   }
 }
 

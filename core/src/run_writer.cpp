@@ -283,17 +283,22 @@ std::vector<RunVariable> run_variables(const RunResult& r) {
              [](const Sample& s) { return s.spin_moment; });
   per_finger("spin_slip_rate", "rad/s", "spin slip rate sigma_i of the patch (0 for rolling)",
              [](const Sample& s) { return s.spin_slip; });
-  per_finger("patch_radius", "m", "contact patch radius a_i = sqrt(2 r dr - dr^2)",
-             [](const Sample& s) { return s.patch_radius; });
-  per_finger("tangential_ratio", "1", "tangential friction demand |F_t,i| / f_i",
-             [](const Sample& s) { return s.tangential_ratio; });
-  per_finger("torsional_ratio", "1", "torsional friction demand |M_i| / (f_i a_i)",
-             [](const Sample& s) { return s.torsional_ratio; });
-  per_finger("friction_utilization", "1",
-             "limit-surface utilization (|F_t|/(mu f))^2 + (|M|/(c mu f a))^2 (slip at 1)",
-             [](const Sample& s) { return s.utilization; });
-  per_finger("mu_needed", "1", "friction coefficient at which the utilization would be 1",
-             [](const Sample& s) { return s.mu_needed; });
+  auto demand = [&](const char* name, const char* units, const char* ln, double FrictionDemand::*m) {
+    var(name, {"time", "finger"}, units, ln, [&](std::size_t i) {
+      return friction_demand(S[i / 2], static_cast<int>(i % 2), r.hand).*m;
+    });
+  };
+  demand("patch_radius", "m", "contact patch radius a_i = sqrt(2 r dr - dr^2)",
+         &FrictionDemand::patch_radius);
+  demand("tangential_ratio", "1", "tangential friction demand |F_t,i| / f_i",
+         &FrictionDemand::tangential_ratio);
+  demand("torsional_ratio", "1", "torsional friction demand |M_i| / (f_i a_i)",
+         &FrictionDemand::torsional_ratio);
+  demand("friction_utilization", "1",
+         "limit-surface utilization (|F_t|/(mu f))^2 + (|M|/(c mu f a))^2 (slip at 1)",
+         &FrictionDemand::utilization);
+  demand("mu_needed", "1", "friction coefficient at which the utilization would be 1",
+         &FrictionDemand::mu_needed);
   var("contact_locus", {"time", "finger", "dir"}, "m",
       "contact point on the object face in the object frame (Y_i, Z_i, Eq. 2)",
       [&](std::size_t i) { return S[i / 4].locus[(i / 2) % 2](static_cast<int>(i % 2)); });

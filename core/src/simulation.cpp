@@ -276,6 +276,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   HandProblem problem(sim);
   problem.max_steps = c.max_steps;
   RunResult r;
+  r.hand = hand.params();
 
   const long n_out = output_count(c);
   r.time.reserve(static_cast<std::size_t>(n_out + 1));

@@ -166,14 +166,15 @@ std::map<std::string, double> metrics(const RunResult& r) {
   // above 1 (the contact slips or would), the μ the run needs, the fastest slip.
   for (int i = 0; i < 2; ++i) {
     const std::string f = "_" + std::to_string(i + 1);
-    double smax = S.empty() ? kNaN : 0, mu = smax, slip = smax, above = smax;
+    double smax = S.empty() ? kNaN : 0, mu = smax, slip = smax, above = smax, last = 0;
     for (std::size_t k = 0; k < S.size(); ++k) {
-      smax = std::max(smax, S[k].utilization[i]);
-      mu = std::max(mu, S[k].mu_needed[i]);
+      const FrictionDemand d = friction_demand(S[k], i, r.hand);
+      smax = std::max(smax, d.utilization);
+      mu = std::max(mu, d.mu_needed);
       slip = std::max(slip, S[k].slip_velocity[i].norm());
-      if (k > 0)
-        above += (r.time[k] - r.time[k - 1]) *
-                 0.5 * ((S[k].utilization[i] > 1 ? 1 : 0) + (S[k - 1].utilization[i] > 1 ? 1 : 0));
+      const double over = d.utilization > 1 ? 1 : 0;
+      if (k > 0) above += (r.time[k] - r.time[k - 1]) * 0.5 * (over + last);
+      last = over;
     }
     m["utilization_max" + f] = smax;
     m["time_above_limit" + f] = above;

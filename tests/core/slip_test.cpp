@@ -35,18 +35,21 @@ RunResult run(const std::string& config, const std::vector<std::string>& sets) {
 TEST(FrictionDemand, RollingForceIsTheTangentialForceAndTheRatiosFollowTheirDefinitions) {
   const RunResult& r = rolling_paper();
   const double c = 3 * 3.14159265358979323846 / 16, mu = 1.0;  // paper.yaml's defaults
+  EXPECT_DOUBLE_EQ(r.hand.friction_mu, mu);
+  EXPECT_DOUBLE_EQ(r.hand.friction_c, c);
   for (const Sample& s : r.samples) {
     for (int i = 0; i < 2; ++i) {
       ASSERT_EQ(s.tangential_force[i], Eigen::Vector2d(s.lambda.segment<2>(2 * i)));
-      const double f = s.normal_force[i], a = s.patch_radius[i];
+      const FrictionDemand d = friction_demand(s, i, r.hand);
+      const double f = s.normal_force[i], a = d.patch_radius;
       EXPECT_NEAR(a * a, 2 * 0.015 * s.penetration[i] - s.penetration[i] * s.penetration[i],
                   1e-15);
-      EXPECT_DOUBLE_EQ(s.tangential_ratio[i], s.tangential_force[i].norm() / f);
-      EXPECT_DOUBLE_EQ(s.torsional_ratio[i], std::abs(s.spin_moment[i]) / (f * a));
-      const double u = std::pow(s.tangential_ratio[i] / mu, 2) +
-                       std::pow(s.torsional_ratio[i] / (c * mu), 2);
-      EXPECT_NEAR(s.utilization[i], u, 1e-12 * u);
-      EXPECT_NEAR(s.mu_needed[i] * s.mu_needed[i], s.utilization[i] * mu * mu, 1e-12 * u);
+      EXPECT_DOUBLE_EQ(d.tangential_ratio, s.tangential_force[i].norm() / f);
+      EXPECT_DOUBLE_EQ(d.torsional_ratio, std::abs(s.spin_moment[i]) / (f * a));
+      const double u =
+          std::pow(d.tangential_ratio / mu, 2) + std::pow(d.torsional_ratio / (c * mu), 2);
+      EXPECT_NEAR(d.utilization, u, 1e-12 * u);
+      EXPECT_NEAR(d.mu_needed * d.mu_needed, d.utilization * mu * mu, 1e-12 * u);
     }
   }
 }
@@ -56,7 +59,7 @@ TEST(FrictionDemand, BeforeTheSetpointsMoveEachContactNeedsHalfTheWeightOverTheG
   const double half_weight = 0.5 * 0.0021 * 9.81;
   const Sample& s = r.samples[at(r, 0.9)];
   for (int i = 0; i < 2; ++i)
-    EXPECT_NEAR(s.tangential_ratio[i], half_weight / s.normal_force[i],
+    EXPECT_NEAR(friction_demand(s, i, r.hand).tangential_ratio, half_weight / s.normal_force[i],
                 2e-3 * half_weight / s.normal_force[i]);
 }
 
@@ -65,8 +68,8 @@ TEST(FrictionDemand, ThePapersOwnAttitudeStepNeedsAFrictionCoefficientNearSeven)
   double worst = 0, t_worst = 0;
   for (std::size_t k = 0; k < r.samples.size(); ++k)
     for (int i = 0; i < 2; ++i)
-      if (r.samples[k].tangential_ratio[i] > worst) {
-        worst = r.samples[k].tangential_ratio[i];
+      if (friction_demand(r.samples[k], i, r.hand).tangential_ratio > worst) {
+        worst = friction_demand(r.samples[k], i, r.hand).tangential_ratio;
         t_worst = r.time[k];
       }
   EXPECT_GT(worst, 5.0);  // far beyond silicone's μ ≈ 0.5–1.2
@@ -80,8 +83,9 @@ TEST(FrictionDemand, OnlyReportsTheRollingModelDoesNotDependOnMu) {
   EXPECT_EQ(a.final_state, b.final_state);  // bit for bit
   const Sample& s = a.samples[at(a, 3.01)];
   const Sample& q = b.samples[at(b, 3.01)];
-  EXPECT_NEAR(s.utilization[0], 16 * q.utilization[0], 1e-9 * s.utilization[0]);
-  EXPECT_GT(s.utilization[0], 1);  // μ = 0.5 would slip here
+  const double us = friction_demand(s, 0, a.hand).utilization;
+  EXPECT_NEAR(us, 16 * friction_demand(q, 0, b.hand).utilization, 1e-9 * us);
+  EXPECT_GT(us, 1);  // μ = 0.5 would slip here
 }
 
 // The slipping model tends to rolling as its bristles stiffen (μ large, so
@@ -130,7 +134,8 @@ TEST(ElastoPlasticHand, WithMuOneHalfTheContactSlipsAtTheAttitudeStep) {
   for (std::size_t k = 0; k < r.samples.size(); ++k) {
     const Sample& s = r.samples[k];
     for (int i = 0; i < 2; ++i) {
-      if (first_limit < 0 && s.utilization[i] >= 0.999) first_limit = r.time[k];
+      if (first_limit < 0 && friction_demand(s, i, r.hand).utilization >= 0.999)
+        first_limit = r.time[k];
       slip = std::max(slip, std::abs(s.spin_slip[i]) + s.slip_velocity[i].norm());
     }
   }

@@ -70,12 +70,24 @@ struct Sample {
   double dissipation_rate = 0;
   double constraint_residual = 0;  ///< ‖A v‖ [m/s]
   Setpoint setpoint;
-  // Friction demand (see the header comment) and the slip of the patch.
+  // What the contact carries and how its patch slips; friction_demand() derives the rest.
   std::array<Eigen::Vector2d, 2> tangential_force;  ///< F_t,i along (Y, Z) [N] (λ_i for rolling)
   std::array<Eigen::Vector2d, 2> slip_velocity;     ///< A_i v [m/s]
-  std::array<double, 2> spin_moment{}, patch_radius{}, spin_slip{};  ///< M_i [N·m], a_i [m], σ_i [rad/s]
-  std::array<double, 2> tangential_ratio{}, torsional_ratio{}, utilization{}, mu_needed{};
+  std::array<double, 2> spin_moment{}, spin_slip{};  ///< M_i = r_Xᵀτ_i [N·m], σ_i [rad/s]
 };
+
+/// The friction demand of one contact (see the header comment).
+struct FrictionDemand {
+  double patch_radius = 0;      ///< a_i [m]
+  double tangential_ratio = 0;  ///< |F_t,i| / f_i [1]
+  double torsional_ratio = 0;   ///< |M_i| / (f_i a_i) [1]
+  double utilization = 0;       ///< s_i [1]: the contact slips (or would) at 1
+  double mu_needed = 0;         ///< μ at which s_i = 1 [1]
+};
+/// Derived from a sample's tangential force, spin moment, normal force and
+/// penetration for contact.friction's μ and c (in p). Out of contact (f ≤ 0 or
+/// a = 0) a contact that must carry anything has an infinite demand.
+TORSIM_API FrictionDemand friction_demand(const Sample& s, int finger, const HandParams& p);
 
 /// The generalized equations of motion, evaluated without allocation.
 class TORSIM_API HandSystem final {
@@ -142,6 +154,7 @@ class TORSIM_API HandSystem final {
   /// Derivative scratch for sample()/energy(): no allocation per output
   /// sample. A HandSystem belongs to one run on one thread.
   mutable Eigen::VectorXd scratch_;
+  mutable std::array<ContactState, 2> contact_;  ///< what the models see, per contact
   std::array<std::string, 4> names_{"normal model", "torsion model", "controller",
                                     "tangential model"};
 };

@@ -70,6 +70,7 @@ struct RunResult {
   double max_audit_residual = 0;       ///< max |E + D − E0 − W| [J]
   double initial_energy = 0;
   Eigen::VectorXd final_state;
+  HandParams hand;  ///< the hand the run used (friction_demand() of its samples)
 };
 
 struct RunOptions {
