@@ -111,8 +111,9 @@ TEST(ElastoPlasticHand, ConvergesToRollingAsTheTangentialStiffnessGrows) {
     }
     err.push_back(e);
   }
+  // First order in 1/k_t: a decade of stiffness buys (nearly) a decade of accuracy.
   for (std::size_t i = 1; i < err.size(); ++i)
-    EXPECT_LT(err[i], 0.5 * err[i - 1]) << "k_t step " << i << ": " << err[i - 1] << " -> " << err[i];
+    EXPECT_LT(err[i], 0.2 * err[i - 1]) << "k_t step " << i << ": " << err[i - 1] << " -> " << err[i];
   EXPECT_LT(err.back(), 2e-3);
 }
 
