@@ -1,4 +1,5 @@
 // The torsim command line: `torsim run`, `torsim plugins`.
+#include <csignal>
 #include <unistd.h>
 
 #include <boost/program_options.hpp>
@@ -222,7 +223,10 @@ int cmd_study(const std::vector<std::string>& args) {
   po::options_description opts("torsim study STUDY [options]");
   std::string study, out, shard = "1/1";
   int jobs = 0;
+  std::vector<std::string> sets;
   opts.add_options()("help,h", "show this help")(
+      "set", po::value(&sets)->composing(),
+      "override a value of every run's config: --set key.path=value (repeatable; not a swept key)")(
       "output,o", po::value(&out), "study file to write (default: results/<study name>.h5)")(
       "jobs,j", po::value(&jobs), "parallel workers (default: all cores)")(
       "resume", "finish an interrupted study (its FILE.parts folder)")(
@@ -241,6 +245,7 @@ int cmd_study(const std::vector<std::string>& args) {
     return 2;
   }
   StudyOptions o;
+  for (const std::string& s : sets) o.sets.push_back(parse_override(s));
   o.jobs = jobs;
   o.resume = vm.count("resume") > 0;
   o.quiet = vm.count("quiet") > 0;
@@ -263,10 +268,12 @@ int cmd_study(const std::vector<std::string>& args) {
   const StudyReport r = run_study(spec, o, reg);
   if (r.interrupted) {
     std::printf(
-        "torsim study %s: interrupted with %ld of %ld runs done (kept in %s.parts); "
+        "torsim study %s: interrupted (%s) with %ld of %ld runs done (kept in %s.parts); "
         "run again with --resume to finish\n",
-        study.c_str(), r.run + r.skipped, r.total, out.c_str());
-    return 130;
+        study.c_str(), r.signal == SIGTERM ? "SIGTERM" : "SIGINT", r.run + r.skipped, r.total,
+        out.c_str());
+    std::fflush(stdout);
+    return 128 + (r.signal ? r.signal : SIGINT);
   }
   std::printf("torsim study %s -> %s\n", study.c_str(), out.c_str());
   std::printf("  runs                 %ld (%ld run now, %ld resumed), %ld not ok\n", r.total, r.run,
@@ -283,7 +290,8 @@ int cmd_merge(const std::vector<std::string>& args) {
   po::options_description opts("torsim merge FILE... -o OUT");
   std::vector<std::string> inputs;
   std::string out;
-  opts.add_options()("help,h", "show this help")("output,o", po::value(&out), "merged study file");
+  opts.add_options()("help,h", "show this help")("output,o", po::value(&out), "merged study file")(
+      "partial", "write the merge even if runs are missing (their status: missing)");
   const po::variables_map vm = parse(args, opts, "input", -1, &inputs);
   if (vm.count("help")) {
     std::cout << opts
@@ -294,7 +302,7 @@ int cmd_merge(const std::vector<std::string>& args) {
     std::cerr << "torsim merge: give the input study files and -o OUT\n";
     return 2;
   }
-  merge_study_files(inputs, out);
+  merge_study_files(inputs, out, vm.count("partial") > 0);
   std::printf("torsim merge: %zu files -> %s\n", inputs.size(), out.c_str());
   return 0;
 }

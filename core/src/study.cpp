@@ -249,7 +249,9 @@ double thread_cpu_seconds() {
 }
 
 std::atomic<bool> g_interrupted{false};
-extern "C" void on_sigint(int) {
+std::atomic<int> g_signal{0};
+extern "C" void on_stop_signal(int sig) {
+  g_signal = sig;
   g_interrupted = true;
 }
 
@@ -288,16 +290,31 @@ std::string part_path(const std::string& dir, long index) {
 StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Registry& registry) {
   const auto wall0 = std::chrono::steady_clock::now();
   StudyReport rep;
-  // Ctrl-C from here on: the runs in progress finish, what is done is kept.
+  // Ctrl-C, or SIGTERM (Slurm's cancel and time limit) from here on: the
+  // runs in progress finish, what is done is kept.
   g_interrupted = false;
+  g_signal = 0;
   struct SignalGuard {
-    void (*old)(int) = std::signal(SIGINT, on_sigint);
-    ~SignalGuard() { std::signal(SIGINT, old); }
+    void (*old_int)(int) = std::signal(SIGINT, on_stop_signal);
+    void (*old_term)(int) = std::signal(SIGTERM, on_stop_signal);
+    ~SignalGuard() {
+      std::signal(SIGINT, old_int);
+      std::signal(SIGTERM, old_term);
+    }
   } signal_guard;
   std::vector<StudyRun> all = expand_study(spec);
+  for (const Override& o : opt.sets)
+    for (const StudyAxis& a : spec.axes)
+      if (o.path == a.key || o.path.rfind(a.key + ".", 0) == 0 || a.key.rfind(o.path + ".", 0) == 0)
+        throw ConfigError("--set " + o.path + ": the study sweeps " + a.key +
+                          "; set it in the study file instead");
+  const long study_runs = static_cast<long>(all.size());
   std::vector<StudyRun> mine;
   for (StudyRun& r : all)
-    if (r.index % opt.shard_n == opt.shard_k - 1) mine.push_back(std::move(r));
+    if (r.index % opt.shard_n == opt.shard_k - 1) {
+      r.overrides.insert(r.overrides.end(), opt.sets.begin(), opt.sets.end());
+      mine.push_back(std::move(r));
+    }
   rep.total = static_cast<long>(mine.size());
 
   // Every run's config must load before anything runs: a typo is an error now.
@@ -335,7 +352,13 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
     indices.push_back(mine[k].index);
     if (configs[k].t_end > configs[longest].t_end) longest = k;
   }
-  study_detail::StudyInfo info{spec.text, spec.file, {}, opt.shard_k, opt.shard_n, rep.total};
+  std::string text = spec.text;
+  if (!opt.sets.empty()) {
+    text += "\n# torsim study --set (applied to every run):\n";
+    for (const Override& o : opt.sets) text += "#   " + o.path + "=" + o.value + "\n";
+  }
+  study_detail::StudyInfo info{text, spec.file, {}, opt.shard_k, opt.shard_n, rep.total,
+                               study_runs};
   for (const StudyAxis& a : spec.axes) info.axes.push_back({a.key, a.numeric});
   double h0 = thread_cpu_seconds();
   std::optional<study_detail::StudyWriter> writer;
@@ -473,6 +496,7 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
   if (!worker_error.empty()) throw Error(worker_error);
   report(true);
   rep.interrupted = g_interrupted;
+  rep.signal = g_signal;
   if (!rep.interrupted) {
     h0 = thread_cpu_seconds();
     writer->finish();
@@ -485,8 +509,9 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
   return rep;
 }
 
-void merge_study_files(const std::vector<std::string>& inputs, const std::string& output) {
-  study_detail::merge_studies(inputs, output);
+void merge_study_files(const std::vector<std::string>& inputs, const std::string& output,
+                       bool partial) {
+  study_detail::merge_studies(inputs, output, partial);
 }
 
 }  // namespace torsim

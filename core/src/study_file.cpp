@@ -22,7 +22,9 @@ namespace {
 
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 const char* const kCoords[] = {"time", "finger", "joint", "xyz", "quat", "dir"};
-const char* const kStatus[] = {"ok", "contact_lost", "diverged", "failed"};
+/// Run status codes; "missing" marks a row no run wrote (a partial merge).
+const char* const kStatus[] = {"ok", "contact_lost", "diverged", "failed", "missing"};
+constexpr int kStatusCount = 5;
 
 /// Least-squares slope of y against x (NaN if x does not vary).
 double slope(const std::vector<double>& x, const std::vector<double>& y) {
@@ -63,9 +65,23 @@ bool is_coord(const std::string& n) {
 }
 
 int status_code(const std::string& s) {
-  for (int i = 0; i < 4; ++i)
+  if (s.empty()) return 4;  // no run wrote this row
+  for (int i = 0; i < kStatusCount; ++i)
     if (s == kStatus[i]) return i;
   return 3;
+}
+
+/// "2, 5-7, 9": sorted indices as ranges.
+std::string ranges(const std::vector<long>& v) {
+  std::string out;
+  for (std::size_t i = 0; i < v.size();) {
+    std::size_t j = i;
+    while (j + 1 < v.size() && v[j + 1] == v[j] + 1) ++j;
+    if (!out.empty()) out += ", ";
+    out += std::to_string(v[i]) + (j > i ? "-" + std::to_string(v[j]) : "");
+    i = j + 1;
+  }
+  return out;
 }
 
 // ---- Part files: "TSIMPART" v1, then length-prefixed fields ----
@@ -380,7 +396,8 @@ struct StudyWriter::Impl {
   void finish() {
     const hsize_t R = runs.size();
     for (std::size_t i = 0; i < R; ++i)
-      if (!added[i]) throw Error("run " + std::to_string(runs[i]) + " is missing from " + output);
+      if (!added[i] && !info.partial)
+        throw Error("run " + std::to_string(runs[i]) + " is missing from " + output);
     H5::H5File& f = *file;
     // Per-run numbers: metrics, integrator statistics, swept parameters.
     std::set<std::string> numeric;
@@ -414,12 +431,12 @@ struct StudyWriter::Impl {
             static_cast<signed char>(status_code(m.count("status") ? m.at("status") : "")));
       H5::DataSet ds = f.createDataSet("status", H5::PredType::NATIVE_SCHAR, H5::DataSpace(1, &R));
       if (R) ds.write(codes.data(), H5::PredType::NATIVE_SCHAR);
-      const signed char flags[4] = {0, 1, 2, 3};
-      const hsize_t four = 4;
-      H5::Attribute fv =
-          ds.createAttribute("flag_values", H5::PredType::NATIVE_SCHAR, H5::DataSpace(1, &four));
+      const signed char flags[kStatusCount] = {0, 1, 2, 3, 4};
+      const hsize_t n_flags = kStatusCount;
+      H5::Attribute fv = ds.createAttribute("flag_values", H5::PredType::NATIVE_SCHAR,
+                                            H5::DataSpace(1, &n_flags));
       fv.write(H5::PredType::NATIVE_SCHAR, flags);
-      h5::write_string_attr(ds, "flag_meanings", "ok contact_lost diverged failed");
+      h5::write_string_attr(ds, "flag_meanings", "ok contact_lost diverged failed missing");
       h5::write_string_attr(ds, "long_name", "run status");
       tag(ds);
       H5::DataSet run = f.openDataSet("run");
@@ -455,6 +472,7 @@ struct StudyWriter::Impl {
     h5::write_string_attr(root, "swept_kinds", kinds);
     h5::write_string_attr(root, "shard", shard);
     h5::write_number_attr(root, "total_runs", static_cast<double>(info.total));
+    h5::write_number_attr(root, "study_runs", static_cast<double>(info.study_runs));
     f.flush(H5F_SCOPE_GLOBAL);
     vars.clear();
     file->close();
@@ -528,39 +546,102 @@ void StudyWriter::finish() {
   }
 }
 
-void merge_studies(const std::vector<std::string>& inputs, const std::string& output) {
+void merge_studies(const std::vector<std::string>& inputs, const std::string& output,
+                   bool partial) {
   H5::Exception::dontPrint();
   try {
     // First pass: the study, and every input's run indices and time grid.
     StudyInfo info;
     std::vector<double> longest;
     std::vector<long> index;
+    std::map<long, std::string> owner;  // run index -> the input holding it
+    std::string commit;
+    long shard_n = 0;
     for (std::size_t n = 0; n < inputs.size(); ++n) {
       H5::H5File f(inputs[n], H5F_ACC_RDONLY);
       H5::Group root = f.openGroup("/");
       if (h5::string_attr(root, "schema") != "torsim-study/1")
         throw Error(inputs[n] + " is not a torsim-study/1 file");
       const std::string text = h5::string_attr(root, "study_yaml");
+      const std::string built = h5::string_attr(root, "git_commit");
+      std::map<std::string, double> nums;
+      std::map<std::string, std::string> strs;
+      h5::root_attrs(f, nums, strs);
+      if (!nums.count("study_runs"))
+        throw Error(inputs[n] + " has no study_runs attribute (written by an older torsim): "
+                                "rerun its shard");
+      const long runs_here = static_cast<long>(nums["study_runs"]);
+      long k = 0, nn = 0;
+      if (std::sscanf(h5::string_attr(root, "shard").c_str(), "%ld/%ld", &k, &nn) == 2 && nn > 0)
+        shard_n = shard_n == 0 || shard_n == nn ? nn : -1;  // -1: inputs of different splits
       if (n == 0) {
         info.text = text;
         info.file = h5::string_attr(root, "study_file");
         std::stringstream sw(h5::string_attr(root, "swept")),
             sk(h5::string_attr(root, "swept_kinds"));
-        std::string k, kind;
-        while (std::getline(sw, k) && std::getline(sk, kind))
-          info.axes.push_back({k, kind == "numeric"});
-        std::map<std::string, double> nums;
-        std::map<std::string, std::string> strs;
-        h5::root_attrs(f, nums, strs);
-        info.total = static_cast<long>(nums["total_runs"]);
+        std::string key, kind;
+        while (std::getline(sw, key) && std::getline(sk, kind))
+          info.axes.push_back({key, kind == "numeric"});
+        info.study_runs = runs_here;
+        commit = built;
       } else if (text != info.text) {
         throw Error(inputs[n] + " comes from another study than " + inputs[0] +
                     " (study_yaml differs)");
+      } else if (built != commit) {
+        throw Error(inputs[n] + " was written by torsim " + built + ", " + inputs[0] +
+                    " by torsim " + commit + ": rerun the shards with one build");
+      } else if (runs_here != info.study_runs) {
+        throw Error(inputs[n] + " counts " + std::to_string(runs_here) + " runs in the study, " +
+                    inputs[0] + " " + std::to_string(info.study_runs));
       }
-      for (double r : h5::read_array(f, "run").data) index.push_back(static_cast<long>(r));
+      const std::vector<double> status_runs = h5::read_array(f, "run").data;
+      std::vector<signed char> codes(status_runs.size());
+      if (!codes.empty()) f.openDataSet("status").read(codes.data(), H5::PredType::NATIVE_SCHAR);
+      for (std::size_t i = 0; i < status_runs.size(); ++i) {
+        const long r = static_cast<long>(status_runs[i]);
+        if (r < 0 || r >= info.study_runs || static_cast<double>(r) != status_runs[i])
+          throw Error(inputs[n] + ": run index " + std::to_string(status_runs[i]) +
+                      " is outside the study's 0.." + std::to_string(info.study_runs - 1));
+        if (codes[i] < 0 || codes[i] >= kStatusCount)
+          throw Error(inputs[n] + ": run " + std::to_string(r) + " has status code " +
+                      std::to_string(codes[i]) + ", not one of 0.." +
+                      std::to_string(kStatusCount - 1));
+        if (codes[i] == 4) continue;  // a missing row of a partial merge: not a run
+        if (const auto it = owner.find(r); it != owner.end())
+          throw Error("run " + std::to_string(r) + " is in both " + it->second + " and " +
+                      inputs[n]);
+        owner[r] = inputs[n];
+        index.push_back(r);
+      }
       const std::vector<double> time = h5::read_array(f, "time").data;
       if (time.size() > longest.size()) longest = time;
     }
+    std::vector<long> missing;
+    for (long r = 0; r < info.study_runs; ++r)
+      if (!owner.count(r)) missing.push_back(r);
+    if (!missing.empty() && !partial) {
+      std::ostringstream m;
+      m << "the inputs hold " << owner.size() << " of the study's " << info.study_runs
+        << " runs; missing: " << ranges(missing);
+      if (shard_n > 0) {
+        std::map<long, std::vector<long>> by_shard;
+        for (long r : missing) by_shard[r % shard_n + 1].push_back(r);
+        m << " (";
+        bool first = true;
+        for (const auto& [k, v] : by_shard) {
+          m << (first ? "" : "; ") << "shard " << k << "/" << shard_n << ": " << v.size()
+            << " run" << (v.size() == 1 ? "" : "s");
+          first = false;
+        }
+        m << ")";
+      }
+      m << ". Finish them (torsim study --resume, or rerun those shards), or merge with "
+           "--partial to write a study whose missing runs have status 'missing'";
+      throw Error(m.str());
+    }
+    info.total = info.study_runs;
+    info.partial = !missing.empty();
+    index.insert(index.end(), missing.begin(), missing.end());
     std::sort(index.begin(), index.end());
     StudyWriter w(output, info, index, longest, "merged");
     auto row_of = [&](long run) {
@@ -581,7 +662,8 @@ void merge_studies(const std::vector<std::string>& inputs, const std::string& ou
       }
       std::vector<signed char> codes(runs.size());
       if (!runs.empty()) f.openDataSet("status").read(codes.data(), H5::PredType::NATIVE_SCHAR);
-      for (std::size_t i = 0; i < runs.size(); ++i) here[i].strings["status"] = kStatus[codes[i]];
+      for (std::size_t i = 0; i < runs.size(); ++i)
+        here[i].strings["status"] = codes[i] == 4 ? "" : kStatus[codes[i]];  // checked above
       for (const std::string& name : h5::datasets(f)) {
         if (is_coord(name) || name == "run" || name == "n_time" || name == "status") continue;
         H5::DataSet ds = f.openDataSet(name);
@@ -614,7 +696,8 @@ void merge_studies(const std::vector<std::string>& inputs, const std::string& ou
           here[i].vars.push_back(std::move(v));
         }
       }
-      for (const Record& r : here) w.add(row_of(r.index), r);
+      for (std::size_t i = 0; i < here.size(); ++i)
+        if (codes[i] != 4) w.add(row_of(here[i].index), here[i]);
     }
     w.finish();
   } catch (const H5::Exception& e) {

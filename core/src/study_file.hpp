@@ -29,7 +29,9 @@ struct StudyInfo {
   std::string file;
   std::vector<AxisInfo> axes;
   long shard_k = 1, shard_n = 1;
-  long total = 0;
+  long total = 0;       ///< runs in this file (a shard's share, or the merged study)
+  long study_runs = 0;  ///< runs of the whole study
+  bool partial = false;  ///< rows no run wrote are allowed (status missing): a partial merge
 };
 
 /// One run as the study stores it.
@@ -74,6 +76,7 @@ class StudyWriter {
   std::unique_ptr<Impl> impl_;
 };
 
-void merge_studies(const std::vector<std::string>& inputs, const std::string& output);
+void merge_studies(const std::vector<std::string>& inputs, const std::string& output,
+                   bool partial);
 
 }  // namespace torsim::study_detail

@@ -2,7 +2,7 @@
 """Study runner tests against the torsim binary, checked with h5py/xarray.
 
 usage: test_study.py MODE TORSIM SOURCE_DIR WORK_DIR
-MODE: jobs | resume | interrupt | shards | failing | opens
+MODE: jobs | resume | interrupt | terminate | shards | merge_checks | set | failing | opens
 """
 import os
 import shutil
@@ -91,8 +91,10 @@ def main():
                 runs = list(f["run"][:])
                 assert runs == list(range(12)), runs  # none lost, none duplicated
             print(f"killed after {delay} s with {n} parts done: resumed to an identical file")
-    elif mode == "interrupt":
-        # Ctrl-C: the runs in progress finish, what is done is kept, exit 130; --resume finishes.
+    elif mode in ("interrupt", "terminate"):
+        # Ctrl-C, or SIGTERM (Slurm's cancel and time limit): the runs in progress finish, what
+        # is done is kept, exit 130 (143), nothing half-written; --resume finishes.
+        sig, code = (signal.SIGINT, 130) if mode == "interrupt" else (signal.SIGTERM, 143)
         spec = f"{work}/long.yaml"
         write(spec, f"base: {src}/configs/paper-ramps.yaml\nset: {{t_end: 5.0, output.dt: 0.01}}\n"
                     "axes:\n  - {key: contact.torsion.params.k_omega, logspace: [1, 3, 16]}\n")
@@ -100,10 +102,11 @@ def main():
         p = subprocess.Popen([torsim, "study", spec, "-o", out, "--jobs", "1"],
                              stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
         time.sleep(0.6)
-        p.send_signal(signal.SIGINT)
+        p.send_signal(sig)
         stdout, _ = p.communicate(timeout=60)
-        assert p.returncode == 130, (p.returncode, stdout)
+        assert p.returncode == code, (p.returncode, stdout)
         assert "interrupted" in stdout and "--resume" in stdout, stdout
+        assert not os.path.exists(out + ".tmp") and not os.path.exists(out), os.listdir(work)
         parts = sorted(os.listdir(out + ".parts"))
         done = len(parts)
         assert 0 < done < 16, done
@@ -120,6 +123,68 @@ def main():
         study(torsim, spec, f"{work}/ref.h5")
         assert_same(f"{work}/ref.h5", out)
         print(f"interrupted with {done} of 16 runs done, resumed to an identical file")
+    elif mode == "merge_checks":
+        # A merge is complete or says what is missing; it never mixes studies or builds.
+        for k in (1, 2, 3):
+            study(torsim, smoke, f"{work}/s{k}.h5", "--shard", f"{k}/3")
+        study(torsim, smoke, f"{work}/all.h5")
+        r = subprocess.run([torsim, "merge", f"{work}/s1.h5", f"{work}/s3.h5", "-o",
+                            f"{work}/m.h5"], capture_output=True, text=True)
+        assert r.returncode != 0, r
+        assert "missing: 1, 4, 7" in r.stderr and "shard 2/3: 3 runs" in r.stderr, r.stderr
+        assert not os.path.exists(f"{work}/m.h5") and not os.path.exists(f"{work}/m.h5.tmp")
+        subprocess.run([torsim, "merge", f"{work}/s1.h5", f"{work}/s3.h5", "-o", f"{work}/p.h5",
+                        "--partial"], check=True, stdout=subprocess.DEVNULL)
+        with h5py.File(f"{work}/p.h5") as f:
+            assert list(f["run"][:]) == list(range(8)), f["run"][:]
+            st = f["status"]
+            meanings = st.attrs["flag_meanings"]
+            meanings = meanings.decode() if isinstance(meanings, bytes) else meanings
+            assert meanings.split()[4] == "missing", meanings
+            assert [int(c) for c in st[:][[1, 4, 7]]] == [4, 4, 4], st[:]
+            assert all(int(c) != 4 for i, c in enumerate(st[:]) if i not in (1, 4, 7))
+            assert np.isnan(f["strain_max_1"][1]) and f.attrs["total_runs"] == 8
+        # the partial merge and the missing shard complete the study, bit for bit
+        subprocess.run([torsim, "merge", f"{work}/p.h5", f"{work}/s2.h5", "-o", f"{work}/m.h5"],
+                       check=True, stdout=subprocess.DEVNULL)
+        assert_same(f"{work}/all.h5", f"{work}/m.h5")
+        with h5py.File(f"{work}/m.h5") as f:
+            assert f.attrs["total_runs"] == 8 and f.attrs["study_runs"] == 8
+        r = subprocess.run([torsim, "merge", f"{work}/s1.h5", f"{work}/all.h5", "-o",
+                            f"{work}/d.h5"], capture_output=True, text=True)
+        assert r.returncode != 0 and "is in both" in r.stderr, r.stderr
+        other = f"{work}/other.yaml"
+        write(other, open(smoke).read().replace("../configs/", f"{src}/configs/")
+              .replace("t_end: 1.0", "t_end: 0.5"))
+        study(torsim, other, f"{work}/o2.h5", "--shard", "2/3")
+        r = subprocess.run([torsim, "merge", f"{work}/s1.h5", f"{work}/o2.h5", f"{work}/s3.h5",
+                            "-o", f"{work}/x.h5"], capture_output=True, text=True)
+        assert r.returncode != 0 and "another study" in r.stderr, r.stderr
+        # a damaged status code is refused with its file and run, never read out of bounds
+        shutil.copy(f"{work}/s2.h5", f"{work}/bad2.h5")
+        with h5py.File(f"{work}/bad2.h5", "r+") as f:
+            st = f["status"][:]
+            st[0] = 9
+            f["status"][:] = st
+        r = subprocess.run([torsim, "merge", f"{work}/s1.h5", f"{work}/bad2.h5", f"{work}/s3.h5",
+                            "-o", f"{work}/b.h5"], capture_output=True, text=True)
+        assert r.returncode == 1 and "bad2.h5: run 1 has status code 9" in r.stderr, r
+        print("merge: incomplete refused with the missing runs and shard, partial marked, "
+              "duplicates and other studies refused")
+    elif mode == "set":
+        # --set applies to every run, is recorded, and may not touch a swept key.
+        study(torsim, smoke, f"{work}/short.h5", "--set", "t_end=0.25")
+        with h5py.File(f"{work}/short.h5") as f:
+            assert abs(f["time"][-1] - 0.25) < 1e-12, f["time"][-1]
+            yaml_text = f.attrs["study_yaml"]
+            yaml_text = yaml_text.decode() if isinstance(yaml_text, bytes) else yaml_text
+            assert "t_end=0.25" in yaml_text, yaml_text
+            cfgs = [c.decode() if isinstance(c, bytes) else c for c in f["config_yaml"][:]]
+            assert all("t_end: 0.25" in c for c in cfgs), cfgs[0]
+        r = subprocess.run([torsim, "study", smoke, "-o", f"{work}/bad.h5", "-q", "--set",
+                            "contact.torsion.params.k_omega=5"], capture_output=True, text=True)
+        assert r.returncode != 0 and "sweeps contact.torsion.params.k_omega" in r.stderr, r.stderr
+        print("study --set: applied to every run and recorded; a swept key refused")
     elif mode == "failing":
         spec = f"{work}/failing.yaml"
         write(spec, f"base: {src}/configs/paper-ramps.yaml\nset: {{t_end: 1.5, output.dt: 0.01}}\n"

@@ -79,11 +79,15 @@ struct StudyOptions {
   long shard_k = 1, shard_n = 1;  ///< run the runs with index % n == k − 1
   bool progress = false;          ///< a progress bar (else plain lines)
   bool quiet = false;
+  /// `--set key=value` for every run, applied after the study's own `set:` (an axis
+  /// key may not be set); recorded in the study file's study_yaml.
+  std::vector<Override> sets;
 };
 
 struct StudyReport {
   long total = 0, run = 0, skipped = 0, failed = 0;
   bool interrupted = false;
+  int signal = 0;  ///< the signal that interrupted it (SIGINT, SIGTERM), 0 if none
   double wall_seconds = 0;
   double hdf5_seconds = 0;  ///< CPU time of the writer thread in HDF5 (parts + study file)
   double run_seconds = 0;   ///< sum of the runs' wall times
@@ -94,8 +98,11 @@ struct StudyReport {
 TORSIM_API StudyReport run_study(const StudySpec& spec, const StudyOptions& options,
                                  const Registry& registry);
 
-/// Joins study files (e.g. shards) into one, runs in index order.
+/// Joins study files (e.g. shards) into one, runs in index order. Refuses
+/// inputs of different studies or torsim builds, a run present twice, and,
+/// unless `partial`, a set that misses runs (naming them and their shards);
+/// with `partial` the missing runs are rows of status `missing`.
 TORSIM_API void merge_study_files(const std::vector<std::string>& inputs,
-                                  const std::string& output);
+                                  const std::string& output, bool partial = false);
 
 }  // namespace torsim
