@@ -12,6 +12,7 @@ PKGS=(
   libgtest-dev googletest libbenchmark-dev
   python3 python3-h5py python3-numpy python3-matplotlib python3-xarray
   python3-h5netcdf python3-pandas
+  slurm-wlm munge netcdf-bin
 )
 
 missing=()
@@ -26,6 +27,17 @@ echo "torsim: installing missing Debian packages: ${missing[*]}"
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
+# Package scripts start no daemons (slurm-wlm, munge: the Slurm test starts its
+# own cluster and stops it): a policy-rc.d for the install, removed after.
+policy=/usr/sbin/policy-rc.d
+own_policy=0
+if [ ! -e "$policy" ]; then
+  printf '#!/bin/sh\nexit 101\n' | $SUDO tee "$policy" >/dev/null
+  $SUDO chmod +x "$policy"
+  own_policy=1
+fi
+cleanup() { if [ $own_policy = 1 ]; then $SUDO rm -f "$policy"; fi; }
+trap cleanup EXIT
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 echo "torsim: packages installed"

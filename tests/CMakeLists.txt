@@ -61,3 +61,11 @@ foreach(mode jobs resume interrupt terminate shards merge_checks set failing ope
             $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(python.study_${mode} PROPERTIES TIMEOUT 600)
 endforeach()
+
+# A real single-node Slurm cluster started and stopped by the test (label slurm;
+# skipped, with the reason, where slurm-wlm/munge are missing or cannot start).
+add_test(NAME slurm.submit_cancel_resume_merge
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh $<TARGET_FILE:torsim>
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(slurm.submit_cancel_resume_merge PROPERTIES TIMEOUT 600 LABELS slurm
+                     SKIP_RETURN_CODE 77 RUN_SERIAL ON)

@@ -31,7 +31,8 @@ const char* kUsage =
     "  plugins [--kind K] [--json]                   list the plugins found\n"
     "  study STUDY [-o FILE] [--jobs N] [--resume] [--shard K/N]\n"
     "                                                run a parameter study into one HDF5 file\n"
-    "  merge FILE... -o OUT                          join study shards into one study file\n"
+    "  merge FILE... -o OUT [--partial]              join study shards into one study file\n"
+    "  status STUDY [--shards N] [--dir DIR]         what is done, failed, missing, per shard\n"
     "\n"
     "torsim <command> --help shows the options of a command.\n";
 
@@ -286,6 +287,45 @@ int cmd_study(const std::vector<std::string>& args) {
   return 0;
 }
 
+int cmd_status(const std::vector<std::string>& args) {
+  po::options_description opts("torsim status STUDY [options]");
+  std::string study, dir = "results";
+  long shards = 1;
+  opts.add_options()("help,h", "show this help")(
+      "shards", po::value(&shards), "the number of shards it was split into (default 1)")(
+      "dir", po::value(&dir), "where its files are (default: results)");
+  const po::variables_map vm = parse(args, opts, "study", 1, &study);
+  if (vm.count("help")) {
+    std::cout << opts
+              << "\nWhat is done, failed and missing of a study, per shard, from its files and "
+                 "parts.\nExit 0 when every run is done, 3 when runs are missing.\n";
+    return 0;
+  }
+  if (study.empty() || shards < 1) {
+    std::cerr << "torsim status: give the STUDY file (and --shards N >= 1)\n";
+    return 2;
+  }
+  const StudySpec spec = load_study(study);
+  const std::vector<ShardState> st = study_state(spec, dir, shards);
+  long runs = 0, missing = 0;
+  std::printf("torsim status %s in %s/\n", study.c_str(), dir.c_str());
+  std::printf("  %-7s %6s %6s %7s %7s %8s  %s\n", "shard", "runs", "ok", "not ok", "failed",
+              "missing", "state");
+  for (const ShardState& s : st) {
+    runs += s.runs;
+    missing += s.missing();
+    const std::string where = std::filesystem::path(s.file).filename().string();
+    const std::string state = s.finished      ? "done (" + where + ")"
+                              : s.in_progress ? "interrupted (" + where + ".parts): resume it"
+                                              : "not started";
+    std::printf("  %-7s %6ld %6ld %7ld %7ld %8ld  %s\n",
+                (std::to_string(s.k) + "/" + std::to_string(s.n)).c_str(), s.runs, s.ok,
+                s.not_ok, s.failed, s.missing(), state.c_str());
+  }
+  std::printf("  %ld of %ld runs done, %ld missing\n", runs - missing, runs, missing);
+  return missing == 0 ? 0 : 3;
+}
+
 int cmd_merge(const std::vector<std::string>& args) {
   po::options_description opts("torsim merge FILE... -o OUT");
   std::vector<std::string> inputs;
@@ -330,6 +370,7 @@ int main(int argc, char** argv) {
     if (cmd == "plugins") return cmd_plugins(args);
     if (cmd == "study") return cmd_study(args);
     if (cmd == "merge") return cmd_merge(args);
+    if (cmd == "status") return cmd_status(args);
     std::cerr << "torsim: unknown command '" << cmd << "'\n\n" << kUsage;
     return 2;
   } catch (const po::error& e) {

@@ -509,6 +509,43 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
   return rep;
 }
 
+std::vector<ShardState> study_state(const StudySpec& spec, const std::string& dir, long shards) {
+  const std::vector<StudyRun> all = expand_study(spec);
+  const std::string name = fs::path(spec.file).stem().string();
+  std::vector<ShardState> out;
+  for (long k = 1; k <= shards; ++k) {
+    ShardState st;
+    st.k = k;
+    st.n = shards;
+    st.file = (fs::path(dir) / (shards == 1 ? name + ".h5"
+                                            : name + "-shard" + std::to_string(k) + "of" +
+                                                  std::to_string(shards) + ".h5"))
+                  .string();
+    for (const StudyRun& r : all)
+      if (r.index % shards == k - 1) ++st.runs;
+    auto count = [&](const std::string& status) {
+      if (status == "ok")
+        ++st.ok;
+      else if (status == "contact_lost" || status == "diverged")
+        ++st.not_ok;
+      else if (status == "failed")
+        ++st.failed;
+    };
+    const std::string parts = st.file + ".parts";
+    if (fs::is_directory(parts)) {
+      st.in_progress = true;
+      for (const auto& e : fs::directory_iterator(parts))
+        if (e.path().extension() == ".part")
+          count(study_detail::read_part(e.path().string()).strings["status"]);
+    } else if (fs::exists(st.file)) {
+      st.finished = true;
+      for (const std::string& status : study_detail::file_statuses(st.file)) count(status);
+    }
+    out.push_back(st);
+  }
+  return out;
+}
+
 void merge_study_files(const std::vector<std::string>& inputs, const std::string& output,
                        bool partial) {
   study_detail::merge_studies(inputs, output, partial);

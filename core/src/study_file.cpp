@@ -546,9 +546,34 @@ void StudyWriter::finish() {
   }
 }
 
+std::vector<std::string> file_statuses(const std::string& path) {
+  H5::Exception::dontPrint();
+  try {
+    H5::H5File f(path, H5F_ACC_RDONLY);
+    if (h5::string_attr(f.openGroup("/"), "schema") != "torsim-study/1")
+      throw Error(path + " is not a torsim-study/1 file");
+    const std::size_t n = h5::read_array(f, "run").data.size();
+    std::vector<signed char> codes(n);
+    if (n) f.openDataSet("status").read(codes.data(), H5::PredType::NATIVE_SCHAR);
+    std::vector<std::string> out;
+    for (signed char c : codes) {
+      if (c < 0 || c >= kStatusCount)
+        throw Error(path + ": status code " + std::to_string(c) + " is not one of 0.." +
+                    std::to_string(kStatusCount - 1));
+      out.push_back(kStatus[c]);
+    }
+    return out;
+  } catch (const H5::Exception& e) {
+    throw Error("cannot read " + path + ": HDF5: " + e.getDetailMsg());
+  }
+}
+
 void merge_studies(const std::vector<std::string>& inputs, const std::string& output,
                    bool partial) {
   H5::Exception::dontPrint();
+  for (const std::string& in : inputs)
+    if (!std::filesystem::is_regular_file(in))
+      throw Error("merge: no study file " + in + " (a shard not run yet, or not finished?)");
   try {
     // First pass: the study, and every input's run indices and time grid.
     StudyInfo info;

@@ -78,5 +78,7 @@ class StudyWriter {
 
 void merge_studies(const std::vector<std::string>& inputs, const std::string& output,
                    bool partial);
+/// The status of every row of a study file ("missing" for rows no run wrote).
+std::vector<std::string> file_statuses(const std::string& path);
 
 }  // namespace torsim::study_detail

@@ -98,6 +98,21 @@ struct StudyReport {
 TORSIM_API StudyReport run_study(const StudySpec& spec, const StudyOptions& options,
                                  const Registry& registry);
 
+/// The state on disk of one shard of a study (torsim status).
+struct ShardState {
+  long k = 1, n = 1;
+  std::string file;        ///< its study file (NAME-shardKofN.h5, or NAME.h5 for N = 1)
+  long runs = 0;           ///< runs of the study in this shard
+  long ok = 0, not_ok = 0, failed = 0;  ///< done: status ok; contact_lost/diverged; failed
+  bool finished = false;   ///< the file is complete
+  bool in_progress = false;  ///< FILE.parts holds finished runs of an interrupted attempt
+  long missing() const { return runs - ok - not_ok - failed; }
+};
+/// Reads the shard files and their parts under `dir` (names as torsim study
+/// and studies/slurm-submit.sh give them). Throws Error for a damaged file.
+TORSIM_API std::vector<ShardState> study_state(const StudySpec& spec, const std::string& dir,
+                                               long shards);
+
 /// Joins study files (e.g. shards) into one, runs in index order. Refuses
 /// inputs of different studies or torsim builds, a run present twice, and,
 /// unless `partial`, a set that misses runs (naming them and their shards);

@@ -1,0 +1,144 @@
+#!/usr/bin/env bash
+# A real single-node Slurm cluster (Debian's slurm-wlm and munge), started and
+# stopped by this test: studies/smoke.yaml submitted as the README says, one
+# task cancelled, the study resumed as documented, the dependent merge run,
+# and the merged file compared bit for bit with a local `torsim study`.
+#   slurm_test.sh TORSIM SOURCE_DIR WORK_DIR
+# Exit 77 (ctest: skipped, with the reason printed) where Slurm cannot start.
+set -euo pipefail
+torsim=$1 src=$2 D=$3/slurm
+skip() { echo "SKIP: $*"; exit 77; }
+for b in munged slurmctld slurmd sbatch squeue scancel sinfo runuser; do
+  command -v "$b" >/dev/null || skip "$b is not installed (cmake/install-deps.sh installs slurm-wlm and munge)"
+done
+[ "$(id -u)" = 0 ] || skip "starting slurmd needs root"
+[ -r /etc/munge/munge.key ] || skip "no /etc/munge/munge.key (reinstall munge)"
+id munge >/dev/null 2>&1 || skip "no munge user"
+
+rm -rf "$D"
+mkdir -p "$D/state" "$D/spool" "$D/munge" "$D/munge-socket" "$D/run"
+cp /etc/munge/munge.key "$D/munge/munge.key"
+chown -R munge:munge "$D/munge" "$D/munge-socket"
+chmod 700 "$D/munge"
+chmod 755 "$D/munge-socket"  # munged: every client must reach the socket
+chmod 400 "$D/munge/munge.key"
+
+pids=()
+stop() {  # what this test started, by its pid files
+  for f in "$D/run/slurmd.pid" "$D/run/slurmctld.pid" "$D/munge/munged.pid"; do
+    [ -f "$f" ] && kill "$(cat "$f")" 2>/dev/null || true
+  done
+  sleep 1
+  for f in "$D/run/slurmd.pid" "$D/run/slurmctld.pid" "$D/munge/munged.pid"; do
+    [ -f "$f" ] && kill -9 "$(cat "$f")" 2>/dev/null || true
+  done
+}
+trap stop EXIT
+
+runuser -u munge -- munged --socket="$D/munge-socket/munge.sock" --pid-file="$D/munge/munged.pid" \
+  --key-file="$D/munge/munge.key" --log-file="$D/munge/munged.log" \
+  --seed-file="$D/munge/munged.seed" || skip "munged does not start: $(tail -3 "$D/munge/munged.log" 2>/dev/null)"
+
+host=$(hostname -s)
+node=$(slurmd -C | head -1 | sed "s/^NodeName=[^ ]*/NodeName=$host NodeAddr=127.0.0.1/")
+base=$(( 20000 + $$ % 20000 ))
+cat > "$D/slurm.conf" <<CONF
+ClusterName=torsimtest
+SlurmctldHost=$host(127.0.0.1)
+SlurmctldPort=$base
+SlurmdPort=$((base + 1))
+AuthType=auth/munge
+AuthInfo=socket=$D/munge-socket/munge.sock
+CredType=cred/munge
+SlurmUser=root
+SlurmdUser=root
+StateSaveLocation=$D/state
+SlurmdSpoolDir=$D/spool
+SlurmctldPidFile=$D/run/slurmctld.pid
+SlurmdPidFile=$D/run/slurmd.pid
+SlurmctldLogFile=$D/slurmctld.log
+SlurmdLogFile=$D/slurmd.log
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+SelectType=select/cons_tres
+SelectTypeParameters=CR_Core
+SchedulerParameters=sched_interval=1
+ReturnToService=2
+MpiDefault=none
+JobAcctGatherType=jobacct_gather/none
+AccountingStorageType=accounting_storage/none
+KillWait=10
+$node State=UNKNOWN
+PartitionName=test Nodes=ALL Default=YES MaxTime=INFINITE State=UP
+CONF
+export SLURM_CONF=$D/slurm.conf
+slurmctld -f "$SLURM_CONF" || skip "slurmctld does not start: $(tail -3 "$D/slurmctld.log" 2>/dev/null)"
+slurmd -f "$SLURM_CONF" || skip "slurmd does not start: $(tail -3 "$D/slurmd.log" 2>/dev/null)"
+for i in $(seq 60); do
+  [ "$(sinfo -h -o %T 2>/dev/null | head -1)" = idle ] && break
+  sleep 0.5
+done
+[ "$(sinfo -h -o %T 2>/dev/null | head -1)" = idle ] || skip "the node did not come up: $(sinfo 2>&1 | tail -2)"
+echo "slurm up: $(sinfo -h -o '%N %c CPUs %T')"
+
+wait_queue() {  # until no job is left (or fail after $1 s)
+  for i in $(seq $(( $1 * 2 ))); do
+    [ -z "$(squeue -h 2>/dev/null)" ] && return 0
+    sleep 0.5
+  done
+  echo "jobs still queued after $1 s:"; squeue; return 1
+}
+
+out=$D/out
+submit=("$src/studies/slurm-submit.sh" "$src/studies/smoke.yaml" --shards 4 --out "$out" --cpus 2)
+export TORSIM=$torsim
+
+# A request no node can meet is refused at once, not left PENDING.
+if "${submit[@]:0:4}" --out "$out" --cpus 99 2>"$D/err.txt"; then
+  echo "FAIL: --cpus 99 was accepted"; exit 1
+fi
+grep -q "largest node has" "$D/err.txt" || { cat "$D/err.txt"; exit 1; }
+
+# The README's submission; tasks take the whole node (2 CPUs), so they run one
+# at a time and task 4 is still pending when it is cancelled.
+"${submit[@]}" | tee "$D/submit1.txt"
+job=$(sed -n 's/.* submitted as job \([0-9]*\)$/\1/p' "$D/submit1.txt" | head -1)
+scancel "${job}_4"
+wait_queue 120
+for k in 1 2 3; do [ -f "$out/smoke-shard${k}of4.h5" ] || { echo "FAIL: shard $k missing"; ls "$out" "$out/logs"; cat "$out"/logs/*; exit 1; }; done
+[ ! -f "$out/smoke-shard4of4.h5" ] || { echo "FAIL: the cancelled shard ran"; exit 1; }
+[ ! -f "$out/smoke.h5" ] || { echo "FAIL: the merge ran without shard 4"; exit 1; }
+set +e
+"$torsim" status "$src/studies/smoke.yaml" --shards 4 --dir "$out" | tee "$D/status1.txt"
+rc=$?
+set -e
+[ $rc = 3 ] && grep -q "6 of 8 runs done, 2 missing" "$D/status1.txt" || { echo "FAIL: status rc $rc"; exit 1; }
+
+# Resume as documented: the same command again; only shard 4 is submitted.
+"${submit[@]}" | tee "$D/submit2.txt"
+grep -q "shards 4 of 4 submitted" "$D/submit2.txt" || { echo "FAIL: finished shards resubmitted"; exit 1; }
+wait_queue 120
+[ -f "$out/smoke.h5" ] || { echo "FAIL: no merged file"; ls "$out"; cat "$out"/logs/*merge*; exit 1; }
+"$torsim" status "$src/studies/smoke.yaml" --shards 4 --dir "$out" >/dev/null
+
+"$torsim" study "$src/studies/smoke.yaml" -o "$D/local.h5" -q >/dev/null
+/usr/bin/python3 - "$D/local.h5" "$out/smoke.h5" <<'PY'
+import sys
+import h5py
+import numpy as np
+skip = {"wall_time", "run_seconds"}  # timing, not results
+with h5py.File(sys.argv[1]) as a, h5py.File(sys.argv[2]) as b:
+    assert sorted(a) == sorted(b), (sorted(a), sorted(b))
+    for n in a:
+        if n in skip:
+            continue
+        x, y = a[n][()], b[n][()]
+        assert x.shape == y.shape, n
+        if x.dtype.kind == "f":
+            assert x.tobytes() == y.tobytes(), n + " differs bitwise"
+        else:
+            assert np.array_equal(x, y), n
+    assert b.attrs["total_runs"] == 8 and b.attrs["study_runs"] == 8
+print("merged file of the Slurm shards equals the local study bit for bit")
+PY
+echo "slurm: submit, cancel, resume, dependent merge: ok"
