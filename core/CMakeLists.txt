@@ -25,10 +25,11 @@ target_include_directories(torsim_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_definitions(torsim_core PUBLIC BOOST_DLL_USE_STD_FS)
+set_property(SOURCE src/run_writer.cpp APPEND PROPERTY COMPILE_DEFINITIONS TORSIM_VERSION_STRING="${PROJECT_VERSION}")
 target_compile_features(torsim_core PUBLIC cxx_std_20)
 target_link_libraries(torsim_core
   PUBLIC Eigen3::Eigen Boost::headers ${CMAKE_DL_LIBS}
-  PRIVATE yaml-cpp hdf5::hdf5_cpp hdf5::hdf5_hl hdf5::hdf5 torsim_warnings)
+  PRIVATE yaml-cpp hdf5::hdf5_cpp hdf5::hdf5_hl hdf5::hdf5 ZLIB::ZLIB torsim_warnings)
 
 # torsim::sdk: what a plugin builds against (headers + the core library).
 add_library(torsim_sdk INTERFACE)

@@ -1,5 +1,6 @@
 // The torsim command line: `torsim run`, `torsim plugins`.
 #include <csignal>
+#include <ctime>
 #include <unistd.h>
 
 #include <boost/program_options.hpp>
@@ -35,6 +36,16 @@ const char* kUsage =
     "  status STUDY [--shards N] [--dir DIR]         what is done, failed, missing, per shard\n"
     "\n"
     "torsim <command> --help shows the options of a command.\n";
+
+/// The CF `history` line: when, and the command.
+std::string history_line(const std::vector<std::string>& args, const char* cmd) {
+  char when[64];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  std::string line = std::string(when) + " torsim " + cmd;
+  for (const std::string& a : args) line += " " + a;
+  return line;
+}
 
 std::vector<LoadedPlugin> loaded(const RunConfig& c, const Registry& reg) {
   std::vector<LoadedPlugin> v;
@@ -85,6 +96,9 @@ int cmd_run(const std::vector<std::string>& args) {
   for (const std::string& s : sets) overrides.push_back(parse_override(s));
   const Registry reg(config_plugin_path(config, overrides));
   const RunConfig cfg = load_config(config, overrides, reg);
+  if (!cfg.output.series)
+    throw ConfigError(config + ": output.series: false records per-run summaries only, which "
+                               "is for studies (torsim study); a run file holds the time series");
   if (out.empty()) out = "results/" + std::filesystem::path(config).stem().string() + ".h5";
   const std::filesystem::path parent = std::filesystem::path(out).parent_path();
   if (!parent.empty()) std::filesystem::create_directories(parent);
@@ -109,6 +123,8 @@ int cmd_run(const std::vector<std::string>& args) {
   RunMetadata meta;
   meta.config_yaml = to_yaml(sim.config);  // effective: placed bases included
   meta.plugins = loaded(cfg, reg);
+  meta.output = cfg.output;
+  meta.history = history_line(args, "run");
   write_run_file(out, r, meta);
 
   const Sample& last = r.samples.back();
@@ -247,6 +263,7 @@ int cmd_study(const std::vector<std::string>& args) {
   }
   StudyOptions o;
   for (const std::string& s : sets) o.sets.push_back(parse_override(s));
+  o.history = history_line(args, "study");
   o.jobs = jobs;
   o.resume = vm.count("resume") > 0;
   o.quiet = vm.count("quiet") > 0;

@@ -11,6 +11,7 @@
 
 #include "torsim/error.hpp"
 #include "torsim/registry.hpp"
+#include "torsim/run_writer.hpp"
 #include "torsim/simulation.hpp"
 #include "yaml_reader.hpp"
 
@@ -311,6 +312,46 @@ RunConfig build(const YAML::Node& root, const std::string& name, const Registry&
   {
     MapReader o = top.map("output");
     c.output_dt = o.real("dt", c.output_dt, 1e-9, 1e6);
+    if (const YAML::Node* v = o.take("variables")) {
+      const std::vector<std::string> known = run_variable_names();
+      std::vector<std::string> names;
+      auto add = [&](const YAML::Node& n) {
+        const std::string name = n.IsScalar() ? n.Scalar() : std::string();
+        if (name == "all") {
+          names.insert(names.end(), known.begin(), known.end());
+        } else if (name == "standard") {
+          names.insert(names.end(), standard_variables().begin(), standard_variables().end());
+        } else if (std::find(known.begin(), known.end(), name) != known.end()) {
+          names.push_back(name);
+        } else {
+          o.fail_key("variables", "'" + name + "' is not a variable (all, standard, or: " +
+                                      join(known) + ")");
+        }
+      };
+      if (v->IsSequence()) {
+        for (const YAML::Node& n : *v) add(n);
+      } else {
+        add(*v);
+      }
+      std::vector<std::string> unique;
+      for (const std::string& n : names)
+        if (std::find(unique.begin(), unique.end(), n) == unique.end()) unique.push_back(n);
+      c.output.variables = unique;
+    }
+    if (o.has("precision")) c.output.single = o.word("precision", "double", {"double", "single"}) == "single";
+    if (const YAML::Node* z = o.take("compression")) {
+      const double v = o.to_real(*z, "compression");
+      if (v != std::floor(v) || v < 0 || v > 9)
+        o.fail_key("compression", "a deflate level, an integer 0..9 (0: none)");
+      c.output.compression = static_cast<int>(v);
+    }
+    if (const YAML::Node* sr = o.take("series")) {
+      try {
+        c.output.series = sr->as<bool>();
+      } catch (const YAML::Exception&) {
+        o.fail_key("series", "expected true or false");
+      }
+    }
     o.finish();
   }
   top.finish();
@@ -491,7 +532,14 @@ std::string to_yaml(const RunConfig& c) {
   e << YAML::Key << "max_steps" << YAML::Value << c.max_steps;
   e << YAML::Key << "seed" << YAML::Value << c.seed;
   e << YAML::Key << "output" << YAML::Value << YAML::BeginMap << YAML::Key << "dt" << YAML::Value
-    << c.output_dt << YAML::EndMap;
+    << c.output_dt;
+  if (c.output.variables)
+    e << YAML::Key << "variables" << YAML::Value << YAML::Flow << *c.output.variables;
+  if (c.output.single)
+    e << YAML::Key << "precision" << YAML::Value << (*c.output.single ? "single" : "double");
+  if (c.output.compression) e << YAML::Key << "compression" << YAML::Value << *c.output.compression;
+  if (!c.output.series) e << YAML::Key << "series" << YAML::Value << false;
+  e << YAML::EndMap;
   e << YAML::Key << "plugin_path" << YAML::Value << YAML::Flow << c.plugin_path;
   e << YAML::EndMap;
   return std::string(e.c_str()) + "\n";

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <algorithm>
 #include <map>
 
 #include "run_record.hpp"
@@ -21,8 +22,11 @@ struct Dim {
 
 class Writer {
  public:
-  Writer(const std::string& path, bool scales)
-      : file_(path, H5F_ACC_TRUNC, creation()), scales_on_(scales) {}
+  Writer(const std::string& path, bool scales, bool single = false, int compression = 0)
+      : file_(path, H5F_ACC_TRUNC, creation()),
+        scales_on_(scales),
+        single_(single),
+        compression_(compression) {}
 
   /// The root group keeps up to 256 attributes in compact storage: HDF5's
   /// default (8) moves them to dense storage, which makes a write ~8x slower.
@@ -65,7 +69,16 @@ class Writer {
   void variable(const RunVariable& v) {
     std::vector<hsize_t> shape(v.shape.begin(), v.shape.end());
     H5::DataSpace sp(static_cast<int>(shape.size()), shape.data());
-    H5::DataSet ds = file_.createDataSet(v.name, H5::PredType::NATIVE_DOUBLE, sp);
+    H5::DSetCreatPropList pl;
+    if (compression_ > 0 && !v.data.empty()) {
+      std::vector<hsize_t> chunk = shape;
+      chunk[0] = std::min<hsize_t>(shape[0], 4096);  // time blocks
+      pl.setChunk(static_cast<int>(chunk.size()), chunk.data());
+      pl.setShuffle();
+      pl.setDeflate(compression_);
+    }
+    H5::DataSet ds = file_.createDataSet(
+        v.name, single_ ? H5::PredType::IEEE_F32LE : H5::PredType::NATIVE_DOUBLE, sp, pl);
     if (!v.data.empty()) ds.write(v.data.data(), H5::PredType::NATIVE_DOUBLE);
     attr(ds, "units", v.units);
     attr(ds, "long_name", v.long_name);
@@ -113,6 +126,8 @@ class Writer {
  private:
   H5::H5File file_;
   bool scales_on_;
+  bool single_;
+  int compression_;
   std::map<std::string, H5::DataSet> scales_;
 };
 
@@ -194,6 +209,32 @@ std::string plugins_json(const std::vector<LoadedPlugin>& p) {
          escape(p[i].file) + "\"}";
   }
   return j + "]";
+}
+
+const char* torsim_version() {
+  static const std::string v = std::string("torsim ") + TORSIM_VERSION_STRING + " (git " +
+                               git_commit() + ")";
+  return v.c_str();
+}
+
+const char* paper_reference() {
+  return "Tahara, Maruta & Yamamoto, External Sensorless Dynamic Object Manipulation by a Dual "
+         "Soft-Fingered Robotic Hand with Torsional Fingertip Motion";
+}
+
+std::vector<std::string> run_variable_names() {
+  std::vector<std::string> n;
+  for (const RunVariable& v : run_variables(RunResult{})) n.push_back(v.name);
+  return n;
+}
+
+const std::vector<std::string>& standard_variables() {
+  static const std::vector<std::string> s = {
+      "q",           "object_position", "object_quaternion", "virtual_position",
+      "virtual_attitude", "normal_force", "strain_potential", "strain_norm",
+      "contact_locus", "rolling_force", "tangential_force", "friction_utilization",
+      "energy",      "dissipated"};
+  return s;
 }
 
 std::vector<RunVariable> run_variables(const RunResult& r) {
@@ -336,16 +377,26 @@ void write_run_file(const std::string& path, const RunResult& r, const RunMetada
   H5::Exception::dontPrint();
   const std::string tmp = path + ".tmp";
   try {
-    Writer w(tmp, meta.dimension_scales);
+    Writer w(tmp, meta.dimension_scales, meta.output.single.value_or(false),
+             meta.output.compression.value_or(0));
     w.coord_numeric("time", r.time, "s", "time");
     w.coord_numeric("finger", {1, 2}, "1", "finger index i");
     w.coord_numeric("joint", {1, 2, 3}, "1", "joint index j (3: torsional fingertip joint)");
     w.coord_labels("xyz", {"x", "y", "z"}, "inertial axis");
     w.coord_labels("quat", {"w", "x", "y", "z"}, "quaternion component");
     w.coord_labels("dir", {"Y", "Z"}, "object-frame tangent direction");
-    for (const RunVariable& v : run_variables(r)) w.variable(v);
+    for (const RunVariable& v : run_variables(r)) {
+      const auto& keep = meta.output.variables;
+      if (!keep || std::find(keep->begin(), keep->end(), v.name) != keep->end()) w.variable(v);
+    }
 
     w.root_attr("schema", std::string("torsim-run/1"));
+    w.root_attr("Conventions", std::string("CF-1.8"));
+    w.root_attr("title", std::string("torsim run: a dual soft-fingered hand with torsional "
+                                     "fingertips holding a cube"));
+    w.root_attr("source", std::string(torsim_version()));
+    w.root_attr("history", meta.history);
+    w.root_attr("references", std::string(paper_reference()));
     w.root_attr("config_yaml", meta.config_yaml);
     w.root_attr("git_commit", std::string(git_commit()));
     w.root_attr("plugins", plugins_json(meta.plugins));

@@ -321,10 +321,21 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
   std::vector<RunConfig> configs;
   for (const StudyRun& r : mine) configs.push_back(load_config(spec.base, r.overrides, registry));
   if (!configs.empty()) {
-    for (const RunConfig& c : configs)
+    for (const RunConfig& c : configs) {
       if (c.output_dt != configs[0].output_dt)
         throw ConfigError(spec.file + ": every run of a study needs the same output.dt");
+      const RunConfig::Output &a = c.output, &b = configs[0].output;
+      if (a.variables != b.variables || a.single != b.single || a.compression != b.compression ||
+          a.series != b.series)
+        throw ConfigError(spec.file +
+                          ": every run of a study records the same output (output.variables, "
+                          "precision, compression, series)");
+    }
   }
+  // What the study file records: by default the standard variables, float32, deflated.
+  const RunConfig::Output out = configs.empty() ? RunConfig::Output{} : configs[0].output;
+  const std::vector<std::string> keep = out.series ? out.variables.value_or(standard_variables())
+                                                   : std::vector<std::string>{};
 
   const std::string parts = opt.output + ".parts";
   if (fs::exists(parts) && !opt.resume)
@@ -359,6 +370,9 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
   }
   study_detail::StudyInfo info{text, spec.file, {}, opt.shard_k, opt.shard_n, rep.total,
                                study_runs};
+  info.single = out.single.value_or(true);
+  info.compression = out.compression.value_or(1);
+  info.history = opt.history;
   for (const StudyAxis& a : spec.axes) info.axes.push_back({a.key, a.numeric});
   double h0 = thread_cpu_seconds();
   std::optional<study_detail::StudyWriter> writer;
@@ -386,6 +400,7 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
   int running = jobs;
   std::string worker_error;
 
+  const std::size_t grid_len = mine.empty() ? 0 : output_times(configs[longest]).size();
   auto worker = [&] {
     while (!g_interrupted) {
       const std::size_t t = next++;
@@ -427,6 +442,13 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
       }
       f.ok = result.status == RunStatus::Ok;
       f.record = study_detail::make_record(r.index, result, std::move(extra), std::move(strings));
+      std::erase_if(f.record.vars, [&](const RunVariable& v) {
+        return std::find(keep.begin(), keep.end(), v.name) == keep.end();
+      });
+      // The filters run here, in parallel; the HDF5 thread only copies chunks.
+      for (const RunVariable& v : f.record.vars)
+        f.record.chunks[v.name] =
+            study_detail::encode_chunk(v, grid_len, info.single, info.compression);
       try {
         // The part is the durable copy (resume reads it); no HDF5 here.
         study_detail::write_part(part_path(parts, r.index), f.record);

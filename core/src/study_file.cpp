@@ -1,5 +1,7 @@
 #include "study_file.hpp"
 
+#include <zlib.h>
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -218,6 +220,35 @@ std::map<std::string, double> metrics(const RunResult& r) {
   return m;
 }
 
+std::string encode_chunk(const RunVariable& v, std::size_t time_len, bool single, int level) {
+  std::size_t row = 1;  // values per sample
+  for (std::size_t k = 1; k < v.shape.size(); ++k) row *= v.shape[k];
+  const std::size_t n_have = v.shape.empty() ? 0 : std::min(v.shape[0], time_len);
+  const std::size_t count = time_len * row, size = single ? 4 : 8;
+  std::string raw(count * size, '\0');
+  for (std::size_t i = 0; i < count; ++i) {
+    const double x = i < n_have * row ? v.data[i] : kNaN;
+    if (single) {
+      const float f = static_cast<float>(x);  // round to nearest, as HDF5's conversion
+      std::memcpy(&raw[i * 4], &f, 4);
+    } else {
+      std::memcpy(&raw[i * 8], &x, 8);
+    }
+  }
+  if (level <= 0) return raw;
+  std::string shuffled(raw.size(), '\0');  // HDF5's shuffle: byte j of element i -> j*count + i
+  for (std::size_t i = 0; i < count; ++i)
+    for (std::size_t j = 0; j < size; ++j) shuffled[j * count + i] = raw[i * size + j];
+  uLongf out_len = compressBound(static_cast<uLong>(shuffled.size()));
+  std::string out(out_len, '\0');
+  if (compress2(reinterpret_cast<Bytef*>(out.data()), &out_len,
+                reinterpret_cast<const Bytef*>(shuffled.data()),
+                static_cast<uLong>(shuffled.size()), level) != Z_OK)
+    throw Error("cannot deflate the row of " + v.name);
+  out.resize(out_len);
+  return out;
+}
+
 Record make_record(long index, const RunResult& r, std::map<std::string, double> extra,
                    std::map<std::string, std::string> strings) {
   Record rec;
@@ -348,14 +379,18 @@ struct StudyWriter::Impl {
     }
     H5::DSetCreatPropList pl;
     pl.setChunk(static_cast<int>(chunk.size()), chunk.data());  // one run per chunk
-    pl.setFillValue(H5::PredType::NATIVE_DOUBLE, &kNaN);        // NaN where no run wrote
+    if (info.compression > 0) {
+      pl.setShuffle();
+      pl.setDeflate(info.compression);
+    }
+    pl.setFillValue(H5::PredType::NATIVE_DOUBLE, &kNaN);  // NaN where no run wrote
     pl.setAllocTime(H5D_ALLOC_TIME_INCR);
     // No chunk cache: each row is one whole chunk, written once, straight to the file.
     H5::DSetAccPropList ap;
     ap.setChunkCache(0, 0, 1.0);
-    H5::DataSet ds =
-        file->createDataSet(v.name, H5::PredType::NATIVE_DOUBLE,
-                            H5::DataSpace(static_cast<int>(shape.size()), shape.data()), pl, ap);
+    H5::DataSet ds = file->createDataSet(
+        v.name, info.single ? H5::PredType::IEEE_F32LE : H5::PredType::NATIVE_DOUBLE,
+        H5::DataSpace(static_cast<int>(shape.size()), shape.data()), pl, ap);
     if (!v.units.empty()) h5::write_string_attr(ds, "units", v.units);
     if (!v.long_name.empty()) h5::write_string_attr(ds, "long_name", v.long_name);
     std::vector<std::string> dims = {"run"};
@@ -380,6 +415,16 @@ struct StudyWriter::Impl {
       H5::DataSet& ds = variable(v);
       const std::size_t n = std::min<std::size_t>(v.shape.empty() ? 0 : v.shape[0], time.size());
       if (n == 0) continue;
+      if (const auto c = r.chunks.find(v.name); c != r.chunks.end()) {
+        // The worker applied the filters: the chunk goes to the file as it is.
+        std::vector<hsize_t> offset(v.shape.size() + 1, 0);
+        offset[0] = row;
+        if (H5Dwrite_chunk(ds.getId(), H5P_DEFAULT, 0, offset.data(), c->second.size(),
+                            c->second.data()) < 0)
+          throw Error("cannot write the chunk of " + v.name + " for run " +
+                      std::to_string(r.index) + " to " + output);
+        continue;
+      }
       H5::DataSpace fs = ds.getSpace();
       const int rank = fs.getSimpleExtentNdims();
       std::vector<hsize_t> start(static_cast<std::size_t>(rank), 0), count(start.size());
@@ -456,6 +501,13 @@ struct StudyWriter::Impl {
 
     H5::Group root = f.openGroup("/");
     h5::write_string_attr(root, "schema", "torsim-study/1");
+    h5::write_string_attr(root, "Conventions", "CF-1.8");
+    h5::write_string_attr(root, "title", "torsim study: " + info.file);
+    h5::write_string_attr(root, "source", torsim_version());
+    h5::write_string_attr(root, "history", info.history);
+    h5::write_string_attr(root, "references", paper_reference());
+    h5::write_string_attr(root, "output_precision", info.single ? "single" : "double");
+    h5::write_number_attr(root, "output_compression", info.compression);
     h5::write_string_attr(root, "study_yaml", info.text);
     h5::write_string_attr(root, "study_file", info.file);
     h5::write_string_attr(root, "git_commit", git_commit());
@@ -609,6 +661,10 @@ void merge_studies(const std::vector<std::string>& inputs, const std::string& ou
           info.axes.push_back({key, kind == "numeric"});
         info.study_runs = runs_here;
         commit = built;
+        info.single = strs.count("output_precision") && strs["output_precision"] == "single";
+        info.compression =
+            nums.count("output_compression") ? static_cast<int>(nums["output_compression"]) : 0;
+        info.history = h5::string_attr(root, "history");
       } else if (text != info.text) {
         throw Error(inputs[n] + " comes from another study than " + inputs[0] +
                     " (study_yaml differs)");

@@ -32,6 +32,9 @@ struct StudyInfo {
   long total = 0;       ///< runs in this file (a shard's share, or the merged study)
   long study_runs = 0;  ///< runs of the whole study
   bool partial = false;  ///< rows no run wrote are allowed (status missing): a partial merge
+  bool single = true;    ///< time series stored as float32
+  int compression = 1;   ///< deflate level of the time series (with shuffle), 0: none
+  std::string history;   ///< the CF history line
 };
 
 /// One run as the study stores it.
@@ -42,7 +45,16 @@ struct Record {
   std::map<std::string, double> numbers;       ///< per-run numbers ("axis:<key>" for numeric axes)
   std::map<std::string, std::string> strings;  ///< status, status_message, config_yaml, plugins,
                                                ///< run_key, "axis:<key>" for text axes
+  /// Each time-dependent variable's row of the study file as one finished
+  /// HDF5 chunk (filters applied by the worker: shuffle + deflate), so the
+  /// writer thread only copies bytes. Empty: the writer converts `vars`.
+  std::map<std::string, std::string> chunks;
 };
+
+/// The chunk the study file stores for v's row: `time_len` samples (NaN past
+/// v's own), float32 if `single`, byte-shuffled and deflated at `level`
+/// (the dataset's filter pipeline; level 0: raw).
+std::string encode_chunk(const RunVariable& v, std::size_t time_len, bool single, int level);
 
 /// Drift metrics of one run (MODEL.md §7): strain maxima and final values,
 /// turns of the torsional joints, strain per revolution, contact-locus radii.

@@ -2,7 +2,7 @@
 """Study runner tests against the torsim binary, checked with h5py/xarray.
 
 usage: test_study.py MODE TORSIM SOURCE_DIR WORK_DIR
-MODE: jobs | resume | interrupt | terminate | shards | merge_checks | set | failing | opens
+MODE: jobs | resume | interrupt | terminate | shards | merge_checks | set | output | failing | opens
 """
 import os
 import shutil
@@ -185,6 +185,24 @@ def main():
                             "contact.torsion.params.k_omega=5"], capture_output=True, text=True)
         assert r.returncode != 0 and "sweeps contact.torsion.params.k_omega" in r.stderr, r.stderr
         print("study --set: applied to every run and recorded; a swept key refused")
+    elif mode == "output":
+        # What a study records: a subset, full precision, or the summaries only.
+        study(torsim, smoke, f"{work}/sub.h5", "--set", "output.variables=[q, strain_potential]",
+              "--set", "output.precision=double", "--set", "output.compression=0")
+        with h5py.File(f"{work}/sub.h5") as f:
+            series = sorted(k for k in f if f[k].ndim >= 2)  # per-run numbers are 1-D
+            assert series == ["q", "strain_potential"], series
+            assert f["q"].dtype == np.float64 and f["q"].compression is None
+        study(torsim, smoke, f"{work}/sum.h5", "--set", "output.series=false")
+        study(torsim, smoke, f"{work}/full.h5")
+        with h5py.File(f"{work}/sum.h5") as f, h5py.File(f"{work}/full.h5") as g:
+            assert "q" not in f and "strain_max_1" in f
+            assert np.array_equal(f["strain_max_1"][:], g["strain_max_1"][:])  # same runs
+        assert os.path.getsize(f"{work}/sum.h5") < os.path.getsize(f"{work}/full.h5") / 3
+        r = subprocess.run([torsim, "study", smoke, "-o", f"{work}/bad.h5", "-q", "--set",
+                            "output.variables=[q, nonsense]"], capture_output=True, text=True)
+        assert r.returncode == 1 and "'nonsense' is not a variable" in r.stderr, r.stderr
+        print("study output: subset, double precision, summaries only")
     elif mode == "failing":
         spec = f"{work}/failing.yaml"
         write(spec, f"base: {src}/configs/paper-ramps.yaml\nset: {{t_end: 1.5, output.dt: 0.01}}\n"
@@ -218,6 +236,23 @@ def main():
         assert sel.sizes["run"] == 2
         with h5py.File(out) as f:
             assert f["normal_force"].shape == (8, 101, 2)
+            # The default study output: the standard variables as float32, shuffled and deflated
+            # rows; each row is float32 of what `torsim run` writes for that run's config.
+            assert f["q"].dtype == np.float32 and f["q"].compression == "gzip" and f["q"].shuffle
+            assert f["q"].chunks == (1, 101, 2, 3), f["q"].chunks
+            assert "qdot" not in f and f.attrs["Conventions"] in ("CF-1.8", b"CF-1.8")
+            cfg = f["config_yaml"][3]
+            cfg = cfg.decode() if isinstance(cfg, bytes) else cfg
+            write(f"{work}/run3.yaml", cfg)
+            subprocess.run([torsim, "run", f"{work}/run3.yaml", "-o", f"{work}/run3.h5", "-q"],
+                           check=True, stdout=subprocess.DEVNULL)
+            with h5py.File(f"{work}/run3.h5") as g:
+                for name in ("q", "strain_potential", "contact_locus", "friction_utilization"):
+                    assert np.array_equal(f[name][3], g[name][()].astype(np.float32)), name
+        # ncdump (netCDF-C) reads the study file
+        if shutil.which("ncdump"):
+            r = subprocess.run(["ncdump", "-h", out], capture_output=True, text=True)
+            assert r.returncode == 0 and "float q(run, time, finger, joint)" in r.stdout, r.stdout[-500:]
         # The smoke study's analysis script runs on it and draws its plot.
         subprocess.run([sys.executable, os.path.join(src, "studies", "analyze_smoke.py"), out, "-o", work],
                        check=True, stdout=subprocess.DEVNULL)

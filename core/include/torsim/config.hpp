@@ -78,6 +78,15 @@ struct RunConfig {
   std::string friction_patch = "hertz";  ///< contact.friction.patch: hertz (c = 3π/16) | uniform (2/3)
   double t_end = 10;
   double output_dt = 1e-3;
+  /// What a file records (output.*). Unset fields take the writer's default:
+  /// a run file all variables in double precision, uncompressed; a study file
+  /// the `standard` variables in single precision, compressed (level 1).
+  struct Output {
+    std::optional<std::vector<std::string>> variables;  ///< names ("all", "standard" expanded)
+    std::optional<bool> single;        ///< time series as float32
+    std::optional<int> compression;    ///< deflate level 0..9 (with shuffle)
+    bool series = true;                ///< false: per-run summaries only (studies)
+  } output;
   long max_steps = 20'000'000;  ///< a run taking more integrator steps is stopped as diverged
   std::vector<std::string> plugin_path;
 };

@@ -31,6 +31,8 @@ struct RunMetadata {
   /// Attach HDF5 dimension scales (what xarray needs). A study's internal
   /// per-run parts skip them: attaching is most of the cost of a write.
   bool dimension_scales = true;
+  RunConfig::Output output;  ///< variables, precision, compression (unset: all, double, none)
+  std::string history;       ///< the CF `history` line (the command that wrote the file)
 };
 
 TORSIM_API void write_run_file(const std::string& path, const RunResult& r,
@@ -46,6 +48,17 @@ TORSIM_API std::string encode_extra(const std::map<std::string, double>& numbers
                                     const std::map<std::string, std::string>& strings);
 TORSIM_API void decode_extra(const std::string& text, std::map<std::string, double>& numbers,
                              std::map<std::string, std::string>& strings);
+
+/// CF-style global attributes of torsim's files (Conventions, title, source
+/// with the version and commit, references to the paper).
+TORSIM_API const char* torsim_version();
+TORSIM_API const char* paper_reference();
+
+/// The names of every variable a run file can hold, and the `standard` set
+/// (what a study records by default: the hand's motion, the contact, the strain
+/// and the energy).
+TORSIM_API std::vector<std::string> run_variable_names();
+TORSIM_API const std::vector<std::string>& standard_variables();
 
 /// JSON list of the loaded plugins.
 TORSIM_API std::string plugins_json(const std::vector<LoadedPlugin>& p);

@@ -82,6 +82,7 @@ struct StudyOptions {
   /// `--set key=value` for every run, applied after the study's own `set:` (an axis
   /// key may not be set); recorded in the study file's study_yaml.
   std::vector<Override> sets;
+  std::string history;  ///< the CF history line of the file (the command)
 };
 
 struct StudyReport {
