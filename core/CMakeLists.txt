@@ -16,6 +16,7 @@ add_library(torsim_core SHARED
   src/h5_util.cpp
   src/study.cpp
   src/study_file.cpp
+  src/run_cache.cpp
   ${git_cpp})
 add_dependencies(torsim_core torsim_git_commit)
 add_library(torsim::core ALIAS torsim_core)

@@ -238,7 +238,7 @@ int cmd_plugins(const std::vector<std::string>& args) {
 
 int cmd_study(const std::vector<std::string>& args) {
   po::options_description opts("torsim study STUDY [options]");
-  std::string study, out, shard = "1/1";
+  std::string study, out, shard = "1/1", cache_dir;
   int jobs = 0;
   std::vector<std::string> sets;
   opts.add_options()("help,h", "show this help")(
@@ -248,6 +248,9 @@ int cmd_study(const std::vector<std::string>& args) {
       "jobs,j", po::value(&jobs), "parallel workers (default: all cores)")(
       "resume", "finish an interrupted study (its FILE.parts folder)")(
       "shard", po::value(&shard), "run only shard K of N (runs with index % N == K-1)")(
+      "cache", po::value(&cache_dir),
+      "reuse runs computed before (same resolved config, plugins, torsim) from DIR, and keep "
+      "new ones there")(
       "quiet,q", "no progress output");
   const po::variables_map vm = parse(args, opts, "study", 1, &study);
   if (vm.count("help")) {
@@ -264,6 +267,7 @@ int cmd_study(const std::vector<std::string>& args) {
   StudyOptions o;
   for (const std::string& s : sets) o.sets.push_back(parse_override(s));
   o.history = history_line(args, "study");
+  o.cache = cache_dir;
   o.jobs = jobs;
   o.resume = vm.count("resume") > 0;
   o.quiet = vm.count("quiet") > 0;
@@ -296,6 +300,12 @@ int cmd_study(const std::vector<std::string>& args) {
   std::printf("torsim study %s -> %s\n", study.c_str(), out.c_str());
   std::printf("  runs                 %ld (%ld run now, %ld resumed), %ld not ok\n", r.total, r.run,
               r.skipped, r.failed);
+  if (!o.cache.empty())
+    std::printf("  run cache            %ld of the %ld from %s%s\n", r.cached, r.run, o.cache.c_str(),
+                r.cache_damaged ? (", " + std::to_string(r.cache_damaged) +
+                                   " damaged entries recomputed")
+                                      .c_str()
+                                : "");
   std::printf(
       "  wall time            %.2f s (runs %.2f s, HDF5 writing %.3f s CPU = %.1f %% of the "
       "wall)\n",

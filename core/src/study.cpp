@@ -20,6 +20,7 @@
 #include <sstream>
 #include <thread>
 
+#include "run_cache.hpp"
 #include "study_file.hpp"
 #include "torsim/error.hpp"
 #include "torsim/registry.hpp"
@@ -401,6 +402,37 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
   std::string worker_error;
 
   const std::size_t grid_len = mine.empty() ? 0 : output_times(configs[longest]).size();
+
+  // The run cache: one key per run of everything that decides its record.
+  std::optional<study_detail::RunCache> cache;
+  std::vector<std::string> cache_keys(mine.size());
+  if (!opt.cache.empty()) {
+    cache.emplace(opt.cache);
+    std::map<std::string, std::string> file_ids;  // plugin file -> digest
+    std::string recorded;
+    for (const std::string& v : keep) recorded += v + " ";
+    for (std::size_t k : todo) {
+      // The seed is derived from the run index, which an extended study renumbers;
+      // it decides nothing in a run without random choices (initial_noise = 0).
+      RunConfig decides = configs[k];
+      if (decides.initial_noise == 0) decides.seed = 0;
+      std::string id = std::string(torsim_version()) + "\n" + to_yaml(decides) + "\nrecords " +
+                       recorded + "\n";
+      for (const PluginChoice* p : {&configs[k].normal, &configs[k].torsion,
+                                    &configs[k].tangential, &configs[k].controller,
+                                    &configs[k].integrator}) {
+        const std::string& file = registry.find(p->kind, p->name).file;
+        auto it = file_ids.find(file);
+        if (it == file_ids.end()) it = file_ids.emplace(file, study_detail::file_digest(file)).first;
+        id += std::string(to_string(p->kind)) + " " + p->name + " " + p->version + " " +
+              it->second + "\n";
+      }
+      cache_keys[k] = study_detail::digest(id);
+    }
+  }
+  std::atomic<long> cached{0};
+  std::string cache_warning;
+
   auto worker = [&] {
     while (!g_interrupted) {
       const std::size_t t = next++;
@@ -409,6 +441,45 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
       const StudyRun& r = mine[k];
       Finished f;
       f.slot = k;
+      if (cache) {
+        if (std::optional<study_detail::Record> hit = cache->get(cache_keys[k])) {
+          // Computed before: only what this study calls the run is new.
+          f.record = std::move(*hit);
+          f.record.index = r.index;
+          f.record.numbers["point"] = static_cast<double>(r.point);
+          f.record.numbers["repeat"] = static_cast<double>(r.repeat);
+          f.record.numbers["seed"] = static_cast<double>(r.seed);
+          f.record.strings["run_key"] = run_key(spec, r);
+          try {  // this run's own resolved config (its seed), as a computed run records it
+            f.record.strings["config_yaml"] = to_yaml(build_simulation(configs[k], registry).config);
+          } catch (const std::exception&) {
+            f.record.strings["config_yaml"] = to_yaml(configs[k]);
+          }
+          for (std::size_t a = 0; a < spec.axes.size(); ++a) {
+            if (spec.axes[a].numeric)
+              f.record.numbers["axis:" + spec.axes[a].key] = std::stod(r.values[a]);
+            else
+              f.record.strings["axis:" + spec.axes[a].key] = r.values[a];
+          }
+          f.ok = f.record.strings["status"] == "ok";
+          for (const RunVariable& v : f.record.vars)
+            f.record.chunks[v.name] =
+                study_detail::encode_chunk(v, grid_len, info.single, info.compression);
+          ++cached;
+          try {
+            study_detail::write_part(part_path(parts, r.index), f.record);
+          } catch (const std::exception& e) {
+            std::lock_guard<std::mutex> lock(mu);
+            if (worker_error.empty()) worker_error = e.what();
+            g_interrupted = true;
+            break;
+          }
+          std::lock_guard<std::mutex> lock(mu);
+          done.push(std::move(f));
+          cv.notify_one();
+          continue;
+        }
+      }
       const auto t0 = std::chrono::steady_clock::now();
       RunResult result;
       std::string config_yaml;
@@ -445,6 +516,15 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
       std::erase_if(f.record.vars, [&](const RunVariable& v) {
         return std::find(keep.begin(), keep.end(), v.name) == keep.end();
       });
+      if (cache) {
+        f.record.strings["cache_key"] = cache_keys[k];
+        try {
+          cache->put(cache_keys[k], f.record);
+        } catch (const std::exception& e) {  // the study goes on without the cache entry
+          std::lock_guard<std::mutex> lock(mu);
+          if (cache_warning.empty()) cache_warning = e.what();
+        }
+      }
       // The filters run here, in parallel; the HDF5 thread only copies chunks.
       for (const RunVariable& v : f.record.vars)
         f.record.chunks[v.name] =
@@ -519,6 +599,11 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
   report(true);
   rep.interrupted = g_interrupted;
   rep.signal = g_signal;
+  rep.cached = cached;
+  if (cache) rep.cache_damaged = cache->damaged();
+  if (!cache_warning.empty())
+    std::fprintf(stderr, "torsim study: warning: the run cache was not written: %s\n",
+                 cache_warning.c_str());
   if (!rep.interrupted) {
     h0 = thread_cpu_seconds();
     writer->finish();

@@ -263,7 +263,7 @@ Record make_record(long index, const RunResult& r, std::map<std::string, double>
   return rec;
 }
 
-void write_part(const std::string& path, const Record& r) {
+std::string part_bytes(const Record& r) {
   Out o;
   o.buf.append(kPartMagic, sizeof kPartMagic);
   o.str(r.strings.count("run_key") ? r.strings.at("run_key") : std::string());
@@ -292,10 +292,15 @@ void write_part(const std::string& path, const Record& r) {
     o.pod<std::uint64_t>(v.data.size());
     o.buf.append(reinterpret_cast<const char*>(v.data.data()), v.data.size() * sizeof(double));
   }
+  return std::move(o.buf);
+}
+
+void write_part(const std::string& path, const Record& r) {
+  const std::string bytes = part_bytes(r);
   const std::string tmp = path + ".tmp";
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f.write(o.buf.data(), static_cast<std::streamsize>(o.buf.size()));
+    f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     f.flush();
     if (!f) {
       std::remove(tmp.c_str());
@@ -307,8 +312,12 @@ void write_part(const std::string& path, const Record& r) {
   if (ec) throw Error("cannot rename " + tmp + " to " + path + ": " + ec.message());
 }
 
-Record read_part(const std::string& path) {
-  In in = open_part(path);
+Record read_part(const std::string& path) { return parse_part(read_file(path), path); }
+
+Record parse_part(const std::string& bytes, const std::string& name) {
+  In in(bytes, name);
+  for (char c : kPartMagic)
+    if (in.pod<char>() != c) in.damaged();
   Record r;
   r.strings["run_key"] = in.str();
   r.index = static_cast<long>(in.pod<std::int64_t>());
@@ -491,7 +500,7 @@ struct StudyWriter::Impl {
     for (const auto& m : strings)
       for (const auto& [k, v] : m) strkeys.insert(k);
     for (const std::string& k : strkeys) {
-      if (k == "status" || k == "run_key" || k == "plugins") continue;
+      if (k == "status" || k == "run_key" || k == "plugins" || k == "cache_key") continue;
       std::vector<std::string> vals;
       for (const auto& m : strings) vals.push_back(m.count(k) ? m.at(k) : "");
       const bool axis = k.rfind("axis:", 0) == 0;

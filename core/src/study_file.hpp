@@ -67,6 +67,9 @@ Record make_record(long index, const RunResult& r, std::map<std::string, double>
 /// Saves / loads a part (native byte order; Error if damaged).
 void write_part(const std::string& path, const Record& r);
 Record read_part(const std::string& path);
+/// The same in memory: a part's bytes, and a record read from them (`name` in messages).
+std::string part_bytes(const Record& r);
+Record parse_part(const std::string& bytes, const std::string& name);
 /// The run_key of a part ("" if the file is unreadable).
 std::string part_key(const std::string& path);
 

@@ -2,7 +2,7 @@
 """Study runner tests against the torsim binary, checked with h5py/xarray.
 
 usage: test_study.py MODE TORSIM SOURCE_DIR WORK_DIR
-MODE: jobs | resume | interrupt | terminate | shards | merge_checks | set | output | failing | opens
+MODE: jobs | resume | interrupt | terminate | shards | merge_checks | set | output | cache | failing | opens
 """
 import os
 import shutil
@@ -203,6 +203,55 @@ def main():
                             "output.variables=[q, nonsense]"], capture_output=True, text=True)
         assert r.returncode == 1 and "'nonsense' is not a variable" in r.stderr, r.stderr
         print("study output: subset, double precision, summaries only")
+    elif mode == "cache":
+        # --cache: a run computed before is reused, bit for bit; a damaged entry is recomputed;
+        # two studies can share a cache at once; an unusable folder is an error up front.
+        cache = f"{work}/cache"
+
+        def cached(out, *extra):
+            r = subprocess.run([torsim, "study", smoke, "-o", out, "-q", "--cache", cache, *extra],
+                               capture_output=True, text=True, check=True)
+            line = next(l for l in r.stdout.splitlines() if "run cache" in l)
+            return int(line.split()[2]), line
+
+        n, _ = cached(f"{work}/a.h5")
+        assert n == 0, n
+        n, line = cached(f"{work}/b.h5")
+        assert n == 8, line
+        assert_same(f"{work}/a.h5", f"{work}/b.h5")
+        entries = sorted(os.path.join(d, e) for d, _, es in os.walk(cache) for e in es)
+        assert len(entries) == 8, entries
+        with open(entries[0], "r+b") as f:  # flip a byte in the middle of an entry
+            f.seek(os.path.getsize(entries[0]) // 2)
+            b = f.read(1)
+            f.seek(-1, 1)
+            f.write(bytes([b[0] ^ 0xFF]))
+        n, line = cached(f"{work}/c.h5")
+        assert n == 7 and "1 damaged entries recomputed" in line, line
+        assert_same(f"{work}/a.h5", f"{work}/c.h5")
+        # extending the study by one axis value computes only the new runs
+        ext = f"{work}/ext.yaml"
+        write(ext, open(smoke).read().replace("../configs/", f"{src}/configs/")
+              .replace("[[0.474, 0.474], [0.40, 0.55]]", "[[0.474, 0.474], [0.40, 0.55], [0.45, 0.5]]"))
+        r = subprocess.run([torsim, "study", ext, "-o", f"{work}/ext.h5", "-q", "--cache", cache],
+                           capture_output=True, text=True, check=True)
+        assert "run cache            8 of the 12" in r.stdout, r.stdout
+        study(torsim, ext, f"{work}/ext-fresh.h5")
+        assert_same(f"{work}/ext-fresh.h5", f"{work}/ext.h5")  # reused runs are the same runs
+        # two array tasks sharing one cache
+        shutil.rmtree(cache)
+        procs = [subprocess.Popen([torsim, "study", smoke, "-o", f"{work}/p{i}.h5", "-q", "--cache",
+                                   cache], stdout=subprocess.DEVNULL) for i in (1, 2)]
+        assert [p.wait() for p in procs] == [0, 0]
+        n, line = cached(f"{work}/d.h5")
+        assert n == 8, line
+        assert_same(f"{work}/a.h5", f"{work}/d.h5")
+        write(f"{work}/not-a-folder", "x")
+        r = subprocess.run([torsim, "study", smoke, "-o", f"{work}/e.h5", "-q", "--cache",
+                            f"{work}/not-a-folder/cache"], capture_output=True, text=True)
+        assert r.returncode == 1 and "--cache" in r.stderr and not os.path.exists(f"{work}/e.h5"), r
+        print("run cache: reused bit for bit, damaged entry recomputed, extension computes only "
+              "the new runs, shared by two studies, bad folder refused")
     elif mode == "failing":
         spec = f"{work}/failing.yaml"
         write(spec, f"base: {src}/configs/paper-ramps.yaml\nset: {{t_end: 1.5, output.dt: 0.01}}\n"

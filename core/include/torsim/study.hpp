@@ -83,10 +83,15 @@ struct StudyOptions {
   /// key may not be set); recorded in the study file's study_yaml.
   std::vector<Override> sets;
   std::string history;  ///< the CF history line of the file (the command)
+  /// A run cache folder (--cache DIR, run_cache.hpp): runs whose resolved
+  /// config, plugin identities and torsim build match an entry are reused.
+  std::string cache;
 };
 
 struct StudyReport {
   long total = 0, run = 0, skipped = 0, failed = 0;
+  long cached = 0;          ///< of `run`, taken from the run cache
+  long cache_damaged = 0;   ///< cache entries found damaged (recomputed)
   bool interrupted = false;
   int signal = 0;  ///< the signal that interrupted it (SIGINT, SIGTERM), 0 if none
   double wall_seconds = 0;
