@@ -13,3 +13,7 @@ add_custom_target(bench COMMAND torsim_bench --benchmark_counters_tabular=true
 # cmake --build build --target bench-study: study throughput with 1 and 2 workers.
 add_custom_target(bench-study COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study_bench.sh $<TARGET_FILE:torsim>
                   DEPENDS torsim USES_TERMINAL)
+
+# cmake --build build --target bench-study-1000: the 1,000-run study (issue 10's targets).
+add_custom_target(bench-study-1000 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study_bench_1000.sh $<TARGET_FILE:torsim>
+                  DEPENDS torsim USES_TERMINAL)

@@ -6,6 +6,7 @@
 # 5 x 3 x 2 x 2 = 60 runs of 10 s. Analysis: studies/analyze_drift.py.
 base: ../configs/paper-ramps.yaml
 set:
+  integrator: {plugin: radau5, params: {rtol: 1.0e-6, atol: 1.0e-9}}   # the fast path (README: which integrator)
   output.dt: 0.01
 axes:
   - key: scenario.approach_angle          # [beta_1, beta_2] [rad], mean 0.474

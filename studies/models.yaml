@@ -2,6 +2,7 @@
 # that let the cube roll freely keep it). Analysis: studies/analyze_models.py.
 base: ../configs/paper-ramps.yaml
 set:
+  integrator: {plugin: radau5, params: {rtol: 1.0e-6, atol: 1.0e-9}}   # the fast path (README: which integrator)
   output.dt: 0.005
 axes:
   - key: contact.torsion

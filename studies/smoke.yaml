@@ -3,6 +3,7 @@
 #   build/bin/torsim study studies/smoke.yaml -o results/smoke.h5
 base: ../configs/paper-ramps.yaml
 set:
+  integrator: {plugin: radau5, params: {rtol: 1.0e-6, atol: 1.0e-9}}   # the fast path (README: which integrator)
   t_end: 1.0
   output.dt: 0.01
 axes:

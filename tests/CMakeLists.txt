@@ -50,6 +50,11 @@ add_test(NAME python.rolling_unchanged
           $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR} "${CMAKE_BUILD_TYPE}")
 set_tests_properties(python.rolling_unchanged PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 
+add_test(NAME python.run_signals
+  COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_run_signals.py
+          $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(python.run_signals PROPERTIES TIMEOUT 120)
+
 add_test(NAME python.plugins_json
   COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_plugins_json.py $<TARGET_FILE:torsim>)
 torsim_add_test(model_library_test plugins/model_library_test.cpp)

@@ -1,4 +1,5 @@
 // The torsim command line: `torsim run`, `torsim plugins`.
+#include <atomic>
 #include <csignal>
 #include <ctime>
 #include <unistd.h>
@@ -36,6 +37,13 @@ const char* kUsage =
     "  status STUDY [--shards N] [--dir DIR]         what is done, failed, missing, per shard\n"
     "\n"
     "torsim <command> --help shows the options of a command.\n";
+
+std::atomic<bool> g_run_stop{false};
+std::atomic<int> g_run_signal{0};
+extern "C" void on_run_signal(int sig) {
+  g_run_signal = sig;
+  g_run_stop = true;
+}
 
 /// The CF `history` line: when, and the command.
 std::string history_line(const std::vector<std::string>& args, const char* cmd) {
@@ -104,7 +112,12 @@ int cmd_run(const std::vector<std::string>& args) {
   if (!parent.empty()) std::filesystem::create_directories(parent);
 
   Simulation sim = build_simulation(cfg, reg);
+  // Ctrl-C or SIGTERM: the run stops at its next step and nothing is written
+  // (a file being written when it comes is finished first).
+  std::signal(SIGINT, on_run_signal);
+  std::signal(SIGTERM, on_run_signal);
   RunOptions ro;
+  ro.stop = &g_run_stop;
   const bool tty = isatty(STDERR_FILENO) && !vm.count("quiet");
   if (tty) {
     ro.progress = [last = -1](double t, double t_end) mutable {
@@ -119,6 +132,11 @@ int cmd_run(const std::vector<std::string>& args) {
   }
   const RunResult r = run_simulation(sim, ro);
   if (tty) std::fprintf(stderr, "\r%*s\r", 60, "");
+  if (g_run_stop) {
+    std::fprintf(stderr, "torsim run: interrupted (%s) at t = %g s; nothing written to %s\n",
+                 g_run_signal == SIGTERM ? "SIGTERM" : "SIGINT", r.status_time, out.c_str());
+    return 128 + g_run_signal;
+  }
 
   RunMetadata meta;
   meta.config_yaml = to_yaml(sim.config);  // effective: placed bases included

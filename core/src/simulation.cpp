@@ -60,6 +60,10 @@ class HandProblem final : public OdeProblem {
     hand_.derivative(y, dy);
   }
   Verdict after_step(double t, Eigen::VectorXd& y) override {
+    if (stop_flag != nullptr && stop_flag->load(std::memory_order_relaxed)) {
+      stop(RunStatus::Failed, t, "interrupted");
+      return Verdict::Stop;
+    }
     if (++steps > max_steps) {
       stop(RunStatus::Diverged, t,
            "stopped after max_steps = " + std::to_string(max_steps) + " integrator steps");
@@ -110,6 +114,7 @@ class HandProblem final : public OdeProblem {
   double time = 0;
   std::string message;
   long steps = 0, max_steps = 0;
+  const std::atomic<bool>* stop_flag = nullptr;
   std::size_t n_active = 0;  ///< schedule entries in force in this segment
   bool ramping = false;      ///< a ramp runs in this segment: setpoints follow t
 
@@ -275,6 +280,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   Integrator& integ = *sim.integrator;
   HandProblem problem(sim);
   problem.max_steps = c.max_steps;
+  problem.stop_flag = options.stop;
   RunResult r;
   r.hand = hand.params();
 

@@ -99,6 +99,15 @@ if "${submit[@]:0:4}" --out "$out" --cpus 99 2>"$D/err.txt"; then
 fi
 grep -q "largest node has" "$D/err.txt" || { cat "$D/err.txt"; exit 1; }
 
+# An array index that is not a shard of the count (a hand-made submission)
+# fails with a message, and runs nothing.
+bad=$(sbatch --parsable --array=5 --output="$D/bad-%a.out" \
+      --export=ALL,TORSIM="$torsim",TORSIM_STUDY="$src/studies/smoke.yaml",TORSIM_OUT="$D/bad",TORSIM_SHARDS=4 \
+      "$src/studies/slurm-task.sh")
+wait_queue 60
+grep -q "array index 5 is not a shard of 1..4" "$D/bad-5.out" || { echo "FAIL: bad array index"; cat "$D/bad-5.out"; exit 1; }
+[ ! -e "$D/bad" ] || { echo "FAIL: the bad task wrote something"; exit 1; }
+
 # The README's submission; tasks take the whole node (2 CPUs), so they run one
 # at a time and task 4 is still pending when it is cancelled.
 "${submit[@]}" | tee "$D/submit1.txt"

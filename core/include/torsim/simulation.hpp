@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include <atomic>
+
 #include "torsim/config.hpp"
 #include "torsim/hand_system.hpp"
 #include "torsim/integrator.hpp"
@@ -76,6 +78,9 @@ struct RunResult {
 struct RunOptions {
   /// Called after each output sample with (t, t_end).
   std::function<void(double, double)> progress;
+  /// Polled after every integrator step: when it reads true the run stops
+  /// (status failed, "interrupted"); e.g. set by a SIGINT/SIGTERM handler.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 /// The output times of a run: 0, then min(k output.dt, t_end) for k = 1, 2, ...
