@@ -73,6 +73,25 @@ def main():
     assert 0.2 < ds.attrs["status_time"] < 2
     assert ds.sizes["time"] > 100
     ds.close()
+
+    # A compressed float32 subset with CF attributes opens the same ways, and in netCDF-C.
+    out3 = os.path.join(work, "python_run_file_small.h5")
+    subprocess.run([torsim, "run", config, "-o", out3, "-q", "--set", "t_end=1.5",
+                    "--set", "output={dt: 0.001, variables: standard, precision: single, "
+                             "compression: 1}"], check=True, stdout=subprocess.DEVNULL)
+    with h5py.File(out3) as f, h5py.File(out) as full:
+        assert f["q"].dtype == np.float32 and f["q"].compression == "gzip" and f["q"].shuffle
+        assert "qdot" not in f and "q" in f
+        assert np.array_equal(f["q"][()], full["q"][()].astype(np.float32))
+        for a in ("Conventions", "title", "source", "history", "references"):
+            assert a in f.attrs, a
+    ds = xr.open_dataset(out3, engine="h5netcdf")
+    assert ds["q"].dims == ("time", "finger", "joint") and ds["time"].attrs["units"] == "s"
+    ds.close()
+    if subprocess.run(["which", "ncdump"], capture_output=True).returncode == 0:
+        r = subprocess.run(["ncdump", "-h", out3], capture_output=True, text=True)
+        assert r.returncode == 0 and "float q(time, finger, joint)" in r.stdout, r.stdout[-400:]
+        assert ':Conventions = "CF-1.8"' in r.stdout
     print("run file opens with xarray and h5py: ok")
 
 
