@@ -12,12 +12,17 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 include(GNUInstallDirs)
-set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
-set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-# Plugins sit in <libdir>/torsim/plugins, in the build tree as in an install.
-set(TORSIM_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR}/lib/torsim/plugins)
+# The build tree has the install's layout (bin/, <libdir>/, <libdir>/torsim/plugins),
+# so that one $ORIGIN-relative RUNPATH serves both: no absolute build path, and
+# no empty entry (CMake pads a build RPATH it will rewrite at install with ':',
+# an empty entry that makes the loader search the working directory).
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR})
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_BINDIR})
+set(TORSIM_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/torsim/plugins)
 set(TORSIM_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/torsim/plugins)
-set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+file(RELATIVE_PATH _torsim_bin_to_lib /${CMAKE_INSTALL_BINDIR} /${CMAKE_INSTALL_LIBDIR})
+set(CMAKE_INSTALL_RPATH "$ORIGIN/${_torsim_bin_to_lib}")
+set(CMAKE_BUILD_WITH_INSTALL_RPATH ON)
 
 option(TORSIM_BUILD_TESTS "Build the test suite" ON)
 option(TORSIM_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)

@@ -27,6 +27,9 @@ function(torsim_add_plugin NAME)
     VISIBILITY_INLINES_HIDDEN ON
     CXX_STANDARD 20
     CXX_STANDARD_REQUIRED ON)
+  # $ORIGIN-relative in the build tree as in the install (plugins sit in
+  # <libdir>/torsim/plugins): no absolute build path, and no empty entry.
+  set_target_properties(${target} PROPERTIES INSTALL_RPATH "$ORIGIN/../.." BUILD_WITH_INSTALL_RPATH ON)
   if(ARG_OUTPUT_DIRECTORY)
     set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${ARG_OUTPUT_DIRECTORY})
   elseif(DEFINED TORSIM_PLUGIN_OUTPUT_DIR)
@@ -41,6 +44,5 @@ function(torsim_add_plugin NAME)
     include(GNUInstallDirs)
     set(dest ${CMAKE_INSTALL_LIBDIR}/torsim/plugins)
   endif()
-  set_target_properties(${target} PROPERTIES INSTALL_RPATH "$ORIGIN/../..")
   install(TARGETS ${target} LIBRARY DESTINATION ${dest})
 endfunction()

@@ -74,3 +74,7 @@ add_test(NAME slurm.submit_cancel_resume_merge
           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(slurm.submit_cancel_resume_merge PROPERTIES TIMEOUT 600 LABELS slurm
                      SKIP_RETURN_CODE 77 RUN_SERIAL ON)
+
+add_test(NAME elf.no_library_from_the_working_directory
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/elf/runpath_test.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(elf.no_library_from_the_working_directory PROPERTIES TIMEOUT 300)
