@@ -55,6 +55,10 @@ add_test(NAME python.run_signals
           $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(python.run_signals PROPERTIES TIMEOUT 120)
 
+add_test(NAME python.output_targets
+  COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_output_targets.py
+          $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+
 add_test(NAME python.plugins_json
   COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_plugins_json.py $<TARGET_FILE:torsim>)
 torsim_add_test(model_library_test plugins/model_library_test.cpp)

@@ -108,6 +108,7 @@ int cmd_run(const std::vector<std::string>& args) {
     throw ConfigError(config + ": output.series: false records per-run summaries only, which "
                                "is for studies (torsim study); a run file holds the time series");
   if (out.empty()) out = "results/" + std::filesystem::path(config).stem().string() + ".h5";
+  output_target(out);  // a folder or device at -o is refused before the run
   const std::filesystem::path parent = std::filesystem::path(out).parent_path();
   if (!parent.empty()) std::filesystem::create_directories(parent);
 
@@ -282,6 +283,11 @@ int cmd_study(const std::vector<std::string>& args) {
     std::cerr << "torsim study: a STUDY file is required (see torsim study --help)\n";
     return 2;
   }
+  if (vm.count("jobs") && jobs < 1) {
+    std::cerr << "torsim study: --jobs must be at least 1, got " << jobs
+              << " (leave it out for all cores)\n";
+    return 2;
+  }
   StudyOptions o;
   for (const std::string& s : sets) o.sets.push_back(parse_override(s));
   o.history = history_line(args, "study");
@@ -302,10 +308,15 @@ int cmd_study(const std::vector<std::string>& args) {
           (o.shard_n > 1 ? "-shard" + std::to_string(o.shard_k) + "of" + std::to_string(o.shard_n)
                          : "") +
           ".h5";
+  output_target(out);  // a folder or device at -o is refused before any run
   const std::filesystem::path parent = std::filesystem::path(out).parent_path();
   if (!parent.empty()) std::filesystem::create_directories(parent);
   o.output = out;
   const StudyReport r = run_study(spec, o, reg);
+  if (r.finished_before) {
+    std::printf("torsim study %s: %s is complete, nothing to resume\n", study.c_str(), out.c_str());
+    return 0;
+  }
   if (r.interrupted) {
     std::printf(
         "torsim study %s: interrupted (%s) with %ld of %ld runs done (kept in %s.parts); "
@@ -387,6 +398,7 @@ int cmd_merge(const std::vector<std::string>& args) {
     std::cerr << "torsim merge: give the input study files and -o OUT\n";
     return 2;
   }
+  output_target(out);
   merge_study_files(inputs, out, vm.count("partial") > 0);
   std::printf("torsim merge: %zu files -> %s\n", inputs.size(), out.c_str());
   return 0;
@@ -421,6 +433,11 @@ int main(int argc, char** argv) {
   } catch (const po::error& e) {
     std::cerr << "torsim " << cmd << ": " << e.what() << "\n";
     return 2;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "torsim " << cmd
+              << ": error: out of memory (the machine could not give what this command asked "
+                 "for: a smaller output grid, fewer variables, or fewer runs at once)\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "torsim " << cmd << ": error: " << e.what() << "\n";
     return 1;

@@ -176,6 +176,11 @@ YAML::Node parse(const std::string& text, const std::string& name,
 }
 
 std::string read_file(const std::string& file) {
+  std::error_code ec;
+  const std::uintmax_t size = std::filesystem::file_size(file, ec);
+  if (!ec && size > kMaxInputBytes)
+    throw ConfigError(file + ": " + std::to_string(size) + " bytes, more than the " +
+                      std::to_string(kMaxInputBytes) + " a config file may have");
   std::ifstream in(file);
   if (!in) throw ConfigError(file + ": cannot open the config file");
   std::stringstream ss;
@@ -312,6 +317,12 @@ RunConfig build(const YAML::Node& root, const std::string& name, const Registry&
   {
     MapReader o = top.map("output");
     c.output_dt = o.real("dt", c.output_dt, 1e-9, 1e6);
+    if (c.t_end / c.output_dt > kMaxSamples) {
+      std::ostringstream m;
+      m << "t_end / dt = " << c.t_end / c.output_dt << " output samples, more than " << kMaxSamples
+        << ": a larger dt (or a shorter t_end)";
+      o.fail_key("dt", m.str());
+    }
     if (const YAML::Node* v = o.take("variables")) {
       const std::vector<std::string> known = run_variable_names();
       std::vector<std::string> names;

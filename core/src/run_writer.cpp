@@ -373,8 +373,31 @@ std::vector<RunNumber> run_numbers(const RunResult& r) {
           {"max_audit_residual", r.max_audit_residual, false}};
 }
 
-void write_run_file(const std::string& path, const RunResult& r, const RunMetadata& meta) {
+std::string output_target(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path p(path);
+  for (int hops = 0; fs::is_symlink(fs::symlink_status(p, ec)); ++hops) {
+    if (hops > 32) throw Error(path + ": too many levels of symbolic links");
+    const fs::path to = fs::read_symlink(p, ec);
+    if (ec) throw Error(path + ": cannot read the symbolic link: " + ec.message());
+    p = to.is_absolute() ? to : p.parent_path() / to;
+  }
+  const fs::file_status st = fs::status(p, ec);
+  if (fs::exists(st)) {
+    if (fs::is_directory(st))
+      throw Error(path + " is a folder: give a file name (e.g. " + (fs::path(path) / "run.h5").string() +
+                  ")");
+    if (!fs::is_regular_file(st))
+      throw Error(path + " is not a regular file (a device, pipe or socket): torsim does not "
+                         "replace it");
+  }
+  return p.lexically_normal().string();
+}
+
+void write_run_file(const std::string& path_given, const RunResult& r, const RunMetadata& meta) {
   H5::Exception::dontPrint();
+  const std::string path = output_target(path_given);
   const std::string tmp = path + ".tmp";
   try {
     Writer w(tmp, meta.dimension_scales, meta.output.single.value_or(false),

@@ -61,6 +61,11 @@ std::string emit(const YAML::Node& n) {
 }  // namespace
 
 StudySpec load_study(const std::string& file) {
+  std::error_code ec;
+  const std::uintmax_t size = fs::file_size(file, ec);
+  if (!ec && size > kMaxInputBytes)
+    throw ConfigError(file + ": " + std::to_string(size) + " bytes, more than the " +
+                      std::to_string(kMaxInputBytes) + " a study file may have");
   std::ifstream in(file);
   if (!in) throw ConfigError(file + ": cannot open the study file");
   std::stringstream ss;
@@ -124,6 +129,9 @@ StudySpec load_study(const std::string& file) {
       const long n = static_cast<long>(r[2]);
       if (n < 1 || r[2] != static_cast<double>(n))
         a.fail_key(kind, "expected [start, stop, count] with a whole count ≥ 1");
+      if (static_cast<double>(n) > kMaxStudyRuns)
+        a.fail_key(kind, "count " + std::to_string(n) + " is more than a study may run (" +
+                             std::to_string(static_cast<long>(kMaxStudyRuns)) + ")");
       for (long k = 0; k < n; ++k) {
         const double u =
             n == 1 ? r[0]
@@ -156,6 +164,20 @@ StudySpec load_study(const std::string& file) {
                           std::to_string(s.axes[0].values.size()) + ")");
   if (s.combine == "sample" && s.samples < 1)
     throw ConfigError(file + ": combine: sample needs samples ≥ 1");
+  // Counted before anything is expanded: a study too large is refused with its size.
+  double runs = static_cast<double>(s.repeats);
+  if (s.combine == "grid")
+    for (const StudyAxis& a : s.axes) runs *= static_cast<double>(a.values.size());
+  else if (s.combine == "zip")
+    runs *= static_cast<double>(s.axes[0].values.size());
+  else
+    runs *= static_cast<double>(s.samples);
+  if (runs > kMaxStudyRuns) {
+    std::ostringstream msg;
+    msg << file << ": the study has " << runs << " runs, more than " << kMaxStudyRuns
+        << " (one study file); split it into several studies";
+    throw ConfigError(msg.str());
+  }
   m.finish();
   return s;
 }
@@ -339,6 +361,12 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
                                                    : std::vector<std::string>{};
 
   const std::string parts = opt.output + ".parts";
+  if (opt.resume && !fs::exists(parts) && fs::exists(opt.output)) {
+    rep.finished_before = true;  // nothing to resume: the study is complete
+    rep.wall_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    return rep;
+  }
   if (fs::exists(parts) && !opt.resume)
     throw Error(parts + " exists (an unfinished study): finish it with --resume, or remove it");
   fs::create_directories(parts);

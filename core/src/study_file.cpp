@@ -550,8 +550,8 @@ StudyWriter::StudyWriter(const std::string& output, const StudyInfo& info,
     : impl_(std::make_unique<Impl>()) {
   H5::Exception::dontPrint();
   Impl& w = *impl_;
-  w.output = output;
-  w.tmp = output + ".tmp";
+  w.output = output_target(output);
+  w.tmp = w.output + ".tmp";
   w.shard = std::move(shard);
   w.info = info;
   w.runs = std::move(run_indices);

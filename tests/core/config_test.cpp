@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -210,6 +211,38 @@ TEST(Config, EveryShippedConfigLoadsWithPluginsThatExist) {
     }
   }
   EXPECT_GE(n, 11);
+}
+
+}  // namespace
+}  // namespace torsim
+
+namespace torsim {
+namespace {
+
+TEST(ConfigBounds, AHugeConfigIsRefusedBeforeItIsParsed) {
+  const std::string path = ::testing::TempDir() + "/huge.yaml";
+  {
+    std::ofstream f(path);
+    f << "t_end: 1\nnot_a_key:\n";
+    for (int i = 0; i < 600000; ++i) f << "  - 123456789\n";  // ~8 MB
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    test::registry();
+    load_config(path, {}, test::registry());
+    ADD_FAILURE() << "accepted";
+  } catch (const ConfigError& e) {
+    expect_contains(e.what(), path);
+    expect_contains(e.what(), "more than the 4194304");
+  }
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
+  std::remove(path.c_str());
+}
+
+TEST(ConfigBounds, AnOutputGridTooFineToHoldIsAnErrorAtItsKey) {
+  const std::string m = error_of(paper_text(), {"output.dt=1e-9"});
+  expect_contains(m, "output.dt");
+  expect_contains(m, "1e+10 output samples");
 }
 
 }  // namespace

@@ -68,6 +68,12 @@ def main():
         write(spec, f"base: {src}/configs/paper-ramps.yaml\nset: {{t_end: 1.5, output.dt: 0.01}}\n"
                     "axes:\n  - {key: contact.torsion.params.k_omega, logspace: [1, 3, 12]}\n")
         study(torsim, spec, f"{work}/ref.h5", "--jobs", "2")
+        # --resume of a finished study says so and runs nothing
+        before = os.stat(f"{work}/ref.h5").st_mtime_ns
+        r = subprocess.run([torsim, "study", spec, "-o", f"{work}/ref.h5", "--resume"],
+                           capture_output=True, text=True)
+        assert r.returncode == 0 and "nothing to resume" in r.stdout, r
+        assert os.stat(f"{work}/ref.h5").st_mtime_ns == before
         for delay in (0.15, 0.4, 0.8):
             out = f"{work}/killed.h5"
             shutil.rmtree(out + ".parts", ignore_errors=True)

@@ -22,6 +22,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -90,6 +91,12 @@ struct RunConfig {
   long max_steps = 20'000'000;  ///< a run taking more integrator steps is stopped as diverged
   std::vector<std::string> plugin_path;
 };
+
+/// The largest config or study file torsim reads [bytes]: a bigger one is
+/// refused before it is parsed (YAML of that size is no hand-written config).
+inline constexpr std::uintmax_t kMaxInputBytes = 4u << 20;
+/// The most output samples a run may ask for (t_end / output.dt).
+inline constexpr double kMaxSamples = 1e8;
 
 struct Override {
   std::string path;

@@ -38,6 +38,12 @@ struct RunMetadata {
 TORSIM_API void write_run_file(const std::string& path, const RunResult& r,
                                const RunMetadata& meta);
 
+/// Where a file given as `path` is written: `path` itself, or the file a
+/// symlink at `path` points to (written through; the link stays). Throws
+/// Error for a folder, a device node, a pipe or a socket at `path`: those are
+/// never replaced (the file is written as TARGET.tmp and renamed onto TARGET).
+TORSIM_API std::string output_target(const std::string& path);
+
 /// The git commit torsim was built from ("unknown" outside a checkout).
 TORSIM_API const char* git_commit();
 

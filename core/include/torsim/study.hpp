@@ -45,6 +45,9 @@ struct StudyAxis {
   bool log = false;                 ///< sample in log space
 };
 
+/// The most runs one study may have (counted before it is expanded).
+inline constexpr double kMaxStudyRuns = 1e6;
+
 struct StudySpec {
   std::string file;           ///< the study file
   std::string base;           ///< the base config (resolved path)
@@ -93,6 +96,7 @@ struct StudyReport {
   long cached = 0;          ///< of `run`, taken from the run cache
   long cache_damaged = 0;   ///< cache entries found damaged (recomputed)
   bool interrupted = false;
+  bool finished_before = false;  ///< --resume of a study whose file is complete: nothing run
   int signal = 0;  ///< the signal that interrupted it (SIGINT, SIGTERM), 0 if none
   double wall_seconds = 0;
   double hdf5_seconds = 0;  ///< CPU time of the writer thread in HDF5 (parts + study file)
