@@ -469,90 +469,67 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
       const StudyRun& r = mine[k];
       Finished f;
       f.slot = k;
-      if (cache) {
-        if (std::optional<study_detail::Record> hit = cache->get(cache_keys[k])) {
-          // Computed before: only what this study calls the run is new.
-          f.record = std::move(*hit);
-          f.record.index = r.index;
-          f.record.numbers["point"] = static_cast<double>(r.point);
-          f.record.numbers["repeat"] = static_cast<double>(r.repeat);
-          f.record.numbers["seed"] = static_cast<double>(r.seed);
-          f.record.strings["run_key"] = run_key(spec, r);
-          try {  // this run's own resolved config (its seed), as a computed run records it
-            f.record.strings["config_yaml"] = to_yaml(build_simulation(configs[k], registry).config);
-          } catch (const std::exception&) {
-            f.record.strings["config_yaml"] = to_yaml(configs[k]);
-          }
-          for (std::size_t a = 0; a < spec.axes.size(); ++a) {
-            if (spec.axes[a].numeric)
-              f.record.numbers["axis:" + spec.axes[a].key] = std::stod(r.values[a]);
-            else
-              f.record.strings["axis:" + spec.axes[a].key] = r.values[a];
-          }
-          f.ok = f.record.strings["status"] == "ok";
-          for (const RunVariable& v : f.record.vars)
-            f.record.chunks[v.name] =
-                study_detail::encode_chunk(v, grid_len, info.single, info.compression);
-          ++cached;
+      std::optional<study_detail::Record> hit;
+      if (cache) hit = cache->get(cache_keys[k]);
+      if (hit) {
+        // Computed before: the run's own resolved config (its seed), as a computed run records it.
+        f.record = std::move(*hit);
+        f.record.index = r.index;
+        try {
+          f.record.strings["config_yaml"] = to_yaml(build_simulation(configs[k], registry).config);
+        } catch (const std::exception&) {
+          f.record.strings["config_yaml"] = to_yaml(configs[k]);
+        }
+        ++cached;
+      } else {
+        const auto t0 = std::chrono::steady_clock::now();
+        RunResult result;
+        std::string config_yaml;
+        try {
+          Simulation sim = build_simulation(configs[k], registry);
+          result = run_simulation(sim);
+          config_yaml = to_yaml(sim.config);
+        } catch (const std::exception& e) {
+          result.status = RunStatus::Failed;
+          result.status_message = e.what();
+          config_yaml = to_yaml(configs[k]);
+        }
+        f.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::vector<LoadedPlugin> plugins;
+        for (const PluginChoice* p : {&configs[k].normal, &configs[k].torsion,
+                                      &configs[k].tangential, &configs[k].controller,
+                                      &configs[k].integrator})
+          plugins.push_back({p->name, to_string(p->kind), p->version, ""});
+        std::map<std::string, double> extra = study_detail::metrics(result);
+        extra["run_seconds"] = f.seconds;
+        f.record = study_detail::make_record(
+            r.index, result, std::move(extra),
+            {{"config_yaml", config_yaml}, {"plugins", plugins_json(plugins)}});
+        std::erase_if(f.record.vars, [&](const RunVariable& v) {
+          return std::find(keep.begin(), keep.end(), v.name) == keep.end();
+        });
+        if (cache) {
+          f.record.strings["cache_key"] = cache_keys[k];
           try {
-            study_detail::write_part(part_path(parts, r.index), f.record);
-          } catch (const std::exception& e) {
+            cache->put(cache_keys[k], f.record);
+          } catch (const std::exception& e) {  // the study goes on without the cache entry
             std::lock_guard<std::mutex> lock(mu);
-            if (worker_error.empty()) worker_error = e.what();
-            g_interrupted = true;
-            break;
+            if (cache_warning.empty()) cache_warning = e.what();
           }
-          std::lock_guard<std::mutex> lock(mu);
-          done.push(std::move(f));
-          cv.notify_one();
-          continue;
         }
       }
-      const auto t0 = std::chrono::steady_clock::now();
-      RunResult result;
-      std::string config_yaml;
-      try {
-        Simulation sim = build_simulation(configs[k], registry);
-        result = run_simulation(sim);
-        config_yaml = to_yaml(sim.config);
-      } catch (const std::exception& e) {
-        result.status = RunStatus::Failed;
-        result.status_message = e.what();
-        config_yaml = to_yaml(configs[k]);
-      }
-      f.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::vector<LoadedPlugin> plugins;
-      for (const PluginChoice* p : {&configs[k].normal, &configs[k].torsion, &configs[k].tangential,
-                                    &configs[k].controller, &configs[k].integrator})
-        plugins.push_back({p->name, to_string(p->kind), p->version, ""});
-      std::map<std::string, double> extra = study_detail::metrics(result);
-      extra["point"] = static_cast<double>(r.point);
-      extra["repeat"] = static_cast<double>(r.repeat);
-      extra["seed"] = static_cast<double>(r.seed);
-      extra["run_seconds"] = f.seconds;
-      std::map<std::string, std::string> strings = {{"config_yaml", config_yaml},
-                                                    {"plugins", plugins_json(plugins)},
-                                                    {"run_key", run_key(spec, r)}};
+      // What this study calls the run (also for a run from the cache).
+      f.record.numbers["point"] = static_cast<double>(r.point);
+      f.record.numbers["repeat"] = static_cast<double>(r.repeat);
+      f.record.numbers["seed"] = static_cast<double>(r.seed);
+      f.record.strings["run_key"] = run_key(spec, r);
       for (std::size_t a = 0; a < spec.axes.size(); ++a) {
         if (spec.axes[a].numeric)
-          extra["axis:" + spec.axes[a].key] = std::stod(r.values[a]);
+          f.record.numbers["axis:" + spec.axes[a].key] = std::stod(r.values[a]);
         else
-          strings["axis:" + spec.axes[a].key] = r.values[a];
+          f.record.strings["axis:" + spec.axes[a].key] = r.values[a];
       }
-      f.ok = result.status == RunStatus::Ok;
-      f.record = study_detail::make_record(r.index, result, std::move(extra), std::move(strings));
-      std::erase_if(f.record.vars, [&](const RunVariable& v) {
-        return std::find(keep.begin(), keep.end(), v.name) == keep.end();
-      });
-      if (cache) {
-        f.record.strings["cache_key"] = cache_keys[k];
-        try {
-          cache->put(cache_keys[k], f.record);
-        } catch (const std::exception& e) {  // the study goes on without the cache entry
-          std::lock_guard<std::mutex> lock(mu);
-          if (cache_warning.empty()) cache_warning = e.what();
-        }
-      }
+      f.ok = f.record.strings["status"] == "ok";
       // The filters run here, in parallel; the HDF5 thread only copies chunks.
       for (const RunVariable& v : f.record.vars)
         f.record.chunks[v.name] =

@@ -44,9 +44,7 @@ std::string error_of(const std::string& text, const std::vector<std::string>& se
   return "";
 }
 
-void expect_contains(const std::string& msg, const std::string& part) {
-  EXPECT_NE(msg.find(part), std::string::npos) << "message: " << msg << "\nlacks: " << part;
-}
+using test::expect_contains;
 
 TEST(Config, ThePaperConfigLoadsWithTableOneValues) {
   const RunConfig c = test::load("configs/paper.yaml");

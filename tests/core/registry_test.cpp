@@ -24,9 +24,7 @@ const PluginFailure* failure_for(const Registry& r, const std::string& fragment)
   return nullptr;
 }
 
-void expect_contains(const std::string& msg, const std::string& part) {
-  EXPECT_NE(msg.find(part), std::string::npos) << "message: " << msg << "\nlacks: " << part;
-}
+using test::expect_contains;
 
 fs::path temp_dir(const std::string& name) {
   const fs::path d =

@@ -155,9 +155,7 @@ std::string error_of(const std::vector<std::string>& sets) {
   return "";
 }
 
-void expect_contains(const std::string& msg, const std::string& part) {
-  EXPECT_NE(msg.find(part), std::string::npos) << "message: " << msg << "\nlacks: " << part;
-}
+using test::expect_contains;
 
 TEST(FrictionConfig, MuMustBePositive) {
   for (const char* v : {"0", "-1"}) {

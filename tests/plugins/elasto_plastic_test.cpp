@@ -166,8 +166,13 @@ TEST(ElastoPlastic, PassesThePluginTestKit) {
 }
 
 // A bristle whose "damping" pushes along the slip: it creates energy, and
-// the kit must say so.
+// the kit must say so, whether the model reports it (a negative dissipation)
+// or hides it (claims none).
 class PushingBristle final : public TangentialModel {
+ public:
+  explicit PushingBristle(bool honest) : honest_(honest) {}
+
+ private:
   int do_state_size() const override { return 2; }
   Result do_evaluate(const ContactState& c, StateIn z, StateOut zd) const override {
     zd[0] = c.slip_velocity(0);
@@ -175,28 +180,18 @@ class PushingBristle final : public TangentialModel {
     Result r;
     r.force = 1000 * Eigen::Vector2d(z[0], z[1]) - 0.5 * c.slip_velocity;
     r.energy = 500 * (z[0] * z[0] + z[1] * z[1]);
-    r.dissipation = -0.5 * c.slip_velocity.squaredNorm();  // honest, and negative
+    r.dissipation = honest_ ? -0.5 * c.slip_velocity.squaredNorm() : 0.0;
     return r;
   }
-};
-class HiddenSource final : public TangentialModel {  // the same, claiming D = 0
-  int do_state_size() const override { return 2; }
-  Result do_evaluate(const ContactState& c, StateIn z, StateOut zd) const override {
-    zd[0] = c.slip_velocity(0);
-    zd[1] = c.slip_velocity(1);
-    Result r;
-    r.force = 1000 * Eigen::Vector2d(z[0], z[1]) - 0.5 * c.slip_velocity;
-    r.energy = 500 * (z[0] * z[0] + z[1] * z[1]);
-    return r;
-  }
+  bool honest_;
 };
 
 TEST(TangentialKit, RejectsAModelThatCreatesEnergy) {
-  const ::testing::AssertionResult a = testing::check_tangential_model(PushingBristle{});
+  const ::testing::AssertionResult a = testing::check_tangential_model(PushingBristle(true));
   ASSERT_FALSE(a);
   EXPECT_NE(std::string(a.message()).find("negative dissipation"), std::string::npos)
       << a.message();
-  const ::testing::AssertionResult b = testing::check_tangential_model(HiddenSource{});
+  const ::testing::AssertionResult b = testing::check_tangential_model(PushingBristle(false));
   ASSERT_FALSE(b);
   EXPECT_NE(std::string(b.message()).find("energy balance"), std::string::npos) << b.message();
 }

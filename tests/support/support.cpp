@@ -1,5 +1,7 @@
 #include "support/support.hpp"
 
+#include <gtest/gtest.h>
+
 #include <random>
 
 namespace torsim::test {
@@ -35,6 +37,10 @@ Eigen::VectorXd moving_state(const Simulation& sim, unsigned seed) {
   const StateLayout& L = sim.hand->layout();
   for (int i = StateLayout::base; i < L.dissipated; ++i) y(i) = 0.01 * u(gen);
   return y;
+}
+
+void expect_contains(const std::string& msg, const std::string& part) {
+  EXPECT_NE(msg.find(part), std::string::npos) << "message: " << msg << "\nlacks: " << part;
 }
 
 }  // namespace torsim::test

@@ -22,6 +22,9 @@ std::string source_path(const std::string& rel);
 RunConfig load(const std::string& rel, const std::vector<std::string>& overrides = {});
 Simulation simulation(const std::string& rel, const std::vector<std::string>& overrides = {});
 
+/// EXPECTs that `msg` contains `part`, printing both if not.
+void expect_contains(const std::string& msg, const std::string& part);
+
 /// A state near the paper's initial one with every velocity non-zero, so
 /// that every term of the dynamics is exercised.
 Eigen::VectorXd moving_state(const Simulation& sim, unsigned seed = 1);
