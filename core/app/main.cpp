@@ -7,12 +7,14 @@
 #include <boost/program_options.hpp>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
 
 #include "torsim/config.hpp"
 #include "torsim/error.hpp"
+#include "torsim/hand_system.hpp"
 #include "torsim/registry.hpp"
 #include "torsim/run_writer.hpp"
 #include "torsim/simulation.hpp"
@@ -37,6 +39,41 @@ const char* kUsage =
     "  status STUDY [--shards N] [--dir DIR]         what is done, failed, missing, per shard\n"
     "\n"
     "torsim <command> --help shows the options of a command.\n";
+
+/// A fatal signal (a plugin's bug, most likely): say which plugin was running
+/// in the thread that took it, then die of the signal as before.
+extern "C" void on_fatal_signal(int sig) {
+  auto say = [](const char* t) {
+    if (t) (void)!write(STDERR_FILENO, t, std::strlen(t));
+  };
+  const char* name = sig == SIGSEGV  ? "SIGSEGV"
+                     : sig == SIGBUS ? "SIGBUS"
+                     : sig == SIGFPE ? "SIGFPE"
+                     : sig == SIGILL ? "SIGILL"
+                                     : "SIGABRT";
+  say("torsim: fatal signal ");
+  say(name);
+  if (const char* p = running_plugin()) {
+    say(" while running ");
+    say(p);
+    say(" (a bug in that plugin: run it through its test kit)");
+  } else {
+    say(" outside the plugins");
+  }
+  say("\n");
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
+void name_the_plugin_on_a_crash() {
+  for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) {
+    struct sigaction a {};
+    a.sa_handler = on_fatal_signal;
+    sigemptyset(&a.sa_mask);
+    a.sa_flags = SA_RESETHAND | SA_NODEFER;
+    sigaction(sig, &a, nullptr);
+  }
+}
 
 std::atomic<bool> g_run_stop{false};
 std::atomic<int> g_run_signal{0};
@@ -113,6 +150,7 @@ int cmd_run(const std::vector<std::string>& args) {
   if (!parent.empty()) std::filesystem::create_directories(parent);
 
   Simulation sim = build_simulation(cfg, reg);
+  name_the_plugin_on_a_crash();
   // Ctrl-C or SIGTERM: the run stops at its next step and nothing is written
   // (a file being written when it comes is finished first).
   std::signal(SIGINT, on_run_signal);
@@ -312,6 +350,7 @@ int cmd_study(const std::vector<std::string>& args) {
   const std::filesystem::path parent = std::filesystem::path(out).parent_path();
   if (!parent.empty()) std::filesystem::create_directories(parent);
   o.output = out;
+  name_the_plugin_on_a_crash();
   const StudyReport r = run_study(spec, o, reg);
   if (r.finished_before) {
     std::printf("torsim study %s: %s is complete, nothing to resume\n", study.c_str(), out.c_str());

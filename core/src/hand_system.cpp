@@ -102,6 +102,17 @@ FrictionDemand friction_demand(const Sample& s, int i, const HandParams& p) {
   return d;
 }
 
+namespace {
+thread_local const char* t_running = nullptr;  ///< names_[stage] while a model runs
+}  // namespace
+
+const char* running_plugin() { return t_running; }
+
+void HandSystem::enter(int& stage, int next) const {
+  stage = next;
+  t_running = next >= 0 ? names_[static_cast<std::size_t>(next)].c_str() : nullptr;
+}
+
 double virtual_attitude(const Vec3& tip1, const Vec3& tip2) {
   return std::atan2(tip2.y() - tip1.y(), tip2.x() - tip1.x());  // Eq. (14)
 }
@@ -251,6 +262,9 @@ void HandSystem::set_model_names(const std::string& normal, const std::string& t
 
 void HandSystem::evaluate(const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample* s) const {
   int stage = -1;  // which model is being called, for the message if it throws
+  struct Leave {  // whatever happens, no model is running after this call
+    ~Leave() { t_running = nullptr; }
+  } leave;
   try {
     evaluate_models(y, dy, s, stage);
   } catch (const std::exception& e) {
@@ -270,15 +284,15 @@ TangentialModel::Result HandSystem::evaluate_patch(int i, ContactState& c, State
   c.mu = p_.friction_mu;
   c.patch_c = p_.friction_c;
   c.patch_radius = ContactState::contact_radius(c.radius, c.penetration);
-  stage = 1;
+  enter(stage, 1);
   const TorsionModel::SpinStrain ss = torsion_->spin_strain(c, zt);
   c.strain_moment = ss.moment;
   c.strain_stiffness = ss.stiffness;
-  stage = 3;
+  enter(stage, 3);
   const StateIn zs(y.data() + L.tangential[i], L.tangential_size);
   const TangentialModel::Result gr =
       tangential_->evaluate(c, zs, StateOut(d.data() + L.tangential[i], L.tangential_size));
-  stage = 1;
+  enter(stage, 1);
   torsion_->relieve(c, zt, gr.spin_slip, StateOut(d.data() + L.torsion[i], L.torsion_size));
   return gr;
 }
@@ -303,7 +317,7 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, S
 
   // Generalized forces F − h on the right-hand side.
   Vec12 Q = Vec12::Zero();
-  stage = 2;
+  enter(stage, 2);
   Controller::Result cr;                     // Eq. (17)
   if (controller_->uses_object_sensing()) {  // only for a controller using external sensing
     const ObjectSense object{x, xd, R, w};
@@ -342,11 +356,11 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, S
     const StateIn zn(y.data() + L.normal[i], L.normal_size);
     const StateIn zt(y.data() + L.torsion[i], L.torsion_size);
     double* dyp = d.data();
-    stage = 0;
+    enter(stage, 0);
     const NormalModel::Result nr =
         normal_->evaluate(c, zn, StateOut(dyp + L.normal[i], L.normal_size));
     c.normal_force = nr.force;
-    stage = 1;
+    enter(stage, 1);
     const TorsionModel::Result tr =
         torsion_->evaluate(c, zt, StateOut(dyp + L.torsion[i], L.torsion_size));
     force[i] = nr.force + tr.normal_force;
@@ -376,7 +390,7 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, S
     spin_slip[i] = gr.spin_slip;
   }
 
-  stage = -1;
+  enter(stage, -1);
 
   // Constraint forces with velocity-level stabilization (MODEL.md §4).
   Eigen::Matrix<double, 4, 12> A;

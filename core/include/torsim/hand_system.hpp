@@ -134,6 +134,8 @@ class TORSIM_API HandSystem final {
  private:
   void evaluate(const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample* s) const;
   void evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample* s, int& stage) const;
+  /// Sets `stage` (an index into names_, −1: none) and the running plugin.
+  void enter(int& stage, int next) const;
   /// The compliant tangential model of contact i and the strain's relief.
   [[gnu::noinline]] TangentialModel::Result evaluate_patch(int i, ContactState& c, StateIn zt,
                                                            const Eigen::VectorXd& y,
@@ -158,6 +160,11 @@ class TORSIM_API HandSystem final {
   std::array<std::string, 4> names_{"normal model", "torsion model", "controller",
                                     "tangential model"};
 };
+
+/// The plugin this thread is calling inside a HandSystem ("torsion plugin
+/// 'paper'"), or nullptr between calls: what a fatal-signal handler names.
+/// Async-signal-safe to read.
+TORSIM_API const char* running_plugin();
 
 /// The virtual object position and attitude, Eq. (14).
 inline Vec3 virtual_position(const Vec3& tip1, const Vec3& tip2) {

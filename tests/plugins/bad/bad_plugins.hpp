@@ -45,4 +45,22 @@ class ThrowingEvaluate final : public TorsionModel {
   }
 };
 
+/// It dereferences a null pointer once the fingertip spins (a plugin bug).
+class SegfaultEvaluate final : public TorsionModel {
+ public:
+  explicit SegfaultEvaluate(const ParamSet&) {}
+  static std::vector<ParamSpec> params() { return {}; }
+
+ private:
+  Result do_evaluate(const ContactState& c, StateIn, StateOut) const override {
+    if (c.omega_tip.norm() > 1e-3) {
+      volatile double* nowhere = nullptr;
+      Result r;
+      r.energy = *nowhere;  // SIGSEGV
+      return r;
+    }
+    return {};
+  }
+};
+
 }  // namespace torsim::test_plugins

@@ -1,0 +1,30 @@
+"""A plugin that crashes (SIGSEGV in its evaluate) is named: `torsim run` and
+`torsim study` say which plugin was running when the signal came, then die
+of the signal (exit 139; a study does not yet contain the crash: issue 15).
+
+usage: test_crash_message.py TORSIM SOURCE_DIR WORK_DIR CRASHING_PLUGIN_DIR"""
+import os
+import shutil
+import subprocess
+import sys
+
+torsim, src, work, plugins = sys.argv[1:5]
+work = os.path.join(work, "crash_message")
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+sets = ["--set", "contact.torsion={plugin: segfault-evaluate}", "--set", f"plugin_path=[{plugins}]"]
+r = subprocess.run([torsim, "run", os.path.join(src, "configs/paper-ramps.yaml"), "-q",
+                    "-o", os.path.join(work, "run.h5"), *sets], capture_output=True, text=True)
+assert r.returncode in (139, -11), (r.returncode, r.stderr)
+assert "fatal signal SIGSEGV while running torsion plugin 'segfault-evaluate'" in r.stderr, r.stderr
+assert not os.path.exists(os.path.join(work, "run.h5"))
+spec = os.path.join(work, "study.yaml")
+with open(spec, "w") as f:
+    f.write(f"base: {src}/configs/paper-ramps.yaml\nset:\n  t_end: 0.5\n"
+            "  contact.torsion: {plugin: segfault-evaluate}\n"
+            "axes:\n  - {key: contact.stabilization, values: [1000, 2000]}\n")
+r = subprocess.run([torsim, "study", spec, "-q", "-o", os.path.join(work, "study.h5")],
+                   capture_output=True, text=True, env={**os.environ, "TORSIM_PLUGIN_PATH": plugins})
+assert r.returncode in (139, -11), (r.returncode, r.stderr)
+assert "while running torsion plugin 'segfault-evaluate'" in r.stderr, r.stderr
+print("a crashing plugin is named by torsim run and torsim study")
