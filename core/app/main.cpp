@@ -41,26 +41,31 @@ const char* kUsage =
     "torsim <command> --help shows the options of a command.\n";
 
 /// A fatal signal (a plugin's bug, most likely): say which plugin was running
-/// in the thread that took it, then die of the signal as before.
+/// in the thread that took it, then die of the signal as before. The first
+/// thread to crash speaks; another crashing meanwhile waits for the end.
+std::atomic<bool> g_crashing{false};
 extern "C" void on_fatal_signal(int sig) {
-  auto say = [](const char* t) {
-    if (t) (void)!write(STDERR_FILENO, t, std::strlen(t));
-  };
-  const char* name = sig == SIGSEGV  ? "SIGSEGV"
-                     : sig == SIGBUS ? "SIGBUS"
-                     : sig == SIGFPE ? "SIGFPE"
-                     : sig == SIGILL ? "SIGILL"
-                                     : "SIGABRT";
-  say("torsim: fatal signal ");
-  say(name);
-  if (const char* p = running_plugin()) {
-    say(" while running ");
-    say(p);
-    say(" (a bug in that plugin: run it through its test kit)");
-  } else {
-    say(" outside the plugins");
+  if (g_crashing.exchange(true)) {
+    for (;;) pause();
   }
-  say("\n");
+  char msg[512] = "torsim: fatal signal ";
+  auto add = [&](const char* t) {
+    const std::size_t n = std::strlen(msg), m = std::strlen(t);
+    if (n + m < sizeof msg) std::memcpy(msg + n, t, m + 1);
+  };
+  add(sig == SIGSEGV   ? "SIGSEGV"
+      : sig == SIGBUS  ? "SIGBUS"
+      : sig == SIGFPE  ? "SIGFPE"
+      : sig == SIGILL  ? "SIGILL"
+                       : "SIGABRT");
+  if (const char* p = running_plugin()) {
+    add(" while running ");
+    add(p);
+    add(" (a bug in that plugin: run it through its test kit)\n");
+  } else {
+    add(" outside the plugins\n");
+  }
+  (void)!write(STDERR_FILENO, msg, std::strlen(msg));
   std::signal(sig, SIG_DFL);
   std::raise(sig);
 }
@@ -70,7 +75,7 @@ void name_the_plugin_on_a_crash() {
     struct sigaction a {};
     a.sa_handler = on_fatal_signal;
     sigemptyset(&a.sa_mask);
-    a.sa_flags = SA_RESETHAND | SA_NODEFER;
+    a.sa_flags = SA_NODEFER;
     sigaction(sig, &a, nullptr);
   }
 }
