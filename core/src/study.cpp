@@ -397,8 +397,13 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
     text += "\n# torsim study --set (applied to every run):\n";
     for (const Override& o : opt.sets) text += "#   " + o.path + "=" + o.value + "\n";
   }
-  study_detail::StudyInfo info{text, spec.file, {}, opt.shard_k, opt.shard_n, rep.total,
-                               study_runs};
+  study_detail::StudyInfo info;
+  info.text = text;
+  info.file = spec.file;
+  info.shard_k = opt.shard_k;
+  info.shard_n = opt.shard_n;
+  info.total = rep.total;
+  info.study_runs = study_runs;
   info.single = out.single.value_or(true);
   info.compression = out.compression.value_or(1);
   info.history = opt.history;
