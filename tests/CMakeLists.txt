@@ -64,6 +64,11 @@ add_test(NAME python.crash_message
           $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}
           ${TORSIM_CRASHING_PLUGIN_DIR})
 
+add_test(NAME python.full_disk
+  COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_full_disk.py
+          $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(python.full_disk PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL ON)
+
 add_test(NAME python.plugins_json
   COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_plugins_json.py $<TARGET_FILE:torsim>)
 torsim_add_test(model_library_test plugins/model_library_test.cpp)

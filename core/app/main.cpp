@@ -7,6 +7,7 @@
 #include <boost/program_options.hpp>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -484,6 +485,13 @@ int main(int argc, char** argv) {
     return 1;
   } catch (const std::exception& e) {
     std::cerr << "torsim " << cmd << ": error: " << e.what() << "\n";
-    return 1;
+    // After an I/O error HDF5 may hold a file it could not close (a full
+    // disk): its library teardown at exit would then crash on it (1.10's
+    // H5F__close_cb). The message is out and temporary files are removed, so
+    // leave without that teardown.
+    std::cout.flush();
+    std::cerr.flush();
+    std::fflush(nullptr);
+    std::_Exit(1);
   }
 }

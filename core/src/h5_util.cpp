@@ -1,5 +1,7 @@
 #include "h5_util.hpp"
 
+#include <filesystem>
+
 #include <algorithm>
 #include <sstream>
 
@@ -171,6 +173,15 @@ H5::DataSet write_string_variable(H5::H5File& f, const std::string& name, const 
     H5DSattach_scale(ds.getId(), scale.getId(), 0);
   }
   return ds;
+}
+
+std::string space_hint(const std::string& path) {
+  std::error_code ec;
+  std::filesystem::path dir = std::filesystem::absolute(path, ec).parent_path();
+  const std::filesystem::space_info sp = std::filesystem::space(dir, ec);
+  if (ec || sp.available >= (1u << 20)) return "";
+  return " (the file system holding " + path + " is full: " + std::to_string(sp.available) +
+         " bytes free)";
 }
 
 }  // namespace torsim::h5

@@ -49,4 +49,8 @@ H5::DataSet write_variable(H5::H5File& f, const std::string& name, const Array& 
 H5::DataSet write_string_variable(H5::H5File& f, const std::string& name, const std::string& dim,
                                   const std::vector<std::string>& values);
 
+/// " (the file system holding PATH is full: N bytes free)" when it has less
+/// than 1 MiB left, else "": the likely cause of a failed write, in its message.
+std::string space_hint(const std::string& path);
+
 }  // namespace torsim::h5

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <map>
 
+#include "h5_util.hpp"
 #include "run_record.hpp"
 #include "torsim/error.hpp"
 
@@ -438,7 +439,7 @@ void write_run_file(const std::string& path_given, const RunResult& r, const Run
     w.close();
   } catch (const H5::Exception& e) {
     std::remove(tmp.c_str());
-    throw Error("cannot write " + path + ": HDF5: " + e.getDetailMsg());
+    throw Error("cannot write " + path + ": HDF5: " + e.getDetailMsg() + h5::space_hint(path));
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);

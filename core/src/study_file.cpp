@@ -304,7 +304,7 @@ void write_part(const std::string& path, const Record& r) {
     f.flush();
     if (!f) {
       std::remove(tmp.c_str());
-      throw Error("cannot write the study part " + tmp);
+      throw Error("cannot write the study part " + tmp + h5::space_hint(tmp));
     }
   }
   std::error_code ec;
@@ -431,7 +431,7 @@ struct StudyWriter::Impl {
         if (H5Dwrite_chunk(ds.getId(), H5P_DEFAULT, 0, offset.data(), c->second.size(),
                             c->second.data()) < 0)
           throw Error("cannot write the chunk of " + v.name + " for run " +
-                      std::to_string(r.index) + " to " + output);
+                      std::to_string(r.index) + " to " + output + h5::space_hint(output));
         continue;
       }
       H5::DataSpace fs = ds.getSpace();
@@ -576,7 +576,7 @@ StudyWriter::StudyWriter(const std::string& output, const StudyInfo& info,
     h5::write_label_scale(*w.file, "quat", {"w", "x", "y", "z"}, "quaternion component");
     h5::write_label_scale(*w.file, "dir", {"Y", "Z"}, "object-frame tangent direction");
   } catch (const H5::Exception& e) {
-    throw Error("cannot write the study file " + w.tmp + ": HDF5: " + e.getDetailMsg());
+    throw Error("cannot write the study file " + w.tmp + ": HDF5: " + e.getDetailMsg() + h5::space_hint(w.tmp));
   }
 }
 
@@ -586,6 +586,10 @@ StudyWriter::~StudyWriter() {
     impl_->vars.clear();
     if (impl_->file) impl_->file->close();
   } catch (const H5::Exception&) {
+    // A close that failed (a full disk) must not be tried again: ~H5File
+    // would close the half-released file a second time and crash. The C++
+    // handle is abandoned; the caller reports the error and leaves.
+    (void)impl_->file.release();
   }
   std::remove(impl_->tmp.c_str());
 }
@@ -603,7 +607,7 @@ void StudyWriter::finish() {
   try {
     impl_->finish();
   } catch (const H5::Exception& e) {
-    throw Error("cannot write the study file " + impl_->tmp + ": HDF5: " + e.getDetailMsg());
+    throw Error("cannot write the study file " + impl_->tmp + ": HDF5: " + e.getDetailMsg() + h5::space_hint(impl_->tmp));
   }
 }
 
