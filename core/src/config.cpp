@@ -395,7 +395,8 @@ namespace {
 /// Resolves `base:`/`set:` derivation: the text of the root config and the
 /// overrides (the derived files' `set` entries first, then `extra`).
 std::pair<std::string, std::string> resolve_base(const std::string& file,
-                                                 std::vector<Override>& overrides, int depth = 0) {
+                                                 std::vector<Override>& overrides,
+                                                 std::vector<std::string> chain = {}) {
   const std::string text = read_file(file);
   YAML::Node root;
   try {
@@ -404,7 +405,7 @@ std::pair<std::string, std::string> resolve_base(const std::string& file,
     return {text, file};  // parse() reports the syntax error
   }
   if (!root.IsMap() || !root["base"]) return {text, file};
-  if (depth > 8) throw ConfigError(file + ": base: configs derive from each other in a cycle");
+  chain.push_back(std::filesystem::weakly_canonical(file).string());
   MapReader m(root, "", file);
   const YAML::Node& b = m.require("base");
   if (!b.IsScalar()) m.fail(b, "base: expected a config file name");
@@ -422,7 +423,18 @@ std::pair<std::string, std::string> resolve_base(const std::string& file,
   m.finish();
   std::filesystem::path base(b.Scalar());
   if (base.is_relative()) base = std::filesystem::path(file).parent_path() / base;
-  auto r = resolve_base(base.lexically_normal().string(), overrides, depth + 1);
+  const std::string next = base.lexically_normal().string();
+  // Errors of the base name the line that names it.
+  if (!std::filesystem::is_regular_file(next))
+    throw ConfigError(where(file, b) + ": base: no config file " + next);
+  const std::string canon = std::filesystem::weakly_canonical(next).string();
+  if (std::find(chain.begin(), chain.end(), canon) != chain.end()) {
+    std::string cycle;
+    for (const std::string& c : chain) cycle += std::filesystem::path(c).filename().string() + " -> ";
+    throw ConfigError(where(file, b) + ": base: the configs derive from each other in a cycle (" +
+                      cycle + std::filesystem::path(canon).filename().string() + ")");
+  }
+  auto r = resolve_base(next, overrides, chain);
   overrides.insert(overrides.end(), mine.begin(), mine.end());
   return r;
 }

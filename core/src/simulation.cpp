@@ -144,9 +144,14 @@ Simulation build_simulation(const RunConfig& config, const Registry& registry) {
   if (config.initial == "ik") {
     // MODEL.md §6: tip centres level with the object's centre, each pressed
     // into its face by Δr_0 (by default the normal model's equilibrium at f_d).
-    const double dr0 = config.initial_penetration
-                           ? *config.initial_penetration
-                           : equilibrium_penetration(*s.normal, p.tip_radius, config.grasp_force);
+    double dr0 = 0;
+    try {
+      dr0 = config.initial_penetration
+                ? *config.initial_penetration
+                : equilibrium_penetration(*s.normal, p.tip_radius, config.grasp_force);
+    } catch (const Error& e) {
+      throw Error(config.source + ": task.grasp_force: " + e.what());
+    }
     const double reach = p.half_width() + p.tip_radius - dr0;
     for (int i = 0; i < 2; ++i) {
       const double side = i == 0 ? -1.0 : 1.0;
@@ -163,7 +168,8 @@ Simulation build_simulation(const RunConfig& config, const Registry& registry) {
         const double dy = elbow.y() - p.base[i].y();
         if (std::abs(dy) > l1) {
           std::ostringstream m;
-          m << "scenario.approach_angle: finger " << i + 1 << " cannot make beta = " << beta
+          m << config.source << ": scenario.approach_angle: finger " << i + 1
+            << " cannot make beta = " << beta
             << " rad: its elbow would be " << std::abs(dy)
             << " m from the base line, more than l1 = " << l1 << " m";
           throw Error(m.str());
@@ -181,7 +187,8 @@ Simulation build_simulation(const RunConfig& config, const Registry& registry) {
         const Eigen::Vector2d q12 = finger_ik(p, p.base[i], tip, config.joints[i](1));
         q[i] = Vec3(q12(0), q12(1), config.joints[i](2));
       } catch (const Error& e) {
-        throw Error("scenario: finger " + std::to_string(i + 1) + ": " + e.what());
+        throw Error(config.source + ": scenario.object_position: finger " + std::to_string(i + 1) +
+                    " cannot reach its face: " + e.what());
       }
     }
   }

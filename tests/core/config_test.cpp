@@ -245,3 +245,47 @@ TEST(ConfigBounds, AnOutputGridTooFineToHoldIsAnErrorAtItsKey) {
 
 }  // namespace
 }  // namespace torsim
+
+namespace torsim {
+namespace {
+
+TEST(ConfigBase, AMissingBaseAndACycleNameTheLineThatNamesThem) {
+  const std::string dir =
+      (std::filesystem::path(::testing::TempDir()) / "bases").lexically_normal().string();
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/a.yaml") << "# a\nbase: b.yaml\n";
+  std::ofstream(dir + "/b.yaml") << "# b\n\nbase: a.yaml\n";
+  std::ofstream(dir + "/c.yaml") << "# c\nbase: nowhere.yaml\n";
+  try {
+    load_config(dir + "/a.yaml", {}, test::registry());
+    ADD_FAILURE() << "a cycle was accepted";
+  } catch (const ConfigError& e) {
+    expect_contains(e.what(), dir + "/b.yaml:3:7: base:");
+    expect_contains(e.what(), "cycle (a.yaml -> b.yaml -> a.yaml)");
+  }
+  try {
+    load_config(dir + "/c.yaml", {}, test::registry());
+    ADD_FAILURE() << "a missing base was accepted";
+  } catch (const ConfigError& e) {
+    expect_contains(e.what(), dir + "/c.yaml:2:7: base: no config file");
+    expect_contains(e.what(), "nowhere.yaml");
+  }
+}
+
+}  // namespace
+}  // namespace torsim
+
+namespace torsim {
+namespace {
+
+TEST(ConfigBase, AnUnreachablePlacementNamesTheFileAndTheKey) {
+  try {
+    test::simulation("configs/paper.yaml", {"scenario.object_position=[0.05, 0.3, 0]"});
+    ADD_FAILURE() << "an unreachable object was accepted";
+  } catch (const Error& e) {
+    expect_contains(e.what(), "configs/paper.yaml: scenario.object_position: finger 1 cannot reach");
+  }
+}
+
+}  // namespace
+}  // namespace torsim
