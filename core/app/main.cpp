@@ -444,7 +444,16 @@ int cmd_merge(const std::vector<std::string>& args) {
     return 2;
   }
   output_target(out);
-  merge_study_files(inputs, out, vm.count("partial") > 0);
+  // Ctrl-C or SIGTERM: stop between inputs; OUT.tmp is removed, OUT untouched.
+  std::signal(SIGINT, on_run_signal);
+  std::signal(SIGTERM, on_run_signal);
+  try {
+    merge_study_files(inputs, out, vm.count("partial") > 0, &g_run_stop);
+  } catch (const Error& e) {
+    if (!g_run_stop) throw;
+    std::fprintf(stderr, "torsim merge: %s\n", e.what());
+    return 128 + g_run_signal;
+  }
   std::printf("torsim merge: %zu files -> %s\n", inputs.size(), out.c_str());
   return 0;
 }

@@ -664,8 +664,8 @@ std::vector<ShardState> study_state(const StudySpec& spec, const std::string& di
 }
 
 void merge_study_files(const std::vector<std::string>& inputs, const std::string& output,
-                       bool partial) {
-  study_detail::merge_studies(inputs, output, partial);
+                       bool partial, const std::atomic<bool>* stop) {
+  study_detail::merge_studies(inputs, output, partial, stop);
 }
 
 }  // namespace torsim

@@ -634,7 +634,7 @@ std::vector<std::string> file_statuses(const std::string& path) {
 }
 
 void merge_studies(const std::vector<std::string>& inputs, const std::string& output,
-                   bool partial) {
+                   bool partial, const std::atomic<bool>* stop) {
   H5::Exception::dontPrint();
   for (const std::string& in : inputs)
     if (!std::filesystem::is_regular_file(in))
@@ -744,6 +744,8 @@ void merge_studies(const std::vector<std::string>& inputs, const std::string& ou
     };
     // Second pass: one input in memory at a time, its rows written as read.
     for (std::size_t n = 0; n < inputs.size(); ++n) {
+      if (stop != nullptr && stop->load())  // SIGINT/SIGTERM: OUT.tmp is removed on the way out
+        throw Error("interrupted; nothing written to " + output);
       H5::H5File f(inputs[n], H5F_ACC_RDONLY);
       H5::Group root = f.openGroup("/");
       const std::vector<double> runs = h5::read_array(f, "run").data;

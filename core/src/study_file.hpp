@@ -8,6 +8,8 @@
 // study resumes), and keeps only its per-run numbers and strings.
 #pragma once
 
+#include <atomic>
+
 #include <cstddef>
 #include <map>
 #include <memory>
@@ -92,7 +94,7 @@ class StudyWriter {
 };
 
 void merge_studies(const std::vector<std::string>& inputs, const std::string& output,
-                   bool partial);
+                   bool partial, const std::atomic<bool>* stop = nullptr);
 /// The status of every row of a study file ("missing" for rows no run wrote).
 std::vector<std::string> file_statuses(const std::string& path);
 

@@ -26,6 +26,8 @@
 // rewrites the rows of the runs whose part exists and runs the others.
 #pragma once
 
+#include <atomic>
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -128,6 +130,7 @@ TORSIM_API std::vector<ShardState> study_state(const StudySpec& spec, const std:
 /// unless `partial`, a set that misses runs (naming them and their shards);
 /// with `partial` the missing runs are rows of status `missing`.
 TORSIM_API void merge_study_files(const std::vector<std::string>& inputs,
-                                  const std::string& output, bool partial = false);
+                                  const std::string& output, bool partial = false,
+                                  const std::atomic<bool>* stop = nullptr);
 
 }  // namespace torsim
