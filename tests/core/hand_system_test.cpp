@@ -107,15 +107,23 @@ TEST(Constraints, StabilizationDrivesAViolationToZeroAtRateGamma) {
 }
 
 TEST(RightHandSide, DoesNotAllocate) {
-  Simulation sim = test::simulation("configs/paper.yaml");
-  const Eigen::VectorXd y = test::moving_state(sim, 2);
-  Eigen::VectorXd dy(sim.hand->size());
-  sim.hand->derivative(y, dy);  // warm-up
-  g_allocations = 0;
-  g_counting = true;
-  for (int i = 0; i < 100; ++i) sim.hand->derivative(y, dy);
-  g_counting = false;
-  EXPECT_EQ(g_allocations, 0);
+  // The rolling constraint and the slipping patch; the derivative and a sample.
+  for (const char* config : {"configs/paper.yaml", "configs/paper-slip.yaml"}) {
+    Simulation sim = test::simulation(config);
+    const Eigen::VectorXd y = test::moving_state(sim, 2);
+    Eigen::VectorXd dy(sim.hand->size());
+    Sample s;
+    sim.hand->derivative(y, dy);  // warm-up
+    sim.hand->sample(y, s);
+    g_allocations = 0;
+    g_counting = true;
+    for (int i = 0; i < 100; ++i) {
+      sim.hand->derivative(y, dy);
+      sim.hand->sample(y, s);
+    }
+    g_counting = false;
+    EXPECT_EQ(g_allocations, 0) << config;
+  }
   // The counter itself works: a VectorXd allocates.
   g_counting = true;
   Eigen::VectorXd probe(1000);
