@@ -25,6 +25,13 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/${_torsim_bin_to_lib}")
 set(CMAKE_BUILD_WITH_INSTALL_RPATH ON)
 
 option(TORSIM_BUILD_TESTS "Build the test suite" ON)
+# -DTORSIM_SANITIZE=address,undefined (or thread): every target of this build
+# is compiled and linked with those sanitizers (a build of its own, e.g. build-asan/).
+set(TORSIM_SANITIZE "" CACHE STRING "sanitizers for every target (address,undefined | thread)")
+if(TORSIM_SANITIZE)
+  add_compile_options(-fsanitize=${TORSIM_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=${TORSIM_SANITIZE})
+endif()
 option(TORSIM_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

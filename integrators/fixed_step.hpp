@@ -26,6 +26,13 @@ class FixedStep : public Integrator {
 
  private:
   Outcome do_advance(OdeProblem& p, double& t, Eigen::VectorXd& y, double t_end) override {
+    // Odeint's initially_resizer sizes the stepper's buffers once: a new
+    // problem of another size gets a fresh stepper (reusing the old buffers
+    // was a use-after-free, found by AddressSanitizer in the integrator kit).
+    if (y.size() != size_) {
+      stepper_ = Stepper();
+      size_ = y.size();
+    }
     const double span = t_end - t;
     const long n = std::max(1L, static_cast<long>(std::ceil(span / dt_ - 1e-9)));
     const double h = span / static_cast<double>(n);
@@ -44,6 +51,7 @@ class FixedStep : public Integrator {
 
   double dt_;
   Stepper stepper_;
+  Eigen::Index size_ = -1;
 };
 
 using Vector = Eigen::VectorXd;

@@ -10,16 +10,26 @@
 
 #include "support/support.hpp"
 
-// Counts heap allocations made by this thread while g_counting is set.
-extern "C" void* __libc_malloc(std::size_t);
+// Counts heap allocations made by this thread while g_counting is set: by
+// replacing malloc, or, under AddressSanitizer (which owns malloc), through
+// its allocation hook.
 namespace {
 thread_local bool g_counting = false;
 thread_local long g_allocations = 0;
 }  // namespace
+#if defined(__SANITIZE_ADDRESS__)
+// The runtime calls these weak hooks on every allocation and free.
+extern "C" void __sanitizer_malloc_hook(const volatile void*, std::size_t) {
+  if (g_counting) ++g_allocations;
+}
+extern "C" void __sanitizer_free_hook(const volatile void*) {}
+#else
+extern "C" void* __libc_malloc(std::size_t);
 extern "C" void* malloc(std::size_t n) {
   if (g_counting) ++g_allocations;
   return __libc_malloc(n);
 }
+#endif
 
 namespace torsim {
 namespace {

@@ -2,13 +2,17 @@
 `torsim study` say which plugin was running when the signal came, then die
 of the signal (exit 139; a study does not yet contain the crash: issue 15).
 
-usage: test_crash_message.py TORSIM SOURCE_DIR WORK_DIR CRASHING_PLUGIN_DIR"""
+usage: test_crash_message.py TORSIM SOURCE_DIR WORK_DIR CRASHING_PLUGIN_DIR [SANITIZERS]"""
 import os
 import shutil
 import subprocess
 import sys
 
 torsim, src, work, plugins = sys.argv[1:5]
+if len(sys.argv) > 5 and sys.argv[5]:
+    # UBSan reports the null load itself (and stops there): not the path this tests
+    print(f"SKIP: a sanitizer build ({sys.argv[5]}) catches the crash before the signal")
+    sys.exit(77)
 work = os.path.join(work, "crash_message")
 shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
