@@ -13,7 +13,9 @@ Dopri5::Dopri5(const ParamSet& p)
     : dt_max_(p.real("dt_max")),
       dt_min_(p.real("dt_min")),
       dt_(p.real("dt_initial")),
-      controlled_(Checker(p.real("atol"), p.real("rtol"), 1.0, 1.0), PiAdjuster()) {}
+      atol_(p.real("atol")),
+      rtol_(p.real("rtol")),
+      controlled_(Checker(atol_, rtol_, 1.0, 1.0), PiAdjuster()) {}
 
 std::vector<ParamSpec> Dopri5::params() {
   return adaptive_params(1e-8, 1e-10);
@@ -21,6 +23,13 @@ std::vector<ParamSpec> Dopri5::params() {
 
 Integrator::Outcome Dopri5::do_advance(OdeProblem& p, double& t, Vector& y, double t_end) {
   auto sys = [&](const Vector& x, Vector& dx, double tt) { evaluate(p, tt, x, dx); };
+  // Odeint sizes the stepper's buffers once: a problem of another size gets a
+  // fresh one (reusing them overflowed a buffer, found by AddressSanitizer).
+  if (y.size() != size_) {
+    controlled_ = Controlled(Checker(atol_, rtol_, 1.0, 1.0), PiAdjuster());
+    size_ = y.size();
+    have_derivative_ = false;
+  }
   if (!have_derivative_ || dydt_.size() != y.size()) {
     dydt_.resize(y.size());
     evaluate(p, t, y, dydt_);

@@ -83,9 +83,11 @@ class Dopri5 final : public Integrator {
   void do_restart() override { have_derivative_ = false; }
 
   double dt_max_, dt_min_, dt_;
+  double atol_, rtol_;
   Controlled controlled_;
   Vector dydt_;
   bool have_derivative_ = false;
+  Eigen::Index size_ = -1;  ///< the state size controlled_'s buffers were made for
 };
 
 }  // namespace torsim::integrators
