@@ -325,10 +325,12 @@ std::vector<RunVariable> run_variables(const RunResult& r) {
              [](const Sample& s) { return s.spin_moment; });
   per_finger("spin_slip_rate", "rad/s", "spin slip rate sigma_i of the patch (0 for rolling)",
              [](const Sample& s) { return s.spin_slip; });
+  // Derived once per sample and finger, then read by the five variables.
+  std::vector<FrictionDemand> fd(2 * S.size());
+  for (std::size_t i = 0; i < fd.size(); ++i)
+    fd[i] = friction_demand(S[i / 2], static_cast<int>(i % 2), r.hand);
   auto demand = [&](const char* name, const char* units, const char* ln, double FrictionDemand::*m) {
-    var(name, {"time", "finger"}, units, ln, [&](std::size_t i) {
-      return friction_demand(S[i / 2], static_cast<int>(i % 2), r.hand).*m;
-    });
+    var(name, {"time", "finger"}, units, ln, [&](std::size_t i) { return fd[i].*m; });
   };
   demand("patch_radius", "m", "contact patch radius a_i = sqrt(2 r dr - dr^2)",
          &FrictionDemand::patch_radius);
