@@ -16,28 +16,36 @@ done
 id munge >/dev/null 2>&1 || skip "no munge user"
 
 rm -rf "$D"
-mkdir -p "$D/state" "$D/spool" "$D/munge" "$D/munge-socket" "$D/run"
-cp /etc/munge/munge.key "$D/munge/munge.key"
-chown -R munge:munge "$D/munge" "$D/munge-socket"
-chmod 700 "$D/munge"
-chmod 755 "$D/munge-socket"  # munged: every client must reach the socket
+mkdir -p "$D/state" "$D/spool" "$D/run"
+# munged runs as the munge user: its files live where that user can reach them
+# even if the build tree sits in a private folder (mktemp -d is mode 700).
+M=$(mktemp -d /tmp/torsim-munge.XXXXXX)
+chmod 755 "$M"
+mkdir -p "$M/munge" "$M/munge-socket"
+ln -s "$M/munge" "$D/munge"
+ln -s "$M/munge-socket" "$D/munge-socket"
+cp /etc/munge/munge.key "$M/munge/munge.key"
+chown -R munge:munge "$M/munge" "$M/munge-socket"
+chmod 700 "$M/munge"
+chmod 755 "$M/munge-socket"  # munged: every client must reach the socket
 chmod 400 "$D/munge/munge.key"
 
 pids=()
 stop() {  # what this test started, by its pid files
-  for f in "$D/run/slurmd.pid" "$D/run/slurmctld.pid" "$D/munge/munged.pid"; do
+  for f in "$D/run/slurmd.pid" "$D/run/slurmctld.pid" "$M/munge/munged.pid"; do
     [ -f "$f" ] && kill "$(cat "$f")" 2>/dev/null || true
   done
   sleep 1
-  for f in "$D/run/slurmd.pid" "$D/run/slurmctld.pid" "$D/munge/munged.pid"; do
+  for f in "$D/run/slurmd.pid" "$D/run/slurmctld.pid" "$M/munge/munged.pid"; do
     [ -f "$f" ] && kill -9 "$(cat "$f")" 2>/dev/null || true
   done
+  rm -rf "$M"
 }
 trap stop EXIT
 
-runuser -u munge -- munged --socket="$D/munge-socket/munge.sock" --pid-file="$D/munge/munged.pid" \
-  --key-file="$D/munge/munge.key" --log-file="$D/munge/munged.log" \
-  --seed-file="$D/munge/munged.seed" || skip "munged does not start: $(tail -3 "$D/munge/munged.log" 2>/dev/null)"
+runuser -u munge -- munged --socket="$M/munge-socket/munge.sock" --pid-file="$M/munge/munged.pid" \
+  --key-file="$M/munge/munge.key" --log-file="$M/munge/munged.log" \
+  --seed-file="$M/munge/munged.seed" || skip "munged does not start: $(tail -3 "$M/munge/munged.log" 2>/dev/null)"
 
 host=$(hostname -s)
 node=$(slurmd -C | head -1 | sed "s/^NodeName=[^ ]*/NodeName=$host NodeAddr=127.0.0.1/")
@@ -48,7 +56,7 @@ SlurmctldHost=$host(127.0.0.1)
 SlurmctldPort=$base
 SlurmdPort=$((base + 1))
 AuthType=auth/munge
-AuthInfo=socket=$D/munge-socket/munge.sock
+AuthInfo=socket=$M/munge-socket/munge.sock
 CredType=cred/munge
 SlurmUser=root
 SlurmdUser=root
