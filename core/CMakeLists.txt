@@ -17,6 +17,7 @@ add_library(torsim_core SHARED
   src/study.cpp
   src/study_file.cpp
   src/run_cache.cpp
+  src/process_pool.cpp
   ${git_cpp})
 add_dependencies(torsim_core torsim_git_commit)
 add_library(torsim::core ALIAS torsim_core)

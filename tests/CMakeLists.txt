@@ -65,6 +65,12 @@ add_test(NAME python.crash_message
           ${TORSIM_CRASHING_PLUGIN_DIR} "${TORSIM_SANITIZE}")
 set_tests_properties(python.crash_message PROPERTIES SKIP_RETURN_CODE 77)
 
+add_test(NAME python.crash_containment
+  COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_crash_containment.py
+          $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}
+          ${TORSIM_CRASHING_PLUGIN_DIR} "${TORSIM_SANITIZE}")
+set_tests_properties(python.crash_containment PROPERTIES TIMEOUT 300)
+
 add_test(NAME python.full_disk
   COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_full_disk.py
           $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})

@@ -301,8 +301,9 @@ int cmd_plugins(const std::vector<std::string>& args) {
 
 int cmd_study(const std::vector<std::string>& args) {
   po::options_description opts("torsim study STUDY [options]");
-  std::string study, out, shard = "1/1", cache_dir;
+  std::string study, out, shard = "1/1", cache_dir, isolation = "process";
   int jobs = 0;
+  double run_timeout = -1, run_memory = -1;
   std::vector<std::string> sets;
   opts.add_options()("help,h", "show this help")(
       "set", po::value(&sets)->composing(),
@@ -310,6 +311,17 @@ int cmd_study(const std::vector<std::string>& args) {
       "output,o", po::value(&out), "study file to write (default: results/<study name>.h5)")(
       "jobs,j", po::value(&jobs), "parallel workers (default: all cores)")(
       "resume", "finish an interrupted study (its FILE.parts folder)")(
+      "retry-failed", "with --resume: run again the runs that failed, crashed, timed out or ran "
+                      "out of memory")(
+      "isolation", po::value(&isolation),
+      "process (default): each run in a worker process, a crash or hang costs that run only; "
+      "thread: worker threads, no containment")(
+      "run-timeout", po::value(&run_timeout),
+      "seconds a run may take before it is killed and recorded as timeout (default: the "
+      "study's limits.run_seconds, 3600; 0: none)")(
+      "run-memory", po::value(&run_memory),
+      "MB of address space a run may use, past which it is recorded as out_of_memory (default: "
+      "the study's limits.run_memory_mb, or RAM / jobs)")(
       "shard", po::value(&shard), "run only shard K of N (runs with index % N == K-1)")(
       "cache", po::value(&cache_dir),
       "reuse runs computed before (same resolved config, plugins, torsim) from DIR, and keep "
@@ -333,6 +345,29 @@ int cmd_study(const std::vector<std::string>& args) {
     return 2;
   }
   StudyOptions o;
+  if (isolation == "thread") {
+    o.isolation = StudyOptions::Isolation::Thread;
+    if (vm.count("run-timeout") || vm.count("run-memory")) {
+      std::cerr << "torsim study: --run-timeout and --run-memory need --isolation process (a "
+                   "thread cannot be stopped)\n";
+      return 2;
+    }
+  } else if (isolation != "process") {
+    std::cerr << "torsim study: --isolation expects process or thread, got '" << isolation
+              << "'\n";
+    return 2;
+  }
+  if ((vm.count("run-timeout") && run_timeout < 0) || (vm.count("run-memory") && run_memory < 0)) {
+    std::cerr << "torsim study: --run-timeout and --run-memory take a value ≥ 0 (0: no limit)\n";
+    return 2;
+  }
+  if (vm.count("retry-failed") && !vm.count("resume")) {
+    std::cerr << "torsim study: --retry-failed goes with --resume\n";
+    return 2;
+  }
+  o.run_timeout = run_timeout;
+  o.run_memory_mb = run_memory;
+  o.retry_failed = vm.count("retry-failed") > 0;
   for (const std::string& s : sets) o.sets.push_back(parse_override(s));
   o.history = history_line(args, "study");
   o.cache = cache_dir;
@@ -374,6 +409,11 @@ int cmd_study(const std::vector<std::string>& args) {
   std::printf("torsim study %s -> %s\n", study.c_str(), out.c_str());
   std::printf("  runs                 %ld (%ld run now, %ld resumed), %ld not ok\n", r.total, r.run,
               r.skipped, r.failed);
+  if (r.retried) std::printf("  retried              %ld failed runs of the earlier attempt\n", r.retried);
+  if (r.crashed + r.timed_out + r.out_of_memory > 0)
+    std::printf("  contained faults     %ld crashed, %ld timeout, %ld out_of_memory (see the "
+                "status and status_message variables)\n",
+                r.crashed, r.timed_out, r.out_of_memory);
   if (!o.cache.empty())
     std::printf("  run cache            %ld of the %ld from %s%s\n", r.cached, r.run, o.cache.c_str(),
                 r.cache_damaged ? (", " + std::to_string(r.cache_damaged) +

@@ -267,6 +267,9 @@ void HandSystem::evaluate(const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample*
   } leave;
   try {
     evaluate_models(y, dy, s, stage);
+  } catch (const std::bad_alloc&) {
+    if (stage < 0) throw;
+    throw OutOfMemoryError(names_[static_cast<std::size_t>(stage)] + " ran out of memory");
   } catch (const std::exception& e) {
     if (stage < 0) throw;
     throw PluginError(names_[static_cast<std::size_t>(stage)] + " threw: " + e.what());

@@ -18,6 +18,7 @@ namespace torsim {
 Error::~Error() = default;
 ConfigError::~ConfigError() = default;
 PluginError::~PluginError() = default;
+OutOfMemoryError::~OutOfMemoryError() = default;
 PluginObject::~PluginObject() = default;
 OdeProblem::~OdeProblem() = default;
 OutputGrid::~OutputGrid() = default;

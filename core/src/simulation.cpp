@@ -26,6 +26,8 @@ const char* to_string(RunStatus s) {
       return "diverged";
     case RunStatus::Failed:
       return "failed";
+    case RunStatus::OutOfMemory:
+      return "out_of_memory";
   }
   return "?";
 }
@@ -395,7 +397,9 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
       if (grid.pending() && grid.time() == goal) grid.report(y);
     }
   } catch (const std::exception& e) {
-    r.status = RunStatus::Failed;
+    r.status = dynamic_cast<const std::bad_alloc*>(&e) || dynamic_cast<const OutOfMemoryError*>(&e)
+                   ? RunStatus::OutOfMemory
+                   : RunStatus::Failed;
     r.status_time = t;
     r.status_message = e.what();
   }

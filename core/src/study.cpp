@@ -20,6 +20,7 @@
 #include <sstream>
 #include <thread>
 
+#include "process_pool.hpp"
 #include "run_cache.hpp"
 #include "study_file.hpp"
 #include "torsim/error.hpp"
@@ -98,6 +99,12 @@ StudySpec load_study(const std::string& file) {
   s.sampling = m.word("sampling", "latin-hypercube", {"uniform", "latin-hypercube"});
   s.repeats = static_cast<long>(m.real("repeats", 1, 1, 1e6));
   s.seed = static_cast<std::uint64_t>(m.real("seed", 1, 0, 9007199254740992.0));
+  if (const YAML::Node* lim = m.take("limits")) {
+    MapReader l(*lim, "limits", file);
+    s.run_seconds = l.real("run_seconds", s.run_seconds, 0, 1e9);
+    s.run_memory_mb = l.real("run_memory_mb", s.run_memory_mb, 0, 1e12);
+    l.finish();
+  }
   const YAML::Node& axes = m.require("axes");
   if (!axes.IsSequence() || axes.size() == 0) m.fail(axes, "axes: expected a list of axes");
   for (std::size_t i = 0; i < axes.size(); ++i) {
@@ -299,8 +306,23 @@ struct Finished {
   std::size_t slot = 0;  ///< row in this study (shard) file
   study_detail::Record record;
   double seconds = 0;
-  bool ok = true;
+  bool cached = false;
+  bool cache_damaged = false;  ///< the cache held a damaged entry for it (recomputed)
 };
+
+/// The plugins a run uses, as the study file records them.
+std::string plugins_of(const RunConfig& c) {
+  std::vector<LoadedPlugin> plugins;
+  for (const PluginChoice* p : {&c.normal, &c.torsion, &c.tangential, &c.controller, &c.integrator})
+    plugins.push_back({p->name, to_string(p->kind), p->version, ""});
+  return plugins_json(plugins);
+}
+
+double physical_memory_mb() {
+  const long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGESIZE);
+  return pages > 0 && size > 0 ? static_cast<double>(pages) * static_cast<double>(size) / 1048576.0
+                               : 0.0;
+}
 
 std::string part_path(const std::string& dir, long index) {
   char buf[32];
@@ -362,6 +384,10 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
 
   const std::string parts = opt.output + ".parts";
   if (opt.resume && !fs::exists(parts) && fs::exists(opt.output)) {
+    if (opt.retry_failed)
+      throw Error(opt.output + " is a finished study (no " + parts +
+                  "): --retry-failed reruns the failed runs of an unfinished one; run the "
+                  "failed points as a study of their own");
     rep.finished_before = true;  // nothing to resume: the study is complete
     rep.wall_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -378,6 +404,16 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
       if (study_detail::part_key(p) != run_key(spec, mine[k]))
         throw Error(p + " belongs to another study (its spec or overrides differ): remove " +
                     parts);
+      if (opt.retry_failed) {
+        const std::string status = study_detail::read_part(p).strings["status"];
+        if (status == "failed" || status == "crashed" || status == "timeout" ||
+            status == "out_of_memory") {
+          fs::remove(p);
+          todo.push_back(k);
+          ++rep.retried;
+          continue;
+        }
+      }
       ++rep.skipped;
     } else {
       todo.push_back(k);
@@ -427,12 +463,11 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
 
   const int jobs =
       std::max(1, opt.jobs > 0 ? opt.jobs : static_cast<int>(std::thread::hardware_concurrency()));
-  std::atomic<std::size_t> next{0};
-  std::mutex mu;
-  std::condition_variable cv;
-  std::queue<Finished> done;
-  int running = jobs;
-  std::string worker_error;
+  // Per-run limits (worker processes only): the study's, unless the command line says.
+  const double timeout = opt.run_timeout >= 0 ? opt.run_timeout : spec.run_seconds;
+  double memory_mb = opt.run_memory_mb >= 0 ? opt.run_memory_mb : spec.run_memory_mb;
+  if (memory_mb == 0 && opt.isolation == StudyOptions::Isolation::Process)
+    memory_mb = std::floor(physical_memory_mb() / jobs);  // the workers together fit in memory
 
   const std::size_t grid_len = mine.empty() ? 0 : output_times(configs[longest]).size();
 
@@ -463,112 +498,87 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
       cache_keys[k] = study_detail::digest(id);
     }
   }
-  std::atomic<long> cached{0};
-  std::string cache_warning;
-
-  auto worker = [&] {
-    while (!g_interrupted) {
-      const std::size_t t = next++;
-      if (t >= todo.size()) break;
-      const std::size_t k = todo[t];
-      const StudyRun& r = mine[k];
-      Finished f;
-      f.slot = k;
-      std::optional<study_detail::Record> hit;
-      if (cache) hit = cache->get(cache_keys[k]);
-      if (hit) {
-        // Computed before: the run's own resolved config (its seed), as a computed run records it.
-        f.record = std::move(*hit);
-        f.record.index = r.index;
-        try {
-          f.record.strings["config_yaml"] = to_yaml(build_simulation(configs[k], registry).config);
-        } catch (const std::exception&) {
-          f.record.strings["config_yaml"] = to_yaml(configs[k]);
-        }
-        ++cached;
-      } else {
-        const auto t0 = std::chrono::steady_clock::now();
-        RunResult result;
-        std::string config_yaml;
-        try {
-          Simulation sim = build_simulation(configs[k], registry);
-          result = run_simulation(sim);
-          config_yaml = to_yaml(sim.config);
-        } catch (const std::exception& e) {
-          result.status = RunStatus::Failed;
-          result.status_message = e.what();
-          config_yaml = to_yaml(configs[k]);
-        }
-        f.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        std::vector<LoadedPlugin> plugins;
-        for (const PluginChoice* p : {&configs[k].normal, &configs[k].torsion,
-                                      &configs[k].tangential, &configs[k].controller,
-                                      &configs[k].integrator})
-          plugins.push_back({p->name, to_string(p->kind), p->version, ""});
-        std::map<std::string, double> extra = study_detail::metrics(result);
-        extra["run_seconds"] = f.seconds;
-        f.record = study_detail::make_record(
-            r.index, result, std::move(extra),
-            {{"config_yaml", config_yaml}, {"plugins", plugins_json(plugins)}});
-        std::erase_if(f.record.vars, [&](const RunVariable& v) {
-          return std::find(keep.begin(), keep.end(), v.name) == keep.end();
-        });
-        if (cache) {
-          f.record.strings["cache_key"] = cache_keys[k];
-          try {
-            cache->put(cache_keys[k], f.record);
-          } catch (const std::exception& e) {  // the study goes on without the cache entry
-            std::lock_guard<std::mutex> lock(mu);
-            if (cache_warning.empty()) cache_warning = e.what();
-          }
-        }
-      }
-      // What this study calls the run (also for a run from the cache).
-      f.record.numbers["point"] = static_cast<double>(r.point);
-      f.record.numbers["repeat"] = static_cast<double>(r.repeat);
-      f.record.numbers["seed"] = static_cast<double>(r.seed);
-      f.record.strings["run_key"] = run_key(spec, r);
-      for (std::size_t a = 0; a < spec.axes.size(); ++a) {
-        if (spec.axes[a].numeric)
-          f.record.numbers["axis:" + spec.axes[a].key] = std::stod(r.values[a]);
-        else
-          f.record.strings["axis:" + spec.axes[a].key] = r.values[a];
-      }
-      f.ok = f.record.strings["status"] == "ok";
-      // The filters run here, in parallel; the HDF5 thread only copies chunks.
-      for (const RunVariable& v : f.record.vars)
-        f.record.chunks[v.name] =
-            study_detail::encode_chunk(v, grid_len, info.single, info.compression);
-      try {
-        // The part is the durable copy (resume reads it); no HDF5 here.
-        study_detail::write_part(part_path(parts, r.index), f.record);
-      } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(mu);
-        if (worker_error.empty()) worker_error = e.what();
-        g_interrupted = true;
-        break;
-      }
-      std::lock_guard<std::mutex> lock(mu);
-      done.push(std::move(f));
-      cv.notify_one();
+  // What this study calls the run (also for a run from the cache or one that
+  // crashed), its chunks, and its part.
+  auto seal = [&](Finished& f) {
+    const StudyRun& r = mine[f.slot];
+    f.record.numbers["point"] = static_cast<double>(r.point);
+    f.record.numbers["repeat"] = static_cast<double>(r.repeat);
+    f.record.numbers["seed"] = static_cast<double>(r.seed);
+    f.record.strings["run_key"] = run_key(spec, r);
+    for (std::size_t a = 0; a < spec.axes.size(); ++a) {
+      if (spec.axes[a].numeric)
+        f.record.numbers["axis:" + spec.axes[a].key] = std::stod(r.values[a]);
+      else
+        f.record.strings["axis:" + spec.axes[a].key] = r.values[a];
     }
-    std::lock_guard<std::mutex> lock(mu);
-    --running;
-    cv.notify_one();
+    for (const RunVariable& v : f.record.vars)
+      f.record.chunks[v.name] =
+          study_detail::encode_chunk(v, grid_len, info.single, info.compression);
+    study_detail::write_part(part_path(parts, r.index), f.record);
   };
-  std::vector<std::thread> pool;
-  // Whatever happens on this thread, the workers are stopped and joined.
-  struct Joiner {
-    std::vector<std::thread>& pool;
-    std::atomic<std::size_t>& next;
-    std::size_t end;
-    ~Joiner() {
-      next = end;
-      for (std::thread& t : pool)
-        if (t.joinable()) t.join();
+
+  // One run: from the cache or computed; its record with the chunks encoded
+  // (the filters run here, in parallel) and saved as its part, the durable
+  // copy that --resume reads. No HDF5 here. Throws if the part is not written.
+  auto compute = [&](std::size_t k, Finished& f, std::string& warning) {
+    const StudyRun& r = mine[k];
+    f.slot = k;
+    std::optional<study_detail::Record> hit;
+    if (cache) {
+      const long d0 = cache->damaged();
+      hit = cache->get(cache_keys[k]);
+      f.cache_damaged = cache->damaged() > d0;  // (in its process; threads add up below)
     }
-  } joiner{pool, next, todo.size()};
-  for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
+    if (hit) {
+      // Computed before: the run's own resolved config (its seed), as a computed run records it.
+      f.record = std::move(*hit);
+      f.record.index = r.index;
+      try {
+        f.record.strings["config_yaml"] = to_yaml(build_simulation(configs[k], registry).config);
+      } catch (const std::exception&) {
+        f.record.strings["config_yaml"] = to_yaml(configs[k]);
+      }
+      f.cached = true;
+    } else {
+      const auto t0 = std::chrono::steady_clock::now();
+      RunResult result;
+      std::string config_yaml;
+      try {
+        Simulation sim = build_simulation(configs[k], registry);
+        result = run_simulation(sim);
+        config_yaml = to_yaml(sim.config);
+      } catch (const std::exception& e) {
+        result = RunResult{};
+        result.status = dynamic_cast<const std::bad_alloc*>(&e) ? RunStatus::OutOfMemory
+                                                                : RunStatus::Failed;
+        result.status_message = e.what();
+        config_yaml = to_yaml(configs[k]);
+      }
+      const bool out_of_memory = result.status == RunStatus::OutOfMemory;
+      if (out_of_memory && memory_mb > 0)
+        result.status_message += ": the run exceeded its memory limit of " + num(memory_mb) +
+                                 " MB (limits.run_memory_mb, --run-memory)";
+      f.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::map<std::string, double> extra = study_detail::metrics(result);
+      extra["run_seconds"] = f.seconds;
+      f.record = study_detail::make_record(
+          r.index, result, std::move(extra),
+          {{"config_yaml", config_yaml}, {"plugins", plugins_of(configs[k])}});
+      std::erase_if(f.record.vars, [&](const RunVariable& v) {
+        return std::find(keep.begin(), keep.end(), v.name) == keep.end();
+      });
+      if (cache && !out_of_memory) {
+        f.record.strings["cache_key"] = cache_keys[k];
+        try {
+          cache->put(cache_keys[k], f.record);
+        } catch (const std::exception& e) {  // the study goes on without the cache entry
+          warning = e.what();
+        }
+      }
+    }
+    seal(f);
+  };
 
   long finished = 0;
   auto report = [&](bool final) {
@@ -588,29 +598,124 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
                    rep.total, rep.failed, eta);
     }
   };
-  while (true) {
-    std::unique_lock<std::mutex> lock(mu);
-    cv.wait(lock, [&] { return !done.empty() || running == 0; });
-    if (done.empty() && running == 0) break;
-    Finished f = std::move(done.front());
-    done.pop();
-    lock.unlock();
+  // A finished run, on this thread: its row of the study file.
+  auto store = [&](Finished& f) {
     h0 = thread_cpu_seconds();
     writer->add(f.slot, f.record);
     rep.hdf5_seconds += thread_cpu_seconds() - h0;
     rep.run_seconds += f.seconds;
+    if (f.cached) ++rep.cached;
     ++finished;
     ++rep.run;
-    if (!f.ok) ++rep.failed;
+    const std::string& status = f.record.strings["status"];
+    if (status != "ok") ++rep.failed;
+    if (status == "crashed") ++rep.crashed;
+    if (status == "timeout") ++rep.timed_out;
+    if (status == "out_of_memory") ++rep.out_of_memory;
     report(false);
+  };
+  std::string cache_warning;
+
+  if (opt.isolation == StudyOptions::Isolation::Thread) {
+    // Worker threads in this process: no containment (a crash ends the study).
+    std::atomic<std::size_t> next{0};
+    std::mutex mu;
+    std::condition_variable cv;
+    std::queue<Finished> done;
+    int running = jobs;
+    std::string worker_error;
+    auto worker = [&] {
+      while (!g_interrupted) {
+        const std::size_t t = next++;
+        if (t >= todo.size()) break;
+        Finished f;
+        std::string warning;
+        try {
+          compute(todo[t], f, warning);
+        } catch (const std::exception& e) {
+          std::lock_guard<std::mutex> lock(mu);
+          if (worker_error.empty()) worker_error = e.what();
+          g_interrupted = true;
+          break;
+        }
+        std::lock_guard<std::mutex> lock(mu);
+        if (!warning.empty() && cache_warning.empty()) cache_warning = warning;
+        done.push(std::move(f));
+        cv.notify_one();
+      }
+      std::lock_guard<std::mutex> lock(mu);
+      --running;
+      cv.notify_one();
+    };
+    std::vector<std::thread> pool;
+    // Whatever happens on this thread, the workers are stopped and joined.
+    struct Joiner {
+      std::vector<std::thread>& pool;
+      std::atomic<std::size_t>& next;
+      std::size_t end;
+      ~Joiner() {
+        next = end;
+        for (std::thread& t : pool)
+          if (t.joinable()) t.join();
+      }
+    } joiner{pool, next, todo.size()};
+    for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
+    while (true) {
+      std::unique_lock<std::mutex> lock(mu);
+      cv.wait(lock, [&] { return !done.empty() || running == 0; });
+      if (done.empty() && running == 0) break;
+      Finished f = std::move(done.front());
+      done.pop();
+      lock.unlock();
+      store(f);
+    }
+    for (std::thread& t : pool) t.join();
+    if (!worker_error.empty()) throw Error(worker_error);
+  } else {
+    // Worker processes: a crash, a hang or a memory blow-up costs its run only.
+    study_detail::ProcessPool pool(jobs, memory_mb, timeout, todo.size(), &g_interrupted);
+    pool.run(
+        [&](std::size_t t, std::string& warning) {
+          Finished f;
+          compute(todo[t], f, warning);
+          return study_detail::wire_bytes(f.record, f.seconds, f.cached, f.cache_damaged);
+        },
+        [&](std::size_t t, const std::string& bytes, const std::string& warning) {
+          Finished f;
+          f.slot = todo[t];
+          f.record = study_detail::parse_wire(bytes, f.seconds, f.cached, f.cache_damaged);
+          if (f.cache_damaged) ++rep.cache_damaged;
+          if (!warning.empty() && cache_warning.empty()) cache_warning = warning;
+          store(f);
+        },
+        [&](std::size_t t, const study_detail::Fault& fault) {
+          // The run did not come back: its record says why, and its part keeps
+          // it done for --resume (--retry-failed runs it again).
+          const std::size_t k = todo[t];
+          Finished f;
+          f.slot = k;
+          f.seconds = fault.seconds;
+          RunResult result;
+          result.status = RunStatus::Failed;
+          result.status_message = fault.message;
+          std::map<std::string, double> extra = study_detail::metrics(result);
+          extra["run_seconds"] = fault.seconds;
+          extra["signal"] = fault.signal;
+          f.record = study_detail::make_record(
+              mine[k].index, result, std::move(extra),
+              {{"config_yaml", to_yaml(configs[k])},
+               {"plugins", plugins_of(configs[k])},
+               {"fault_plugin", fault.plugin}});
+          f.record.strings["status"] = fault.status;
+          seal(f);
+          store(f);
+        });
   }
-  for (std::thread& t : pool) t.join();
-  if (!worker_error.empty()) throw Error(worker_error);
   report(true);
   rep.interrupted = g_interrupted;
   rep.signal = g_signal;
-  rep.cached = cached;
-  if (cache) rep.cache_damaged = cache->damaged();
+  if (cache && opt.isolation == StudyOptions::Isolation::Thread)
+    rep.cache_damaged = cache->damaged();
   if (!cache_warning.empty())
     std::fprintf(stderr, "torsim study: warning: the run cache was not written: %s\n",
                  cache_warning.c_str());
@@ -645,7 +750,8 @@ std::vector<ShardState> study_state(const StudySpec& spec, const std::string& di
         ++st.ok;
       else if (status == "contact_lost" || status == "diverged")
         ++st.not_ok;
-      else if (status == "failed")
+      else if (status == "failed" || status == "crashed" || status == "timeout" ||
+               status == "out_of_memory")
         ++st.failed;
     };
     const std::string parts = st.file + ".parts";

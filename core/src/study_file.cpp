@@ -25,8 +25,10 @@ namespace {
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 const char* const kCoords[] = {"time", "finger", "joint", "xyz", "quat", "dir"};
 /// Run status codes; "missing" marks a row no run wrote (a partial merge).
-const char* const kStatus[] = {"ok", "contact_lost", "diverged", "failed", "missing"};
-constexpr int kStatusCount = 5;
+/// crashed, timeout, out_of_memory: faults the worker processes contained.
+const char* const kStatus[] = {"ok",      "contact_lost", "diverged",     "failed",
+                               "missing", "crashed",      "timeout", "out_of_memory"};
+constexpr int kStatusCount = 8;
 
 /// Least-squares slope of y against x (NaN if x does not vary).
 double slope(const std::vector<double>& x, const std::vector<double>& y) {
@@ -350,6 +352,35 @@ Record parse_part(const std::string& bytes, const std::string& name) {
   return r;
 }
 
+std::string wire_bytes(const Record& r, double seconds, bool cached, bool cache_damaged) {
+  Out o;
+  o.str(part_bytes(r));
+  o.pod(seconds);
+  o.pod<std::uint8_t>((cached ? 1 : 0) | (cache_damaged ? 2 : 0));
+  o.pod<std::uint64_t>(r.chunks.size());
+  for (const auto& [name, chunk] : r.chunks) {
+    o.str(name);
+    o.str(chunk);
+  }
+  return std::move(o.buf);
+}
+
+Record parse_wire(const std::string& bytes, double& seconds, bool& cached,
+                  bool& cache_damaged) {
+  In in(bytes, "(a worker's reply)");
+  Record r = parse_part(in.str(), "(a worker's reply)");
+  seconds = in.pod<double>();
+  const auto flags = in.pod<std::uint8_t>();
+  cached = (flags & 1) != 0;
+  cache_damaged = (flags & 2) != 0;
+  for (auto n = in.pod<std::uint64_t>(); n > 0; --n) {
+    std::string name = in.str();
+    r.chunks[name] = in.str();
+  }
+  if (!in.done()) in.damaged();
+  return r;
+}
+
 std::string part_key(const std::string& path) {
   try {
     In in = open_part(path);
@@ -485,12 +516,17 @@ struct StudyWriter::Impl {
             static_cast<signed char>(status_code(m.count("status") ? m.at("status") : "")));
       H5::DataSet ds = f.createDataSet("status", H5::PredType::NATIVE_SCHAR, H5::DataSpace(1, &R));
       if (R) ds.write(codes.data(), H5::PredType::NATIVE_SCHAR);
-      const signed char flags[kStatusCount] = {0, 1, 2, 3, 4};
+      signed char flags[kStatusCount];
+      std::string meanings;
+      for (int i = 0; i < kStatusCount; ++i) {
+        flags[i] = static_cast<signed char>(i);
+        meanings += std::string(i ? " " : "") + kStatus[i];
+      }
       const hsize_t n_flags = kStatusCount;
       H5::Attribute fv = ds.createAttribute("flag_values", H5::PredType::NATIVE_SCHAR,
                                             H5::DataSpace(1, &n_flags));
       fv.write(H5::PredType::NATIVE_SCHAR, flags);
-      h5::write_string_attr(ds, "flag_meanings", "ok contact_lost diverged failed missing");
+      h5::write_string_attr(ds, "flag_meanings", meanings);
       h5::write_string_attr(ds, "long_name", "run status");
       tag(ds);
       H5::DataSet run = f.openDataSet("run");

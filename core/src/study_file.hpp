@@ -72,6 +72,11 @@ Record read_part(const std::string& path);
 /// The same in memory: a part's bytes, and a record read from them (`name` in messages).
 std::string part_bytes(const Record& r);
 Record parse_part(const std::string& bytes, const std::string& name);
+/// A worker process's reply: the record (as a part), its chunks, its wall
+/// time, whether it came from the run cache, whether its cache entry was damaged.
+std::string wire_bytes(const Record& r, double seconds, bool cached, bool cache_damaged);
+Record parse_wire(const std::string& bytes, double& seconds, bool& cached,
+                  bool& cache_damaged);
 /// The run_key of a part ("" if the file is unreadable).
 std::string part_key(const std::string& path);
 

@@ -1,6 +1,6 @@
-"""A plugin that crashes (SIGSEGV in its evaluate) is named: `torsim run` and
-`torsim study` say which plugin was running when the signal came, then die
-of the signal (exit 139; a study does not yet contain the crash: issue 15).
+"""A plugin that crashes (SIGSEGV in its evaluate) is named: `torsim run`
+says which plugin was running when the signal came, then dies of the signal
+(exit 139), writing nothing.
 
 usage: test_crash_message.py TORSIM SOURCE_DIR WORK_DIR CRASHING_PLUGIN_DIR [SANITIZERS]"""
 import os
@@ -22,13 +22,4 @@ r = subprocess.run([torsim, "run", os.path.join(src, "configs/paper-ramps.yaml")
 assert r.returncode in (139, -11), (r.returncode, r.stderr)
 assert "fatal signal SIGSEGV while running torsion plugin 'segfault-evaluate'" in r.stderr, r.stderr
 assert not os.path.exists(os.path.join(work, "run.h5"))
-spec = os.path.join(work, "study.yaml")
-with open(spec, "w") as f:
-    f.write(f"base: {src}/configs/paper-ramps.yaml\nset:\n  t_end: 0.5\n"
-            "  contact.torsion: {plugin: segfault-evaluate}\n"
-            "axes:\n  - {key: contact.stabilization, values: [1000, 2000]}\n")
-r = subprocess.run([torsim, "study", spec, "-q", "-o", os.path.join(work, "study.h5")],
-                   capture_output=True, text=True, env={**os.environ, "TORSIM_PLUGIN_PATH": plugins})
-assert r.returncode in (139, -11), (r.returncode, r.stderr)
-assert "while running torsion plugin 'segfault-evaluate'" in r.stderr, r.stderr
-print("a crashing plugin is named by torsim run and torsim study")
+print("a crashing plugin is named by torsim run (a study contains it: test_crash_containment.py)")

@@ -29,4 +29,11 @@ class TORSIM_API PluginError : public Error {
   ~PluginError() override;
 };
 
+/// Memory ran out (std::bad_alloc) while a plugin ran: the message names it.
+class TORSIM_API OutOfMemoryError : public Error {
+ public:
+  using Error::Error;
+  ~OutOfMemoryError() override;
+};
+
 }  // namespace torsim

@@ -57,7 +57,8 @@ TORSIM_API Setpoint setpoint_at(const Simulation& sim, double t);
 /// The same with only the first n_active entries of the schedule.
 TORSIM_API Setpoint setpoint_at(const Simulation& sim, double t, std::size_t n_active);
 
-enum class RunStatus { Ok, ContactLost, Diverged, Failed };
+/// OutOfMemory: an allocation failed (std::bad_alloc), e.g. past a study's per-run limit.
+enum class RunStatus { Ok, ContactLost, Diverged, Failed, OutOfMemory };
 TORSIM_API const char* to_string(RunStatus s);
 
 struct RunResult {

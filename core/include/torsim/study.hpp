@@ -60,6 +60,10 @@ struct StudySpec {
   std::string sampling = "latin-hypercube";
   long repeats = 1;
   std::uint64_t seed = 1;
+  /// Per-run limits (`limits:`), enforced on the worker processes: a run past
+  /// them is recorded as `timeout` / `out_of_memory` and the study goes on.
+  double run_seconds = 3600;  ///< limits.run_seconds [s], 0: none
+  double run_memory_mb = 0;   ///< limits.run_memory_mb [MB] of address space, 0: RAM / jobs
   std::string text;  ///< the study YAML as given
 };
 
@@ -91,10 +95,21 @@ struct StudyOptions {
   /// A run cache folder (--cache DIR, run_cache.hpp): runs whose resolved
   /// config, plugin identities and torsim build match an entry are reused.
   std::string cache;
+  /// Where runs execute. Process (the default): forked worker processes, so a
+  /// plugin's crash, hang or memory blow-up costs its run only (recorded as
+  /// crashed / timeout / out_of_memory). Thread: worker threads, no
+  /// containment and no limits (a crash ends the study).
+  enum class Isolation { Process, Thread } isolation = Isolation::Process;
+  double run_timeout = -1;    ///< overrides limits.run_seconds if ≥ 0
+  double run_memory_mb = -1;  ///< overrides limits.run_memory_mb if ≥ 0
+  /// With resume: runs recorded as failed, crashed, timeout or out_of_memory run again.
+  bool retry_failed = false;
 };
 
 struct StudyReport {
   long total = 0, run = 0, skipped = 0, failed = 0;
+  long crashed = 0, timed_out = 0, out_of_memory = 0;  ///< of `failed`: contained faults
+  long retried = 0;         ///< of `run`, failed runs of an earlier attempt run again
   long cached = 0;          ///< of `run`, taken from the run cache
   long cache_damaged = 0;   ///< cache entries found damaged (recomputed)
   bool interrupted = false;

@@ -11,10 +11,12 @@ torsim_add_plugin(duplicate KIND torsion SOURCES duplicate.cpp
 # A plugin that crashes in evaluate, in a folder of its own (discovery is not the point).
 torsim_add_plugin(segfault-evaluate KIND torsion SOURCES segfault_evaluate.cpp
                   OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/crashing NO_INSTALL)
+torsim_add_plugin(faulty KIND torsion SOURCES faulty.cpp
+                  OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/crashing NO_INSTALL)
 set(TORSIM_CRASHING_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/crashing PARENT_SCOPE)
 set(TORSIM_BAD_PLUGIN_DIR ${dir} PARENT_SCOPE)
 set(TORSIM_DUPLICATE_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/duplicate PARENT_SCOPE)
 add_custom_target(torsim_bad_plugins DEPENDS torsim-plugin-torsion-future-api
   torsim-plugin-torsion-throwing-factory torsim-plugin-torsion-throwing-evaluate
   torsim-plugin-torsion-noentry torsim-plugin-torsion-duplicate
-  torsim-plugin-torsion-segfault-evaluate)
+  torsim-plugin-torsion-segfault-evaluate torsim-plugin-torsion-faulty)

@@ -2,7 +2,10 @@
 // torsim_add_plugin into tests' own folder, never installed).
 #pragma once
 
+#include <cstring>
+#include <memory>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "torsim/params.hpp"
@@ -61,6 +64,44 @@ class SegfaultEvaluate final : public TorsionModel {
     }
     return {};
   }
+};
+
+}  // namespace torsim::test_plugins
+
+namespace torsim::test_plugins {
+
+/// No torque until the fingertip spins; then, as `fault` says: none (no
+/// torque, a well-behaved run), segfault (a null load), hang (a loop that
+/// never returns), allocate (memory without bound, until it fails).
+class Faulty final : public TorsionModel {
+ public:
+  explicit Faulty(const ParamSet& p) : fault_(p.choice("fault")) {}
+  static std::vector<ParamSpec> params() {
+    return {choice_param("fault", "none", {"none", "segfault", "hang", "allocate"},
+                         "what goes wrong once the fingertip spins")};
+  }
+
+ private:
+  Result do_evaluate(const ContactState& c, StateIn, StateOut) const override {
+    if (c.omega_tip.norm() <= 1e-3 || fault_ == "none") return {};
+    if (fault_ == "segfault") {
+      volatile double* nowhere = nullptr;
+      Result r;
+      r.energy = *nowhere;  // SIGSEGV
+      return r;
+    }
+    if (fault_ == "hang") {
+      static volatile bool forever = true;
+      while (forever) {
+      }
+    }
+    std::vector<std::unique_ptr<char[]>> hog;  // allocate
+    for (;;) {
+      hog.emplace_back(new char[64 << 20]);
+      std::memset(hog.back().get(), 1, 4096);
+    }
+  }
+  std::string fault_;
 };
 
 }  // namespace torsim::test_plugins
