@@ -71,6 +71,11 @@ add_test(NAME python.crash_containment
           ${TORSIM_CRASHING_PLUGIN_DIR} "${TORSIM_SANITIZE}")
 set_tests_properties(python.crash_containment PROPERTIES TIMEOUT 300)
 
+add_test(NAME python.bad_library
+  COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_bad_library.py
+          $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}
+          ${TORSIM_CRASH_AT_LOAD_DIR} $<TARGET_FILE_DIR:torsim-plugin-torsion-viscous>)
+
 add_test(NAME python.full_disk
   COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_full_disk.py
           $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})

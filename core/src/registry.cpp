@@ -1,8 +1,15 @@
 #include "torsim/registry.hpp"
 
 #include <elf.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <csignal>
+#include <cstdint>
 #include <boost/dll/runtime_symbol_info.hpp>
 #include <boost/dll/shared_library.hpp>
 #include <cstdlib>
@@ -71,10 +78,29 @@ Registry::Registry(const std::vector<std::string>& extra_dirs) {
       if (!dir.empty()) search_path_.push_back(dir);
   }
   for (const std::string& d : extra_dirs) search_path_.push_back(d);
-  for (const std::string& d : search_path_) scan(d);
+  std::vector<std::string> files;
+  for (const std::string& d : search_path_) scan(d, files);
+  // A library that crashes or hangs while it loads (a static initializer, a
+  // damaged dynamic section) is found by a child process first: it is listed
+  // as a failure, and this process never loads it.
+  std::vector<bool> bad(files.size(), false);
+  for (PluginFailure& f : probe(files)) {
+    bad[static_cast<std::size_t>(std::find(files.begin(), files.end(), f.file) - files.begin())] =
+        true;
+    seen_.push_back(f.file);
+    failures_.push_back(std::move(f));
+  }
+  for (std::size_t i = 0; i < files.size(); ++i)
+    if (!bad[i]) load(files[i]);
+  // Failures in the order of the search path, as the files are.
+  std::stable_sort(failures_.begin(), failures_.end(),
+                   [&](const PluginFailure& a, const PluginFailure& b) {
+                     return std::find(files.begin(), files.end(), a.file) <
+                            std::find(files.begin(), files.end(), b.file);
+                   });
 }
 
-void Registry::scan(const std::string& dir) {
+void Registry::scan(const std::string& dir, std::vector<std::string>& out) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return;
   std::vector<std::string> files;
@@ -84,7 +110,88 @@ void Registry::scan(const std::string& dir) {
       files.push_back(e.path().string());
   }
   std::sort(files.begin(), files.end());
-  for (const std::string& f : files) load(f);
+  for (const std::string& f : files) {
+    const fs::path canon = fs::canonical(f, ec);
+    const std::string path = ec ? f : canon.string();
+    if (std::find(out.begin(), out.end(), path) == out.end()) out.push_back(path);
+  }
+}
+
+std::vector<PluginFailure> Registry::probe(const std::vector<std::string>& files) {
+  std::vector<PluginFailure> crashed;
+  std::size_t from = 0;
+  while (from < files.size()) {
+    int fd[2];
+    if (pipe2(fd, O_CLOEXEC) != 0) return crashed;  // no probe: load as before
+    std::fflush(nullptr);
+    const pid_t pid = fork();
+    if (pid < 0) {
+      close(fd[0]);
+      close(fd[1]);
+      return crashed;
+    }
+    if (pid == 0) {
+      // The child: load each library in turn (what this process would do),
+      // saying which one it starts; a crash leaves that one as the last word.
+      close(fd[0]);
+      std::signal(SIGINT, SIG_IGN);
+      for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) std::signal(sig, SIG_DFL);
+      Registry scratch(Empty{});
+      for (std::size_t i = from; i < files.size(); ++i) {
+        const std::uint32_t k = static_cast<std::uint32_t>(i);
+        if (write(fd[1], &k, sizeof k) != sizeof k) _exit(1);
+        scratch.load(files[i]);
+      }
+      const std::uint32_t end = 0xffffffffu;
+      _exit(write(fd[1], &end, sizeof end) == sizeof end ? 0 : 1);
+    }
+    close(fd[1]);
+    long current = -1;
+    bool finished = false, hung = false;
+    while (true) {
+      pollfd p{fd[0], POLLIN, 0};
+      const int n = poll(&p, 1, kProbeSeconds * 1000);
+      if (n == 0) {  // one library takes too long to load
+        hung = true;
+        kill(pid, SIGKILL);
+        break;
+      }
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        break;
+      }
+      std::uint32_t k = 0;
+      const ssize_t r = read(fd[0], &k, sizeof k);
+      if (r < 0 && errno == EINTR) continue;
+      if (r != sizeof k) break;
+      if (k == 0xffffffffu) {
+        finished = true;
+        break;
+      }
+      current = static_cast<long>(k);
+    }
+    close(fd[0]);
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    if (finished || current < 0) break;
+    const std::string& file = files[static_cast<std::size_t>(current)];
+    std::string why;
+    if (hung)
+      why = "did not finish loading within " + std::to_string(kProbeSeconds) +
+            " s (a static initializer that hangs?)";
+    else if (WIFSIGNALED(status))
+      why = std::string("crashed while loading (") + "SIG" +
+            (sigabbrev_np(WTERMSIG(status)) ? sigabbrev_np(WTERMSIG(status)) : "?") +
+            ", in a static initializer or in the plugin's manifest)";
+    else
+      why = "exited the process while loading (status " +
+            std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")";
+    crashed.push_back({file, "cannot load the shared object: it " + why +
+                                 "; torsim does not load it (the other plugins are unaffected)"});
+    from = static_cast<std::size_t>(current) + 1;
+  }
+  return crashed;
 }
 
 void Registry::load(const std::string& file) {

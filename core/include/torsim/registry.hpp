@@ -42,7 +42,9 @@ struct PluginFailure {
 
 class TORSIM_API Registry final {
  public:
-  /// Scans the default search path plus `extra_dirs`.
+  /// Scans the default search path plus `extra_dirs`. Each library is first
+  /// loaded in a child process (probe): one that crashes or hangs there is a
+  /// failure, never loaded here; the others are loaded into this process.
   explicit Registry(const std::vector<std::string>& extra_dirs = {});
   ~Registry();
   Registry(Registry&&) noexcept;
@@ -76,7 +78,13 @@ class TORSIM_API Registry final {
   static std::string default_plugin_dir();
 
  private:
-  void scan(const std::string& dir);
+  struct Empty {};
+  explicit Registry(Empty) {}
+  /// How long one library may take to load in the probe [s].
+  static constexpr int kProbeSeconds = 10;
+  void scan(const std::string& dir, std::vector<std::string>& files);
+  /// Loads `files` in a child process; the ones that crash or hang it.
+  static std::vector<PluginFailure> probe(const std::vector<std::string>& files);
   void load(const std::string& file);
   struct Library;
   std::vector<std::string> search_path_;

@@ -1,0 +1,76 @@
+#!/usr/bin/env python3
+"""One bad library on the search path stops nothing: a plugin whose static
+initializer crashes, and a copy of a good plugin with its dynamic section
+zeroed (same size), sit on TORSIM_PLUGIN_PATH. `torsim plugins` lists both as
+FAILED with the signal and every good plugin; the paper config runs (its file
+equals the one written without the bad folder) and a study runs.
+
+usage: test_bad_library.py TORSIM SOURCE_DIR WORK_DIR CRASH_AT_LOAD_DIR PLUGIN_DIR"""
+import os
+import shutil
+import struct
+import subprocess
+import sys
+
+import h5py
+
+torsim, src, work, crash_dir, plugin_dir = sys.argv[1:6]
+work = os.path.join(work, "bad_library")
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+bad = os.path.join(work, "bad")
+os.makedirs(bad)
+for f in os.listdir(crash_dir):
+    shutil.copy(os.path.join(crash_dir, f), bad)
+
+# A same-size copy of a real plugin with its .dynamic section zeroed.
+good = os.path.join(plugin_dir, "torsim-plugin-torsion-viscous.so")
+assert os.path.exists(good), os.listdir(plugin_dir)
+data = bytearray(open(good, "rb").read())
+shoff, = struct.unpack_from("<Q", data, 0x28)
+shentsize, shnum, shstrndx = struct.unpack_from("<HHH", data, 0x3A)
+def section(i):
+    return struct.unpack_from("<IIQQQQIIQQ", data, shoff + i * shentsize)
+strtab = section(shstrndx)
+zeroed = False
+for i in range(shnum):
+    s = section(i)
+    name_off = strtab[4] + s[0]
+    name = bytes(data[name_off:data.index(0, name_off)]).decode()
+    if name == ".dynamic":
+        off, size = s[4], s[5]
+        data[off:off + size] = bytes(size)
+        zeroed = True
+assert zeroed
+damaged = os.path.join(bad, "torsim-plugin-torsion-zeroed.so")
+open(damaged, "wb").write(data)
+assert os.path.getsize(damaged) == os.path.getsize(good)
+
+env = {**os.environ, "TORSIM_PLUGIN_PATH": bad}
+r = subprocess.run([torsim, "plugins"], capture_output=True, text=True, env=env, timeout=60)
+assert r.returncode == 0, (r.returncode, r.stderr)
+out = r.stdout
+crash = os.path.join(bad, "torsim-plugin-torsion-crash-at-load.so")
+assert f"FAILED {crash}" in out and "crashed while loading (SIGSEGV" in out, out
+assert f"FAILED {damaged}" in out, out
+for name in ("paper", "viscous", "rk4", "dopri5", "radau5", "rolling"):
+    assert name in out, (name, out)
+print("torsim plugins: both bad libraries FAILED, with their reasons; the good ones listed")
+print("\n".join(l for l in out.splitlines() if "FAILED" in l or "crashed" in l or "cannot" in l))
+
+paper = os.path.join(src, "configs", "paper.yaml")
+for name, e in (("with", env), ("without", {**os.environ, "TORSIM_PLUGIN_PATH": ""})):
+    r = subprocess.run([torsim, "run", paper, "-q", "-o", os.path.join(work, name + ".h5"),
+                        "--set", "t_end=1"], capture_output=True, text=True, env=e, timeout=120)
+    assert r.returncode == 0, (name, r.returncode, r.stderr)
+with h5py.File(os.path.join(work, "with.h5")) as a, h5py.File(os.path.join(work, "without.h5")) as b:
+    for n in a.keys():
+        if a[n].dtype.kind == "f":
+            assert a[n][()].tobytes() == b[n][()].tobytes(), n
+print("torsim run of the paper config: ok, the same numbers as without the bad folder")
+
+r = subprocess.run([torsim, "study", os.path.join(src, "studies", "smoke.yaml"), "-q", "-o",
+                    os.path.join(work, "smoke.h5")], capture_output=True, text=True, env=env,
+                   timeout=300)
+assert r.returncode == 0, (r.returncode, r.stderr)
+print("torsim study: ok")
