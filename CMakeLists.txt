@@ -33,6 +33,19 @@ if(TORSIM_SANITIZE)
   add_link_options(-fsanitize=${TORSIM_SANITIZE})
 endif()
 option(TORSIM_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+# -DTORSIM_FUZZ=ON with CMAKE_CXX_COMPILER=clang++ (Debian's clang): the libFuzzer
+# targets of tests/fuzz (config loader, study loader, part reader), everything
+# instrumented for coverage, ASan and UBSan. tests/fuzz/run.sh runs them.
+option(TORSIM_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+if(TORSIM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "TORSIM_FUZZ needs clang (libFuzzer): configure with "
+                        "-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
@@ -56,6 +69,9 @@ if(TORSIM_BUILD_TESTS)
 endif()
 if(TORSIM_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(TORSIM_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # Package config for out-of-tree plugins: find_package(torsim CONFIG).
