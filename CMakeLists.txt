@@ -25,26 +25,30 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/${_torsim_bin_to_lib}")
 set(CMAKE_BUILD_WITH_INSTALL_RPATH ON)
 
 option(TORSIM_BUILD_TESTS "Build the test suite" ON)
-# -DTORSIM_SANITIZE=address,undefined (or thread): every target of this build
-# is compiled and linked with those sanitizers (a build of its own, e.g. build-asan/).
-set(TORSIM_SANITIZE "" CACHE STRING "sanitizers for every target (address,undefined | thread)")
-if(TORSIM_SANITIZE)
-  add_compile_options(-fsanitize=${TORSIM_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=${TORSIM_SANITIZE})
-endif()
+
 option(TORSIM_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 # -DTORSIM_FUZZ=ON with CMAKE_CXX_COMPILER=clang++ (Debian's clang): the libFuzzer
 # targets of tests/fuzz (config loader, study loader, part reader), everything
-# instrumented for coverage, ASan and UBSan. tests/fuzz/run.sh runs them.
+# instrumented for coverage; TORSIM_SANITIZE defaults to address,undefined then,
+# so that one build serves the sanitized test suite and the fuzzers
+# (cmake/sanitizers.sh). tests/fuzz/run.sh runs the fuzzers.
 option(TORSIM_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 if(TORSIM_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "TORSIM_FUZZ needs clang (libFuzzer): configure with "
                         "-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+  if(NOT TORSIM_SANITIZE)
+    set(TORSIM_SANITIZE address,undefined CACHE STRING "" FORCE)
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+# -DTORSIM_SANITIZE=address,undefined (or thread): every target of this build
+# is compiled and linked with those sanitizers (a build of its own, e.g. build-asan/).
+set(TORSIM_SANITIZE "" CACHE STRING "sanitizers for every target (address,undefined | thread)")
+if(TORSIM_SANITIZE)
+  add_compile_options(-fsanitize=${TORSIM_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=${TORSIM_SANITIZE})
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -62,6 +66,8 @@ include(cmake/TorsimPlugin.cmake)
 add_subdirectory(core)
 add_subdirectory(plugins)
 add_subdirectory(integrators)
+get_property(_torsim_plugins GLOBAL PROPERTY TORSIM_IN_TREE_PLUGINS)
+add_custom_target(torsim_plugins DEPENDS ${_torsim_plugins})  # every plugin torsim ships
 
 if(TORSIM_BUILD_TESTS)
   enable_testing()

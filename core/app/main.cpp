@@ -301,7 +301,10 @@ int cmd_plugins(const std::vector<std::string>& args) {
 
 int cmd_study(const std::vector<std::string>& args) {
   po::options_description opts("torsim study STUDY [options]");
-  std::string study, out, shard = "1/1", cache_dir, isolation = "process";
+  std::string study, out, shard = "1/1", cache_dir;
+  // TORSIM_STUDY_ISOLATION sets the default (e.g. thread, to debug a study in one process).
+  const char* iso_env = std::getenv("TORSIM_STUDY_ISOLATION");
+  std::string isolation = iso_env && *iso_env ? iso_env : "process";
   int jobs = 0;
   double run_timeout = -1, run_memory = -1;
   std::vector<std::string> sets;
@@ -315,7 +318,7 @@ int cmd_study(const std::vector<std::string>& args) {
                       "out of memory")(
       "isolation", po::value(&isolation),
       "process (default): each run in a worker process, a crash or hang costs that run only; "
-      "thread: worker threads, no containment")(
+      "thread: worker threads, no containment (default: $TORSIM_STUDY_ISOLATION, else process)")(
       "run-timeout", po::value(&run_timeout),
       "seconds a run may take before it is killed and recorded as timeout (default: the "
       "study's limits.run_seconds, 3600; 0: none)")(
@@ -353,8 +356,9 @@ int cmd_study(const std::vector<std::string>& args) {
       return 2;
     }
   } else if (isolation != "process") {
-    std::cerr << "torsim study: --isolation expects process or thread, got '" << isolation
-              << "'\n";
+    std::cerr << "torsim study: --isolation (or TORSIM_STUDY_ISOLATION) expects process or "
+                 "thread, got '"
+              << isolation << "'\n";
     return 2;
   }
   if ((vm.count("run-timeout") && run_timeout < 0) || (vm.count("run-memory") && run_memory < 0)) {

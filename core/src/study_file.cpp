@@ -124,7 +124,7 @@ class In {
     return s;
   }
   void doubles(std::vector<double>& v, std::size_t n) {
-    need(n * sizeof(double));
+    if (n > (d_.size() - at_) / sizeof(double)) damaged();
     v.resize(n);
     if (n) std::memcpy(v.data(), d_.data() + at_, n * sizeof(double));
     at_ += n * sizeof(double);
@@ -320,18 +320,23 @@ Record parse_part(const std::string& bytes, const std::string& name) {
   In in(bytes, name);
   for (char c : kPartMagic)
     if (in.pod<char>() != c) in.damaged();
+  // Exactly what part_bytes() writes, or damaged: keys in increasing order
+  // (no key twice), the header's run_key that of the strings.
   Record r;
-  r.strings["run_key"] = in.str();
+  const std::string key = in.str();
   r.index = static_cast<long>(in.pod<std::int64_t>());
   r.n_time = static_cast<std::size_t>(in.pod<std::uint64_t>());
   for (auto n = in.pod<std::uint64_t>(); n > 0; --n) {
     std::string k = in.str();
-    r.numbers[k] = in.pod<double>();
+    if (!r.numbers.empty() && !(r.numbers.rbegin()->first < k)) in.damaged();
+    r.numbers.emplace_hint(r.numbers.end(), std::move(k), in.pod<double>());
   }
   for (auto n = in.pod<std::uint64_t>(); n > 0; --n) {
     std::string k = in.str();
-    r.strings[k] = in.str();
+    if (!r.strings.empty() && !(r.strings.rbegin()->first < k)) in.damaged();
+    r.strings.emplace_hint(r.strings.end(), std::move(k), in.str());
   }
+  if (key != (r.strings.count("run_key") ? r.strings.at("run_key") : std::string())) in.damaged();
   for (auto n = in.pod<std::uint64_t>(); n > 0; --n) {
     RunVariable v;
     v.name = in.str();
@@ -339,6 +344,7 @@ Record parse_part(const std::string& bytes, const std::string& name) {
     for (auto d = in.pod<std::uint64_t>(); d > 0; --d) {
       v.dims.push_back(in.str());
       v.shape.push_back(static_cast<std::size_t>(in.pod<std::uint64_t>()));
+      if (v.shape.back() != 0 && total > bytes.size() / v.shape.back()) in.damaged();  // > the file
       total *= v.shape.back();
     }
     v.units = in.str();

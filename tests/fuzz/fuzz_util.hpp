@@ -14,17 +14,19 @@ namespace torsim::fuzz {
 
 /// A folder of this process's own under the temporary folder (removed at exit).
 inline const std::string& scratch() {
-  static const std::string dir = [] {
+  // Never destroyed: the exit handler that removes it runs after static destructors.
+  static const std::string* const dir = [] {
     const std::filesystem::path d = std::filesystem::temp_directory_path() /
                                     ("torsim-fuzz-" + std::to_string(getpid()));
     std::filesystem::create_directories(d);
+    auto* s = new std::string(d.string());
     std::atexit([] {
       std::error_code ec;
       std::filesystem::remove_all(scratch(), ec);
     });
-    return d.string();
+    return s;
   }();
-  return dir;
+  return *dir;
 }
 
 /// Writes the input to `name` in the scratch folder; its path.

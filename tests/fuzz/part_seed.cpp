@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
   failed.status = torsim::RunStatus::Failed;
   failed.status_message = "seed";
   int n = 0;
-  for (const torsim::RunResult* r : {&ok, &failed}) {
+  for (const torsim::RunResult* r : {&ok, static_cast<const torsim::RunResult*>(&failed)}) {
     sd::Record rec = sd::make_record(n, *r, sd::metrics(*r),
                                      {{"config_yaml", torsim::to_yaml(c)}, {"run_key", "seed"}});
     std::ofstream(std::string(argv[1]) + "/seed" + std::to_string(n++) + ".part",

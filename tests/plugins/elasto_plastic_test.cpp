@@ -18,8 +18,6 @@
 namespace torsim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 std::shared_ptr<TangentialModel> model(const std::map<std::string, double>& reals = {}) {
   ParamSet p =
       default_params(test::registry().find(PluginKind::Tangential, "elasto-plastic").params);
