@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages torsim needs, and nothing else.
 # Idempotent: quiet and fast when everything is already there.
+#   --sanitizers  also Debian's clang and its runtimes (libFuzzer, ASan, TSan),
+#                 for cmake/sanitizers.sh
 set -euo pipefail
 
 PKGS=(
@@ -14,6 +16,7 @@ PKGS=(
   python3-h5netcdf python3-pandas
   slurm-wlm munge netcdf-bin
 )
+if [ "${1:-}" = --sanitizers ]; then PKGS+=(clang libclang-rt-14-dev); fi
 
 missing=()
 for p in "${PKGS[@]}"; do

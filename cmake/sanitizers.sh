@@ -13,15 +13,22 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 stages=("$@")
 [ ${#stages[@]} -gt 0 ] || stages=(asan tsan)
+bash cmake/install-deps.sh --sanitizers
 jobs=$(nproc 2>/dev/null || echo 2)
 common=(-DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG"
         "-DCMAKE_C_FLAGS_RELEASE=-O1 -DNDEBUG" -DTORSIM_BUILD_BENCHMARKS=OFF
         -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++)
 stamp() { echo "== $(date +%H:%M:%S) $*"; }
 
-# The whole suite but the Release fingerprint (tied to g++ -O2), the Slurm
-# cluster test and the out-of-tree SDK build (a plain build of its own).
-not_sanitized='^(python\.rolling_unchanged|slurm\.|sdk\.)'
+# The suite under ASan+UBSan, but what runs tens of seconds to minutes there
+# (20-50x the Release time): the long-horizon physics cases (10-s paper runs:
+# PaperScenario, EveryModel, EnergyAudit, FrictionDemand, StiffIntegrator, ...)
+# and the studies of long runs (interrupt, terminate, resume). Their code paths
+# run here in the short cases (hand_system, slip, elasto-plastic disk, the
+# integrator kit, the study tests of short runs); the Release suite runs them
+# all. Also left out: the Release fingerprint (tied to g++ -O2), the Slurm
+# cluster and the out-of-tree SDK build (a plain build of its own).
+not_sanitized='^(python\.rolling_unchanged|slurm\.|sdk\.|python\.study_(interrupt|terminate|resume)|python\.run_file_opens|PaperScenario\.|EveryModel/|EnergyAudit\.|FrictionDemand\.|StiffIntegrator\.|ElastoPlasticHand\.(Converges|EnergyAudit)|LugreSpin\.StrainStays|DenseOutput\.|FreeRollingModels\.|IntegratorAccuracy\.Implicit)'
 for stage in "${stages[@]}"; do
   case "$stage" in
     asan)

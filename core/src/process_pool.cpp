@@ -22,6 +22,18 @@
 #include "torsim/error.hpp"
 #include "torsim/hand_system.hpp"
 
+// A sanitizer reserves terabytes of address space: no RLIMIT_AS under one.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define TORSIM_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define TORSIM_SANITIZED 1
+#endif
+#endif
+#ifndef TORSIM_SANITIZED
+#define TORSIM_SANITIZED 0
+#endif
+
 namespace torsim::study_detail {
 
 namespace {
@@ -141,8 +153,7 @@ struct ProcessPool::Impl {
     sigemptyset(&w.sa_mask);
     w.sa_flags = SA_RESTART;
     sigaction(SIGUSR1, &w, nullptr);
-#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
-    // (A sanitizer reserves terabytes of address space: no limit there; documented.)
+#if !TORSIM_SANITIZED
     if (memory_mb > 0) {
       const auto bytes = static_cast<rlim_t>(memory_mb * 1048576.0);
       rlimit lim{bytes, bytes};

@@ -17,7 +17,14 @@ namespace {
 thread_local bool g_counting = false;
 thread_local long g_allocations = 0;
 }  // namespace
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__)  // g++
+#define TORSIM_TEST_ASAN 1
+#elif defined(__has_feature)  // clang
+#if __has_feature(address_sanitizer)
+#define TORSIM_TEST_ASAN 1
+#endif
+#endif
+#if defined(TORSIM_TEST_ASAN)
 // The runtime calls these weak hooks on every allocation and free.
 extern "C" void __sanitizer_malloc_hook(const volatile void*, std::size_t) {
   if (g_counting) ++g_allocations;
