@@ -22,6 +22,7 @@ work = os.path.join(work, "crash_containment")
 shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
 env = {**os.environ, "TORSIM_PLUGIN_PATH": plugins}
+env.pop("TORSIM_STUDY_ISOLATION", None)  # worker processes: what this test is about
 
 
 def spec(name, second, extra=""):
