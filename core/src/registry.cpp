@@ -3,6 +3,7 @@
 #include <elf.h>
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -55,6 +56,64 @@ std::string check_elf(const std::string& path) {
 
 }  // namespace
 
+namespace {
+
+/// "device inode size mtime_ns path" of a file, "" if it cannot be read.
+std::string file_identity(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return {};
+  return std::to_string(st.st_dev) + " " + std::to_string(st.st_ino) + " " +
+         std::to_string(st.st_size) + " " +
+         std::to_string(static_cast<long long>(st.st_mtim.tv_sec) * 1000000000LL +
+                        st.st_mtim.tv_nsec) +
+         " " + path;
+}
+
+/// $XDG_CACHE_HOME/torsim/probed-v1 (or ~/.cache/...), "" without a home.
+std::string probe_cache_file() {
+  const char* xdg = std::getenv("XDG_CACHE_HOME");
+  const char* home = std::getenv("HOME");
+  fs::path dir;
+  if (xdg && *xdg)
+    dir = xdg;
+  else if (home && *home)
+    dir = fs::path(home) / ".cache";
+  else
+    return {};
+  std::string tag = TORSIM_ABI_TAG;  // one cache per torsim build kind
+  std::replace(tag.begin(), tag.end(), '/', '_');
+  return (dir / "torsim" / ("probed-v1-" + tag)).string();
+}
+
+std::vector<std::string> read_lines(const std::string& file) {
+  std::vector<std::string> lines;
+  if (file.empty()) return lines;
+  std::ifstream in(file);
+  std::string line;
+  while (lines.size() < 100000 && std::getline(in, line))
+    if (!line.empty()) lines.push_back(line);
+  return lines;
+}
+
+/// Best effort (no cache is no error): written to a temporary name, renamed.
+void write_lines(const std::string& file, const std::vector<std::string>& lines) {
+  std::error_code ec;
+  fs::create_directories(fs::path(file).parent_path(), ec);
+  const std::string tmp = file + "." + std::to_string(getpid()) + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    for (const std::string& l : lines) out << l << "\n";
+    if (!out) {
+      fs::remove(tmp, ec);
+      return;
+    }
+  }
+  fs::rename(tmp, file, ec);
+  if (ec) fs::remove(tmp, ec);
+}
+
+}  // namespace
+
 struct Registry::Library {
   boost::dll::shared_library lib;
   const PluginManifest* manifest = nullptr;
@@ -83,8 +142,36 @@ Registry::Registry(const std::vector<std::string>& extra_dirs) {
   // A library that crashes or hangs while it loads (a static initializer, a
   // damaged dynamic section) is found by a child process first: it is listed
   // as a failure, and this process never loads it.
+  // Libraries the probe passed before, unchanged since (same device, inode,
+  // size and modification time), are not probed again: the cache file says so.
+  const std::string cache = probe_cache_file();
+  std::vector<std::string> ids(files.size()), known = read_lines(cache), to_probe;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    ids[i] = file_identity(files[i]);
+    if (ids[i].empty() || std::find(known.begin(), known.end(), ids[i]) == known.end())
+      to_probe.push_back(files[i]);
+  }
   std::vector<bool> bad(files.size(), false);
-  for (PluginFailure& f : probe(files)) {
+  const std::vector<PluginFailure> crashed = to_probe.empty() ? std::vector<PluginFailure>{}
+                                                              : probe(to_probe);
+  if (!to_probe.empty() && !cache.empty()) {
+    std::vector<std::string> passed;  // the entries still true of their files, and the new ones
+    for (const std::string& line : known) {
+      std::size_t at = 0;
+      for (int field = 0; field < 4 && at != std::string::npos; ++field) at = line.find(' ', at + 1);
+      if (at != std::string::npos && file_identity(line.substr(at + 1)) == line)
+        passed.push_back(line);
+    }
+    for (std::size_t i = 0; i < files.size(); ++i) {
+      const bool failed = std::any_of(crashed.begin(), crashed.end(),
+                                      [&](const PluginFailure& f) { return f.file == files[i]; });
+      if (!failed && !ids[i].empty() &&
+          std::find(passed.begin(), passed.end(), ids[i]) == passed.end())
+        passed.push_back(ids[i]);
+    }
+    write_lines(cache, passed);
+  }
+  for (PluginFailure f : crashed) {
     bad[static_cast<std::size_t>(std::find(files.begin(), files.end(), f.file) - files.begin())] =
         true;
     seen_.push_back(f.file);

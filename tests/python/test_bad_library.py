@@ -5,6 +5,8 @@ zeroed (same size), sit on TORSIM_PLUGIN_PATH. `torsim plugins` lists both as
 FAILED with the signal and every good plugin; the paper config runs (its file
 equals the one written without the bad folder) and a study runs.
 
+The probe's cache never vouches for a library replaced in place.
+
 usage: test_bad_library.py TORSIM SOURCE_DIR WORK_DIR CRASH_AT_LOAD_DIR PLUGIN_DIR"""
 import os
 import shutil
@@ -74,3 +76,23 @@ r = subprocess.run([torsim, "study", os.path.join(src, "studies", "smoke.yaml"),
                    timeout=300)
 assert r.returncode == 0, (r.returncode, r.stderr)
 print("torsim study: ok")
+
+# The probe's cache: a library that passed is not probed again while unchanged,
+# but one replaced in place (same name) is: a good plugin is listed and cached,
+# then the crashing library takes its file name; torsim must still not load it.
+cache = os.path.join(work, "cache")
+swap = os.path.join(work, "swap")
+os.makedirs(swap)
+target = os.path.join(swap, "torsim-plugin-torsion-swapped.so")
+shutil.copy(good, target)
+env2 = {**os.environ, "TORSIM_PLUGIN_PATH": swap, "XDG_CACHE_HOME": cache}
+r = subprocess.run([torsim, "plugins"], capture_output=True, text=True, env=env2, timeout=60)
+assert r.returncode == 0 and "FAILED" not in r.stdout, (r.returncode, r.stdout, r.stderr)
+entries = open(os.path.join(cache, "torsim", os.listdir(os.path.join(cache, "torsim"))[0])).read()
+assert target in entries, entries
+os.remove(target)
+shutil.copy(crash, target)
+r = subprocess.run([torsim, "plugins"], capture_output=True, text=True, env=env2, timeout=60)
+assert r.returncode == 0, ("a replaced library was loaded without a probe", r.returncode, r.stderr)
+assert f"FAILED {target}" in r.stdout and "crashed while loading (SIGSEGV" in r.stdout, r.stdout
+print("probe cache: an unchanged library is not probed again; one replaced in place is")
