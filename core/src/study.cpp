@@ -310,6 +310,11 @@ struct Finished {
   bool cache_damaged = false;  ///< the cache held a damaged entry for it (recomputed)
 };
 
+/// A run that did not compute: failed, or a fault the worker processes contained.
+bool failed_status(const std::string& s) {
+  return s == "failed" || s == "crashed" || s == "timeout" || s == "out_of_memory";
+}
+
 /// The plugins a run uses, as the study file records them.
 std::string plugins_of(const RunConfig& c) {
   std::vector<LoadedPlugin> plugins;
@@ -406,8 +411,7 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
                     parts);
       if (opt.retry_failed) {
         const std::string status = study_detail::read_part(p).strings["status"];
-        if (status == "failed" || status == "crashed" || status == "timeout" ||
-            status == "out_of_memory") {
+        if (failed_status(status)) {
           fs::remove(p);
           todo.push_back(k);
           ++rep.retried;
@@ -750,8 +754,7 @@ std::vector<ShardState> study_state(const StudySpec& spec, const std::string& di
         ++st.ok;
       else if (status == "contact_lost" || status == "diverged")
         ++st.not_ok;
-      else if (status == "failed" || status == "crashed" || status == "timeout" ||
-               status == "out_of_memory")
+      else if (failed_status(status))
         ++st.failed;
     };
     const std::string parts = st.file + ".parts";
