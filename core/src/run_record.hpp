@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "torsim/export.hpp"
+#include "torsim/run_writer.hpp"
 #include "torsim/simulation.hpp"
 
 namespace torsim {
@@ -22,7 +24,31 @@ struct RunVariable {
 };
 
 /// The variables of torsim-run/1 in file order, from the run's samples.
-std::vector<RunVariable> run_variables(const RunResult& r);
+/// (Exported for the Python module, which builds its Dataset from the same table.)
+TORSIM_API std::vector<RunVariable> run_variables(const RunResult& r);
+
+/// One coordinate of torsim-run/1 (an HDF5 dimension scale): numbers or labels.
+struct RunCoordinate {
+  const char* name;
+  std::vector<double> values;       ///< numeric coordinates (time, finger, joint)
+  std::vector<const char*> labels;  ///< label coordinates (xyz, quat, dir)
+  const char* units;                ///< nullptr for label coordinates
+  const char* long_name;
+};
+/// The coordinates of torsim-run/1 in file order.
+TORSIM_API std::vector<RunCoordinate> run_coordinates(const RunResult& r);
+
+/// One root attribute of torsim-run/1: text, a real, or an integer (a count).
+struct RunAttribute {
+  enum class Type { Text, Real, Integer };
+  const char* name;
+  Type type = Type::Text;
+  std::string text;
+  double real = 0;
+  long integer = 0;
+};
+/// The root attributes of torsim-run/1 in file order.
+TORSIM_API std::vector<RunAttribute> run_attributes(const RunResult& r, const RunMetadata& meta);
 /// One per-run number: a root attribute of torsim-run/1 (an integer there
 /// when `count`) and a variable along `run` in torsim-study/1.
 struct RunNumber {
@@ -32,6 +58,6 @@ struct RunNumber {
 };
 
 /// The run's status time, integrator statistics and residuals, in file order.
-std::vector<RunNumber> run_numbers(const RunResult& r);
+TORSIM_API std::vector<RunNumber> run_numbers(const RunResult& r);
 
 }  // namespace torsim

@@ -376,6 +376,43 @@ std::vector<RunNumber> run_numbers(const RunResult& r) {
           {"max_audit_residual", r.max_audit_residual, false}};
 }
 
+std::vector<RunCoordinate> run_coordinates(const RunResult& r) {
+  return {{"time", r.time, {}, "s", "time"},
+          {"finger", {1, 2}, {}, "1", "finger index i"},
+          {"joint", {1, 2, 3}, {}, "1", "joint index j (3: torsional fingertip joint)"},
+          {"xyz", {}, {"x", "y", "z"}, nullptr, "inertial axis"},
+          {"quat", {}, {"w", "x", "y", "z"}, nullptr, "quaternion component"},
+          {"dir", {}, {"Y", "Z"}, nullptr, "object-frame tangent direction"}};
+}
+
+std::vector<RunAttribute> run_attributes(const RunResult& r, const RunMetadata& meta) {
+  std::vector<RunAttribute> a;
+  auto text = [&](const char* name, std::string v) {
+    a.push_back({name, RunAttribute::Type::Text, std::move(v), 0, 0});
+  };
+  text("schema", "torsim-run/1");
+  text("Conventions", "CF-1.8");
+  text("title", "torsim run: a dual soft-fingered hand with torsional fingertips holding a cube");
+  text("source", torsim_version());
+  text("history", meta.history);
+  text("references", paper_reference());
+  text("config_yaml", meta.config_yaml);
+  text("git_commit", git_commit());
+  text("plugins", plugins_json(meta.plugins));
+  text("status", to_string(r.status));
+  text("status_flags", "ok, contact_lost, diverged, failed");
+  text("status_message", r.status_message);
+  for (const RunNumber& n : run_numbers(r)) {
+    if (n.count)
+      a.push_back({n.name, RunAttribute::Type::Integer, {}, 0, static_cast<long>(n.value)});
+    else
+      a.push_back({n.name, RunAttribute::Type::Real, {}, n.value, 0});
+  }
+  if (!meta.extra_numbers.empty() || !meta.extra_strings.empty())
+    text("extra", encode_extra(meta.extra_numbers, meta.extra_strings));
+  return a;
+}
+
 std::string output_target(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -405,38 +442,24 @@ void write_run_file(const std::string& path_given, const RunResult& r, const Run
   try {
     Writer w(tmp, meta.dimension_scales, meta.output.single.value_or(false),
              meta.output.compression.value_or(0));
-    w.coord_numeric("time", r.time, "s", "time");
-    w.coord_numeric("finger", {1, 2}, "1", "finger index i");
-    w.coord_numeric("joint", {1, 2, 3}, "1", "joint index j (3: torsional fingertip joint)");
-    w.coord_labels("xyz", {"x", "y", "z"}, "inertial axis");
-    w.coord_labels("quat", {"w", "x", "y", "z"}, "quaternion component");
-    w.coord_labels("dir", {"Y", "Z"}, "object-frame tangent direction");
+    for (const RunCoordinate& c : run_coordinates(r)) {
+      if (c.units)
+        w.coord_numeric(c.name, c.values, c.units, c.long_name);
+      else
+        w.coord_labels(c.name, c.labels, c.long_name);
+    }
     for (const RunVariable& v : run_variables(r)) {
       const auto& keep = meta.output.variables;
       if (!keep || std::find(keep->begin(), keep->end(), v.name) != keep->end()) w.variable(v);
     }
-
-    w.root_attr("schema", std::string("torsim-run/1"));
-    w.root_attr("Conventions", std::string("CF-1.8"));
-    w.root_attr("title", std::string("torsim run: a dual soft-fingered hand with torsional "
-                                     "fingertips holding a cube"));
-    w.root_attr("source", std::string(torsim_version()));
-    w.root_attr("history", meta.history);
-    w.root_attr("references", std::string(paper_reference()));
-    w.root_attr("config_yaml", meta.config_yaml);
-    w.root_attr("git_commit", std::string(git_commit()));
-    w.root_attr("plugins", plugins_json(meta.plugins));
-    w.root_attr("status", std::string(to_string(r.status)));
-    w.root_attr("status_flags", std::string("ok, contact_lost, diverged, failed"));
-    w.root_attr("status_message", r.status_message);
-    for (const RunNumber& n : run_numbers(r)) {
-      if (n.count)
-        w.root_attr(n.name, static_cast<long>(n.value));
+    for (const RunAttribute& a : run_attributes(r, meta)) {
+      if (a.type == RunAttribute::Type::Text)
+        w.root_attr(a.name, a.text);
+      else if (a.type == RunAttribute::Type::Real)
+        w.root_attr(a.name, a.real);
       else
-        w.root_attr(n.name, n.value);
+        w.root_attr(a.name, a.integer);
     }
-    if (!meta.extra_numbers.empty() || !meta.extra_strings.empty())
-      w.root_attr("extra", encode_extra(meta.extra_numbers, meta.extra_strings));
     w.flush();
     w.close();
   } catch (const H5::Exception& e) {
