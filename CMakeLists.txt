@@ -66,6 +66,11 @@ include(cmake/TorsimPlugin.cmake)
 add_subdirectory(core)
 add_subdirectory(plugins)
 add_subdirectory(integrators)
+# The Python module (pybind11): python/, docs/python.md.
+option(TORSIM_PYTHON "Build the Python module torsim (pybind11)" ON)
+if(TORSIM_PYTHON)
+  add_subdirectory(python)
+endif()
 get_property(_torsim_plugins GLOBAL PROPERTY TORSIM_IN_TREE_PLUGINS)
 add_custom_target(torsim_plugins DEPENDS ${_torsim_plugins})  # every plugin torsim ships
 

@@ -394,10 +394,21 @@ namespace {
 
 /// Resolves `base:`/`set:` derivation: the text of the root config and the
 /// overrides (the derived files' `set` entries first, then `extra`).
+std::pair<std::string, std::string> resolve_base_text(const std::string& text,
+                                                      const std::string& file,
+                                                      std::vector<Override>& overrides,
+                                                      std::vector<std::string> chain);
 std::pair<std::string, std::string> resolve_base(const std::string& file,
                                                  std::vector<Override>& overrides,
                                                  std::vector<std::string> chain = {}) {
-  const std::string text = read_file(file);
+  return resolve_base_text(read_file(file), file, overrides, std::move(chain));
+}
+
+/// `text` as the contents of `file` (a relative base: is relative to its folder).
+std::pair<std::string, std::string> resolve_base_text(const std::string& text,
+                                                      const std::string& file,
+                                                      std::vector<Override>& overrides,
+                                                      std::vector<std::string> chain) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -405,7 +416,8 @@ std::pair<std::string, std::string> resolve_base(const std::string& file,
     return {text, file};  // parse() reports the syntax error
   }
   if (!root.IsMap() || !root["base"]) return {text, file};
-  chain.push_back(std::filesystem::weakly_canonical(file).string());
+  if (std::filesystem::is_regular_file(file))
+    chain.push_back(std::filesystem::weakly_canonical(file).string());
   MapReader m(root, "", file);
   const YAML::Node& b = m.require("base");
   if (!b.IsScalar()) m.fail(b, "base: expected a config file name");
@@ -449,6 +461,24 @@ RunConfig load_config(const std::string& file, const std::vector<Override>& over
   RunConfig c = load_config_text(text, root_file, all, registry);
   c.source = file;
   return c;
+}
+
+RunConfig load_config_yaml(const std::string& text, const std::string& name,
+                           const std::vector<Override>& overrides, const Registry& registry) {
+  std::vector<Override> all;
+  const auto [root_text, root_file] = resolve_base_text(text, name, all, {});
+  all.insert(all.end(), overrides.begin(), overrides.end());
+  RunConfig c = load_config_text(root_text, root_file, all, registry);
+  c.source = name;
+  return c;
+}
+
+std::vector<std::string> config_yaml_plugin_path(const std::string& text, const std::string& name,
+                                                 const std::vector<Override>& overrides) {
+  std::vector<Override> all;
+  const auto [root_text, root_file] = resolve_base_text(text, name, all, {});
+  all.insert(all.end(), overrides.begin(), overrides.end());
+  return plugin_dirs(parse(root_text, root_file, all), root_file);
 }
 
 std::vector<std::string> config_plugin_path(const std::string& file,

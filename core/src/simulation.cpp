@@ -128,7 +128,20 @@ class HandProblem final : public OdeProblem {
 }  // namespace
 
 Simulation build_simulation(const RunConfig& config, const Registry& registry) {
+  return build_simulation(config, registry, ControllerOverride{});
+}
+
+Simulation build_simulation(const RunConfig& config_given, const Registry& registry,
+                            const ControllerOverride& own) {
   Simulation s;
+  RunConfig with_own;
+  if (own.controller) {
+    with_own = config_given;
+    with_own.controller = PluginChoice{};
+    with_own.controller.name = own.name;
+    with_own.controller.kind = PluginKind::Controller;
+  }
+  const RunConfig& config = own.controller ? with_own : config_given;
   s.config = config;
   s.normal =
       registry.create_as<NormalModel>(PluginKind::Normal, config.normal.name, config.normal.params);
@@ -137,8 +150,10 @@ Simulation build_simulation(const RunConfig& config, const Registry& registry) {
   s.tangential = registry.create_as<TangentialModel>(
       PluginKind::Tangential, config.tangential.name, config.tangential.params);
   check_slip_coupling(*s.tangential, config.tangential.name, *s.torsion, config.torsion.name);
-  s.controller = registry.create_as<Controller>(PluginKind::Controller, config.controller.name,
-                                                config.controller.params);
+  s.controller = own.controller ? own.controller
+                                 : registry.create_as<Controller>(PluginKind::Controller,
+                                                                  config.controller.name,
+                                                                  config.controller.params);
   s.integrator = registry.create_as<Integrator>(PluginKind::Integrator, config.integrator.name,
                                                 config.integrator.params);
   HandParams& p = s.config.hand;

@@ -113,6 +113,16 @@ TORSIM_API RunConfig load_config(const std::string& file, const std::vector<Over
 TORSIM_API RunConfig load_config_text(const std::string& text, const std::string& name,
                                       const std::vector<Override>& overrides,
                                       const Registry& registry);
+/// A config given as YAML text that may derive from a file (`base:`), e.g. from
+/// Python: as if `text` were the contents of a file called `name` (a relative
+/// base or plugin_path is relative to name's folder; "<config>": the working
+/// directory).
+TORSIM_API RunConfig load_config_yaml(const std::string& text, const std::string& name,
+                                      const std::vector<Override>& overrides,
+                                      const Registry& registry);
+TORSIM_API std::vector<std::string> config_yaml_plugin_path(const std::string& text,
+                                                            const std::string& name,
+                                                            const std::vector<Override>& overrides);
 /// The plugin folders a config file lists under plugin_path (for building a Registry).
 TORSIM_API std::vector<std::string> config_plugin_path(const std::string& file,
                                                        const std::vector<Override>& overrides);

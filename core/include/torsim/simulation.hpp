@@ -44,6 +44,17 @@ struct Simulation {
 /// torsim::Error if the fingers cannot reach the requested placement.
 TORSIM_API Simulation build_simulation(const RunConfig& config, const Registry& registry);
 
+/// A controller object supplied by the caller instead of the config's plugin
+/// (e.g. a controller written in Python): `name` is what messages and the
+/// resolved config call it. The config's controller block is not used.
+struct ControllerOverride {
+  std::shared_ptr<const Controller> controller;
+  std::string name;
+};
+/// The same with the caller's controller.
+TORSIM_API Simulation build_simulation(const RunConfig& config, const Registry& registry,
+                                       const ControllerOverride& controller);
+
 /// Throws torsim::Error if a slipping tangential model meets a torsion model
 /// that is itself a friction law of the patch (TorsionModel::SlipCoupling).
 TORSIM_API void check_slip_coupling(const TangentialModel& tangential,

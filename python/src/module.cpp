@@ -1,0 +1,584 @@
+// torsim._torsim: the C++ side of `import torsim` (pybind11).
+//
+// What it binds, and nothing more: loading a config (file or YAML text) with
+// the CLI's overrides, one run (its variables, coordinates and attributes from
+// the same tables the run file is written from, run_record.hpp), a study,
+// the plugin registry, and the controller interface for a controller written
+// in Python. torsim/__init__.py turns the results into xarray objects.
+//
+// Threads: a run computes in a thread of its own with the GIL released (two
+// Python threads running torsim.run overlap); the calling thread wakes every
+// 50 ms to let Python look at its signals, so Ctrl-C stops the run at its
+// next step and raises KeyboardInterrupt. Arrays handed to Python own the
+// run's buffers (a capsule holds the std::vector): no copy of the series.
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "run_record.hpp"
+#include "torsim/config.hpp"
+#include "torsim/controller.hpp"
+#include "torsim/error.hpp"
+#include "torsim/registry.hpp"
+#include "torsim/run_writer.hpp"
+#include "torsim/simulation.hpp"
+#include "torsim/study.hpp"
+
+namespace py = pybind11;
+using namespace torsim;
+
+namespace {
+
+// ---------------------------------------------------------------- registry
+
+/// One Registry per plugin search path (the config's plugin_path and
+/// TORSIM_PLUGIN_PATH), kept for the life of the module: scanning and probing
+/// the libraries is done once, as the CLI does once per process.
+std::shared_ptr<const Registry> registry_for(const std::vector<std::string>& dirs) {
+  static std::mutex mutex;
+  static std::map<std::string, std::shared_ptr<const Registry>> cache;
+  std::string key;
+  for (const std::string& d : dirs) key += d + '\n';
+  const char* env = std::getenv("TORSIM_PLUGIN_PATH");
+  key += '\0';
+  key += env ? env : "";
+  py::gil_scoped_release nogil;  // the probe forks and waits
+  std::lock_guard<std::mutex> lock(mutex);
+  auto it = cache.find(key);
+  if (it == cache.end()) it = cache.emplace(key, std::make_shared<Registry>(dirs)).first;
+  return it->second;
+}
+
+std::vector<Override> overrides_of(const std::vector<std::string>& sets) {
+  std::vector<Override> o;
+  for (const std::string& s : sets) o.push_back(parse_override(s));
+  return o;
+}
+
+/// A config given as a file (`path`) or as YAML text (`text`, named `name`).
+struct Loaded {
+  RunConfig config;
+  std::shared_ptr<const Registry> registry;
+};
+Loaded load(const std::optional<std::string>& path, const std::optional<std::string>& text,
+            const std::string& name, const std::vector<std::string>& sets) {
+  const std::vector<Override> ov = overrides_of(sets);
+  Loaded l;
+  if (path) {
+    l.registry = registry_for(config_plugin_path(*path, ov));
+    l.config = load_config(*path, ov, *l.registry);
+  } else {
+    l.registry = registry_for(config_yaml_plugin_path(*text, name, ov));
+    l.config = load_config_yaml(*text, name, ov, *l.registry);
+  }
+  return l;
+}
+
+// ---------------------------------------------------------- YAML → Python
+
+py::object to_python(const YAML::Node& n) {
+  if (n.IsMap()) {
+    py::dict d;
+    for (auto it = n.begin(); it != n.end(); ++it) d[py::str(it->first.Scalar())] = to_python(it->second);
+    return d;
+  }
+  if (n.IsSequence()) {
+    py::list l;
+    for (const YAML::Node& e : n) l.append(to_python(e));
+    return l;
+  }
+  if (!n.IsScalar()) return py::none();
+  const std::string& s = n.Scalar();
+  if (n.Tag() == "!") return py::str(s);  // quoted: text
+  if (s == "true") return py::bool_(true);
+  if (s == "false") return py::bool_(false);
+  if (s == "~" || s == "null") return py::none();
+  if (!s.empty() && s.find_first_not_of("+-0123456789") == std::string::npos &&
+      s.find_first_of("0123456789") != std::string::npos) {
+    try {
+      std::size_t used = 0;
+      const long long v = std::stoll(s, &used);
+      if (used == s.size()) return py::int_(v);
+    } catch (const std::exception&) {
+    }
+  }
+  if (s == ".inf" || s == "+.inf") return py::float_(INFINITY);
+  if (s == "-.inf") return py::float_(-INFINITY);
+  if (s == ".nan") return py::float_(NAN);
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (!s.empty() && end == s.c_str() + s.size()) return py::float_(v);
+  return py::str(s);
+}
+
+py::object param_value(const ParamValue& v) {
+  if (const auto* d = std::get_if<double>(&v)) return py::float_(*d);
+  if (const auto* i = std::get_if<std::int64_t>(&v)) return py::int_(*i);
+  if (const auto* b = std::get_if<bool>(&v)) return py::bool_(*b);
+  return py::str(std::get<std::string>(v));
+}
+
+py::object bound(double x, ParamType t) {
+  if (t == ParamType::Integer && std::isfinite(x)) return py::int_(static_cast<long long>(x));
+  return py::float_(x);
+}
+
+// ------------------------------------------------------ a Python controller
+
+/// The controller interface implemented by a Python callable:
+/// `fn(fingers, setpoint, object) -> ControllerResult | array (2, 3)`.
+/// A Python exception it raises stops the run and is raised again, as it
+/// was, by torsim.run; a non-finite output stops it with a PluginError.
+class PythonController final : public Controller {
+ public:
+  PythonController(py::object fn, bool object_sensing, std::string name)
+      : fn_(std::move(fn)), object_sensing_(object_sensing), name_(std::move(name)) {}
+  ~PythonController() override {
+    py::gil_scoped_acquire gil;
+    fn_ = py::object();
+  }
+  /// The exception the callable raised, if it did.
+  const std::optional<py::error_already_set>& error() const { return error_; }
+
+ private:
+  Result do_evaluate(const std::array<FingerSense, 2>& f, const Setpoint& sp,
+                     const ObjectSense* object) const override {
+    py::gil_scoped_acquire gil;
+    Result r;
+    try {
+      py::tuple fingers = py::make_tuple(py::cast(f[0]), py::cast(f[1]));
+      py::object obj = object ? py::cast(*object) : py::none();
+      py::object out = fn_(fingers, py::cast(sp), obj);
+      if (py::isinstance<Result>(out)) {
+        r = out.cast<Result>();
+      } else {
+        auto u = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(out);
+        if (!u || u.ndim() != 2 || u.shape(0) != 2 || u.shape(1) != 3)
+          throw PluginError("the Python controller " + name_ +
+                            " returned neither a torsim.ControllerResult nor an array of "
+                            "shape (2, 3) (the joint torques u_i of each finger)");
+        auto a = u.unchecked<2>();
+        for (int i = 0; i < 2; ++i)
+          for (int j = 0; j < 3; ++j) r.u[i](j) = a(i, j);
+      }
+    } catch (py::error_already_set& e) {
+      if (!error_) error_ = e;
+      throw PluginError("the Python controller " + name_ + " raised " +
+                        std::string(py::str(e.type().attr("__name__"))));
+    } catch (const py::cast_error& e) {
+      throw PluginError("the Python controller " + name_ + " returned a value torsim cannot read (" +
+                        e.what() + ")");
+    }
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 3; ++j)
+        if (!std::isfinite(r.u[i](j)))
+          throw PluginError("the Python controller " + name_ + " returned u[" + std::to_string(i) +
+                            "][" + std::to_string(j) + "] = " + std::to_string(r.u[i](j)));
+    for (const auto& [what, v] : {std::pair<const char*, double>{"potential", r.potential},
+                                  {"dissipation", r.dissipation},
+                                  {"potential_rate", r.potential_rate}})
+      if (!std::isfinite(v))
+        throw PluginError("the Python controller " + name_ + " returned " + what + " = " +
+                          std::to_string(v));
+    return r;
+  }
+  bool do_uses_object_sensing() const override { return object_sensing_; }
+
+  py::object fn_;
+  bool object_sensing_;
+  std::string name_;
+  mutable std::optional<py::error_already_set> error_;
+};
+
+// ------------------------------------------------------------------- a run
+
+/// Runs `work` in a thread of its own with the GIL released; the calling
+/// thread looks at Python's signals every 50 ms and sets `stop` when one
+/// raised (KeyboardInterrupt), which is raised again once the work stopped.
+template <class F>
+void compute_interruptibly(F&& work, std::atomic<bool>& stop, bool python_inside) {
+  std::mutex m;
+  std::condition_variable cv;
+  bool done = false;
+  std::exception_ptr failure;
+  std::optional<py::error_already_set> interrupt;
+  std::thread worker([&] {
+    auto body = [&] {
+      try {
+        work();
+      } catch (...) {
+        failure = std::current_exception();
+      }
+    };
+    if (python_inside) {
+      // One thread state for the whole run: each controller call then only
+      // takes the GIL (not a new thread state per call).
+      py::gil_scoped_acquire state;
+      py::gil_scoped_release nogil;
+      body();
+    } else {
+      body();
+    }
+    std::lock_guard<std::mutex> lock(m);
+    done = true;
+    cv.notify_all();
+  });
+  {
+    py::gil_scoped_release nogil;
+    std::unique_lock<std::mutex> lock(m);
+    while (!done) {
+      if (cv.wait_for(lock, std::chrono::milliseconds(50), [&] { return done; })) break;
+      lock.unlock();
+      {
+        py::gil_scoped_acquire gil;
+        if (!interrupt && PyErr_CheckSignals() != 0) {
+          interrupt.emplace();  // fetches the exception (KeyboardInterrupt)
+          stop = true;
+        }
+      }
+      lock.lock();
+    }
+  }
+  worker.join();
+  if (interrupt) throw std::move(*interrupt);
+  if (failure) std::rethrow_exception(failure);
+}
+
+std::vector<LoadedPlugin> loaded_plugins(const RunConfig& c, const Registry& reg,
+                                         const std::string& python_controller) {
+  std::vector<LoadedPlugin> v;
+  for (const PluginChoice* p :
+       {&c.normal, &c.torsion, &c.tangential, &c.controller, &c.integrator}) {
+    if (p == &c.controller && !python_controller.empty()) {
+      v.push_back({python_controller, "controller", "", "python"});
+      continue;
+    }
+    const PluginInfo& i = reg.find(p->kind, p->name);
+    v.push_back({i.name, to_string(i.kind), i.version, i.file});
+  }
+  return v;
+}
+
+/// A numpy array owning `data` (moved into a capsule): no copy.
+py::array owning_array(std::vector<double>&& data, const std::vector<std::size_t>& shape) {
+  auto* held = new std::vector<double>(std::move(data));
+  py::capsule owner(held, [](void* p) { delete static_cast<std::vector<double>*>(p); });
+  std::vector<py::ssize_t> sh(shape.begin(), shape.end());
+  return py::array_t<double>(sh, held->data(), owner);
+}
+
+py::dict run(const std::optional<std::string>& path, const std::optional<std::string>& text,
+             const std::string& name, const std::vector<std::string>& sets,
+             const std::optional<std::string>& output, py::object controller,
+             bool object_sensing, const std::string& controller_name, const std::string& history) {
+  Loaded l = load(path, text, name, sets);
+  const RunConfig& cfg = l.config;
+  if (!cfg.output.series)
+    throw ConfigError(name + ": output.series: false records per-run summaries only, which is "
+                             "for studies (torsim.study); a run holds the time series");
+  std::string out;
+  if (output) {
+    out = *output;
+    output_target(out);  // a folder or device is refused before the run
+    const std::filesystem::path parent = std::filesystem::path(out).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent);
+  }
+  std::shared_ptr<PythonController> py_ctrl;
+  std::optional<Simulation> sim;
+  const std::string ctrl_label = "python:" + controller_name;
+  if (!controller.is_none()) {
+    py_ctrl = std::make_shared<PythonController>(controller, object_sensing, controller_name);
+    sim.emplace(build_simulation(cfg, *l.registry, ControllerOverride{py_ctrl, ctrl_label}));
+  } else {
+    sim.emplace(build_simulation(cfg, *l.registry));
+  }
+  std::atomic<bool> stop{false};
+  RunResult r;
+  RunOptions ro;
+  ro.stop = &stop;
+  compute_interruptibly([&] { r = run_simulation(*sim, ro); }, stop, py_ctrl != nullptr);
+  if (py_ctrl && py_ctrl->error()) throw py::error_already_set(*py_ctrl->error());
+
+  RunMetadata meta;
+  meta.config_yaml = to_yaml(sim->config);
+  meta.plugins = loaded_plugins(cfg, *l.registry, py_ctrl ? ctrl_label : "");
+  meta.output = cfg.output;
+  meta.history = history;
+  if (output) {
+    py::gil_scoped_release nogil;
+    write_run_file(out, r, meta);
+  }
+
+  py::dict result;
+  py::list coords;
+  for (RunCoordinate& c : run_coordinates(r)) {
+    py::dict attrs;
+    if (c.units) {
+      attrs["units"] = c.units;
+      attrs["long_name"] = c.long_name;
+      const std::size_t n = c.values.size();
+      coords.append(py::make_tuple(c.name, owning_array(std::move(c.values), {n}), attrs));
+    } else {
+      attrs["long_name"] = c.long_name;
+      py::list labels;
+      for (const char* s : c.labels) labels.append(py::str(s));
+      coords.append(py::make_tuple(c.name, labels, attrs));
+    }
+  }
+  std::vector<RunVariable> vars;
+  {
+    py::gil_scoped_release nogil;
+    vars = run_variables(r);
+    r.samples = {};  // the variables hold the series now: one copy in memory, not two
+  }
+  const bool single = cfg.output.single.value_or(false);
+  const auto& keep = cfg.output.variables;
+  py::list variables;
+  for (RunVariable& v : vars) {
+    if (keep && std::find(keep->begin(), keep->end(), v.name) == keep->end()) continue;
+    py::dict attrs;
+    attrs["units"] = v.units;
+    attrs["long_name"] = v.long_name;
+    std::string dims;
+    for (const std::string& d : v.dims) dims += (dims.empty() ? "" : " ") + d;
+    attrs["dimensions"] = dims;  // as in the file
+    py::array data = owning_array(std::move(v.data), v.shape);
+    if (single) data = data.attr("astype")("float32");  // the file's precision
+    variables.append(py::make_tuple(v.name, py::tuple(py::cast(v.dims)), data, attrs));
+  }
+  py::dict attrs;
+  py::module_ np = py::module_::import("numpy");
+  for (const RunAttribute& a : run_attributes(r, meta)) {
+    if (a.type == RunAttribute::Type::Text)
+      attrs[a.name] = py::str(a.text);
+    else if (a.type == RunAttribute::Type::Real)
+      attrs[a.name] = np.attr("float64")(a.real);
+    else
+      attrs[a.name] = np.attr("int64")(a.integer);
+  }
+  result["coords"] = coords;
+  result["variables"] = variables;
+  result["attrs"] = attrs;
+  return result;
+}
+
+// ----------------------------------------------------------------- a study
+
+py::dict study(const std::string& spec_file, const std::string& output, int jobs,
+               const std::vector<std::string>& sets, bool resume, long shard_k, long shard_n,
+               const std::string& isolation, const std::string& cache, double run_timeout,
+               double run_memory, bool retry_failed, bool progress, bool quiet,
+               const std::string& history) {
+  if (jobs < 0) throw Error("jobs must be at least 1 (or None for all cores), got " + std::to_string(jobs));
+  if (shard_n < 1 || shard_k < 1 || shard_k > shard_n)
+    throw Error("shard expects (K, N) with 1 <= K <= N, got (" + std::to_string(shard_k) + ", " +
+                std::to_string(shard_n) + ")");
+  if (retry_failed && !resume) throw Error("retry_failed goes with resume=True");
+  StudyOptions o;
+  if (isolation == "thread")
+    o.isolation = StudyOptions::Isolation::Thread;
+  else if (isolation != "process")
+    throw Error("isolation expects 'process' or 'thread', got '" + isolation + "'");
+  if (o.isolation == StudyOptions::Isolation::Thread && (run_timeout >= 0 || run_memory >= 0))
+    throw Error("run_timeout and run_memory need isolation='process' (a thread cannot be stopped)");
+  const StudySpec spec = load_study(spec_file);
+  std::shared_ptr<const Registry> reg = registry_for(config_plugin_path(spec.base, {}));
+  output_target(output);
+  const std::filesystem::path parent = std::filesystem::path(output).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+  o.output = output;
+  o.jobs = jobs;
+  o.sets = overrides_of(sets);
+  o.resume = resume;
+  o.shard_k = shard_k;
+  o.shard_n = shard_n;
+  o.cache = cache;
+  o.run_timeout = run_timeout;
+  o.run_memory_mb = run_memory;
+  o.retry_failed = retry_failed;
+  o.progress = progress;
+  o.quiet = quiet;
+  o.history = history;
+  StudyReport rep;
+  {
+    // run_study catches SIGINT/SIGTERM itself (the runs in progress finish,
+    // what is done is kept) and restores Python's handlers when it returns.
+    py::gil_scoped_release nogil;
+    rep = run_study(spec, o, *reg);
+  }
+  py::dict d;
+  d["total"] = rep.total;
+  d["run"] = rep.run;
+  d["skipped"] = rep.skipped;
+  d["failed"] = rep.failed;
+  d["crashed"] = rep.crashed;
+  d["timed_out"] = rep.timed_out;
+  d["out_of_memory"] = rep.out_of_memory;
+  d["retried"] = rep.retried;
+  d["cached"] = rep.cached;
+  d["interrupted"] = rep.interrupted;
+  d["finished_before"] = rep.finished_before;
+  d["signal"] = rep.signal;
+  d["wall_seconds"] = rep.wall_seconds;
+  return d;
+}
+
+// --------------------------------------------------------------- plugins
+
+py::list plugins(const std::optional<std::string>& kind) {
+  static const char* kinds[] = {"normal", "torsion", "tangential", "controller", "integrator"};
+  if (kind && std::find(std::begin(kinds), std::end(kinds), *kind) == std::end(kinds))
+    throw Error("unknown plugin kind '" + *kind +
+                "' (normal, torsion, tangential, controller, integrator)");
+  std::shared_ptr<const Registry> reg = registry_for({});
+  py::list out;
+  for (const PluginInfo& p : reg->plugins()) {
+    if (kind && *kind != to_string(p.kind)) continue;
+    py::list params;
+    for (const ParamSpec& s : p.params) {
+      py::dict q;
+      q["name"] = s.name;
+      q["type"] = to_string(s.type);
+      q["unit"] = s.unit;
+      q["default"] = param_value(s.default_value);
+      q["min"] = bound(s.min, s.type);
+      q["max"] = bound(s.max, s.type);
+      q["choices"] = s.choices;
+      q["range"] = describe_range(s);
+      q["doc"] = s.doc;
+      params.append(q);
+    }
+    py::dict d;
+    d["name"] = p.name;
+    d["kind"] = to_string(p.kind);
+    d["version"] = p.version;
+    d["summary"] = p.summary;
+    d["file"] = p.file;
+    d["conflicts"] = p.conflicts;
+    d["params"] = params;
+    out.append(d);
+  }
+  return out;
+}
+
+py::list plugin_failures() {
+  py::list out;
+  for (const PluginFailure& f : registry_for({})->failures()) {
+    py::dict d;
+    d["file"] = f.file;
+    d["reason"] = f.reason;
+    out.append(d);
+  }
+  return out;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_torsim, m) {
+  m.doc() = "The C++ core of torsim (use the `torsim` package, not this module).";
+
+  // Exceptions: torsim.Error and its kinds, with the CLI's messages.
+  static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
+  static py::exception<ConfigError> config_error(m, "ConfigError", error.ptr());
+  static py::exception<PluginError> plugin_error(m, "PluginError", error.ptr());
+  static py::object oom_bases = py::make_tuple(error, py::handle(PyExc_MemoryError));
+  static py::exception<OutOfMemoryError> oom(m, "OutOfMemoryError", oom_bases.ptr());
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const OutOfMemoryError& e) {
+      PyErr_SetString(oom.ptr(), e.what());
+    } catch (const ConfigError& e) {
+      PyErr_SetString(config_error.ptr(), e.what());
+    } catch (const PluginError& e) {
+      PyErr_SetString(plugin_error.ptr(), e.what());
+    } catch (const Error& e) {
+      PyErr_SetString(error.ptr(), e.what());
+    }
+  });
+
+  py::class_<FingerSense>(m, "FingerSense",
+                          "What a controller knows about one finger: joint data and kinematics.")
+      .def_readonly("q", &FingerSense::q, "joint angles [rad], (3,)")
+      .def_readonly("qdot", &FingerSense::qdot, "joint velocities [rad/s], (3,)")
+      .def_readonly("tip", &FingerSense::tip, "fingertip centre x_0i [m], (3,)")
+      .def_readonly("tip_velocity", &FingerSense::tip_velocity, "dx_0i/dt [m/s], (3,)")
+      .def_readonly("J0", &FingerSense::J0, "dx_0i/dq_i [m], (3, 3)")
+      .def_readonly("J_omega", &FingerSense::J_omega, "J_omega_i [1], (3, 3)");
+  py::class_<Setpoint>(m, "Setpoint", "The task's setpoints at one instant and their rates.")
+      .def_readonly("position", &Setpoint::position, "x_d [m], (3,)")
+      .def_readonly("attitude", &Setpoint::attitude, "theta_d [rad]")
+      .def_readonly("torsion", &Setpoint::torsion, "q_13d, q_23d [rad]")
+      .def_readonly("grasp_force", &Setpoint::grasp_force, "f_d [N]")
+      .def_readonly("position_rate", &Setpoint::position_rate, "dx_d/dt [m/s], (3,)")
+      .def_readonly("attitude_rate", &Setpoint::attitude_rate, "dtheta_d/dt [rad/s]")
+      .def_readonly("torsion_rate", &Setpoint::torsion_rate, "dq_i3d/dt [rad/s]")
+      .def_readonly("grasp_force_rate", &Setpoint::grasp_force_rate, "df_d/dt [N/s]");
+  py::class_<ObjectSense>(m, "ObjectSense",
+                          "The object's true state (only for a controller that senses it).")
+      .def_readonly("position", &ObjectSense::position, "x [m], (3,)")
+      .def_readonly("velocity", &ObjectSense::velocity, "dx/dt [m/s], (3,)")
+      .def_readonly("R", &ObjectSense::R, "attitude (r_X, r_Y, r_Z), (3, 3)")
+      .def_readonly("omega", &ObjectSense::omega, "omega [rad/s], (3,)");
+  py::class_<Controller::Result>(m, "ControllerResult",
+                                 "What a controller returns: the joint torques, its potential, "
+                                 "the power its damping absorbs and dV/dt through the setpoints.")
+      .def(py::init([](const Eigen::Matrix<double, 2, 3, Eigen::RowMajor>& u, double potential,
+                       double dissipation, double potential_rate) {
+             Controller::Result r;
+             r.u[0] = u.row(0).transpose();
+             r.u[1] = u.row(1).transpose();
+             r.potential = potential;
+             r.dissipation = dissipation;
+             r.potential_rate = potential_rate;
+             return r;
+           }),
+           py::arg("u"), py::arg("potential") = 0.0, py::arg("dissipation") = 0.0,
+           py::arg("potential_rate") = 0.0)
+      .def_property_readonly("u",
+                             [](const Controller::Result& r) {
+                               Eigen::Matrix<double, 2, 3, Eigen::RowMajor> u;
+                               u.row(0) = r.u[0].transpose();
+                               u.row(1) = r.u[1].transpose();
+                               return u;
+                             })
+      .def_readonly("potential", &Controller::Result::potential)
+      .def_readonly("dissipation", &Controller::Result::dissipation)
+      .def_readonly("potential_rate", &Controller::Result::potential_rate);
+
+  m.def("run", &run, py::arg("path"), py::arg("text"), py::arg("name"), py::arg("sets"),
+        py::arg("output"), py::arg("controller"), py::arg("object_sensing"),
+        py::arg("controller_name"), py::arg("history"));
+  m.def("study", &study);
+  m.def("plugins", &plugins, py::arg("kind") = py::none());
+  m.def("plugin_failures", &plugin_failures);
+  m.def("load_config", [](const std::optional<std::string>& path,
+                          const std::optional<std::string>& text, const std::string& name,
+                          const std::vector<std::string>& sets) {
+    Loaded l = load(path, text, name, sets);
+    return to_python(YAML::Load(to_yaml(l.config)));
+  });
+  m.def("run_variable_names", &run_variable_names);
+  m.def("standard_variables", &standard_variables);
+  m.attr("version") = TORSIM_VERSION_STRING;
+  m.attr("git_commit") = git_commit();
+  m.attr("api_version") = kApiVersion;
+}

@@ -1,0 +1,243 @@
+"""torsim from Python: runs and studies of the dual soft-fingered hand, into xarray.
+
+    import torsim
+    ds = torsim.run("configs/paper.yaml", set={"t_end": 2})
+    ds["strain_potential"].plot.line(x="time")
+
+Every function takes what the CLI takes and gives what its files hold:
+``run`` returns the variables, coordinates and attributes of a torsim-run/1
+file (the same C++ tables declare both), ``study`` those of a torsim-study/1
+file. Errors are ``torsim.Error`` and its kinds (``ConfigError``,
+``PluginError``, ``OutOfMemoryError``) with the CLI's messages. See
+docs/python.md.
+"""
+import datetime as _dt
+import json as _json
+import os as _os
+import shutil as _shutil
+import sys as _sys
+import tempfile as _tempfile
+from collections.abc import Mapping as _Mapping
+
+import numpy as _np
+import xarray as _xr
+
+from . import _torsim
+from ._torsim import (ConfigError, ControllerResult, Error, FingerSense, ObjectSense,
+                      OutOfMemoryError, PluginError, Setpoint)
+
+__version__ = _torsim.version
+git_commit = _torsim.git_commit
+
+__all__ = ["run", "study", "plugins", "plugin_failures", "load_config", "open", "Error",
+           "ConfigError", "PluginError", "OutOfMemoryError", "FingerSense", "Setpoint",
+           "ObjectSense", "ControllerResult", "run_variables", "standard_variables",
+           "__version__"]
+
+
+def _source(config):
+    """(path, text, name) of a config given as a path, YAML text or a mapping."""
+    if isinstance(config, _os.PathLike):
+        return _os.fspath(config), None, _os.fspath(config)
+    if isinstance(config, _Mapping):
+        # JSON is YAML: the mapping goes through the same strict loader as a file.
+        return None, _json.dumps(config, default=_plain), "<config>"
+    if isinstance(config, str):
+        looks_like_yaml = "\n" in config or ": " in config or config.lstrip().startswith("{")
+        if looks_like_yaml and not _os.path.isfile(config):
+            return None, config, "<config>"
+        return config, None, config
+    raise TypeError("config: expected a file path, YAML text or a mapping, got "
+                    + type(config).__name__)
+
+
+def _plain(v):
+    """numpy scalars and arrays as plain JSON values."""
+    if isinstance(v, _np.generic):
+        return v.item()
+    if isinstance(v, _np.ndarray):
+        return v.tolist()
+    raise TypeError(f"cannot give {type(v).__name__} {v!r} to a config")
+
+
+def _sets(set):
+    """--set key=value strings from a mapping, a string or a sequence of strings."""
+    if set is None:
+        return []
+    if isinstance(set, str):
+        return [set]
+    if isinstance(set, _Mapping):
+        return [f"{k}={v if isinstance(v, str) else _json.dumps(v, default=_plain)}"
+                for k, v in set.items()]
+    out = list(set)
+    for s in out:
+        if not isinstance(s, str):
+            raise TypeError(f"set: expected 'key.path=value' strings, got {s!r}")
+    return out
+
+
+def _history(call, *args, **kwargs):
+    when = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    parts = [repr(a) for a in args] + [f"{k}={v!r}" for k, v in kwargs.items() if v is not None]
+    return f"{when} python torsim.{call}({', '.join(parts)})"
+
+
+def _dataset(raw):
+    coords = {}
+    for name, values, attrs in raw["coords"]:
+        data = _np.array(values, dtype=object) if isinstance(values, list) else values
+        coords[name] = _xr.Variable((name,), data, attrs)
+    data_vars = {name: _xr.Variable(dims, data, attrs)
+                 for name, dims, data, attrs in raw["variables"]}
+    return _xr.Dataset(data_vars, coords=coords, attrs=raw["attrs"])
+
+
+def run(config, set=None, output=None, controller=None):
+    """Runs one simulation and returns it as an xarray.Dataset.
+
+    config      a config file path, YAML text, or a mapping (a relative
+                ``base:`` or ``plugin_path`` of text or a mapping is relative
+                to the working directory)
+    set         overrides, as the CLI's --set: {"t_end": 2, "contact.torsion.params.k_omega": 100}
+                or ["t_end=2", ...]
+    output      also write the run file (torsim-run/1) there
+    controller  a controller written in Python instead of the config's plugin:
+                a callable ``f(fingers, setpoint, object)`` or an object with
+                such an ``evaluate`` method (and ``uses_object_sensing = True``
+                to receive the object's state), returning a
+                torsim.ControllerResult or the joint torques as an array (2, 3)
+
+    The Dataset holds exactly what the run file holds: its variables,
+    dimensions, coordinates and attributes. The time series are the run's own
+    buffers (no copy). A run that stops early (contact lost, diverged) is
+    returned with its ``status`` attribute, as the CLI writes it; a bad config
+    raises ConfigError, a plugin that fails to load PluginError. The GIL is
+    released while the run computes; Ctrl-C stops it (KeyboardInterrupt).
+    """
+    path, text, name = _source(config)
+    sets = _sets(set)
+    ctrl, sensing, ctrl_name = None, False, ""
+    if controller is not None:
+        ctrl = getattr(controller, "evaluate", controller)
+        if not callable(ctrl):
+            raise TypeError("controller: expected a callable f(fingers, setpoint, object) or an "
+                            "object with an evaluate(fingers, setpoint, object) method")
+        sensing = getattr(controller, "uses_object_sensing", False)
+        sensing = bool(sensing() if callable(sensing) else sensing)
+        ctrl_name = getattr(controller, "__qualname__", type(controller).__qualname__)
+    hist = _history("run", config if not isinstance(config, _Mapping) else "<mapping>",
+                    set=set or None, output=output,
+                    controller=ctrl_name or None)
+    raw = _torsim.run(path, text, name, sets, None if output is None else _os.fspath(output),
+                      ctrl, sensing, ctrl_name, hist)
+    return _dataset(raw)
+
+
+def study(spec, jobs=None, set=None, output=None, resume=False, shard=None,
+          isolation="process", cache=None, run_timeout=None, run_memory=None,
+          retry_failed=False, progress=None, quiet=True):
+    """Runs (or resumes) a parameter study and returns its torsim-study/1 file as a Dataset.
+
+    spec        the study file (YAML, e.g. studies/smoke.yaml)
+    jobs        parallel workers (None: all cores)
+    set         overrides of every run's config (not a swept key)
+    output      the study file; None: a temporary file, loaded into memory and removed
+    resume      finish an interrupted study (its OUTPUT.parts folder)
+    shard       (K, N) or "K/N": only the runs with index % N == K - 1
+    isolation   "process" (a crash or hang costs one run) or "thread"
+    cache       a run cache folder (runs computed before are reused)
+    run_timeout, run_memory  per-run limits [s], [MB] (isolation="process")
+    retry_failed  with resume: run failed, crashed, timed-out runs again
+    progress    the CLI's progress bar on stderr (None: when stderr is a terminal)
+
+    With ``output`` the Dataset is opened from the file (lazily, as xarray
+    does); without, it is read into memory. Ctrl-C (or SIGTERM) stops the
+    study after the runs in progress and raises KeyboardInterrupt; what is
+    done is kept and ``resume=True`` finishes it.
+    """
+    spec = _os.fspath(spec)
+    if output is None and resume:
+        raise Error("resume=True needs the output file of the interrupted study")
+    k, n = 1, 1
+    if shard is not None:
+        try:
+            k, n = (int(x) for x in (shard.split("/") if isinstance(shard, str) else shard))
+        except (ValueError, TypeError):
+            raise Error(f"shard expects (K, N) or 'K/N', got {shard!r}") from None
+    if progress is None:
+        progress = not quiet and _sys.stderr.isatty()
+    tmp = None
+    out = output
+    if out is None:
+        tmp = _tempfile.mkdtemp(prefix="torsim-study-")
+        out = _os.path.join(tmp, _os.path.splitext(_os.path.basename(spec))[0] + ".h5")
+    out = _os.fspath(out)
+    try:
+        rep = _torsim.study(spec, out, 0 if jobs is None else int(jobs), _sets(set), bool(resume),
+                            k, n, isolation, "" if cache is None else _os.fspath(cache),
+                            -1.0 if run_timeout is None else float(run_timeout),
+                            -1.0 if run_memory is None else float(run_memory),
+                            bool(retry_failed), bool(progress), bool(quiet),
+                            _history("study", spec, jobs=jobs, set=set, output=output,
+                                     shard=shard))
+        if rep["interrupted"]:
+            sig = {2: "SIGINT", 15: "SIGTERM"}.get(rep["signal"], "a signal")
+            done = rep["run"] + rep["skipped"]
+            where = f"kept in {out}.parts; torsim.study(..., resume=True) finishes it" \
+                if output is not None else "a study without output= cannot be resumed"
+            raise KeyboardInterrupt(f"torsim study {spec}: interrupted ({sig}) with {done} of "
+                                    f"{rep['total']} runs done ({where})")
+        if tmp is None:
+            return open(out)
+        with open(out) as ds:
+            return ds.load()
+    finally:
+        if tmp is not None:
+            _shutil.rmtree(tmp, ignore_errors=True)
+
+
+def plugins(kind=None):
+    """The plugins torsim finds, each a dict (name, kind, version, summary, file,
+    conflicts, params: name, type, unit, default, min, max, choices, range, doc)."""
+    return _torsim.plugins(kind)
+
+
+def plugin_failures():
+    """The libraries on the plugin search path that could not be used, with the reason."""
+    return _torsim.plugin_failures()
+
+
+def load_config(config, set=None):
+    """The fully resolved config (every value, defaults included) as a dict."""
+    path, text, name = _source(config)
+    return _torsim.load_config(path, text, name, _sets(set))
+
+
+def run_variables():
+    """The names of every variable a run can hold."""
+    return _torsim.run_variable_names()
+
+
+def standard_variables():
+    """The `standard` variables (what a study records by default)."""
+    return _torsim.standard_variables()
+
+
+_SCHEMAS = ("torsim-run/1", "torsim-study/1")
+
+
+def open(file):  # noqa: A001 (torsim.open, like xarray.open_dataset)
+    """Opens a torsim run or study file as an xarray.Dataset (h5netcdf)."""
+    file = _os.fspath(file)
+    if not _os.path.isfile(file):
+        raise FileNotFoundError(f"{file}: no such file")
+    try:
+        ds = _xr.open_dataset(file, engine="h5netcdf")
+    except Exception as e:  # not HDF5, or not netCDF-like
+        raise Error(f"{file} is not a torsim file ({type(e).__name__}: {e})") from None
+    schema = ds.attrs.get("schema")
+    if schema not in _SCHEMAS:
+        ds.close()
+        raise Error(f"{file} is not a torsim file (its schema attribute is {schema!r}, "
+                    f"expected one of {', '.join(_SCHEMAS)})")
+    return ds
