@@ -34,6 +34,19 @@ add_test(NAME python.run_file_opens
           $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR}/configs/paper.yaml ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(python.run_file_opens PROPERTIES TIMEOUT 300)
 
+# The Python module's tests (pytest from Debian's python3-pytest), one ctest
+# entry per file so that they run in parallel.
+if(TORSIM_PYTHON)
+  foreach(t run threads controller study docs)
+    add_test(NAME python.module_${t}
+      COMMAND ${DEBIAN_PYTHON} -m pytest -q -p no:cacheprovider
+              --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest/${t}
+              ${CMAKE_CURRENT_SOURCE_DIR}/python/module/test_python_${t}.py)
+    set_tests_properties(python.module_${t} PROPERTIES TIMEOUT 600 ENVIRONMENT
+      "PYTHONPATH=${TORSIM_PYTHONPATH};TORSIM=$<TARGET_FILE:torsim>;TORSIM_SOURCE_DIR=${PROJECT_SOURCE_DIR};TORSIM_BAD_PLUGIN_DIR=${TORSIM_BAD_PLUGIN_DIR};TORSIM_CRASHING_PLUGIN_DIR=${TORSIM_CRASHING_PLUGIN_DIR}")
+  endforeach()
+endif()
+
 torsim_add_test(lumped_quadratic_test plugins/lumped_quadratic_test.cpp)
 torsim_add_test(strain_torsion_test plugins/strain_torsion_test.cpp)
 torsim_add_test(paper_controller_test plugins/paper_controller_test.cpp)

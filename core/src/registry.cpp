@@ -125,7 +125,9 @@ Registry& Registry::operator=(Registry&&) noexcept = default;
 
 std::string Registry::default_plugin_dir() {
   const boost::dll::fs::path self = boost::dll::this_line_location();
-  return (fs::path(self.string()).parent_path() / "torsim" / "plugins").string();
+  // Normal form: the loader reports the library as its RUNPATH reached it
+  // (bin/../lib, or a Python module's ../../..), one folder for every caller.
+  return (fs::path(self.string()).parent_path() / "torsim" / "plugins").lexically_normal().string();
 }
 
 Registry::Registry(const std::vector<std::string>& extra_dirs) {

@@ -94,12 +94,15 @@ Loaded load(const std::optional<std::string>& path, const std::optional<std::str
 
 // ---------------------------------------------------------- YAML → Python
 
+py::object to_python(const YAML::Node& n);
+py::dict to_python_map(const YAML::Node& n) {
+  py::dict d;
+  for (auto it = n.begin(); it != n.end(); ++it) d[py::str(it->first.Scalar())] = to_python(it->second);
+  return d;
+}
+
 py::object to_python(const YAML::Node& n) {
-  if (n.IsMap()) {
-    py::dict d;
-    for (auto it = n.begin(); it != n.end(); ++it) d[py::str(it->first.Scalar())] = to_python(it->second);
-    return d;
-  }
+  if (n.IsMap()) return to_python_map(n);
   if (n.IsSequence()) {
     py::list l;
     for (const YAML::Node& e : n) l.append(to_python(e));
@@ -574,11 +577,25 @@ PYBIND11_MODULE(_torsim, m) {
                           const std::optional<std::string>& text, const std::string& name,
                           const std::vector<std::string>& sets) {
     Loaded l = load(path, text, name, sets);
-    return to_python(YAML::Load(to_yaml(l.config)));
+    py::dict d = to_python_map(YAML::Load(to_yaml(l.config)));
+    // Plugin parameters typed by their declaration (a real written "10" is 10.0).
+    auto typed = [](py::dict block, const PluginChoice& p) {
+      py::dict params;
+      for (const auto& [k, v] : p.params.values()) params[py::str(k)] = param_value(v);
+      block["params"] = params;
+    };
+    py::dict contact = d["contact"];
+    typed(contact["normal"], l.config.normal);
+    typed(contact["torsion"], l.config.torsion);
+    typed(contact["tangential"], l.config.tangential);
+    typed(d["controller"], l.config.controller);
+    typed(d["integrator"], l.config.integrator);
+    return d;
   });
   m.def("run_variable_names", &run_variable_names);
   m.def("standard_variables", &standard_variables);
   m.attr("version") = TORSIM_VERSION_STRING;
   m.attr("git_commit") = git_commit();
   m.attr("api_version") = kApiVersion;
+  m.attr("sample_bytes") = sizeof(Sample);  // one recorded sample in memory (tests)
 }
