@@ -56,6 +56,28 @@ void BM_OutputSample(benchmark::State& st) {
 }
 BENCHMARK(BM_OutputSample);
 
+// One call of the C++ `paper` controller (what a Python controller is
+// compared with: docs/python.md, bench/python_bench.py).
+void BM_PaperController(benchmark::State& st) {
+  Simulation sim = paper();
+  std::array<FingerSense, 2> f;
+  for (int i = 0; i < 2; ++i) {
+    f[i].q = Vec3(0.3 * (i + 1), -0.2, 0.1);
+    f[i].qdot = Vec3(0.01, -0.02, 0.03);
+    f[i].tip = Vec3(0.03 + 0.04 * i, 0.085, 0.001);
+    f[i].tip_velocity = Vec3(1e-3, -2e-3, 0);
+    f[i].J0 = Mat3::Identity() * 0.05;
+    f[i].J_omega = Mat3::Identity();
+  }
+  Setpoint sp = sim.initial_setpoint;
+  for (auto _ : st) {
+    Controller::Result r = sim.controller->evaluate(f, sp);
+    benchmark::DoNotOptimize(&r);
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_PaperController);
+
 class Plain final : public OdeProblem {
  public:
   explicit Plain(const HandSystem& h) : h_(h) {}

@@ -28,7 +28,7 @@ target_compile_definitions(torsim_python PRIVATE TORSIM_VERSION_STRING="${PROJEC
 target_link_libraries(torsim_python PRIVATE torsim_core yaml-cpp torsim_warnings)
 
 # The pure-Python part, copied next to the extension at build time.
-set(_py_sources __init__.py)
+set(_py_sources __init__.py controllers.py)
 foreach(f IN LISTS _py_sources)
   add_custom_command(OUTPUT ${_pkg}/${f}
     COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/torsim/${f} ${_pkg}/${f}

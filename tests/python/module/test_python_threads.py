@@ -1,0 +1,84 @@
+"""torsim.run releases the GIL while it computes, and Ctrl-C stops it."""
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+
+import pytest
+
+import torsim
+from conftest import PAPER
+
+# A run long enough to measure (dopri5 at the paper's tolerance): ~0.2 s.
+LONG = {"t_end": 10}
+
+
+def test_python_keeps_running_while_a_run_computes():
+    """The calling thread's Python code runs during a run in another thread: with
+    the GIL held for the run, the counter would not move until it ended."""
+    done = threading.Event()
+    t = threading.Thread(target=lambda: (torsim.run(PAPER, set=LONG), done.set()))
+    t0 = time.perf_counter()
+    t.start()
+    ticks = 0
+    while not done.is_set():
+        ticks += 1
+        time.sleep(0.001)
+    t.join()
+    seconds = time.perf_counter() - t0
+    assert ticks >= 0.25 * seconds / 0.001, (ticks, seconds)  # held: a handful
+
+
+@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="needs two cores")
+def test_two_runs_in_two_threads_overlap():
+    torsim.run(PAPER, set={"t_end": 0.1})  # registry and first-touch costs out of the way
+    t0 = time.perf_counter()
+    torsim.run(PAPER, set=LONG)
+    one = time.perf_counter() - t0
+    spans = []
+
+    def job():
+        a = time.perf_counter()
+        torsim.run(PAPER, set=LONG)
+        spans.append((a, time.perf_counter()))
+
+    threads = [threading.Thread(target=job) for _ in range(2)]
+    t0 = time.perf_counter()
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    both = time.perf_counter() - t0
+    # Serialized by the GIL the pair would take 2x one run; in parallel ~1x.
+    assert both < 1.5 * one, (both, one)
+    (a0, a1), (b0, b1) = spans
+    overlap = min(a1, b1) - max(a0, b0)
+    assert overlap > 0.5 * one, (spans, one)
+    print(f"one run {one:.3f} s, two in two threads {both:.3f} s (overlap {overlap:.3f} s)")
+
+
+def test_ctrl_c_stops_a_run_with_KeyboardInterrupt(tmp_path):
+    script = textwrap.dedent(f"""
+        import sys, time, torsim
+        print("started", flush=True)
+        t0 = time.perf_counter()
+        try:
+            torsim.run({PAPER!r}, set={{"t_end": 1000}})
+        except KeyboardInterrupt:
+            print("KeyboardInterrupt after", time.perf_counter() - t0, flush=True)
+            sys.exit(42)
+        print("finished?!")
+        """)
+    p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "started"
+    time.sleep(1.5)
+    sent = time.perf_counter()
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=30)
+    stopped = time.perf_counter() - sent
+    assert p.returncode == 42, out
+    assert "KeyboardInterrupt after" in out
+    assert stopped < 2.0, f"the run took {stopped:.2f} s to stop"
