@@ -17,3 +17,13 @@ add_custom_target(bench-study COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study_ben
 # cmake --build build --target bench-study-1000: the 1,000-run study (issue 10's targets).
 add_custom_target(bench-study-1000 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study_bench_1000.sh $<TARGET_FILE:torsim>
                   DEPENDS torsim USES_TERMINAL)
+
+# cmake --build build --target bench-python: torsim.run against `torsim run`, and
+# a Python controller against the C++ one (docs/python.md).
+if(TORSIM_PYTHON)
+  add_custom_target(bench-python
+    COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${TORSIM_PYTHONPATH}
+            /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_bench.py $<TARGET_FILE:torsim>
+            ${PROJECT_SOURCE_DIR}
+    DEPENDS torsim torsim_python torsim_plugins USES_TERMINAL)
+endif()

@@ -33,7 +33,7 @@ for stage in "${stages[@]}"; do
   case "$stage" in
     asan)
       stamp "ASan+UBSan + libFuzzer build (clang)"
-      cmake -S . -B build-asan "${common[@]}" -DTORSIM_SANITIZE=address,undefined -DTORSIM_FUZZ=ON >/dev/null
+      cmake -S . -B build-asan "${common[@]}" -DTORSIM_SANITIZE=address,undefined -DTORSIM_FUZZ=ON -DTORSIM_PYTHON=OFF >/dev/null
       cmake --build build-asan -j"$jobs"
       stamp "ASan+UBSan: the test suite (core, plugins, studies)"
       ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
@@ -43,7 +43,7 @@ for stage in "${stages[@]}"; do
       ;;
     tsan)
       stamp "TSan build (core, plugins, torsim)"
-      cmake -S . -B build-tsan "${common[@]}" -DTORSIM_SANITIZE=thread >/dev/null
+      cmake -S . -B build-tsan "${common[@]}" -DTORSIM_SANITIZE=thread -DTORSIM_PYTHON=OFF >/dev/null
       cmake --build build-tsan -j"$jobs" --target torsim torsim_plugins
       stamp "TSan: the study tests with worker threads"
       TORSIM_STUDY_ISOLATION=thread TSAN_OPTIONS=halt_on_error=1 \

@@ -37,6 +37,7 @@ set_tests_properties(python.run_file_opens PROPERTIES TIMEOUT 300)
 # The Python module's tests (pytest from Debian's python3-pytest), one ctest
 # entry per file so that they run in parallel.
 if(TORSIM_PYTHON)
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/pytest)  # pytest makes --basetemp, not its parent
   foreach(t run threads controller study docs)
     add_test(NAME python.module_${t}
       COMMAND ${DEBIAN_PYTHON} -m pytest -q -p no:cacheprovider

@@ -23,4 +23,21 @@ export TORSIM_PLUGIN_PATH="$work/consumer/template"
 "$work/prefix/bin/torsim" run "$src/configs/paper-ramps.yaml" -q -o "$work/template-slip.h5" \
     --set contact.tangential.plugin=template-slip --set contact.friction.mu=2 --set t_end=4
 "$work/consumer/consumer_run" "$src/configs/paper.yaml" 't_end=2'
+# The installed Python package, with the installed plugins and the new one.
+if grep -q '^TORSIM_PYTHON:BOOL=ON' "$build/CMakeCache.txt"; then
+  libdir=$(sed -n 's/^CMAKE_INSTALL_LIBDIR:PATH=//p' "$build/CMakeCache.txt")
+  PYTHONPATH="$work/prefix/${libdir:-lib}/python3/dist-packages" /usr/bin/python3 - "$work/prefix" "$src" <<'PY'
+import json, os, sys
+prefix, src = sys.argv[1:3]
+import torsim
+assert os.path.realpath(torsim.__file__).startswith(os.path.realpath(prefix)), torsim.__file__
+ds = torsim.run(os.path.join(src, "configs", "paper-ramps.yaml"),
+                set={"contact.torsion": {"plugin": "template-spin"}, "t_end": 1})
+files = {p["kind"]: p["file"] for p in json.loads(ds.attrs["plugins"])}
+assert ds.attrs["status"] == "ok", ds.attrs["status_message"]
+assert os.path.realpath(files["normal"]).startswith(os.path.realpath(prefix)), files
+assert "template" in files["torsion"], files
+print("the installed Python package runs the installed and the out-of-tree plugins: ok")
+PY
+fi
 echo "out-of-tree plugin built and run against the installed SDK: ok"

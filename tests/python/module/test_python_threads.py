@@ -1,13 +1,10 @@
 """torsim.run releases the GIL while it computes, and Ctrl-C stops it."""
-import os
 import signal
 import subprocess
 import sys
 import textwrap
 import threading
 import time
-
-import pytest
 
 import torsim
 from conftest import PAPER
@@ -32,18 +29,15 @@ def test_python_keeps_running_while_a_run_computes():
     assert ticks >= 0.25 * seconds / 0.001, (ticks, seconds)  # held: a handful
 
 
-@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="needs two cores")
 def test_two_runs_in_two_threads_overlap():
+    """Each run's own compute time (its wall_time attribute) against the time the
+    pair took: run one after the other (the GIL held) the pair takes at least
+    the sum; overlapping, less. This holds however busy the machine is."""
     torsim.run(PAPER, set={"t_end": 0.1})  # registry and first-touch costs out of the way
-    t0 = time.perf_counter()
-    torsim.run(PAPER, set=LONG)
-    one = time.perf_counter() - t0
-    spans = []
+    walls = []
 
     def job():
-        a = time.perf_counter()
-        torsim.run(PAPER, set=LONG)
-        spans.append((a, time.perf_counter()))
+        walls.append(float(torsim.run(PAPER, set=LONG).attrs["wall_time"]))
 
     threads = [threading.Thread(target=job) for _ in range(2)]
     t0 = time.perf_counter()
@@ -52,12 +46,8 @@ def test_two_runs_in_two_threads_overlap():
     for t in threads:
         t.join()
     both = time.perf_counter() - t0
-    # Serialized by the GIL the pair would take 2x one run; in parallel ~1x.
-    assert both < 1.5 * one, (both, one)
-    (a0, a1), (b0, b1) = spans
-    overlap = min(a1, b1) - max(a0, b0)
-    assert overlap > 0.5 * one, (spans, one)
-    print(f"one run {one:.3f} s, two in two threads {both:.3f} s (overlap {overlap:.3f} s)")
+    assert both < 0.8 * sum(walls), (both, walls)
+    print(f"two runs of {walls[0]:.3f} s and {walls[1]:.3f} s in two threads took {both:.3f} s")
 
 
 def test_ctrl_c_stops_a_run_with_KeyboardInterrupt(tmp_path):
