@@ -344,12 +344,21 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
   // runs in progress finish, what is done is kept.
   g_interrupted = false;
   g_signal = 0;
+  // The caller's handlers come back as they were, flags included (an embedding
+  // interpreter's, e.g. Python's, which must not become SA_RESTART).
   struct SignalGuard {
-    void (*old_int)(int) = std::signal(SIGINT, on_stop_signal);
-    void (*old_term)(int) = std::signal(SIGTERM, on_stop_signal);
+    struct sigaction old_int {}, old_term {};
+    SignalGuard() {
+      struct sigaction a {};
+      a.sa_handler = on_stop_signal;
+      a.sa_flags = SA_RESTART;  // as std::signal gave: the pool's reads and waits go on
+      sigemptyset(&a.sa_mask);
+      sigaction(SIGINT, &a, &old_int);
+      sigaction(SIGTERM, &a, &old_term);
+    }
     ~SignalGuard() {
-      std::signal(SIGINT, old_int);
-      std::signal(SIGTERM, old_term);
+      sigaction(SIGINT, &old_int, nullptr);
+      sigaction(SIGTERM, &old_term, nullptr);
     }
   } signal_guard;
   std::vector<StudyRun> all = expand_study(spec);
