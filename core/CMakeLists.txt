@@ -4,6 +4,22 @@ add_custom_target(torsim_git_commit
   BYPRODUCTS ${git_cpp}
   COMMENT "Recording the git commit")
 
+# The viewer's page and script, embedded in the library (torsim view).
+set(view_cpp ${PROJECT_BINARY_DIR}/generated/view_assets.cpp)
+set(view_files ${CMAKE_CURRENT_SOURCE_DIR}/src/view/page.html ${CMAKE_CURRENT_SOURCE_DIR}/src/view/viewer.js)
+add_custom_command(OUTPUT ${view_cpp}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${view_cpp} "-DNAMES=kViewPageHtml\;kViewerJs"
+          "-DFILES=${CMAKE_CURRENT_SOURCE_DIR}/src/view/page.html\;${CMAKE_CURRENT_SOURCE_DIR}/src/view/viewer.js"
+          -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
+  DEPENDS ${view_files} ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
+  COMMENT "Embedding the viewer's page")
+# three.js: Debian's libjs-three, read when a page is written (inlined into it).
+set(TORSIM_THREE_DIR /usr/share/javascript/three CACHE PATH "three.js (Debian's libjs-three)")
+if(NOT EXISTS ${TORSIM_THREE_DIR}/three.min.js)
+  message(WARNING "${TORSIM_THREE_DIR}/three.min.js not found: torsim view will refuse to write "
+                  "pages (cmake/install-deps.sh installs libjs-three)")
+endif()
+
 add_library(torsim_core SHARED
   src/sdk.cpp
   src/kinematics.cpp
@@ -18,6 +34,8 @@ add_library(torsim_core SHARED
   src/study_file.cpp
   src/run_cache.cpp
   src/process_pool.cpp
+  src/view.cpp
+  ${view_cpp}
   ${git_cpp})
 add_dependencies(torsim_core torsim_git_commit)
 add_library(torsim::core ALIAS torsim_core)
@@ -28,6 +46,7 @@ target_include_directories(torsim_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_definitions(torsim_core PUBLIC BOOST_DLL_USE_STD_FS)
 set_property(SOURCE src/run_writer.cpp APPEND PROPERTY COMPILE_DEFINITIONS TORSIM_VERSION_STRING="${PROJECT_VERSION}")
+set_property(SOURCE src/view.cpp APPEND PROPERTY COMPILE_DEFINITIONS TORSIM_THREE_DIR="${TORSIM_THREE_DIR}")
 target_compile_features(torsim_core PUBLIC cxx_std_20)
 target_link_libraries(torsim_core
   PUBLIC Eigen3::Eigen Boost::headers ${CMAKE_DL_LIBS}

@@ -20,6 +20,7 @@
 #include "torsim/run_writer.hpp"
 #include "torsim/simulation.hpp"
 #include "torsim/study.hpp"
+#include "torsim/view.hpp"
 
 namespace po = boost::program_options;
 using namespace torsim;
@@ -38,6 +39,7 @@ const char* kUsage =
     "                                                run a parameter study into one HDF5 file\n"
     "  merge FILE... -o OUT [--partial]              join study shards into one study file\n"
     "  status STUDY [--shards N] [--dir DIR]         what is done, failed, missing, per shard\n"
+    "  view FILE [-o PAGE.html] [--run K] [--fps N]  a self-contained 3-D replay of a run (HTML)\n"
     "\n"
     "torsim <command> --help shows the options of a command.\n";
 
@@ -502,6 +504,34 @@ int cmd_merge(const std::vector<std::string>& args) {
   return 0;
 }
 
+int cmd_view(const std::vector<std::string>& args) {
+  po::options_description opts("torsim view FILE [options]");
+  std::string input;
+  ViewOptions o;
+  opts.add_options()("help,h", "show this help")(
+      "output,o", po::value(&o.output), "the page to write (default: FILE with .html)")(
+      "run", po::value(&o.run), "for a study file: the run to show (its run index)")(
+      "fps", po::value(&o.fps), "animation frames per simulated second (default 30)");
+  const po::variables_map vm = parse(args, opts, "file", 1, &input);
+  if (vm.count("help")) {
+    std::cout << opts
+              << "\nWrites one HTML page replaying FILE (a torsim run file, or one run of a "
+                 "study file) in 3-D:\nthe fingers, the twisting fingertips, the cube, the "
+                 "contact traces, forces and strain,\nwith a time scrubber and plots. It opens "
+                 "offline in any browser (three.js is inlined).\n";
+    return 0;
+  }
+  if (input.empty()) {
+    std::cerr << "torsim view: a run or study FILE is required (see torsim view --help)\n";
+    return 2;
+  }
+  o.input = input;
+  const ViewReport r = write_view_page(o);
+  std::printf("torsim view %s -> %s (%ld frames, %.2f MB, %.3f s)\n", input.c_str(),
+              r.output.c_str(), r.frames, static_cast<double>(r.bytes) / 1e6, r.seconds);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -526,6 +556,7 @@ int main(int argc, char** argv) {
     if (cmd == "study") return cmd_study(args);
     if (cmd == "merge") return cmd_merge(args);
     if (cmd == "status") return cmd_status(args);
+    if (cmd == "view") return cmd_view(args);
     std::cerr << "torsim: unknown command '" << cmd << "'\n\n" << kUsage;
     return 2;
   } catch (const po::error& e) {
