@@ -15,6 +15,7 @@ PKGS=(
   python3 python3-h5py python3-numpy python3-matplotlib python3-xarray
   python3-h5netcdf python3-pandas
   python3-dev pybind11-dev python3-pybind11 python3-pytest
+  libjs-three chromium
   slurm-wlm munge netcdf-bin
 )
 if [ "${1:-}" = --sanitizers ]; then PKGS+=(clang libclang-rt-14-dev); fi

@@ -34,6 +34,12 @@ add_test(NAME python.run_file_opens
           $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR}/configs/paper.yaml ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(python.run_file_opens PROPERTIES TIMEOUT 300)
 
+# torsim view in headless Chromium (started and stopped by the test).
+add_test(NAME python.view
+  COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_view.py $<TARGET_FILE:torsim>
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(python.view PROPERTIES TIMEOUT 300)
+
 # The Python module's tests (pytest from Debian's python3-pytest), one ctest
 # entry per file so that they run in parallel.
 if(TORSIM_PYTHON)

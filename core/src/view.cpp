@@ -278,11 +278,19 @@ void replace(std::string& page, const std::string& mark, const std::string& with
 
 ViewReport write_view_page(const ViewOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (!(o.fps > 0 && o.fps <= 1000))
-    throw Error("torsim view: --fps must be in (0, 1000], got " + std::to_string(o.fps));
+  if (!(o.fps > 0 && o.fps <= 1000)) {
+    std::ostringstream m;
+    m << "--fps must be in (0, 1000] frames per simulated second, got " << o.fps;
+    throw Error(m.str());
+  }
   std::string output = o.output;
   if (output.empty()) output = fs::path(o.input).replace_extension(".html").string();
-  const std::string target = output_target(output);  // a folder or device is refused
+  std::error_code dir_ec;
+  if (fs::is_directory(output, dir_ec))
+    throw Error(output + " is a folder: give the page's file name (e.g. " +
+                (fs::path(output) / fs::path(o.input).filename().replace_extension(".html")).string() +
+                ")");
+  const std::string target = output_target(output);  // a device or pipe is refused
 
   std::string data;
   long frames = 0;
@@ -407,7 +415,9 @@ ViewReport write_view_page(const ViewOptions& o) {
   const std::string tmp = target + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error("cannot write " + output + ": " + std::strerror(errno));
+    if (!out)
+      throw Error("cannot write " + output + " (creating " + tmp + ": " + std::strerror(errno) +
+                  ")");
     out.write(page.data(), static_cast<std::streamsize>(page.size()));
     out.close();
     if (!out) {

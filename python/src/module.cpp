@@ -41,6 +41,7 @@
 #include "torsim/run_writer.hpp"
 #include "torsim/simulation.hpp"
 #include "torsim/study.hpp"
+#include "torsim/view.hpp"
 
 namespace py = pybind11;
 using namespace torsim;
@@ -590,6 +591,24 @@ PYBIND11_MODULE(_torsim, m) {
     typed(contact["tangential"], l.config.tangential);
     typed(d["controller"], l.config.controller);
     typed(d["integrator"], l.config.integrator);
+    return d;
+  });
+  m.def("view", [](const std::string& input, const std::string& output, long run, double fps) {
+    ViewOptions o;
+    o.input = input;
+    o.output = output;
+    o.run = run;
+    o.fps = fps;
+    ViewReport r;
+    {
+      py::gil_scoped_release nogil;
+      r = write_view_page(o);
+    }
+    py::dict d;
+    d["output"] = r.output;
+    d["frames"] = r.frames;
+    d["bytes"] = r.bytes;
+    d["seconds"] = r.seconds;
     return d;
   });
   m.def("run_variable_names", &run_variable_names);

@@ -29,7 +29,7 @@ from ._torsim import (ConfigError, ControllerResult, Error, FingerSense, ObjectS
 __version__ = _torsim.version
 git_commit = _torsim.git_commit
 
-__all__ = ["run", "study", "plugins", "plugin_failures", "load_config", "open", "Error",
+__all__ = ["run", "study", "view", "plugins", "plugin_failures", "load_config", "open", "Error",
            "ConfigError", "PluginError", "OutOfMemoryError", "FingerSense", "Setpoint",
            "ObjectSense", "ControllerResult", "run_variables", "standard_variables",
            "__version__"]
@@ -221,6 +221,15 @@ def run_variables():
 def standard_variables():
     """The `standard` variables (what a study records by default)."""
     return _torsim.standard_variables()
+
+
+def view(file, output=None, run=None, fps=30):
+    """Writes the self-contained HTML replay of a run file (or of run `run` of a
+    study file), as `torsim view` does; returns the page's path. Default output:
+    the file with .html."""
+    r = _torsim.view(_os.fspath(file), "" if output is None else _os.fspath(output),
+                     -1 if run is None else int(run), float(fps))
+    return r["output"]
 
 
 _SCHEMAS = ("torsim-run/1", "torsim-study/1")

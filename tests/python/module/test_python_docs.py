@@ -26,3 +26,5 @@ def test_every_snippet_of_docs_python_md_runs(tmp_path, monkeypatch):
             raise AssertionError(f"docs/python.md snippet {i} failed:\n{code}") from e
     assert (tmp_path / "results" / "sweep.png").stat().st_size > 1000
     assert (tmp_path / "results" / "k50.h5").is_file()
+    assert (tmp_path / "results" / "k50.html").stat().st_size > 100_000  # three.js inlined
+    assert (tmp_path / "results" / "smoke.html").is_file()

@@ -1,0 +1,160 @@
+#!/usr/bin/env python3
+"""torsim view: the page of a run renders in headless Chromium (Debian's
+chromium, started and stopped by this test) without a JavaScript error, shows
+the cube where the file says it is, and plays in real time; a study run and a
+run that lost contact render too; bad input gets clear errors.
+
+usage: test_view.py TORSIM SOURCE_DIR WORK_DIR
+"""
+import io
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+import h5py
+import matplotlib.image
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from cdp import CHROMIUM, Browser  # noqa: E402
+
+torsim, src, work = sys.argv[1:4]
+work = os.path.join(work, "view")
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+if not os.path.exists(CHROMIUM):
+    print("chromium is missing: cmake/install-deps.sh installs it")
+    sys.exit(1)
+paper = os.path.join(src, "configs", "paper.yaml")
+
+
+def run(*args, check=True):
+    p = subprocess.run([torsim, *args], capture_output=True, text=True)
+    if check and p.returncode != 0:
+        raise AssertionError(f"torsim {' '.join(args)}: {p.stderr}")
+    return p
+
+
+def view(*args):
+    p = run("view", *args)
+    # "torsim view IN -> OUT (N frames, X MB, S s)"
+    frames, mb, seconds = p.stdout.split("(")[1].rstrip(")\n").split(", ")
+    return int(frames.split()[0]), float(mb.split()[0]), float(seconds.split()[0])
+
+
+def cube_pixels(png):
+    """The cube's pixels (its orange, lit or in shade) and their centroid."""
+    img = matplotlib.image.imread(io.BytesIO(png))[:540, :720, :3] * 255
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    mask = (r > 120) & (r - b > 90) & (g > 0.35 * r) & (g < 0.8 * r)
+    ys, xs = np.nonzero(mask)
+    return img, len(xs), (np.array([xs.mean(), ys.mean()]) if len(xs) else None)
+
+
+def check_page(page, times, expect_status):
+    """Renders `page` at `times`; returns the probes, after checking each frame."""
+    probes = []
+    with Browser() as b:
+        b.open("file://" + page)
+        for t in times:
+            p = b.evaluate(f"torsimView.seek({t})")
+            img, n, centre = cube_pixels(b.screenshot())
+            assert p["errors"] == [] and b.console_errors() == [], (p["errors"], b.console_errors())
+            assert p["status"] == expect_status, p
+            # not blank: many colours, and the cube is drawn where the page projects it
+            colours = len(np.unique(img.reshape(-1, 3).astype(np.uint8), axis=0))
+            assert colours > 200, f"a nearly blank frame at t = {t} ({colours} colours)"
+            size = p["cube_px_size"]
+            assert n > 0.3 * size * size, (t, n, size)
+            off = np.linalg.norm(centre - np.array(p["cube_px"]))
+            assert off < 0.2 * size, f"cube drawn {off:.1f} px from its projected centre at t = {t}"
+            p["drawn_px"] = centre.tolist()
+            probes.append(p)
+    return probes
+
+
+# 1. The paper run: two times, the cube's motion as recorded.
+h5 = os.path.join(work, "paper.h5")
+run("run", paper, "-q", "-o", h5)
+page = os.path.join(work, "paper.html")
+frames, mb, seconds = view(h5, "-o", page)
+assert frames == 301, frames          # 10 s at 30 frames per second, and t = 0
+assert mb < 3, f"the page of a 10 s run is {mb} MB"
+assert seconds < 1, f"writing the page took {seconds} s"
+size_mb = os.path.getsize(page) / 1e6
+a, b = check_page(page, [0.5, 9.5], "ok")
+with h5py.File(h5) as f:
+    t, x = f["time"][()], f["object_position"][()]
+    for p in (a, b):
+        k = int(np.argmin(np.abs(t - p["t"])))
+        assert np.allclose(p["object_position"], x[k], rtol=1e-5, atol=1e-9), (p, x[k])
+moved_drawn = np.array(b["drawn_px"]) - np.array(a["drawn_px"])
+moved_projected = np.array(b["cube_px"]) - np.array(a["cube_px"])
+assert np.linalg.norm(moved_projected) > 10, moved_projected   # the cube does move on screen
+err = np.linalg.norm(moved_drawn - moved_projected)
+assert err < 0.15 * np.linalg.norm(moved_projected) + 2, (moved_drawn, moved_projected)
+print(f"paper run: {frames} frames, {size_mb:.2f} MB, written in {seconds * 1e3:.0f} ms; the cube "
+      f"moved {np.linalg.norm(moved_drawn):.1f} px on screen, {err:.1f} px from its recorded motion")
+
+# 2. Playing: real time, each frame drawn in well under its 1/30 s.
+with Browser() as br:
+    br.open("file://" + page)
+    bench = br.evaluate("torsimView.bench(150)")
+    play = br.evaluate("torsimView.play(3)")
+    assert br.console_errors() == [], br.console_errors()
+assert bench["median_ms"] < 1000 / 30 / 2, bench
+# 1 simulated s per wall s, to the frame the timer fell between
+assert abs(play["simulated"] - play["wall"]) < 2 / play["display_fps"] + 0.02 * play["wall"], play
+# each animation callback of the browser shows the next frame (none dropped by drawing)
+assert play["shown"] >= 0.7 * min(30, play["display_fps"]) * play["wall"], play
+print(f"playing: frame drawn in {bench['median_ms']:.2f} ms median ({bench['max_ms']:.1f} ms max), "
+      f"{play['fps']:.1f} frames/s shown at a display rate of {play['display_fps']:.1f}/s, "
+      f"{play['simulated'] / play['wall']:.3f} simulated s per wall s")
+
+# 3. A run that lost contact: the page shows where and why.
+lost = os.path.join(work, "lost.h5")
+p = run("run", paper, "-q", "-o", lost, "--set", "t_end=2", "--set",
+        "task.schedule=[{t: 0.2, grasp_force: 0}]", check=False)
+assert p.returncode == 3
+view(lost)
+(c,) = check_page(os.path.join(work, "lost.html"), [0.1], "contact_lost")
+assert 0.2 < c["status_time"] < 2 and abs(c["t_last"] - c["status_time"]) < 0.01, c
+assert "contact_lost at t =" in c["status_text"], c["status_text"]
+
+# 4. One run of a study.
+study = os.path.join(work, "smoke.h5")
+run("study", os.path.join(src, "studies", "smoke.yaml"), "-q", "-o", study)
+view(study, "--run", "5", "-o", os.path.join(work, "run5.html"))
+(d,) = check_page(os.path.join(work, "run5.html"), [0.9], "ok")
+with h5py.File(study) as f:
+    k = int(np.argmin(np.abs(f["time"][()] - d["t"])))
+    assert np.allclose(d["object_position"], f["object_position"][5, k], rtol=1e-5, atol=1e-8)
+print("a contact-lost run and a study run render")
+
+# 5. Bad input: clear errors, nothing written.
+def fails(args, words):
+    p = run("view", *args, check=False)
+    assert p.returncode != 0, (args, p.stdout)
+    assert words in p.stderr, (args, p.stderr)
+    return p.stderr.strip()
+
+with open(os.path.join(work, "notes.txt"), "w") as f:
+    f.write("not a torsim file\n")
+with h5py.File(os.path.join(work, "other.h5"), "w") as f:
+    f["x"] = np.arange(3.0)
+msgs = [
+    fails([os.path.join(work, "notes.txt")], "is not a torsim file (not HDF5"),
+    fails([os.path.join(work, "other.h5")], "is not a torsim file (schema ''"),
+    fails([os.path.join(work, "missing.h5")], "missing.h5: no such file"),
+    fails([study], "is a study file (8 runs): give the run to show with --run K"),
+    fails([study, "--run", "99"], "no run 99 in this study file (its runs are 0 to 7)"),
+    fails([h5, "--run", "1"], "is a run file (torsim-run/1): --run K is for a study file"),
+    fails([h5, "-o", work], "is a folder: give the page's file name (e.g. "),
+    fails([h5, "-o", "/proc/version"], "cannot write /proc/version (creating /proc/version.tmp"),
+    fails([h5, "-o", os.path.join(work, "no", "such", "dir", "x.html")], "cannot write"),
+    fails([h5, "--fps", "0"], "--fps must be in (0, 1000] frames per simulated second, got 0"),
+]
+assert not os.path.exists(os.path.join(work, "notes.html"))
+print("bad input:\n  " + "\n  ".join(msgs))
