@@ -27,6 +27,9 @@ torsim_add_test(registry_test core/registry_test.cpp)
 target_compile_definitions(registry_test PRIVATE TORSIM_BAD_PLUGIN_DIR="${TORSIM_BAD_PLUGIN_DIR}"
                            TORSIM_DUPLICATE_PLUGIN_DIR="${TORSIM_DUPLICATE_PLUGIN_DIR}")
 add_dependencies(registry_test torsim_bad_plugins)
+torsim_add_test(non_finite_test core/non_finite_test.cpp)
+target_compile_definitions(non_finite_test PRIVATE TORSIM_CRASHING_PLUGIN_DIR="${TORSIM_CRASHING_PLUGIN_DIR}")
+add_dependencies(non_finite_test torsim_bad_plugins)
 
 find_program(DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 add_test(NAME python.run_file_opens

@@ -91,8 +91,15 @@ PluginChoice read_plugin(MapReader& parent, const std::string& key, PluginKind k
   try {
     p.finish();
   } catch (const ConfigError& e) {
-    throw ConfigError(std::string(e.what()) + "; plugin '" + c.name +
-                      "' declares: " + join(declared));
+    std::string hint;
+    if (const std::string by = m.origin_of("plugin"); !by.empty())
+      // The plugin was swapped by --set/set: under the old plugin's parameters.
+      hint = ". " + m.full("plugin") + " was changed by " + by + ", and " + m.full("params") +
+             " still holds the previous plugin's parameters: replace the whole block, e.g. --set '" +
+             m.path() + "={plugin: " + c.name + "}' (every parameter at its default) or --set '" +
+             m.path() + "={plugin: " + c.name + ", params: {...}}'";
+    throw ConfigError(std::string(e.what()) + "; plugin '" + c.name + "' declares: " +
+                      (declared.empty() ? std::string("no parameters") : join(declared)) + hint);
   }
   m.finish();
   return c;

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "torsim/error.hpp"
 
@@ -260,6 +261,36 @@ void HandSystem::set_model_names(const std::string& normal, const std::string& t
             "controller plugin '" + controller + "'", "tangential plugin '" + tangential + "'"};
 }
 
+std::string HandSystem::describe(const NonFinite& n) const {
+  if (n.stage < 0) return "";
+  std::ostringstream m;
+  m << names_[static_cast<std::size_t>(n.stage)] << " returned " << n.output << " = " << n.value;
+  if (n.contact >= 0) m << " at contact " << n.contact + 1 << " (finger " << n.contact + 1 << ")";
+  return m.str();
+}
+
+namespace {
+/// Records the first non-finite output (only when the state was finite).
+struct FiniteCheck {
+  HandSystem::NonFinite& first;
+  bool armed;  ///< the state is finite and nothing was found yet
+  void operator()(int stage, int contact, const char* what, double v) {
+    if (armed && !std::isfinite(v)) {
+      first = {stage, contact, what, v};
+      armed = false;
+    }
+  }
+  void vec(int stage, int contact, const char* what, const Vec3& v) {
+    if (armed && !v.allFinite())
+      for (int k = 0; k < 3; ++k) (*this)(stage, contact, what, v(k));
+  }
+  void span(int stage, int contact, const char* what, const double* d, int n) {
+    if (!armed) return;
+    for (int k = 0; k < n; ++k) (*this)(stage, contact, what, d[k]);
+  }
+};
+}  // namespace
+
 void HandSystem::evaluate(const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample* s) const {
   int stage = -1;  // which model is being called, for the message if it throws
   struct Leave {  // whatever happens, no model is running after this call
@@ -328,6 +359,14 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, S
   } else {
     cr = controller_->evaluate(sense, setpoint_, nullptr);
   }
+  // Each plugin output is checked: the first non-finite one (from a finite
+  // state) is recorded with its plugin, output and contact.
+  FiniteCheck check{non_finite_, non_finite_.stage < 0 && y.allFinite()};
+  check.vec(2, 0, "u (finger 1's joint torques)", cr.u[0]);
+  check.vec(2, 1, "u (finger 2's joint torques)", cr.u[1]);
+  check(2, -1, "potential", cr.potential);
+  check(2, -1, "dissipation", cr.dissipation);
+  check(2, -1, "potential_rate", cr.potential_rate);
   for (int i = 0; i < 2; ++i) Q.segment<3>(3 * i) = cr.u[i] - fk[i].coriolis;  // Eq. (11)
   Q(8) -= p_.object_mass * p_.gravity;                                         // Eq. (12)
   const double ibar = p_.object_inertia();
@@ -362,10 +401,20 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, S
     enter(stage, 0);
     const NormalModel::Result nr =
         normal_->evaluate(c, zn, StateOut(dyp + L.normal[i], L.normal_size));
+    check(0, i, "force", nr.force);
+    check(0, i, "energy", nr.energy);
+    check(0, i, "dissipation", nr.dissipation);
+    check.span(0, i, "its state derivative", dyp + L.normal[i], L.normal_size);
     c.normal_force = nr.force;
     enter(stage, 1);
     const TorsionModel::Result tr =
         torsion_->evaluate(c, zt, StateOut(dyp + L.torsion[i], L.torsion_size));
+    check.vec(1, i, "object_torque", tr.object_torque);
+    check.vec(1, i, "finger_torque", tr.finger_torque);
+    check(1, i, "normal_force", tr.normal_force);
+    check(1, i, "energy", tr.energy);
+    check(1, i, "dissipation", tr.dissipation);
+    check.span(1, i, "its state derivative", dyp + L.torsion[i], L.torsion_size);
     force[i] = nr.force + tr.normal_force;
     Q.noalias() -= force[i] * g[i].grad_penetration.transpose();  // Eqs. (11)–(13), f_i terms
     Q.segment<3>(3 * i) += tr.finger_torque;
@@ -386,6 +435,15 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, S
     c.slip_velocity = slip[i];
     c.spin = c.normal.dot(w - fk[i].omega);
     const TangentialModel::Result gr = evaluate_patch(i, c, zt, y, d, stage);
+    check(1, i, "the spin-strain moment", c.strain_moment);
+    check(1, i, "the spin-strain stiffness", c.strain_stiffness);
+    check(3, i, "force (Y)", gr.force(0));
+    check(3, i, "force (Z)", gr.force(1));
+    check(3, i, "spin_slip", gr.spin_slip);
+    check(3, i, "energy", gr.energy);
+    check(3, i, "dissipation", gr.dissipation);
+    check.span(3, i, "its state derivative", d.data() + L.tangential[i], L.tangential_size);
+    check.span(1, i, "its state derivative (relieved)", d.data() + L.torsion[i], L.torsion_size);
     Q.noalias() -= gr.force(0) * g[i].row_y.transpose() + gr.force(1) * g[i].row_z.transpose();
     dissipation += gr.dissipation;
     contact_energy += gr.energy;

@@ -60,8 +60,26 @@ class HandProblem final : public OdeProblem {
   void derivative(double t, const Eigen::VectorXd& y, Eigen::VectorXd& dy) override {
     if (ramping) hand_.set_setpoint(setpoint_at(sim_, t, n_active));
     hand_.derivative(y, dy);
+    if (std::isnan(non_finite_time) && hand_.non_finite().stage >= 0) non_finite_time = t;
   }
+  /// The plugin output that went non-finite since the last accepted step, for
+  /// the message of a run that then fails ("" if none).
+  std::string culprit() const {
+    if (hand_.non_finite().stage < 0) return "";
+    std::ostringstream m;
+    m << hand_.describe(hand_.non_finite()) << ", t = " << non_finite_time << " s";
+    return m.str();
+  }
+  double non_finite_time = std::numeric_limits<double>::quiet_NaN();
   Verdict after_step(double t, Eigen::VectorXd& y) override {
+    const Verdict v = check_step(t, y);
+    if (v != Verdict::Stop) {  // an accepted step: what its trials met is forgiven
+      hand_.clear_non_finite();
+      non_finite_time = std::numeric_limits<double>::quiet_NaN();
+    }
+    return v;
+  }
+  Verdict check_step(double t, Eigen::VectorXd& y) {
     if (stop_flag != nullptr && stop_flag->load(std::memory_order_relaxed)) {
       stop(RunStatus::Failed, t, "interrupted");
       return Verdict::Stop;
@@ -72,7 +90,11 @@ class HandProblem final : public OdeProblem {
       return Verdict::Stop;
     }
     if (!y.allFinite()) {
-      stop(RunStatus::Diverged, t, "the state became non-finite");
+      const std::string who = culprit();
+      if (!who.empty())
+        stop(RunStatus::Failed, non_finite_time, who + " (then the state became non-finite)");
+      else
+        stop(RunStatus::Diverged, t, "the state became non-finite");
       return Verdict::Stop;
     }
     // No physical quantity of the hand comes near 1e6 in SI units (m, rad,
@@ -382,9 +404,16 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
       r.status_time = problem.time;
       r.status_message = problem.message;
     } else if (o == Integrator::Outcome::Failed) {
-      r.status = RunStatus::Diverged;
-      r.status_time = t;
-      r.status_message = integ.failure();
+      const std::string who = problem.culprit();
+      if (!who.empty()) {  // a plugin's output went non-finite: the integrator could not go on
+        r.status = RunStatus::Failed;
+        r.status_time = problem.non_finite_time;
+        r.status_message = who + " (then the integrator failed: " + integ.failure() + ")";
+      } else {
+        r.status = RunStatus::Diverged;
+        r.status_time = t;
+        r.status_message = integ.failure();
+      }
     }
   };
 

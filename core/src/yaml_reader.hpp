@@ -73,6 +73,13 @@ class MapReader {
   std::string full(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
   const std::string& path() const { return path_; }
   const std::string& file() const { return src_->file; }
+  /// Where `key` (of this map) was set, if an override set exactly it ("" if the file did).
+  std::string origin_of(const std::string& key) const {
+    const std::string k = full(key);
+    for (auto it = src_->origins.rbegin(); it != src_->origins.rend(); ++it)
+      if (it->first == k) return it->second;
+    return "";
+  }
   /// "file:line:col: key: " for node n under `key`, or the key's origin.
   std::string locate(const YAML::Node& n, const std::string& key) const {
     return src_->locate(n, key);

@@ -289,3 +289,29 @@ TEST(ConfigBase, AnUnreachablePlacementNamesTheFileAndTheKey) {
 
 }  // namespace
 }  // namespace torsim
+
+namespace torsim {
+namespace {
+
+
+// Swapping a model's plugin by --set under the old plugin's parameters: the
+// message says the block holds the previous plugin's parameters and how to
+// replace it; replacing the block as it says loads.
+TEST(Config, ChangingAPluginBySetExplainsTheLeftoverParameters) {
+  const std::string e = error_of(paper_text(), {"contact.torsion.plugin=viscous"});
+  expect_contains(e, "contact.torsion.params.k_omega: unknown key");
+  expect_contains(e, "plugin 'viscous' declares: b_omega");
+  expect_contains(e, "contact.torsion.plugin was changed by bad.yaml (--set "
+                     "contact.torsion.plugin=viscous), and contact.torsion.params still holds "
+                     "the previous plugin's parameters: replace the whole block, e.g. --set "
+                     "'contact.torsion={plugin: viscous}'");
+  std::vector<Override> o = {parse_override("contact.torsion={plugin: viscous}")};
+  EXPECT_EQ(load_config_text(paper_text(), "paper.yaml", o, test::registry()).torsion.name,
+            "viscous");
+  // a misspelt parameter of the file's own plugin gets no such hint
+  const std::string typo = error_of(paper_text(), {"contact.torsion.params.k_omgea=1"});
+  EXPECT_EQ(typo.find("was changed by"), std::string::npos) << typo;
+}
+
+}  // namespace
+}  // namespace torsim

@@ -131,6 +131,21 @@ class TORSIM_API HandSystem final {
   /// The geometry of both contacts at y.
   void contacts(const Eigen::VectorXd& y, std::array<ContactGeometry, 2>& g) const;
 
+  /// The first plugin output found not finite, from a finite state, since
+  /// clear_non_finite(): which plugin (stage), which output, which contact.
+  /// Every evaluation checks each output of each model (a few ns): the run
+  /// names the culprit when the integrator then fails (simulation.cpp).
+  struct NonFinite {
+    int stage = -1;        ///< index into the plugin names, −1: none found
+    int contact = -1;      ///< contact (finger) index, −1: not per contact
+    const char* output = "";
+    double value = 0;
+  };
+  const NonFinite& non_finite() const { return non_finite_; }
+  void clear_non_finite() const { non_finite_ = NonFinite{}; }
+  /// "torsion plugin 'x' returned object_torque[0] = nan at contact 1"
+  std::string describe(const NonFinite& n) const;
+
  private:
   void evaluate(const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample* s) const;
   void evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample* s, int& stage) const;
@@ -157,6 +172,7 @@ class TORSIM_API HandSystem final {
   /// sample. A HandSystem belongs to one run on one thread.
   mutable Eigen::VectorXd scratch_;
   mutable std::array<ContactState, 2> contact_;  ///< what the models see, per contact
+  mutable NonFinite non_finite_;
   std::array<std::string, 4> names_{"normal model", "torsion model", "controller",
                                     "tangential model"};
 };

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -72,12 +73,13 @@ namespace torsim::test_plugins {
 
 /// No torque until the fingertip spins; then, as `fault` says: none (no
 /// torque, a well-behaved run), segfault (a null load), hang (a loop that
-/// never returns), allocate (memory without bound, until it fails).
+/// never returns), allocate (memory without bound, until it fails), nan (a
+/// NaN object torque: a model evaluated outside its domain).
 class Faulty final : public TorsionModel {
  public:
   explicit Faulty(const ParamSet& p) : fault_(p.choice("fault")) {}
   static std::vector<ParamSpec> params() {
-    return {choice_param("fault", "none", {"none", "segfault", "hang", "allocate"},
+    return {choice_param("fault", "none", {"none", "segfault", "hang", "allocate", "nan"},
                          "what goes wrong once the fingertip spins")};
   }
 
@@ -88,6 +90,11 @@ class Faulty final : public TorsionModel {
       volatile double* nowhere = nullptr;
       Result r;
       r.energy = *nowhere;  // SIGSEGV
+      return r;
+    }
+    if (fault_ == "nan") {
+      Result r;
+      r.object_torque = Vec3(std::numeric_limits<double>::quiet_NaN(), 0, 0);
       return r;
     }
     if (fault_ == "hang") {
