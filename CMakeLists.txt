@@ -55,6 +55,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(yaml-cpp REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C CXX HL)
+find_package(nlohmann_json 3 REQUIRED)  # plugins --json, the plugins attribute
 find_package(ZLIB REQUIRED)  # the study workers deflate their rows themselves
 
 # Warnings for project code only.

@@ -10,7 +10,7 @@ PKGS=(
   libeigen3-dev
   libboost-dev libboost-program-options-dev libboost-filesystem-dev
   libyaml-cpp-dev
-  libhdf5-dev zlib1g-dev
+  libhdf5-dev zlib1g-dev nlohmann-json3-dev
   libgtest-dev googletest libbenchmark-dev
   python3 python3-h5py python3-numpy python3-matplotlib python3-xarray
   python3-h5netcdf python3-pandas

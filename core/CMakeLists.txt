@@ -50,7 +50,8 @@ set_property(SOURCE src/view.cpp APPEND PROPERTY COMPILE_DEFINITIONS TORSIM_THRE
 target_compile_features(torsim_core PUBLIC cxx_std_20)
 target_link_libraries(torsim_core
   PUBLIC Eigen3::Eigen Boost::headers ${CMAKE_DL_LIBS}
-  PRIVATE yaml-cpp hdf5::hdf5_cpp hdf5::hdf5_hl hdf5::hdf5 ZLIB::ZLIB torsim_warnings)
+  PRIVATE yaml-cpp hdf5::hdf5_cpp hdf5::hdf5_hl hdf5::hdf5 ZLIB::ZLIB nlohmann_json::nlohmann_json
+          torsim_warnings)
 
 # torsim::sdk: what a plugin builds against (headers + the core library).
 add_library(torsim_sdk INTERFACE)
@@ -59,7 +60,8 @@ set_target_properties(torsim_sdk PROPERTIES EXPORT_NAME sdk)
 target_link_libraries(torsim_sdk INTERFACE torsim_core)
 
 add_executable(torsim app/main.cpp)
-target_link_libraries(torsim PRIVATE torsim_core Boost::program_options torsim_warnings)
+target_link_libraries(torsim PRIVATE torsim_core Boost::program_options nlohmann_json::nlohmann_json
+                      torsim_warnings)
 
 install(TARGETS torsim_core torsim_sdk torsim_warnings EXPORT torsimTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

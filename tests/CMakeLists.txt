@@ -105,7 +105,8 @@ add_test(NAME python.full_disk
 set_tests_properties(python.full_disk PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL ON)
 
 add_test(NAME python.plugins_json
-  COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_plugins_json.py $<TARGET_FILE:torsim>)
+  COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_plugins_json.py $<TARGET_FILE:torsim>
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR} ${TORSIM_CRASHING_PLUGIN_DIR})
 torsim_add_test(model_library_test plugins/model_library_test.cpp)
 
 torsim_add_test(study_test core/study_test.cpp)

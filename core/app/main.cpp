@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <boost/program_options.hpp>
+#include <nlohmann/json.hpp>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -216,17 +217,18 @@ int cmd_run(const std::vector<std::string>& args) {
   return r.status == RunStatus::Ok ? 0 : 3;
 }
 
-std::string json_str(const std::string& s) {
-  std::string r = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') r += '\\';
-    if (c == '\n') {
-      r += "\\n";
-      continue;
-    }
-    r += c;
-  }
-  return r + "\"";
+/// A parameter's value as JSON: a number, a boolean or a word.
+nlohmann::ordered_json json_value(const ParamValue& v) {
+  if (const auto* d = std::get_if<double>(&v)) return *d;
+  if (const auto* i = std::get_if<std::int64_t>(&v)) return *i;
+  if (const auto* b = std::get_if<bool>(&v)) return *b;
+  return std::get<std::string>(v);
+}
+/// A bound: a number, or null when unbounded (JSON has no infinity).
+nlohmann::ordered_json json_bound(double x, ParamType t) {
+  if (!std::isfinite(x)) return nullptr;
+  if (t == ParamType::Integer) return static_cast<std::int64_t>(x);
+  return x;
 }
 
 int cmd_plugins(const std::vector<std::string>& args) {
@@ -250,54 +252,55 @@ int cmd_plugins(const std::vector<std::string>& args) {
     return 2;
   }
   const Registry reg;
-  const bool json = vm.count("json");
-  if (json) {
-    std::cout << "{\"search_path\": [";
-    for (std::size_t i = 0; i < reg.search_path().size(); ++i)
-      std::cout << (i ? ", " : "") << json_str(reg.search_path()[i]);
-    std::cout << "],\n \"plugins\": [";
+  if (vm.count("json")) {
+    // Numbers as numbers, ranges as [min, max] (null: unbounded), every string escaped.
+    nlohmann::ordered_json out;
+    out["search_path"] = reg.search_path();
+    out["plugins"] = nlohmann::ordered_json::array();
+    for (const PluginInfo& p : reg.plugins()) {
+      if (!kind.empty() && kind != to_string(p.kind)) continue;
+      nlohmann::ordered_json params = nlohmann::ordered_json::array();
+      for (const ParamSpec& s : p.params) {
+        nlohmann::ordered_json q;
+        q["name"] = s.name;
+        q["type"] = to_string(s.type);
+        q["unit"] = s.unit;
+        q["default"] = json_value(s.default_value);
+        if (s.type == ParamType::Choice)
+          q["choices"] = s.choices;
+        else if (s.type != ParamType::Boolean)
+          q["range"] = {json_bound(s.min, s.type), json_bound(s.max, s.type)};
+        q["doc"] = s.doc;
+        params.push_back(std::move(q));
+      }
+      out["plugins"].push_back({{"name", p.name},
+                                {"kind", to_string(p.kind)},
+                                {"version", p.version},
+                                {"file", p.file},
+                                {"summary", p.summary},
+                                {"conflicts", p.conflicts},
+                                {"params", std::move(params)}});
+    }
+    out["failures"] = nlohmann::ordered_json::array();
+    for (const PluginFailure& f : reg.failures())
+      out["failures"].push_back({{"file", f.file}, {"reason", f.reason}});
+    std::cout << out.dump(1) << "\n";
+    return 0;
   }
-  bool first = true;
   for (const PluginInfo& p : reg.plugins()) {
     if (!kind.empty() && kind != to_string(p.kind)) continue;
-    if (json) {
-      std::cout << (first ? "\n" : ",\n") << "  {\"name\": " << json_str(p.name)
-                << ", \"kind\": " << json_str(to_string(p.kind))
-                << ", \"version\": " << json_str(p.version) << ", \"file\": " << json_str(p.file)
-                << ", \"summary\": " << json_str(p.summary) << ", \"params\": [";
-      for (std::size_t i = 0; i < p.params.size(); ++i) {
-        const ParamSpec& s = p.params[i];
-        std::cout << (i ? ", " : "") << "{\"name\": " << json_str(s.name)
-                  << ", \"type\": " << json_str(to_string(s.type))
-                  << ", \"unit\": " << json_str(s.unit)
-                  << ", \"default\": " << json_str(format_value(s.default_value))
-                  << ", \"range\": " << json_str(describe_range(s))
-                  << ", \"doc\": " << json_str(s.doc) << "}";
-      }
-      std::cout << "]}";
-    } else {
-      std::cout << to_string(p.kind) << " " << p.name << " " << p.version << "  " << p.summary
-                << "\n  file: " << p.file << "\n";
-      for (const std::string& c : p.conflicts)
-        std::cout << "  CONFLICT: also provided by " << c << "\n";
-      for (const ParamSpec& s : p.params)
-        std::cout << "    " << s.name << " (" << to_string(s.type)
-                  << (s.unit.empty() ? "" : ", " + s.unit) << ") default "
-                  << format_value(s.default_value) << ", " << describe_range(s) << ": " << s.doc
-                  << "\n";
-    }
-    first = false;
+    std::cout << to_string(p.kind) << " " << p.name << " " << p.version << "  " << p.summary
+              << "\n  file: " << p.file << "\n";
+    for (const std::string& c : p.conflicts)
+      std::cout << "  CONFLICT: also provided by " << c << "\n";
+    for (const ParamSpec& s : p.params)
+      std::cout << "    " << s.name << " (" << to_string(s.type)
+                << (s.unit.empty() ? "" : ", " + s.unit) << ") default "
+                << format_value(s.default_value) << ", " << describe_range(s) << ": " << s.doc
+                << "\n";
   }
-  if (json) {
-    std::cout << "\n ],\n \"failures\": [";
-    for (std::size_t i = 0; i < reg.failures().size(); ++i)
-      std::cout << (i ? ",\n  " : "\n  ") << "{\"file\": " << json_str(reg.failures()[i].file)
-                << ", \"reason\": " << json_str(reg.failures()[i].reason) << "}";
-    std::cout << "]}\n";
-  } else {
-    for (const PluginFailure& f : reg.failures())
-      std::cout << "FAILED " << f.file << "\n  " << f.reason << "\n";
-  }
+  for (const PluginFailure& f : reg.failures())
+    std::cout << "FAILED " << f.file << "\n  " << f.reason << "\n";
   return 0;
 }
 

@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <map>
 
+#include <nlohmann/json.hpp>
+
 #include "h5_util.hpp"
 #include "run_record.hpp"
 #include "torsim/error.hpp"
@@ -161,14 +163,6 @@ std::string unescape_line(const std::string& s) {
   return r;
 }
 
-std::string escape(const std::string& s) {
-  std::string r;
-  for (char c : s) {
-    if (c == '"' || c == '\\') r += '\\';
-    r += c;
-  }
-  return r;
-}
 
 }  // namespace
 
@@ -203,13 +197,10 @@ void decode_extra(const std::string& text, std::map<std::string, double>& number
 }
 
 std::string plugins_json(const std::vector<LoadedPlugin>& p) {
-  std::string j = "[";
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    j += (i ? ", " : "") + std::string("{\"name\": \"") + escape(p[i].name) + "\", \"kind\": \"" +
-         escape(p[i].kind) + "\", \"version\": \"" + escape(p[i].version) + "\", \"file\": \"" +
-         escape(p[i].file) + "\"}";
-  }
-  return j + "]";
+  nlohmann::ordered_json j = nlohmann::ordered_json::array();
+  for (const LoadedPlugin& l : p)
+    j.push_back({{"name", l.name}, {"kind", l.kind}, {"version", l.version}, {"file", l.file}});
+  return j.dump();
 }
 
 const char* torsim_version() {
