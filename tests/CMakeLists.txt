@@ -25,6 +25,7 @@ target_include_directories(radau5_test PRIVATE ${PROJECT_SOURCE_DIR}/integrators
 torsim_add_test(paper_scenario_test core/paper_scenario_test.cpp)
 torsim_add_test(registry_test core/registry_test.cpp)
 target_compile_definitions(registry_test PRIVATE TORSIM_BAD_PLUGIN_DIR="${TORSIM_BAD_PLUGIN_DIR}"
+                           TORSIM_MISNAMED_PLUGIN_DIR="${TORSIM_MISNAMED_PLUGIN_DIR}"
                            TORSIM_DUPLICATE_PLUGIN_DIR="${TORSIM_DUPLICATE_PLUGIN_DIR}")
 add_dependencies(registry_test torsim_bad_plugins)
 torsim_add_test(non_finite_test core/non_finite_test.cpp)

@@ -283,6 +283,19 @@ std::vector<PluginFailure> Registry::probe(const std::vector<std::string>& files
   return crashed;
 }
 
+namespace {
+/// a-z first, then a-z, 0-9 and single inner hyphens: "paper-consistent", "rk4".
+bool valid_plugin_name(const std::string& n) {
+  if (n.empty() || n.size() > 64 || !(n[0] >= 'a' && n[0] <= 'z') || n.back() == '-') return false;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const char c = n[i];
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || (c == '-' && n[i - 1] != '-');
+    if (!ok) return false;
+  }
+  return true;
+}
+}  // namespace
+
 void Registry::load(const std::string& file) {
   std::error_code ec;
   const fs::path canon = fs::canonical(file, ec);
@@ -328,6 +341,26 @@ void Registry::load(const std::string& file) {
     return;
   }
   const PluginManifest* man = h->manifest;
+  // The manifest must agree with the file's name (torsim-plugin-<kind>-<name>.so,
+  // what torsim_add_plugin builds), and name the plugin with a lowercase
+  // identifier: what a config can name, and what the file is found by.
+  const std::string name = man->name ? man->name : "";
+  if (!valid_plugin_name(name)) {
+    failures_.push_back({path, "the manifest names the plugin '" + name +
+                                   "': a plugin name is a lowercase identifier (a-z, 0-9 and "
+                                   "inner hyphens, starting with a letter)"});
+    return;
+  }
+  const std::string expected = std::string("torsim-plugin-") + to_string(man->kind) + "-" + name + ".so";
+  const std::string given = fs::path(file).filename().string();
+  if (given != expected) {
+    failures_.push_back({path, "the manifest says " + std::string(to_string(man->kind)) +
+                                   " plugin '" + name + "' but the file is named " + given +
+                                   ": it must be " + expected +
+                                   " (torsim_add_plugin names it so; rename the file or fix "
+                                   "TORSIM_PLUGIN's kind and name)"});
+    return;
+  }
   library->manifest = man;
   PluginInfo info;
   info.name = man->name;
@@ -370,6 +403,12 @@ const PluginInfo& Registry::find(PluginKind kind, const std::string& name) const
     }
     return p;
   }
+  // A file that would have provided it but was refused: say so, and why.
+  const std::string expected = std::string("torsim-plugin-") + to_string(kind) + "-" + name + ".so";
+  for (const PluginFailure& f : failures_)
+    if (fs::path(f.file).filename() == expected)
+      throw PluginError(std::string(to_string(kind)) + " plugin '" + name + "' is in " + f.file +
+                        ", but torsim refused that file: " + f.reason);
   std::string m = std::string("unknown ") + to_string(kind) + " plugin '" + name + "'; available: ";
   const std::vector<std::string> avail = names(kind);
   if (avail.empty()) m += "(none)";

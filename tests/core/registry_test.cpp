@@ -114,8 +114,53 @@ TEST(Registry, TwoFilesWithTheSameNameAreAConflictNamingBoth) {
     FAIL();
   } catch (const PluginError& e) {
     expect_contains(e.what(), "provided by more than one file");
-    expect_contains(e.what(), "torsim-plugin-torsion-paper.so");
-    expect_contains(e.what(), "torsim-plugin-torsion-duplicate.so");
+    expect_contains(e.what(), "plugins/torsim-plugin-torsion-paper.so");
+    expect_contains(e.what(), "duplicate/torsim-plugin-torsion-paper.so");
+  }
+}
+
+// A manifest must agree with its file name and name the plugin with a
+// lowercase identifier: each defect refused with both names.
+TEST(Registry, AManifestWhoseNameDisagreesWithItsFileIsRefusedWithBothNames) {
+  const Registry r({TORSIM_MISNAMED_PLUGIN_DIR});
+  const PluginFailure* f = failure_for(r, "torsim-plugin-torsion-foo.so");
+  ASSERT_NE(f, nullptr);
+  expect_contains(f->reason, "the manifest says torsion plugin 'bar' but the file is named "
+                             "torsim-plugin-torsion-foo.so: it must be torsim-plugin-torsion-bar.so");
+  EXPECT_THROW(r.find(PluginKind::Torsion, "bar"), PluginError);
+}
+
+TEST(Registry, AManifestWhoseKindDisagreesWithItsFileIsRefusedWithBothKinds) {
+  const Registry r({TORSIM_MISNAMED_PLUGIN_DIR});
+  const PluginFailure* f = failure_for(r, "torsim-plugin-torsion-wrong-kind.so");
+  ASSERT_NE(f, nullptr);
+  expect_contains(f->reason, "the manifest says normal plugin 'wrong-kind' but the file is named "
+                             "torsim-plugin-torsion-wrong-kind.so: it must be "
+                             "torsim-plugin-normal-wrong-kind.so");
+}
+
+TEST(Registry, APluginNameThatIsNotALowercaseIdentifierIsRefused) {
+  const Registry r({TORSIM_MISNAMED_PLUGIN_DIR});
+  const PluginFailure* f = failure_for(r, "torsim-plugin-torsion-Bad_Name.so");
+  ASSERT_NE(f, nullptr);
+  expect_contains(f->reason, "the manifest names the plugin 'Bad_Name': a plugin name is a "
+                             "lowercase identifier");
+  for (const PluginInfo& p : r.plugins()) EXPECT_NE(p.name, "Bad_Name");
+}
+
+// A config naming a plugin whose file was refused (another SDK) hears why, not "unknown".
+TEST(Registry, APluginRefusedForItsSdkIsReportedAsSuchWhenAConfigNamesIt) {
+  const Registry r({TORSIM_BAD_PLUGIN_DIR});
+  std::vector<Override> o = {parse_override("contact.torsion={plugin: future-api}")};
+  try {
+    load_config(test::source_path("configs/paper.yaml"), o, r);
+    FAIL();
+  } catch (const ConfigError& e) {
+    expect_contains(e.what(), "torsion plugin 'future-api' is in ");
+    expect_contains(e.what(), "torsim-plugin-torsion-future-api.so, but torsim refused that file: "
+                              "built against another torsim SDK");
+    expect_contains(e.what(), "Rebuild the plugin against this SDK");
+    EXPECT_EQ(std::string(e.what()).find("unknown torsion plugin"), std::string::npos) << e.what();
   }
 }
 

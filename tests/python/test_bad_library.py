@@ -83,7 +83,7 @@ print("torsim study: ok")
 cache = os.path.join(work, "cache")
 swap = os.path.join(work, "swap")
 os.makedirs(swap)
-target = os.path.join(swap, "torsim-plugin-torsion-swapped.so")
+target = os.path.join(swap, "torsim-plugin-torsion-viscous.so")  # a second copy: a conflict, not a failure
 shutil.copy(good, target)
 env2 = {**os.environ, "TORSIM_PLUGIN_PATH": swap, "XDG_CACHE_HOME": cache}
 r = subprocess.run([torsim, "plugins"], capture_output=True, text=True, env=env2, timeout=60)

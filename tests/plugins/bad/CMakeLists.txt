@@ -5,9 +5,25 @@ torsim_add_plugin(throwing-factory KIND torsion SOURCES throwing_factory.cpp OUT
 torsim_add_plugin(throwing-evaluate KIND torsion SOURCES throwing_evaluate.cpp OUTPUT_DIRECTORY ${dir} NO_INSTALL)
 add_library(torsim-plugin-torsion-noentry MODULE no_entry.cpp)
 set_target_properties(torsim-plugin-torsion-noentry PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${dir})
-# The impostor sits in a folder of its own.
-torsim_add_plugin(duplicate KIND torsion SOURCES duplicate.cpp
-                  OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/duplicate NO_INSTALL)
+# The impostor sits in a folder of its own, under the in-tree plugin's file name.
+add_library(torsim-impostor-paper MODULE duplicate.cpp)
+target_link_libraries(torsim-impostor-paper PRIVATE torsim::sdk)
+set_target_properties(torsim-impostor-paper PROPERTIES PREFIX "" OUTPUT_NAME torsim-plugin-torsion-paper
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/duplicate CXX_VISIBILITY_PRESET hidden)
+# Manifests that disagree with their file names, in a folder of their own.
+set(misnamed ${CMAKE_CURRENT_BINARY_DIR}/misnamed)
+foreach(case "foo;Torsion;\"bar\"" "wrong-kind;Normal;\"wrong-kind\"" "Bad_Name;Torsion;\"Bad_Name\"")
+  list(GET case 0 file)
+  list(GET case 1 kind)
+  list(GET case 2 name)
+  add_library(torsim-misnamed-${file} MODULE manifest_mismatch.cpp)
+  target_link_libraries(torsim-misnamed-${file} PRIVATE torsim::sdk)
+  target_compile_definitions(torsim-misnamed-${file} PRIVATE BAD_KIND=${kind} BAD_NAME=${name})
+  set_target_properties(torsim-misnamed-${file} PROPERTIES PREFIX "" OUTPUT_NAME torsim-plugin-torsion-${file}
+    LIBRARY_OUTPUT_DIRECTORY ${misnamed} CXX_VISIBILITY_PRESET hidden)
+  list(APPEND misnamed_targets torsim-misnamed-${file})
+endforeach()
+set(TORSIM_MISNAMED_PLUGIN_DIR ${misnamed} PARENT_SCOPE)
 # A plugin that crashes in evaluate, in a folder of its own (discovery is not the point).
 torsim_add_plugin(segfault-evaluate KIND torsion SOURCES segfault_evaluate.cpp
                   OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/crashing NO_INSTALL)
@@ -22,6 +38,6 @@ set(TORSIM_BAD_PLUGIN_DIR ${dir} PARENT_SCOPE)
 set(TORSIM_DUPLICATE_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/duplicate PARENT_SCOPE)
 add_custom_target(torsim_bad_plugins DEPENDS torsim-plugin-torsion-future-api
   torsim-plugin-torsion-throwing-factory torsim-plugin-torsion-throwing-evaluate
-  torsim-plugin-torsion-noentry torsim-plugin-torsion-duplicate
+  torsim-plugin-torsion-noentry torsim-impostor-paper ${misnamed_targets}
   torsim-plugin-torsion-segfault-evaluate torsim-plugin-torsion-faulty
   torsim-plugin-torsion-crash-at-load)
