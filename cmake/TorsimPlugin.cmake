@@ -14,7 +14,28 @@ function(torsim_add_plugin NAME)
   if(NOT ARG_SOURCES)
     message(FATAL_ERROR "torsim_add_plugin(${NAME}): no SOURCES")
   endif()
-  set(target torsim-plugin-${ARG_KIND}-${NAME})
+  _torsim_plugin_target(torsim-plugin-${ARG_KIND}-${NAME} ${ARGN})
+endfunction()
+
+# torsim_add_plugin_library(NAME SOURCES ... [OUTPUT_DIRECTORY dir] [NO_INSTALL])
+#
+# Several plugins that share their sources, as one shared object
+# torsim-plugin-<name>.so (its registration: TORSIM_PLUGIN_LIBRARY with a
+# TORSIM_PLUGIN_ENTRY per plugin, plugin.hpp). NAME is a lowercase identifier.
+function(torsim_add_plugin_library NAME)
+  cmake_parse_arguments(ARG "NO_INSTALL" "OUTPUT_DIRECTORY" "SOURCES" ${ARGN})
+  if(NOT NAME MATCHES "^[a-z][a-z0-9]*(-[a-z0-9]+)*$")
+    message(FATAL_ERROR "torsim_add_plugin_library(${NAME}): the name must be a lowercase identifier")
+  endif()
+  if(NOT ARG_SOURCES)
+    message(FATAL_ERROR "torsim_add_plugin_library(${NAME}): no SOURCES")
+  endif()
+  _torsim_plugin_target(torsim-plugin-${NAME} ${ARGN})
+endfunction()
+
+# The shared object of a plugin or a plugin library (internal).
+function(_torsim_plugin_target target)
+  cmake_parse_arguments(ARG "NO_INSTALL" "KIND;OUTPUT_DIRECTORY" "SOURCES" ${ARGN})
   add_library(${target} MODULE ${ARG_SOURCES})
   target_link_libraries(${target} PRIVATE torsim::sdk)
   if(TARGET torsim_warnings)

@@ -116,7 +116,6 @@ void write_lines(const std::string& file, const std::vector<std::string>& lines)
 
 struct Registry::Library {
   boost::dll::shared_library lib;
-  const PluginManifest* manifest = nullptr;
 };
 
 Registry::~Registry() = default;
@@ -340,48 +339,76 @@ void Registry::load(const std::string& file) {
     failures_.push_back({path, m.str()});
     return;
   }
-  const PluginManifest* man = h->manifest;
-  // The manifest must agree with the file's name (torsim-plugin-<kind>-<name>.so,
-  // what torsim_add_plugin builds), and name the plugin with a lowercase
-  // identifier: what a config can name, and what the file is found by.
-  const std::string name = man->name ? man->name : "";
-  if (!valid_plugin_name(name)) {
-    failures_.push_back({path, "the manifest names the plugin '" + name +
-                                   "': a plugin name is a lowercase identifier (a-z, 0-9 and "
-                                   "inner hyphens, starting with a letter)"});
+  if (h->manifests == nullptr || h->manifest_count == 0 || h->manifest_count > 1000) {
+    failures_.push_back({path, "the handshake lists no plugins"});
     return;
   }
-  const std::string expected = std::string("torsim-plugin-") + to_string(man->kind) + "-" + name + ".so";
+  // Every manifest names its plugin with a lowercase identifier: what a config
+  // can name. A library of one plugin is named after it,
+  // torsim-plugin-<kind>-<name>.so (what torsim_add_plugin builds): what a
+  // config's plugin is found by when the library is refused. A library of
+  // several (torsim_add_plugin_library) is torsim-plugin-<name>.so.
   const std::string given = fs::path(file).filename().string();
-  if (given != expected) {
-    failures_.push_back({path, "the manifest says " + std::string(to_string(man->kind)) +
-                                   " plugin '" + name + "' but the file is named " + given +
-                                   ": it must be " + expected +
-                                   " (torsim_add_plugin names it so; rename the file or fix "
-                                   "TORSIM_PLUGIN's kind and name)"});
-    return;
+  const std::uint32_t count = h->manifest_count;
+  for (std::uint32_t k = 0; k < count; ++k) {
+    const PluginManifest& man = h->manifests[k];
+    const std::string name = man.name ? man.name : "";
+    if (!valid_plugin_name(name)) {
+      failures_.push_back({path, "the manifest names the plugin '" + name +
+                                     "': a plugin name is a lowercase identifier (a-z, 0-9 and "
+                                     "inner hyphens, starting with a letter)"});
+      return;
+    }
+    for (std::uint32_t j = 0; j < k; ++j)
+      if (h->manifests[j].kind == man.kind && name == h->manifests[j].name) {
+        failures_.push_back({path, "the library lists " + std::string(to_string(man.kind)) +
+                                       " plugin '" + name + "' twice"});
+        return;
+      }
   }
-  library->manifest = man;
-  PluginInfo info;
-  info.name = man->name;
-  info.kind = man->kind;
-  info.version = man->version;
-  info.summary = man->summary;
-  info.file = path;
-  try {
-    info.params = man->params();
-  } catch (const std::exception& e) {
-    failures_.push_back({path, std::string("parameter declaration threw: ") + e.what()});
-    return;
-  }
-  for (PluginInfo& other : plugins_) {
-    if (other.kind == info.kind && other.name == info.name) {
-      other.conflicts.push_back(path);
-      info.conflicts.push_back(other.file);
+  if (count == 1) {
+    const PluginManifest& man = h->manifests[0];
+    const std::string expected =
+        std::string("torsim-plugin-") + to_string(man.kind) + "-" + man.name + ".so";
+    if (given != expected) {
+      failures_.push_back({path, "the manifest says " + std::string(to_string(man.kind)) +
+                                     " plugin '" + man.name + "' but the file is named " + given +
+                                     ": it must be " + expected +
+                                     " (torsim_add_plugin names it so; rename the file or fix "
+                                     "TORSIM_PLUGIN's kind and name)"});
+      return;
     }
   }
-  plugins_.push_back(std::move(info));
-  libraries_.push_back(std::move(library));
+  std::vector<PluginInfo> infos;
+  for (std::uint32_t k = 0; k < count; ++k) {
+    const PluginManifest& man = h->manifests[k];
+    PluginInfo info;
+    info.name = man.name;
+    info.kind = man.kind;
+    info.version = man.version ? man.version : "";
+    info.summary = man.summary ? man.summary : "";
+    info.file = path;
+    try {
+      info.params = man.params();
+    } catch (const std::exception& e) {
+      failures_.push_back({path, "parameter declaration of " + std::string(to_string(man.kind)) +
+                                     " plugin '" + info.name + "' threw: " + e.what()});
+      return;
+    }
+    infos.push_back(std::move(info));
+  }
+  for (std::uint32_t k = 0; k < count; ++k) {
+    PluginInfo& info = infos[k];
+    for (PluginInfo& other : plugins_) {
+      if (other.kind == info.kind && other.name == info.name) {
+        other.conflicts.push_back(path);
+        info.conflicts.push_back(other.file);
+      }
+    }
+    plugins_.push_back(std::move(info));
+    libraries_.push_back(library);
+    manifests_.push_back(&h->manifests[k]);
+  }
 }
 
 std::vector<std::string> Registry::names(PluginKind kind) const {
@@ -426,7 +453,7 @@ std::shared_ptr<PluginObject> Registry::create(PluginKind kind, const std::strin
   std::shared_ptr<Library> lib = libraries_[idx];
   PluginObject* raw = nullptr;
   try {
-    raw = lib->manifest->create(params);
+    raw = manifests_[idx]->create(params);
   } catch (const std::exception& e) {
     throw PluginError(std::string(to_string(kind)) + " plugin '" + name + "' (" + info.file +
                       ") failed to construct: " + e.what());

@@ -1,7 +1,7 @@
 """Controllers written in Python, for prototyping (torsim.run(..., controller=...)).
 
 PaperController is a line-by-line port of the C++ plugin `paper`
-(plugins/controller/paper/paper_controller.cpp): Tahara et al., Eqs. (14)-(17),
+(plugins/controller/paper_law/paper_controller.cpp): Tahara et al., Eqs. (14)-(17),
 from joint data only. It reproduces the plugin's run to round-off (tested), so
 it is a starting point for a new controller idea: copy it, change the law,
 run it, and port it to C++ when it works (a Python call costs ~100x the C++

@@ -114,7 +114,7 @@ TEST(Registry, TwoFilesWithTheSameNameAreAConflictNamingBoth) {
     FAIL();
   } catch (const PluginError& e) {
     expect_contains(e.what(), "provided by more than one file");
-    expect_contains(e.what(), "plugins/torsim-plugin-torsion-paper.so");
+    expect_contains(e.what(), "plugins/torsim-plugin-torsion-strain.so");
     expect_contains(e.what(), "duplicate/torsim-plugin-torsion-paper.so");
   }
 }

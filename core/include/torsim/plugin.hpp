@@ -15,7 +15,19 @@
 //                 "One line saying what the model is.")
 //
 // where MyModel has a constructor MyModel(const torsim::ParamSet&) and a
-// static `std::vector<torsim::ParamSpec> params()`.
+// static `std::vector<torsim::ParamSpec> params()`. Built by
+// torsim_add_plugin(my-model KIND torsion ...) as torsim-plugin-torsion-my-model.so:
+// the loader refuses a single-plugin library whose file name disagrees with
+// its manifest's kind and name.
+//
+// Several plugins sharing their sources are one library (built once):
+//
+//   TORSIM_PLUGIN_LIBRARY(
+//       TORSIM_PLUGIN_ENTRY(my::Stiff, torsim::PluginKind::Torsion, "my-stiff", "1.0.0", "..."),
+//       TORSIM_PLUGIN_ENTRY(my::Soft, torsim::PluginKind::Torsion, "my-soft", "1.0.0", "..."))
+//
+// built by torsim_add_plugin_library(my-family ...) as torsim-plugin-my-family.so.
+// Every name is a lowercase identifier (a-z, 0-9, inner hyphens).
 #pragma once
 
 #include <boost/dll/alias.hpp>
@@ -28,7 +40,7 @@
 
 #ifndef TORSIM_PLUGIN_API_VERSION
 /// The SDK API version a plugin is compiled against.
-#define TORSIM_PLUGIN_API_VERSION 3
+#define TORSIM_PLUGIN_API_VERSION 4
 #endif
 
 #define TORSIM_DETAIL_STR2(x) #x
@@ -41,7 +53,7 @@
 namespace torsim {
 
 /// The API version of this SDK: a plugin must be built against the same.
-inline constexpr std::uint32_t kApiVersion = 3;
+inline constexpr std::uint32_t kApiVersion = 4;
 inline constexpr std::uint32_t kHandshakeMagic = 0x4D495354;  // "TSIM"
 
 enum class PluginKind { Normal, Torsion, Controller, Integrator, Tangential };
@@ -56,13 +68,15 @@ struct PluginManifest {
   PluginObject* (*create)(const ParamSet&);  ///< returns a new object owned by the caller
 };
 
-/// Plain-C header checked before the manifest is used.
+/// Plain-C header checked before the manifests are used (its first four
+/// fields are those of every API version, so a mismatch can be reported).
 struct PluginHandshake {
   std::uint32_t magic;
   std::uint32_t api_version;
   const char* abi_tag;
   std::uint32_t manifest_size;
-  const PluginManifest* manifest;
+  const PluginManifest* manifests;  ///< manifest_count plugins of this library
+  std::uint32_t manifest_count;
 };
 
 namespace detail {
@@ -74,15 +88,26 @@ PluginObject* create_plugin(const ParamSet& p) {
 
 }  // namespace torsim
 
-#define TORSIM_PLUGIN(CLASS, KIND, NAME, VERSION, SUMMARY)                                       \
-  namespace {                                                                                    \
-  const ::torsim::PluginManifest torsim_plugin_manifest_{                                        \
-      NAME, KIND, VERSION, SUMMARY, &CLASS::params, &::torsim::detail::create_plugin<CLASS>};    \
-  const ::torsim::PluginHandshake* torsim_plugin_handshake_() {                                  \
-    static const ::torsim::PluginHandshake h{                                                    \
-        ::torsim::kHandshakeMagic, TORSIM_PLUGIN_API_VERSION, TORSIM_ABI_TAG,                    \
-        static_cast<std::uint32_t>(sizeof(::torsim::PluginManifest)), &torsim_plugin_manifest_}; \
-    return &h;                                                                                   \
-  }                                                                                              \
-  }                                                                                              \
+/// One plugin of a TORSIM_PLUGIN_LIBRARY.
+#define TORSIM_PLUGIN_ENTRY(CLASS, KIND, NAME, VERSION, SUMMARY) \
+  ::torsim::PluginManifest {                                      \
+    NAME, KIND, VERSION, SUMMARY, &CLASS::params, &::torsim::detail::create_plugin<CLASS> \
+  }
+
+/// A library of one or more plugins (TORSIM_PLUGIN_ENTRY each).
+#define TORSIM_PLUGIN_LIBRARY(...)                                                                \
+  namespace {                                                                                     \
+  const ::torsim::PluginManifest torsim_plugin_manifests_[] = {__VA_ARGS__};                      \
+  const ::torsim::PluginHandshake* torsim_plugin_handshake_() {                                   \
+    static const ::torsim::PluginHandshake h{                                                     \
+        ::torsim::kHandshakeMagic, TORSIM_PLUGIN_API_VERSION, TORSIM_ABI_TAG,                     \
+        static_cast<std::uint32_t>(sizeof(::torsim::PluginManifest)), torsim_plugin_manifests_,   \
+        static_cast<std::uint32_t>(sizeof torsim_plugin_manifests_ / sizeof(::torsim::PluginManifest))}; \
+    return &h;                                                                                    \
+  }                                                                                               \
+  }                                                                                               \
   BOOST_DLL_ALIAS(torsim_plugin_handshake_, torsim_plugin_entry)
+
+/// A library of one plugin.
+#define TORSIM_PLUGIN(CLASS, KIND, NAME, VERSION, SUMMARY) \
+  TORSIM_PLUGIN_LIBRARY(TORSIM_PLUGIN_ENTRY(CLASS, KIND, NAME, VERSION, SUMMARY))

@@ -91,6 +91,7 @@ class TORSIM_API Registry final {
   std::vector<PluginInfo> plugins_;
   std::vector<PluginFailure> failures_;
   std::vector<std::shared_ptr<Library>> libraries_;  // parallel to plugins_
+  std::vector<const PluginManifest*> manifests_;     // parallel to plugins_
   std::vector<std::string> seen_;
 };
 
