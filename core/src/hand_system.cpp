@@ -270,23 +270,27 @@ std::string HandSystem::describe(const NonFinite& n) const {
 }
 
 namespace {
-/// Records the first non-finite output (only when the state was finite).
+/// Records the first non-finite output; FiniteCheck<false> compiles to nothing
+/// (the fast path of evaluate_models).
+template <bool On>
 struct FiniteCheck {
   HandSystem::NonFinite& first;
-  bool armed;  ///< the state is finite and nothing was found yet
+  bool armed = On;  ///< nothing was found yet
   void operator()(int stage, int contact, const char* what, double v) {
-    if (armed && !std::isfinite(v)) {
-      first = {stage, contact, what, v};
-      armed = false;
+    if constexpr (On) {
+      if (armed && !std::isfinite(v)) {
+        first = {stage, contact, what, v};
+        armed = false;
+      }
     }
   }
   void vec(int stage, int contact, const char* what, const Vec3& v) {
-    if (armed && !v.allFinite())
+    if constexpr (On)
       for (int k = 0; k < 3; ++k) (*this)(stage, contact, what, v(k));
   }
   void span(int stage, int contact, const char* what, const double* d, int n) {
-    if (!armed) return;
-    for (int k = 0; k < n; ++k) (*this)(stage, contact, what, d[k]);
+    if constexpr (On)
+      for (int k = 0; k < n; ++k) (*this)(stage, contact, what, d[k]);
   }
 };
 }  // namespace
@@ -297,7 +301,12 @@ void HandSystem::evaluate(const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample*
     ~Leave() { t_running = nullptr; }
   } leave;
   try {
-    evaluate_models(y, dy, s, stage);
+    evaluate_models<false>(y, dy, s, stage);
+    // A non-finite derivative from a finite state: some plugin output went
+    // bad. Evaluate again, checking each output, to record which (the models
+    // are pure functions of y; this costs nothing while everything is finite).
+    if (non_finite_.stage < 0 && !dy.allFinite() && y.allFinite())
+      evaluate_models<true>(y, dy, s, stage);
   } catch (const std::bad_alloc&) {
     if (stage < 0) throw;
     throw OutOfMemoryError(names_[static_cast<std::size_t>(stage)] + " ran out of memory");
@@ -331,6 +340,7 @@ TangentialModel::Result HandSystem::evaluate_patch(int i, ContactState& c, State
   return gr;
 }
 
+template <bool Checking>
 void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, Sample* s,
                                  int& stage) const {
   const StateLayout& L = layout_;
@@ -361,7 +371,7 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, S
   }
   // Each plugin output is checked: the first non-finite one (from a finite
   // state) is recorded with its plugin, output and contact.
-  FiniteCheck check{non_finite_, non_finite_.stage < 0 && y.allFinite()};
+  FiniteCheck<Checking> check{non_finite_};
   check.vec(2, 0, "u (finger 1's joint torques)", cr.u[0]);
   check.vec(2, 1, "u (finger 2's joint torques)", cr.u[1]);
   check(2, -1, "potential", cr.potential);

@@ -133,8 +133,10 @@ class TORSIM_API HandSystem final {
 
   /// The first plugin output found not finite, from a finite state, since
   /// clear_non_finite(): which plugin (stage), which output, which contact.
-  /// Every evaluation checks each output of each model (a few ns): the run
-  /// names the culprit when the integrator then fails (simulation.cpp).
+  /// An evaluation whose derivative is not finite from a finite state is
+  /// repeated checking each output of each model (nothing is checked while
+  /// the derivative is finite): the run names the culprit when the
+  /// integrator then fails (simulation.cpp).
   struct NonFinite {
     int stage = -1;        ///< index into the plugin names, −1: none found
     int contact = -1;      ///< contact (finger) index, −1: not per contact
@@ -148,7 +150,9 @@ class TORSIM_API HandSystem final {
 
  private:
   void evaluate(const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample* s) const;
-  void evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample* s, int& stage) const;
+  /// Checking: record the first non-finite plugin output (the slow path).
+  template <bool Checking>
+  [[gnu::noinline]] void evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample* s, int& stage) const;
   /// Sets `stage` (an index into names_, −1: none) and the running plugin.
   void enter(int& stage, int next) const;
   /// The compliant tangential model of contact i and the strain's relief.
