@@ -86,6 +86,12 @@ if(TORSIM_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
 
+# The shipped configs and studies, so an installed torsim runs the paper
+# scenario: <prefix>/share/torsim/{configs,studies} (their relative base:
+# paths hold there as in the source tree).
+install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/torsim/configs FILES_MATCHING PATTERN "*.yaml")
+install(DIRECTORY studies/ DESTINATION ${CMAKE_INSTALL_DATADIR}/torsim/studies FILES_MATCHING PATTERN "*.yaml")
+
 # Package config for out-of-tree plugins: find_package(torsim CONFIG).
 include(CMakePackageConfigHelpers)
 install(EXPORT torsimTargets NAMESPACE torsim:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/torsim)

@@ -23,6 +23,10 @@ export TORSIM_PLUGIN_PATH="$work/consumer/template"
 "$work/prefix/bin/torsim" run "$src/configs/paper-ramps.yaml" -q -o "$work/template-slip.h5" \
     --set contact.tangential.plugin=template-slip --set contact.friction.mu=2 --set t_end=4
 "$work/consumer/consumer_run" "$src/configs/paper.yaml" 't_end=2'
+# The installed configs run with the installed torsim and the new plugin.
+"$work/prefix/bin/torsim" run "$work/prefix/share/torsim/configs/paper-ramps.yaml" -q \
+    -o "$work/installed-config.h5" --set 'contact.torsion={plugin: template-spin}' --set t_end=2
+test -f "$work/prefix/share/torsim/studies/smoke.yaml"
 # The installed Python package, with the installed plugins and the new one.
 if grep -q '^TORSIM_PYTHON:BOOL=ON' "$build/CMakeCache.txt"; then
   libdir=$(sed -n 's/^CMAKE_INSTALL_LIBDIR:PATH=//p' "$build/CMakeCache.txt")
