@@ -27,3 +27,10 @@ if(TORSIM_PYTHON)
             ${PROJECT_SOURCE_DIR}
     DEPENDS torsim torsim_python torsim_plugins USES_TERMINAL)
 endif()
+
+# cmake --build build --target bench-process: whole torsim processes (start-up,
+# plugins, the paper run with radau5 at 1e-6) against issue 16's targets.
+add_custom_target(bench-process
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/process_bench.py $<TARGET_FILE:torsim>
+          ${PROJECT_SOURCE_DIR}
+  DEPENDS torsim torsim_plugins USES_TERMINAL)
