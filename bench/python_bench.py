@@ -84,7 +84,7 @@ for _ in range(3):
     torsim.run(paper, set=short, controller=counted)
     py.append(time.perf_counter() - t0)
 per_call = (st.median(py) - st.median(cpp)) / calls[0]
-print(f"Python controller (torsim.controllers.PaperController), 2 s of the paper run:")
+print("Python controller (torsim.controllers.PaperController), 2 s of the paper run:")
 print(f"  {calls[0]} calls, run {st.median(cpp) * 1e3:.0f} ms with the C++ plugin, "
       f"{st.median(py) * 1e3:.0f} ms with Python: {per_call * 1e6:.1f} us more per call")
 

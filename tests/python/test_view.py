@@ -7,7 +7,6 @@ run that lost contact render too; bad input gets clear errors.
 usage: test_view.py TORSIM SOURCE_DIR WORK_DIR
 """
 import io
-import json
 import os
 import shutil
 import subprocess

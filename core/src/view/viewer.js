@@ -128,8 +128,7 @@
 
   // Force arrows: 0.04 m per N, drawn from outside the face onto the contact point.
   const ARROW_PER_N = 0.04;
-  const ez = new THREE.Vector3(0, 0, 1);
-  const tmp = new THREE.Vector3(), q4 = new THREE.Quaternion();
+  const tmp = new THREE.Vector3();
 
   function show(k) {
     for (let i = 0; i < 2; ++i) {

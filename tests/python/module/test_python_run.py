@@ -2,7 +2,6 @@
 dimensions, attributes and bits; its errors are the CLI's, typed."""
 import json
 import os
-import resource
 import subprocess
 import sys
 import textwrap
@@ -13,7 +12,7 @@ import pytest
 import xarray as xr
 
 import torsim
-from conftest import PAPER, SRC, TIMING_ATTRS, assert_same_dataset, cli, cli_error
+from conftest import PAPER, TIMING_ATTRS, assert_same_dataset, cli, cli_error
 
 
 def test_run_equals_the_cli_file(work):
