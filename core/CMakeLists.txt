@@ -60,8 +60,7 @@ set_target_properties(torsim_sdk PROPERTIES EXPORT_NAME sdk)
 target_link_libraries(torsim_sdk INTERFACE torsim_core)
 
 add_executable(torsim app/main.cpp)
-target_link_libraries(torsim PRIVATE torsim_core Boost::program_options nlohmann_json::nlohmann_json
-                      torsim_warnings)
+target_link_libraries(torsim PRIVATE torsim_core Boost::program_options torsim_warnings)
 
 install(TARGETS torsim_core torsim_sdk torsim_warnings EXPORT torsimTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <boost/program_options.hpp>
-#include <nlohmann/json.hpp>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -217,20 +216,6 @@ int cmd_run(const std::vector<std::string>& args) {
   return r.status == RunStatus::Ok ? 0 : 3;
 }
 
-/// A parameter's value as JSON: a number, a boolean or a word.
-nlohmann::ordered_json json_value(const ParamValue& v) {
-  if (const auto* d = std::get_if<double>(&v)) return *d;
-  if (const auto* i = std::get_if<std::int64_t>(&v)) return *i;
-  if (const auto* b = std::get_if<bool>(&v)) return *b;
-  return std::get<std::string>(v);
-}
-/// A bound: a number, or null when unbounded (JSON has no infinity).
-nlohmann::ordered_json json_bound(double x, ParamType t) {
-  if (!std::isfinite(x)) return nullptr;
-  if (t == ParamType::Integer) return static_cast<std::int64_t>(x);
-  return x;
-}
-
 int cmd_plugins(const std::vector<std::string>& args) {
   po::options_description opts("torsim plugins [options]");
   std::string kind;
@@ -253,38 +238,7 @@ int cmd_plugins(const std::vector<std::string>& args) {
   }
   const Registry reg;
   if (vm.count("json")) {
-    // Numbers as numbers, ranges as [min, max] (null: unbounded), every string escaped.
-    nlohmann::ordered_json out;
-    out["search_path"] = reg.search_path();
-    out["plugins"] = nlohmann::ordered_json::array();
-    for (const PluginInfo& p : reg.plugins()) {
-      if (!kind.empty() && kind != to_string(p.kind)) continue;
-      nlohmann::ordered_json params = nlohmann::ordered_json::array();
-      for (const ParamSpec& s : p.params) {
-        nlohmann::ordered_json q;
-        q["name"] = s.name;
-        q["type"] = to_string(s.type);
-        q["unit"] = s.unit;
-        q["default"] = json_value(s.default_value);
-        if (s.type == ParamType::Choice)
-          q["choices"] = s.choices;
-        else if (s.type != ParamType::Boolean)
-          q["range"] = {json_bound(s.min, s.type), json_bound(s.max, s.type)};
-        q["doc"] = s.doc;
-        params.push_back(std::move(q));
-      }
-      out["plugins"].push_back({{"name", p.name},
-                                {"kind", to_string(p.kind)},
-                                {"version", p.version},
-                                {"file", p.file},
-                                {"summary", p.summary},
-                                {"conflicts", p.conflicts},
-                                {"params", std::move(params)}});
-    }
-    out["failures"] = nlohmann::ordered_json::array();
-    for (const PluginFailure& f : reg.failures())
-      out["failures"].push_back({{"file", f.file}, {"reason", f.reason}});
-    std::cout << out.dump(1) << "\n";
+    std::cout << reg.to_json(kind) << "\n";
     return 0;
   }
   for (const PluginInfo& p : reg.plugins()) {

@@ -140,11 +140,6 @@ py::object param_value(const ParamValue& v) {
   return py::str(std::get<std::string>(v));
 }
 
-py::object bound(double x, ParamType t) {
-  if (t == ParamType::Integer && std::isfinite(x)) return py::int_(static_cast<long long>(x));
-  return py::float_(x);
-}
-
 // ------------------------------------------------------ a Python controller
 
 /// The controller interface implemented by a Python callable:
@@ -447,51 +442,13 @@ py::dict study(const std::string& spec_file, const std::string& output, int jobs
 
 // --------------------------------------------------------------- plugins
 
-py::list plugins(const std::optional<std::string>& kind) {
+/// The registry's JSON (the same as `torsim plugins --json`), parsed by torsim/__init__.py.
+std::string registry_json(const std::optional<std::string>& kind) {
   static const char* kinds[] = {"normal", "torsion", "tangential", "controller", "integrator"};
   if (kind && std::find(std::begin(kinds), std::end(kinds), *kind) == std::end(kinds))
     throw Error("unknown plugin kind '" + *kind +
                 "' (normal, torsion, tangential, controller, integrator)");
-  std::shared_ptr<const Registry> reg = registry_for({});
-  py::list out;
-  for (const PluginInfo& p : reg->plugins()) {
-    if (kind && *kind != to_string(p.kind)) continue;
-    py::list params;
-    for (const ParamSpec& s : p.params) {
-      py::dict q;
-      q["name"] = s.name;
-      q["type"] = to_string(s.type);
-      q["unit"] = s.unit;
-      q["default"] = param_value(s.default_value);
-      q["min"] = bound(s.min, s.type);
-      q["max"] = bound(s.max, s.type);
-      q["choices"] = s.choices;
-      q["range"] = describe_range(s);
-      q["doc"] = s.doc;
-      params.append(q);
-    }
-    py::dict d;
-    d["name"] = p.name;
-    d["kind"] = to_string(p.kind);
-    d["version"] = p.version;
-    d["summary"] = p.summary;
-    d["file"] = p.file;
-    d["conflicts"] = p.conflicts;
-    d["params"] = params;
-    out.append(d);
-  }
-  return out;
-}
-
-py::list plugin_failures() {
-  py::list out;
-  for (const PluginFailure& f : registry_for({})->failures()) {
-    py::dict d;
-    d["file"] = f.file;
-    d["reason"] = f.reason;
-    out.append(d);
-  }
-  return out;
+  return registry_for({})->to_json(kind.value_or(""));
 }
 
 }  // namespace
@@ -572,8 +529,7 @@ PYBIND11_MODULE(_torsim, m) {
         py::arg("output"), py::arg("controller"), py::arg("object_sensing"),
         py::arg("controller_name"), py::arg("history"));
   m.def("study", &study);
-  m.def("plugins", &plugins, py::arg("kind") = py::none());
-  m.def("plugin_failures", &plugin_failures);
+  m.def("plugins_json", &registry_json, py::arg("kind") = py::none());
   m.def("load_config", [](const std::optional<std::string>& path,
                           const std::optional<std::string>& text, const std::string& name,
                           const std::vector<std::string>& sets) {

@@ -197,14 +197,15 @@ def study(spec, jobs=None, set=None, output=None, resume=False, shard=None,
 
 
 def plugins(kind=None):
-    """The plugins torsim finds, each a dict (name, kind, version, summary, file,
-    conflicts, params: name, type, unit, default, min, max, choices, range, doc)."""
-    return _torsim.plugins(kind)
+    """The plugins torsim finds, as `torsim plugins --json` lists them: each a dict
+    (name, kind, version, file, summary, conflicts, params: name, type, unit,
+    default, range [min, max] with None unbounded, or choices, doc)."""
+    return _json.loads(_torsim.plugins_json(kind))["plugins"]
 
 
 def plugin_failures():
     """The libraries on the plugin search path that could not be used, with the reason."""
-    return _torsim.plugin_failures()
+    return _json.loads(_torsim.plugins_json())["failures"]
 
 
 def load_config(config, set=None):

@@ -97,7 +97,8 @@ def test_plugins_are_the_clis_with_plain_values():
     torsion = {p["name"]: p for p in torsim.plugins(kind="torsion")}
     assert all(p["kind"] == "torsion" for p in torsion.values())
     k = {q["name"]: q for q in torsion["paper"]["params"]}["k_omega"]
-    assert type(k["default"]) is float and k["unit"] and k["min"] <= k["default"] <= k["max"]
+    lo, hi = k["range"]
+    assert type(k["default"]) is float and k["unit"] and lo <= k["default"] <= hi
     with pytest.raises(torsim.Error, match="unknown plugin kind 'wheel'"):
         torsim.plugins(kind="wheel")
 
