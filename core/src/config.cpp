@@ -423,8 +423,12 @@ std::pair<std::string, std::string> resolve_base_text(const std::string& text,
     return {text, file};  // parse() reports the syntax error
   }
   if (!root.IsMap() || !root["base"]) return {text, file};
-  if (std::filesystem::is_regular_file(file))
-    chain.push_back(std::filesystem::weakly_canonical(file).string());
+  // The non-throwing overloads: a name the OS refuses (too long, say) is no file.
+  std::error_code fs_ec;
+  if (std::filesystem::is_regular_file(file, fs_ec)) {
+    const std::filesystem::path c = std::filesystem::weakly_canonical(file, fs_ec);
+    chain.push_back(fs_ec ? file : c.string());
+  }
   MapReader m(root, "", file);
   const YAML::Node& b = m.require("base");
   if (!b.IsScalar()) m.fail(b, "base: expected a config file name");
@@ -444,9 +448,10 @@ std::pair<std::string, std::string> resolve_base_text(const std::string& text,
   if (base.is_relative()) base = std::filesystem::path(file).parent_path() / base;
   const std::string next = base.lexically_normal().string();
   // Errors of the base name the line that names it.
-  if (!std::filesystem::is_regular_file(next))
+  if (!std::filesystem::is_regular_file(next, fs_ec))
     throw ConfigError(where(file, b) + ": base: no config file " + next);
-  const std::string canon = std::filesystem::weakly_canonical(next).string();
+  const std::filesystem::path canon_path = std::filesystem::weakly_canonical(next, fs_ec);
+  const std::string canon = fs_ec ? next : canon_path.string();
   if (std::find(chain.begin(), chain.end(), canon) != chain.end()) {
     std::string cycle;
     for (const std::string& c : chain) cycle += std::filesystem::path(c).filename().string() + " -> ";

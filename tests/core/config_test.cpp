@@ -315,3 +315,24 @@ TEST(Config, ChangingAPluginBySetExplainsTheLeftoverParameters) {
 
 }  // namespace
 }  // namespace torsim
+
+namespace torsim {
+namespace {
+
+// A base: name the OS refuses (longer than a file name may be) is a config
+// error naming the line, not a std::filesystem exception (found by config_fuzz).
+TEST(Config, ABaseNameTooLongForTheFileSystemIsAConfigError) {
+  const std::string dir = ::testing::TempDir();
+  const std::string file = dir + "/long_base.yaml";
+  std::ofstream(file) << "base: " << std::string(5000, 'b') << ".yaml\n";
+  try {
+    load_config(file, {}, test::registry());
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    expect_contains(e.what(), "long_base.yaml:1:");
+    expect_contains(e.what(), "base: no config file");
+  }
+}
+
+}  // namespace
+}  // namespace torsim
