@@ -95,6 +95,9 @@ install(DIRECTORY studies/ DESTINATION ${CMAKE_INSTALL_DATADIR}/torsim/studies F
 # Package config for out-of-tree plugins: find_package(torsim CONFIG).
 include(CMakePackageConfigHelpers)
 install(EXPORT torsimTargets NAMESPACE torsim:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/torsim)
+# The SDK API version, read from the one place it is written.
+file(STRINGS core/include/torsim/plugin.hpp _api REGEX "^#define TORSIM_SDK_API_VERSION [0-9]+$")
+string(REGEX REPLACE ".* ([0-9]+)$" "\\1" TORSIM_SDK_API_VERSION "${_api}")
 configure_package_config_file(cmake/torsimConfig.cmake.in
   ${PROJECT_BINARY_DIR}/torsimConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/torsim)

@@ -249,6 +249,11 @@ void HandSystem::sample(const Eigen::VectorXd& y, Sample& s) const {
   evaluate(y, scratch_, &s);
 }
 
+void HandSystem::contact_states(const Eigen::VectorXd& y, std::array<ContactState, 2>& c) const {
+  evaluate(y, scratch_, nullptr);
+  c = contact_;
+}
+
 double HandSystem::energy(const Eigen::VectorXd& y) const {
   Sample s;
   sample(y, s);

@@ -3,6 +3,7 @@
 #   TORSIM_PLUGIN_PATH=$PWD/build torsim run configs/paper.yaml \
 #       --set 'contact.torsion={plugin: template-spin}'
 #   ... --set contact.tangential.plugin=template-slip      (a friction model)
+#   ... --set 'contact.torsion={plugin: dahl-spin}'         (a model with its own state)
 cmake_minimum_required(VERSION 3.22)
 project(template_spin_plugin LANGUAGES CXX)
 
@@ -10,6 +11,7 @@ find_package(torsim 0.1 CONFIG REQUIRED)
 
 torsim_add_plugin(template-spin KIND torsion SOURCES template_spin.cpp register.cpp)
 torsim_add_plugin(template-slip KIND tangential SOURCES template_slip.cpp register_slip.cpp)
+torsim_add_plugin(dahl-spin KIND torsion SOURCES dahl_spin.cpp register_dahl.cpp)
 
 find_package(GTest)
 if(GTest_FOUND)
@@ -20,4 +22,7 @@ if(GTest_FOUND)
   add_executable(template_slip_test template_slip_test.cpp template_slip.cpp)
   target_link_libraries(template_slip_test PRIVATE torsim::sdk GTest::gtest_main)
   add_test(NAME template_slip_test COMMAND template_slip_test)
+  add_executable(dahl_spin_test dahl_spin_test.cpp dahl_spin.cpp)
+  target_link_libraries(dahl_spin_test PRIVATE torsim::sdk GTest::gtest_main)
+  add_test(NAME dahl_spin_test COMMAND dahl_spin_test)
 endif()

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # ctest driver: install torsim into a fresh prefix, copy the plugin template as
 # a researcher would, build it and a consumer program against the installed
-# SDK, run the template's test-kit test, then run the paper scenario with the
+# SDK, run the template's test-kit tests (the guide's two examples,
+# template-spin and dahl-spin, and template-slip), then run the paper scenario with the
 # new plugin through the installed torsim (with the smooth schedule: a spin-only
 # model lets the cube roll freely, and a 0.1 rad step of theta_d throws it out).
 #   run.sh BUILD_DIR SOURCE_DIR WORK_DIR
@@ -15,6 +16,7 @@ cmake -S "$src/tests/cmake_export" -B "$work/consumer" -DCMAKE_BUILD_TYPE=Releas
 cmake --build "$work/consumer" -j2 >/dev/null
 "$work/consumer/template/template_spin_test"
 "$work/consumer/template/template_slip_test"
+"$work/consumer/template/dahl_spin_test"
 export TORSIM_PLUGIN_PATH="$work/consumer/template"
 "$work/prefix/bin/torsim" plugins --kind torsion | grep -q "template-spin"
 "$work/prefix/bin/torsim" run "$src/configs/paper-ramps.yaml" -q -o "$work/template.h5" \
@@ -23,9 +25,16 @@ export TORSIM_PLUGIN_PATH="$work/consumer/template"
 "$work/prefix/bin/torsim" run "$src/configs/paper-ramps.yaml" -q -o "$work/template-slip.h5" \
     --set contact.tangential.plugin=template-slip --set contact.friction.mu=2 --set t_end=4
 "$work/consumer/consumer_run" "$src/configs/paper.yaml" 't_end=2'
-# The installed configs run with the installed torsim and the new plugin.
-"$work/prefix/bin/torsim" run "$work/prefix/share/torsim/configs/paper-ramps.yaml" -q \
-    -o "$work/installed-config.h5" --set 'contact.torsion={plugin: template-spin}' --set t_end=2
+# The installed paper configs run with the installed torsim and the guide's
+# two examples (the spin-only models let the cube roll: paper.yaml up to its
+# attitude step at 3 s, paper-ramps.yaml to the end).
+"$work/prefix/bin/torsim" plugins --kind torsion | grep -q "dahl-spin"
+for model in template-spin dahl-spin; do
+  "$work/prefix/bin/torsim" run "$work/prefix/share/torsim/configs/paper.yaml" -q \
+      -o "$work/installed-paper-$model.h5" --set "contact.torsion={plugin: $model}" --set t_end=2.9
+  "$work/prefix/bin/torsim" run "$work/prefix/share/torsim/configs/paper-ramps.yaml" -q \
+      -o "$work/installed-ramps-$model.h5" --set "contact.torsion={plugin: $model}"
+done
 test -f "$work/prefix/share/torsim/studies/smoke.yaml"
 # The installed Python package, with the installed plugins and the new one.
 if grep -q '^TORSIM_PYTHON:BOOL=ON' "$build/CMakeCache.txt"; then

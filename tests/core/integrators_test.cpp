@@ -155,7 +155,7 @@ TEST(IntegratorKit, EveryInTreeIntegratorPassesTheTestKit) {
                         {"radau5", {{"rtol", 1e-8}, {"atol", 1e-8}, {"dt_max", 1.0}}, 1e-6, true}};
   for (const Case& c : cases) {
     auto integ = make_integrator(c.name, c.params);
-    EXPECT_TRUE(testing::check_integrator(*integ, {c.accuracy, c.adaptive})) << c.name;
+    EXPECT_TRUE(testing::check_integrator(*integ, {.accuracy = c.accuracy, .adaptive = c.adaptive, .only = {}})) << c.name;
   }
 }
 
@@ -173,9 +173,10 @@ TEST(IntegratorInterface, AdvanceRefusesToGoBackInTimeOrToReportThePast) {
 
 TEST(IntegratorKit, RejectsAnIntegratorLessAccurateThanClaimed) {
   auto euler = make_integrator("euler", {{"dt", 1e-3}});  // error ~3e-3 over one period
-  const ::testing::AssertionResult r = testing::check_integrator(*euler, {1e-4});
+  const ::testing::AssertionResult r = testing::check_integrator(*euler, {.accuracy = 1e-4, .adaptive = true, .only = {}});
   EXPECT_FALSE(r);
-  EXPECT_NE(std::string(r.message()).find("oscillator"), std::string::npos) << r.message();
+  EXPECT_NE(std::string(r.message()).find("oscillator_accuracy: "), std::string::npos)
+      << r.message();
 }
 
 TEST(DenseOutput, ImplicitMethodsInterpolateBetweenLongStepsToTheirTolerance) {

@@ -187,11 +187,11 @@ class PushingBristle final : public TangentialModel {
 TEST(TangentialKit, RejectsAModelThatCreatesEnergy) {
   const ::testing::AssertionResult a = testing::check_tangential_model(PushingBristle(true));
   ASSERT_FALSE(a);
-  EXPECT_NE(std::string(a.message()).find("negative dissipation"), std::string::npos)
+  EXPECT_NE(std::string(a.message()).find("passivity: "), std::string::npos)
       << a.message();
   const ::testing::AssertionResult b = testing::check_tangential_model(PushingBristle(false));
   ASSERT_FALSE(b);
-  EXPECT_NE(std::string(b.message()).find("energy balance"), std::string::npos) << b.message();
+  EXPECT_NE(std::string(b.message()).find("energy_balance: "), std::string::npos) << b.message();
 }
 
 TEST(Rolling, IsTheConstraint) {

@@ -269,11 +269,10 @@ TEST(Controllers, PaperNoTorsionAndOraclePassTheKit) {
   sp.grasp_force = 0.5;
   EXPECT_TRUE(testing::check_controller(
       *make<Controller>(PluginKind::Controller, "paper-no-torsion"), HandParams{}, sp));
-  testing::CheckOptions o;
-  o.conservative = false;
   const auto oracle = make<Controller>(PluginKind::Controller, "oracle");
-  // Not a potential law on q: the kit's finite/dissipation checks only.
-  EXPECT_TRUE(testing::check_controller(*oracle, HandParams{}, sp, o));
+  // Not a potential law on q (it claims so): the kit's finite/dissipation checks only.
+  EXPECT_FALSE(oracle->claims().conservative);
+  EXPECT_TRUE(testing::check_controller(*oracle, HandParams{}, sp));
   EXPECT_TRUE(oracle->uses_object_sensing());
   EXPECT_FALSE(make<Controller>(PluginKind::Controller, "paper")->uses_object_sensing());
 }

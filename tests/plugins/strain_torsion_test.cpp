@@ -22,15 +22,17 @@ TEST(PaperConsistentTorsion, PassesThePluginTestKit) {
       testing::check_torsion_model(*model("paper-consistent", {{"k_omega_scaling", "literal"}})));
 }
 
-TEST(PaperTorsion, PassesTheKitsNonEnergyChecks) {
-  testing::CheckOptions o;
-  o.conservative = false;
-  EXPECT_TRUE(testing::check_torsion_model(*model("paper"), o));
+TEST(PaperTorsion, PassesTheKitsChecksItClaims) {
+  // It claims passivity, not energy consistency (torsim/claims.hpp).
+  EXPECT_FALSE(model("paper")->claims().conservative);
+  EXPECT_TRUE(testing::check_torsion_model(*model("paper")));
 }
 
 TEST(PaperTorsion, TheKitDetectsThatItsFingerTermIsNotTheGradientOfTheStrain) {
-  // Eq. (11)'s ΔJ_ω term: the energy check must fail on it.
-  EXPECT_FALSE(testing::check_torsion_model(*model("paper")));
+  // Eq. (11)'s ΔJ_ω term: the energy check, asked for, must fail on it.
+  testing::KitOptions o;
+  o.only = {"energy_balance"};
+  EXPECT_FALSE(testing::check_torsion_model(*model("paper"), o));
 }
 
 TEST(PaperTorsion, StrainStateIntegratesTheRelativeAngularVelocity) {

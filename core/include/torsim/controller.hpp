@@ -15,6 +15,7 @@
 
 #include <array>
 
+#include "torsim/claims.hpp"
 #include "torsim/plugin_object.hpp"
 #include "torsim/types.hpp"
 
@@ -67,11 +68,15 @@ class TORSIM_API Controller : public PluginObject {
   }
   /// True for a controller that reads the object's state (not the paper's premise).
   bool uses_object_sensing() const { return do_uses_object_sensing(); }
+  /// What the controller claims about its energy (torsim/claims.hpp): passive,
+  /// D ≥ 0; conservative, dV/dt = −u·q̇ − D along any motion of the joints.
+  ModelClaims claims() const { return do_claims(); }
 
  private:
   virtual Result do_evaluate(const std::array<FingerSense, 2>& fingers, const Setpoint& sp,
                              const ObjectSense* object) const = 0;
   virtual bool do_uses_object_sensing() const { return false; }
+  virtual ModelClaims do_claims() const { return {}; }
 };
 
 }  // namespace torsim

@@ -122,6 +122,8 @@ class TORSIM_API HandSystem final {
   void derivative(const Eigen::VectorXd& y, Eigen::VectorXd& dy) const;
   /// All derived quantities at y (λ, forces, energies, ‖Av‖, ...).
   void sample(const Eigen::VectorXd& y, Sample& s) const;
+  /// What the contact models see at y (the test kit's recorded trajectory).
+  void contact_states(const Eigen::VectorXd& y, std::array<ContactState, 2>& c) const;
   /// Total energy E (kinetic + gravity + contact + controller potentials) [J].
   double energy(const Eigen::VectorXd& y) const;
 

@@ -38,9 +38,13 @@
 #include "torsim/params.hpp"
 #include "torsim/plugin_object.hpp"
 
+/// The SDK's API version, the one place it is written (torsimConfig.cmake
+/// reads it from here). 5: model claims and state edges (claims.hpp).
+#define TORSIM_SDK_API_VERSION 5
 #ifndef TORSIM_PLUGIN_API_VERSION
-/// The SDK API version a plugin is compiled against.
-#define TORSIM_PLUGIN_API_VERSION 4
+/// The SDK API version a plugin is compiled against (overridden only by
+/// torsim's own test of a mismatched plugin).
+#define TORSIM_PLUGIN_API_VERSION TORSIM_SDK_API_VERSION
 #endif
 
 #define TORSIM_DETAIL_STR2(x) #x
@@ -53,7 +57,7 @@
 namespace torsim {
 
 /// The API version of this SDK: a plugin must be built against the same.
-inline constexpr std::uint32_t kApiVersion = 4;
+inline constexpr std::uint32_t kApiVersion = TORSIM_SDK_API_VERSION;
 inline constexpr std::uint32_t kHandshakeMagic = 0x4D495354;  // "TSIM"
 
 enum class PluginKind { Normal, Torsion, Controller, Integrator, Tangential };

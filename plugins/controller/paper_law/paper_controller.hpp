@@ -71,6 +71,10 @@ class OracleController final : public PaperLaw {
  public:
   explicit OracleController(const ParamSet& p) : PaperLaw(p, Variant::Oracle) {}
   static std::vector<ParamSpec> params();
+
+ private:
+  // Not a potential law of q (see above); its damping is still passive.
+  ModelClaims do_claims() const override { return {.passive = true, .conservative = false}; }
 };
 
 }  // namespace torsim::plugins

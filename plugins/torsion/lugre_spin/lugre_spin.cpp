@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace torsim::plugins {
 
@@ -32,9 +33,18 @@ std::vector<ParamSpec> LugreSpin::params() {
   return v;
 }
 
+double LugreSpin::sigma0(const ContactState& c) const {
+  return area_scaled_ ? k_omega_ * ContactState::area(c.radius, c.penetration0) : k_omega_;
+}
+
+void LugreSpin::do_state_edges(const ContactState& c, StateOut edge) const {
+  const double s0 = sigma0(c);
+  edge[0] = s0 > 0 ? patch_.limit_per_mu(c) * std::max(mu_, mu_s_) / s0
+                   : std::numeric_limits<double>::quiet_NaN();
+}
+
 TorsionModel::Result LugreSpin::do_evaluate(const ContactState& c, StateIn z, StateOut zdot) const {
-  const double sigma0 =
-      area_scaled_ ? k_omega_ * ContactState::area(c.radius, c.penetration0) : k_omega_;
+  const double sigma0 = this->sigma0(c);
   const double b = b_omega_ * ContactState::area(c.radius, c.penetration);
   const double spin = c.normal.dot(c.omega_object - c.omega_tip);
   const double unit = patch_.limit_per_mu(c);  // c_p a f

@@ -40,6 +40,9 @@ class LugreSpin final : public TorsionModel {
   int do_state_size() const override { return 1; }
   void do_initial_state(const ContactState&, StateOut z) const override { z[0] = 0; }
   Result do_evaluate(const ContactState& c, StateIn z, StateOut zdot) const override;
+  /// |z| settles at g/σ0 ≤ M_s/σ0 while the patch slips.
+  void do_state_edges(const ContactState& c, StateOut edge) const override;
+  double sigma0(const ContactState& c) const;
 
   PatchFriction patch_;
   double k_omega_, b_omega_, mu_, mu_s_, v_s_, relax_max_;

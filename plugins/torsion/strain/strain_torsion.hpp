@@ -72,6 +72,11 @@ class StrainTorsion : public TorsionModel {
 class PaperTorsion final : public StrainTorsion {
  public:
   explicit PaperTorsion(const ParamSet& p) : StrainTorsion(p, Coupling::PaperDeltaJ) {}
+
+ private:
+  // Eq. (11)'s ΔJ_ω finger term is not the gradient of the strain energy
+  // (docs/model.md): the energy balance does not hold; D ≥ 0 does.
+  ModelClaims do_claims() const override { return {.passive = true, .conservative = false}; }
 };
 
 /// The same potential with J_ω on the finger side: the gradient of K_ωi.

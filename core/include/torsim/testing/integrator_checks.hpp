@@ -21,6 +21,10 @@
 //   - (adaptive methods) a right-hand side that turns NaN past y = 0.5 of
 //     y' = 1: no step reaching into it is accepted (after_step() never sees a
 //     non-finite state) and the advance fails instead of going on.
+// Each is a named check (the report's names: oscillator_accuracy,
+// dense_output, ends_at_t_end, stiff_forced, stop_honoured, nan_rejected),
+// reported with expected, actual and tolerance (torsim/testing/kit.hpp);
+// IntegratorCheckOptions::only runs some alone.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -31,12 +35,14 @@
 #include <limits>
 
 #include "torsim/integrator.hpp"
+#include "torsim/testing/kit.hpp"
 
 namespace torsim::testing {
 
 struct IntegratorCheckOptions {
   double accuracy = 1e-5;  ///< error allowed on the reference problems, as configured
   bool adaptive = true;    ///< has error control (then must reject non-finite trial steps)
+  std::vector<std::string> only;  ///< run only these checks
 };
 
 namespace detail {
@@ -119,58 +125,73 @@ inline Integrator::Outcome advance_scalar(Integrator& integ, OdeProblem& p, doub
 
 }  // namespace detail
 
-/// Runs the reference problems through `integ` (see the file comment).
+/// Runs the reference problems through `integ` (see the file comment), each
+/// a named check: oscillator_accuracy, dense_output, ends_at_t_end,
+/// stiff_forced, stop_honoured, nan_rejected (adaptive methods).
 inline ::testing::AssertionResult check_integrator(Integrator& integ,
                                                    const IntegratorCheckOptions& o = {}) {
+  KitOptions ko;
+  ko.only = o.only;
+  Report rep("integrator", ko);
   const double two_pi = 2 * 3.14159265358979323846;
-  {
+  const bool acc = rep.wants("oscillator_accuracy"), dense = rep.wants("dense_output"),
+             ends = rep.wants("ends_at_t_end");
+  if (acc || dense || ends) {
     integ.restart();
     detail::Oscillator p;
     detail::CosineGrid grid(two_pi);
     Eigen::VectorXd y(2);
     y << 1, 0;
     double t = 0;
-    if (integ.advance(p, t, y, two_pi, grid) != Integrator::Outcome::Reached)
-      return ::testing::AssertionFailure()
-             << "oscillator: did not reach t_end: " << integ.failure();
-    if (t != two_pi)
-      return ::testing::AssertionFailure() << "oscillator: ended at t = " << t << ", not 2π";
-    if (grid.reported() != grid.expected())
-      return ::testing::AssertionFailure() << "oscillator: reported " << grid.reported() << " of "
-                                           << grid.expected() << " output times";
-    const double e = std::max(std::abs(y(0) - 1), std::abs(y(1)));
-    if (!(e <= o.accuracy)) return ::testing::AssertionFailure() << "oscillator: final error " << e;
-    if (!(grid.max_error <= o.accuracy))
-      return ::testing::AssertionFailure()
-             << "oscillator: error " << grid.max_error << " at the output times";
+    const Integrator::Outcome out = integ.advance(p, t, y, two_pi, grid);
+    const std::string failure = out == Integrator::Outcome::Reached ? "" : integ.failure();
+    auto where = [&] { return "y'' = -y, y(0) = 1 over 2 pi" + (failure.empty() ? "" : ": " + failure); };
+    if (ends) {
+      rep.holds("ends_at_t_end", "outcome reached", out == Integrator::Outcome::Reached, 1, 0, where);
+      rep.near("ends_at_t_end", "t", two_pi, t, 0.0, where);
+    }
+    if (acc) {
+      rep.near("oscillator_accuracy", "y(2 pi)", 1.0, y(0), o.accuracy, where);
+      rep.near("oscillator_accuracy", "y'(2 pi)", 0.0, y(1), o.accuracy, where);
+    }
+    if (dense) {
+      rep.near("dense_output", "output times reported", double(grid.expected()),
+               double(grid.reported()), 0.0, where);
+      rep.at_least("dense_output", "-max |y(t_k) - cos t_k| on the 1 ms grid", -o.accuracy,
+                   -grid.max_error, 0.0, where);
+    }
   }
   Eigen::VectorXd y;
   double t = 0;
-  {
+  if (rep.wants("stiff_forced")) {
     detail::Forced p;
-    if (detail::advance_scalar(integ, p, 1, 10.0, t, y) != Integrator::Outcome::Reached)
-      return ::testing::AssertionFailure() << "forced: did not reach t_end: " << integ.failure();
-    const double e = std::abs(y(0) - std::sin(10.0) - std::exp(-500.0));
-    if (!(e <= o.accuracy))
-      return ::testing::AssertionFailure() << "forced (stiff, time-dependent): final error " << e;
+    const Integrator::Outcome out = detail::advance_scalar(integ, p, 1, 10.0, t, y);
+    const std::string failure = out == Integrator::Outcome::Reached ? "" : integ.failure();
+    auto where = [&] {
+      return "y' = -50 (y - sin t) + cos t, y(0) = 1, to t = 10 s" +
+             (failure.empty() ? "" : ": " + failure);
+    };
+    rep.holds("stiff_forced", "outcome reached", out == Integrator::Outcome::Reached, 1, 0, where);
+    rep.near("stiff_forced", "y(10)", std::sin(10.0) + std::exp(-500.0), y(0), o.accuracy, where);
   }
-  {
+  if (rep.wants("stop_honoured")) {
     detail::Stopper p;
-    if (detail::advance_scalar(integ, p, 0, 2.0, t, y) != Integrator::Outcome::Stopped)
-      return ::testing::AssertionFailure() << "after_step() said Stop, the integrator went on";
-    if (p.calls == 0 || t != p.stopped_at)
-      return ::testing::AssertionFailure()
-             << "stopped at t = " << t << ", after_step() said Stop at " << p.stopped_at;
+    const Integrator::Outcome out = detail::advance_scalar(integ, p, 0, 2.0, t, y);
+    auto where = [] { return std::string("y' = 1 whose after_step() says Stop once t >= 1"); };
+    rep.holds("stop_honoured", "outcome stopped", out == Integrator::Outcome::Stopped, 1, 0, where);
+    rep.near("stop_honoured", "t when stopped", p.stopped_at, t, 0.0, where);
+    rep.at_least("stop_honoured", "after_step() calls", 1, p.calls, 0, where);
   }
-  if (o.adaptive) {
+  if (rep.wants("nan_rejected", o.adaptive, "not an adaptive method")) {
     detail::NanBeyondHalf p;
     const Integrator::Outcome out = detail::advance_scalar(integ, p, 0, 1.0, t, y);
-    if (p.saw_nan || !y.allFinite())
-      return ::testing::AssertionFailure() << "accepted a step with a non-finite state";
-    if (out == Integrator::Outcome::Reached)
-      return ::testing::AssertionFailure() << "reached t_end through a NaN right-hand side";
+    auto where = [] { return std::string("y' = 1, NaN once y > 0.5"); };
+    rep.holds("nan_rejected", "no accepted step with a non-finite state",
+              !p.saw_nan && y.allFinite(), 1, 0, where);
+    rep.holds("nan_rejected", "advance fails (does not reach t_end)",
+              out != Integrator::Outcome::Reached, 1, 0, where);
   }
-  return ::testing::AssertionSuccess();
+  return rep.result();
 }
 
 }  // namespace torsim::testing

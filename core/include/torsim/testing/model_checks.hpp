@@ -1,38 +1,61 @@
-// A test kit for plugin authors (GoogleTest): one call runs the standard
-// checks on a normal model, a torsion model or a controller.
+// The test kit for model authors (GoogleTest): one call runs every check
+// that applies to a normal model, a torsion model, a tangential (friction)
+// model or a controller, over a few thousand states, and reports every
+// violation with its check, output, expected and actual value, tolerance and
+// state.
 //
 //   #include <torsim/testing/model_checks.hpp>
 //   TEST(MyModel, PassesTheTorsimChecks) {
 //     MyModel m(torsim::default_params(MyModel::params()));
 //     EXPECT_TRUE(torsim::testing::check_torsion_model(m));
 //   }
+//   // one check alone, at another seed:
+//   EXPECT_TRUE(check_torsion_model(m, {.seed = 7, .only = {"passivity"}}));
 //
-// What is checked, over a range of penetrations, penetration rates, contact
-// frames, angular velocities and model states (a physically consistent
-// motion: q(t) = q + t q̇, R(t) = exp(t[ω]) R, Δr(t) = Δr + t Δṙ,
-// z(t) = z + t ż):
-//   - every output and every state derivative is finite and written;
-//   - the dissipation is non-negative;
-//   - energy consistency (when `conservative`): the stored energy changes at
-//     the rate the model's forces put into it minus what it dissipates,
-//       normal:  dE/dt = f Δṙ − D
-//       torsion: dE/dt = −(τ_obj·ω + τ_fingerᵀ q̇ − f_n Δṙ) − D
-//       controller: dV/dt = u·q̇ + D (u = −∂V/∂q − damping)
-//       tangential: dE/dt = F_t·v_slip + M_s σ − D  (D ≥ 0: the patch is passive)
-//   - a torsion model whose strain a slipping patch relieves
-//     (check_torsion_slip): relieving it by a patch slip δφ changes its
-//     energy by −M_s δφ and its moment by −k_φ δφ (spin_strain()).
-//     checked by central finite differences of E along the motion.
-// A model that is not energy-consistent by design (the paper's ΔJ_ω torsion)
-// sets conservative = false and still gets the other checks.
+// The states (contact models), all reproducible from KitOptions::seed:
+//   trajectory   the paper scenario's contacts every 20 ms (contact_motion.hpp),
+//                with the model's own states integrated along them from its
+//                initial state (what the model reaches in the paper scenario);
+//   perturbed    those contacts with the normal force ×0.1 and ×3, the
+//                velocities ×−1 and ×10, the penetration ×0.01 and ×2.5, the
+//                contact separating and pressing at 5 cm/s, the states ×2
+//                and ×−1, and the relative spin at ±max_spin;
+//   edges        each state at ±0.5, ±1, ±1.5 and ±2 times its edge (what the
+//                model declares in state_edges(), else the largest value the
+//                trajectory reached), at the recorded spin and at ±max_spin:
+//                an edge depends on the contact (the normal force), which can
+//                drop faster than the state relaxes, so states past it are
+//                reachable;
+//   random       random_states draws of contact, velocities and states
+//                around those.
+//
+// The checks (each by name; KitOptions::only runs some alone):
+//   finite_outputs    every output finite, by name (object_torque[2], ...);
+//   state_derivative  every state derivative written and finite;
+//   passivity         dissipation ≥ 0                   (claims().passive);
+//   energy_balance    dE/dt = P_in − D by a central difference of E along
+//                     the motion                         (claims().conservative)
+//                       normal:     P_in = f Δṙ
+//                       torsion:    P_in = −(τ_obj·ω + τ_fingerᵀ q̇ − f_n Δṙ)
+//                       tangential: P_in = F_t·v_slip + M_s σ
+//                       controller: dV/dt = −u·q̇ − D
+//   static_force      (normal, stateless) ∂E/∂Δr = f at Δṙ = 0;
+//   slip_relief       (torsion, SlipCoupling::Strain) a patch slip δφ changes
+//                     E by −M_s δφ and M_s by −k_φ δφ, and k_φ ≥ 0;
+//   trajectory_replay the model's states stay finite along the trajectory.
+// Claims (torsim/claims.hpp) are the model's: a model that does not claim
+// passivity or energy consistency skips that check (the report lists what
+// was skipped and why), unless the check is named in KitOptions::only.
 #pragma once
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
 #include <sstream>
+#include <string>
 #include <vector>
 
 #include "torsim/controller.hpp"
@@ -40,89 +63,16 @@
 #include "torsim/kinematics.hpp"
 #include "torsim/normal_model.hpp"
 #include "torsim/tangential_model.hpp"
+#include "torsim/testing/contact_motion.hpp"
+#include "torsim/testing/kit.hpp"
 #include "torsim/torsion_model.hpp"
 
 namespace torsim::testing {
 
-struct CheckOptions {
-  double radius = 0.015;                                              ///< fingertip radius r [m]
-  std::vector<double> penetrations{1e-5, 2e-4, 1.58e-3, 4e-3, 8e-3};  ///< Δr [m]
-  std::vector<double> rates{-0.05, -1e-3, 0.0, 1e-3, 0.05};           ///< Δṙ [m/s]
-  int random_states = 12;      ///< random frames/velocities/states per (Δr, Δṙ)
-  double angular_speed = 3.0;  ///< scale of ω, J_ω q̇ [rad/s]
-  double state_scale = 0.3;    ///< scale of the model's states
-  unsigned seed = 1;
-  double fd_step = 1e-6;     ///< time step of the finite differences [s]
-  double tolerance = 1e-6;   ///< relative tolerance of the energy balance
-  bool conservative = true;  ///< check the energy balance
-  double tangential_state_scale = 2e-4;  ///< scale of a tangential model's states [m, rad]
-};
-
-/// A contact moving with constant velocities, evaluated at time t.
-struct ContactMotion {
-  int finger = 0;
-  double radius = 0.015, dr = 1e-3, dr_rate = 0, dr0 = 1e-3;
-  double force = 0.5, force_rate = 0;  ///< f_i and its rate [N, N/s]
-  Vec3 q = Vec3::Zero(), qdot = Vec3::Zero(), q0 = Vec3::Zero();
-  Eigen::Quaterniond R = Eigen::Quaterniond::Identity();
-  Vec3 omega = Vec3::Zero();
-
-  ContactState at(double t) const {
-    ContactState c;
-    c.finger = finger;
-    c.radius = radius;
-    c.penetration = dr + t * dr_rate;
-    c.penetration_rate = dr_rate;
-    c.penetration0 = dr0;
-    c.normal_force = force + t * force_rate;
-    const double wn = omega.norm();
-    const Eigen::Quaterniond Rt =
-        wn > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(t * wn, omega / wn)) * R : R;
-    const Mat3 M = Rt.toRotationMatrix();
-    c.normal = M.col(0);
-    c.tangent_y = M.col(1);
-    c.tangent_z = M.col(2);
-    const Vec3 qt = q + t * qdot;
-    c.J_omega = omega_jacobian(qt);
-    c.J_omega0 = omega_jacobian(q0);
-    c.qdot = qdot;
-    c.omega_tip = c.J_omega * qdot;
-    c.omega_object = omega;
-    return c;
-  }
-};
+/// The options' former name.
+using CheckOptions = KitOptions;
 
 namespace detail {
-
-inline bool finite(const Vec3& v) {
-  return v.allFinite();
-}
-
-template <class Model>
-std::vector<double> random_state(const Model& m, std::mt19937& g, double scale) {
-  std::uniform_real_distribution<double> u(-scale, scale);
-  std::vector<double> z(static_cast<std::size_t>(m.state_size()));
-  for (double& v : z) v = u(g);
-  return z;
-}
-
-inline ContactMotion random_motion(std::mt19937& g, const CheckOptions& o, double dr, double rate) {
-  std::uniform_real_distribution<double> u(-1, 1);
-  ContactMotion m;
-  m.finger = g() % 2;
-  m.radius = o.radius;
-  m.dr = dr;
-  m.dr_rate = rate;
-  m.dr0 = o.penetrations[g() % o.penetrations.size()];
-  m.force = 0.5 * (1 + u(g));
-  m.force_rate = 2 * u(g);
-  m.q = Vec3(2.1 + 0.5 * u(g), -1.6 + 0.5 * u(g), u(g));
-  m.q0 = Vec3(2.1 + 0.5 * u(g), -1.6 + 0.5 * u(g), 0);
-  m.qdot = o.angular_speed * Vec3(u(g), u(g), u(g));
-  m.R = Eigen::Quaterniond(1, 0.3 * u(g), 0.3 * u(g), 0.3 * u(g)).normalized();
-  m.omega = o.angular_speed * Vec3(u(g), u(g), u(g));
-  return m;
-}
 
 inline std::vector<double> advanced(const std::vector<double>& z, const std::vector<double>& zd,
                                     double h) {
@@ -131,125 +81,411 @@ inline std::vector<double> advanced(const std::vector<double>& z, const std::vec
   return r;
 }
 
-inline bool all_finite(const std::vector<double>& v) {
-  for (double x : v)
-    if (!std::isfinite(x)) return false;
-  return true;
+inline std::string describe_state(const std::vector<double>& z) {
+  std::ostringstream s;
+  s.precision(6);
+  s << "z = (";
+  for (std::size_t i = 0; i < z.size(); ++i) s << (i ? ", " : "") << z[i];
+  s << ")";
+  return s.str();
+}
+
+/// A contact and model state the kit evaluates the model at.
+struct Probe {
+  ContactMotion motion;
+  std::vector<double> z;
+  std::string source;  ///< e.g. "paper t = 3.02 s, finger 1, normal force x0.1"
+  std::string where() const {
+    std::ostringstream s;
+    s.precision(6);
+    s << source << "; dr = " << motion.dr << " m, dr_rate = " << motion.dr_rate
+      << " m/s, f = " << motion.force << " N, spin = " << motion.spin() << " rad/s";
+    if (!z.empty()) s << ", " << describe_state(z);
+    return s.str();
+  }
+};
+
+/// The motion with its relative spin r_Xᵀ(ω − J_ω q̇) set to s (the object's ω changed).
+inline ContactMotion with_spin(ContactMotion m, double s) {
+  const ContactState c = m.at(0);
+  m.omega += (s - c.normal.dot(c.omega_object - c.omega_tip)) * c.normal;
+  return m;
+}
+
+/// The model's states along the paper trajectory, per record (empty for a
+/// stateless model), integrated from its initial state by RK4 with
+/// step-doubling error control through the interpolated contacts.
+struct Replay {
+  std::vector<std::vector<double>> z;  ///< per record
+  std::vector<double> largest;         ///< max |z_j| over the records
+  std::vector<std::string> failures;   ///< per finger, empty when it went through
+};
+
+template <class Model>
+Replay replay(const Model& m, const std::vector<ContactRecord>& recs) {
+  const std::size_t n = static_cast<std::size_t>(m.state_size());
+  Replay out;
+  out.z.assign(recs.size(), std::vector<double>(n, 0.0));
+  out.largest.assign(n, 0.0);
+  if (n == 0) return out;
+  std::vector<double> zd(n), k1(n), k2(n), k3(n), k4(n), tmp(n);
+  for (int finger = 0; finger < 2; ++finger) {
+    std::vector<std::size_t> idx;
+    for (std::size_t k = 0; k < recs.size(); ++k)
+      if (recs[k].motion.finger == finger) idx.push_back(k);
+    if (idx.empty()) continue;
+    std::vector<double> z(n, 0.0);
+    m.initial_state(recs[idx[0]].motion.at(0), z);
+    out.z[idx[0]] = z;
+    double h = 1e-4;
+    long steps = 0;
+    std::string failure;
+    for (std::size_t s = 0; s + 1 < idx.size() && failure.empty(); ++s) {
+      const ContactRecord &a = recs[idx[s]], &b = recs[idx[s + 1]];
+      auto f = [&](double t, const std::vector<double>& y, std::vector<double>& dy) {
+        const double u = (t - a.t) / (b.t - a.t);
+        m.evaluate(interpolate(a.motion, b.motion, std::clamp(u, 0.0, 1.0)).at(0), y, dy);
+      };
+      auto rk4 = [&](double t, const std::vector<double>& y, double hh, std::vector<double>& yo) {
+        f(t, y, k1);
+        for (std::size_t j = 0; j < n; ++j) tmp[j] = y[j] + 0.5 * hh * k1[j];
+        f(t + 0.5 * hh, tmp, k2);
+        for (std::size_t j = 0; j < n; ++j) tmp[j] = y[j] + 0.5 * hh * k2[j];
+        f(t + 0.5 * hh, tmp, k3);
+        for (std::size_t j = 0; j < n; ++j) tmp[j] = y[j] + hh * k3[j];
+        f(t + hh, tmp, k4);
+        for (std::size_t j = 0; j < n; ++j)
+          yo[j] = y[j] + hh / 6 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j]);
+      };
+      double t = a.t;
+      std::vector<double> full(n), half(n), half2(n);
+      while (t < b.t && failure.empty()) {
+        h = std::min(h, b.t - t);
+        rk4(t, z, h, full);
+        rk4(t, z, 0.5 * h, half);
+        rk4(t + 0.5 * h, half, 0.5 * h, half2);
+        double err = 0;
+        for (std::size_t j = 0; j < n; ++j)
+          err = std::max(err, std::abs(full[j] - half2[j]) / (1e-10 + 1e-7 * std::abs(half2[j])));
+        if (!std::isfinite(err)) {
+          if (h < 1e-10) {
+            std::ostringstream e;
+            e << "the states became non-finite at t = " << t << " s";
+            failure = e.str();
+          }
+          h *= 0.25;
+          continue;
+        }
+        if (err <= 1 || h < 1e-10) {
+          t += h;
+          z = half2;
+          if (++steps > 2000000) failure = "more than 2e6 steps";
+        }
+        h *= std::clamp(0.9 * std::pow(std::max(err, 1e-10), -0.2), 0.2, 4.0);
+      }
+      out.z[idx[s + 1]] = z;
+      for (std::size_t j = 0; j < n; ++j)
+        out.largest[j] = std::max(out.largest[j], std::abs(z[j]));
+    }
+    if (!failure.empty()) out.failures.push_back("finger " + std::to_string(finger) + ": " + failure);
+  }
+  return out;
+}
+
+/// The probes of a contact model (see the file comment). `edge_of(c, e)`
+/// fills the declared edges at contact c (NaN: none).
+template <class Model>
+std::vector<Probe> contact_probes(const Model& m, const KitOptions& o, const Replay& rp,
+                                  double fallback_scale) {
+  const std::vector<ContactRecord>& recs = paper_trajectory();
+  const std::size_t n = static_cast<std::size_t>(m.state_size());
+  const int stride = std::max(1, o.trajectory_stride);
+  std::vector<Probe> probes;
+  auto source = [&](std::size_t k, const char* what) {
+    std::ostringstream s;
+    s << "paper t = " << recs[k].t << " s, finger " << recs[k].motion.finger + 1 << what;
+    return s.str();
+  };
+  auto scale_of = [&](const ContactState& c, std::vector<double>& e) {
+    e.assign(n, std::numeric_limits<double>::quiet_NaN());
+    m.state_edges(c, e);
+    for (std::size_t j = 0; j < n; ++j)
+      if (!(std::isfinite(e[j]) && e[j] > 0))
+        e[j] = rp.largest[j] > 0 ? rp.largest[j] : fallback_scale;
+  };
+  std::vector<double> edge;
+  for (std::size_t k = 0; k < recs.size(); k += static_cast<std::size_t>(stride)) {
+    const ContactMotion& mo = recs[k].motion;
+    const std::vector<double>& z = rp.z[k];
+    probes.push_back({mo, z, source(k, "")});
+    if (k % static_cast<std::size_t>(5 * stride) == 0) {
+      auto add = [&](ContactMotion p, std::vector<double> zz, const char* what) {
+        probes.push_back({p, std::move(zz), source(k, what)});
+      };
+      ContactMotion p = mo;
+      p.force *= 0.1;
+      add(p, z, ", normal force x0.1");
+      p = mo;
+      p.force *= 3;
+      add(p, z, ", normal force x3");
+      for (double s : {-1.0, 10.0}) {
+        p = mo;
+        p.omega *= s;
+        p.qdot *= s;
+        p.dr_rate *= s;
+        p.force_rate *= s;
+        add(p, z, s < 0 ? ", velocities x-1" : ", velocities x10");
+      }
+      p = mo;
+      p.dr *= 0.01;
+      add(p, z, ", penetration x0.01");
+      p = mo;
+      p.dr *= 2.5;
+      add(p, z, ", penetration x2.5");
+      p = mo;
+      p.dr_rate = -0.05;
+      add(p, z, ", separating at 5 cm/s");
+      p = mo;
+      p.dr_rate = 0.05;
+      add(p, z, ", pressing at 5 cm/s");
+      if (n > 0) {
+        std::vector<double> z2(z), zm(z);
+        for (std::size_t j = 0; j < n; ++j) {
+          z2[j] *= 2;
+          zm[j] *= -1;
+        }
+        add(mo, z2, ", states x2");
+        add(mo, zm, ", states x-1");
+      }
+      add(with_spin(mo, o.max_spin), z, ", spin +max_spin");
+      add(with_spin(mo, -o.max_spin), z, ", spin -max_spin");
+    }
+    if (n > 0 && k % static_cast<std::size_t>(10 * stride) == 0) {
+      scale_of(mo.at(0), edge);
+      for (std::size_t j = 0; j < n; ++j)
+        for (double f : {-2.0, -1.5, -1.0, -0.5, 0.5, 1.0, 1.5, 2.0})
+          for (double spin : {std::numeric_limits<double>::quiet_NaN(), o.max_spin, -o.max_spin}) {
+            std::vector<double> ze(z);
+            ze[j] = f * edge[j];
+            std::ostringstream s;
+            s << ", state " << j << " at " << f << " x its edge " << edge[j];
+            if (std::isfinite(spin)) s << ", spin " << spin << " rad/s";
+            probes.push_back({std::isfinite(spin) ? with_spin(mo, spin) : mo, ze,
+                              source(k, s.str().c_str())});
+          }
+    }
+  }
+  std::mt19937 g(o.seed);
+  std::uniform_real_distribution<double> u(-1, 1), p01(0, 1);
+  for (int r = 0; r < o.random_states; ++r) {
+    const std::size_t k = g() % recs.size();
+    ContactMotion mo = recs[k].motion;
+    const double v = 10 * u(g);
+    mo.omega *= v;
+    mo.qdot *= v;
+    mo.force_rate *= v;
+    mo.force *= std::pow(10.0, -2 + 2.7 * p01(g));
+    mo.dr = std::pow(10.0, -5 + 2.9 * p01(g));  // 1e-5 .. 8e-3 m
+    mo.dr0 = std::pow(10.0, -5 + 2.9 * p01(g));
+    mo.dr_rate = (g() % 3 == 0) ? 0.0 : 0.05 * u(g);
+    mo.q += 0.3 * Vec3(u(g), u(g), u(g));
+    if (g() % 2) mo = with_spin(mo, o.max_spin * u(g));
+    std::vector<double> z(rp.z[k]);
+    scale_of(mo.at(0), edge);
+    for (std::size_t j = 0; j < n; ++j) z[j] = 2 * edge[j] * u(g);
+    std::ostringstream s;
+    s << "random state " << r << " (seed " << o.seed << ") near paper t = " << recs[k].t << " s";
+    probes.push_back({mo, z, s.str()});
+  }
+  return probes;
+}
+
+/// A central difference and the rounding error it carries: E(±h) each
+/// rounded to a few ulps, so |error| ≤ 8 ε (|E+| + |E−|) / 2h.
+struct Rate {
+  double value = 0, roundoff = 0;
+};
+inline Rate central(double ep, double em, double h) {
+  return {(ep - em) / (2 * h),
+          8 * std::numeric_limits<double>::epsilon() * (std::abs(ep) + std::abs(em)) / (2 * h)};
 }
 
 /// dE/dt along the motion by a central difference, the step small enough that
 /// Δr moves by at most 1e-4 of itself.
 template <class Model>
-double energy_rate(const Model& m, const ContactMotion& mo, const std::vector<double>& z,
-                   const std::vector<double>& zd, std::vector<double>& scratch, double dr,
-                   double rate, double fd_step) {
-  const double h = std::min(fd_step, 1e-4 * dr / std::max(std::abs(rate), 1e-300));
+Rate energy_rate(const Model& m, const ContactMotion& mo, const std::vector<double>& z,
+                 const std::vector<double>& zd, std::vector<double>& scratch, double fd_step) {
+  const double h =
+      std::min(fd_step, 1e-4 * mo.dr / std::max(std::abs(mo.dr_rate), 1e-300));
   const double ep = m.evaluate(mo.at(h), advanced(z, zd, h), scratch).energy;
   const double em = m.evaluate(mo.at(-h), advanced(z, zd, -h), scratch).energy;
-  return (ep - em) / (2 * h);
+  return central(ep, em, h);
 }
 
-/// The state derivative is written and finite, and the dissipation is not negative.
-inline ::testing::AssertionResult derivative_and_dissipation(const std::vector<double>& zd,
-                                                             double dissipation, double scale,
-                                                             const std::string& at) {
-  if (!all_finite(zd))
-    return ::testing::AssertionFailure() << "state derivative not finite or not written" << at;
-  if (dissipation < -1e-12 * scale)
-    return ::testing::AssertionFailure() << "negative dissipation " << dissipation << at;
-  return ::testing::AssertionSuccess();
+/// Records the trajectory replay's outcome (check trajectory_replay).
+inline void report_replay(Report& rep, const Replay& rp) {
+  if (!rep.wants("trajectory_replay")) return;
+  for (int finger = 0; finger < 2; ++finger) {
+    std::string why;
+    for (const std::string& f : rp.failures)
+      if (f.rfind("finger " + std::to_string(finger), 0) == 0) why = f;
+    rep.holds("trajectory_replay", "states", why.empty(), 1, 0,
+              [&] { return "the paper trajectory, " + why; });
+  }
+}
+
+/// The state derivative is written (prefilled NaN) and finite.
+inline bool report_derivative(Report& rep, const std::vector<double>& zd, const Probe& p) {
+  bool ok = true;
+  if (!rep.wants("state_derivative")) return ok;
+  for (std::size_t j = 0; j < zd.size(); ++j)
+    ok &= rep.finite("state_derivative", "zdot[" + std::to_string(j) + "]", zd[j],
+                     [&] { return p.where(); });
+  return ok;
+}
+
+inline std::string indexed(const char* name, int i) {
+  return std::string(name) + "[" + std::to_string(i) + "]";
 }
 
 }  // namespace detail
 
-/// Runs the standard checks on a normal model.
+/// Runs the checks on a normal model (see the file comment).
 inline ::testing::AssertionResult check_normal_model(const NormalModel& m,
-                                                     const CheckOptions& o = {}) {
-  std::mt19937 g(o.seed);
+                                                     const KitOptions& o = {}) {
+  Report rep("normal model", o);
+  const ModelClaims claims = m.claims();
+  const bool passive = rep.wants("passivity", claims.passive, "not claimed");
+  const bool conservative = rep.wants("energy_balance", claims.conservative, "not claimed");
+  const bool stat = rep.wants("static_force", m.state_size() == 0, "the model has states");
+  const bool fin = rep.wants("finite_outputs");
+  const detail::Replay rp = detail::replay(m, paper_trajectory());
+  detail::report_replay(rep, rp);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (double dr : o.penetrations) {
-    for (double rate : o.rates) {
-      for (int k = 0; k < std::max(1, o.random_states / 4); ++k) {
-        ContactMotion mo = detail::random_motion(g, o, dr, rate);
-        const std::vector<double> z = detail::random_state(m, g, o.state_scale);
-        std::vector<double> zd(z.size(), nan), scratch(z.size(), nan);
-        const ContactState c = mo.at(0);
-        const NormalModel::Result r = m.evaluate(c, z, zd);
-        std::ostringstream at;
-        at << " at dr = " << dr << " m, rate = " << rate << " m/s";
-        if (!std::isfinite(r.force) || !std::isfinite(r.energy) || !std::isfinite(r.dissipation))
-          return ::testing::AssertionFailure() << "non-finite output" << at.str();
-        const double scale = std::abs(r.force * rate) + std::abs(r.dissipation) + 1e-12;
-        if (auto ok = detail::derivative_and_dissipation(zd, r.dissipation, scale, at.str()); !ok)
-          return ok;
-        if (!o.conservative) continue;
-        const double dEdt = detail::energy_rate(m, mo, z, zd, scratch, dr, rate, o.fd_step);
-        const double expected = r.force * rate - r.dissipation;
-        // Static consistency: at zero rate, ∂E/∂Δr is the force.
-        if (rate == 0 && z.empty()) {
-          const double hd = 1e-6 * std::max(dr, 1e-6);
-          ContactMotion a = mo, b = mo;
-          a.dr = dr + hd;
-          b.dr = dr - hd;
-          const double dE =
-              (m.evaluate(a.at(0), z, scratch).energy - m.evaluate(b.at(0), z, scratch).energy) /
-              (2 * hd);
-          if (std::abs(dE - r.force) > o.tolerance * std::max(std::abs(r.force), 1e-9))
-            return ::testing::AssertionFailure()
-                   << "dE/d(dr) = " << dE << " but the force is " << r.force << at.str();
-        }
-        if (std::abs(dEdt - expected) > o.tolerance * scale + 1e-14)
-          return ::testing::AssertionFailure() << "energy balance: dE/dt = " << dEdt
-                                               << " but f*rate - D = " << expected << at.str();
-      }
+  for (const detail::Probe& p : detail::contact_probes(m, o, rp, o.state_scale)) {
+    std::vector<double> zd(p.z.size(), nan), scratch(p.z.size(), nan);
+    const NormalModel::Result r = m.evaluate(p.motion.at(0), p.z, zd);
+    auto where = [&] { return p.where(); };
+    if (fin) {
+      bool ok = rep.finite("finite_outputs", "force", r.force, where);
+      ok &= rep.finite("finite_outputs", "energy", r.energy, where);
+      ok &= rep.finite("finite_outputs", "dissipation", r.dissipation, where);
+      if (!ok) continue;
+    }
+    if (!detail::report_derivative(rep, zd, p)) continue;
+    const double rate = p.motion.dr_rate;
+    const double scale = std::abs(r.force * rate) + std::abs(r.dissipation) + 1e-12;
+    if (passive) rep.at_least("passivity", "dissipation", 0.0, r.dissipation, 1e-12 * scale, where);
+    if (conservative) {
+      const detail::Rate dEdt = detail::energy_rate(m, p.motion, p.z, zd, scratch, o.fd_step);
+      rep.near("energy_balance", "dE/dt", r.force * rate - r.dissipation, dEdt.value,
+               o.tolerance * scale + dEdt.roundoff + 1e-14, where);
+    }
+    if (stat) {
+      ContactMotion a = p.motion, b = p.motion, c0 = p.motion;
+      a.dr_rate = b.dr_rate = c0.dr_rate = 0;
+      const double hd = 1e-6 * std::max(p.motion.dr, 1e-6);
+      a.dr += hd;
+      b.dr -= hd;
+      const double f0 = m.evaluate(c0.at(0), {}, {}).force;
+      const double dE =
+          (m.evaluate(a.at(0), {}, {}).energy - m.evaluate(b.at(0), {}, {}).energy) / (2 * hd);
+      rep.near("static_force", "dE/d(dr) at dr_rate = 0", f0, dE,
+               o.tolerance * std::max(std::abs(f0), 1e-9), where);
     }
   }
-  return ::testing::AssertionSuccess();
+  return rep.result();
 }
 
-/// Runs the standard checks on a torsion model.
+/// Runs the checks on a torsion model (see the file comment).
 inline ::testing::AssertionResult check_torsion_model(const TorsionModel& m,
-                                                      const CheckOptions& o = {}) {
-  std::mt19937 g(o.seed);
+                                                      const KitOptions& o = {}) {
+  Report rep("torsion model", o);
+  const ModelClaims claims = m.claims();
+  const bool passive = rep.wants("passivity", claims.passive, "not claimed");
+  const bool conservative = rep.wants("energy_balance", claims.conservative, "not claimed");
+  bool slip = rep.wants("slip_relief", m.slip_coupling() == TorsionModel::SlipCoupling::Strain,
+                        "no strain a slipping patch relieves");
+  const bool fin = rep.wants("finite_outputs");
+  if (slip && m.slip_coupling() != TorsionModel::SlipCoupling::Strain) {
+    rep.holds("slip_relief", "slip_coupling", false, 1, 0,
+              [] { return std::string("the model does not declare a strain a patch relieves"); });
+    slip = false;
+  }
+  const detail::Replay rp = detail::replay(m, paper_trajectory());
+  detail::report_replay(rep, rp);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (double dr : o.penetrations) {
-    for (double rate : o.rates) {
-      for (int k = 0; k < o.random_states; ++k) {
-        const ContactMotion mo = detail::random_motion(g, o, dr, rate);
-        const std::vector<double> z = detail::random_state(m, g, o.state_scale);
-        std::vector<double> zd(z.size(), nan), scratch(z.size(), nan);
-        const ContactState c = mo.at(0);
-        const TorsionModel::Result r = m.evaluate(c, z, zd);
-        std::ostringstream at;
-        at << " at dr = " << dr << " m, rate = " << rate << " m/s, sample " << k;
-        if (!detail::finite(r.object_torque) || !detail::finite(r.finger_torque) ||
-            !std::isfinite(r.normal_force) || !std::isfinite(r.energy) ||
-            !std::isfinite(r.dissipation))
-          return ::testing::AssertionFailure() << "non-finite output" << at.str();
-        const double power = r.object_torque.dot(c.omega_object) + r.finger_torque.dot(c.qdot) -
-                             r.normal_force * rate;
-        const double scale = std::abs(r.object_torque.dot(c.omega_object)) +
-                             std::abs(r.finger_torque.dot(c.qdot)) +
-                             std::abs(r.normal_force * rate) + std::abs(r.dissipation) + 1e-15;
-        if (auto ok = detail::derivative_and_dissipation(zd, r.dissipation, scale, at.str()); !ok)
-          return ok;
-        if (!o.conservative) continue;
-        const double dEdt = detail::energy_rate(m, mo, z, zd, scratch, dr, rate, o.fd_step);
-        if (std::abs(dEdt + power + r.dissipation) > o.tolerance * scale + 1e-14)
-          return ::testing::AssertionFailure()
-                 << "energy balance: dE/dt = " << dEdt
-                 << " but -(power of its forces) - D = " << -power - r.dissipation << at.str();
+  const std::size_t n = static_cast<std::size_t>(m.state_size());
+  for (const detail::Probe& p : detail::contact_probes(m, o, rp, o.state_scale)) {
+    std::vector<double> zd(n, nan), scratch(n, nan);
+    const ContactState c = p.motion.at(0);
+    const TorsionModel::Result r = m.evaluate(c, p.z, zd);
+    auto where = [&] { return p.where(); };
+    if (fin) {
+      bool ok = true;
+      for (int i = 0; i < 3; ++i) {
+        ok &= rep.finite("finite_outputs", detail::indexed("object_torque", i), r.object_torque[i],
+                         where);
+        ok &= rep.finite("finite_outputs", detail::indexed("finger_torque", i), r.finger_torque[i],
+                         where);
       }
+      ok &= rep.finite("finite_outputs", "normal_force", r.normal_force, where);
+      ok &= rep.finite("finite_outputs", "energy", r.energy, where);
+      ok &= rep.finite("finite_outputs", "dissipation", r.dissipation, where);
+      if (!ok) continue;
+    }
+    if (!detail::report_derivative(rep, zd, p)) continue;
+    const double rate = p.motion.dr_rate;
+    const double power = r.object_torque.dot(c.omega_object) + r.finger_torque.dot(c.qdot) -
+                         r.normal_force * rate;
+    const double scale = std::abs(r.object_torque.dot(c.omega_object)) +
+                         std::abs(r.finger_torque.dot(c.qdot)) + std::abs(r.normal_force * rate) +
+                         std::abs(r.dissipation) + 1e-15;
+    if (passive) rep.at_least("passivity", "dissipation", 0.0, r.dissipation, 1e-12 * scale, where);
+    if (conservative) {
+      const detail::Rate dEdt = detail::energy_rate(m, p.motion, p.z, zd, scratch, o.fd_step);
+      rep.near("energy_balance", "dE/dt", -power - r.dissipation, dEdt.value,
+               o.tolerance * scale + dEdt.roundoff + 1e-14, where);
+    }
+    if (slip) {
+      // No relative rotation: only the relief moves the state.
+      ContactState cs = c;
+      cs.omega_object = cs.omega_tip;
+      std::vector<double> dz(n, 0.0);
+      m.relieve(cs, p.z, 1.0, dz);
+      const TorsionModel::SpinStrain ss = m.spin_strain(cs, p.z);
+      const double h = 1e-6;
+      const detail::Rate dE =
+          detail::central(m.evaluate(cs, detail::advanced(p.z, dz, h), scratch).energy,
+                          m.evaluate(cs, detail::advanced(p.z, dz, -h), scratch).energy, h);
+      const double dM = (m.spin_strain(cs, detail::advanced(p.z, dz, h)).moment -
+                         m.spin_strain(cs, detail::advanced(p.z, dz, -h)).moment) /
+                        (2 * h);
+      const double tol = o.tolerance * (std::abs(ss.moment) + std::abs(ss.stiffness) + 1e-12);
+      rep.near("slip_relief", "dE/dphi (expected -M_s)", -ss.moment, dE.value, tol + dE.roundoff,
+               where);
+      rep.near("slip_relief", "dM_s/dphi (expected -k_phi)", -ss.stiffness, dM, tol, where);
+      rep.at_least("slip_relief", "k_phi", 0.0, ss.stiffness, 0.0, where);
     }
   }
-  return ::testing::AssertionSuccess();
+  return rep.result();
 }
 
-/// Runs the standard checks on a controller, on the hand of `hand` (joint data only).
+/// Only the slip_relief check (a model whose strain a slipping patch relieves).
+inline ::testing::AssertionResult check_torsion_slip(const TorsionModel& m, KitOptions o = {}) {
+  o.only = {"slip_relief"};
+  return check_torsion_model(m, o);
+}
+
+/// Runs the checks on a controller on the hand of `hand` (joint data only),
+/// at the setpoint sp: finite_outputs, passivity, energy_balance.
 inline ::testing::AssertionResult check_controller(const Controller& ctl, const HandParams& hand,
-                                                   const Setpoint& sp, const CheckOptions& o = {}) {
-  std::mt19937 g(o.seed);
-  std::uniform_real_distribution<double> u(-1, 1);
+                                                   const Setpoint& sp, const KitOptions& o = {}) {
+  Report rep("controller", o);
+  const ModelClaims claims = ctl.claims();
+  const bool passive = rep.wants("passivity", claims.passive, "not claimed");
+  const bool conservative = rep.wants("energy_balance", claims.conservative, "not claimed");
+  const bool fin = rep.wants("finite_outputs");
   const FingerInertia in = FingerInertia::from(hand);
   auto sense = [&](const std::array<Vec3, 2>& q, const std::array<Vec3, 2>& qd) {
     std::array<FingerSense, 2> s;
@@ -260,132 +496,154 @@ inline ::testing::AssertionResult check_controller(const Controller& ctl, const 
     }
     return s;
   };
-  for (int k = 0; k < o.random_states; ++k) {
-    std::array<Vec3, 2> q{Vec3(2.10 + 0.2 * u(g), -1.63 + 0.2 * u(g), u(g)),
-                          Vec3(1.04 + 0.2 * u(g), 1.63 + 0.2 * u(g), u(g))};
-    std::array<Vec3, 2> qd{Vec3(u(g), u(g), u(g)), Vec3(u(g), u(g), u(g))};
-    const Controller::Result r = ctl.evaluate(sense(q, qd), sp, nullptr);
-    std::ostringstream at;
-    at << " at sample " << k;
-    if (!detail::finite(r.u[0]) || !detail::finite(r.u[1]) || !std::isfinite(r.potential) ||
-        !std::isfinite(r.dissipation))
-      return ::testing::AssertionFailure() << "non-finite output" << at.str();
-    if (r.dissipation < 0)
-      return ::testing::AssertionFailure() << "negative dissipation " << r.dissipation << at.str();
-    if (!o.conservative) continue;
-    const double h = o.fd_step;
-    std::array<Vec3, 2> qp = q, qm = q;
-    for (int i = 0; i < 2; ++i) {
-      qp[i] += h * qd[i];
-      qm[i] -= h * qd[i];
-    }
-    const double dVdt =
-        (ctl.evaluate(sense(qp, qd), sp).potential - ctl.evaluate(sense(qm, qd), sp).potential) /
-        (2 * h);
-    const double power = r.u[0].dot(qd[0]) + r.u[1].dot(qd[1]);
-    const double scale = std::abs(power) + r.dissipation + std::abs(dVdt) + 1e-15;
-    if (std::abs(dVdt + power + r.dissipation) > o.tolerance * scale)
-      return ::testing::AssertionFailure()
-             << "energy balance: dV/dt = " << dVdt
-             << " but -(u.qdot) - D = " << -power - r.dissipation << at.str();
+  struct Joints {
+    std::array<Vec3, 2> q, qd;
+    std::string where;
+  };
+  std::vector<Joints> states;
+  const std::vector<ContactRecord>& recs = paper_trajectory();
+  for (std::size_t k = 0; k + 1 < recs.size(); k += 2 * std::max(1, o.trajectory_stride)) {
+    const ContactMotion &a = recs[k].motion, &b = recs[k + 1].motion;
+    std::ostringstream s;
+    s << "paper t = " << recs[k].t << " s";
+    states.push_back({{a.q, b.q}, {a.qdot, b.qdot}, s.str()});
+    states.push_back({{a.q, b.q}, {-10 * a.qdot, -10 * b.qdot}, s.str() + ", velocities x-10"});
   }
-  return ::testing::AssertionSuccess();
+  std::mt19937 g(o.seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int k = 0; k < o.random_states; ++k) {
+    const std::size_t r = 2 * (g() % (recs.size() / 2));
+    const ContactMotion &a = recs[r].motion, &b = recs[r + 1].motion;
+    std::ostringstream s;
+    s << "random state " << k << " (seed " << o.seed << ") near paper t = " << recs[r].t << " s";
+    states.push_back({{a.q + 0.3 * Vec3(u(g), u(g), u(g)), b.q + 0.3 * Vec3(u(g), u(g), u(g))},
+                      {3 * Vec3(u(g), u(g), u(g)), 3 * Vec3(u(g), u(g), u(g))},
+                      s.str()});
+  }
+  for (const Joints& st : states) {
+    const Controller::Result r = ctl.evaluate(sense(st.q, st.qd), sp, nullptr);
+    auto where = [&] {
+      std::ostringstream s;
+      s.precision(6);
+      s << st.where << "; q = (" << st.q[0].transpose() << "; " << st.q[1].transpose()
+        << "), qdot = (" << st.qd[0].transpose() << "; " << st.qd[1].transpose() << ")";
+      return s.str();
+    };
+    if (fin) {
+      bool ok = true;
+      for (int i = 0; i < 2; ++i)
+        for (int j = 0; j < 3; ++j)
+          ok &= rep.finite("finite_outputs", "u[" + std::to_string(i) + "][" + std::to_string(j) + "]",
+                           r.u[i][j], where);
+      ok &= rep.finite("finite_outputs", "potential", r.potential, where);
+      ok &= rep.finite("finite_outputs", "dissipation", r.dissipation, where);
+      if (!ok) continue;
+    }
+    const double power = r.u[0].dot(st.qd[0]) + r.u[1].dot(st.qd[1]);
+    if (passive)
+      rep.at_least("passivity", "dissipation", 0.0, r.dissipation,
+                   1e-12 * (std::abs(power) + 1e-15), where);
+    if (conservative) {
+      const double h = o.fd_step;
+      std::array<Vec3, 2> qp = st.q, qm = st.q;
+      for (int i = 0; i < 2; ++i) {
+        qp[i] += h * st.qd[i];
+        qm[i] -= h * st.qd[i];
+      }
+      const detail::Rate dVdt = detail::central(ctl.evaluate(sense(qp, st.qd), sp).potential,
+                                                ctl.evaluate(sense(qm, st.qd), sp).potential, h);
+      const double scale =
+          std::abs(power) + std::abs(r.dissipation) + std::abs(dVdt.value) + 1e-15;
+      rep.near("energy_balance", "dV/dt", -power - r.dissipation, dVdt.value,
+               o.tolerance * scale + dVdt.roundoff, where);
+    }
+  }
+  return rep.result();
 }
 
-/// Runs the standard checks on a compliant tangential model, over sliding
-/// velocities, spins, normal forces, patch radii, friction coefficients,
-/// strain moments inside and outside the limit surface and model states.
+/// Runs the checks on a compliant tangential model (nothing for `rolling`),
+/// over the paper's contacts with sliding velocities, spins, friction
+/// coefficients, strain moments inside and outside the limit surface and
+/// states up to twice their edges: finite_outputs, state_derivative,
+/// passivity, energy_balance.
 inline ::testing::AssertionResult check_tangential_model(const TangentialModel& m,
-                                                         const CheckOptions& o = {}) {
-  if (m.constraint()) return ::testing::AssertionSuccess();  // rolling: nothing to evaluate
+                                                         const KitOptions& o = {}) {
+  Report rep("tangential model", o);
+  if (m.constraint()) {
+    rep.wants("finite_outputs", false, "the rolling constraint evaluates nothing");
+    return rep.result();
+  }
+  const ModelClaims claims = m.claims();
+  const bool passive = rep.wants("passivity", claims.passive, "not claimed");
+  const bool conservative = rep.wants("energy_balance", claims.conservative, "not claimed");
+  const bool fin = rep.wants("finite_outputs");
+  const bool der = rep.wants("state_derivative");
   std::mt19937 g(o.seed);
   std::uniform_real_distribution<double> u(-1, 1), p(0, 1);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const std::size_t n = static_cast<std::size_t>(m.state_size());
+  const std::vector<ContactRecord>& recs = paper_trajectory();
+  std::vector<double> edge(n);
   for (double mu : {0.3, 1.0, 3.0}) {
-    for (int k = 0; k < 8 * o.random_states; ++k) {
-      ContactState c;
-      c.radius = o.radius;
-      c.penetration = o.penetrations[g() % o.penetrations.size()];
-      c.normal_force = 0.05 + p(g);
+    for (int k = 0; k < 8 * std::max(1, o.random_states / 12); ++k) {
+      const std::size_t rk = g() % recs.size();
+      ContactState c = recs[rk].motion.at(0);
+      if (k % 3 == 1) c.penetration *= std::pow(10.0, -2 + 2.4 * p(g));
+      c.normal_force = (k % 5 == 0) ? 0.05 + p(g) : c.normal_force * std::pow(10.0, -1 + 1.5 * p(g));
       c.mu = mu;
       c.patch_c = (k % 2) ? 2.0 / 3.0 : 3 * 3.14159265358979323846 / 16;
       c.patch_radius = ContactState::contact_radius(c.radius, c.penetration);
       c.slip_velocity = 0.1 * Eigen::Vector2d(u(g), u(g)) * (k % 3 == 0 ? 1e-3 : 1.0);
-      c.spin = o.angular_speed * u(g);
+      c.spin = o.max_spin * 0.1 * u(g) * (k % 7 == 0 ? 10.0 : 1.0);
       const double M_max = c.patch_c * mu * c.normal_force * c.patch_radius;
       c.strain_moment = 1.5 * M_max * u(g);
       c.strain_stiffness = (k % 4 == 0) ? 0.0 : 0.01 + p(g);
+      no_edges(edge);
+      m.state_edges(c, edge);
       std::vector<double> z(n), zd(n, nan), scratch(n, nan);
-      for (double& v : z) v = o.tangential_state_scale * u(g);
+      for (std::size_t j = 0; j < n; ++j)
+        z[j] = 2 * u(g) * (std::isfinite(edge[j]) && edge[j] > 0 ? edge[j] : o.tangential_state_scale);
       const TangentialModel::Result r = m.evaluate(c, z, zd);
-      std::ostringstream at;
-      at << " at mu = " << mu << ", f = " << c.normal_force << " N, v_slip = ("
-         << c.slip_velocity.transpose() << ") m/s, spin = " << c.spin
-         << " rad/s, M_s = " << c.strain_moment << " N m, sample " << k;
-      if (!r.force.allFinite() || !std::isfinite(r.spin_slip) || !std::isfinite(r.energy) ||
-          !std::isfinite(r.dissipation))
-        return ::testing::AssertionFailure() << "non-finite output" << at.str();
+      auto where = [&] {
+        std::ostringstream at;
+        at.precision(6);
+        at << "paper t = " << recs[rk].t << " s contact, mu = " << mu << ", f = " << c.normal_force
+           << " N, dr = " << c.penetration << " m, v_slip = (" << c.slip_velocity.transpose()
+           << ") m/s, spin = " << c.spin << " rad/s, M_s = " << c.strain_moment << " N m, "
+           << detail::describe_state(z) << " (sample " << k << ", seed " << o.seed << ")";
+        return at.str();
+      };
+      if (fin) {
+        bool ok = rep.finite("finite_outputs", "force[0]", r.force[0], where);
+        ok &= rep.finite("finite_outputs", "force[1]", r.force[1], where);
+        ok &= rep.finite("finite_outputs", "spin_slip", r.spin_slip, where);
+        ok &= rep.finite("finite_outputs", "energy", r.energy, where);
+        ok &= rep.finite("finite_outputs", "dissipation", r.dissipation, where);
+        if (!ok) continue;
+      }
+      if (der) {
+        bool ok = true;
+        for (std::size_t j = 0; j < n; ++j)
+          ok &= rep.finite("state_derivative", "zdot[" + std::to_string(j) + "]", zd[j], where);
+        if (!ok) continue;
+      }
       const double power = r.force.dot(c.slip_velocity) + c.strain_moment * r.spin_slip;
       const double scale = std::abs(r.force.dot(c.slip_velocity)) +
                            std::abs(c.strain_moment * r.spin_slip) + std::abs(r.dissipation) +
                            1e-15;
-      if (auto ok = detail::derivative_and_dissipation(zd, r.dissipation, scale, at.str()); !ok)
-        return ok;
-      if (!o.conservative) continue;
-      const double h = o.fd_step;
-      const double dEdt = (m.evaluate(c, detail::advanced(z, zd, h), scratch).energy -
-                           m.evaluate(c, detail::advanced(z, zd, -h), scratch).energy) /
-                          (2 * h);
-      if (std::abs(dEdt - power + r.dissipation) > o.tolerance * scale + 1e-14)
-        return ::testing::AssertionFailure() << "energy balance: dE/dt = " << dEdt
-                                             << " but F_t.v + M_s sigma - D = "
-                                             << power - r.dissipation << at.str();
+      if (passive)
+        rep.at_least("passivity", "dissipation", 0.0, r.dissipation, 1e-12 * scale, where);
+      if (conservative) {
+        const double h = o.fd_step;
+        const detail::Rate dEdt =
+            detail::central(m.evaluate(c, detail::advanced(z, zd, h), scratch).energy,
+                            m.evaluate(c, detail::advanced(z, zd, -h), scratch).energy, h);
+        rep.near("energy_balance", "dE/dt", power - r.dissipation, dEdt.value,
+                 o.tolerance * scale + dEdt.roundoff + 1e-14, where);
+      }
     }
   }
-  return ::testing::AssertionSuccess();
-}
-
-/// Checks a torsion model's coupling to a slipping patch (SlipCoupling::Strain):
-/// a relief δφ = h (relieve() with σ = 1 over a time h) changes E by −M_s h
-/// and M_s by −k_φ h.
-inline ::testing::AssertionResult check_torsion_slip(const TorsionModel& m,
-                                                     const CheckOptions& o = {}) {
-  if (m.slip_coupling() != TorsionModel::SlipCoupling::Strain)
-    return ::testing::AssertionFailure() << "the model does not declare a strain a patch relieves";
-  std::mt19937 g(o.seed);
-  const std::size_t n = static_cast<std::size_t>(m.state_size());
-  for (double dr : o.penetrations) {
-    for (int k = 0; k < o.random_states; ++k) {
-      const ContactMotion mo = detail::random_motion(g, o, dr, 0.0);
-      ContactState c = mo.at(0);
-      c.omega_object = c.omega_tip;  // no relative rotation: only the relief moves the state
-      const std::vector<double> z = detail::random_state(m, g, o.state_scale);
-      std::vector<double> zd(n), dz(n, 0.0), scratch(n);
-      m.relieve(c, z, 1.0, dz);
-      const TorsionModel::SpinStrain ss = m.spin_strain(c, z);
-      const double h = 1e-6;
-      const double ep = m.evaluate(c, detail::advanced(z, dz, h), scratch).energy;
-      const double em = m.evaluate(c, detail::advanced(z, dz, -h), scratch).energy;
-      const double dE = (ep - em) / (2 * h);
-      const double dM =
-          (m.spin_strain(c, detail::advanced(z, dz, h)).moment -
-           m.spin_strain(c, detail::advanced(z, dz, -h)).moment) /
-          (2 * h);
-      std::ostringstream at;
-      at << " at dr = " << dr << " m, sample " << k;
-      const double tol = o.tolerance * (std::abs(ss.moment) + std::abs(ss.stiffness) + 1e-12);
-      if (std::abs(dE + ss.moment) > tol)
-        return ::testing::AssertionFailure()
-               << "relief: dE/dphi = " << dE << " but -M_s = " << -ss.moment << at.str();
-      if (std::abs(dM + ss.stiffness) > tol)
-        return ::testing::AssertionFailure()
-               << "relief: dM_s/dphi = " << dM << " but -k_phi = " << -ss.stiffness << at.str();
-      if (ss.stiffness < 0)
-        return ::testing::AssertionFailure() << "negative spin stiffness " << ss.stiffness << at.str();
-    }
-  }
-  return ::testing::AssertionSuccess();
+  return rep.result();
 }
 
 }  // namespace torsim::testing
