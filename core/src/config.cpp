@@ -319,8 +319,8 @@ RunConfig build(const YAML::Node& root, const std::string& name, const Registry&
   c.controller = read_plugin(top, "controller", PluginKind::Controller, "paper", reg);
   c.integrator = read_plugin(top, "integrator", PluginKind::Integrator, "dopri5", reg);
   c.t_end = top.real("t_end", c.t_end, 0, 1e7);
-  c.seed = static_cast<std::uint64_t>(top.real("seed", 1, 0, 9007199254740992.0));
-  c.max_steps = static_cast<long>(top.real("max_steps", static_cast<double>(c.max_steps), 1, 1e12));
+  c.seed = static_cast<std::uint64_t>(top.integer("seed", 1, 0, 9007199254740992LL));
+  c.max_steps = static_cast<long>(top.integer("max_steps", c.max_steps, 1, 1000000000000LL));
   {
     MapReader o = top.map("output");
     c.output_dt = o.real("dt", c.output_dt, 1e-9, 1e6);

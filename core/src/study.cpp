@@ -95,10 +95,10 @@ StudySpec load_study(const std::string& file) {
     }
   }
   s.combine = m.word("combine", "grid", {"grid", "zip", "sample"});
-  s.samples = static_cast<long>(m.real("samples", 0, 0, 1e7));
+  s.samples = static_cast<long>(m.integer("samples", 0, 0, 10000000));
   s.sampling = m.word("sampling", "latin-hypercube", {"uniform", "latin-hypercube"});
-  s.repeats = static_cast<long>(m.real("repeats", 1, 1, 1e6));
-  s.seed = static_cast<std::uint64_t>(m.real("seed", 1, 0, 9007199254740992.0));
+  s.repeats = static_cast<long>(m.integer("repeats", 1, 1, 1000000));
+  s.seed = static_cast<std::uint64_t>(m.integer("seed", 1, 0, 9007199254740992LL));
   if (const YAML::Node* lim = m.take("limits")) {
     MapReader l(*lim, "limits", file);
     s.run_seconds = l.real("run_seconds", s.run_seconds, 0, 1e9);

@@ -136,6 +136,19 @@ class MapReader {
     return v;
   }
 
+  /// An integer key: a number with an integral value (2, 1e6), else an
+  /// error naming the key and line (2.7 is not truncated to 2).
+  long long integer(const std::string& key, long long def, long long lo, long long hi) {
+    const YAML::Node* n = take(key);
+    if (!n) return def;
+    const double v = to_real(*n, key);
+    if (v != std::floor(v) || std::abs(v) > 9007199254740992.0)
+      throw ConfigError(src_->locate(*n, full(key)) + "expected an integer, got '" + n->Scalar() +
+                        "'");
+    check_range(*n, key, v, static_cast<double>(lo), static_cast<double>(hi));
+    return static_cast<long long>(v);
+  }
+
   template <int N>
   std::array<double, N> reals(const std::string& key, std::array<double, N> def,
                               double lo = -INFINITY, double hi = INFINITY) {

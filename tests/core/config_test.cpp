@@ -118,6 +118,19 @@ TEST(Config, YamlSyntaxErrorGivesTheLine) {
   expect_contains(m, "YAML syntax error");
 }
 
+TEST(Config, ARealValuedIntegerKeyIsAnErrorNamingTheKeyAndLine) {
+  // Not truncated: `max_steps: 2.7` used to allow 2 steps.
+  for (const std::string key : {"max_steps", "seed"}) {
+    const std::string t = paper_text() + key + ": 2.7\n";
+    const std::string m = error_of(t);
+    expect_contains(m, "bad.yaml:" + std::to_string(line_of(t, key + ": 2.7")) + ":");
+    expect_contains(m, ": " + key + ": expected an integer, got '2.7'");
+    // An integral value in any notation is an integer.
+    EXPECT_NO_THROW(load_config_text(paper_text() + key + ": 1e3\n", "ok.yaml", {}, test::registry()));
+  }
+  expect_contains(error_of(paper_text(), {"max_steps=100.5"}), "max_steps: expected an integer");
+}
+
 TEST(Config, ScheduleTimesMustIncrease) {
   const std::string t = replace(paper_text(), "{t: 3.0, attitude", "{t: 0.5, attitude");
   expect_contains(error_of(t), "task.schedule.1: t: schedule times must increase");

@@ -113,6 +113,17 @@ TEST(StudySpec, RepeatsGetDistinctDeterministicSeeds) {
   EXPECT_NE(derive_seed(11, 0), derive_seed(12, 0));
 }
 
+TEST(StudySpec, ARealValuedIntegerKeyIsAnErrorNamingTheKeyAndLine) {
+  // Not truncated: `samples: 2.7` used to run 2.
+  const std::string axes = "axes:\n  - {key: a, range: [0, 1]}\ncombine: sample\n";
+  for (const std::string key : {"samples", "repeats", "seed"}) {
+    const std::string m = error_of(axes + key + ": 2.7\n");
+    EXPECT_NE(m.find(".yaml:5:"), std::string::npos) << m;
+    EXPECT_NE(m.find(": " + key + ": expected an integer, got '2.7'"), std::string::npos) << m;
+  }
+  EXPECT_NE(error_of(axes + "samples: 4\nrepeats: 1e7\n").find("out of range"), std::string::npos);
+}
+
 TEST(StudySpec, StrictValidation) {
   EXPECT_NE(
       error_of("axes:\n  - {key: a, values: [1]}\ncombin: grid\n").find("combin: unknown key"),
