@@ -31,7 +31,7 @@ contact:
   torsion:
     plugin: paper                # Eqs. (9)-(13) as printed
     params:
-      k_omega: 100               # area-scaled: k_w = 100 pi (2 r dr0 - dr0^2) = 0.0142 N m/rad
+      k_omega: 100               # area-scaled: k_w = 100 pi (2 r dr0 - dr0^2) = 0.0141 N m/rad
       k_omega_scaling: area-scaled   # MODEL.md §3 (literal: configs/paper-literal.yaml)
       area: frozen               # contact area at dr(0)
       b_omega: 30                # b_w = 30 pi (2 r dr - dr^2) [N m s/rad per m^2]

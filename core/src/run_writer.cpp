@@ -25,9 +25,8 @@ struct Dim {
 
 class Writer {
  public:
-  Writer(const std::string& path, bool scales, bool single = false, int compression = 0)
+  Writer(const std::string& path, bool single = false, int compression = 0)
       : file_(path, H5F_ACC_TRUNC, creation()),
-        scales_on_(scales),
         single_(single),
         compression_(compression) {}
 
@@ -47,7 +46,7 @@ class Writer {
     if (n) ds.write(v.data(), H5::PredType::NATIVE_DOUBLE);
     attr(ds, "units", units);
     attr(ds, "long_name", long_name);
-    if (scales_on_) H5DSset_scale(ds.getId(), name);
+    H5DSset_scale(ds.getId(), name);
     scales_[name] = ds;
   }
 
@@ -64,7 +63,7 @@ class Writer {
     xfer.setBuffer(64 * 1024, nullptr, nullptr);
     ds.write(labels.data(), st, H5::DataSpace::ALL, H5::DataSpace::ALL, xfer);
     attr(ds, "long_name", long_name);
-    if (scales_on_) H5DSset_scale(ds.getId(), name);
+    H5DSset_scale(ds.getId(), name);
     scales_[name] = ds;
   }
 
@@ -91,9 +90,8 @@ class Writer {
       names.append(d);
     }
     attr(ds, "dimensions", names);  // also readable without the scales
-    if (scales_on_)
-      for (unsigned k = 0; k < v.dims.size(); ++k)
-        H5DSattach_scale(ds.getId(), scales_.at(v.dims[k]).getId(), k);
+    for (unsigned k = 0; k < v.dims.size(); ++k)
+      H5DSattach_scale(ds.getId(), scales_.at(v.dims[k]).getId(), k);
   }
 
   template <class Obj>
@@ -128,73 +126,12 @@ class Writer {
 
  private:
   H5::H5File file_;
-  bool scales_on_;
   bool single_;
   int compression_;
   std::map<std::string, H5::DataSet> scales_;
 };
 
-/// Tab/newline-escaped text.
-std::string escape_line(const std::string& s) {
-  std::string r;
-  for (char c : s) {
-    if (c == '\\')
-      r += "\\\\";
-    else if (c == '\t')
-      r += "\\t";
-    else if (c == '\n')
-      r += "\\n";
-    else
-      r += c;
-  }
-  return r;
-}
-
-std::string unescape_line(const std::string& s) {
-  std::string r;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '\\' && i + 1 < s.size()) {
-      const char n = s[++i];
-      r += n == 't' ? '\t' : n == 'n' ? '\n' : n;
-    } else {
-      r += s[i];
-    }
-  }
-  return r;
-}
-
-
 }  // namespace
-
-std::string encode_extra(const std::map<std::string, double>& numbers,
-                         const std::map<std::string, std::string>& strings) {
-  std::string out;
-  char buf[64];
-  for (const auto& [k, v] : numbers) {
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    out += "n\t" + escape_line(k) + "\t" + buf + "\n";
-  }
-  for (const auto& [k, v] : strings) out += "s\t" + escape_line(k) + "\t" + escape_line(v) + "\n";
-  return out;
-}
-
-void decode_extra(const std::string& text, std::map<std::string, double>& numbers,
-                  std::map<std::string, std::string>& strings) {
-  std::size_t at = 0;
-  while (at < text.size()) {
-    const std::size_t end = text.find('\n', at);
-    const std::string line =
-        text.substr(at, end == std::string::npos ? std::string::npos : end - at);
-    at = end == std::string::npos ? text.size() : end + 1;
-    const std::size_t t1 = line.find('\t'), t2 = line.find('\t', t1 + 1);
-    if (line.size() < 3 || t1 != 1 || t2 == std::string::npos) continue;
-    const std::string key = unescape_line(line.substr(2, t2 - 2)), value = line.substr(t2 + 1);
-    if (line[0] == 'n')
-      numbers[key] = std::strtod(value.c_str(), nullptr);
-    else
-      strings[key] = unescape_line(value);
-  }
-}
 
 std::string plugins_json(const std::vector<LoadedPlugin>& p) {
   nlohmann::ordered_json j = nlohmann::ordered_json::array();
@@ -399,8 +336,6 @@ std::vector<RunAttribute> run_attributes(const RunResult& r, const RunMetadata& 
     else
       a.push_back({n.name, RunAttribute::Type::Real, {}, n.value, 0});
   }
-  if (!meta.extra_numbers.empty() || !meta.extra_strings.empty())
-    text("extra", encode_extra(meta.extra_numbers, meta.extra_strings));
   return a;
 }
 
@@ -431,7 +366,7 @@ void write_run_file(const std::string& path_given, const RunResult& r, const Run
   const std::string path = output_target(path_given);
   const std::string tmp = path + ".tmp";
   try {
-    Writer w(tmp, meta.dimension_scales, meta.output.single.value_or(false),
+    Writer w(tmp, meta.output.single.value_or(false),
              meta.output.compression.value_or(0));
     for (const RunCoordinate& c : run_coordinates(r)) {
       if (c.units)

@@ -10,9 +10,10 @@ DahlSpin::DahlSpin(const torsim::ParamSet& p)
       relax_max_(p.real("relax_max")) {}
 
 std::vector<torsim::ParamSpec> DahlSpin::params() {
-  return {torsim::real_param("sigma0", "N*m/rad", 0.0142, 1e-9, 1e6, "bristle stiffness"),
+  return {torsim::real_param("sigma0", "N*m/rad", 0.0141, 1e-9, 1e6,
+                             "bristle stiffness (the paper's k_omega at its contact area)"),
           torsim::real_param("mu", "1", 1.0, 0, 1e6, "friction coefficient of the patch"),
-          torsim::real_param("b", "N*m*s/rad", 4.4e-3, 0, 1e6, "viscous spin damping"),
+          torsim::real_param("b", "N*m*s/rad", 4.2e-3, 0, 1e6, "viscous spin damping"),
           torsim::real_param("relax_max", "1/s", 1e4, 1, 1e12,
                              "cap of the relaxation rate sigma0 |s| / M_c")};
 }

@@ -26,7 +26,7 @@ class TextbookDahl final : public TorsionModel {
       : sigma1_(sigma1), honest_(honest), edge_(declares_edge) {}
 
  private:
-  static constexpr double kSigma0 = 0.0142, kSigma2 = 0.0, kMu = 1.0;
+  static constexpr double kSigma0 = 0.0141, kSigma2 = 0.0, kMu = 1.0;
   static double limit(const ContactState& c) {
     return std::max(3 * M_PI / 16 * kMu * ContactState::contact_radius(c.radius, c.penetration) *
                         c.normal_force,
@@ -181,7 +181,7 @@ TEST(IntegratorKit, NamesTheFailingCheckAndRunsOneAlone) {
         p.set("dt", 1e-3);
         return p;
       }());
-  const ::testing::AssertionResult r = testing::check_integrator(*euler, {.accuracy = 1e-4, .adaptive = false});
+  const ::testing::AssertionResult r = testing::check_integrator(*euler, {.accuracy = 1e-4, .adaptive = false, .only = {}});
   ASSERT_FALSE(r);
   EXPECT_NE(message(r).find("oscillator_accuracy: "), std::string::npos) << r.message();
   EXPECT_NE(message(r).find("skipped: nan_rejected (not an adaptive method)"), std::string::npos)

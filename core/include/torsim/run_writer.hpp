@@ -26,11 +26,6 @@ struct LoadedPlugin {
 struct RunMetadata {
   std::string config_yaml;  ///< the fully resolved config
   std::vector<LoadedPlugin> plugins;
-  std::map<std::string, double> extra_numbers;       ///< more root attributes (studies)
-  std::map<std::string, std::string> extra_strings;  ///< more root attributes (studies)
-  /// Attach HDF5 dimension scales (what xarray needs). A study's internal
-  /// per-run parts skip them: attaching is most of the cost of a write.
-  bool dimension_scales = true;
   RunConfig::Output output;  ///< variables, precision, compression (unset: all, double, none)
   std::string history;       ///< the CF `history` line (the command that wrote the file)
 };
@@ -46,14 +41,6 @@ TORSIM_API std::string output_target(const std::string& path);
 
 /// The git commit torsim was built from ("unknown" outside a checkout).
 TORSIM_API const char* git_commit();
-
-/// The `extra` root attribute: one line per entry, "n<TAB>key<TAB>%.17g" or
-/// "s<TAB>key<TAB>text" (tabs, newlines and backslashes escaped). One
-/// attribute instead of many: HDF5 makes each added root attribute costly.
-TORSIM_API std::string encode_extra(const std::map<std::string, double>& numbers,
-                                    const std::map<std::string, std::string>& strings);
-TORSIM_API void decode_extra(const std::string& text, std::map<std::string, double>& numbers,
-                             std::map<std::string, std::string>& strings);
 
 /// CF-style global attributes of torsim's files (Conventions, title, source
 /// with the version and commit, references to the paper).

@@ -9,6 +9,7 @@
 //     - {key: scenario.approach_angle, values: [[0.47, 0.47], [0.35, 0.6]]}
 //     - {key: controller.params.kp_theta, linspace: [5, 15, 3]}
 //     - {key: task.grasp_force, range: [0.3, 0.7]}      # for combine: sample
+//     - {key: contact.friction.mu, range: [0.1, 10], log: true}   # sampled in log space (low > 0)
 //   combine: grid          # grid (all combinations) | zip (element-wise) | sample
 //   samples: 16            # combine: sample — number of points
 //   sampling: latin-hypercube   # uniform | latin-hypercube
