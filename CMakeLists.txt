@@ -96,7 +96,7 @@ install(DIRECTORY studies/ DESTINATION ${CMAKE_INSTALL_DATADIR}/torsim/studies F
 include(CMakePackageConfigHelpers)
 install(EXPORT torsimTargets NAMESPACE torsim:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/torsim)
 # The SDK API version, read from the one place it is written.
-file(STRINGS core/include/torsim/plugin.hpp _api REGEX "^#define TORSIM_SDK_API_VERSION [0-9]+$")
+file(STRINGS core/sdk/include/torsim/plugin.hpp _api REGEX "^#define TORSIM_SDK_API_VERSION [0-9]+$")
 string(REGEX REPLACE ".* ([0-9]+)$" "\\1" TORSIM_SDK_API_VERSION "${_api}")
 configure_package_config_file(cmake/torsimConfig.cmake.in
   ${PROJECT_BINARY_DIR}/torsimConfig.cmake

@@ -6,10 +6,10 @@ add_custom_target(torsim_git_commit
 
 # The viewer's page and script, embedded in the library (torsim view).
 set(view_cpp ${PROJECT_BINARY_DIR}/generated/view_assets.cpp)
-set(view_files ${CMAKE_CURRENT_SOURCE_DIR}/src/view/page.html ${CMAKE_CURRENT_SOURCE_DIR}/src/view/viewer.js)
+set(view_files ${CMAKE_CURRENT_SOURCE_DIR}/view/page.html ${CMAKE_CURRENT_SOURCE_DIR}/view/viewer.js)
 add_custom_command(OUTPUT ${view_cpp}
   COMMAND ${CMAKE_COMMAND} -DOUT=${view_cpp} "-DNAMES=kViewPageHtml\;kViewerJs"
-          "-DFILES=${CMAKE_CURRENT_SOURCE_DIR}/src/view/page.html\;${CMAKE_CURRENT_SOURCE_DIR}/src/view/viewer.js"
+          "-DFILES=${CMAKE_CURRENT_SOURCE_DIR}/view/page.html\;${CMAKE_CURRENT_SOURCE_DIR}/view/viewer.js"
           -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
   DEPENDS ${view_files} ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
   COMMENT "Embedding the viewer's page")
@@ -20,21 +20,37 @@ if(NOT EXISTS ${TORSIM_THREE_DIR}/three.min.js)
                   "pages (cmake/install-deps.sh installs libjs-three)")
 endif()
 
+# torsim::sdk (core/sdk): what a plugin links, and all it links: the model
+# interfaces, parameters, the plugin macro, the kinematics helpers and the
+# test kits. No HDF5, no yaml-cpp, no engine.
+add_library(torsim_sdk SHARED sdk/src/sdk.cpp sdk/src/kinematics.cpp)
+add_library(torsim::sdk ALIAS torsim_sdk)
+set_target_properties(torsim_sdk PROPERTIES OUTPUT_NAME torsim_sdk EXPORT_NAME sdk
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+target_include_directories(torsim_sdk PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/sdk/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(torsim_sdk PUBLIC cxx_std_20)
+target_link_libraries(torsim_sdk PUBLIC Eigen3::Eigen Boost::headers PRIVATE torsim_warnings)
+
+# torsim::core, the engine (for embedders): the hand's model (model/), the
+# run (run/), configs (config/), the plugin registry (registry/), run and
+# study files (io/), studies (study/) and the viewer (view/). Its public
+# headers are engine/include; the headers of io/, study/ and view/ are
+# private to the tree (the CLI, the Python module and the tests).
 add_library(torsim_core SHARED
-  src/sdk.cpp
-  src/kinematics.cpp
-  src/contact_geometry.cpp
-  src/hand_system.cpp
-  src/config.cpp
-  src/registry.cpp
-  src/simulation.cpp
-  src/run_writer.cpp
-  src/h5_util.cpp
-  src/study.cpp
-  src/study_file.cpp
-  src/run_cache.cpp
-  src/process_pool.cpp
-  src/view.cpp
+  model/hand_system.cpp
+  model/contact_geometry.cpp
+  run/simulation.cpp
+  config/config.cpp
+  registry/registry.cpp
+  io/run_writer.cpp
+  io/h5_util.cpp
+  io/study_file.cpp
+  study/study.cpp
+  study/run_cache.cpp
+  study/process_pool.cpp
+  view/view.cpp
   ${view_cpp}
   ${git_cpp})
 add_dependencies(torsim_core torsim_git_commit)
@@ -42,28 +58,30 @@ add_library(torsim::core ALIAS torsim_core)
 set_target_properties(torsim_core PROPERTIES OUTPUT_NAME torsim_core EXPORT_NAME core
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 target_include_directories(torsim_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/engine/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set(torsim_private_dirs ${CMAKE_CURRENT_SOURCE_DIR}/config ${CMAKE_CURRENT_SOURCE_DIR}/io
+    ${CMAKE_CURRENT_SOURCE_DIR}/study ${CMAKE_CURRENT_SOURCE_DIR}/view)
+target_include_directories(torsim_core PRIVATE ${torsim_private_dirs})
 target_compile_definitions(torsim_core PUBLIC BOOST_DLL_USE_STD_FS)
-set_property(SOURCE src/run_writer.cpp APPEND PROPERTY COMPILE_DEFINITIONS TORSIM_VERSION_STRING="${PROJECT_VERSION}")
-set_property(SOURCE src/view.cpp APPEND PROPERTY COMPILE_DEFINITIONS TORSIM_THREE_DIR="${TORSIM_THREE_DIR}")
+set_property(SOURCE io/run_writer.cpp APPEND PROPERTY COMPILE_DEFINITIONS TORSIM_VERSION_STRING="${PROJECT_VERSION}")
+set_property(SOURCE view/view.cpp APPEND PROPERTY COMPILE_DEFINITIONS TORSIM_THREE_DIR="${TORSIM_THREE_DIR}")
 target_compile_features(torsim_core PUBLIC cxx_std_20)
 target_link_libraries(torsim_core
-  PUBLIC Eigen3::Eigen Boost::headers ${CMAKE_DL_LIBS}
+  PUBLIC torsim_sdk Eigen3::Eigen Boost::headers ${CMAKE_DL_LIBS}
   PRIVATE yaml-cpp hdf5::hdf5_cpp hdf5::hdf5_hl hdf5::hdf5 ZLIB::ZLIB nlohmann_json::nlohmann_json
           torsim_warnings)
 
-# torsim::sdk: what a plugin builds against (headers + the core library).
-add_library(torsim_sdk INTERFACE)
-add_library(torsim::sdk ALIAS torsim_sdk)
-set_target_properties(torsim_sdk PROPERTIES EXPORT_NAME sdk)
-target_link_libraries(torsim_sdk INTERFACE torsim_core)
+# The engine's private headers, for the in-tree programs (not installed).
+add_library(torsim_engine_private INTERFACE)
+target_include_directories(torsim_engine_private INTERFACE ${torsim_private_dirs})
+target_link_libraries(torsim_engine_private INTERFACE torsim_core)
 
 add_executable(torsim app/main.cpp)
-target_link_libraries(torsim PRIVATE torsim_core Boost::program_options torsim_warnings)
+target_link_libraries(torsim PRIVATE torsim_engine_private Boost::program_options torsim_warnings)
 
 install(TARGETS torsim_core torsim_sdk torsim_warnings EXPORT torsimTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS torsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY include/torsim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY sdk/include/torsim engine/include/torsim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

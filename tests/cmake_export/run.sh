@@ -14,6 +14,15 @@ cp -r "$src/plugins/template" "$work/my-plugin"
 cmake -S "$src/tests/cmake_export" -B "$work/consumer" -DCMAKE_BUILD_TYPE=Release \
       -DCMAKE_PREFIX_PATH="$work/prefix" -DTEMPLATE_DIR="$work/my-plugin" >/dev/null
 cmake --build "$work/consumer" -j2 >/dev/null
+# A plugin built against the installed torsim::sdk alone needs the SDK
+# library and the C++ runtime: no HDF5, no yaml-cpp, no engine.
+for so in "$work"/consumer/template/torsim-plugin-*.so; do
+  needed=$(readelf -d "$so" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p')
+  echo "$needed" | grep -q '^libtorsim_sdk\.so' || { echo "$so does not link libtorsim_sdk: $needed"; exit 1; }
+  if echo "$needed" | grep -E -q 'hdf5|yaml|torsim_core'; then
+    echo "$so links more than the SDK: $needed"; exit 1
+  fi
+done
 "$work/consumer/template/template_spin_test"
 "$work/consumer/template/template_slip_test"
 "$work/consumer/template/dahl_spin_test"

@@ -42,7 +42,7 @@ std::vector<ContactRow> record_paper_contacts(int stride) {
 
 std::string format_contact_table(const std::vector<ContactRow>& rows, int stride) {
   std::string out =
-      "// Generated from configs/paper.yaml by tests/testing/record_paper_trajectory (target\n"
+      "// Generated from configs/paper.yaml by tests/sdk/testing/record_paper_trajectory (target\n"
       "// kit-trajectory): do not edit. Both contacts every " + std::to_string(stride) +
       " output samples; the columns of\n// torsim::testing::ContactRecord (contact_motion.hpp).\n"
       "inline constexpr int kPaperTrajectoryRows = " + std::to_string(rows.size()) + ";\n"

@@ -1,4 +1,4 @@
-// Generated from configs/paper.yaml by tests/testing/record_paper_trajectory (target
+// Generated from configs/paper.yaml by tests/sdk/testing/record_paper_trajectory (target
 // kit-trajectory): do not edit. Both contacts every 20 output samples; the columns of
 // torsim::testing::ContactRecord (contact_motion.hpp).
 inline constexpr int kPaperTrajectoryRows = 1002;

@@ -1,4 +1,4 @@
-// The test kit itself (core/include/torsim/testing): it rejects a model that
+// The test kit itself (core/sdk/include/torsim/testing): it rejects a model that
 // creates energy in every run, not by seed luck; each invariant is a named
 // check that runs alone and reports the output, expected, actual and
 // tolerance; a model's claims decide which checks apply.

@@ -14,7 +14,7 @@
 // times that fall inside its steps from its interpolant, so that the output
 // grid does not cap its step size; without it, the base steps to each output
 // time in turn. How to check one: the convergence-order test
-// (tests/core/integrators_test.cpp), the dense-output accuracy test, and the
+// (tests/sdk/integrators_test.cpp), the dense-output accuracy test, and the
 // accuracy check against a tight reference.
 #pragma once
 

@@ -20,7 +20,7 @@
 
 namespace torsim {
 
-// The page's template and its script (core/src/view/, embedded at build time).
+// The page's template and its script (core/view/, embedded at build time).
 extern const char* const kViewPageHtml;
 extern const char* const kViewerJs;
 
