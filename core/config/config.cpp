@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -210,168 +211,491 @@ std::vector<std::string> plugin_dirs(const YAML::Node& root, const std::string& 
   return dirs;
 }
 
+// ---------------------------------------------------------------------------
+// The config schema: every key of a run config, declared once. build() reads
+// the keys in this order, to_yaml() writes them in it (the resolved config of
+// every file), config_reference_markdown() documents them.
+
+void emit_vec(YAML::Emitter& e, const double* v, int n) {
+  e << YAML::Flow << YAML::BeginSeq;
+  for (int i = 0; i < n; ++i) e << v[i];
+  e << YAML::EndSeq;
+}
+void emit_plugin(YAML::Emitter& e, const char* key, const PluginChoice& p) {
+  e << YAML::Key << key << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "plugin" << YAML::Value << p.name;
+  e << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
+  for (const auto& [k, v] : p.params.values()) {
+    e << YAML::Key << k << YAML::Value;
+    if (const auto* d = std::get_if<double>(&v))
+      e << *d;
+    else if (const auto* i = std::get_if<std::int64_t>(&v))
+      e << *i;
+    else if (const auto* b = std::get_if<bool>(&v))
+      e << *b;
+    else
+      e << std::get<std::string>(v);
+  }
+  e << YAML::EndMap << YAML::EndMap;
+}
+
+struct ReadContext {
+  const Registry& reg;
+  const std::shared_ptr<const detail::Source>& src;
+};
+
+enum class KeyType { Real, Integer, Reals, Word, Plugin, Custom };
+
+struct ConfigKey {
+  const char* section;  ///< "" (top level), "hand", ...
+  const char* key;
+  KeyType type;
+  const char* unit;
+  double lo, hi;        ///< valid range (Real, Integer, Reals)
+  const char* doc;
+  int n = 0;                                    ///< Reals: count
+  double* (*reals)(RunConfig&) = nullptr;       ///< Real, Reals
+  long long (*get_int)(const RunConfig&) = nullptr;   ///< Integer
+  void (*set_int)(RunConfig&, long long) = nullptr;   ///< Integer
+  std::string* (*word)(RunConfig&) = nullptr;  ///< Word
+  const char* choices = "";                     ///< Word: "a|b"; Plugin: the default plugin
+  PluginChoice* (*plugin)(RunConfig&) = nullptr;  ///< Plugin
+  PluginKind kind = PluginKind::Normal;           ///< Plugin
+  // Custom: its own reading, writing and documentation.
+  void (*read)(RunConfig&, MapReader&, const ReadContext&) = nullptr;
+  void (*write)(YAML::Emitter&, const RunConfig&) = nullptr;
+  const char* type_doc = "";
+  const char* default_doc = "";
+};
+
+std::vector<std::string> split_choices(const char* c) {
+  std::vector<std::string> v;
+  std::stringstream ss(c);
+  for (std::string w; std::getline(ss, w, '|');) v.push_back(w);
+  return v;
+}
+
+void read_vec3_pair(MapReader& m, const char* key, std::array<Vec3, 2>& v, const char* what) {
+  if (const YAML::Node* b = m.take(key)) {
+    if (!b->IsSequence() || b->size() != 2) m.fail(*b, std::string(key) + ": " + what);
+    for (int i = 0; i < 2; ++i) {
+      auto a = m.reals_of<3>((*b)[i], std::string(key) + "[" + std::to_string(i) + "]", -10, 10);
+      v[i] = Vec3(a[0], a[1], a[2]);
+    }
+  }
+}
+void write_vec3_pair(YAML::Emitter& e, const char* key, const std::array<Vec3, 2>& v) {
+  e << YAML::Key << key << YAML::Value << YAML::BeginSeq;
+  for (const Vec3& b : v) emit_vec(e, b.data(), 3);
+  e << YAML::EndSeq;
+}
+
+void read_schedule(RunConfig& c, MapReader& t, const ReadContext& ctx) {
+  const YAML::Node* sch = t.take("schedule");
+  if (!sch) return;
+  if (!sch->IsSequence()) t.fail(*sch, "schedule: expected a list of setpoint changes");
+  double last = -1;
+  for (std::size_t i = 0; i < sch->size(); ++i) {
+    MapReader e((*sch)[i], t.full("schedule." + std::to_string(i)), ctx.src);
+    ScheduleEntry s;
+    const YAML::Node& tn = e.require("t");
+    s.t = e.to_real(tn, "t");
+    e.check_range(tn, "t", s.t, 0, 1e9);
+    if (s.t <= last) e.fail(tn, "t: schedule times must increase");
+    last = s.t;
+    if (e.has("position_offset")) s.position_offset = e.vec3("position_offset", Vec3::Zero());
+    if (e.has("attitude")) s.attitude = e.real("attitude", 0, -10, 10);
+    if (e.has("torsion")) s.torsion = e.reals<2>("torsion", {0, 0}, -1e4, 1e4);
+    if (e.has("grasp_force")) s.grasp_force = e.real("grasp_force", 0, 0, 1e4);
+    s.ramp = e.real("ramp", 0, 0, 1e6);
+    s.shape = e.word("shape", "linear", {"linear", "min-jerk"}) == "min-jerk" ? RampShape::MinJerk
+                                                                               : RampShape::Linear;
+    e.finish();
+    if (!c.schedule.empty() && c.schedule.back().t + c.schedule.back().ramp > s.t)
+      e.fail(tn, "t: starts before the previous entry's ramp ends (at " +
+                     std::to_string(c.schedule.back().t + c.schedule.back().ramp) + " s)");
+    c.schedule.push_back(s);
+  }
+}
+void write_schedule(YAML::Emitter& e, const RunConfig& c) {
+  e << YAML::Key << "schedule" << YAML::Value << YAML::BeginSeq;
+  for (const ScheduleEntry& s : c.schedule) {
+    e << YAML::Flow << YAML::BeginMap << YAML::Key << "t" << YAML::Value << s.t;
+    if (s.position_offset) {
+      e << YAML::Key << "position_offset" << YAML::Value;
+      emit_vec(e, s.position_offset->data(), 3);
+    }
+    if (s.attitude) e << YAML::Key << "attitude" << YAML::Value << *s.attitude;
+    if (s.torsion) {
+      e << YAML::Key << "torsion" << YAML::Value;
+      emit_vec(e, s.torsion->data(), 2);
+    }
+    if (s.grasp_force) e << YAML::Key << "grasp_force" << YAML::Value << *s.grasp_force;
+    if (s.ramp > 0) {
+      e << YAML::Key << "ramp" << YAML::Value << s.ramp;
+      e << YAML::Key << "shape" << YAML::Value
+        << (s.shape == RampShape::MinJerk ? "min-jerk" : "linear");
+    }
+    e << YAML::EndMap;
+  }
+  e << YAML::EndSeq;
+}
+
+void read_variables(RunConfig& c, MapReader& o, const ReadContext&) {
+  const YAML::Node* v = o.take("variables");
+  if (!v) return;
+  const std::vector<std::string> known = run_variable_names();
+  std::vector<std::string> names;
+  auto add = [&](const YAML::Node& n) {
+    const std::string name = n.IsScalar() ? n.Scalar() : std::string();
+    if (name == "all") {
+      names.insert(names.end(), known.begin(), known.end());
+    } else if (name == "standard") {
+      names.insert(names.end(), standard_variables().begin(), standard_variables().end());
+    } else if (std::find(known.begin(), known.end(), name) != known.end()) {
+      names.push_back(name);
+    } else {
+      o.fail_key("variables",
+                 "'" + name + "' is not a variable (all, standard, or: " + join(known) + ")");
+    }
+  };
+  if (v->IsSequence()) {
+    for (const YAML::Node& n : *v) add(n);
+  } else {
+    add(*v);
+  }
+  std::vector<std::string> unique;
+  for (const std::string& n : names)
+    if (std::find(unique.begin(), unique.end(), n) == unique.end()) unique.push_back(n);
+  c.output.variables = unique;
+}
+
+#define TORSIM_REAL(expr) +[](RunConfig& c) -> double* { return &(expr); }
+#define TORSIM_REALS(expr) +[](RunConfig& c) -> double* { return (expr).data(); }
+
+const std::vector<ConfigKey>& config_schema() {
+  static const std::vector<ConfigKey> keys = [] {
+    std::vector<ConfigKey> k;
+    auto real = [&](const char* sec, const char* key, const char* unit, double lo, double hi,
+                    double* (*acc)(RunConfig&), const char* doc) {
+      ConfigKey e{sec, key, KeyType::Real, unit, lo, hi, doc};
+      e.reals = acc;
+      k.push_back(e);
+    };
+    auto reals = [&](const char* sec, const char* key, int n, const char* unit, double lo,
+                     double hi, double* (*acc)(RunConfig&), const char* doc) {
+      ConfigKey e{sec, key, KeyType::Reals, unit, lo, hi, doc};
+      e.n = n;
+      e.reals = acc;
+      k.push_back(e);
+    };
+    auto custom = [&](const char* sec, const char* key, const char* type, const char* unit,
+                      const char* def, void (*rd)(RunConfig&, MapReader&, const ReadContext&),
+                      void (*wr)(YAML::Emitter&, const RunConfig&), const char* doc) {
+      ConfigKey e{sec, key, KeyType::Custom, unit, 0, 0, doc};
+      e.read = rd;
+      e.write = wr;
+      e.type_doc = type;
+      e.default_doc = def;
+      k.push_back(e);
+    };
+    auto word = [&](const char* sec, const char* key, const char* choices,
+                    std::string* (*acc)(RunConfig&), const char* doc) {
+      ConfigKey e{sec, key, KeyType::Word, "", 0, 0, doc};
+      e.word = acc;
+      e.choices = choices;
+      k.push_back(e);
+    };
+    auto integer = [&](const char* sec, const char* key, double lo, double hi,
+                       long long (*get)(const RunConfig&), void (*set)(RunConfig&, long long),
+                       const char* doc) {
+      ConfigKey e{sec, key, KeyType::Integer, "", lo, hi, doc};
+      e.get_int = get;
+      e.set_int = set;
+      k.push_back(e);
+    };
+    auto plugin = [&](const char* sec, const char* key, PluginKind kind, const char* def,
+                      PluginChoice* (*acc)(RunConfig&), const char* doc) {
+      ConfigKey e{sec, key, KeyType::Plugin, "", 0, 0, doc};
+      e.plugin = acc;
+      e.kind = kind;
+      e.choices = def;
+      k.push_back(e);
+    };
+
+    // hand (Table I)
+    reals("hand", "link_lengths", 3, "m", 1e-6, 10, TORSIM_REALS(c.hand.link_length),
+          "l_i1, l_i2, l_i3");
+    reals("hand", "link_masses", 3, "kg", 1e-9, 1e3, TORSIM_REALS(c.hand.link_mass),
+          "m_i1, m_i2, m_i3");
+    real("hand", "fingertip_radius", "m", 1e-6, 1, TORSIM_REAL(c.hand.tip_radius), "r_i");
+    custom("hand", "bases", "[[real; 3]; 2]", "m", "[[0, 0, 0], [0.1, 0, 0]]",
+           +[](RunConfig& c, MapReader& m, const ReadContext&) {
+             read_vec3_pair(m, "bases", c.hand.base, "expected a list of two [x, y, z] positions");
+           },
+           +[](YAML::Emitter& e, const RunConfig& c) { write_vec3_pair(e, "bases", c.hand.base); },
+           "b_1, b_2: the finger bases, each in [-10, 10]");
+    // object
+    real("object", "mass", "kg", 1e-9, 1e3, TORSIM_REAL(c.hand.object_mass), "the cube's mass");
+    real("object", "size", "m", 1e-6, 10, TORSIM_REAL(c.hand.object_size), "the cube's edge");
+    real("object", "gravity", "m/s^2", 0, 100, TORSIM_REAL(c.hand.gravity),
+         "acts on the object only");
+    // scenario (MODEL.md §6-7)
+    reals("scenario", "object_position", 3, "m", -INFINITY, INFINITY,
+          TORSIM_REALS(c.object_position), "x(0), the object at rest, R = I");
+    word("scenario", "initial", "ik|joints", +[](RunConfig& c) { return &c.initial; },
+         "ik: the tips placed by inverse kinematics at the initial penetration; joints: as given");
+    custom("scenario", "joints", "[[real; 3]; 2]", "rad", "[[2.13, -1.64, 0], [1.01, 1.64, 0]]",
+           +[](RunConfig& c, MapReader& m, const ReadContext&) {
+             read_vec3_pair(m, "joints", c.joints, "expected two lists [q_i1, q_i2, q_i3]");
+           },
+           +[](YAML::Emitter& e, const RunConfig& c) { write_vec3_pair(e, "joints", c.joints); },
+           "q_1, q_2 (Table I): the elbow branch and q_i3(0) for ik, each in [-10, 10]");
+    custom("scenario", "approach_angle", "[real; 2]", "rad", "unset",
+           +[](RunConfig& c, MapReader& m, const ReadContext&) {
+             if (m.has("approach_angle"))
+               c.approach_angle = m.reals<2>("approach_angle", {0, 0}, -1.5, 1.5);
+           },
+           +[](YAML::Emitter& e, const RunConfig& c) {
+             if (!c.approach_angle) return;
+             e << YAML::Key << "approach_angle" << YAML::Value;
+             emit_vec(e, c.approach_angle->data(), 2);
+           },
+           "beta_1, beta_2 in [-1.5, 1.5] (MODEL.md §7): the bases move along x so that each "
+           "torsion axis makes beta_i with its face's inward normal");
+    real("scenario", "initial_noise", "rad", 0, 1, TORSIM_REAL(c.initial_noise),
+         "std. dev. of a random offset of q_i3(0) (from seed)");
+    custom("scenario", "initial_penetration", "real or equilibrium", "m", "equilibrium",
+           +[](RunConfig& c, MapReader& s, const ReadContext&) {
+             if (const YAML::Node* p = s.take("initial_penetration")) {
+               if (!(p->IsScalar() && p->Scalar() == "equilibrium")) {
+                 const double v = s.to_real(*p, "initial_penetration");
+                 s.check_range(*p, "initial_penetration", v, -1, 1);
+                 c.initial_penetration = v;
+               }
+             }
+           },
+           +[](YAML::Emitter& e, const RunConfig& c) {
+             e << YAML::Key << "initial_penetration" << YAML::Value;
+             if (c.initial_penetration)
+               e << *c.initial_penetration;
+             else
+               e << "equilibrium";
+           },
+           "Delta r_i(0) in [-1, 1], or equilibrium: sqrt(f_d / k_f) for the grasp force");
+    // task
+    real("task", "grasp_force", "N", 0, 1e4, TORSIM_REAL(c.grasp_force), "f_d");
+    custom("task", "schedule", "list of {t, position_offset, attitude, torsion, grasp_force, ramp, shape}",
+           "s, m, rad, rad, N, s", "[]", read_schedule, write_schedule,
+           "setpoint changes at increasing t; a ramp (> 0) blends linearly or min-jerk");
+    // contact
+    plugin("contact", "normal", PluginKind::Normal, "lumped-quadratic",
+           +[](RunConfig& c) { return &c.normal; }, "the normal (indentation) model; its params are the plugin's (torsim plugins)");
+    plugin("contact", "torsion", PluginKind::Torsion, "paper",
+           +[](RunConfig& c) { return &c.torsion; }, "the torsional contact model");
+    plugin("contact", "tangential", PluginKind::Tangential, "rolling",
+           +[](RunConfig& c) { return &c.tangential; }, "rolling (the constraint) or a compliant friction model");
+    custom("contact", "friction", "{mu, patch}", "1", "{mu: 1, patch: hertz}",
+           +[](RunConfig& c, MapReader& k, const ReadContext&) {
+             MapReader f = k.map("friction");
+             if (const YAML::Node* mu = f.take("mu")) {
+               const double v = f.to_real(*mu, "mu");
+               if (!(v > 0) || v > 1e6)
+                 f.fail_key("mu", "the friction coefficient must be in (0, 1e6], got " + mu->Scalar());
+               c.hand.friction_mu = v;
+             }
+             c.friction_patch = f.word("patch", c.friction_patch, {"hertz", "uniform"});
+             c.hand.friction_c =
+                 c.friction_patch == "hertz" ? 3 * 3.14159265358979323846 / 16 : 2.0 / 3.0;
+             f.finish();
+           },
+           +[](YAML::Emitter& e, const RunConfig& c) {
+             e << YAML::Key << "friction" << YAML::Value << YAML::BeginMap << YAML::Key << "mu"
+               << YAML::Value << c.hand.friction_mu << YAML::Key << "patch" << YAML::Value
+               << c.friction_patch << YAML::EndMap;
+           },
+           "mu in (0, 1e6] and the patch's pressure (hertz: c = 3 pi/16, uniform: 2/3) of the "
+           "limit surface, for the friction demand and the tangential models");
+    real("contact", "stabilization", "1/s", 0, 1e9, TORSIM_REAL(c.hand.gamma),
+         "gamma: d/dt(A v) = -gamma A v");
+    // models, run
+    plugin("", "controller", PluginKind::Controller, "paper",
+           +[](RunConfig& c) { return &c.controller; }, "the controller (joint angles only for the paper's)");
+    plugin("", "integrator", PluginKind::Integrator, "dopri5",
+           +[](RunConfig& c) { return &c.integrator; }, "the integrator");
+    real("", "t_end", "s", 0, 1e7, TORSIM_REAL(c.t_end), "the simulated time");
+    integer("", "max_steps", 1, 1e12, +[](const RunConfig& c) -> long long { return c.max_steps; },
+            +[](RunConfig& c, long long v) { c.max_steps = static_cast<long>(v); },
+            "a run taking more integrator steps is stopped as diverged");
+    integer("", "seed", 0, 9007199254740992.0,
+            +[](const RunConfig& c) -> long long { return static_cast<long long>(c.seed); },
+            +[](RunConfig& c, long long v) { c.seed = static_cast<std::uint64_t>(v); },
+            "the seed of every random choice of the run");
+    // output
+    custom("output", "dt", "real", "s", "0.001",
+           +[](RunConfig& c, MapReader& o, const ReadContext&) {
+             c.output_dt = o.real("dt", c.output_dt, 1e-9, 1e6);
+             if (c.t_end / c.output_dt > kMaxSamples) {
+               std::ostringstream m;
+               m << "t_end / dt = " << c.t_end / c.output_dt << " output samples, more than "
+                 << kMaxSamples << ": a larger dt (or a shorter t_end)";
+               o.fail_key("dt", m.str());
+             }
+           },
+           +[](YAML::Emitter& e, const RunConfig& c) {
+             e << YAML::Key << "dt" << YAML::Value << c.output_dt;
+           },
+           "the output grid, in [1e-9, 1e6] and at most 1e8 samples");
+    custom("output", "variables", "list of names", "", "all (a run), standard (a study)",
+           read_variables,
+           +[](YAML::Emitter& e, const RunConfig& c) {
+             if (c.output.variables)
+               e << YAML::Key << "variables" << YAML::Value << YAML::Flow << *c.output.variables;
+           },
+           "what a file records: variable names, all or standard (docs/file-format.md)");
+    custom("output", "precision", "double|single", "", "double (a run), single (a study)",
+           +[](RunConfig& c, MapReader& o, const ReadContext&) {
+             if (o.has("precision"))
+               c.output.single = o.word("precision", "double", {"double", "single"}) == "single";
+           },
+           +[](YAML::Emitter& e, const RunConfig& c) {
+             if (c.output.single)
+               e << YAML::Key << "precision" << YAML::Value << (*c.output.single ? "single" : "double");
+           },
+           "the time series' floating-point type");
+    custom("output", "compression", "integer", "", "0 (a run), 1 (a study)",
+           +[](RunConfig& c, MapReader& o, const ReadContext&) {
+             if (const YAML::Node* z = o.take("compression")) {
+               const double v = o.to_real(*z, "compression");
+               if (v != std::floor(v) || v < 0 || v > 9)
+                 o.fail_key("compression", "a deflate level, an integer 0..9 (0: none)");
+               c.output.compression = static_cast<int>(v);
+             }
+           },
+           +[](YAML::Emitter& e, const RunConfig& c) {
+             if (c.output.compression)
+               e << YAML::Key << "compression" << YAML::Value << *c.output.compression;
+           },
+           "deflate level 0..9 (with shuffle), 0: none");
+    custom("output", "series", "bool", "", "true",
+           +[](RunConfig& c, MapReader& o, const ReadContext&) {
+             if (const YAML::Node* sr = o.take("series")) {
+               try {
+                 c.output.series = sr->as<bool>();
+               } catch (const YAML::Exception&) {
+                 o.fail_key("series", "expected true or false");
+               }
+             }
+           },
+           +[](YAML::Emitter& e, const RunConfig& c) {
+             if (!c.output.series) e << YAML::Key << "series" << YAML::Value << false;
+           },
+           "false: per-run summaries only (studies)");
+    custom("", "plugin_path", "list of folders", "", "[]",
+           +[](RunConfig&, MapReader& t, const ReadContext&) { t.allow({"plugin_path"}); },
+           +[](YAML::Emitter& e, const RunConfig& c) {
+             e << YAML::Key << "plugin_path" << YAML::Value << YAML::Flow << c.plugin_path;
+           },
+           "more plugin folders, relative to the root config's folder");
+    return k;
+  }();
+  return keys;
+}
+#undef TORSIM_REAL
+#undef TORSIM_REALS
+
+void read_key(const ConfigKey& k, RunConfig& c, MapReader& m, const ReadContext& ctx) {
+  switch (k.type) {
+    case KeyType::Real: {
+      double* v = k.reals(c);
+      *v = m.real(k.key, *v, k.lo, k.hi);
+      break;
+    }
+    case KeyType::Integer:
+      k.set_int(c, m.integer(k.key, k.get_int(c), static_cast<long long>(k.lo),
+                             static_cast<long long>(k.hi)));
+      break;
+    case KeyType::Reals: {
+      double* v = k.reals(c);
+      if (k.n == 3) {
+        const auto a = m.reals<3>(k.key, {v[0], v[1], v[2]}, k.lo, k.hi);
+        std::copy(a.begin(), a.end(), v);
+      } else {
+        const auto a = m.reals<2>(k.key, {v[0], v[1]}, k.lo, k.hi);
+        std::copy(a.begin(), a.end(), v);
+      }
+      break;
+    }
+    case KeyType::Word: {
+      std::string* w = k.word(c);
+      *w = m.word(k.key, *w, split_choices(k.choices));
+      break;
+    }
+    case KeyType::Plugin: {
+      const bool given = m.has(k.key);
+      *k.plugin(c) = read_plugin(m, k.key, k.kind, k.choices, ctx.reg);
+      if (k.kind == PluginKind::Tangential && given)
+        check_combination(c, ctx.reg, MapReader(m.node()[k.key], m.full(k.key), ctx.src));
+      break;
+    }
+    case KeyType::Custom:
+      k.read(c, m, ctx);
+      break;
+  }
+}
+
+void write_key(YAML::Emitter& e, const ConfigKey& k, const RunConfig& c) {
+  RunConfig& mc = const_cast<RunConfig&>(c);  // the accessors only read here
+  switch (k.type) {
+    case KeyType::Real:
+      e << YAML::Key << k.key << YAML::Value << *k.reals(mc);
+      break;
+    case KeyType::Integer:
+      e << YAML::Key << k.key << YAML::Value << k.get_int(c);
+      break;
+    case KeyType::Reals:
+      e << YAML::Key << k.key << YAML::Value;
+      emit_vec(e, k.reals(mc), k.n);
+      break;
+    case KeyType::Word:
+      e << YAML::Key << k.key << YAML::Value << *k.word(mc);
+      break;
+    case KeyType::Plugin:
+      emit_plugin(e, k.key, *k.plugin(mc));
+      break;
+    case KeyType::Custom:
+      k.write(e, c);
+      break;
+  }
+}
+
 RunConfig build(const YAML::Node& root, const std::string& name, const Registry& reg,
                 const std::shared_ptr<const detail::Source>& src) {
   RunConfig c;
   c.source = name;
   MapReader top(root, "", src);
-  top.allow({"plugin_path"});
   c.plugin_path = plugin_dirs(root, name);
-
-  {
-    MapReader h = top.map("hand");
-    c.hand.link_length = h.reals<3>("link_lengths", c.hand.link_length, 1e-6, 10);
-    c.hand.link_mass = h.reals<3>("link_masses", c.hand.link_mass, 1e-9, 1e3);
-    c.hand.tip_radius = h.real("fingertip_radius", c.hand.tip_radius, 1e-6, 1);
-    if (const YAML::Node* b = h.take("bases")) {
-      if (!b->IsSequence() || b->size() != 2)
-        h.fail(*b, "bases: expected a list of two [x, y, z] positions");
-      for (int i = 0; i < 2; ++i) {
-        auto a = h.reals_of<3>((*b)[i], "bases[" + std::to_string(i) + "]", -10, 10);
-        c.hand.base[i] = Vec3(a[0], a[1], a[2]);
-      }
+  const ReadContext ctx{reg, src};
+  // Sections are contiguous in the schema: each is read, then checked for
+  // unknown keys, before the next one.
+  std::string open;
+  std::optional<MapReader> section;
+  for (const ConfigKey& k : config_schema()) {
+    if (*k.section == '\0') {
+      if (section) section->finish();
+      section.reset();
+      open.clear();
+      read_key(k, c, top, ctx);
+      continue;
     }
-    h.finish();
+    if (!section || open != k.section) {
+      if (section) section->finish();
+      section.emplace(top.map(k.section));
+      open = k.section;
+    }
+    read_key(k, c, *section, ctx);
   }
-  {
-    MapReader o = top.map("object");
-    c.hand.object_mass = o.real("mass", c.hand.object_mass, 1e-9, 1e3);
-    c.hand.object_size = o.real("size", c.hand.object_size, 1e-6, 10);
-    c.hand.gravity = o.real("gravity", c.hand.gravity, 0, 100);
-    o.finish();
-  }
-  {
-    MapReader s = top.map("scenario");
-    c.object_position = s.vec3("object_position", c.object_position);
-    if (s.has("approach_angle")) c.approach_angle = s.reals<2>("approach_angle", {0, 0}, -1.5, 1.5);
-    c.initial_noise = s.real("initial_noise", 0, 0, 1);
-    c.initial = s.word("initial", c.initial, {"ik", "joints"});
-    if (const YAML::Node* j = s.take("joints")) {
-      if (!j->IsSequence() || j->size() != 2)
-        s.fail(*j, "joints: expected two lists [q_i1, q_i2, q_i3]");
-      for (int i = 0; i < 2; ++i) {
-        auto a = s.reals_of<3>((*j)[i], "joints[" + std::to_string(i) + "]", -10, 10);
-        c.joints[i] = Vec3(a[0], a[1], a[2]);
-      }
-    }
-    if (const YAML::Node* p = s.take("initial_penetration")) {
-      if (!(p->IsScalar() && p->Scalar() == "equilibrium")) {
-        const double v = s.to_real(*p, "initial_penetration");
-        s.check_range(*p, "initial_penetration", v, -1, 1);
-        c.initial_penetration = v;
-      }
-    }
-    s.finish();
-  }
-  {
-    MapReader t = top.map("task");
-    c.grasp_force = t.real("grasp_force", c.grasp_force, 0, 1e4);
-    if (const YAML::Node* sch = t.take("schedule")) {
-      if (!sch->IsSequence()) t.fail(*sch, "schedule: expected a list of setpoint changes");
-      double last = -1;
-      for (std::size_t i = 0; i < sch->size(); ++i) {
-        MapReader e((*sch)[i], t.full("schedule." + std::to_string(i)), src);
-        ScheduleEntry s;
-        const YAML::Node& tn = e.require("t");
-        s.t = e.to_real(tn, "t");
-        e.check_range(tn, "t", s.t, 0, 1e9);
-        if (s.t <= last) e.fail(tn, "t: schedule times must increase");
-        last = s.t;
-        if (e.has("position_offset")) s.position_offset = e.vec3("position_offset", Vec3::Zero());
-        if (e.has("attitude")) s.attitude = e.real("attitude", 0, -10, 10);
-        if (e.has("torsion")) s.torsion = e.reals<2>("torsion", {0, 0}, -1e4, 1e4);
-        if (e.has("grasp_force")) s.grasp_force = e.real("grasp_force", 0, 0, 1e4);
-        s.ramp = e.real("ramp", 0, 0, 1e6);
-        s.shape = e.word("shape", "linear", {"linear", "min-jerk"}) == "min-jerk"
-                      ? RampShape::MinJerk
-                      : RampShape::Linear;
-        e.finish();
-        if (!c.schedule.empty() && c.schedule.back().t + c.schedule.back().ramp > s.t)
-          e.fail(tn, "t: starts before the previous entry's ramp ends (at " +
-                         std::to_string(c.schedule.back().t + c.schedule.back().ramp) + " s)");
-        c.schedule.push_back(s);
-      }
-    }
-    t.finish();
-  }
-  {
-    MapReader k = top.map("contact");
-    c.normal = read_plugin(k, "normal", PluginKind::Normal, "lumped-quadratic", reg);
-    c.torsion = read_plugin(k, "torsion", PluginKind::Torsion, "paper", reg);
-    const bool tangential_given = k.has("tangential");
-    c.tangential = read_plugin(k, "tangential", PluginKind::Tangential, "rolling", reg);
-    if (tangential_given)
-      check_combination(c, reg, MapReader(k.node()["tangential"], k.full("tangential"), src));
-    {
-      MapReader f = k.map("friction");
-      if (const YAML::Node* mu = f.take("mu")) {
-        const double v = f.to_real(*mu, "mu");
-        if (!(v > 0) || v > 1e6) f.fail_key("mu", "the friction coefficient must be in (0, 1e6], got " + mu->Scalar());
-        c.hand.friction_mu = v;
-      }
-      c.friction_patch = f.word("patch", c.friction_patch, {"hertz", "uniform"});
-      c.hand.friction_c = c.friction_patch == "hertz" ? 3 * 3.14159265358979323846 / 16 : 2.0 / 3.0;
-      f.finish();
-    }
-    c.hand.gamma = k.real("stabilization", c.hand.gamma, 0, 1e9);
-    k.finish();
-  }
-  c.controller = read_plugin(top, "controller", PluginKind::Controller, "paper", reg);
-  c.integrator = read_plugin(top, "integrator", PluginKind::Integrator, "dopri5", reg);
-  c.t_end = top.real("t_end", c.t_end, 0, 1e7);
-  c.seed = static_cast<std::uint64_t>(top.integer("seed", 1, 0, 9007199254740992LL));
-  c.max_steps = static_cast<long>(top.integer("max_steps", c.max_steps, 1, 1000000000000LL));
-  {
-    MapReader o = top.map("output");
-    c.output_dt = o.real("dt", c.output_dt, 1e-9, 1e6);
-    if (c.t_end / c.output_dt > kMaxSamples) {
-      std::ostringstream m;
-      m << "t_end / dt = " << c.t_end / c.output_dt << " output samples, more than " << kMaxSamples
-        << ": a larger dt (or a shorter t_end)";
-      o.fail_key("dt", m.str());
-    }
-    if (const YAML::Node* v = o.take("variables")) {
-      const std::vector<std::string> known = run_variable_names();
-      std::vector<std::string> names;
-      auto add = [&](const YAML::Node& n) {
-        const std::string name = n.IsScalar() ? n.Scalar() : std::string();
-        if (name == "all") {
-          names.insert(names.end(), known.begin(), known.end());
-        } else if (name == "standard") {
-          names.insert(names.end(), standard_variables().begin(), standard_variables().end());
-        } else if (std::find(known.begin(), known.end(), name) != known.end()) {
-          names.push_back(name);
-        } else {
-          o.fail_key("variables", "'" + name + "' is not a variable (all, standard, or: " +
-                                      join(known) + ")");
-        }
-      };
-      if (v->IsSequence()) {
-        for (const YAML::Node& n : *v) add(n);
-      } else {
-        add(*v);
-      }
-      std::vector<std::string> unique;
-      for (const std::string& n : names)
-        if (std::find(unique.begin(), unique.end(), n) == unique.end()) unique.push_back(n);
-      c.output.variables = unique;
-    }
-    if (o.has("precision")) c.output.single = o.word("precision", "double", {"double", "single"}) == "single";
-    if (const YAML::Node* z = o.take("compression")) {
-      const double v = o.to_real(*z, "compression");
-      if (v != std::floor(v) || v < 0 || v > 9)
-        o.fail_key("compression", "a deflate level, an integer 0..9 (0: none)");
-      c.output.compression = static_cast<int>(v);
-    }
-    if (const YAML::Node* sr = o.take("series")) {
-      try {
-        c.output.series = sr->as<bool>();
-      } catch (const YAML::Exception&) {
-        o.fail_key("series", "expected true or false");
-      }
-    }
-    o.finish();
-  }
+  if (section) section->finish();
   top.finish();
   return c;
 }
@@ -501,111 +825,77 @@ std::vector<std::string> config_plugin_path(const std::string& file,
   return plugin_dirs(parse(text, root_file, all), root_file);
 }
 
-namespace {
-void emit_vec(YAML::Emitter& e, const double* v, int n) {
-  e << YAML::Flow << YAML::BeginSeq;
-  for (int i = 0; i < n; ++i) e << v[i];
-  e << YAML::EndSeq;
-}
-void emit_plugin(YAML::Emitter& e, const char* key, const PluginChoice& p) {
-  e << YAML::Key << key << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "plugin" << YAML::Value << p.name;
-  e << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
-  for (const auto& [k, v] : p.params.values()) {
-    e << YAML::Key << k << YAML::Value;
-    if (const auto* d = std::get_if<double>(&v))
-      e << *d;
-    else if (const auto* i = std::get_if<std::int64_t>(&v))
-      e << *i;
-    else if (const auto* b = std::get_if<bool>(&v))
-      e << *b;
-    else
-      e << std::get<std::string>(v);
+std::string config_reference_markdown() {
+  auto num = [](double v) {
+    if (std::isinf(v)) return std::string(v < 0 ? "-inf" : "inf");
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return std::string(buf);
+  };
+  std::string out =
+      "| key | type | unit | valid | default | meaning |\n|---|---|---|---|---|---|\n";
+  RunConfig d;
+  for (const ConfigKey& k : config_schema()) {
+    std::string type, valid, def;
+    switch (k.type) {
+      case KeyType::Real:
+        type = "real";
+        valid = "[" + num(k.lo) + ", " + num(k.hi) + "]";
+        def = num(*k.reals(d));
+        break;
+      case KeyType::Integer:
+        type = "integer";
+        valid = "[" + num(k.lo) + ", " + num(k.hi) + "]";
+        def = std::to_string(k.get_int(d));
+        break;
+      case KeyType::Reals: {
+        type = "[real; " + std::to_string(k.n) + "]";
+        valid = std::isinf(k.lo) ? "" : "each in [" + num(k.lo) + ", " + num(k.hi) + "]";
+        const double* v = k.reals(d);
+        def = "[";
+        for (int i = 0; i < k.n; ++i) def += (i ? ", " : "") + num(v[i]);
+        def += "]";
+        break;
+      }
+      case KeyType::Word: {
+        type = "word";
+        for (const std::string& w : split_choices(k.choices)) valid += (valid.empty() ? "" : ", ") + w;
+        def = *k.word(d);
+        break;
+      }
+      case KeyType::Plugin:
+        type = "{plugin, params}";
+        valid = std::string(to_string(k.kind)) + " plugin";
+        def = k.choices;
+        break;
+      case KeyType::Custom:
+        type = k.type_doc;
+        def = k.default_doc;
+        break;
+    }
+    const std::string path = *k.section ? std::string(k.section) + "." + k.key : k.key;
+    std::string doc = k.doc;
+    for (std::size_t at = 0; (at = doc.find('|', at)) != std::string::npos; at += 2) doc.replace(at, 1, "\\|");
+    for (std::size_t at = 0; (at = type.find('|', at)) != std::string::npos; at += 2) type.replace(at, 1, "\\|");
+    out += "| `" + path + "` | " + type + " | " + k.unit + " | " + valid + " | " + def + " | " + doc + " |\n";
   }
-  e << YAML::EndMap << YAML::EndMap;
+  return out;
 }
-}  // namespace
 
 std::string to_yaml(const RunConfig& c) {
   YAML::Emitter e;
   e.SetDoublePrecision(17);
   e << YAML::BeginMap;
-  e << YAML::Key << "hand" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "link_lengths" << YAML::Value;
-  emit_vec(e, c.hand.link_length.data(), 3);
-  e << YAML::Key << "link_masses" << YAML::Value;
-  emit_vec(e, c.hand.link_mass.data(), 3);
-  e << YAML::Key << "fingertip_radius" << YAML::Value << c.hand.tip_radius;
-  e << YAML::Key << "bases" << YAML::Value << YAML::BeginSeq;
-  for (const Vec3& b : c.hand.base) emit_vec(e, b.data(), 3);
-  e << YAML::EndSeq << YAML::EndMap;
-  e << YAML::Key << "object" << YAML::Value << YAML::BeginMap << YAML::Key << "mass" << YAML::Value
-    << c.hand.object_mass << YAML::Key << "size" << YAML::Value << c.hand.object_size << YAML::Key
-    << "gravity" << YAML::Value << c.hand.gravity << YAML::EndMap;
-  e << YAML::Key << "scenario" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "object_position" << YAML::Value;
-  emit_vec(e, c.object_position.data(), 3);
-  e << YAML::Key << "initial" << YAML::Value << c.initial;
-  e << YAML::Key << "joints" << YAML::Value << YAML::BeginSeq;
-  for (const Vec3& q : c.joints) emit_vec(e, q.data(), 3);
-  e << YAML::EndSeq;
-  if (c.approach_angle) {
-    e << YAML::Key << "approach_angle" << YAML::Value;
-    emit_vec(e, c.approach_angle->data(), 2);
+  std::string open;
+  for (const ConfigKey& k : config_schema()) {
+    if (open != k.section) {
+      if (!open.empty()) e << YAML::EndMap;
+      open = k.section;
+      if (!open.empty()) e << YAML::Key << open << YAML::Value << YAML::BeginMap;
+    }
+    write_key(e, k, c);
   }
-  e << YAML::Key << "initial_noise" << YAML::Value << c.initial_noise;
-  e << YAML::Key << "initial_penetration" << YAML::Value;
-  if (c.initial_penetration)
-    e << *c.initial_penetration;
-  else
-    e << "equilibrium";
-  e << YAML::EndMap;
-  e << YAML::Key << "task" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "grasp_force" << YAML::Value << c.grasp_force;
-  e << YAML::Key << "schedule" << YAML::Value << YAML::BeginSeq;
-  for (const ScheduleEntry& s : c.schedule) {
-    e << YAML::Flow << YAML::BeginMap << YAML::Key << "t" << YAML::Value << s.t;
-    if (s.position_offset) {
-      e << YAML::Key << "position_offset" << YAML::Value;
-      emit_vec(e, s.position_offset->data(), 3);
-    }
-    if (s.attitude) e << YAML::Key << "attitude" << YAML::Value << *s.attitude;
-    if (s.torsion) {
-      e << YAML::Key << "torsion" << YAML::Value;
-      emit_vec(e, s.torsion->data(), 2);
-    }
-    if (s.grasp_force) e << YAML::Key << "grasp_force" << YAML::Value << *s.grasp_force;
-    if (s.ramp > 0) {
-      e << YAML::Key << "ramp" << YAML::Value << s.ramp;
-      e << YAML::Key << "shape" << YAML::Value
-        << (s.shape == RampShape::MinJerk ? "min-jerk" : "linear");
-    }
-    e << YAML::EndMap;
-  }
-  e << YAML::EndSeq << YAML::EndMap;
-  e << YAML::Key << "contact" << YAML::Value << YAML::BeginMap;
-  emit_plugin(e, "normal", c.normal);
-  emit_plugin(e, "torsion", c.torsion);
-  emit_plugin(e, "tangential", c.tangential);
-  e << YAML::Key << "friction" << YAML::Value << YAML::BeginMap << YAML::Key << "mu"
-    << YAML::Value << c.hand.friction_mu << YAML::Key << "patch" << YAML::Value
-    << c.friction_patch << YAML::EndMap;
-  e << YAML::Key << "stabilization" << YAML::Value << c.hand.gamma << YAML::EndMap;
-  emit_plugin(e, "controller", c.controller);
-  emit_plugin(e, "integrator", c.integrator);
-  e << YAML::Key << "t_end" << YAML::Value << c.t_end;
-  e << YAML::Key << "max_steps" << YAML::Value << c.max_steps;
-  e << YAML::Key << "seed" << YAML::Value << c.seed;
-  e << YAML::Key << "output" << YAML::Value << YAML::BeginMap << YAML::Key << "dt" << YAML::Value
-    << c.output_dt;
-  if (c.output.variables)
-    e << YAML::Key << "variables" << YAML::Value << YAML::Flow << *c.output.variables;
-  if (c.output.single)
-    e << YAML::Key << "precision" << YAML::Value << (*c.output.single ? "single" : "double");
-  if (c.output.compression) e << YAML::Key << "compression" << YAML::Value << *c.output.compression;
-  if (!c.output.series) e << YAML::Key << "series" << YAML::Value << false;
-  e << YAML::EndMap;
-  e << YAML::Key << "plugin_path" << YAML::Value << YAML::Flow << c.plugin_path;
+  if (!open.empty()) e << YAML::EndMap;
   e << YAML::EndMap;
   return std::string(e.c_str()) + "\n";
 }

@@ -2,6 +2,7 @@
 #include "torsim/config.hpp"
 
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include <chrono>
 #include <filesystem>
@@ -129,6 +130,43 @@ TEST(Config, ARealValuedIntegerKeyIsAnErrorNamingTheKeyAndLine) {
     EXPECT_NO_THROW(load_config_text(paper_text() + key + ": 1e3\n", "ok.yaml", {}, test::registry()));
   }
   expect_contains(error_of(paper_text(), {"max_steps=100.5"}), "max_steps: expected an integer");
+}
+
+TEST(ConfigSchema, TheDocsReferenceIsTheSchema) {
+  // docs/config.md's key table is generated from the schema that parses and
+  // writes configs: regenerate it with `cmake --build build --target docs-config`.
+  std::ifstream in(test::source_path("docs/config.md"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  const std::string begin = "<!-- BEGIN config_reference_markdown() -->\n",
+                    end = "<!-- END config_reference_markdown() -->";
+  const auto a = text.find(begin), b = text.find(end);
+  ASSERT_NE(a, std::string::npos);
+  ASSERT_NE(b, std::string::npos);
+  EXPECT_EQ(text.substr(a + begin.size(), b - a - begin.size()), config_reference_markdown())
+      << "regenerate with: cmake --build build --target docs-config";
+}
+
+TEST(ConfigSchema, EveryKeyOfTheResolvedConfigIsInTheSchemaAndReadsBack) {
+  // to_yaml() writes every schema key; reading it back gives the same YAML.
+  const RunConfig c = test::load("configs/paper.yaml", {"scenario.approach_angle=[0.4, 0.5]",
+                                                       "output.precision=single",
+                                                       "output.compression=3"});
+  const std::string y = to_yaml(c);
+  const std::string ref = config_reference_markdown();
+  const YAML::Node root = YAML::Load(y);
+  for (auto it = root.begin(); it != root.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    if (it->second.IsMap() && key != "controller" && key != "integrator") {
+      for (auto jt = it->second.begin(); jt != it->second.end(); ++jt)
+        EXPECT_NE(ref.find("| `" + key + "." + jt->first.Scalar() + "` |"), std::string::npos)
+            << key << "." << jt->first.Scalar();
+    } else {
+      EXPECT_NE(ref.find("| `" + key + "` |"), std::string::npos) << key;
+    }
+  }
+  EXPECT_EQ(to_yaml(load_config_text(y, "resolved.yaml", {}, test::registry())), y);
 }
 
 TEST(Config, ScheduleTimesMustIncrease) {

@@ -129,5 +129,9 @@ TORSIM_API std::vector<std::string> config_plugin_path(const std::string& file,
 
 /// The fully resolved configuration as YAML (every value, defaults included).
 TORSIM_API std::string to_yaml(const RunConfig& c);
+/// The config keys as a Markdown table (key, type, unit, valid values,
+/// default, meaning), from the schema that drives load_config() and
+/// to_yaml(): docs/config.md's reference section.
+TORSIM_API std::string config_reference_markdown();
 
 }  // namespace torsim
