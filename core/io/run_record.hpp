@@ -27,6 +27,35 @@ struct RunVariable {
 /// (Exported for the Python module, which builds its Dataset from the same table.)
 TORSIM_API std::vector<RunVariable> run_variables(const RunResult& r);
 
+/// The dimensions of torsim-run/1 and torsim-study/1 besides `run`, in file
+/// order, declared once: the run file, the study file, merge and the Python
+/// Dataset follow this table. `time` has the run's length (size 0 here).
+struct Dimension {
+  const char* name;
+  std::size_t size;                 ///< 0: time
+  std::vector<double> values;       ///< numeric coordinates (finger, joint)
+  std::vector<const char*> labels;  ///< label coordinates (xyz, quat, dir)
+  const char* units;                ///< nullptr for label coordinates
+  const char* long_name;
+};
+TORSIM_API const std::vector<Dimension>& run_dimensions();
+/// The size of dimension `name` in a run of n_time samples.
+TORSIM_API std::size_t dimension_size(const std::string& name, std::size_t n_time);
+
+/// Run status names by code, declared once: the codes 0..3 and 7 are
+/// RunStatus (to_string), the others what a study records for a row: 4
+/// missing (no run wrote it, a partial merge), 5 crashed, 6 timeout (faults
+/// the worker processes contained). A study file's CF `flag_values` and
+/// `flag_meanings`, and the run file's `status_flags`, come from it.
+TORSIM_API const std::vector<std::string>& status_names();
+/// The code of a status name (3, failed, for an unknown name; 4 for "").
+TORSIM_API int status_code(const std::string& name);
+
+/// docs/file-format.md's generated reference: the dimensions, the variables
+/// (name, dims, units, long_name), the root attributes and the status codes,
+/// from the tables the files are written from.
+TORSIM_API std::string run_file_reference_markdown();
+
 /// One coordinate of torsim-run/1 (an HDF5 dimension scale): numbers or labels.
 struct RunCoordinate {
   const char* name;

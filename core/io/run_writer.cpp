@@ -169,12 +169,7 @@ const std::vector<std::string>& standard_variables() {
 std::vector<RunVariable> run_variables(const RunResult& r) {
   std::vector<RunVariable> out;
   const auto& S = r.samples;
-  auto size_of = [&](const std::string& d) -> std::size_t {
-    if (d == "time") return S.size();
-    if (d == "finger" || d == "dir") return 2;
-    if (d == "joint" || d == "xyz") return 3;
-    return 4;  // quat
-  };
+  auto size_of = [&](const std::string& d) { return dimension_size(d, S.size()); };
   auto var = [&](const char* name, std::vector<std::string> dims, const char* units,
                  const char* long_name, const std::function<double(std::size_t)>& fill) {
     RunVariable v;
@@ -304,13 +299,83 @@ std::vector<RunNumber> run_numbers(const RunResult& r) {
           {"max_audit_residual", r.max_audit_residual, false}};
 }
 
+const std::vector<Dimension>& run_dimensions() {
+  static const std::vector<Dimension> d = {
+      {"time", 0, {}, {}, "s", "time"},
+      {"finger", 2, {1, 2}, {}, "1", "finger index i"},
+      {"joint", 3, {1, 2, 3}, {}, "1", "joint index j (3: torsional fingertip joint)"},
+      {"xyz", 3, {}, {"x", "y", "z"}, nullptr, "inertial axis"},
+      {"quat", 4, {}, {"w", "x", "y", "z"}, nullptr, "quaternion component"},
+      {"dir", 2, {}, {"Y", "Z"}, nullptr, "object-frame tangent direction"}};
+  return d;
+}
+
+std::size_t dimension_size(const std::string& name, std::size_t n_time) {
+  for (const Dimension& d : run_dimensions())
+    if (name == d.name) return d.size ? d.size : n_time;
+  throw Error("no dimension '" + name + "'");
+}
+
+const std::vector<std::string>& status_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v(8);
+    for (RunStatus s : {RunStatus::Ok, RunStatus::ContactLost, RunStatus::Diverged,
+                        RunStatus::Failed})
+      v[static_cast<std::size_t>(s)] = to_string(s);
+    v[4] = "missing";
+    v[5] = "crashed";
+    v[6] = "timeout";
+    v[7] = to_string(RunStatus::OutOfMemory);
+    return v;
+  }();
+  return names;
+}
+
+int status_code(const std::string& s) {
+  if (s.empty()) return 4;  // no run wrote this row
+  const auto& n = status_names();
+  for (std::size_t i = 0; i < n.size(); ++i)
+    if (s == n[i]) return static_cast<int>(i);
+  return 3;
+}
+
+std::string run_file_reference_markdown() {
+  std::string out = "### Dimensions\n\n| name | size | values | long_name |\n|---|---|---|---|\n";
+  for (const Dimension& d : run_dimensions()) {
+    std::string values;
+    for (double v : d.values) values += (values.empty() ? "" : ", ") + std::to_string(static_cast<int>(v));
+    for (const char* l : d.labels) values += (values.empty() ? "\"" : ", \"") + std::string(l) + "\"";
+    if (!d.size) values = "the output grid [" + std::string(d.units) + "]";
+    out += "| `" + std::string(d.name) + "` | " + (d.size ? std::to_string(d.size) : "N") + " | " +
+           values + " | " + d.long_name + " |\n";
+  }
+  out += "\n### Variables (float64, or float32 with `output.precision: single`)\n\n"
+         "| name | dims | units | long_name |\n|---|---|---|---|\n";
+  RunResult empty;
+  for (const RunVariable& v : run_variables(empty)) {
+    std::string dims;
+    for (const std::string& d : v.dims) dims += (dims.empty() ? "" : ", ") + d;
+    std::string ln = v.long_name;
+    for (std::size_t at = 0; (at = ln.find('|', at)) != std::string::npos; at += 2) ln.replace(at, 1, "\\|");
+    out += "| `" + v.name + "` | " + dims + " | " + v.units + " | " + ln + " |\n";
+  }
+  out += "\n### Root attributes\n\n| name | type |\n|---|---|\n";
+  for (const RunAttribute& a : run_attributes(empty, RunMetadata{}))
+    out += "| `" + std::string(a.name) + "` | " +
+           (a.type == RunAttribute::Type::Text ? "text"
+            : a.type == RunAttribute::Type::Real ? "float64" : "int64") + " |\n";
+  out += "\n### Status codes (a run file's `status`, a study file's int8 `status`)\n\n"
+         "| code | name |\n|---|---|\n";
+  for (std::size_t i = 0; i < status_names().size(); ++i)
+    out += "| " + std::to_string(i) + " | `" + status_names()[i] + "` |\n";
+  return out;
+}
+
 std::vector<RunCoordinate> run_coordinates(const RunResult& r) {
-  return {{"time", r.time, {}, "s", "time"},
-          {"finger", {1, 2}, {}, "1", "finger index i"},
-          {"joint", {1, 2, 3}, {}, "1", "joint index j (3: torsional fingertip joint)"},
-          {"xyz", {}, {"x", "y", "z"}, nullptr, "inertial axis"},
-          {"quat", {}, {"w", "x", "y", "z"}, nullptr, "quaternion component"},
-          {"dir", {}, {"Y", "Z"}, nullptr, "object-frame tangent direction"}};
+  std::vector<RunCoordinate> out;
+  for (const Dimension& d : run_dimensions())
+    out.push_back({d.name, d.size ? d.values : r.time, d.labels, d.units, d.long_name});
+  return out;
 }
 
 std::vector<RunAttribute> run_attributes(const RunResult& r, const RunMetadata& meta) {
@@ -328,7 +393,10 @@ std::vector<RunAttribute> run_attributes(const RunResult& r, const RunMetadata& 
   text("git_commit", git_commit());
   text("plugins", plugins_json(meta.plugins));
   text("status", to_string(r.status));
-  text("status_flags", "ok, contact_lost, diverged, failed");
+  // The statuses a run reports itself (codes 0-3 of status_names()).
+  std::string flags;
+  for (std::size_t i = 0; i < 4; ++i) flags += (i ? ", " : "") + status_names()[i];
+  text("status_flags", flags);
   text("status_message", r.status_message);
   for (const RunNumber& n : run_numbers(r)) {
     if (n.count)

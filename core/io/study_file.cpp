@@ -23,12 +23,8 @@ namespace torsim::study_detail {
 namespace {
 
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
-const char* const kCoords[] = {"time", "finger", "joint", "xyz", "quat", "dir"};
-/// Run status codes; "missing" marks a row no run wrote (a partial merge).
-/// crashed, timeout, out_of_memory: faults the worker processes contained.
-const char* const kStatus[] = {"ok",      "contact_lost", "diverged",     "failed",
-                               "missing", "crashed",      "timeout", "out_of_memory"};
-constexpr int kStatusCount = 8;
+/// How many run status codes there are (run_record.hpp's status_names()).
+int status_count() { return static_cast<int>(status_names().size()); }
 
 /// Least-squares slope of y against x (NaN if x does not vary).
 double slope(const std::vector<double>& x, const std::vector<double>& y) {
@@ -63,16 +59,9 @@ double circle_radius(const std::vector<Eigen::Vector2d>& p) {
 }
 
 bool is_coord(const std::string& n) {
-  for (const char* c : kCoords)
-    if (n == c) return true;
+  for (const Dimension& d : run_dimensions())
+    if (n == d.name) return true;
   return false;
-}
-
-int status_code(const std::string& s) {
-  if (s.empty()) return 4;  // no run wrote this row
-  for (int i = 0; i < kStatusCount; ++i)
-    if (s == kStatus[i]) return i;
-  return 3;
 }
 
 /// "2, 5-7, 9": sorted indices as ranges.
@@ -522,16 +511,16 @@ struct StudyWriter::Impl {
             static_cast<signed char>(status_code(m.count("status") ? m.at("status") : "")));
       H5::DataSet ds = f.createDataSet("status", H5::PredType::NATIVE_SCHAR, H5::DataSpace(1, &R));
       if (R) ds.write(codes.data(), H5::PredType::NATIVE_SCHAR);
-      signed char flags[kStatusCount];
+      std::vector<signed char> flags(static_cast<std::size_t>(status_count()));
       std::string meanings;
-      for (int i = 0; i < kStatusCount; ++i) {
-        flags[i] = static_cast<signed char>(i);
-        meanings += std::string(i ? " " : "") + kStatus[i];
+      for (int i = 0; i < status_count(); ++i) {
+        flags[static_cast<std::size_t>(i)] = static_cast<signed char>(i);
+        meanings += std::string(i ? " " : "") + status_names()[static_cast<std::size_t>(i)];
       }
-      const hsize_t n_flags = kStatusCount;
+      const hsize_t n_flags = static_cast<hsize_t>(status_count());
       H5::Attribute fv = ds.createAttribute("flag_values", H5::PredType::NATIVE_SCHAR,
                                             H5::DataSpace(1, &n_flags));
-      fv.write(H5::PredType::NATIVE_SCHAR, flags);
+      fv.write(H5::PredType::NATIVE_SCHAR, flags.data());
       h5::write_string_attr(ds, "flag_meanings", meanings);
       h5::write_string_attr(ds, "long_name", "run status");
       tag(ds);
@@ -610,13 +599,14 @@ StudyWriter::StudyWriter(const std::string& output, const StudyInfo& info,
     w.file = std::make_unique<H5::H5File>(w.tmp, H5F_ACC_TRUNC);
     std::vector<double> run_idx(w.runs.begin(), w.runs.end());
     h5::write_scale(*w.file, "run", run_idx, "1", "run index in the study");
-    h5::write_scale(*w.file, "time", w.time, "s", "time");
-    h5::write_scale(*w.file, "finger", {1, 2}, "1", "finger index i");
-    h5::write_scale(*w.file, "joint", {1, 2, 3}, "1",
-                    "joint index j (3: torsional fingertip joint)");
-    h5::write_label_scale(*w.file, "xyz", {"x", "y", "z"}, "inertial axis");
-    h5::write_label_scale(*w.file, "quat", {"w", "x", "y", "z"}, "quaternion component");
-    h5::write_label_scale(*w.file, "dir", {"Y", "Z"}, "object-frame tangent direction");
+    for (const Dimension& d : run_dimensions()) {
+      if (!d.size)
+        h5::write_scale(*w.file, d.name, w.time, d.units, d.long_name);
+      else if (d.units)
+        h5::write_scale(*w.file, d.name, d.values, d.units, d.long_name);
+      else
+        h5::write_label_scale(*w.file, d.name, std::vector<std::string>(d.labels.begin(), d.labels.end()), d.long_name);
+    }
   } catch (const H5::Exception& e) {
     throw Error("cannot write the study file " + w.tmp + ": HDF5: " + e.getDetailMsg() + h5::space_hint(w.tmp));
   }
@@ -664,10 +654,10 @@ std::vector<std::string> file_statuses(const std::string& path) {
     if (n) f.openDataSet("status").read(codes.data(), H5::PredType::NATIVE_SCHAR);
     std::vector<std::string> out;
     for (signed char c : codes) {
-      if (c < 0 || c >= kStatusCount)
+      if (c < 0 || c >= status_count())
         throw Error(path + ": status code " + std::to_string(c) + " is not one of 0.." +
-                    std::to_string(kStatusCount - 1));
-      out.push_back(kStatus[c]);
+                    std::to_string(status_count() - 1));
+      out.push_back(status_names()[static_cast<std::size_t>(c)]);
     }
     return out;
   } catch (const H5::Exception& e) {
@@ -738,10 +728,10 @@ void merge_studies(const std::vector<std::string>& inputs, const std::string& ou
         if (r < 0 || r >= info.study_runs || static_cast<double>(r) != status_runs[i])
           throw Error(inputs[n] + ": run index " + std::to_string(status_runs[i]) +
                       " is outside the study's 0.." + std::to_string(info.study_runs - 1));
-        if (codes[i] < 0 || codes[i] >= kStatusCount)
+        if (codes[i] < 0 || codes[i] >= status_count())
           throw Error(inputs[n] + ": run " + std::to_string(r) + " has status code " +
                       std::to_string(codes[i]) + ", not one of 0.." +
-                      std::to_string(kStatusCount - 1));
+                      std::to_string(status_count() - 1));
         if (codes[i] == 4) continue;  // a missing row of a partial merge: not a run
         if (const auto it = owner.find(r); it != owner.end())
           throw Error("run " + std::to_string(r) + " is in both " + it->second + " and " +
@@ -801,7 +791,7 @@ void merge_studies(const std::vector<std::string>& inputs, const std::string& ou
       std::vector<signed char> codes(runs.size());
       if (!runs.empty()) f.openDataSet("status").read(codes.data(), H5::PredType::NATIVE_SCHAR);
       for (std::size_t i = 0; i < runs.size(); ++i)
-        here[i].strings["status"] = codes[i] == 4 ? "" : kStatus[codes[i]];  // checked above
+        here[i].strings["status"] = codes[i] == 4 ? "" : status_names()[static_cast<std::size_t>(codes[i])];  // checked above
       for (const std::string& name : h5::datasets(f)) {
         if (is_coord(name) || name == "run" || name == "n_time" || name == "status") continue;
         H5::DataSet ds = f.openDataSet(name);

@@ -759,9 +759,10 @@ std::vector<ShardState> study_state(const StudySpec& spec, const std::string& di
     for (const StudyRun& r : all)
       if (r.index % shards == k - 1) ++st.runs;
     auto count = [&](const std::string& status) {
-      if (status == "ok")
+      if (status == to_string(RunStatus::Ok))
         ++st.ok;
-      else if (status == "contact_lost" || status == "diverged")
+      else if (status == to_string(RunStatus::ContactLost) ||
+               status == to_string(RunStatus::Diverged))
         ++st.not_ok;
       else if (failed_status(status))
         ++st.failed;

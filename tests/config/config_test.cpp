@@ -134,7 +134,7 @@ TEST(Config, ARealValuedIntegerKeyIsAnErrorNamingTheKeyAndLine) {
 
 TEST(ConfigSchema, TheDocsReferenceIsTheSchema) {
   // docs/config.md's key table is generated from the schema that parses and
-  // writes configs: regenerate it with `cmake --build build --target docs-config`.
+  // writes configs: regenerate it with `cmake --build build --target docs`.
   std::ifstream in(test::source_path("docs/config.md"));
   std::stringstream ss;
   ss << in.rdbuf();
@@ -145,7 +145,7 @@ TEST(ConfigSchema, TheDocsReferenceIsTheSchema) {
   ASSERT_NE(a, std::string::npos);
   ASSERT_NE(b, std::string::npos);
   EXPECT_EQ(text.substr(a + begin.size(), b - a - begin.size()), config_reference_markdown())
-      << "regenerate with: cmake --build build --target docs-config";
+      << "regenerate with: cmake --build build --target docs";
 }
 
 TEST(ConfigSchema, EveryKeyOfTheResolvedConfigIsInTheSchemaAndReadsBack) {

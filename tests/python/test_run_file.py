@@ -92,7 +92,38 @@ def main():
         r = subprocess.run(["ncdump", "-h", out3], capture_output=True, text=True)
         assert r.returncode == 0 and "float q(time, finger, joint)" in r.stdout, r.stdout[-400:]
         assert ':Conventions = "CF-1.8"' in r.stdout
+    check_docs(out, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(config))),
+                                 "docs", "file-format.md"))
     print("run file opens with xarray and h5py: ok")
+
+
+def check_docs(path, doc):
+    """docs/file-format.md's generated variable and attribute tables are what the file holds."""
+    text = open(doc, encoding="utf-8").read()
+    section = text.split("<!-- BEGIN run_file_reference_markdown() -->")[1].split("<!-- END")[0]
+    tables, current = {}, None
+    for line in section.splitlines():
+        if line.startswith("### "):
+            current = line[4:].split(" (")[0]
+            tables[current] = []
+        elif line.startswith("| `") and current:
+            cells = [c.strip() for c in line.strip("|").split(" | ")]
+            tables[current].append(cells)
+    with h5py.File(path, "r") as f:
+        dims = {r[0].strip("`") for r in tables["Dimensions"]}
+        variables = {r[0].strip("`"): r for r in tables["Variables"]}
+        in_file = {k for k in f.keys() if k not in dims}
+        assert in_file == set(variables), (in_file ^ set(variables))
+        for name, (_, d, units, long_name) in variables.items():
+            ds = f[name]
+            got_units = ds.attrs["units"]
+            got_units = got_units.decode() if isinstance(got_units, bytes) else got_units
+            assert got_units == units, (name, got_units, units)
+            got_dims = ds.attrs["dimensions"]
+            got_dims = got_dims.decode() if isinstance(got_dims, bytes) else got_dims
+            assert got_dims.split() == d.split(", "), (name, got_dims, d)
+        attrs = [r[0].strip("`") for r in tables["Root attributes"]]
+        assert sorted(attrs) == sorted(f.attrs.keys()), (set(attrs) ^ set(f.attrs.keys()))
 
 
 if __name__ == "__main__":

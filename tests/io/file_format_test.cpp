@@ -1,0 +1,50 @@
+// One output schema: the dimensions, variables, root attributes and status
+// codes are declared once (core/io/run_record.hpp), the run file, the study
+// file and docs/file-format.md follow them.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "run_record.hpp"
+#include "support/support.hpp"
+
+namespace torsim {
+namespace {
+
+TEST(FileFormat, TheDocsReferenceIsTheOutputSchema) {
+  // Regenerate with `cmake --build build --target docs`; tests/python/
+  // test_run_file.py compares the same table with a written file.
+  std::ifstream in(test::source_path("docs/file-format.md"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  const std::string begin = "<!-- BEGIN run_file_reference_markdown() -->\n",
+                    end = "<!-- END run_file_reference_markdown() -->";
+  const auto a = text.find(begin), b = text.find(end);
+  ASSERT_NE(a, std::string::npos);
+  ASSERT_NE(b, std::string::npos);
+  EXPECT_EQ(text.substr(a + begin.size(), b - a - begin.size()), run_file_reference_markdown())
+      << "regenerate with: cmake --build build --target docs";
+}
+
+TEST(FileFormat, EveryVariableUsesDeclaredDimensionsAndTheStatusCodesAreTheRunsOwn) {
+  Simulation sim = test::simulation("configs/paper.yaml", {"t_end=0.01"});
+  const RunResult r = run_simulation(sim);
+  for (const RunVariable& v : run_variables(r)) {
+    ASSERT_EQ(v.dims.size(), v.shape.size()) << v.name;
+    std::size_t n = 1;
+    for (std::size_t k = 0; k < v.dims.size(); ++k) {
+      EXPECT_EQ(v.shape[k], dimension_size(v.dims[k], r.samples.size())) << v.name << " " << v.dims[k];
+      n *= v.shape[k];
+    }
+    EXPECT_EQ(v.data.size(), n) << v.name;
+  }
+  for (RunStatus st : {RunStatus::Ok, RunStatus::ContactLost, RunStatus::Diverged,
+                       RunStatus::Failed, RunStatus::OutOfMemory})
+    EXPECT_EQ(status_names()[static_cast<std::size_t>(status_code(to_string(st)))], to_string(st));
+  EXPECT_EQ(status_code(""), 4);
+}
+
+}  // namespace
+}  // namespace torsim
