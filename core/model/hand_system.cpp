@@ -345,71 +345,105 @@ TangentialModel::Result HandSystem::evaluate_patch(int i, ContactState& c, State
   return gr;
 }
 
-template <bool Checking>
-void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, Sample* s,
-                                 int& stage) const {
+/// What one evaluation computes, stage by stage (evaluate_models).
+struct HandSystem::Eval {
+  // kinematics
+  Eigen::Quaterniond quat_raw;
+  Mat3 R;
+  Vec3 x, xd, w;
+  Vec12 v;
+  std::array<FingerKinematics, kFingers> fk;
+  std::array<ContactGeometry, kFingers> g;
+  std::array<FingerSense, kFingers> sense;
+  // model forces
+  Controller::Result cr;
+  Vec12 Q;  ///< generalized forces F − h, the right-hand side of Eqs. (11)–(13)
+  double ibar = 0;
+  Vec3 Iw;
+  double dissipation = 0, contact_energy = 0;
+  std::array<double, kFingers> force{}, strain{}, spin_moment{}, spin_slip{};
+  std::array<Eigen::Vector2d, kFingers> tangential_force, slip;
+  bool rolling = true;
+  // constraint solve
+  Eigen::Vector4d Av, lambda;
+  Vec12 vdot;
+};
+
+// Stage 1: the fingers' kinematics and the contact geometry at y.
+inline void HandSystem::stage_kinematics(const Eigen::VectorXd& y, Eval& e) const {
   const StateLayout& L = layout_;
-  const Eigen::Quaterniond quat_raw(y(L.quat), y(L.quat + 1), y(L.quat + 2), y(L.quat + 3));
-  const Mat3 R = quat_raw.normalized().toRotationMatrix();
-  const Vec3 x = y.segment<3>(L.x), xd = y.segment<3>(L.xd), w = y.segment<3>(L.w);
-  const Vec12 v = y.segment<12>(L.v);
-
-  std::array<FingerKinematics, 2> fk;
-  std::array<ContactGeometry, 2> g;
-  std::array<FingerSense, 2> sense;
-  for (int i = 0; i < 2; ++i) {
+  e.quat_raw = Eigen::Quaterniond(y(L.quat), y(L.quat + 1), y(L.quat + 2), y(L.quat + 3));
+  e.R = e.quat_raw.normalized().toRotationMatrix();
+  e.x = y.segment<3>(L.x);
+  e.xd = y.segment<3>(L.xd);
+  e.w = y.segment<3>(L.w);
+  e.v = y.segment<12>(L.v);
+  for (int i = 0; i < kFingers; ++i) {
     const Vec3 q = y.segment<3>(L.q + 3 * i), qd = y.segment<3>(L.qd + 3 * i);
-    finger_kinematics(p_, inertia_, p_.base[i], q, qd, fk[i]);
-    contact_geometry(i, p_, R, x, xd, w, fk[i], g[i]);
-    sense[i] = FingerSense{q, qd, fk[i].tip, fk[i].tip_velocity, fk[i].J0, fk[i].Jw};
+    finger_kinematics(p_, inertia_, p_.base[i], q, qd, e.fk[i]);
+    contact_geometry(i, p_, e.R, e.x, e.xd, e.w, e.fk[i], e.g[i]);
+    e.sense[i] = FingerSense{q, qd, e.fk[i].tip, e.fk[i].tip_velocity, e.fk[i].J0, e.fk[i].Jw};
   }
+}
 
-  // Generalized forces F − h on the right-hand side.
-  Vec12 Q = Vec12::Zero();
-  enter(stage, 2);
-  Controller::Result cr;                     // Eq. (17)
-  if (controller_->uses_object_sensing()) {  // only for a controller using external sensing
-    const ObjectSense object{x, xd, R, w};
-    cr = controller_->evaluate(sense, setpoint_, &object);
-  } else {
-    cr = controller_->evaluate(sense, setpoint_, nullptr);
-  }
-  // Each plugin output is checked: the first non-finite one (from a finite
-  // state) is recorded with its plugin, output and contact.
-  FiniteCheck<Checking> check{non_finite_};
-  check.vec(2, 0, "u (finger 1's joint torques)", cr.u[0]);
-  check.vec(2, 1, "u (finger 2's joint torques)", cr.u[1]);
-  check(2, -1, "potential", cr.potential);
-  check(2, -1, "dissipation", cr.dissipation);
-  check(2, -1, "potential_rate", cr.potential_rate);
-  for (int i = 0; i < 2; ++i) Q.segment<3>(3 * i) = cr.u[i] - fk[i].coriolis;  // Eq. (11)
-  Q(8) -= p_.object_mass * p_.gravity;                                         // Eq. (12)
-  const double ibar = p_.object_inertia();
-  const Vec3 Iw = ibar * w;        // I = R Ī Rᵀ with Ī = ibar I₃ (cube)
-  Q.segment<3>(9) -= w.cross(Iw);  // Eq. (13)
-
-  double dissipation = cr.dissipation, contact_energy = 0;
-  std::array<double, 2> force{}, strain{}, spin_moment{}, spin_slip{};
-  std::array<Eigen::Vector2d, 2> tangential_force, slip;
-  const bool rolling = rolling_ || force_rolling_;
-  for (int i = 0; i < 2; ++i) {
+// Stage 2: what the contact models see (contact_), from the geometry.
+inline void HandSystem::stage_contact_states(Eval& e) const {
+  for (int i = 0; i < kFingers; ++i) {
     // Reused across evaluations (built once: the struct is large); every
-    // field a model reads in this call is set below, or by evaluate_patch().
+    // field a model reads in this call is set here, in stage_model_forces()
+    // or by evaluate_patch().
     ContactState& c = contact_[static_cast<std::size_t>(i)];
     c.finger = i;
     c.radius = p_.tip_radius;
     c.normal_force = 0;
-    c.penetration = g[i].penetration;
-    c.penetration_rate = g[i].penetration_rate;
+    c.penetration = e.g[i].penetration;
+    c.penetration_rate = e.g[i].penetration_rate;
     c.penetration0 = dr0_[i];
-    c.normal = R.col(0);
-    c.tangent_y = R.col(1);
-    c.tangent_z = R.col(2);
-    c.omega_object = w;
-    c.omega_tip = fk[i].omega;
-    c.qdot = sense[i].qdot;
-    c.J_omega = fk[i].Jw;
+    c.normal = e.R.col(0);
+    c.tangent_y = e.R.col(1);
+    c.tangent_z = e.R.col(2);
+    c.omega_object = e.w;
+    c.omega_tip = e.fk[i].omega;
+    c.qdot = e.sense[i].qdot;
+    c.J_omega = e.fk[i].Jw;
     c.J_omega0 = Jw0_[i];
+  }
+}
+
+// Stage 3: the plugins' forces (controller, normal, torsion, tangential),
+// their state derivatives in d, summed into e.Q. Each plugin output is
+// checked when Checking: the first non-finite one (from a finite state) is
+// recorded with its plugin, output and contact.
+template <bool Checking>
+void HandSystem::stage_model_forces(const Eigen::VectorXd& y, Eigen::VectorXd& d, const Sample* s,
+                                    Eval& e, int& stage) const {
+  const StateLayout& L = layout_;
+  e.Q = Vec12::Zero();
+  enter(stage, 2);
+  if (controller_->uses_object_sensing()) {  // only for a controller using external sensing
+    const ObjectSense object{e.x, e.xd, e.R, e.w};
+    e.cr = controller_->evaluate(e.sense, setpoint_, &object);  // Eq. (17)
+  } else {
+    e.cr = controller_->evaluate(e.sense, setpoint_, nullptr);
+  }
+  FiniteCheck<Checking> check{non_finite_};
+  check.vec(2, 0, "u (finger 1's joint torques)", e.cr.u[0]);
+  check.vec(2, 1, "u (finger 2's joint torques)", e.cr.u[1]);
+  check(2, -1, "potential", e.cr.potential);
+  check(2, -1, "dissipation", e.cr.dissipation);
+  check(2, -1, "potential_rate", e.cr.potential_rate);
+  for (int i = 0; i < kFingers; ++i) e.Q.segment<3>(3 * i) = e.cr.u[i] - e.fk[i].coriolis;  // Eq. (11)
+  e.Q(8) -= p_.object_mass * p_.gravity;                                                    // Eq. (12)
+  e.ibar = p_.object_inertia();
+  e.Iw = e.ibar * e.w;                 // I = R Ī Rᵀ with Ī = ibar I₃ (cube)
+  e.Q.segment<3>(9) -= e.w.cross(e.Iw);  // Eq. (13)
+
+  e.dissipation = e.cr.dissipation;
+  e.contact_energy = 0;
+  e.rolling = rolling_ || force_rolling_;
+  for (int i = 0; i < kFingers; ++i) {
+    ContactState& c = contact_[static_cast<std::size_t>(i)];
+    const ContactGeometry& g = e.g[i];
     const StateIn zn(y.data() + L.normal[i], L.normal_size);
     const StateIn zt(y.data() + L.torsion[i], L.torsion_size);
     double* dyp = d.data();
@@ -430,25 +464,25 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, S
     check(1, i, "energy", tr.energy);
     check(1, i, "dissipation", tr.dissipation);
     check.span(1, i, "its state derivative", dyp + L.torsion[i], L.torsion_size);
-    force[i] = nr.force + tr.normal_force;
-    Q.noalias() -= force[i] * g[i].grad_penetration.transpose();  // Eqs. (11)–(13), f_i terms
-    Q.segment<3>(3 * i) += tr.finger_torque;
-    Q.segment<3>(9) += tr.object_torque;
-    dissipation += nr.dissipation + tr.dissipation;
-    contact_energy += nr.energy + tr.energy;
-    strain[i] = tr.energy;
-    if (rolling) {
+    e.force[i] = nr.force + tr.normal_force;
+    e.Q.noalias() -= e.force[i] * g.grad_penetration.transpose();  // Eqs. (11)–(13), f_i terms
+    e.Q.segment<3>(3 * i) += tr.finger_torque;
+    e.Q.segment<3>(9) += tr.object_torque;
+    e.dissipation += nr.dissipation + tr.dissipation;
+    e.contact_energy += nr.energy + tr.energy;
+    e.strain[i] = tr.energy;
+    if (e.rolling) {
       if (s != nullptr) {
-        spin_moment[i] = c.normal.dot(tr.object_torque);
-        slip[i] = Eigen::Vector2d(g[i].row_y.dot(v), g[i].row_z.dot(v));
+        e.spin_moment[i] = c.normal.dot(tr.object_torque);
+        e.slip[i] = Eigen::Vector2d(g.row_y.dot(e.v), g.row_z.dot(e.v));
       }
       continue;
     }
-    spin_moment[i] = c.normal.dot(tr.object_torque);
-    slip[i] = Eigen::Vector2d(g[i].row_y.dot(v), g[i].row_z.dot(v));
-    c.normal_force = force[i];
-    c.slip_velocity = slip[i];
-    c.spin = c.normal.dot(w - fk[i].omega);
+    e.spin_moment[i] = c.normal.dot(tr.object_torque);
+    e.slip[i] = Eigen::Vector2d(g.row_y.dot(e.v), g.row_z.dot(e.v));
+    c.normal_force = e.force[i];
+    c.slip_velocity = e.slip[i];
+    c.spin = c.normal.dot(e.w - e.fk[i].omega);
     const TangentialModel::Result gr = evaluate_patch(i, c, zt, y, d, stage);
     check(1, i, "the spin-strain moment", c.strain_moment);
     check(1, i, "the spin-strain stiffness", c.strain_stiffness);
@@ -459,85 +493,106 @@ void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, S
     check(3, i, "dissipation", gr.dissipation);
     check.span(3, i, "its state derivative", d.data() + L.tangential[i], L.tangential_size);
     check.span(1, i, "its state derivative (relieved)", d.data() + L.torsion[i], L.torsion_size);
-    Q.noalias() -= gr.force(0) * g[i].row_y.transpose() + gr.force(1) * g[i].row_z.transpose();
-    dissipation += gr.dissipation;
-    contact_energy += gr.energy;
-    tangential_force[i] = gr.force;
-    spin_slip[i] = gr.spin_slip;
+    e.Q.noalias() -= gr.force(0) * g.row_y.transpose() + gr.force(1) * g.row_z.transpose();
+    e.dissipation += gr.dissipation;
+    e.contact_energy += gr.energy;
+    e.tangential_force[i] = gr.force;
+    e.spin_slip[i] = gr.spin_slip;
   }
-
   enter(stage, -1);
+}
 
-  // Constraint forces with velocity-level stabilization (MODEL.md §4).
+// Stage 4: the accelerations; rolling: the constraint forces λ with
+// velocity-level stabilization (MODEL.md §4), else the tangential forces in Q.
+inline void HandSystem::stage_constraint_solve(Eval& e) const {
   Eigen::Matrix<double, 4, 12> A;
   Eigen::Vector4d bias;
-  for (int i = 0; i < 2; ++i) {
-    A.row(2 * i) = g[i].row_y;
-    A.row(2 * i + 1) = g[i].row_z;
-    bias(2 * i) = g[i].bias_y;
-    bias(2 * i + 1) = g[i].bias_z;
+  for (int i = 0; i < kFingers; ++i) {
+    A.row(2 * i) = e.g[i].row_y;
+    A.row(2 * i + 1) = e.g[i].row_z;
+    bias(2 * i) = e.g[i].bias_y;
+    bias(2 * i + 1) = e.g[i].bias_z;
   }
   InverseMass Minv;
-  for (int i = 0; i < 2; ++i) Minv.finger[i] = invert_finger_inertia(fk[i].H);
+  for (int i = 0; i < kFingers; ++i) Minv.finger[i] = invert_finger_inertia(e.fk[i].H);
   Minv.inv_mass = 1.0 / p_.object_mass;
-  Minv.rot = Mat3::Identity() / ibar;
-  Eigen::Vector4d Av, lambda;
-  Vec12 vdot;
-  if (rolling) {
-    constrained_acceleration(Minv, A, bias, Q, v, p_.gamma, vdot, lambda, Av);
+  Minv.rot = Mat3::Identity() / e.ibar;
+  if (e.rolling) {
+    constrained_acceleration(Minv, A, bias, e.Q, e.v, p_.gamma, e.vdot, e.lambda, e.Av);
   } else {
-    vdot = Minv.apply<1>(Q);  // the tangential forces are in Q
-    Av = A * v;
-    lambda.setZero();
+    e.vdot = Minv.apply<1>(e.Q);  // the tangential forces are in Q
+    e.Av = A * e.v;
+    e.lambda.setZero();
   }
+}
 
-  d.segment<6>(L.q) = v.head<6>();
-  d.segment<3>(L.x) = xd;
-  const Vec3 qv(quat_raw.x(), quat_raw.y(), quat_raw.z());
-  d(L.quat) = -0.5 * w.dot(qv);
-  d.segment<3>(L.quat + 1) = 0.5 * (quat_raw.w() * w + w.cross(qv));
-  d.segment<12>(L.v) = vdot;
-  d(L.dissipated) = dissipation;
-  d(L.work) = cr.potential_rate;
+// Stage 5: dy from the velocities, the accelerations and the integrals.
+inline void HandSystem::stage_assembly(const Eval& e, Eigen::VectorXd& d) const {
+  const StateLayout& L = layout_;
+  d.segment<6>(L.q) = e.v.head<6>();
+  d.segment<3>(L.x) = e.xd;
+  const Vec3 qv(e.quat_raw.x(), e.quat_raw.y(), e.quat_raw.z());
+  d(L.quat) = -0.5 * e.w.dot(qv);
+  d.segment<3>(L.quat + 1) = 0.5 * (e.quat_raw.w() * e.w + e.w.cross(qv));
+  d.segment<12>(L.v) = e.vdot;
+  d(L.dissipated) = e.dissipation;
+  d(L.work) = e.cr.potential_rate;
+}
 
-  if (s == nullptr) return;
-  for (int i = 0; i < 2; ++i) {
-    s->q[i] = sense[i].q;
-    s->qd[i] = sense[i].qdot;
-    s->u[i] = cr.u[i];
-    s->tip[i] = fk[i].tip;
-    s->penetration[i] = g[i].penetration;
-    s->locus[i] = Eigen::Vector2d(g[i].Y, g[i].Z);
-    s->normal_force[i] = force[i];
-    s->strain_energy[i] = strain[i];
+// Stage 6: what an output sample records.
+void HandSystem::stage_sample(const Eigen::VectorXd& y, const Eval& e, Sample& s) const {
+  const StateLayout& L = layout_;
+  for (int i = 0; i < kFingers; ++i) {
+    s.q[i] = e.sense[i].q;
+    s.qd[i] = e.sense[i].qdot;
+    s.u[i] = e.cr.u[i];
+    s.tip[i] = e.fk[i].tip;
+    s.penetration[i] = e.g[i].penetration;
+    s.locus[i] = Eigen::Vector2d(e.g[i].Y, e.g[i].Z);
+    s.normal_force[i] = e.force[i];
+    s.strain_energy[i] = e.strain[i];
     double n2 = 0;
     for (int k = 0; k < L.torsion_size; ++k) n2 += y(L.torsion[i] + k) * y(L.torsion[i] + k);
-    s->strain_norm[i] = std::sqrt(n2);
+    s.strain_norm[i] = std::sqrt(n2);
   }
-  s->x = x;
-  s->xd = xd;
-  s->w = w;
-  s->quat = y.segment<4>(L.quat);
-  s->virtual_position = virtual_position(fk[0].tip, fk[1].tip);
-  s->virtual_attitude = virtual_attitude(fk[0].tip, fk[1].tip);
-  s->lambda = lambda;
-  double kinetic = 0.5 * p_.object_mass * xd.squaredNorm() + 0.5 * w.dot(Iw);
-  for (int i = 0; i < 2; ++i) kinetic += finger_kinetic_energy(fk[i], sense[i].qdot);
-  s->kinetic = kinetic;
-  s->potential = p_.object_mass * p_.gravity * x.z() + contact_energy + cr.potential;
-  s->energy = s->kinetic + s->potential;
-  s->dissipated = y(L.dissipated);
-  s->setpoint_work = y(L.work);
-  s->dissipation_rate = dissipation;
-  s->constraint_residual = Av.norm();
-  s->setpoint = setpoint_;
-  for (int i = 0; i < 2; ++i) {
-    s->tangential_force[i] =
-        rolling ? Eigen::Vector2d(lambda.segment<2>(2 * i)) : tangential_force[i];
-    s->slip_velocity[i] = slip[i];
-    s->spin_moment[i] = spin_moment[i];
-    s->spin_slip[i] = rolling ? 0.0 : spin_slip[i];
+  s.x = e.x;
+  s.xd = e.xd;
+  s.w = e.w;
+  s.quat = y.segment<4>(L.quat);
+  s.virtual_position = virtual_position(e.fk[0].tip, e.fk[1].tip);
+  s.virtual_attitude = virtual_attitude(e.fk[0].tip, e.fk[1].tip);
+  s.lambda = e.lambda;
+  double kinetic = 0.5 * p_.object_mass * e.xd.squaredNorm() + 0.5 * e.w.dot(e.Iw);
+  for (int i = 0; i < kFingers; ++i) kinetic += finger_kinetic_energy(e.fk[i], e.sense[i].qdot);
+  s.kinetic = kinetic;
+  s.potential = p_.object_mass * p_.gravity * e.x.z() + e.contact_energy + e.cr.potential;
+  s.energy = s.kinetic + s.potential;
+  s.dissipated = y(L.dissipated);
+  s.setpoint_work = y(L.work);
+  s.dissipation_rate = e.dissipation;
+  s.constraint_residual = e.Av.norm();
+  s.setpoint = setpoint_;
+  for (int i = 0; i < kFingers; ++i) {
+    s.tangential_force[i] =
+        e.rolling ? Eigen::Vector2d(e.lambda.segment<2>(2 * i)) : e.tangential_force[i];
+    s.slip_velocity[i] = e.slip[i];
+    s.spin_moment[i] = e.spin_moment[i];
+    s.spin_slip[i] = e.rolling ? 0.0 : e.spin_slip[i];
   }
+}
+
+// The right-hand side in its named stages: kinematics → contact states →
+// model forces → constraint solve → assembly (→ sample).
+template <bool Checking>
+void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, Sample* s,
+                                 int& stage) const {
+  Eval e;
+  stage_kinematics(y, e);
+  stage_contact_states(e);
+  stage_model_forces<Checking>(y, d, s, e, stage);
+  stage_constraint_solve(e);
+  stage_assembly(e, d);
+  if (s != nullptr) stage_sample(y, e, *s);
 }
 
 }  // namespace torsim

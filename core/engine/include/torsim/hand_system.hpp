@@ -155,6 +155,16 @@ class TORSIM_API HandSystem final {
   /// Checking: record the first non-finite plugin output (the slow path).
   template <bool Checking>
   [[gnu::noinline]] void evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample* s, int& stage) const;
+  /// The right-hand side's stages (hand_system.cpp), on what one evaluation computes.
+  struct Eval;
+  void stage_kinematics(const Eigen::VectorXd& y, Eval& e) const;
+  void stage_contact_states(Eval& e) const;
+  template <bool Checking>
+  void stage_model_forces(const Eigen::VectorXd& y, Eigen::VectorXd& d, const Sample* s, Eval& e,
+                          int& stage) const;
+  void stage_constraint_solve(Eval& e) const;
+  void stage_assembly(const Eval& e, Eigen::VectorXd& d) const;
+  void stage_sample(const Eigen::VectorXd& y, const Eval& e, Sample& s) const;
   /// Sets `stage` (an index into names_, −1: none) and the running plugin.
   void enter(int& stage, int next) const;
   /// The compliant tangential model of contact i and the strain's relief.
