@@ -10,20 +10,18 @@
 //     the force at zero rate, and dissipation rate (force − ∂V/∂Δr)·Δṙ ≥ 0 [W];
 //   - optionally do_state_size()/do_initial_state() for internal states the
 //     core integrates (their derivatives are written by do_evaluate());
-//   - optionally do_claims() and do_state_edges() (as for a torsion model,
-//     torsim/claims.hpp).
+//   - optionally do_claims() and do_state_edges() (contact_model.hpp).
 // How to check one: torsim's test kit (torsim/testing/model_checks.hpp) runs
 // the finite-difference energy check, the sign of the dissipation and a NaN
 // scan over a range of penetrations and rates.
 #pragma once
 
-#include "torsim/claims.hpp"
 #include "torsim/contact.hpp"
-#include "torsim/plugin_object.hpp"
+#include "torsim/contact_model.hpp"
 
 namespace torsim {
 
-class TORSIM_API NormalModel : public PluginObject {
+class TORSIM_API NormalModel : public ContactModel {
  public:
   struct Result {
     double force = 0;        ///< f_i [N], along +∂Δr (resisting penetration)
@@ -41,23 +39,13 @@ class TORSIM_API NormalModel : public PluginObject {
     }
   };
 
-  int state_size() const { return do_state_size(); }
-  void initial_state(const ContactState& c, StateOut z) const { do_initial_state(c, z); }
-  /// What the model claims about its energy (torsim/claims.hpp).
-  ModelClaims claims() const { return do_claims(); }
-  /// For each state, the magnitude it settles at in contact c, or NaN.
-  void state_edges(const ContactState& c, StateOut edge) const { do_state_edges(c, edge); }
   /// Must not allocate: it is called in the right-hand side.
   Result evaluate(const ContactState& c, StateIn z, StateOut zdot) const {
     return do_evaluate(c, z, zdot);
   }
 
  private:
-  virtual int do_state_size() const { return 0; }
-  virtual void do_initial_state(const ContactState&, StateOut) const {}
   virtual Result do_evaluate(const ContactState& c, StateIn z, StateOut zdot) const = 0;
-  virtual ModelClaims do_claims() const { return {}; }
-  virtual void do_state_edges(const ContactState&, StateOut edge) const { no_edges(edge); }
 };
 
 }  // namespace torsim

@@ -24,19 +24,18 @@
 //     state sees ContactState::initial_force, the rolling force that holds
 //     the object at t = 0, so a model can start preloaded instead of sagging;
 //   - optionally do_claims() and do_state_edges() (a bristle's deflection at
-//     the limit surface; torsim/claims.hpp, torsion_model.hpp).
+//     the limit surface; contact_model.hpp).
 // The friction coefficient μ, the limit-surface constant c and the patch
 // radius a arrive in the ContactState (from `contact.friction`), so the model
 // and the friction demand the core reports use one budget.
 #pragma once
 
-#include "torsim/claims.hpp"
 #include "torsim/contact.hpp"
-#include "torsim/plugin_object.hpp"
+#include "torsim/contact_model.hpp"
 
 namespace torsim {
 
-class TORSIM_API TangentialModel : public PluginObject {
+class TORSIM_API TangentialModel : public ContactModel {
  public:
   struct Result {
     Eigen::Vector2d force = Eigen::Vector2d::Zero();  ///< F_t along the rows (Y, Z) [N]
@@ -47,12 +46,6 @@ class TORSIM_API TangentialModel : public PluginObject {
 
   /// True for the rolling constraint A_i v = 0 (the core solves λ).
   bool constraint() const { return do_constraint(); }
-  int state_size() const { return do_state_size(); }
-  void initial_state(const ContactState& c, StateOut z) const { do_initial_state(c, z); }
-  /// What the model claims about its energy (torsim/claims.hpp).
-  ModelClaims claims() const { return do_claims(); }
-  /// For each state, the magnitude it settles at in contact c, or NaN.
-  void state_edges(const ContactState& c, StateOut edge) const { do_state_edges(c, edge); }
   /// Must not allocate: it is called in the right-hand side.
   Result evaluate(const ContactState& c, StateIn z, StateOut zdot) const {
     return do_evaluate(c, z, zdot);
@@ -60,11 +53,7 @@ class TORSIM_API TangentialModel : public PluginObject {
 
  private:
   virtual bool do_constraint() const { return false; }
-  virtual int do_state_size() const { return 0; }
-  virtual void do_initial_state(const ContactState&, StateOut) const {}
   virtual Result do_evaluate(const ContactState& c, StateIn z, StateOut zdot) const = 0;
-  virtual ModelClaims do_claims() const { return {}; }
-  virtual void do_state_edges(const ContactState&, StateOut edge) const { no_edges(edge); }
 };
 
 }  // namespace torsim

@@ -23,20 +23,16 @@
 //     dissipation (checked by the test kit). A model that is itself a
 //     friction law of the patch says PatchLaw and cannot be combined with a
 //     slipping tangential model; one with no spin interaction says None.
-//   - optionally do_claims() (torsim/claims.hpp: passive, conservative; both
-//     by default) and do_state_edges(): for each state, the magnitude it
-//     settles at in this contact (a bristle's M_max/σ0), which the kit probes
-//     at and beyond; NaN (the default) for a state with no such edge.
+//   - optionally do_claims() and do_state_edges() (contact_model.hpp).
 // How to check one: torsim/testing/model_checks.hpp.
 #pragma once
 
-#include "torsim/claims.hpp"
 #include "torsim/contact.hpp"
-#include "torsim/plugin_object.hpp"
+#include "torsim/contact_model.hpp"
 
 namespace torsim {
 
-class TORSIM_API TorsionModel : public PluginObject {
+class TORSIM_API TorsionModel : public ContactModel {
  public:
   struct Result {
     Vec3 object_torque = Vec3::Zero();  ///< torque on the object [N·m]
@@ -71,26 +67,16 @@ class TORSIM_API TorsionModel : public PluginObject {
     do_relieve(c, z, sigma, zdot);
   }
 
-  int state_size() const { return do_state_size(); }
-  void initial_state(const ContactState& c, StateOut z) const { do_initial_state(c, z); }
-  /// What the model claims about its energy (torsim/claims.hpp).
-  ModelClaims claims() const { return do_claims(); }
-  /// For each state, the magnitude it settles at in contact c, or NaN.
-  void state_edges(const ContactState& c, StateOut edge) const { do_state_edges(c, edge); }
   /// Must not allocate: it is called in the right-hand side.
   Result evaluate(const ContactState& c, StateIn z, StateOut zdot) const {
     return do_evaluate(c, z, zdot);
   }
 
  private:
-  virtual int do_state_size() const { return 0; }
-  virtual void do_initial_state(const ContactState&, StateOut) const {}
   virtual Result do_evaluate(const ContactState& c, StateIn z, StateOut zdot) const = 0;
   virtual SlipCoupling do_slip_coupling() const { return SlipCoupling::PatchLaw; }
   virtual SpinStrain do_spin_strain(const ContactState&, StateIn) const { return {}; }
   virtual void do_relieve(const ContactState&, StateIn, double, StateOut) const {}
-  virtual ModelClaims do_claims() const { return {}; }
-  virtual void do_state_edges(const ContactState&, StateOut edge) const { no_edges(edge); }
 };
 
 }  // namespace torsim
