@@ -415,7 +415,7 @@ inline void HandSystem::stage_contact_states(Eval& e) const {
 // checked when Checking: the first non-finite one (from a finite state) is
 // recorded with its plugin, output and contact.
 template <bool Checking>
-void HandSystem::stage_model_forces(const Eigen::VectorXd& y, Eigen::VectorXd& d, const Sample* s,
+inline void HandSystem::stage_model_forces(const Eigen::VectorXd& y, Eigen::VectorXd& d, const Sample* s,
                                     Eval& e, int& stage) const {
   const StateLayout& L = layout_;
   e.Q = Vec12::Zero();

@@ -156,14 +156,16 @@ class TORSIM_API HandSystem final {
   template <bool Checking>
   [[gnu::noinline]] void evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample* s, int& stage) const;
   /// The right-hand side's stages (hand_system.cpp), on what one evaluation computes.
+  /// (Inlined into evaluate_models: one function to the optimizer, as fast
+  /// as the unstaged code; bench BM_RightHandSide.)
   struct Eval;
-  void stage_kinematics(const Eigen::VectorXd& y, Eval& e) const;
-  void stage_contact_states(Eval& e) const;
+  [[gnu::always_inline]] void stage_kinematics(const Eigen::VectorXd& y, Eval& e) const;
+  [[gnu::always_inline]] void stage_contact_states(Eval& e) const;
   template <bool Checking>
-  void stage_model_forces(const Eigen::VectorXd& y, Eigen::VectorXd& d, const Sample* s, Eval& e,
-                          int& stage) const;
-  void stage_constraint_solve(Eval& e) const;
-  void stage_assembly(const Eval& e, Eigen::VectorXd& d) const;
+  [[gnu::always_inline]] void stage_model_forces(const Eigen::VectorXd& y, Eigen::VectorXd& d,
+                                                 const Sample* s, Eval& e, int& stage) const;
+  [[gnu::always_inline]] void stage_constraint_solve(Eval& e) const;
+  [[gnu::always_inline]] void stage_assembly(const Eval& e, Eigen::VectorXd& d) const;
   void stage_sample(const Eigen::VectorXd& y, const Eval& e, Sample& s) const;
   /// Sets `stage` (an index into names_, −1: none) and the running plugin.
   void enter(int& stage, int next) const;
