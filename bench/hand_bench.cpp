@@ -37,7 +37,7 @@ void BM_RightHandSide(benchmark::State& st) {
   const Eigen::VectorXd y = moving(sim);
   Eigen::VectorXd dy(sim.hand->size());
   for (auto _ : st) {
-    sim.hand->derivative(y, dy);
+    sim.hand->derivative(sim.initial_setpoint, y, dy);
     benchmark::DoNotOptimize(dy.data());
     benchmark::ClobberMemory();
   }
@@ -49,7 +49,7 @@ void BM_OutputSample(benchmark::State& st) {
   const Eigen::VectorXd y = moving(sim);
   Sample s;
   for (auto _ : st) {
-    sim.hand->sample(y, s);
+    sim.hand->sample(sim.initial_setpoint, y, s);
     benchmark::DoNotOptimize(&s);
     benchmark::ClobberMemory();
   }
@@ -80,19 +80,20 @@ BENCHMARK(BM_PaperController);
 
 class Plain final : public OdeProblem {
  public:
-  explicit Plain(const HandSystem& h) : h_(h) {}
+  Plain(const HandSystem& h, const Setpoint& sp) : h_(h), sp_(sp) {}
   void derivative(double, const Eigen::VectorXd& y, Eigen::VectorXd& dy) override {
-    h_.derivative(y, dy);
+    h_.derivative(sp_, y, dy);
   }
   Verdict after_step(double, Eigen::VectorXd&) override { return Verdict::Continue; }
 
  private:
   const HandSystem& h_;
+  Setpoint sp_;
 };
 
 void BM_Rk4Step(benchmark::State& st) {
   Simulation sim = paper({"integrator={plugin: rk4, params: {dt: 1.6e-4}}"});
-  Plain p(*sim.hand);
+  Plain p(*sim.hand, sim.initial_setpoint);
   Eigen::VectorXd y = moving(sim);
   double t = 0;
   for (auto _ : st) {

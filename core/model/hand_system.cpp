@@ -181,12 +181,12 @@ void HandSystem::initial_state(const std::array<Vec3, 2>& q, const Vec3& x,
   }
 }
 
-void HandSystem::initial_tangential_state(Eigen::VectorXd& y) const {
+void HandSystem::initial_tangential_state(const Setpoint& sp, Eigen::VectorXd& y) const {
   if (rolling_) return;
   Sample s;
   force_rolling_ = true;
   try {
-    sample(y, s);
+    sample(sp, y, s);
   } catch (...) {
     force_rolling_ = false;
     throw;
@@ -241,22 +241,24 @@ void HandSystem::constraints(const Eigen::VectorXd& y, Eigen::Matrix<double, 4, 
   }
 }
 
-void HandSystem::derivative(const Eigen::VectorXd& y, Eigen::VectorXd& dy) const {
-  evaluate(y, dy, nullptr);
+void HandSystem::derivative(const Setpoint& sp, const Eigen::VectorXd& y,
+                            Eigen::VectorXd& dy) const {
+  evaluate(sp, y, dy, nullptr);
 }
 
-void HandSystem::sample(const Eigen::VectorXd& y, Sample& s) const {
-  evaluate(y, scratch_, &s);
+void HandSystem::sample(const Setpoint& sp, const Eigen::VectorXd& y, Sample& s) const {
+  evaluate(sp, y, scratch_, &s);
 }
 
-void HandSystem::contact_states(const Eigen::VectorXd& y, std::array<ContactState, 2>& c) const {
-  evaluate(y, scratch_, nullptr);
+void HandSystem::contact_states(const Setpoint& sp, const Eigen::VectorXd& y,
+                                std::array<ContactState, 2>& c) const {
+  evaluate(sp, y, scratch_, nullptr);
   c = contact_;
 }
 
-double HandSystem::energy(const Eigen::VectorXd& y) const {
+double HandSystem::energy(const Setpoint& sp, const Eigen::VectorXd& y) const {
   Sample s;
-  sample(y, s);
+  sample(sp, y, s);
   return s.energy;
 }
 
@@ -300,18 +302,19 @@ struct FiniteCheck {
 };
 }  // namespace
 
-void HandSystem::evaluate(const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample* s) const {
+void HandSystem::evaluate(const Setpoint& sp, const Eigen::VectorXd& y, Eigen::VectorXd& dy,
+                          Sample* s) const {
   int stage = -1;  // which model is being called, for the message if it throws
   struct Leave {  // whatever happens, no model is running after this call
     ~Leave() { t_running = nullptr; }
   } leave;
   try {
-    evaluate_models<false>(y, dy, s, stage);
+    evaluate_models<false>(sp, y, dy, s, stage);
     // A non-finite derivative from a finite state: some plugin output went
     // bad. Evaluate again, checking each output, to record which (the models
     // are pure functions of y; this costs nothing while everything is finite).
     if (non_finite_.stage < 0 && !dy.allFinite() && y.allFinite())
-      evaluate_models<true>(y, dy, s, stage);
+      evaluate_models<true>(sp, y, dy, s, stage);
   } catch (const std::bad_alloc&) {
     if (stage < 0) throw;
     throw OutOfMemoryError(names_[static_cast<std::size_t>(stage)] + " ran out of memory");
@@ -415,16 +418,17 @@ inline void HandSystem::stage_contact_states(Eval& e) const {
 // checked when Checking: the first non-finite one (from a finite state) is
 // recorded with its plugin, output and contact.
 template <bool Checking>
-inline void HandSystem::stage_model_forces(const Eigen::VectorXd& y, Eigen::VectorXd& d, const Sample* s,
-                                    Eval& e, int& stage) const {
+inline void HandSystem::stage_model_forces(const Setpoint& sp, const Eigen::VectorXd& y,
+                                           Eigen::VectorXd& d, const Sample* s, Eval& e,
+                                           int& stage) const {
   const StateLayout& L = layout_;
   e.Q = Vec12::Zero();
   enter(stage, 2);
   if (controller_->uses_object_sensing()) {  // only for a controller using external sensing
     const ObjectSense object{e.x, e.xd, e.R, e.w};
-    e.cr = controller_->evaluate(e.sense, setpoint_, &object);  // Eq. (17)
+    e.cr = controller_->evaluate(e.sense, sp, &object);  // Eq. (17)
   } else {
-    e.cr = controller_->evaluate(e.sense, setpoint_, nullptr);
+    e.cr = controller_->evaluate(e.sense, sp, nullptr);
   }
   FiniteCheck<Checking> check{non_finite_};
   check.vec(2, 0, "u (finger 1's joint torques)", e.cr.u[0]);
@@ -540,7 +544,8 @@ inline void HandSystem::stage_assembly(const Eval& e, Eigen::VectorXd& d) const 
 }
 
 // Stage 6: what an output sample records.
-void HandSystem::stage_sample(const Eigen::VectorXd& y, const Eval& e, Sample& s) const {
+void HandSystem::stage_sample(const Setpoint& sp, const Eigen::VectorXd& y, const Eval& e,
+                              Sample& s) const {
   const StateLayout& L = layout_;
   for (int i = 0; i < kFingers; ++i) {
     s.q[i] = e.sense[i].q;
@@ -571,7 +576,7 @@ void HandSystem::stage_sample(const Eigen::VectorXd& y, const Eval& e, Sample& s
   s.setpoint_work = y(L.work);
   s.dissipation_rate = e.dissipation;
   s.constraint_residual = e.Av.norm();
-  s.setpoint = setpoint_;
+  s.setpoint = sp;
   for (int i = 0; i < kFingers; ++i) {
     s.tangential_force[i] =
         e.rolling ? Eigen::Vector2d(e.lambda.segment<2>(2 * i)) : e.tangential_force[i];
@@ -584,15 +589,15 @@ void HandSystem::stage_sample(const Eigen::VectorXd& y, const Eval& e, Sample& s
 // The right-hand side in its named stages: kinematics → contact states →
 // model forces → constraint solve → assembly (→ sample).
 template <bool Checking>
-void HandSystem::evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& d, Sample* s,
-                                 int& stage) const {
+void HandSystem::evaluate_models(const Setpoint& sp, const Eigen::VectorXd& y,
+                                 Eigen::VectorXd& d, Sample* s, int& stage) const {
   Eval e;
   stage_kinematics(y, e);
   stage_contact_states(e);
-  stage_model_forces<Checking>(y, d, s, e, stage);
+  stage_model_forces<Checking>(sp, y, d, s, e, stage);
   stage_constraint_solve(e);
   stage_assembly(e, d);
-  if (s != nullptr) stage_sample(y, e, *s);
+  if (s != nullptr) stage_sample(sp, y, e, *s);
 }
 
 }  // namespace torsim

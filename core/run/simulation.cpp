@@ -58,8 +58,8 @@ class HandProblem final : public OdeProblem {
   static constexpr double kBlowUp = 1e6;
   explicit HandProblem(Simulation& sim) : sim_(sim), hand_(*sim.hand) {}
   void derivative(double t, const Eigen::VectorXd& y, Eigen::VectorXd& dy) override {
-    if (ramping) hand_.set_setpoint(setpoint_at(sim_, t, n_active));
-    hand_.derivative(y, dy);
+    if (ramping) setpoint = setpoint_at(sim_, t, n_active);
+    hand_.derivative(setpoint, y, dy);
     if (std::isnan(non_finite_time) && hand_.non_finite().stage >= 0) non_finite_time = t;
   }
   /// The plugin output that went non-finite since the last accepted step, for
@@ -141,6 +141,7 @@ class HandProblem final : public OdeProblem {
   const std::atomic<bool>* stop_flag = nullptr;
   std::size_t n_active = 0;  ///< schedule entries in force in this segment
   bool ramping = false;      ///< a ramp runs in this segment: setpoints follow t
+  Setpoint setpoint;         ///< in force (followed per evaluation while ramping)
 
  private:
   Simulation& sim_;
@@ -248,8 +249,7 @@ Simulation build_simulation(const RunConfig& config_given, const Registry& regis
   s.initial_setpoint.torsion = {q[0](2), q[1](2)};
   s.initial_setpoint.grasp_force = config.grasp_force;
   if (!s.hand->rolling()) {
-    s.hand->set_setpoint(setpoint_at(s, 0));
-    s.hand->initial_tangential_state(s.y0);
+    s.hand->initial_tangential_state(setpoint_at(s, 0), s.y0);
   }
   return s;
 }
@@ -356,12 +356,12 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   double t = 0;
   problem.n_active = active_at(0);
   problem.ramping = ramping_at(0, problem.n_active);
-  hand.set_setpoint(setpoint_at(sim, 0, problem.n_active));
+  problem.setpoint = setpoint_at(sim, 0, problem.n_active);
   auto record = [&](double tt, const Eigen::VectorXd& state) {
-    hand.set_setpoint(setpoint_at(sim, tt, problem.n_active));
+    problem.setpoint = setpoint_at(sim, tt, problem.n_active);
     r.time.push_back(tt);
     Sample& s = r.samples.emplace_back();
-    hand.sample(state, s);
+    hand.sample(problem.setpoint, state, s);
     if (r.samples.size() == 1) r.initial_energy = s.energy;
     r.max_constraint_residual = std::max(r.max_constraint_residual, s.constraint_residual);
     r.max_audit_residual =
@@ -431,12 +431,11 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
       }
       if (!at_break) break;
       // A breakpoint: a step makes the controller's potential jump; book it as work.
-      hand.set_setpoint(setpoint_at(sim, goal, problem.n_active));
-      const double e_before = hand.energy(y);
+      const double e_before = hand.energy(setpoint_at(sim, goal, problem.n_active), y);
       problem.n_active = active_at(goal);
       problem.ramping = ramping_at(goal, problem.n_active);
-      hand.set_setpoint(setpoint_at(sim, goal, problem.n_active));
-      y(work) += hand.energy(y) - e_before;
+      problem.setpoint = setpoint_at(sim, goal, problem.n_active);
+      y(work) += hand.energy(problem.setpoint, y) - e_before;
       integ.restart();
       if (grid.pending() && grid.time() == goal) grid.report(y);
     }

@@ -128,7 +128,7 @@ TEST_P(ContactGeometryTest, RowsEqualThePapersEquationFiveWithTheZOmegaTypoCorre
 
 TEST_P(ContactGeometryTest, AdotVMatchesFiniteDifferenceAlongTheMotion) {
   Eigen::VectorXd dy(sim_.hand->size());
-  sim_.hand->derivative(y_, dy);
+  sim_.hand->derivative(sim_.initial_setpoint, y_, dy);
   const Vec12 v = y_.segment<12>(StateLayout::v);
   Eigen::Matrix<double, 4, 12> A, Ap, Am;
   Eigen::Vector4d bias, b2;

@@ -116,7 +116,7 @@ TEST(Constraints, StabilizationDrivesAViolationToZeroAtRateGamma) {
   sim.hand->constraints(y, A, b);
   const Eigen::Vector4d Av = A * y.segment<12>(StateLayout::v);
   Eigen::VectorXd dy(sim.hand->size());
-  sim.hand->derivative(y, dy);
+  sim.hand->derivative(sim.initial_setpoint, y, dy);
   // d/dt (A v) = Ȧv + A v̇ must equal −γ A v.
   const Eigen::Vector4d rate = b + A * dy.segment<12>(StateLayout::v);
   EXPECT_LT((rate + sim.hand->params().gamma * Av).norm(),
@@ -130,13 +130,13 @@ TEST(RightHandSide, DoesNotAllocate) {
     const Eigen::VectorXd y = test::moving_state(sim, 2);
     Eigen::VectorXd dy(sim.hand->size());
     Sample s;
-    sim.hand->derivative(y, dy);  // warm-up
-    sim.hand->sample(y, s);
+    sim.hand->derivative(sim.initial_setpoint, y, dy);  // warm-up
+    sim.hand->sample(sim.initial_setpoint, y, s);
     g_allocations = 0;
     g_counting = true;
     for (int i = 0; i < 100; ++i) {
-      sim.hand->derivative(y, dy);
-      sim.hand->sample(y, s);
+      sim.hand->derivative(sim.initial_setpoint, y, dy);
+      sim.hand->sample(sim.initial_setpoint, y, s);
     }
     g_counting = false;
     EXPECT_EQ(g_allocations, 0) << config;

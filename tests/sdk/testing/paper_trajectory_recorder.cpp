@@ -26,7 +26,7 @@ std::vector<ContactRow> record_paper_contacts(int stride) {
     y.segment<3>(L.xd) = s.xd;
     y.segment<3>(L.w) = s.w;
     std::array<ContactState, 2> c;
-    sim.hand->contact_states(y, c);
+    sim.hand->contact_states(s.setpoint, y, c);
     for (int i = 0; i < 2; ++i) {
       const Vec3 q0 = sim.y0.segment<3>(L.q + 3 * i);
       ContactRow row{r.time[k], double(i), c[i].penetration, c[i].penetration_rate,

@@ -33,7 +33,7 @@ TEST(PaperTrajectory, ARecordsMotionIsWhatTheEngineGivesTheModels) {
   // The first record (t = 0) of each finger against the engine's contact states at y0.
   Simulation sim = test::simulation("configs/paper.yaml");
   std::array<ContactState, 2> c;
-  sim.hand->contact_states(sim.y0, c);
+  sim.hand->contact_states(sim.initial_setpoint, sim.y0, c);
   const auto& recs = testing::paper_trajectory();
   ASSERT_GE(recs.size(), 1000u);
   for (int i = 0; i < 2; ++i) {

@@ -106,26 +106,28 @@ class TORSIM_API HandSystem final {
                      Eigen::VectorXd& y);
 
   /// Sets the tangential model's states of y from the rolling force that
-  /// holds the object at y under the current setpoint (call after
-  /// initial_state() and set_setpoint(); nothing to do for `rolling`).
-  void initial_tangential_state(Eigen::VectorXd& y) const;
+  /// holds the object at y under the setpoint sp (call after initial_state();
+  /// nothing to do for `rolling`).
+  void initial_tangential_state(const Setpoint& sp, Eigen::VectorXd& y) const;
   /// True when the tangential model is the rolling constraint.
   bool rolling() const { return rolling_; }
 
-  void set_setpoint(const Setpoint& sp) { setpoint_ = sp; }
   /// Names used when a model throws: "<kind> plugin '<name>' threw: ...".
   void set_model_names(const std::string& normal, const std::string& torsion,
                        const std::string& controller, const std::string& tangential = "rolling");
-  const Setpoint& setpoint() const { return setpoint_; }
 
-  /// dy = f(y). No allocation.
-  void derivative(const Eigen::VectorXd& y, Eigen::VectorXd& dy) const;
+  // The hand is autonomous but for the task: the setpoint sp in force (the
+  // schedule's, at the time of the evaluation: run/simulation.cpp) is an
+  // argument of every evaluation, not a state of the system.
+  /// dy = f(y; sp). No allocation.
+  void derivative(const Setpoint& sp, const Eigen::VectorXd& y, Eigen::VectorXd& dy) const;
   /// All derived quantities at y (λ, forces, energies, ‖Av‖, ...).
-  void sample(const Eigen::VectorXd& y, Sample& s) const;
+  void sample(const Setpoint& sp, const Eigen::VectorXd& y, Sample& s) const;
   /// What the contact models see at y (the test kit's recorded trajectory).
-  void contact_states(const Eigen::VectorXd& y, std::array<ContactState, 2>& c) const;
+  void contact_states(const Setpoint& sp, const Eigen::VectorXd& y,
+                      std::array<ContactState, 2>& c) const;
   /// Total energy E (kinetic + gravity + contact + controller potentials) [J].
-  double energy(const Eigen::VectorXd& y) const;
+  double energy(const Setpoint& sp, const Eigen::VectorXd& y) const;
 
   /// Pfaffian matrix A (4×12) and Ȧv at y (for tests and diagnostics).
   void constraints(const Eigen::VectorXd& y, Eigen::Matrix<double, 4, 12>& A,
@@ -151,10 +153,11 @@ class TORSIM_API HandSystem final {
   std::string describe(const NonFinite& n) const;
 
  private:
-  void evaluate(const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample* s) const;
+  void evaluate(const Setpoint& sp, const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample* s) const;
   /// Checking: record the first non-finite plugin output (the slow path).
   template <bool Checking>
-  [[gnu::noinline]] void evaluate_models(const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample* s, int& stage) const;
+  [[gnu::noinline]] void evaluate_models(const Setpoint& sp, const Eigen::VectorXd& y,
+                                         Eigen::VectorXd& dy, Sample* s, int& stage) const;
   /// The right-hand side's stages (hand_system.cpp), on what one evaluation computes.
   /// (Inlined into evaluate_models: one function to the optimizer, as fast
   /// as the unstaged code; bench BM_RightHandSide.)
@@ -162,11 +165,12 @@ class TORSIM_API HandSystem final {
   [[gnu::always_inline]] void stage_kinematics(const Eigen::VectorXd& y, Eval& e) const;
   [[gnu::always_inline]] void stage_contact_states(Eval& e) const;
   template <bool Checking>
-  [[gnu::always_inline]] void stage_model_forces(const Eigen::VectorXd& y, Eigen::VectorXd& d,
-                                                 const Sample* s, Eval& e, int& stage) const;
+  [[gnu::always_inline]] void stage_model_forces(const Setpoint& sp, const Eigen::VectorXd& y,
+                                                 Eigen::VectorXd& d, const Sample* s, Eval& e,
+                                                 int& stage) const;
   [[gnu::always_inline]] void stage_constraint_solve(Eval& e) const;
   [[gnu::always_inline]] void stage_assembly(const Eval& e, Eigen::VectorXd& d) const;
-  void stage_sample(const Eigen::VectorXd& y, const Eval& e, Sample& s) const;
+  void stage_sample(const Setpoint& sp, const Eigen::VectorXd& y, const Eval& e, Sample& s) const;
   /// Sets `stage` (an index into names_, −1: none) and the running plugin.
   void enter(int& stage, int next) const;
   /// The compliant tangential model of contact i and the strain's relief.
@@ -185,7 +189,6 @@ class TORSIM_API HandSystem final {
   StateLayout layout_;
   std::array<Mat3, 2> Jw0_{Mat3::Zero(), Mat3::Zero()};
   std::array<double, 2> dr0_{0, 0};
-  Setpoint setpoint_;
   /// Derivative scratch for sample()/energy(): no allocation per output
   /// sample. A HandSystem belongs to one run on one thread.
   mutable Eigen::VectorXd scratch_;
