@@ -19,6 +19,7 @@
 #include "torsim/registry.hpp"
 #include "torsim/run_writer.hpp"
 #include "torsim/simulation.hpp"
+#include "progress.hpp"
 #include "torsim/study.hpp"
 #include "torsim/view.hpp"
 
@@ -336,8 +337,7 @@ int cmd_study(const std::vector<std::string>& args) {
   o.cache = cache_dir;
   o.jobs = jobs;
   o.resume = vm.count("resume") > 0;
-  o.quiet = vm.count("quiet") > 0;
-  o.progress = isatty(STDERR_FILENO) && !o.quiet;
+  if (!vm.count("quiet")) o.progress = app::study_progress_printer(isatty(STDERR_FILENO));
   if (std::sscanf(shard.c_str(), "%ld/%ld", &o.shard_k, &o.shard_n) != 2 || o.shard_n < 1 ||
       o.shard_k < 1 || o.shard_k > o.shard_n) {
     std::cerr << "torsim study: --shard expects K/N with 1 <= K <= N, got '" << shard << "'\n";

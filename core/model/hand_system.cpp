@@ -574,7 +574,6 @@ void HandSystem::stage_sample(const Setpoint& sp, const Eigen::VectorXd& y, cons
   s.energy = s.kinetic + s.potential;
   s.dissipated = y(L.dissipated);
   s.setpoint_work = y(L.work);
-  s.dissipation_rate = e.dissipation;
   s.constraint_residual = e.Av.norm();
   s.setpoint = sp;
   for (int i = 0; i < kFingers; ++i) {

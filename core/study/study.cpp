@@ -595,21 +595,20 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
 
   long finished = 0;
   auto report = [&](bool final) {
-    if (opt.quiet) return;
+    if (!opt.progress) return;
     const double el =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-    const long n = finished, total = static_cast<long>(todo.size());
-    const double eta = n > 0 ? el / static_cast<double>(n) * static_cast<double>(total - n) : 0;
-    if (opt.progress) {
-      const int width = 30, bar = total ? static_cast<int>(width * n / total) : width;
-      std::fprintf(stderr, "\r  [%.*s%*s] %ld/%ld runs, %ld failed, ETA %.0f s ", bar,
-                   "##############################", width - bar, "", n + rep.skipped, rep.total,
-                   rep.failed, eta);
-      if (final) std::fprintf(stderr, "\n");
-    } else if (final || n % std::max(1L, total / 10) == 0) {
-      std::fprintf(stderr, "study: %ld/%ld runs done, %ld failed, ETA %.0f s\n", n + rep.skipped,
-                   rep.total, rep.failed, eta);
-    }
+    StudyProgress p;
+    p.finished = finished;
+    p.to_run = static_cast<long>(todo.size());
+    p.done = finished + rep.skipped;
+    p.total = rep.total;
+    p.failed = rep.failed;
+    p.eta_seconds = finished > 0 ? el / static_cast<double>(finished) *
+                                       static_cast<double>(p.to_run - finished)
+                                 : 0;
+    p.final = final;
+    opt.progress(p);
   };
   // A finished run, on this thread: its row of the study file.
   auto store = [&](Finished& f) {

@@ -40,6 +40,7 @@
 #include "torsim/registry.hpp"
 #include "torsim/run_writer.hpp"
 #include "torsim/simulation.hpp"
+#include "progress.hpp"
 #include "torsim/study.hpp"
 #include "torsim/view.hpp"
 
@@ -413,8 +414,7 @@ py::dict study(const std::string& spec_file, const std::string& output, int jobs
   o.run_timeout = run_timeout;
   o.run_memory_mb = run_memory;
   o.retry_failed = retry_failed;
-  o.progress = progress;
-  o.quiet = quiet;
+  if (!quiet) o.progress = app::study_progress_printer(progress);
   o.history = history;
   StudyReport rep;
   {

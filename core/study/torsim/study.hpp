@@ -28,6 +28,7 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 
 #include <cstdint>
 #include <string>
@@ -82,13 +83,25 @@ TORSIM_API std::vector<StudyRun> expand_study(const StudySpec& spec);
 /// The seed of run `index` of a study with seed `seed` (splitmix64).
 TORSIM_API std::uint64_t derive_seed(std::uint64_t seed, long index);
 
+/// Where a study stands, after each finished run (StudyOptions::progress).
+struct StudyProgress {
+  long finished = 0;  ///< runs finished in this call
+  long to_run = 0;    ///< runs this call runs (the study's minus those done before)
+  long done = 0;      ///< runs done, including those of an earlier, resumed attempt
+  long total = 0;     ///< the runs of this shard
+  long failed = 0;    ///< of done: not ok (failed, crashed, timeout, out of memory)
+  double eta_seconds = 0;
+  bool final = false;  ///< the last call, when the study returns
+};
+
 struct StudyOptions {
   std::string output;  ///< the study file
   int jobs = 0;        ///< workers (0: all cores)
   bool resume = false;
   long shard_k = 1, shard_n = 1;  ///< run the runs with index % n == k − 1
-  bool progress = false;          ///< a progress bar (else plain lines)
-  bool quiet = false;
+  /// Called on the calling thread after each finished run and once at the
+  /// end (final): how the front end shows it is its own (core/app/progress.hpp).
+  std::function<void(const StudyProgress&)> progress;
   /// `--set key=value` for every run, applied after the study's own `set:` (an axis
   /// key may not be set); recorded in the study file's study_yaml.
   std::vector<Override> sets;
