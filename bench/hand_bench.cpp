@@ -3,6 +3,7 @@
 // its final state against a tight-tolerance reference.
 #include <benchmark/benchmark.h>
 
+#include "memory.hpp"
 #include "torsim/config.hpp"
 #include "torsim/registry.hpp"
 #include "torsim/simulation.hpp"
@@ -227,7 +228,7 @@ BENCHMARK_CAPTURE(BM_SlipPaperRun, dopri5_rtol_1em6,
 }  // namespace
 
 int main(int argc, char** argv) {
-  torsim::retain_freed_memory();  // as the torsim CLI does for studies
+  torsim::app::retain_freed_memory();  // as the torsim CLI does for studies
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -19,6 +19,7 @@
 #include "torsim/registry.hpp"
 #include "torsim/run_writer.hpp"
 #include "torsim/simulation.hpp"
+#include "memory.hpp"
 #include "progress.hpp"
 #include "torsim/study.hpp"
 #include "torsim/view.hpp"
@@ -492,7 +493,7 @@ int cmd_view(const std::vector<std::string>& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  torsim::retain_freed_memory();
+  torsim::app::retain_freed_memory();
   if (argc < 2) {
     std::cerr << kUsage;
     return 2;

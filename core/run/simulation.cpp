@@ -1,6 +1,5 @@
 #include "torsim/simulation.hpp"
 
-#include <malloc.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -451,11 +450,6 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   r.final_state = y;
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;
-}
-
-void retain_freed_memory() {
-  mallopt(M_MMAP_THRESHOLD, 32 << 20);
-  mallopt(M_TRIM_THRESHOLD, 256 << 20);
 }
 
 }  // namespace torsim

@@ -102,11 +102,4 @@ TORSIM_API std::vector<double> output_times(const RunConfig& c);
 /// Integrates the simulation to config.t_end (or until it stops).
 TORSIM_API RunResult run_simulation(Simulation& sim, const RunOptions& options = {});
 
-/// For a process that does many runs (studies, benchmarks): makes glibc keep
-/// freed run buffers (a 10 s run at 1 ms holds ~7 MB of samples) in its heap
-/// for the next run instead of unmapping them, so the next run does not pay
-/// first-touch page faults again (~6 ms per paper run on the project's VM).
-/// Sets M_MMAP_THRESHOLD to 32 MiB and M_TRIM_THRESHOLD to 256 MiB.
-TORSIM_API void retain_freed_memory();
-
 }  // namespace torsim
