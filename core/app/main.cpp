@@ -21,6 +21,7 @@
 #include "torsim/simulation.hpp"
 #include "memory.hpp"
 #include "progress.hpp"
+#include "signals.hpp"
 #include "torsim/study.hpp"
 #include "torsim/view.hpp"
 
@@ -356,7 +357,15 @@ int cmd_study(const std::vector<std::string>& args) {
   if (!parent.empty()) std::filesystem::create_directories(parent);
   o.output = out;
   name_the_plugin_on_a_crash();
-  const StudyReport r = run_study(spec, o, reg);
+  StudyReport r;
+  {
+    // Ctrl-C, or SIGTERM (Slurm's cancel and time limit): the runs in
+    // progress finish, what is done is kept (exit 130 / 143 below).
+    app::StopOnSignals signals;
+    o.stop = signals.flag();
+    o.stop_signal = signals.signal();
+    r = run_study(spec, o, reg);
+  }
   if (r.finished_before) {
     std::printf("torsim study %s: %s is complete, nothing to resume\n", study.c_str(), out.c_str());
     return 0;

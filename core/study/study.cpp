@@ -278,13 +278,6 @@ double thread_cpu_seconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-std::atomic<bool> g_interrupted{false};
-std::atomic<int> g_signal{0};
-extern "C" void on_stop_signal(int sig) {
-  g_signal = sig;
-  g_interrupted = true;
-}
-
 std::string run_key(const StudySpec& s, const StudyRun& r) {
   // FNV-1a over the spec text and the run's overrides.
   std::uint64_t h = 1469598103934665603ull;
@@ -340,27 +333,11 @@ std::string part_path(const std::string& dir, long index) {
 StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Registry& registry) {
   const auto wall0 = std::chrono::steady_clock::now();
   StudyReport rep;
-  // Ctrl-C, or SIGTERM (Slurm's cancel and time limit) from here on: the
-  // runs in progress finish, what is done is kept.
-  g_interrupted = false;
-  g_signal = 0;
-  // The caller's handlers come back as they were, flags included (an embedding
-  // interpreter's, e.g. Python's, which must not become SA_RESTART).
-  struct SignalGuard {
-    struct sigaction old_int {}, old_term {};
-    SignalGuard() {
-      struct sigaction a {};
-      a.sa_handler = on_stop_signal;
-      a.sa_flags = SA_RESTART;  // as std::signal gave: the pool's reads and waits go on
-      sigemptyset(&a.sa_mask);
-      sigaction(SIGINT, &a, &old_int);
-      sigaction(SIGTERM, &a, &old_term);
-    }
-    ~SignalGuard() {
-      sigaction(SIGINT, &old_int, nullptr);
-      sigaction(SIGTERM, &old_term, nullptr);
-    }
-  } signal_guard;
+  // The front end's stop flag (Ctrl-C, or SIGTERM: Slurm's cancel and time
+  // limit): the runs in progress finish, what is done is kept. A worker's
+  // error stops the study the same way.
+  std::atomic<bool> own_stop{false};
+  std::atomic<bool>& stopping = opt.stop ? *opt.stop : own_stop;
   std::vector<StudyRun> all = expand_study(spec);
   for (const Override& o : opt.sets)
     for (const StudyAxis& a : spec.axes)
@@ -637,7 +614,7 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
     int running = jobs;
     std::string worker_error;
     auto worker = [&] {
-      while (!g_interrupted) {
+      while (!stopping) {
         const std::size_t t = next++;
         if (t >= todo.size()) break;
         Finished f;
@@ -647,7 +624,7 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
         } catch (const std::exception& e) {
           std::lock_guard<std::mutex> lock(mu);
           if (worker_error.empty()) worker_error = e.what();
-          g_interrupted = true;
+          stopping = true;
           break;
         }
         std::lock_guard<std::mutex> lock(mu);
@@ -685,7 +662,7 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
     if (!worker_error.empty()) throw Error(worker_error);
   } else {
     // Worker processes: a crash, a hang or a memory blow-up costs its run only.
-    study_detail::ProcessPool pool(jobs, memory_mb, timeout, todo.size(), &g_interrupted);
+    study_detail::ProcessPool pool(jobs, memory_mb, timeout, todo.size(), &stopping);
     pool.run(
         [&](std::size_t t, std::string& warning) {
           Finished f;
@@ -724,8 +701,8 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
         });
   }
   report(true);
-  rep.interrupted = g_interrupted;
-  rep.signal = g_signal;
+  rep.interrupted = stopping;
+  rep.signal = rep.interrupted && opt.stop_signal ? opt.stop_signal->load() : 0;
   if (cache && opt.isolation == StudyOptions::Isolation::Thread)
     rep.cache_damaged = cache->damaged();
   if (!cache_warning.empty())

@@ -41,6 +41,7 @@
 #include "torsim/run_writer.hpp"
 #include "torsim/simulation.hpp"
 #include "progress.hpp"
+#include "signals.hpp"
 #include "torsim/study.hpp"
 #include "torsim/view.hpp"
 
@@ -418,8 +419,11 @@ py::dict study(const std::string& spec_file, const std::string& output, int jobs
   o.history = history;
   StudyReport rep;
   {
-    // run_study catches SIGINT/SIGTERM itself (the runs in progress finish,
-    // what is done is kept) and restores Python's handlers when it returns.
+    // SIGINT/SIGTERM stop the study after the runs in progress, keeping what
+    // is done; Python's handlers come back when it returns.
+    app::StopOnSignals signals;
+    o.stop = signals.flag();
+    o.stop_signal = signals.signal();
     py::gil_scoped_release nogil;
     rep = run_study(spec, o, *reg);
   }

@@ -118,6 +118,12 @@ struct StudyOptions {
   double run_memory_mb = -1;  ///< overrides limits.run_memory_mb if ≥ 0
   /// With resume: runs recorded as failed, crashed, timeout or out_of_memory run again.
   bool retry_failed = false;
+  /// Polled between runs: when it reads true the study stops after the runs
+  /// in progress and keeps what is done (the front end sets it, e.g. from a
+  /// SIGINT/SIGTERM handler: core/app/signals.hpp). `stop_signal`, if set,
+  /// says which signal it was (StudyReport::signal).
+  std::atomic<bool>* stop = nullptr;
+  const std::atomic<int>* stop_signal = nullptr;
 };
 
 struct StudyReport {
