@@ -20,17 +20,23 @@ if(NOT EXISTS ${TORSIM_THREE_DIR}/three.min.js)
                   "pages (cmake/install-deps.sh installs libjs-three)")
 endif()
 
+# torsim_library(TARGET EXPORT_NAME INCLUDE_DIR SOURCES...): a versioned shared
+# library torsim::EXPORT_NAME whose public headers are INCLUDE_DIR.
+function(torsim_library target export include_dir)
+  add_library(${target} SHARED ${ARGN})
+  add_library(torsim::${export} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES OUTPUT_NAME ${target} EXPORT_NAME ${export}
+    VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${include_dir}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_compile_features(${target} PUBLIC cxx_std_20)
+endfunction()
+
 # torsim::sdk (core/sdk): what a plugin links, and all it links: the model
 # interfaces, parameters, the plugin macro, the kinematics helpers and the
 # test kits. No HDF5, no yaml-cpp, no engine.
-add_library(torsim_sdk SHARED sdk/src/sdk.cpp sdk/src/kinematics.cpp)
-add_library(torsim::sdk ALIAS torsim_sdk)
-set_target_properties(torsim_sdk PROPERTIES OUTPUT_NAME torsim_sdk EXPORT_NAME sdk
-  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
-target_include_directories(torsim_sdk PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/sdk/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_compile_features(torsim_sdk PUBLIC cxx_std_20)
+torsim_library(torsim_sdk sdk sdk/include sdk/src/sdk.cpp sdk/src/kinematics.cpp)
 target_link_libraries(torsim_sdk PUBLIC Eigen3::Eigen Boost::headers PRIVATE torsim_warnings)
 
 # torsim::core, the engine (for embedders): the hand's model (model/), the
@@ -38,7 +44,7 @@ target_link_libraries(torsim_sdk PUBLIC Eigen3::Eigen Boost::headers PRIVATE tor
 # study files (io/), studies (study/) and the viewer (view/). Its public
 # headers are engine/include; the headers of io/, study/ and view/ are
 # private to the tree (the CLI, the Python module and the tests).
-add_library(torsim_core SHARED
+torsim_library(torsim_core core engine/include
   model/hand_system.cpp
   model/contact_geometry.cpp
   run/simulation.cpp
@@ -54,19 +60,12 @@ add_library(torsim_core SHARED
   ${view_cpp}
   ${git_cpp})
 add_dependencies(torsim_core torsim_git_commit)
-add_library(torsim::core ALIAS torsim_core)
-set_target_properties(torsim_core PROPERTIES OUTPUT_NAME torsim_core EXPORT_NAME core
-  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
-target_include_directories(torsim_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/engine/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 set(torsim_private_dirs ${CMAKE_CURRENT_SOURCE_DIR}/config ${CMAKE_CURRENT_SOURCE_DIR}/io
     ${CMAKE_CURRENT_SOURCE_DIR}/study ${CMAKE_CURRENT_SOURCE_DIR}/view)
 target_include_directories(torsim_core PRIVATE ${torsim_private_dirs})
 target_compile_definitions(torsim_core PUBLIC BOOST_DLL_USE_STD_FS)
 set_property(SOURCE io/run_writer.cpp APPEND PROPERTY COMPILE_DEFINITIONS TORSIM_VERSION_STRING="${PROJECT_VERSION}")
 set_property(SOURCE view/view.cpp APPEND PROPERTY COMPILE_DEFINITIONS TORSIM_THREE_DIR="${TORSIM_THREE_DIR}")
-target_compile_features(torsim_core PUBLIC cxx_std_20)
 target_link_libraries(torsim_core
   PUBLIC torsim_sdk Eigen3::Eigen Boost::headers ${CMAKE_DL_LIBS}
   PRIVATE yaml-cpp hdf5::hdf5_cpp hdf5::hdf5_hl hdf5::hdf5 ZLIB::ZLIB nlohmann_json::nlohmann_json
@@ -78,7 +77,8 @@ target_include_directories(torsim_engine_private INTERFACE ${torsim_private_dirs
 target_link_libraries(torsim_engine_private INTERFACE torsim_core)
 
 add_executable(torsim app/main.cpp)
-target_link_libraries(torsim PRIVATE torsim_engine_private Boost::program_options torsim_warnings)
+target_link_libraries(torsim PRIVATE torsim_engine_private Boost::program_options nlohmann_json::nlohmann_json
+                      torsim_warnings)
 
 install(TARGETS torsim_core torsim_sdk torsim_warnings EXPORT torsimTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

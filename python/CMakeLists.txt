@@ -24,7 +24,8 @@ set_target_properties(torsim_python PROPERTIES
 file(RELATIVE_PATH _pkg_to_lib /${TORSIM_PYTHON_DIR}/torsim /${CMAKE_INSTALL_LIBDIR})
 set_target_properties(torsim_python PROPERTIES INSTALL_RPATH "$ORIGIN/${_pkg_to_lib}")
 target_compile_definitions(torsim_python PRIVATE TORSIM_VERSION_STRING="${PROJECT_VERSION}")
-target_link_libraries(torsim_python PRIVATE torsim_engine_private yaml-cpp torsim_warnings)
+target_link_libraries(torsim_python PRIVATE torsim_engine_private yaml-cpp nlohmann_json::nlohmann_json
+                      torsim_warnings)
 # The front ends share how a study's progress is shown (core/app/progress.hpp).
 target_include_directories(torsim_python PRIVATE ${PROJECT_SOURCE_DIR}/core/app)
 

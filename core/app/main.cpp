@@ -20,6 +20,7 @@
 #include "torsim/run_writer.hpp"
 #include "torsim/simulation.hpp"
 #include "memory.hpp"
+#include "plugins_json.hpp"
 #include "progress.hpp"
 #include "signals.hpp"
 #include "torsim/study.hpp"
@@ -241,7 +242,7 @@ int cmd_plugins(const std::vector<std::string>& args) {
   }
   const Registry reg;
   if (vm.count("json")) {
-    std::cout << reg.to_json(kind) << "\n";
+    std::cout << app::plugins_json(reg, kind) << "\n";
     return 0;
   }
   for (const PluginInfo& p : reg.plugins()) {

@@ -133,15 +133,15 @@ HandSystem::HandSystem(const HandParams& p, std::shared_ptr<const NormalModel> n
   layout_.torsion_size = torsion_->state_size();
   layout_.tangential_size = rolling_ ? 0 : tangential_->state_size();
   int at = StateLayout::base;
-  for (int i = 0; i < 2; ++i) {
+  for (int i = 0; i < kFingers; ++i) {
     layout_.normal[i] = at;
     at += layout_.normal_size;
   }
-  for (int i = 0; i < 2; ++i) {
+  for (int i = 0; i < kFingers; ++i) {
     layout_.torsion[i] = at;
     at += layout_.torsion_size;
   }
-  for (int i = 0; i < 2; ++i) {
+  for (int i = 0; i < kFingers; ++i) {
     layout_.tangential[i] = at;
     at += layout_.tangential_size;
   }
@@ -161,13 +161,13 @@ void HandSystem::initial_state(const std::array<Vec3, 2>& q, const Vec3& x,
   y.segment<4>(StateLayout::quat) << u.w(), u.x(), u.y(), u.z();
   std::array<ContactGeometry, 2> g;
   contacts(y, g);
-  for (int i = 0; i < 2; ++i) {
+  for (int i = 0; i < kFingers; ++i) {
     Jw0_[i] = omega_jacobian(q[i]);
     dr0_[i] = g[i].penetration;
   }
   // Model states start from the contact as it is at t = 0.
   const Mat3 Rm = u.toRotationMatrix();
-  for (int i = 0; i < 2; ++i) {
+  for (int i = 0; i < kFingers; ++i) {
     ContactState c;
     c.finger = i;
     c.radius = p_.tip_radius;
@@ -197,7 +197,7 @@ void HandSystem::initial_tangential_state(const Setpoint& sp, Eigen::VectorXd& y
   const Eigen::Quaterniond u(y(StateLayout::quat), y(StateLayout::quat + 1),
                              y(StateLayout::quat + 2), y(StateLayout::quat + 3));
   const Mat3 Rm = u.normalized().toRotationMatrix();
-  for (int i = 0; i < 2; ++i) {
+  for (int i = 0; i < kFingers; ++i) {
     ContactState c;
     c.finger = i;
     c.radius = p_.tip_radius;
@@ -217,13 +217,14 @@ void HandSystem::initial_tangential_state(const Setpoint& sp, Eigen::VectorXd& y
 }
 
 void HandSystem::contacts(const Eigen::VectorXd& y, std::array<ContactGeometry, 2>& g) const {
-  const Eigen::Quaterniond quat(y(9), y(10), y(11), y(12));
+  const int Q = StateLayout::quat;
+  const Eigen::Quaterniond quat(y(Q), y(Q + 1), y(Q + 2), y(Q + 3));
   const Mat3 R = quat.normalized().toRotationMatrix();
   const Vec3 x = y.segment<3>(StateLayout::x), xd = y.segment<3>(StateLayout::xd),
              w = y.segment<3>(StateLayout::w);
-  for (int i = 0; i < 2; ++i) {
+  for (int i = 0; i < kFingers; ++i) {
     FingerKinematics fk;
-    finger_kinematics(p_, inertia_, p_.base[i], y.segment<3>(3 * i),
+    finger_kinematics(p_, inertia_, p_.base[i], y.segment<3>(StateLayout::q + 3 * i),
                       y.segment<3>(StateLayout::qd + 3 * i), fk);
     contact_geometry(i, p_, R, x, xd, w, fk, g[i]);
   }
@@ -233,7 +234,7 @@ void HandSystem::constraints(const Eigen::VectorXd& y, Eigen::Matrix<double, 4, 
                              Eigen::Vector4d& bias) const {
   std::array<ContactGeometry, 2> g;
   contacts(y, g);
-  for (int i = 0; i < 2; ++i) {
+  for (int i = 0; i < kFingers; ++i) {
     A.row(2 * i) = g[i].row_y;
     A.row(2 * i + 1) = g[i].row_z;
     bias(2 * i) = g[i].bias_y;

@@ -13,7 +13,6 @@
 #include <csignal>
 #include <cstdint>
 #include <boost/dll/runtime_symbol_info.hpp>
-#include <nlohmann/json.hpp>
 #include <boost/dll/shared_library.hpp>
 #include <cstdlib>
 #include <cstring>
@@ -467,55 +466,6 @@ std::shared_ptr<PluginObject> Registry::create(PluginKind kind, const std::strin
     throw PluginError(std::string(to_string(kind)) + " plugin '" + name + "' returned no object");
   // The deleter owns a reference to the library: it stays loaded while the object lives.
   return std::shared_ptr<PluginObject>(raw, [lib](PluginObject* o) { delete o; });
-}
-
-namespace {
-nlohmann::ordered_json json_value(const ParamValue& v) {
-  if (const auto* d = std::get_if<double>(&v)) return *d;
-  if (const auto* i = std::get_if<std::int64_t>(&v)) return *i;
-  if (const auto* b = std::get_if<bool>(&v)) return *b;
-  return std::get<std::string>(v);
-}
-/// A bound: a number, or null when unbounded (JSON has no infinity).
-nlohmann::ordered_json json_bound(double x, ParamType t) {
-  if (!std::isfinite(x)) return nullptr;
-  if (t == ParamType::Integer) return static_cast<std::int64_t>(x);
-  return x;
-}
-}  // namespace
-
-std::string Registry::to_json(const std::string& kind) const {
-  nlohmann::ordered_json out;
-  out["search_path"] = search_path_;
-  out["plugins"] = nlohmann::ordered_json::array();
-  for (const PluginInfo& p : plugins_) {
-    if (!kind.empty() && kind != to_string(p.kind)) continue;
-    nlohmann::ordered_json params = nlohmann::ordered_json::array();
-    for (const ParamSpec& s : p.params) {
-      nlohmann::ordered_json q;
-      q["name"] = s.name;
-      q["type"] = to_string(s.type);
-      q["unit"] = s.unit;
-      q["default"] = json_value(s.default_value);
-      if (s.type == ParamType::Choice)
-        q["choices"] = s.choices;
-      else if (s.type != ParamType::Boolean)
-        q["range"] = {json_bound(s.min, s.type), json_bound(s.max, s.type)};
-      q["doc"] = s.doc;
-      params.push_back(std::move(q));
-    }
-    out["plugins"].push_back({{"name", p.name},
-                              {"kind", to_string(p.kind)},
-                              {"version", p.version},
-                              {"file", p.file},
-                              {"summary", p.summary},
-                              {"conflicts", p.conflicts},
-                              {"params", std::move(params)}});
-  }
-  out["failures"] = nlohmann::ordered_json::array();
-  for (const PluginFailure& f : failures_)
-    out["failures"].push_back({{"file", f.file}, {"reason", f.reason}});
-  return out.dump(1);
 }
 
 }  // namespace torsim

@@ -40,6 +40,7 @@
 #include "torsim/registry.hpp"
 #include "torsim/run_writer.hpp"
 #include "torsim/simulation.hpp"
+#include "plugins_json.hpp"
 #include "progress.hpp"
 #include "signals.hpp"
 #include "torsim/study.hpp"
@@ -452,7 +453,7 @@ std::string registry_json(const std::optional<std::string>& kind) {
   if (kind && std::find(std::begin(kinds), std::end(kinds), *kind) == std::end(kinds))
     throw Error("unknown plugin kind '" + *kind +
                 "' (normal, torsion, tangential, controller, integrator)");
-  return registry_for({})->to_json(kind.value_or(""));
+  return app::plugins_json(*registry_for({}), kind.value_or(""));
 }
 
 }  // namespace

@@ -74,12 +74,6 @@ class TORSIM_API Registry final {
     return t;
   }
 
-  /// The search path, the plugins of `kind` (all if empty) with their
-  /// parameter tables, and the failures, as JSON (torsim plugins --json and
-  /// torsim.plugins()): numbers as numbers, ranges as [min, max] (null:
-  /// unbounded), every string escaped.
-  std::string to_json(const std::string& kind = "") const;
-
   /// The default folder of in-tree plugins (next to the core library).
   static std::string default_plugin_dir();
 

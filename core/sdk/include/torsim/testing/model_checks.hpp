@@ -344,6 +344,17 @@ inline bool report_derivative(Report& rep, const std::vector<double>& zd, const 
   return ok;
 }
 
+/// The energy checks a model's claims ask for (torsim/claims.hpp).
+struct Claimed {
+  bool passive, conservative;
+};
+template <class Model>
+Claimed claimed_checks(Report& rep, const Model& m) {
+  const ModelClaims c = m.claims();
+  return {rep.wants("passivity", c.passive, "not claimed"),
+          rep.wants("energy_balance", c.conservative, "not claimed")};
+}
+
 inline std::string indexed(const char* name, int i) {
   return std::string(name) + "[" + std::to_string(i) + "]";
 }
@@ -354,9 +365,7 @@ inline std::string indexed(const char* name, int i) {
 inline ::testing::AssertionResult check_normal_model(const NormalModel& m,
                                                      const KitOptions& o = {}) {
   Report rep("normal model", o);
-  const ModelClaims claims = m.claims();
-  const bool passive = rep.wants("passivity", claims.passive, "not claimed");
-  const bool conservative = rep.wants("energy_balance", claims.conservative, "not claimed");
+  const auto [passive, conservative] = detail::claimed_checks(rep, m);
   const bool stat = rep.wants("static_force", m.state_size() == 0, "the model has states");
   const bool fin = rep.wants("finite_outputs");
   const detail::Replay rp = detail::replay(m, paper_trajectory());
@@ -401,9 +410,7 @@ inline ::testing::AssertionResult check_normal_model(const NormalModel& m,
 inline ::testing::AssertionResult check_torsion_model(const TorsionModel& m,
                                                       const KitOptions& o = {}) {
   Report rep("torsion model", o);
-  const ModelClaims claims = m.claims();
-  const bool passive = rep.wants("passivity", claims.passive, "not claimed");
-  const bool conservative = rep.wants("energy_balance", claims.conservative, "not claimed");
+  const auto [passive, conservative] = detail::claimed_checks(rep, m);
   bool slip = rep.wants("slip_relief", m.slip_coupling() == TorsionModel::SlipCoupling::Strain,
                         "no strain a slipping patch relieves");
   const bool fin = rep.wants("finite_outputs");
@@ -482,9 +489,7 @@ inline ::testing::AssertionResult check_torsion_slip(const TorsionModel& m, KitO
 inline ::testing::AssertionResult check_controller(const Controller& ctl, const HandParams& hand,
                                                    const Setpoint& sp, const KitOptions& o = {}) {
   Report rep("controller", o);
-  const ModelClaims claims = ctl.claims();
-  const bool passive = rep.wants("passivity", claims.passive, "not claimed");
-  const bool conservative = rep.wants("energy_balance", claims.conservative, "not claimed");
+  const auto [passive, conservative] = detail::claimed_checks(rep, ctl);
   const bool fin = rep.wants("finite_outputs");
   const FingerInertia in = FingerInertia::from(hand);
   auto sense = [&](const std::array<Vec3, 2>& q, const std::array<Vec3, 2>& qd) {
@@ -573,9 +578,7 @@ inline ::testing::AssertionResult check_tangential_model(const TangentialModel& 
     rep.wants("finite_outputs", false, "the rolling constraint evaluates nothing");
     return rep.result();
   }
-  const ModelClaims claims = m.claims();
-  const bool passive = rep.wants("passivity", claims.passive, "not claimed");
-  const bool conservative = rep.wants("energy_balance", claims.conservative, "not claimed");
+  const auto [passive, conservative] = detail::claimed_checks(rep, m);
   const bool fin = rep.wants("finite_outputs");
   const bool der = rep.wants("state_derivative");
   std::mt19937 g(o.seed);
