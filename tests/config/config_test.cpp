@@ -135,16 +135,8 @@ TEST(Config, ARealValuedIntegerKeyIsAnErrorNamingTheKeyAndLine) {
 TEST(ConfigSchema, TheDocsReferenceIsTheSchema) {
   // docs/config.md's key table is generated from the schema that parses and
   // writes configs: regenerate it with `cmake --build build --target docs`.
-  std::ifstream in(test::source_path("docs/config.md"));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
-  const std::string begin = "<!-- BEGIN config_reference_markdown() -->\n",
-                    end = "<!-- END config_reference_markdown() -->";
-  const auto a = text.find(begin), b = text.find(end);
-  ASSERT_NE(a, std::string::npos);
-  ASSERT_NE(b, std::string::npos);
-  EXPECT_EQ(text.substr(a + begin.size(), b - a - begin.size()), config_reference_markdown())
+  EXPECT_EQ(test::generated_section("docs/config.md", "config_reference_markdown()"),
+            config_reference_markdown())
       << "regenerate with: cmake --build build --target docs";
 }
 

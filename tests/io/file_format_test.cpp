@@ -15,16 +15,8 @@ namespace {
 TEST(FileFormat, TheDocsReferenceIsTheOutputSchema) {
   // Regenerate with `cmake --build build --target docs`; tests/python/
   // test_run_file.py compares the same table with a written file.
-  std::ifstream in(test::source_path("docs/file-format.md"));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
-  const std::string begin = "<!-- BEGIN run_file_reference_markdown() -->\n",
-                    end = "<!-- END run_file_reference_markdown() -->";
-  const auto a = text.find(begin), b = text.find(end);
-  ASSERT_NE(a, std::string::npos);
-  ASSERT_NE(b, std::string::npos);
-  EXPECT_EQ(text.substr(a + begin.size(), b - a - begin.size()), run_file_reference_markdown())
+  EXPECT_EQ(test::generated_section("docs/file-format.md", "run_file_reference_markdown()"),
+            run_file_reference_markdown())
       << "regenerate with: cmake --build build --target docs";
 }
 

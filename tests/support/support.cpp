@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <random>
+#include <sstream>
 
 namespace torsim::test {
 
@@ -37,6 +39,20 @@ Eigen::VectorXd moving_state(const Simulation& sim, unsigned seed) {
   const StateLayout& L = sim.hand->layout();
   for (int i = StateLayout::base; i < L.dissipated; ++i) y(i) = 0.01 * u(gen);
   return y;
+}
+
+std::string generated_section(const std::string& rel_doc, const std::string& marker) {
+  std::ifstream in(source_path(rel_doc));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  const std::string begin = "<!-- BEGIN " + marker + " -->\n", end = "<!-- END " + marker + " -->";
+  const auto a = text.find(begin), b = text.find(end);
+  if (a == std::string::npos || b == std::string::npos || b < a) {
+    ADD_FAILURE() << rel_doc << " has no generated section " << marker;
+    return "";
+  }
+  return text.substr(a + begin.size(), b - a - begin.size());
 }
 
 void expect_contains(const std::string& msg, const std::string& part) {

@@ -22,6 +22,10 @@ std::string source_path(const std::string& rel);
 RunConfig load(const std::string& rel, const std::vector<std::string>& overrides = {});
 Simulation simulation(const std::string& rel, const std::vector<std::string>& overrides = {});
 
+/// The generated section of a doc in the source tree, between
+/// "<!-- BEGIN marker -->\n" and "<!-- END marker -->" (a test failure if absent).
+std::string generated_section(const std::string& rel_doc, const std::string& marker);
+
 /// EXPECTs that `msg` contains `part`, printing both if not.
 void expect_contains(const std::string& msg, const std::string& part);
 
