@@ -277,8 +277,8 @@ std::vector<std::string> split_choices(const char* c) {
 
 void read_vec3_pair(MapReader& m, const char* key, std::array<Vec3, 2>& v, const char* what) {
   if (const YAML::Node* b = m.take(key)) {
-    if (!b->IsSequence() || b->size() != 2) m.fail(*b, std::string(key) + ": " + what);
-    for (int i = 0; i < 2; ++i) {
+    if (!b->IsSequence() || b->size() != static_cast<std::size_t>(kFingers)) m.fail(*b, std::string(key) + ": " + what);
+    for (int i = 0; i < kFingers; ++i) {
       auto a = m.reals_of<3>((*b)[i], std::string(key) + "[" + std::to_string(i) + "]", -10, 10);
       v[i] = Vec3(a[0], a[1], a[2]);
     }

@@ -152,7 +152,7 @@ In open_part(const std::string& path) {
 std::map<std::string, double> metrics(const RunResult& r) {
   std::map<std::string, double> m;
   const auto& S = r.samples;
-  for (int i = 0; i < 2; ++i) {
+  for (int i = 0; i < kFingers; ++i) {
     const std::string f = "_" + std::to_string(i + 1);
     double kmax = S.empty() ? kNaN : 0, nmax = S.empty() ? kNaN : 0;
     std::vector<Eigen::Vector2d> locus;
@@ -173,7 +173,7 @@ std::map<std::string, double> metrics(const RunResult& r) {
   }
   // Friction demand (MODEL.md §8): the worst utilization, how long it was
   // above 1 (the contact slips or would), the μ the run needs, the fastest slip.
-  for (int i = 0; i < 2; ++i) {
+  for (int i = 0; i < kFingers; ++i) {
     const std::string f = "_" + std::to_string(i + 1);
     double smax = S.empty() ? kNaN : 0, mu = smax, slip = smax, above = smax, last = 0;
     for (std::size_t k = 0; k < S.size(); ++k) {

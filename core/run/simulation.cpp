@@ -109,7 +109,7 @@ class HandProblem final : public OdeProblem {
     }
     std::array<ContactGeometry, 2> g;
     hand_.contacts(y, g);
-    for (int i = 0; i < 2; ++i) {
+    for (int i = 0; i < kFingers; ++i) {
       if (g[i].penetration <= 0) {
         std::ostringstream m;
         m << "finger " << i + 1 << " lost contact with the object (penetration " << g[i].penetration
@@ -192,7 +192,7 @@ Simulation build_simulation(const RunConfig& config_given, const Registry& regis
       throw Error(config.source + ": task.grasp_force: " + e.what());
     }
     const double reach = p.half_width() + p.tip_radius - dr0;
-    for (int i = 0; i < 2; ++i) {
+    for (int i = 0; i < kFingers; ++i) {
       const double side = i == 0 ? -1.0 : 1.0;
       const Vec3 tip = config.object_position + Vec3(side * reach, 0, 0);
       if (config.approach_angle) {
@@ -234,7 +234,7 @@ Simulation build_simulation(const RunConfig& config_given, const Registry& regis
   if (config.initial_noise > 0) {
     std::mt19937_64 gen(config.seed);
     std::normal_distribution<double> n(0, config.initial_noise);
-    for (int i = 0; i < 2; ++i) q[i](2) += n(gen);
+    for (int i = 0; i < kFingers; ++i) q[i](2) += n(gen);
   }
   s.hand = std::make_unique<HandSystem>(p, s.normal, s.torsion, s.tangential, s.controller);
   s.hand->set_model_names(config.normal.name, config.torsion.name, config.controller.name,
@@ -242,7 +242,7 @@ Simulation build_simulation(const RunConfig& config_given, const Registry& regis
   s.hand->initial_state(q, config.object_position, Eigen::Quaterniond::Identity(), s.y0);
   FingerKinematics k[2];
   const FingerInertia in = FingerInertia::from(p);
-  for (int i = 0; i < 2; ++i) finger_kinematics(p, in, p.base[i], q[i], Vec3::Zero(), k[i]);
+  for (int i = 0; i < kFingers; ++i) finger_kinematics(p, in, p.base[i], q[i], Vec3::Zero(), k[i]);
   s.initial_setpoint.position = virtual_position(k[0].tip, k[1].tip);
   s.initial_setpoint.attitude = virtual_attitude(k[0].tip, k[1].tip);
   s.initial_setpoint.torsion = {q[0](2), q[1](2)};
@@ -297,7 +297,7 @@ Setpoint setpoint_at(const Simulation& sim, double t, std::size_t n_active) {
     }
     if (e.attitude) blend(sp.attitude, sp.attitude_rate, *e.attitude);
     if (e.torsion)
-      for (int i = 0; i < 2; ++i) blend(sp.torsion[i], sp.torsion_rate[i], (*e.torsion)[i]);
+      for (int i = 0; i < kFingers; ++i) blend(sp.torsion[i], sp.torsion_rate[i], (*e.torsion)[i]);
     if (e.grasp_force) blend(sp.grasp_force, sp.grasp_force_rate, *e.grasp_force);
   }
   return sp;

@@ -238,7 +238,7 @@ std::string hand_json(const std::string& config_yaml, const std::string& file) {
     out += "],\"tip_radius\":";
     number(out, h["fingertip_radius"].as<double>());
     out += ",\"bases\":[";
-    for (int i = 0; i < 2; ++i) {
+    for (int i = 0; i < kFingers; ++i) {
       out += i ? ",[" : "[";
       for (int k = 0; k < 3; ++k) {
         if (k) out += ',';
