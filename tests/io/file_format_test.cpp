@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "run_record.hpp"
@@ -23,11 +24,21 @@ TEST(FileFormat, TheDocsReferenceIsTheOutputSchema) {
 TEST(FileFormat, EveryVariableUsesDeclaredDimensionsAndTheStatusCodesAreTheRunsOwn) {
   Simulation sim = test::simulation("configs/paper.yaml", {"t_end=0.01"});
   const RunResult r = run_simulation(sim);
+  // The sizes each dimension means, independently of the table: the output
+  // times, the two fingers, three joints and axes, a quaternion, the (Y, Z)
+  // tangent directions.
+  const std::map<std::string, std::size_t> meaning = {
+      {"time", r.time.size()}, {"finger", 2}, {"joint", 3}, {"xyz", 3}, {"quat", 4}, {"dir", 2}};
+  ASSERT_EQ(run_dimensions().size(), meaning.size());
+  for (const Dimension& d : run_dimensions())
+    EXPECT_EQ(dimension_size(d.name, r.time.size()), meaning.at(d.name)) << d.name;
   for (const RunVariable& v : run_variables(r)) {
     ASSERT_EQ(v.dims.size(), v.shape.size()) << v.name;
+    EXPECT_EQ(v.dims.front(), "time") << v.name;
     std::size_t n = 1;
     for (std::size_t k = 0; k < v.dims.size(); ++k) {
-      EXPECT_EQ(v.shape[k], dimension_size(v.dims[k], r.samples.size())) << v.name << " " << v.dims[k];
+      ASSERT_TRUE(meaning.count(v.dims[k])) << v.name << " uses an undeclared dimension " << v.dims[k];
+      EXPECT_EQ(v.shape[k], meaning.at(v.dims[k])) << v.name << " " << v.dims[k];
       n *= v.shape[k];
     }
     EXPECT_EQ(v.data.size(), n) << v.name;
