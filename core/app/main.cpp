@@ -1,5 +1,6 @@
 // The torsim command line: `torsim run`, `torsim plugins`.
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <ctime>
 #include <unistd.h>
@@ -51,6 +52,7 @@ const char* kUsage =
 /// in the thread that took it, then die of the signal as before. The first
 /// thread to crash speaks; another crashing meanwhile waits for the end.
 std::atomic<bool> g_crashing{false};
+char g_partial_file[4096] = "";  ///< the file a run is streaming to, removed on a crash
 extern "C" void on_fatal_signal(int sig) {
   if (g_crashing.exchange(true)) {
     for (;;) pause();
@@ -73,6 +75,7 @@ extern "C" void on_fatal_signal(int sig) {
     add(" outside the plugins\n");
   }
   (void)!write(STDERR_FILENO, msg, std::strlen(msg));
+  if (g_partial_file[0] != '\0') unlink(g_partial_file);  // the run's unfinished OUT.tmp
   std::signal(sig, SIG_DFL);
   std::raise(sig);
 }
@@ -93,6 +96,26 @@ extern "C" void on_run_signal(int sig) {
   g_run_signal = sig;
   g_run_stop = true;
 }
+
+/// Wall time per phase of a command, from main() on (`torsim run --timings`).
+std::chrono::steady_clock::time_point g_main_entered;
+class Phases {
+ public:
+  void mark(const char* name) { marks_.emplace_back(name, std::chrono::steady_clock::now()); }
+  void print() const {
+    auto last = g_main_entered;
+    std::printf("  timings (ms)        ");
+    for (const auto& [name, at] : marks_) {
+      std::printf(" %s %.2f,", name, std::chrono::duration<double, std::milli>(at - last).count());
+      last = at;
+    }
+    std::printf(" since main() %.2f\n",
+                std::chrono::duration<double, std::milli>(last - g_main_entered).count());
+  }
+
+ private:
+  std::vector<std::pair<const char*, std::chrono::steady_clock::time_point>> marks_;
+};
 
 /// The CF `history` line: when, and the command.
 std::string history_line(const std::vector<std::string>& args, const char* cmd) {
@@ -137,7 +160,9 @@ int cmd_run(const std::vector<std::string>& args) {
   opts.add_options()("help,h", "show this help")(
       "output,o", po::value(&out), "HDF5 file to write (default: results/<config name>.h5)")(
       "set", po::value(&sets)->composing(),
-      "override a config value: --set key.path=value (repeatable)")("quiet,q", "no progress bar");
+      "override a config value: --set key.path=value (repeatable)")("quiet,q", "no progress bar")(
+      "timings", "print where the process's time went: plugins found, config, plugins loaded "
+                 "and the hand built, the run, the file written");
   const po::variables_map vm = parse(args, opts, "config", 1, &config);
   if (vm.count("help")) {
     std::cout << opts
@@ -149,10 +174,13 @@ int cmd_run(const std::vector<std::string>& args) {
     std::cerr << "torsim run: a CONFIG file is required (see torsim run --help)\n";
     return 2;
   }
+  Phases phases;
   std::vector<Override> overrides;
   for (const std::string& s : sets) overrides.push_back(parse_override(s));
   const Registry reg(config_plugin_path(config, overrides));
+  phases.mark("plugins found");
   const RunConfig cfg = load_config(config, overrides, reg);
+  phases.mark("config read");
   if (!cfg.output.series)
     throw ConfigError(config + ": output.series: false records per-run summaries only, which "
                                "is for studies (torsim study); a run file holds the time series");
@@ -162,6 +190,11 @@ int cmd_run(const std::vector<std::string>& args) {
   if (!parent.empty()) std::filesystem::create_directories(parent);
 
   Simulation sim = build_simulation(cfg, reg);
+  phases.mark("plugins loaded, hand built");
+  // The samples go to OUT.tmp as the run computes (renamed onto OUT at the
+  // end; removed if the run is interrupted, or by the crash handler).
+  RunFileStream stream(out, cfg.output, sim.hand->params(), output_times(sim.config).size());
+  std::snprintf(g_partial_file, sizeof g_partial_file, "%s", stream.temporary().c_str());
   name_the_plugin_on_a_crash();
   // Ctrl-C or SIGTERM: the run stops at its next step and nothing is written
   // (a file being written when it comes is finished first).
@@ -169,6 +202,7 @@ int cmd_run(const std::vector<std::string>& args) {
   std::signal(SIGTERM, on_run_signal);
   RunOptions ro;
   ro.stop = &g_run_stop;
+  ro.sink = &stream;
   const bool tty = isatty(STDERR_FILENO) && !vm.count("quiet");
   if (tty) {
     ro.progress = [last = -1](double t, double t_end) mutable {
@@ -182,6 +216,7 @@ int cmd_run(const std::vector<std::string>& args) {
     };
   }
   const RunResult r = run_simulation(sim, ro);
+  phases.mark("run");
   if (tty) std::fprintf(stderr, "\r%*s\r", 60, "");
   if (g_run_stop) {
     std::fprintf(stderr, "torsim run: interrupted (%s) at t = %g s; nothing written to %s\n",
@@ -194,9 +229,12 @@ int cmd_run(const std::vector<std::string>& args) {
   meta.plugins = loaded(cfg, reg);
   meta.output = cfg.output;
   meta.history = history_line(args, "run");
-  write_run_file(out, r, meta);
+  phases.mark("metadata");
+  stream.finish(r, meta);
+  g_partial_file[0] = '\0';
+  phases.mark("file written");
 
-  const Sample& last = r.samples.back();
+  const Sample& last = r.final_sample;
   const Vec3 ex = last.virtual_position - last.setpoint.position;
   const double sim_time = r.time.back();
   std::printf("torsim run %s -> %s\n", config.c_str(), out.c_str());
@@ -217,6 +255,7 @@ int cmd_run(const std::vector<std::string>& args) {
   if (r.stats.jacobians > 0 || r.stats.factorizations > 0)
     std::printf(", %ld Jacobians, %ld factorizations", r.stats.jacobians, r.stats.factorizations);
   std::printf("\n");
+  if (vm.count("timings")) phases.print();
   return r.status == RunStatus::Ok ? 0 : 3;
 }
 
@@ -503,6 +542,7 @@ int cmd_view(const std::vector<std::string>& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  g_main_entered = std::chrono::steady_clock::now();
   torsim::app::retain_freed_memory();
   if (argc < 2) {
     std::cerr << kUsage;

@@ -7,7 +7,10 @@
 #include <filesystem>
 #include <functional>
 #include <algorithm>
+#include <array>
 #include <map>
+#include <memory>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -70,7 +73,6 @@ class Writer {
   /// A double variable over named dimensions (each already a coordinate here).
   void variable(const RunVariable& v) {
     std::vector<hsize_t> shape(v.shape.begin(), v.shape.end());
-    H5::DataSpace sp(static_cast<int>(shape.size()), shape.data());
     H5::DSetCreatPropList pl;
     if (compression_ > 0 && !v.data.empty()) {
       std::vector<hsize_t> chunk = shape;
@@ -79,19 +81,40 @@ class Writer {
       pl.setShuffle();
       pl.setDeflate(compression_);
     }
-    H5::DataSet ds = file_.createDataSet(
-        v.name, single_ ? H5::PredType::IEEE_F32LE : H5::PredType::NATIVE_DOUBLE, sp, pl);
+    H5::DataSet ds = create(v.name.c_str(), shape, shape, pl, H5::DSetAccPropList::DEFAULT);
     if (!v.data.empty()) ds.write(v.data.data(), H5::PredType::NATIVE_DOUBLE);
-    attr(ds, "units", v.units);
-    attr(ds, "long_name", v.long_name);
-    std::string names;
-    for (const std::string& d : v.dims) {
-      if (!names.empty()) names.push_back(' ');
-      names.append(d);
+    describe(ds, v.units.c_str(), v.long_name.c_str(), v.dims);
+    attach(ds, v.dims);
+  }
+
+  /// A variable written block by block (RunFileStream): `expected` samples
+  /// along an extendible time dimension, chunked `rows` samples at a time,
+  /// written straight to the file (no chunk cache: a chunk is written whole).
+  H5::DataSet streamed(const char* name, const std::vector<std::string>& dims, hsize_t expected,
+                       hsize_t rows, const char* units, const char* long_name) {
+    std::vector<hsize_t> shape = {expected}, max = {H5S_UNLIMITED}, chunk = {rows};
+    for (std::size_t k = 1; k < dims.size(); ++k) {
+      shape.push_back(dimension_size(dims[k], 0));
+      max.push_back(shape.back());
+      chunk.push_back(shape.back());
     }
-    attr(ds, "dimensions", names);  // also readable without the scales
-    for (unsigned k = 0; k < v.dims.size(); ++k)
-      H5DSattach_scale(ds.getId(), scales_.at(v.dims[k]).getId(), k);
+    H5::DSetCreatPropList pl;
+    pl.setChunk(static_cast<int>(chunk.size()), chunk.data());
+    if (compression_ > 0) {
+      pl.setShuffle();
+      pl.setDeflate(compression_);
+    }
+    H5::DSetAccPropList ap;
+    H5Pset_chunk_cache(ap.getId(), 0, 0, 1.0);
+    H5::DataSet ds = create(name, shape, max, pl, ap);
+    describe(ds, units, long_name, dims);
+    return ds;
+  }
+
+  /// Attaches a variable's dimension scales (each already a coordinate here).
+  void attach(const H5::DataSet& ds, const std::vector<std::string>& dims) {
+    for (unsigned k = 0; k < dims.size(); ++k)
+      H5DSattach_scale(ds.getId(), scales_.at(dims[k]).getId(), k);
   }
 
   template <class Obj>
@@ -119,12 +142,32 @@ class Writer {
     a.write(H5::PredType::NATIVE_LLONG, &v);
   }
   void flush() { file_.flush(H5F_SCOPE_GLOBAL); }
+  bool single() const { return single_; }
   void close() {
     scales_.clear();
     file_.close();
   }
 
  private:
+  H5::DataSet create(const char* name, const std::vector<hsize_t>& shape,
+                     const std::vector<hsize_t>& max, const H5::DSetCreatPropList& pl,
+                     const H5::DSetAccPropList& ap) {
+    H5::DataSpace sp(static_cast<int>(shape.size()), shape.data(), max.data());
+    return file_.createDataSet(
+        name, single_ ? H5::PredType::IEEE_F32LE : H5::PredType::NATIVE_DOUBLE, sp, pl, ap);
+  }
+  static void describe(H5::DataSet& ds, const char* units, const char* long_name,
+                       const std::vector<std::string>& dims) {
+    attr(ds, "units", units);
+    attr(ds, "long_name", long_name);
+    std::string names;
+    for (const std::string& d : dims) {
+      if (!names.empty()) names.push_back(' ');
+      names.append(d);
+    }
+    attr(ds, "dimensions", names);  // also readable without the scales
+  }
+
   H5::H5File file_;
   bool single_;
   int compression_;
@@ -166,121 +209,169 @@ const std::vector<std::string>& standard_variables() {
   return s;
 }
 
-std::vector<RunVariable> run_variables(const RunResult& r) {
-  std::vector<RunVariable> out;
-  const auto& S = r.samples;
-  auto size_of = [&](const std::string& d) { return dimension_size(d, S.size()); };
-  auto var = [&](const char* name, std::vector<std::string> dims, const char* units,
-                 const char* long_name, const std::function<double(std::size_t)>& fill) {
-    RunVariable v;
-    v.name = name;
-    v.units = units;
-    v.long_name = long_name;
-    std::size_t total = 1;
-    for (const std::string& d : dims) {
-      v.shape.push_back(size_of(d));
-      total *= v.shape.back();
-    }
-    v.dims = std::move(dims);
-    v.data.resize(total);
-    for (std::size_t i = 0; i < total; ++i) v.data[i] = fill(i);
-    out.push_back(std::move(v));
-  };
-  auto per_finger_joint = [&](const char* name, const char* units, const char* ln, auto get) {
-    var(name, {"time", "finger", "joint"}, units, ln, [&](std::size_t i) {
-      return get(S[i / 6], static_cast<int>((i / 3) % 2))(static_cast<int>(i % 3));
-    });
-  };
-  per_finger_joint("q", "rad", "joint angle", [](const Sample& s, int f) { return s.q[f]; });
-  per_finger_joint("qdot", "rad/s", "joint velocity",
-                   [](const Sample& s, int f) { return s.qd[f]; });
-  per_finger_joint("u", "N m", "joint torque", [](const Sample& s, int f) { return s.u[f]; });
-  var("tip_position", {"time", "finger", "xyz"}, "m", "fingertip centre x_0i",
-      [&](std::size_t i) { return S[i / 6].tip[(i / 3) % 2](static_cast<int>(i % 3)); });
-  auto vec3 = [&](const char* name, const char* units, const char* ln, auto get) {
-    var(name, {"time", "xyz"}, units, ln,
-        [&](std::size_t i) { return get(S[i / 3])(static_cast<int>(i % 3)); });
-  };
-  vec3("object_position", "m", "object centre of mass x", [](const Sample& s) { return s.x; });
-  vec3("object_velocity", "m/s", "object velocity", [](const Sample& s) { return s.xd; });
-  vec3("object_omega", "rad/s", "object angular velocity (inertial frame)",
-       [](const Sample& s) { return s.w; });
-  var("object_quaternion", {"time", "quat"}, "1", "object attitude (w, x, y, z)",
-      [&](std::size_t i) { return S[i / 4].quat(static_cast<int>(i % 4)); });
-  vec3("virtual_position", "m", "virtual object position x~ (Eq. 14)",
-       [](const Sample& s) { return s.virtual_position; });
-  var("virtual_attitude", {"time"}, "rad", "virtual object attitude theta~ (Eq. 14)",
-      [&](std::size_t i) { return S[i].virtual_attitude; });
-  vec3("setpoint_position", "m", "desired virtual position x_d",
-       [](const Sample& s) { return s.setpoint.position; });
-  var("setpoint_attitude", {"time"}, "rad", "desired virtual attitude theta_d",
-      [&](std::size_t i) { return S[i].setpoint.attitude; });
-  var("setpoint_torsion", {"time", "finger"}, "rad", "desired torsion angle q_i3d",
-      [&](std::size_t i) { return S[i / 2].setpoint.torsion[i % 2]; });
-  var("setpoint_grasp_force", {"time"}, "N", "desired grasping force f_d",
-      [&](std::size_t i) { return S[i].setpoint.grasp_force; });
-  auto per_finger = [&](const char* name, const char* units, const char* ln, auto get) {
-    var(name, {"time", "finger"}, units, ln, [&](std::size_t i) { return get(S[i / 2])[i % 2]; });
-  };
-  per_finger("penetration", "m", "fingertip penetration Delta r_i (Eq. 7)",
-             [](const Sample& s) { return s.penetration; });
-  per_finger("normal_force", "N", "grasping force f_i (Eq. 8)",
-             [](const Sample& s) { return s.normal_force; });
-  per_finger("strain_potential", "J", "torsional strain potential K_omega_i (Eq. 9)",
-             [](const Sample& s) { return s.strain_energy; });
-  per_finger("strain_norm", "rad", "torsion model state norm |Omega_obj - Omega_qi|",
-             [](const Sample& s) { return s.strain_norm; });
-  var("rolling_force", {"time", "finger", "dir"}, "N",
-      "rolling constraint force lambda_Yi, lambda_Zi",
-      [&](std::size_t i) { return S[i / 4].lambda(static_cast<int>(i % 4)); });
-  auto per_finger_dir = [&](const char* name, const char* units, const char* ln, auto get) {
-    var(name, {"time", "finger", "dir"}, units, ln, [&](std::size_t i) {
-      return get(S[i / 4])[(i / 2) % 2](static_cast<int>(i % 2));
-    });
-  };
-  per_finger_dir("tangential_force", "N",
-                 "tangential contact force F_t,i along (Y, Z) (lambda_i for rolling)",
-                 [](const Sample& s) { return s.tangential_force; });
-  per_finger_dir("slip_velocity", "m/s",
-                 "relative sliding velocity of the contact points A_i v along (Y, Z)",
-                 [](const Sample& s) { return s.slip_velocity; });
-  per_finger("spin_moment", "N m", "spin moment r_X . tau_i of the torsion model on the object",
-             [](const Sample& s) { return s.spin_moment; });
-  per_finger("spin_slip_rate", "rad/s", "spin slip rate sigma_i of the patch (0 for rolling)",
-             [](const Sample& s) { return s.spin_slip; });
-  // Derived once per sample and finger, then read by the five variables.
-  std::vector<FrictionDemand> fd(2 * S.size());
-  for (std::size_t i = 0; i < fd.size(); ++i)
-    fd[i] = friction_demand(S[i / 2], static_cast<int>(i % 2), r.hand);
-  auto demand = [&](const char* name, const char* units, const char* ln, double FrictionDemand::*m) {
-    var(name, {"time", "finger"}, units, ln, [&](std::size_t i) { return fd[i].*m; });
-  };
-  demand("patch_radius", "m", "contact patch radius a_i = sqrt(2 r dr - dr^2)",
-         &FrictionDemand::patch_radius);
-  demand("tangential_ratio", "1", "tangential friction demand |F_t,i| / f_i",
-         &FrictionDemand::tangential_ratio);
-  demand("torsional_ratio", "1", "torsional friction demand |M_i| / (f_i a_i)",
-         &FrictionDemand::torsional_ratio);
-  demand("friction_utilization", "1",
-         "limit-surface utilization (|F_t|/(mu f))^2 + (|M|/(c mu f a))^2 (slip at 1)",
-         &FrictionDemand::utilization);
-  demand("mu_needed", "1", "friction coefficient at which the utilization would be 1",
-         &FrictionDemand::mu_needed);
-  var("contact_locus", {"time", "finger", "dir"}, "m",
-      "contact point on the object face in the object frame (Y_i, Z_i, Eq. 2)",
-      [&](std::size_t i) { return S[i / 4].locus[(i / 2) % 2](static_cast<int>(i % 2)); });
-  var("energy", {"time"}, "J", "total energy E (kinetic + potentials)",
-      [&](std::size_t i) { return S[i].energy; });
-  var("dissipated", {"time"}, "J", "energy dissipated since t = 0",
-      [&](std::size_t i) { return S[i].dissipated; });
-  var("setpoint_work", {"time"}, "J", "work done by setpoint changes since t = 0",
-      [&](std::size_t i) { return S[i].setpoint_work; });
-  var("audit_residual", {"time"}, "J", "E + dissipated - E(0) - setpoint_work", [&](std::size_t i) {
-    return S[i].energy + S[i].dissipated - r.initial_energy - S[i].setpoint_work;
-  });
-  var("constraint_residual", {"time"}, "m/s", "rolling constraint residual |A v|",
-      [&](std::size_t i) { return S[i].constraint_residual; });
+namespace {
 
+/// What a sample's variables need besides the sample: its friction demand
+/// (derived once per sample and finger, read by five variables) and E(0).
+struct Derived {
+  std::array<FrictionDemand, kFingers> fd;
+  double initial_energy = 0;
+};
+using Fill = void (*)(const Sample&, const Derived&, double*);
+
+/// One time-dependent variable of torsim-run/1, declared once: name, dims,
+/// units, meaning, and how one sample fills its values (row-major over the
+/// dims after `time`). run_variables() and RunFileStream both follow it.
+struct VariableSpec {
+  const char* name;
+  std::vector<std::string> dims;
+  const char* units;
+  const char* long_name;
+  Fill fill;
+  std::size_t width = 1;  ///< values per sample (derived from dims)
+};
+
+template <std::array<Vec3, kFingers> Sample::*M>
+void finger_vec3(const Sample& s, const Derived&, double* o) {
+  for (int f = 0; f < kFingers; ++f)
+    for (int k = 0; k < 3; ++k) o[3 * f + k] = (s.*M)[static_cast<std::size_t>(f)](k);
+}
+template <Vec3 Sample::*M>
+void vec3(const Sample& s, const Derived&, double* o) {
+  for (int k = 0; k < 3; ++k) o[k] = (s.*M)(k);
+}
+template <std::array<double, kFingers> Sample::*M>
+void per_finger(const Sample& s, const Derived&, double* o) {
+  for (int f = 0; f < kFingers; ++f) o[f] = (s.*M)[static_cast<std::size_t>(f)];
+}
+template <std::array<Eigen::Vector2d, kFingers> Sample::*M>
+void per_finger_dir(const Sample& s, const Derived&, double* o) {
+  for (int f = 0; f < kFingers; ++f)
+    for (int k = 0; k < 2; ++k) o[2 * f + k] = (s.*M)[static_cast<std::size_t>(f)](k);
+}
+template <double Sample::*M>
+void scalar(const Sample& s, const Derived&, double* o) {
+  o[0] = s.*M;
+}
+template <double FrictionDemand::*M>
+void demand(const Sample&, const Derived& d, double* o) {
+  for (int f = 0; f < kFingers; ++f) o[f] = d.fd[static_cast<std::size_t>(f)].*M;
+}
+
+const std::vector<VariableSpec>& variable_specs() {
+  static const std::vector<VariableSpec> specs = [] {
+    const std::vector<std::string> fj = {"time", "finger", "joint"}, fx = {"time", "finger", "xyz"},
+                                    x = {"time", "xyz"}, t = {"time"}, f = {"time", "finger"},
+                                    fd = {"time", "finger", "dir"};
+    std::vector<VariableSpec> v = {
+        {"q", fj, "rad", "joint angle", finger_vec3<&Sample::q>},
+        {"qdot", fj, "rad/s", "joint velocity", finger_vec3<&Sample::qd>},
+        {"u", fj, "N m", "joint torque", finger_vec3<&Sample::u>},
+        {"tip_position", fx, "m", "fingertip centre x_0i", finger_vec3<&Sample::tip>},
+        {"object_position", x, "m", "object centre of mass x", vec3<&Sample::x>},
+        {"object_velocity", x, "m/s", "object velocity", vec3<&Sample::xd>},
+        {"object_omega", x, "rad/s", "object angular velocity (inertial frame)", vec3<&Sample::w>},
+        {"object_quaternion", {"time", "quat"}, "1", "object attitude (w, x, y, z)",
+         [](const Sample& s, const Derived&, double* o) {
+           for (int k = 0; k < 4; ++k) o[k] = s.quat(k);
+         }},
+        {"virtual_position", x, "m", "virtual object position x~ (Eq. 14)",
+         vec3<&Sample::virtual_position>},
+        {"virtual_attitude", t, "rad", "virtual object attitude theta~ (Eq. 14)",
+         scalar<&Sample::virtual_attitude>},
+        {"setpoint_position", x, "m", "desired virtual position x_d",
+         [](const Sample& s, const Derived&, double* o) {
+           for (int k = 0; k < 3; ++k) o[k] = s.setpoint.position(k);
+         }},
+        {"setpoint_attitude", t, "rad", "desired virtual attitude theta_d",
+         [](const Sample& s, const Derived&, double* o) { o[0] = s.setpoint.attitude; }},
+        {"setpoint_torsion", f, "rad", "desired torsion angle q_i3d",
+         [](const Sample& s, const Derived&, double* o) {
+           for (int k = 0; k < kFingers; ++k) o[k] = s.setpoint.torsion[static_cast<std::size_t>(k)];
+         }},
+        {"setpoint_grasp_force", t, "N", "desired grasping force f_d",
+         [](const Sample& s, const Derived&, double* o) { o[0] = s.setpoint.grasp_force; }},
+        {"penetration", f, "m", "fingertip penetration Delta r_i (Eq. 7)",
+         per_finger<&Sample::penetration>},
+        {"normal_force", f, "N", "grasping force f_i (Eq. 8)", per_finger<&Sample::normal_force>},
+        {"strain_potential", f, "J", "torsional strain potential K_omega_i (Eq. 9)",
+         per_finger<&Sample::strain_energy>},
+        {"strain_norm", f, "rad", "torsion model state norm |Omega_obj - Omega_qi|",
+         per_finger<&Sample::strain_norm>},
+        {"rolling_force", fd, "N", "rolling constraint force lambda_Yi, lambda_Zi",
+         [](const Sample& s, const Derived&, double* o) {
+           for (int k = 0; k < 4; ++k) o[k] = s.lambda(k);
+         }},
+        {"tangential_force", fd, "N",
+         "tangential contact force F_t,i along (Y, Z) (lambda_i for rolling)",
+         per_finger_dir<&Sample::tangential_force>},
+        {"slip_velocity", fd, "m/s",
+         "relative sliding velocity of the contact points A_i v along (Y, Z)",
+         per_finger_dir<&Sample::slip_velocity>},
+        {"spin_moment", f, "N m", "spin moment r_X . tau_i of the torsion model on the object",
+         per_finger<&Sample::spin_moment>},
+        {"spin_slip_rate", f, "rad/s", "spin slip rate sigma_i of the patch (0 for rolling)",
+         per_finger<&Sample::spin_slip>},
+        {"patch_radius", f, "m", "contact patch radius a_i = sqrt(2 r dr - dr^2)",
+         demand<&FrictionDemand::patch_radius>},
+        {"tangential_ratio", f, "1", "tangential friction demand |F_t,i| / f_i",
+         demand<&FrictionDemand::tangential_ratio>},
+        {"torsional_ratio", f, "1", "torsional friction demand |M_i| / (f_i a_i)",
+         demand<&FrictionDemand::torsional_ratio>},
+        {"friction_utilization", f, "1",
+         "limit-surface utilization (|F_t|/(mu f))^2 + (|M|/(c mu f a))^2 (slip at 1)",
+         demand<&FrictionDemand::utilization>},
+        {"mu_needed", f, "1", "friction coefficient at which the utilization would be 1",
+         demand<&FrictionDemand::mu_needed>},
+        {"contact_locus", fd, "m",
+         "contact point on the object face in the object frame (Y_i, Z_i, Eq. 2)",
+         per_finger_dir<&Sample::locus>},
+        {"energy", t, "J", "total energy E (kinetic + potentials)", scalar<&Sample::energy>},
+        {"dissipated", t, "J", "energy dissipated since t = 0", scalar<&Sample::dissipated>},
+        {"setpoint_work", t, "J", "work done by setpoint changes since t = 0",
+         scalar<&Sample::setpoint_work>},
+        {"audit_residual", t, "J", "E + dissipated - E(0) - setpoint_work",
+         [](const Sample& s, const Derived& d, double* o) {
+           o[0] = s.energy + s.dissipated - d.initial_energy - s.setpoint_work;
+         }},
+        {"constraint_residual", t, "m/s", "rolling constraint residual |A v|",
+         scalar<&Sample::constraint_residual>}};
+    for (VariableSpec& e : v) {
+      e.width = 1;
+      for (std::size_t k = 1; k < e.dims.size(); ++k) e.width *= dimension_size(e.dims[k], 0);
+    }
+    return v;
+  }();
+  return specs;
+}
+
+void derive(const Sample& s, const HandParams& hand, Derived& d) {
+  for (int f = 0; f < kFingers; ++f)
+    d.fd[static_cast<std::size_t>(f)] = friction_demand(s, f, hand);
+}
+
+}  // namespace
+
+std::vector<RunVariable> run_variables(const RunResult& r) {
+  const std::vector<VariableSpec>& specs = variable_specs();
+  const std::size_t n = r.samples.size();
+  std::vector<RunVariable> out(specs.size());
+  for (std::size_t k = 0; k < specs.size(); ++k) {
+    RunVariable& v = out[k];
+    v.name = specs[k].name;
+    v.units = specs[k].units;
+    v.long_name = specs[k].long_name;
+    v.dims = specs[k].dims;
+    for (const std::string& d : v.dims) v.shape.push_back(dimension_size(d, n));
+    v.data.resize(n * specs[k].width);
+  }
+  Derived d;
+  d.initial_energy = r.initial_energy;
+  for (std::size_t i = 0; i < n; ++i) {
+    derive(r.samples[i], r.hand, d);
+    for (std::size_t k = 0; k < specs.size(); ++k)
+      specs[k].fill(r.samples[i], d, out[k].data.data() + i * specs[k].width);
+  }
   return out;
 }
 
@@ -429,40 +520,197 @@ std::string output_target(const std::string& path) {
   return p.lexically_normal().string();
 }
 
+namespace {
+
+bool kept(const RunMetadata& meta, const char* name) {
+  const auto& keep = meta.output.variables;
+  return !keep || std::find(keep->begin(), keep->end(), name) != keep->end();
+}
+bool kept(const RunConfig::Output& output, const char* name) {
+  const auto& keep = output.variables;
+  return !keep || std::find(keep->begin(), keep->end(), name) != keep->end();
+}
+
+void write_coordinates(Writer& w, const RunResult& r) {
+  for (const RunCoordinate& c : run_coordinates(r)) {
+    if (c.units)
+      w.coord_numeric(c.name, c.values, c.units, c.long_name);
+    else
+      w.coord_labels(c.name, c.labels, c.long_name);
+  }
+}
+
+void write_root_attributes(Writer& w, const RunResult& r, const RunMetadata& meta) {
+  for (const RunAttribute& a : run_attributes(r, meta)) {
+    if (a.type == RunAttribute::Type::Text)
+      w.root_attr(a.name, a.text);
+    else if (a.type == RunAttribute::Type::Real)
+      w.root_attr(a.name, a.real);
+    else
+      w.root_attr(a.name, a.integer);
+  }
+}
+
+/// FILE.tmp onto FILE (the written file is complete). An old FILE is removed
+/// first: renamed over, ext4 (auto_da_alloc) starts writing the new file back
+/// at once and evicts the old one's pages inside the rename, ~10 ms for a
+/// paper run's 7 MB on the project's VM. FILE is then absent for a moment,
+/// never incomplete.
+void rename_onto(const std::string& tmp, const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(std::filesystem::symlink_status(path, ec)))
+    std::filesystem::remove(path, ec);
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw Error("cannot rename " + tmp + " to " + path + ": " + ec.message());
+}
+
+}  // namespace
+
 void write_run_file(const std::string& path_given, const RunResult& r, const RunMetadata& meta) {
   H5::Exception::dontPrint();
   const std::string path = output_target(path_given);
   const std::string tmp = path + ".tmp";
   try {
-    Writer w(tmp, meta.output.single.value_or(false),
-             meta.output.compression.value_or(0));
-    for (const RunCoordinate& c : run_coordinates(r)) {
-      if (c.units)
-        w.coord_numeric(c.name, c.values, c.units, c.long_name);
-      else
-        w.coord_labels(c.name, c.labels, c.long_name);
-    }
-    for (const RunVariable& v : run_variables(r)) {
-      const auto& keep = meta.output.variables;
-      if (!keep || std::find(keep->begin(), keep->end(), v.name) != keep->end()) w.variable(v);
-    }
-    for (const RunAttribute& a : run_attributes(r, meta)) {
-      if (a.type == RunAttribute::Type::Text)
-        w.root_attr(a.name, a.text);
-      else if (a.type == RunAttribute::Type::Real)
-        w.root_attr(a.name, a.real);
-      else
-        w.root_attr(a.name, a.integer);
-    }
+    Writer w(tmp, meta.output.single.value_or(false), meta.output.compression.value_or(0));
+    write_coordinates(w, r);
+    for (const RunVariable& v : run_variables(r))
+      if (kept(meta, v.name.c_str())) w.variable(v);
+    write_root_attributes(w, r, meta);
     w.flush();
     w.close();
   } catch (const H5::Exception& e) {
     std::remove(tmp.c_str());
     throw Error("cannot write " + path + ": HDF5: " + e.getDetailMsg() + h5::space_hint(path));
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw Error("cannot rename " + tmp + " to " + path + ": " + ec.message());
+  rename_onto(tmp, path);
+}
+
+struct RunFileStream::Impl {
+  std::string path, tmp;
+  HandParams hand;
+  std::vector<const VariableSpec*> specs;  ///< the variables kept, in file order
+  std::vector<std::size_t> offset;         ///< each one's block in `block` (kBlock × width)
+  std::vector<H5::DataSet> sets;
+  std::unique_ptr<double[]> block;  ///< sized once, not zero-filled
+  std::size_t rows = 0;             ///< samples in `block`
+  hsize_t written = 0, expected = 0, chunk = 0;
+  Derived derived;
+  std::optional<Writer> w;
+  std::string error;  ///< the first HDF5 failure ("" if none)
+  bool finished = false;
+
+  void fail(const H5::Exception& e) {
+    if (error.empty()) error = "HDF5: " + e.getDetailMsg();
+  }
+
+  /// Writes the samples held in `block` to rows [written, written + rows).
+  void flush_block() {
+    if (rows == 0) return;
+    for (std::size_t k = 0; k < specs.size(); ++k) {
+      H5::DataSpace file = sets[k].getSpace();
+      std::vector<hsize_t> start(specs[k]->dims.size(), 0), count = {rows};
+      start[0] = written;
+      for (std::size_t d = 1; d < specs[k]->dims.size(); ++d)
+        count.push_back(dimension_size(specs[k]->dims[d], 0));
+      file.selectHyperslab(H5S_SELECT_SET, count.data(), start.data());
+      // The block in memory has the selection's shape (HDF5 then copies it
+      // as one run instead of iterating element by element).
+      H5::DataSpace mem(static_cast<int>(count.size()), count.data());
+      sets[k].write(block.get() + offset[k], H5::PredType::NATIVE_DOUBLE, mem, file);
+    }
+    written += rows;
+    rows = 0;
+  }
+};
+
+RunFileStream::RunFileStream(const std::string& path_given, const RunConfig::Output& output,
+                             const HandParams& hand, std::size_t expected)
+    : impl_(std::make_unique<Impl>()) {
+  H5::Exception::dontPrint();
+  Impl& m = *impl_;
+  m.path = output_target(path_given);
+  m.tmp = m.path + ".tmp";
+  m.hand = hand;
+  m.expected = expected;
+  m.chunk = std::min<hsize_t>(kBlock, std::max<hsize_t>(expected, 1));
+  std::size_t total = 0;
+  for (const VariableSpec& v : variable_specs()) {
+    if (!kept(output, v.name)) continue;
+    m.specs.push_back(&v);
+    m.offset.push_back(total);
+    total += kBlock * v.width;
+  }
+  m.block.reset(new double[std::max<std::size_t>(total, 1)]);
+  try {
+    m.w.emplace(m.tmp, output.single.value_or(false), output.compression.value_or(0));
+    for (const VariableSpec* v : m.specs)
+      m.sets.push_back(m.w->streamed(v->name, v->dims, m.expected, m.chunk, v->units, v->long_name));
+  } catch (const H5::Exception& e) {
+    m.sets.clear();
+    m.w.reset();
+    std::remove(m.tmp.c_str());
+    throw Error("cannot write " + m.path + ": HDF5: " + e.getDetailMsg() + h5::space_hint(m.path));
+  }
+}
+
+RunFileStream::~RunFileStream() {
+  if (impl_->finished) return;
+  try {
+    impl_->sets.clear();
+    impl_->w.reset();
+  } catch (...) {
+  }
+  std::remove(impl_->tmp.c_str());
+}
+
+const std::string& RunFileStream::temporary() const { return impl_->tmp; }
+
+void RunFileStream::add(double, const Sample& s) {
+  Impl& m = *impl_;
+  if (!m.error.empty()) return;
+  if (m.written + m.rows == 0) m.derived.initial_energy = s.energy;
+  derive(s, m.hand, m.derived);
+  for (std::size_t k = 0; k < m.specs.size(); ++k)
+    m.specs[k]->fill(s, m.derived, m.block.get() + m.offset[k] + m.rows * m.specs[k]->width);
+  if (++m.rows < kBlock) return;
+  try {
+    m.flush_block();
+  } catch (const H5::Exception& e) {
+    m.fail(e);
+  }
+}
+
+void RunFileStream::finish(const RunResult& r, const RunMetadata& meta) {
+  Impl& m = *impl_;
+  try {
+    if (m.error.empty()) {
+      m.flush_block();
+      if (m.written != r.time.size())
+        throw Error("cannot write " + m.path + ": the stream took " + std::to_string(m.written) +
+                    " samples, the run has " + std::to_string(r.time.size()));
+      if (m.written != m.expected) {  // the run ended early
+        for (std::size_t k = 0; k < m.sets.size(); ++k) {
+          std::vector<hsize_t> shape = {m.written};
+          for (std::size_t d = 1; d < m.specs[k]->dims.size(); ++d)
+            shape.push_back(dimension_size(m.specs[k]->dims[d], 0));
+          m.sets[k].extend(shape.data());
+        }
+      }
+      write_coordinates(*m.w, r);
+      for (std::size_t k = 0; k < m.sets.size(); ++k) m.w->attach(m.sets[k], m.specs[k]->dims);
+      write_root_attributes(*m.w, r, meta);
+      m.w->flush();
+      m.sets.clear();
+      m.w->close();
+      m.w.reset();
+    }
+  } catch (const H5::Exception& e) {
+    m.fail(e);
+  }
+  if (!m.error.empty())
+    throw Error("cannot write " + m.path + ": " + m.error + h5::space_hint(m.path));
+  rename_onto(m.tmp, m.path);
+  m.finished = true;
 }
 
 }  // namespace torsim

@@ -331,7 +331,6 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
 
   const long n_out = output_count(c);
   r.time.reserve(static_cast<std::size_t>(n_out + 1));
-  r.samples.reserve(static_cast<std::size_t>(n_out + 1));
   // Breakpoints: steps, and the start and end of each ramp.
   std::vector<double> breaks;
   for (const ScheduleEntry& e : c.schedule) {
@@ -356,12 +355,16 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   problem.n_active = active_at(0);
   problem.ramping = ramping_at(0, problem.n_active);
   problem.setpoint = setpoint_at(sim, 0, problem.n_active);
+  SampleSink* const sink = options.sink;
+  if (sink == nullptr) r.samples.reserve(static_cast<std::size_t>(n_out + 1));
+  Sample streamed;  // with a sink: each sample in turn
   auto record = [&](double tt, const Eigen::VectorXd& state) {
     problem.setpoint = setpoint_at(sim, tt, problem.n_active);
     r.time.push_back(tt);
-    Sample& s = r.samples.emplace_back();
+    Sample& s = sink != nullptr ? streamed : r.samples.emplace_back();
     hand.sample(problem.setpoint, state, s);
-    if (r.samples.size() == 1) r.initial_energy = s.energy;
+    if (r.time.size() == 1) r.initial_energy = s.energy;
+    if (sink != nullptr) sink->add(tt, s);
     r.max_constraint_residual = std::max(r.max_constraint_residual, s.constraint_residual);
     r.max_audit_residual =
         std::max(r.max_audit_residual,
@@ -448,6 +451,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   if (r.status == RunStatus::Ok) r.status_time = t;
   r.stats = integ.stats();
   r.final_state = y;
+  r.final_sample = sink != nullptr ? streamed : r.samples.back();
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;
 }

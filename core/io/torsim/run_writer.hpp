@@ -11,6 +11,7 @@
 #pragma once
 
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,34 @@ struct RunMetadata {
 
 TORSIM_API void write_run_file(const std::string& path, const RunResult& r,
                                const RunMetadata& meta);
+
+/// The same file written while the run computes (RunOptions::sink): each
+/// block of output samples goes to PATH.tmp as it is complete, so the run
+/// holds one block (RunFileStream::kBlock samples), not its whole series.
+/// The variables are chunked along time, one block per chunk, and sized for
+/// the run's output grid; a run that ends early is cut to its samples.
+/// finish() writes the coordinates and attributes, closes and renames the
+/// file onto PATH; a stream destroyed unfinished (an interrupted run, an
+/// error) removes PATH.tmp. The file's contents equal write_run_file's.
+class TORSIM_API RunFileStream final : public SampleSink {
+ public:
+  static constexpr std::size_t kBlock = 1024;
+  /// `expected`: the samples of the output grid (output_times(config).size()).
+  RunFileStream(const std::string& path, const RunConfig::Output& output, const HandParams& hand,
+                std::size_t expected);
+  ~RunFileStream() override;
+  RunFileStream(const RunFileStream&) = delete;
+  RunFileStream& operator=(const RunFileStream&) = delete;
+  void add(double t, const Sample& s) override;  ///< records an HDF5 failure for finish()
+  /// Throws Error naming the file when a write failed (here or in add()).
+  void finish(const RunResult& r, const RunMetadata& meta);
+  /// PATH.tmp, the file being written (removed unless finish() succeeds).
+  const std::string& temporary() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 /// Where a file given as `path` is written: `path` itself, or the file a
 /// symlink at `path` points to (written through; the link stays). Throws

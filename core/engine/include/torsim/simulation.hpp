@@ -74,7 +74,8 @@ TORSIM_API const char* to_string(RunStatus s);
 
 struct RunResult {
   std::vector<double> time;
-  std::vector<Sample> samples;
+  std::vector<Sample> samples;  ///< every output sample (none when RunOptions::sink takes them)
+  Sample final_sample;          ///< the last output sample (also with a sink)
   RunStatus status = RunStatus::Ok;
   double status_time = 0;
   std::string status_message;
@@ -87,12 +88,25 @@ struct RunResult {
   HandParams hand;  ///< the hand the run used (friction_demand() of its samples)
 };
 
+/// Takes a run's output samples as they are taken (RunOptions::sink), e.g.
+/// straight to a file: the run then holds none of them (RunResult::samples
+/// stays empty). add() is called in time order, once per output time, from
+/// the thread running the run; it must not throw (record a failure and
+/// report it when the caller finishes the sink).
+class SampleSink {
+ public:
+  virtual ~SampleSink() = default;
+  virtual void add(double t, const Sample& s) = 0;
+};
+
 struct RunOptions {
   /// Called after each output sample with (t, t_end).
   std::function<void(double, double)> progress;
   /// Polled after every integrator step: when it reads true the run stops
   /// (status failed, "interrupted"); e.g. set by a SIGINT/SIGTERM handler.
   const std::atomic<bool>* stop = nullptr;
+  /// Where the samples go (not kept in RunResult::samples); nullptr: kept.
+  SampleSink* sink = nullptr;
 };
 
 /// The output times of a run: 0, then min(k output.dt, t_end) for k = 1, 2, ...

@@ -1,0 +1,142 @@
+// RunFileStream (the CLI's run file, written while the run computes) against
+// write_run_file (the same file from a finished run's samples): the same
+// variables, values, dimensions and attributes, for a run that spans several
+// blocks, one that ends early, and the output options; an unfinished stream
+// leaves nothing behind.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <filesystem>
+#include <map>
+
+#include "h5_util.hpp"
+#include "run_record.hpp"
+#include "support/support.hpp"
+#include "torsim/run_writer.hpp"
+
+namespace torsim {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string temp_path(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("torsim_stream_test_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  return (dir / name).string();
+}
+
+/// The run's file twice: streamed while it runs, and written after it from
+/// its samples (a second, identical run). `stop_at` > 0 interrupts both there.
+void both(const std::vector<std::string>& overrides, const std::string& a, const std::string& b,
+          double stop_at = 0) {
+  RunMetadata meta;
+  std::atomic<bool> stop{false};
+  RunOptions o;
+  o.stop = &stop;
+  if (stop_at > 0) o.progress = [&](double t, double) { stop = t >= stop_at; };
+  {
+    Simulation sim = test::simulation("configs/paper.yaml", overrides);
+    meta.output = sim.config.output;
+    RunFileStream s(a, sim.config.output, sim.hand->params(), output_times(sim.config).size());
+    RunOptions so = o;
+    so.sink = &s;
+    const RunResult r = run_simulation(sim, so);
+    EXPECT_TRUE(r.samples.empty()) << "a run with a sink keeps no samples";
+    s.finish(r, meta);
+  }
+  stop = false;
+  Simulation sim = test::simulation("configs/paper.yaml", overrides);
+  const RunResult r = run_simulation(sim, o);
+  write_run_file(b, r, meta);
+}
+
+/// Every dataset's shape, values, units, long_name, dimensions and attached
+/// scales, and every root attribute but the run's wall time, are equal.
+void expect_same_files(const std::string& a, const std::string& b, std::size_t samples) {
+  H5::H5File fa(a, H5F_ACC_RDONLY), fb(b, H5F_ACC_RDONLY);
+  const std::vector<std::string> names = h5::datasets(fa);
+  ASSERT_EQ(names, h5::datasets(fb));
+  for (const std::string& n : names) {
+    H5::DataSet da = fa.openDataSet(n), db = fb.openDataSet(n);
+    EXPECT_EQ(h5::dim_names(da), h5::dim_names(db)) << n;
+    for (const char* key : {"units", "long_name", "dimensions"})
+      EXPECT_EQ(h5::string_attr(da, key), h5::string_attr(db, key)) << n << "@" << key;
+    if (da.getDataType().getClass() != H5T_FLOAT) continue;
+    const h5::Array x = h5::read_array(fa, n), y = h5::read_array(fb, n);
+    EXPECT_EQ(x.shape, y.shape) << n;
+    if (!x.dims.empty() && x.dims[0] == "time") EXPECT_EQ(x.shape[0], samples) << n;
+    ASSERT_EQ(x.data.size(), y.data.size()) << n;
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < x.data.size(); ++i)
+      differ += std::memcmp(&x.data[i], &y.data[i], sizeof(double)) != 0;
+    EXPECT_EQ(differ, 0u) << n << ": values not bit-identical";
+  }
+  std::map<std::string, double> na, nb;
+  std::map<std::string, std::string> sa, sb;
+  h5::root_attrs(fa, na, sa);
+  h5::root_attrs(fb, nb, sb);
+  na.erase("wall_time");
+  nb.erase("wall_time");
+  EXPECT_EQ(na, nb);
+  EXPECT_EQ(sa, sb);
+}
+
+TEST(RunFileStream, WritesTheFileOfTheFinishedRunAcrossBlocks) {
+  // 0.25 s at 0.1 ms: 2,501 samples, two whole blocks and a part.
+  const std::string a = temp_path("a.h5"), b = temp_path("b.h5");
+  both({"t_end=0.25", "output.dt=1e-4"}, a, b);
+  ASSERT_GT(2501u, 2 * RunFileStream::kBlock);
+  expect_same_files(a, b, 2501);
+  EXPECT_FALSE(fs::exists(a + ".tmp"));
+}
+
+TEST(RunFileStream, ARunEndingEarlyIsCutToItsSamples) {
+  // Interrupted at 0.15 s of 0.3 s: the stream was sized for 3,001 samples.
+  const std::string a = temp_path("c.h5"), b = temp_path("d.h5");
+  both({"t_end=0.3", "output.dt=1e-4"}, a, b, 0.15);
+  H5::H5File f(a, H5F_ACC_RDONLY);
+  const h5::Array t = h5::read_array(f, "time");
+  ASSERT_LT(t.data.size(), 3001u);
+  EXPECT_NEAR(t.data.back(), 0.15, 1e-3);
+  EXPECT_EQ(h5::string_attr(f, "status"), "failed");
+  expect_same_files(a, b, t.data.size());
+}
+
+TEST(RunFileStream, HonoursSinglePrecisionCompressionAndTheVariableList) {
+  const std::string a = temp_path("e.h5"), b = temp_path("f.h5");
+  both({"t_end=0.2", "output.dt=1e-4", "output.precision=single", "output.compression=4",
+        "output.variables=[q, normal_force, strain_potential]"},
+       a, b);
+  expect_same_files(a, b, 2001);
+  H5::H5File f(a, H5F_ACC_RDONLY);
+  EXPECT_EQ(f.openDataSet("q").getFloatType().getSize(), 4u);
+  EXPECT_EQ(h5::datasets(f).size(), 3u + run_dimensions().size());
+}
+
+TEST(RunFileStream, AnUnfinishedStreamLeavesNoFile) {
+  const std::string a = temp_path("g.h5");
+  Simulation sim = test::simulation("configs/paper.yaml", {"t_end=0.2", "output.dt=1e-4"});
+  {
+    RunFileStream s(a, sim.config.output, sim.hand->params(), output_times(sim.config).size());
+    RunOptions o;
+    o.sink = &s;
+    run_simulation(sim, o);
+    EXPECT_TRUE(fs::exists(s.temporary())) << "the samples went to the file as the run computed";
+  }  // not finished: an interrupted run, an error
+  EXPECT_FALSE(fs::exists(a + ".tmp"));
+  EXPECT_FALSE(fs::exists(a));
+}
+
+TEST(RunFileStream, AnUnwritablePathIsAnErrorNamingIt) {
+  Simulation sim = test::simulation("configs/paper.yaml", {"t_end=0.01"});
+  const std::string bad = temp_path("no/such/folder/x.h5");
+  try {
+    RunFileStream s(bad, sim.config.output, sim.hand->params(), 11);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    test::expect_contains(e.what(), "cannot write " + bad);
+  }
+}
+
+}  // namespace
+}  // namespace torsim
