@@ -82,11 +82,11 @@ void expect_same_files(const std::string& a, const std::string& b, std::size_t s
 }
 
 TEST(RunFileStream, WritesTheFileOfTheFinishedRunAcrossBlocks) {
-  // 0.25 s at 0.1 ms: 2,501 samples, two whole blocks and a part.
+  // 0.5 s at 0.1 ms: 5,001 samples, two whole blocks and a part.
   const std::string a = temp_path("a.h5"), b = temp_path("b.h5");
-  both({"t_end=0.25", "output.dt=1e-4"}, a, b);
-  ASSERT_GT(2501u, 2 * RunFileStream::kBlock);
-  expect_same_files(a, b, 2501);
+  both({"t_end=0.5", "output.dt=1e-4"}, a, b);
+  ASSERT_GT(5001u, 2 * RunFileStream::kBlock);
+  expect_same_files(a, b, 5001);
   EXPECT_FALSE(fs::exists(a + ".tmp"));
 }
 

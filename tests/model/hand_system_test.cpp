@@ -9,6 +9,7 @@
 #include <cstdlib>
 
 #include "support/support.hpp"
+#include "torsim/run_writer.hpp"
 
 // Counts heap allocations made by this thread while g_counting is set: by
 // replacing malloc, or, under AddressSanitizer (which owns malloc), through
@@ -179,6 +180,61 @@ TEST(Schedule, RampRatesAreTheTimeDerivativeOfTheSetpoints) {
   EXPECT_NEAR(setpoint_at(sim, 3.1).attitude, 0.1, 1e-15);
   EXPECT_NEAR(setpoint_at(sim, 2.99).attitude, 0.0, 1e-15);
   EXPECT_EQ(setpoint_at(sim, 3.2).attitude_rate, 0.0);
+}
+
+/// Takes the samples and keeps nothing.
+struct NullSink final : SampleSink {
+  long taken = 0;
+  void add(double, const Sample&) override { ++taken; }
+};
+
+/// Heap allocations of a whole run of `config` at output grid `dt`, samples to a NullSink.
+long run_allocations(const char* config, const char* dt, long& samples) {
+  Simulation sim = test::simulation(
+      config, {"t_end=0.3", std::string("output.dt=") + dt,
+               "integrator={plugin: radau5, params: {rtol: 1.0e-4}}"});
+  NullSink sink;
+  RunOptions o;
+  o.sink = &sink;
+  g_allocations = 0;
+  g_counting = true;
+  const RunResult r = run_simulation(sim, o);
+  g_counting = false;
+  samples = sink.taken;
+  EXPECT_EQ(r.status, RunStatus::Ok) << config;
+  return g_allocations;
+}
+
+TEST(OutputSampling, DoesNotAllocatePerSample) {
+  // radau5 reports the grid from its interpolant, so its steps do not depend
+  // on the grid: ten times the samples, the same allocations (the output
+  // times are reserved once). Rolling, and the slipping patch.
+  for (const char* config : {"configs/paper.yaml", "configs/paper-slip.yaml"}) {
+    long coarse = 0, fine = 0;
+    const long a = run_allocations(config, "1e-3", coarse);
+    const long b = run_allocations(config, "1e-4", fine);
+    ASSERT_EQ(coarse, 301) << config;
+    ASSERT_EQ(fine, 3001) << config;
+    EXPECT_EQ(b, a) << config << ": " << b - a << " more allocations for " << fine - coarse
+                    << " more samples";
+  }
+}
+
+TEST(OutputSampling, TheFileStreamAllocatesOnlyPerBlock) {
+  // RunFileStream::add fills its block, sized once; only writing a full
+  // block to the file (every kBlock samples) calls into HDF5.
+  Simulation sim = test::simulation("configs/paper.yaml");
+  const Eigen::VectorXd y = test::moving_state(sim, 3);
+  Sample s;
+  sim.hand->sample(sim.initial_setpoint, y, s);
+  const std::string path =
+      ::testing::TempDir() + "/torsim_alloc_" + std::to_string(getpid()) + ".h5";
+  RunFileStream stream(path, sim.config.output, sim.hand->params(), 3 * RunFileStream::kBlock);
+  g_allocations = 0;
+  g_counting = true;
+  for (std::size_t i = 0; i + 1 < RunFileStream::kBlock; ++i) stream.add(1e-3 * i, s);
+  g_counting = false;
+  EXPECT_EQ(g_allocations, 0) << "in " << RunFileStream::kBlock - 1 << " samples";
 }
 
 }  // namespace

@@ -44,7 +44,7 @@ TORSIM_API void write_run_file(const std::string& path, const RunResult& r,
 /// error) removes PATH.tmp. The file's contents equal write_run_file's.
 class TORSIM_API RunFileStream final : public SampleSink {
  public:
-  static constexpr std::size_t kBlock = 1024;
+  static constexpr std::size_t kBlock = 2048;
   /// `expected`: the samples of the output grid (output_times(config).size()).
   RunFileStream(const std::string& path, const RunConfig::Output& output, const HandParams& hand,
                 std::size_t expected);
