@@ -3,7 +3,7 @@ find_package(benchmark REQUIRED)
 add_executable(torsim_bench hand_bench.cpp)
 target_compile_definitions(torsim_bench PRIVATE TORSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(torsim_bench PRIVATE ${PROJECT_SOURCE_DIR}/core/app)  # memory.hpp
-target_link_libraries(torsim_bench PRIVATE torsim::core benchmark::benchmark
+target_link_libraries(torsim_bench PRIVATE torsim_engine_private benchmark::benchmark
                       torsim_warnings)
 set_target_properties(torsim_bench PROPERTIES EXCLUDE_FROM_ALL ON)
 

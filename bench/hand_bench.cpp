@@ -3,7 +3,12 @@
 // its final state against a tight-tolerance reference.
 #include <benchmark/benchmark.h>
 
+#include <filesystem>
+#include <optional>
+#include <unistd.h>
+
 #include "memory.hpp"
+#include "torsim/run_writer.hpp"
 #include "torsim/config.hpp"
 #include "torsim/registry.hpp"
 #include "torsim/simulation.hpp"
@@ -56,6 +61,37 @@ void BM_OutputSample(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_OutputSample);
+
+// One sample into the run file as `torsim run` writes it (RunFileStream::add:
+// the variables filled into the block, the block written to HDF5 every
+// kBlock samples, in files of 10,001 samples like the paper run's). With
+// BM_OutputSample, the CLI's cost of one output sample besides the
+// integrator's interpolation.
+void BM_StreamSample(benchmark::State& st) {
+  Simulation sim = paper();
+  const Eigen::VectorXd y = moving(sim);
+  Sample s;
+  sim.hand->sample(sim.initial_setpoint, y, s);
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("torsim_bench_stream_" + std::to_string(getpid()) + ".h5"))
+          .string();
+  const std::size_t per_file = 10001;
+  std::optional<RunFileStream> stream;
+  std::size_t n = per_file;
+  for (auto _ : st) {
+    if (n == per_file) {
+      st.PauseTiming();
+      stream.reset();
+      stream.emplace(path, sim.config.output, sim.hand->params(), per_file);
+      n = 0;
+      st.ResumeTiming();
+    }
+    stream->add(1e-3 * static_cast<double>(n++), s);
+  }
+  stream.reset();
+  std::filesystem::remove(path);
+}
+BENCHMARK(BM_StreamSample);
 
 // One call of the C++ `paper` controller (what a Python controller is
 // compared with: docs/python.md, bench/python_bench.py).
