@@ -31,6 +31,7 @@ function(torsim_library target export include_dir)
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${include_dir}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_features(${target} PUBLIC cxx_std_20)
+  target_compile_options(${target} PRIVATE ${TORSIM_SMALL_COPY_FLAGS})
 endfunction()
 
 # torsim::sdk (core/sdk): what a plugin links, and all it links: the model
