@@ -117,6 +117,48 @@ class Writer {
       H5DSattach_scale(ds.getId(), scales_.at(dims[k]).getId(), k);
   }
 
+  /// attach() for many variables at once, with the attributes
+  /// H5DSattach_scale would leave after attaching them in this order: each
+  /// variable's DIMENSION_LIST (per dimension, a variable-length list of one
+  /// object reference to its scale) and each scale's REFERENCE_LIST
+  /// (compound {dataset: object reference, dimension: int}, in attach
+  /// order). Written once each: H5DSattach_scale rewrites the scale's whole
+  /// list per call, which made the ~90 attachments of a run file ~3 ms.
+  void attach_all(const std::vector<std::pair<const H5::DataSet*, const std::vector<std::string>*>>& vars) {
+    struct BackRef {  // H5DS's ds_list_t
+      hobj_ref_t ref;
+      unsigned int dim_idx;
+    };
+    std::map<std::string, std::vector<BackRef>> back;
+    std::map<std::string, hobj_ref_t> to_scale;
+    for (const auto& [name, scale] : scales_) {
+      hobj_ref_t r;
+      check(H5Rcreate(&r, file_.getId(), name.c_str(), H5R_OBJECT, -1));
+      to_scale[name] = r;
+    }
+    const hid_t vlen = H5Tvlen_create(H5T_STD_REF_OBJ);
+    for (const auto& [ds, dims] : vars) {
+      hobj_ref_t self;
+      check(H5Rcreate(&self, ds->getId(), ".", H5R_OBJECT, -1));
+      std::vector<hobj_ref_t> refs(dims->size());
+      std::vector<hvl_t> list(dims->size());
+      for (std::size_t k = 0; k < dims->size(); ++k) {
+        refs[k] = to_scale.at((*dims)[k]);
+        list[k] = {1, &refs[k]};
+        back[(*dims)[k]].push_back({self, static_cast<unsigned>(k)});
+      }
+      const hsize_t n = list.size();
+      write_attribute(ds->getId(), DIMENSION_LIST, vlen, n, list.data());
+    }
+    H5Tclose(vlen);
+    const hid_t compound = H5Tcreate(H5T_COMPOUND, sizeof(BackRef));
+    H5Tinsert(compound, "dataset", HOFFSET(BackRef, ref), H5T_STD_REF_OBJ);
+    H5Tinsert(compound, "dimension", HOFFSET(BackRef, dim_idx), H5T_NATIVE_INT);
+    for (const auto& [name, list] : back)
+      write_attribute(scales_.at(name).getId(), REFERENCE_LIST, compound, list.size(), list.data());
+    H5Tclose(compound);
+  }
+
   template <class Obj>
   static void attr(Obj& o, const char* key, const std::string& value) {
     H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
@@ -149,6 +191,18 @@ class Writer {
   }
 
  private:
+  static void check(herr_t e) {
+    if (e < 0) throw H5::Exception("attach_all", "an HDF5 call failed");
+  }
+  static void write_attribute(hid_t on, const char* name, hid_t type, hsize_t n, const void* data) {
+    const hid_t space = H5Screate_simple(1, &n, nullptr);
+    const hid_t a = H5Acreate2(on, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+    const herr_t w = a < 0 ? -1 : H5Awrite(a, type, data);
+    if (a >= 0) H5Aclose(a);
+    H5Sclose(space);
+    check(a < 0 ? -1 : w);
+  }
+
   H5::DataSet create(const char* name, const std::vector<hsize_t>& shape,
                      const std::vector<hsize_t>& max, const H5::DSetCreatPropList& pl,
                      const H5::DSetAccPropList& ap) {
@@ -697,7 +751,9 @@ void RunFileStream::finish(const RunResult& r, const RunMetadata& meta) {
         }
       }
       write_coordinates(*m.w, r);
-      for (std::size_t k = 0; k < m.sets.size(); ++k) m.w->attach(m.sets[k], m.specs[k]->dims);
+      std::vector<std::pair<const H5::DataSet*, const std::vector<std::string>*>> vars;
+      for (std::size_t k = 0; k < m.sets.size(); ++k) vars.emplace_back(&m.sets[k], &m.specs[k]->dims);
+      m.w->attach_all(vars);
       write_root_attributes(*m.w, r, meta);
       m.w->flush();
       m.sets.clear();
