@@ -84,7 +84,15 @@ class Writer {
     H5::DataSet ds = create(v.name.c_str(), shape, shape, pl, H5::DSetAccPropList::DEFAULT);
     if (!v.data.empty()) ds.write(v.data.data(), H5::PredType::NATIVE_DOUBLE);
     describe(ds, v.units.c_str(), v.long_name.c_str(), v.dims);
-    attach(ds, v.dims);
+    written_.emplace_back(ds, v.dims);
+  }
+
+  /// Attaches the scales of every variable() written (attach_all).
+  void attach_written() {
+    std::vector<std::pair<const H5::DataSet*, const std::vector<std::string>*>> vars;
+    for (const auto& [ds, dims] : written_) vars.emplace_back(&ds, &dims);
+    attach_all(vars);
+    written_.clear();
   }
 
   /// A variable written block by block (RunFileStream): `expected` samples
@@ -111,14 +119,9 @@ class Writer {
     return ds;
   }
 
-  /// Attaches a variable's dimension scales (each already a coordinate here).
-  void attach(const H5::DataSet& ds, const std::vector<std::string>& dims) {
-    for (unsigned k = 0; k < dims.size(); ++k)
-      H5DSattach_scale(ds.getId(), scales_.at(dims[k]).getId(), k);
-  }
-
-  /// attach() for many variables at once, with the attributes
-  /// H5DSattach_scale would leave after attaching them in this order: each
+  /// Attaches the variables' dimension scales (each already a coordinate
+  /// here), writing the attributes H5DSattach_scale would leave after
+  /// attaching them in this order: each
   /// variable's DIMENSION_LIST (per dimension, a variable-length list of one
   /// object reference to its scale) and each scale's REFERENCE_LIST
   /// (compound {dataset: object reference, dimension: int}, in attach
@@ -186,6 +189,7 @@ class Writer {
   void flush() { file_.flush(H5F_SCOPE_GLOBAL); }
   bool single() const { return single_; }
   void close() {
+    written_.clear();
     scales_.clear();
     file_.close();
   }
@@ -226,6 +230,7 @@ class Writer {
   bool single_;
   int compression_;
   std::map<std::string, H5::DataSet> scales_;
+  std::vector<std::pair<H5::DataSet, std::vector<std::string>>> written_;  ///< by variable()
 };
 
 }  // namespace
@@ -629,6 +634,7 @@ void write_run_file(const std::string& path_given, const RunResult& r, const Run
     write_coordinates(w, r);
     for (const RunVariable& v : run_variables(r))
       if (kept(meta, v.name.c_str())) w.variable(v);
+    w.attach_written();
     write_root_attributes(w, r, meta);
     w.flush();
     w.close();

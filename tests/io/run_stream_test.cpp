@@ -59,6 +59,15 @@ void expect_same_files(const std::string& a, const std::string& b, std::size_t s
   for (const std::string& n : names) {
     H5::DataSet da = fa.openDataSet(n), db = fb.openDataSet(n);
     EXPECT_EQ(h5::dim_names(da), h5::dim_names(db)) << n;
+    // HDF5's own reader of the scales (DIMENSION_LIST and the scale's
+    // REFERENCE_LIST both) finds each variable attached to its dimensions.
+    const std::vector<std::string> dims = h5::dim_names(da);
+    for (std::size_t k = 0; k < dims.size() && H5DSis_scale(da.getId()) <= 0; ++k) {
+      ASSERT_FALSE(dims[k].empty()) << n << " dimension " << k;
+      H5::DataSet scale = fa.openDataSet(dims[k]);
+      EXPECT_GT(H5DSis_attached(da.getId(), scale.getId(), static_cast<unsigned>(k)), 0)
+          << n << " is not attached to " << dims[k];
+    }
     for (const char* key : {"units", "long_name", "dimensions"})
       EXPECT_EQ(h5::string_attr(da, key), h5::string_attr(db, key)) << n << "@" << key;
     if (da.getDataType().getClass() != H5T_FLOAT) continue;
