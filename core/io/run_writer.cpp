@@ -658,6 +658,7 @@ struct RunFileStream::Impl {
   std::optional<Writer> w;
   std::string error;  ///< the first HDF5 failure ("" if none)
   bool finished = false;
+  bool direct = false;  ///< chunks written as they are (float64, no filters)
 
   void fail(const H5::Exception& e) {
     if (error.empty()) error = "HDF5: " + e.getDetailMsg();
@@ -666,6 +667,25 @@ struct RunFileStream::Impl {
   /// Writes the samples held in `block` to rows [written, written + rows).
   void flush_block() {
     if (rows == 0) return;
+    if (direct) {
+      // Double precision, no filters: the block of each variable is its
+      // chunk's bytes (rows × width doubles, row-major), written as one
+      // chunk without HDF5's selection and copy. A last, partial block is
+      // zero-filled to the chunk (beyond the cut extent, never read).
+      for (std::size_t k = 0; k < specs.size(); ++k) {
+        const std::size_t width = specs[k]->width;
+        double* data = block.get() + offset[k];
+        std::fill(data + rows * width, data + chunk * width, 0.0);
+        std::vector<hsize_t> at(specs[k]->dims.size(), 0);
+        at[0] = written;
+        if (H5Dwrite_chunk(sets[k].getId(), H5P_DEFAULT, 0, at.data(),
+                           chunk * width * sizeof(double), data) < 0)
+          throw H5::Exception("H5Dwrite_chunk", std::string("cannot write a chunk of ") + specs[k]->name);
+      }
+      written += rows;
+      rows = 0;
+      return;
+    }
     for (std::size_t k = 0; k < specs.size(); ++k) {
       H5::DataSpace file = sets[k].getSpace();
       std::vector<hsize_t> start(specs[k]->dims.size(), 0), count = {rows};
@@ -693,6 +713,8 @@ RunFileStream::RunFileStream(const std::string& path_given, const RunConfig::Out
   m.hand = hand;
   m.expected = expected;
   m.chunk = std::min<hsize_t>(kBlock, std::max<hsize_t>(expected, 1));
+  m.direct = !output.single.value_or(false) && output.compression.value_or(0) == 0 &&
+             H5Tequal(H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE) > 0;
   std::size_t total = 0;
   for (const VariableSpec& v : variable_specs()) {
     if (!kept(output, v.name)) continue;
