@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstring>
 #include <filesystem>
 #include <map>
 
@@ -73,7 +74,9 @@ void expect_same_files(const std::string& a, const std::string& b, std::size_t s
     if (da.getDataType().getClass() != H5T_FLOAT) continue;
     const h5::Array x = h5::read_array(fa, n), y = h5::read_array(fb, n);
     EXPECT_EQ(x.shape, y.shape) << n;
-    if (!x.dims.empty() && x.dims[0] == "time") EXPECT_EQ(x.shape[0], samples) << n;
+    if (!x.dims.empty() && x.dims[0] == "time") {
+      EXPECT_EQ(x.shape[0], samples) << n;
+    }
     ASSERT_EQ(x.data.size(), y.data.size()) << n;
     std::size_t differ = 0;
     for (std::size_t i = 0; i < x.data.size(); ++i)
