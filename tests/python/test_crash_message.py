@@ -1,6 +1,7 @@
 """A plugin that crashes (SIGSEGV in its evaluate) is named: `torsim run`
 says which plugin was running when the signal came, then dies of the signal
-(exit 139), writing nothing.
+(exit 139), writing nothing: the file it was streaming the samples to
+(run.h5.tmp) is removed by the crash handler.
 
 usage: test_crash_message.py TORSIM SOURCE_DIR WORK_DIR CRASHING_PLUGIN_DIR [SANITIZERS]"""
 import os
@@ -22,4 +23,5 @@ r = subprocess.run([torsim, "run", os.path.join(src, "configs/paper-ramps.yaml")
 assert r.returncode in (139, -11), (r.returncode, r.stderr)
 assert "fatal signal SIGSEGV while running torsion plugin 'segfault-evaluate'" in r.stderr, r.stderr
 assert not os.path.exists(os.path.join(work, "run.h5"))
+assert os.listdir(work) == [], ("left behind", os.listdir(work))
 print("a crashing plugin is named by torsim run (a study contains it: test_crash_containment.py)")
