@@ -4,6 +4,8 @@
 #include <hdf5_hl.h>
 
 #include <cstdio>
+#include <exception>
+#include <iostream>
 #include <filesystem>
 #include <functional>
 #include <algorithm>
@@ -26,12 +28,39 @@ struct Dim {
   hsize_t size;
 };
 
+/// Silences std::cerr from silence() until destroyed. HDF5's C++ objects
+/// print "H5File::~H5File - H5Fclose failed" (and a line per data set) to
+/// std::cerr when their destructor's close fails too, as it does after a
+/// failed write (a full disk): noise under torsim's own message.
+class QuietCerr {
+ public:
+  void silence() {
+    if (!saved_) saved_ = std::cerr.rdbuf(nullptr);
+  }
+  ~QuietCerr() {
+    if (!saved_) return;
+    std::cerr.rdbuf(saved_);
+    std::cerr.clear();
+  }
+
+ private:
+  std::streambuf* saved_ = nullptr;
+};
+
 class Writer {
  public:
   Writer(const std::string& path, bool single = false, int compression = 0)
       : file_(path, H5F_ACC_TRUNC, creation()),
         single_(single),
         compression_(compression) {}
+  /// Destroyed during an exception or after abandon(): HDF5's destructors are quiet.
+  ~Writer() {
+    if (abandoned_ || std::uncaught_exceptions() > exceptions_) quiet_.silence();
+  }
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+  /// A write failed: the file is left as it is (and removed by the caller).
+  void abandon() { abandoned_ = true; }
 
   /// The root group keeps up to 256 attributes in compact storage: HDF5's
   /// default (8) moves them to dense storage, which makes a write ~8x slower.
@@ -195,6 +224,10 @@ class Writer {
   }
 
  private:
+  QuietCerr quiet_;  ///< first: restored after every HDF5 member is gone
+  int exceptions_ = std::uncaught_exceptions();
+  bool abandoned_ = false;
+
   static void check(herr_t e) {
     if (e < 0) throw H5::Exception("attach_all", "an HDF5 call failed");
   }
@@ -738,7 +771,10 @@ RunFileStream::RunFileStream(const std::string& path_given, const RunConfig::Out
 RunFileStream::~RunFileStream() {
   if (impl_->finished) return;
   try {
+    QuietCerr quiet;  // the data sets' destructors, when their close fails too
+    quiet.silence();
     impl_->sets.clear();
+    if (impl_->w) impl_->w->abandon();
     impl_->w.reset();
   } catch (...) {
   }

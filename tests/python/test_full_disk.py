@@ -38,6 +38,8 @@ try:
     r = subprocess.run([torsim, "run", os.path.join(src, "configs/paper.yaml"), "-q",
                         "-o", os.path.join(mnt, "r.h5")], capture_output=True, text=True)
     assert r.returncode == 1 and "is full" in r.stderr, (r.returncode, r.stderr)
+    # one line, torsim's own: not HDF5's destructors ("H5File::~H5File - H5Fclose failed")
+    assert r.stderr.strip().count("\n") == 0 and r.stderr.startswith("torsim run: error:"), r.stderr
     assert not os.path.exists(os.path.join(mnt, "r.h5"))
     assert not os.path.exists(os.path.join(mnt, "r.h5.tmp"))
     os.remove(os.path.join(mnt, "filler"))
