@@ -169,28 +169,11 @@ void apply_override(YAML::Node& root, const Override& o) {
   }
 }
 
-/// YAML::Load(text), remembered for the last text this thread loaded: a run
-/// reads its config four times (its `base:` and its plugin folders, then
-/// both again to build it), and yaml-cpp takes ~0.3 ms per read of
-/// paper.yaml. The caller gets its own copy (it applies overrides to it).
-YAML::Node load_yaml(const std::string& text) {
-  thread_local std::string last_text;
-  thread_local YAML::Node last;
-  thread_local bool have = false;
-  if (!have || text != last_text) {
-    YAML::Node n = YAML::Load(text);  // throws: nothing remembered
-    last = n;
-    last_text = text;
-    have = true;
-  }
-  return YAML::Clone(last);
-}
-
 YAML::Node parse(const std::string& text, const std::string& name,
                  const std::vector<Override>& overrides) {
   YAML::Node root;
   try {
-    root = load_yaml(text);
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw ConfigError(name + ":" + std::to_string(e.mark.line + 1) + ":" +
                       std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
@@ -759,7 +742,7 @@ std::pair<std::string, std::string> resolve_base_text(const std::string& text,
                                                       std::vector<std::string> chain) {
   YAML::Node root;
   try {
-    root = load_yaml(text);
+    root = YAML::Load(text);
   } catch (const YAML::Exception&) {
     return {text, file};  // parse() reports the syntax error
   }
