@@ -7,7 +7,6 @@
 #include <exception>
 #include <iostream>
 #include <filesystem>
-#include <functional>
 #include <algorithm>
 #include <array>
 #include <map>
@@ -22,11 +21,6 @@
 
 namespace torsim {
 namespace {
-
-struct Dim {
-  const char* name;
-  hsize_t size;
-};
 
 /// Silences std::cerr from silence() until destroyed. HDF5's C++ objects
 /// print "H5File::~H5File - H5Fclose failed" (and a line per data set) to
@@ -105,7 +99,7 @@ class Writer {
     H5::DSetCreatPropList pl;
     if (compression_ > 0 && !v.data.empty()) {
       std::vector<hsize_t> chunk = shape;
-      chunk[0] = std::min<hsize_t>(shape[0], 4096);  // time blocks
+      chunk[0] = std::min<hsize_t>(shape[0], RunFileStream::kBlock);  // as the stream's
       pl.setChunk(static_cast<int>(chunk.size()), chunk.data());
       pl.setShuffle();
       pl.setDeflate(compression_);
@@ -168,7 +162,11 @@ class Writer {
       check(H5Rcreate(&r, file_.getId(), name.c_str(), H5R_OBJECT, -1));
       to_scale[name] = r;
     }
-    const hid_t vlen = H5Tvlen_create(H5T_STD_REF_OBJ);
+    struct Type {  // closed on every path, the error's too
+      hid_t id;
+      ~Type() { H5Tclose(id); }
+    };
+    const Type vlen{H5Tvlen_create(H5T_STD_REF_OBJ)};
     for (const auto& [ds, dims] : vars) {
       hobj_ref_t self;
       check(H5Rcreate(&self, ds->getId(), ".", H5R_OBJECT, -1));
@@ -180,15 +178,14 @@ class Writer {
         back[(*dims)[k]].push_back({self, static_cast<unsigned>(k)});
       }
       const hsize_t n = list.size();
-      write_attribute(ds->getId(), DIMENSION_LIST, vlen, n, list.data());
+      write_attribute(ds->getId(), DIMENSION_LIST, vlen.id, n, list.data());
     }
-    H5Tclose(vlen);
-    const hid_t compound = H5Tcreate(H5T_COMPOUND, sizeof(BackRef));
-    H5Tinsert(compound, "dataset", HOFFSET(BackRef, ref), H5T_STD_REF_OBJ);
-    H5Tinsert(compound, "dimension", HOFFSET(BackRef, dim_idx), H5T_NATIVE_INT);
+    const Type compound{H5Tcreate(H5T_COMPOUND, sizeof(BackRef))};
+    H5Tinsert(compound.id, "dataset", HOFFSET(BackRef, ref), H5T_STD_REF_OBJ);
+    H5Tinsert(compound.id, "dimension", HOFFSET(BackRef, dim_idx), H5T_NATIVE_INT);
     for (const auto& [name, list] : back)
-      write_attribute(scales_.at(name).getId(), REFERENCE_LIST, compound, list.size(), list.data());
-    H5Tclose(compound);
+      write_attribute(scales_.at(name).getId(), REFERENCE_LIST, compound.id, list.size(),
+                      list.data());
   }
 
   template <class Obj>
@@ -328,9 +325,11 @@ void finger_vec3(const Sample& s, const Derived&, double* o) {
   for (int f = 0; f < kFingers; ++f)
     for (int k = 0; k < 3; ++k) o[3 * f + k] = (s.*M)[static_cast<std::size_t>(f)](k);
 }
-template <Vec3 Sample::*M>
-void vec3(const Sample& s, const Derived&, double* o) {
-  for (int k = 0; k < 3; ++k) o[k] = (s.*M)(k);
+/// Every coefficient of a fixed-size vector member (Vec3, the quaternion, λ).
+template <auto M>
+void coeffs(const Sample& s, const Derived&, double* o) {
+  const auto& v = s.*M;
+  for (Eigen::Index k = 0; k < v.size(); ++k) o[k] = v(k);
 }
 template <std::array<double, kFingers> Sample::*M>
 void per_finger(const Sample& s, const Derived&, double* o) {
@@ -360,15 +359,13 @@ const std::vector<VariableSpec>& variable_specs() {
         {"qdot", fj, "rad/s", "joint velocity", finger_vec3<&Sample::qd>},
         {"u", fj, "N m", "joint torque", finger_vec3<&Sample::u>},
         {"tip_position", fx, "m", "fingertip centre x_0i", finger_vec3<&Sample::tip>},
-        {"object_position", x, "m", "object centre of mass x", vec3<&Sample::x>},
-        {"object_velocity", x, "m/s", "object velocity", vec3<&Sample::xd>},
-        {"object_omega", x, "rad/s", "object angular velocity (inertial frame)", vec3<&Sample::w>},
+        {"object_position", x, "m", "object centre of mass x", coeffs<&Sample::x>},
+        {"object_velocity", x, "m/s", "object velocity", coeffs<&Sample::xd>},
+        {"object_omega", x, "rad/s", "object angular velocity (inertial frame)", coeffs<&Sample::w>},
         {"object_quaternion", {"time", "quat"}, "1", "object attitude (w, x, y, z)",
-         [](const Sample& s, const Derived&, double* o) {
-           for (int k = 0; k < 4; ++k) o[k] = s.quat(k);
-         }},
+         coeffs<&Sample::quat>},
         {"virtual_position", x, "m", "virtual object position x~ (Eq. 14)",
-         vec3<&Sample::virtual_position>},
+         coeffs<&Sample::virtual_position>},
         {"virtual_attitude", t, "rad", "virtual object attitude theta~ (Eq. 14)",
          scalar<&Sample::virtual_attitude>},
         {"setpoint_position", x, "m", "desired virtual position x_d",
@@ -391,9 +388,7 @@ const std::vector<VariableSpec>& variable_specs() {
         {"strain_norm", f, "rad", "torsion model state norm |Omega_obj - Omega_qi|",
          per_finger<&Sample::strain_norm>},
         {"rolling_force", fd, "N", "rolling constraint force lambda_Yi, lambda_Zi",
-         [](const Sample& s, const Derived&, double* o) {
-           for (int k = 0; k < 4; ++k) o[k] = s.lambda(k);
-         }},
+         coeffs<&Sample::lambda>},
         {"tangential_force", fd, "N",
          "tangential contact force F_t,i along (Y, Z) (lambda_i for rolling)",
          per_finger_dir<&Sample::tangential_force>},
@@ -614,10 +609,6 @@ std::string output_target(const std::string& path) {
 
 namespace {
 
-bool kept(const RunMetadata& meta, const char* name) {
-  const auto& keep = meta.output.variables;
-  return !keep || std::find(keep->begin(), keep->end(), name) != keep->end();
-}
 bool kept(const RunConfig::Output& output, const char* name) {
   const auto& keep = output.variables;
   return !keep || std::find(keep->begin(), keep->end(), name) != keep->end();
@@ -666,7 +657,7 @@ void write_run_file(const std::string& path_given, const RunResult& r, const Run
     Writer w(tmp, meta.output.single.value_or(false), meta.output.compression.value_or(0));
     write_coordinates(w, r);
     for (const RunVariable& v : run_variables(r))
-      if (kept(meta, v.name.c_str())) w.variable(v);
+      if (kept(meta.output, v.name.c_str())) w.variable(v);
     w.attach_written();
     write_root_attributes(w, r, meta);
     w.flush();
