@@ -1,6 +1,13 @@
 #include "torsim/contact_geometry.hpp"
 
 namespace torsim {
+namespace {
+inline void zero3(RowVec12& row, int at) {
+  row(at) = 0.0;
+  row(at + 1) = 0.0;
+  row(at + 2) = 0.0;
+}
+}  // namespace
 
 void contact_geometry(int finger, const HandParams& p, const Mat3& R, const Vec3& x, const Vec3& xd,
                       const Vec3& w, const FingerKinematics& fk, ContactGeometry& g) {
@@ -17,8 +24,11 @@ void contact_geometry(int finger, const HandParams& p, const Mat3& R, const Vec3
   const Vec3 d = g.point - x;
 
   // ∂Δr/∂(q_i, x, θ): Eq. (7) differentiated; δr_X = δθ × r_X.
-  const int qc = 3 * finger;
-  g.grad_penetration.setZero();
+  const int qc = 3 * finger, other = 3 - qc;
+  // The other finger's columns are zero; stored directly (setZero would
+  // zero all 12 entries, through a scalar std::fill loop, before they are
+  // overwritten).
+  zero3(g.grad_penetration, other);
   g.grad_penetration.segment<3>(qc) = -s * (fk.J0.transpose() * rX);
   g.grad_penetration.segment<3>(6) = s * rX;
   g.grad_penetration.segment<3>(9) = s * rX.cross(dc);
@@ -28,8 +38,8 @@ void contact_geometry(int finger, const HandParams& p, const Mat3& R, const Vec3
   // so a row cᵀ G follows from cᵀ [a×] w = c · (a × w) = (c × a) · w:
   // cᵀ [n×] J_ω = (c × n)ᵀ J_ω and −cᵀ [d×] = −(c × d)ᵀ.
   const Vec3 cy = -s * rY, cz = s * rZ;  // Eqs. (4)–(5) sign convention
-  g.row_y.setZero();
-  g.row_z.setZero();
+  zero3(g.row_y, other);
+  zero3(g.row_z, other);
   g.row_y.segment<3>(qc) = -fk.J0.transpose() * cy + g.rho * fk.Jw.transpose() * cy.cross(n);
   g.row_z.segment<3>(qc) = -fk.J0.transpose() * cz + g.rho * fk.Jw.transpose() * cz.cross(n);
   g.row_y.segment<3>(6) = cy;

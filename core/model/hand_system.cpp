@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <sstream>
 
@@ -69,19 +70,105 @@ Mat3 invert_finger_inertia(const Mat3& H) {
 }
 
 /// The rolling constraint solve (MODEL.md §4): λ = (A M⁻¹ Aᵀ)⁻¹ (A M⁻¹ Q + Ȧv + γ A v),
-/// v̇ = M⁻¹ (Q − Aᵀ λ). Its own function, so that its small fixed-size
-/// products are inlined here rather than competing for the caller's budget.
+/// v̇ = M⁻¹ (Q − Aᵀ λ).
+///
+/// A's rows 2i, 2i + 1 (contact i) are zero in the other finger's three joint
+/// columns, and M⁻¹ is block diagonal, so M⁻¹Aᵀ is zero in finger i's rows
+/// for the other contact's columns. Each product below is the sum Eigen's
+/// fixed-size products form (term by term in increasing column index; a
+/// product with such a zero adds ±0 to a partial sum, which leaves it
+/// unchanged), with those terms left out: the same values, about a third
+/// fewer operations. Its own function, so that the caller's inlining
+/// budget is not spent here.
+/// Two lanes of doubles (GCC vector extension): lane-wise IEEE arithmetic,
+/// one SSE2 register. Rows 2i and 2i + 1 of A (contact i) share their zero
+/// columns and sit next to each other in A's column-major storage, so their
+/// sums are formed side by side, each lane term by term as before.
+using Pair = double __attribute__((vector_size(16)));
+
+[[gnu::always_inline]] inline Pair load_pair(const double* p) {
+  Pair r;
+  __builtin_memcpy(&r, p, sizeof r);
+  return r;
+}
+
+/// Rows 2F, 2F + 1 of A times c (12 entries): finger F's columns, then the
+/// object's (Full), or the object's only.
+template <int F, bool Full>
+[[gnu::always_inline]] inline Pair rows_dot(const Eigen::Matrix<double, 4, 12>& A, const double* c) {
+  const double* a = A.data() + 2 * F;  // A(2F, k) at a[4k], A(2F + 1, k) at a[4k + 1]
+  constexpr int j = 3 * F;
+  Pair sum;
+  if constexpr (Full) {
+    sum = load_pair(a + 4 * j) * c[j] + load_pair(a + 4 * (j + 1)) * c[j + 1] +
+          load_pair(a + 4 * (j + 2)) * c[j + 2];
+    for (int k = 6; k < 12; ++k) sum += load_pair(a + 4 * k) * c[k];
+  } else {
+    sum = load_pair(a + 24) * c[6];
+    for (int k = 7; k < 12; ++k) sum += load_pair(a + 4 * k) * c[k];
+  }
+  return sum;
+}
+
+/// Columns 2F, 2F + 1 of M⁻¹Aᵀ, row k in m[k] (zero in the other finger's rows).
+template <int F>
+[[gnu::always_inline]] inline void mi_at_columns(const InverseMass& Minv,
+                                                 const Eigen::Matrix<double, 4, 12>& A,
+                                                 Pair (&m)[12]) {
+  const double* a = A.data() + 2 * F;
+  constexpr int j = 3 * F, o = 3 * (1 - F);
+  const Mat3& M = Minv.finger[F];
+  const Pair a0 = load_pair(a + 4 * j), a1 = load_pair(a + 4 * (j + 1)), a2 = load_pair(a + 4 * (j + 2));
+  for (int k = 0; k < 3; ++k) {
+    m[j + k] = M(k, 0) * a0 + M(k, 1) * a1 + M(k, 2) * a2;
+    m[o + k] = Pair{0, 0};
+  }
+  for (int k = 6; k < 9; ++k) m[k] = Minv.inv_mass * load_pair(a + 4 * k);
+  const Pair a9 = load_pair(a + 36), a10 = load_pair(a + 40), a11 = load_pair(a + 44);
+  for (int k = 0; k < 3; ++k) m[9 + k] = Minv.rot(k, 0) * a9 + Minv.rot(k, 1) * a10 + Minv.rot(k, 2) * a11;
+}
+
 [[gnu::noinline]] void constrained_acceleration(const InverseMass& Minv,
                                                 const Eigen::Matrix<double, 4, 12>& A,
                                                 const Eigen::Vector4d& bias, const Vec12& Q,
                                                 const Vec12& v, double gamma, Vec12& vdot,
                                                 Eigen::Vector4d& lambda, Eigen::Vector4d& Av) {
-  const Eigen::Matrix<double, 12, 4> MiAt = Minv.apply<4>(A.transpose());
+  Pair m01[12], m23[12];  // M⁻¹Aᵀ: row k, columns (0, 1) and (2, 3)
+  mi_at_columns<0>(Minv, A, m01);
+  mi_at_columns<1>(Minv, A, m23);
   const Vec12 MiQ = Minv.apply<1>(Q);
-  const Eigen::Matrix4d S = A.lazyProduct(MiAt);  // small: coefficient-based, not GEMM
-  Av = A * v;
-  lambda = solve_spd4(S, A * MiQ + bias + gamma * Av);
-  vdot = MiQ - MiAt * lambda;
+  // S = A M⁻¹ Aᵀ: within a contact finger and object terms, across the two
+  // contacts the object's only. Column c of M⁻¹Aᵀ gathered from its pair.
+  double col[4][12];
+  for (int k = 0; k < 12; ++k) {
+    col[0][k] = m01[k][0];
+    col[1][k] = m01[k][1];
+    col[2][k] = m23[k][0];
+    col[3][k] = m23[k][1];
+  }
+  Eigen::Matrix4d S;
+  double* sp = S.data();  // column c at sp + 4c
+  for (int c = 0; c < 2; ++c) {
+    const Pair top = rows_dot<0, true>(A, col[c]), bottom = rows_dot<1, false>(A, col[c]);
+    __builtin_memcpy(sp + 4 * c, &top, sizeof top);
+    __builtin_memcpy(sp + 4 * c + 2, &bottom, sizeof bottom);
+  }
+  for (int c = 2; c < 4; ++c) {
+    const Pair top = rows_dot<0, false>(A, col[c]), bottom = rows_dot<1, true>(A, col[c]);
+    __builtin_memcpy(sp + 4 * c, &top, sizeof top);
+    __builtin_memcpy(sp + 4 * c + 2, &bottom, sizeof bottom);
+  }
+  const Pair q01 = rows_dot<0, true>(A, MiQ.data()), q23 = rows_dot<1, true>(A, MiQ.data());
+  const Pair v01 = rows_dot<0, true>(A, v.data()), v23 = rows_dot<1, true>(A, v.data());
+  const Eigen::Vector4d AMiQ(q01[0], q01[1], q23[0], q23[1]);
+  Av = Eigen::Vector4d(v01[0], v01[1], v23[0], v23[1]);
+  lambda = solve_spd4(S, AMiQ + bias + gamma * Av);
+  // v̇ = M⁻¹Q − (M⁻¹Aᵀ) λ: finger f's joints see its own contact's λ only.
+  const double l0 = lambda(0), l1 = lambda(1), l2 = lambda(2), l3 = lambda(3);
+  for (int k = 0; k < 3; ++k) vdot(k) = MiQ(k) - (m01[k][0] * l0 + m01[k][1] * l1);
+  for (int k = 3; k < 6; ++k) vdot(k) = MiQ(k) - (m23[k][0] * l2 + m23[k][1] * l3);
+  for (int k = 6; k < 12; ++k)
+    vdot(k) = MiQ(k) - (m01[k][0] * l0 + m01[k][1] * l1 + m23[k][0] * l2 + m23[k][1] * l3);
 }
 
 }  // namespace
@@ -104,12 +191,15 @@ FrictionDemand friction_demand(const Sample& s, int i, const HandParams& p) {
 }
 
 namespace {
-thread_local const char* t_running = nullptr;  ///< names_[stage] while a model runs
+/// names_[stage] while a model runs. Initial-exec TLS: one %fs-relative store
+/// per enter() instead of a __tls_get_addr call (8 bytes of the static TLS
+/// surplus glibc keeps for libraries loaded later, as the Python module is).
+[[gnu::tls_model("initial-exec")]] thread_local const char* t_running = nullptr;
 }  // namespace
 
 const char* running_plugin() { return t_running; }
 
-void HandSystem::enter(int& stage, int next) const {
+inline void HandSystem::enter(int& stage, int next) const {
   stage = next;
   t_running = next >= 0 ? names_[static_cast<std::size_t>(next)].c_str() : nullptr;
 }
@@ -278,6 +368,18 @@ std::string HandSystem::describe(const NonFinite& n) const {
 }
 
 namespace {
+/// Whether every entry is finite, from the exponent bits: they are all ones
+/// (inf, NaN) iff adding 2⁵² to them carries into the sign bit. Integer
+/// and/add/or only, so the loop vectorizes; Eigen's allFinite is a
+/// compare and a branch per entry.
+bool all_finite(const Eigen::VectorXd& v) {
+  const auto* bits = reinterpret_cast<const std::uint64_t*>(v.data());
+  constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL, kOne = 0x0010000000000000ULL;
+  std::uint64_t carry = 0;
+  for (Eigen::Index i = 0; i < v.size(); ++i) carry |= (bits[i] & kExponent) + kOne;
+  return (carry >> 63) == 0;
+}
+
 /// Records the first non-finite output; FiniteCheck<false> compiles to nothing
 /// (the fast path of evaluate_models).
 template <bool On>
@@ -314,7 +416,7 @@ void HandSystem::evaluate(const Setpoint& sp, const Eigen::VectorXd& y, Eigen::V
     // A non-finite derivative from a finite state: some plugin output went
     // bad. Evaluate again, checking each output, to record which (the models
     // are pure functions of y; this costs nothing while everything is finite).
-    if (non_finite_.stage < 0 && !dy.allFinite() && y.allFinite())
+    if (non_finite_.stage < 0 && !all_finite(dy) && all_finite(y))
       evaluate_models<true>(sp, y, dy, s, stage);
   } catch (const std::bad_alloc&) {
     if (stage < 0) throw;
@@ -358,7 +460,6 @@ struct HandSystem::Eval {
   Vec12 v;
   std::array<FingerKinematics, kFingers> fk;
   std::array<ContactGeometry, kFingers> g;
-  std::array<FingerSense, kFingers> sense;
   // model forces
   Controller::Result cr;
   Vec12 Q;  ///< generalized forces F − h, the right-hand side of Eqs. (11)–(13)
@@ -386,7 +487,13 @@ inline void HandSystem::stage_kinematics(const Eigen::VectorXd& y, Eval& e) cons
     const Vec3 q = y.segment<3>(L.q + 3 * i), qd = y.segment<3>(L.qd + 3 * i);
     finger_kinematics(p_, inertia_, p_.base[i], q, qd, e.fk[i]);
     contact_geometry(i, p_, e.R, e.x, e.xd, e.w, e.fk[i], e.g[i]);
-    e.sense[i] = FingerSense{q, qd, e.fk[i].tip, e.fk[i].tip_velocity, e.fk[i].J0, e.fk[i].Jw};
+    FingerSense& f = sense_[static_cast<std::size_t>(i)];  // filled in place
+    f.q = q;
+    f.qdot = qd;
+    f.tip = e.fk[i].tip;
+    f.tip_velocity = e.fk[i].tip_velocity;
+    f.J0 = e.fk[i].J0;
+    f.J_omega = e.fk[i].Jw;
   }
 }
 
@@ -408,7 +515,7 @@ inline void HandSystem::stage_contact_states(Eval& e) const {
     c.tangent_z = e.R.col(2);
     c.omega_object = e.w;
     c.omega_tip = e.fk[i].omega;
-    c.qdot = e.sense[i].qdot;
+    c.qdot = sense_[static_cast<std::size_t>(i)].qdot;
     c.J_omega = e.fk[i].Jw;
     c.J_omega0 = Jw0_[i];
   }
@@ -427,9 +534,9 @@ inline void HandSystem::stage_model_forces(const Setpoint& sp, const Eigen::Vect
   enter(stage, 2);
   if (controller_->uses_object_sensing()) {  // only for a controller using external sensing
     const ObjectSense object{e.x, e.xd, e.R, e.w};
-    e.cr = controller_->evaluate(e.sense, sp, &object);  // Eq. (17)
+    e.cr = controller_->evaluate(sense_, sp, &object);  // Eq. (17)
   } else {
-    e.cr = controller_->evaluate(e.sense, sp, nullptr);
+    e.cr = controller_->evaluate(sense_, sp, nullptr);
   }
   FiniteCheck<Checking> check{non_finite_};
   check.vec(2, 0, "u (finger 1's joint torques)", e.cr.u[0]);
@@ -521,7 +628,8 @@ inline void HandSystem::stage_constraint_solve(Eval& e) const {
   InverseMass Minv;
   for (int i = 0; i < kFingers; ++i) Minv.finger[i] = invert_finger_inertia(e.fk[i].H);
   Minv.inv_mass = 1.0 / p_.object_mass;
-  Minv.rot = Mat3::Identity() / e.ibar;
+  const double inv_ibar = 1.0 / e.ibar;  // Ī⁻¹ = I₃ / ibar, written out: one division, not nine
+  Minv.rot << inv_ibar, 0.0, 0.0, 0.0, inv_ibar, 0.0, 0.0, 0.0, inv_ibar;
   if (e.rolling) {
     constrained_acceleration(Minv, A, bias, e.Q, e.v, p_.gamma, e.vdot, e.lambda, e.Av);
   } else {
@@ -549,8 +657,8 @@ void HandSystem::stage_sample(const Setpoint& sp, const Eigen::VectorXd& y, cons
                               Sample& s) const {
   const StateLayout& L = layout_;
   for (int i = 0; i < kFingers; ++i) {
-    s.q[i] = e.sense[i].q;
-    s.qd[i] = e.sense[i].qdot;
+    s.q[i] = sense_[static_cast<std::size_t>(i)].q;
+    s.qd[i] = sense_[static_cast<std::size_t>(i)].qdot;
     s.u[i] = e.cr.u[i];
     s.tip[i] = e.fk[i].tip;
     s.penetration[i] = e.g[i].penetration;
@@ -569,7 +677,7 @@ void HandSystem::stage_sample(const Setpoint& sp, const Eigen::VectorXd& y, cons
   s.virtual_attitude = virtual_attitude(e.fk[0].tip, e.fk[1].tip);
   s.lambda = e.lambda;
   double kinetic = 0.5 * p_.object_mass * e.xd.squaredNorm() + 0.5 * e.w.dot(e.Iw);
-  for (int i = 0; i < kFingers; ++i) kinetic += finger_kinetic_energy(e.fk[i], e.sense[i].qdot);
+  for (int i = 0; i < kFingers; ++i) kinetic += finger_kinetic_energy(e.fk[i], sense_[static_cast<std::size_t>(i)].qdot);
   s.kinetic = kinetic;
   s.potential = p_.object_mass * p_.gravity * e.x.z() + e.contact_energy + e.cr.potential;
   s.energy = s.kinetic + s.potential;

@@ -171,7 +171,7 @@ class TORSIM_API HandSystem final {
   [[gnu::always_inline]] void stage_assembly(const Eval& e, Eigen::VectorXd& d) const;
   void stage_sample(const Setpoint& sp, const Eigen::VectorXd& y, const Eval& e, Sample& s) const;
   /// Sets `stage` (an index into names_, −1: none) and the running plugin.
-  void enter(int& stage, int next) const;
+  [[gnu::always_inline]] void enter(int& stage, int next) const;
   /// The compliant tangential model of contact i and the strain's relief.
   [[gnu::noinline]] TangentialModel::Result evaluate_patch(int i, ContactState& c, StateIn zt,
                                                            const Eigen::VectorXd& y,
@@ -192,6 +192,9 @@ class TORSIM_API HandSystem final {
   /// sample. A HandSystem belongs to one run on one thread.
   mutable Eigen::VectorXd scratch_;
   mutable std::array<ContactState, 2> contact_;  ///< what the models see, per contact
+  /// What the controller sees, per finger (kept, like contact_: built once,
+  /// its fields set in each evaluation).
+  mutable std::array<FingerSense, 2> sense_;
   mutable NonFinite non_finite_;
   std::array<std::string, 4> names_{"normal model", "torsion model", "controller",
                                     "tangential model"};
