@@ -31,6 +31,7 @@
 #include <limits>
 
 #include "fd_jacobian.hpp"
+#include "shifted_lu.hpp"
 #include "torsim/integrator.hpp"
 #include "torsim/params.hpp"
 
@@ -52,13 +53,14 @@ class LinearlyImplicit : public Integrator {
   virtual void trial(OdeProblem& p, double t, const Eigen::VectorXd& y, double h) = 0;
 
   /// Solves M x = b in place.
-  void solve(Eigen::VectorXd& b) const { b = lu_.solve(b); }
+  void solve(Eigen::VectorXd& b) const { lu_.solve(b); }
 
   double gamma_;
   int embedded_order_;
   double rtol_, atol_, dt_max_, dt_min_, dt_;
-  Eigen::MatrixXd J_, M_;
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
+  Eigen::MatrixXd J_;
+  Reduction reduction_;  ///< the problem's kinematic pairs and quadratures, eliminated
+  ShiftedLU<double> lu_;  ///< of M
   Eigen::VectorXd f0_, f1_, ft_, fx_, tmp_, ynew_, err_, yold_;
   bool time_dependent_ = false;
 
@@ -72,10 +74,10 @@ class LinearlyImplicit : public Integrator {
   }
   void do_restart() final { f_valid_ = jac_valid_ = false; }
 
-  void resize(Eigen::Index n) {
+  void resize(const OdeProblem& p, Eigen::Index n) {
+    reduction_.setup(n, p.kinematic_pairs(), p.quadratures());
     if (f0_.size() == n) return;
     J_.resize(n, n);
-    M_.resize(n, n);
     for (Eigen::VectorXd* v : {&f0_, &f1_, &ft_, &fx_, &tmp_, &ynew_, &err_, &yold_, &fy_})
       v->resize(n);
     f_valid_ = jac_valid_ = false;
@@ -97,9 +99,7 @@ class LinearlyImplicit : public Integrator {
   }
 
   void factorize(double h) {
-    M_ = -J_;
-    M_.diagonal().array() += 1.0 / (gamma_ * h);
-    lu_.compute(M_);
+    lu_.factorize(reduction_, J_, 1.0 / (gamma_ * h));
     note_factorization();
     lu_h_ = h;
   }
@@ -134,7 +134,7 @@ class LinearlyImplicit : public Integrator {
   }
 
   Outcome run(OdeProblem& p, double& t, Eigen::VectorXd& y, double t_end, OutputGrid* out) {
-    resize(y.size());
+    resize(p, y.size());
     // f(t, y) from the last step is reused only for the same point.
     if (!f_valid_ || t != t_f_ || y != fy_) {
       evaluate(p, t, y, f0_);

@@ -77,12 +77,11 @@ std::vector<ParamSpec> Radau5::params() {
   return s;
 }
 
-void Radau5::resize(Eigen::Index n) {
+void Radau5::resize(const OdeProblem& p, Eigen::Index n) {
+  reduction_.setup(n, p.kinematic_pairs(), p.quadratures());
   if (n_ == n) return;
   n_ = n;
   J_.resize(n, n);
-  E1_.resize(n, n);
-  E2_.resize(n, n);
   for (auto* a : {&Z_, &W_, &F_, &Zold_})
     for (Eigen::VectorXd& v : *a) v.setZero(n);
   for (Eigen::VectorXd* v : {&f0_, &fx_, &tmp_, &scal_, &cont_, &ynew_, &yold_, &fy_})
@@ -102,12 +101,8 @@ void Radau5::jacobian(OdeProblem& p, double t, const Eigen::VectorXd& y) {
 }
 
 void Radau5::factorize(double h) {
-  E1_ = -J_;
-  E1_.diagonal().array() += tab_.gamma / h;
-  lu1_.compute(E1_);
-  E2_ = -J_.cast<std::complex<double>>();
-  E2_.diagonal().array() += tab_.mu / h;
-  lu2_.compute(E2_);
+  lu1_.factorize(reduction_, J_, tab_.gamma / h);
+  lu2_.factorize(reduction_, J_, tab_.mu / h);
   note_factorization();
   lu_h_ = h;
 }
@@ -151,7 +146,7 @@ bool Radau5::newton(OdeProblem& p, double t, const Eigen::VectorXd& y, double h,
     }
     // Right-hand sides in W coordinates, then the two linear systems.
     fx_ = Ti(0, 0) * F_[0] + Ti(0, 1) * F_[1] + Ti(0, 2) * F_[2] - (tab_.gamma / h) * W_[0];
-    fx_ = lu1_.solve(fx_);
+    lu1_.solve(fx_);
     const std::complex<double> muh = tab_.mu / h;
     for (Eigen::Index i = 0; i < n_; ++i) {
       const double g2 = Ti(1, 0) * F_[0](i) + Ti(1, 1) * F_[1](i) + Ti(1, 2) * F_[2](i);
@@ -193,7 +188,7 @@ bool Radau5::newton(OdeProblem& p, double t, const Eigen::VectorXd& y, double h,
 
 Integrator::Outcome Radau5::run(OdeProblem& p, double& t, Eigen::VectorXd& y, double t_end,
                                 OutputGrid* out) {
-  resize(y.size());
+  resize(p, y.size());
   if (!f_valid_ || t != t_f_ || y != fy_) {
     evaluate(p, t, y, f0_);
     f_valid_ = true;
@@ -232,12 +227,14 @@ Integrator::Outcome Radau5::run(OdeProblem& p, double& t, Eigen::VectorXd& y, do
     // Error estimate, Eq. (8.20).
     const Eigen::Vector3d& e = tab_.e;
     fx_ = (e(0) * Z_[0] + e(1) * Z_[1] + e(2) * Z_[2]) / h;
-    cont_ = lu1_.solve(f0_ + fx_);
+    cont_ = f0_ + fx_;
+    lu1_.solve(cont_);
     double err = std::max(rms(cont_), 1e-10);
     if (err >= 1 && (first_ || rejected)) {
       tmp_ = y + cont_;
       evaluate(p, t, tmp_, cont_);
-      cont_ = lu1_.solve(cont_ + fx_);
+      cont_ += fx_;
+      lu1_.solve(cont_);
       err = std::max(rms(cont_), 1e-10);
     }
     if (!std::isfinite(err)) err = 1e10;

@@ -45,7 +45,7 @@
 #include <complex>
 #include <vector>
 
-#include "complex_lu.hpp"
+#include "../shifted_lu.hpp"
 #include "torsim/integrator.hpp"
 #include "torsim/params.hpp"
 
@@ -81,7 +81,7 @@ class Radau5 final : public Integrator {
   }
 
   Outcome run(OdeProblem& p, double& t, Eigen::VectorXd& y, double t_end, OutputGrid* out);
-  void resize(Eigen::Index n);
+  void resize(const OdeProblem& p, Eigen::Index n);
   void jacobian(OdeProblem& p, double t, const Eigen::VectorXd& y);
   void factorize(double h);
   /// Newton iterations for the stages of a step of size h; false if they diverge
@@ -97,10 +97,10 @@ class Radau5 final : public Integrator {
   double keep_lo_, keep_hi_;
   double fnewt_;
   Eigen::Index n_ = -1;
-  Eigen::MatrixXd J_, E1_;
-  Eigen::MatrixXcd E2_;
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu1_;
-  ComplexLU lu2_;
+  Eigen::MatrixXd J_;
+  Reduction reduction_;          ///< the problem's kinematic pairs and quadratures, eliminated
+  ShiftedLU<double> lu1_;        ///< γ/h − J
+  ShiftedLU<std::complex<double>> lu2_;  ///< μ/h − J
   std::array<Eigen::VectorXd, 3> Z_, W_, F_, Zold_;
   Eigen::VectorXd f0_, fx_, tmp_, scal_, cont_, ynew_, yold_, fy_;
   Eigen::VectorXcd c2_;

@@ -20,11 +20,18 @@
 
 #include <Eigen/Core>
 #include <cstdio>
+#include <span>
 #include <string>
 
 #include "torsim/plugin_object.hpp"
 
 namespace torsim {
+
+/// Two components of a problem's state with y'_position = y_velocity exactly
+/// (a joint angle and its rate, a coordinate and its velocity).
+struct KinematicPair {
+  int position = 0, velocity = 0;
+};
 
 class TORSIM_API OdeProblem {
  public:
@@ -40,6 +47,11 @@ class TORSIM_API OdeProblem {
   /// (running integrals such as dissipated energy); an implicit method may
   /// skip their Jacobian columns. Default: 0.
   virtual int quadratures() const { return 0; }
+  /// Components whose derivative is another component, exactly (no position
+  /// twice, no velocity that is also a position, none a quadrature): an
+  /// implicit method may eliminate the positions from its Newton systems,
+  /// since σΔp − Δv = r_p gives Δp (integrators/shifted_lu.hpp). Default: none.
+  virtual std::span<const KinematicPair> kinematic_pairs() const { return {}; }
 };
 
 /// The output times a run records, in increasing order. An integrator with

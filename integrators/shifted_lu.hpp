@@ -1,0 +1,167 @@
+// The iteration matrices σI − J of the implicit integrators (radau5's real
+// system σ = γ/h and complex system σ = (α − iβ)/h, the Rosenbrock methods'
+// M = I/(γh) − J), factorized with what the problem declares exact
+// eliminated first:
+//
+//  - kinematic pairs (OdeProblem::kinematic_pairs): y'_p = y_v exactly, so
+//    row p of σI − J is σ e_p − e_v and σ Δp − Δv = r_p gives
+//    Δp = (r_p + Δv)/σ. Substituted into the other rows, column p folds into
+//    column v: E'_iv = E_iv − J_ip/σ, r'_i = r_i + J_ip r_p/σ;
+//  - quadratures (OdeProblem::quadratures, the trailing components): no
+//    right-hand side depends on them (their columns of J are zero), so
+//    Δk = (r_k + Σ_j J_kj Δj)/σ once the rest is solved.
+//
+// What is left is factorized with partial pivoting. The Newton iterates are
+// those of the full system (in exact arithmetic), at (m/n)³ of the
+// factorization and (m/n)² of each solve's cost: for the paper's hand 22
+// of 33 components (the nine joint angles and cube position out, and the two
+// energy integrals). Without pairs and quadratures, the matrix and the LU are
+// the full σI − J's, entry for entry. The rows of J for the positions are
+// not read (the identity y'_p = y_v stands for them).
+//
+// Checked against a dense LU of σI − J in tests/integrators/shifted_lu_test.cpp.
+#pragma once
+
+#include <Eigen/Dense>
+#include <complex>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "radau5/complex_lu.hpp"
+#include "torsim/integrator.hpp"
+
+namespace torsim::integrators {
+
+/// Which components stay in the factorized system, from the problem's
+/// declarations; validated (a malformed declaration is an error, not
+/// silently ignored).
+class Reduction {
+ public:
+  /// n components, the problem's pairs and its trailing quadratures.
+  void setup(Eigen::Index n, std::span<const KinematicPair> pairs, int quadratures) {
+    const std::vector<KinematicPair> want(pairs.begin(), pairs.end());
+    if (n == n_ && quadratures == nq_ && same(want)) return;
+    const Eigen::Index qb = n - quadratures;
+    if (quadratures < 0 || qb < 0)
+      throw std::invalid_argument("the problem declares " + std::to_string(quadratures) +
+                                  " quadratures of " + std::to_string(n) + " components");
+    std::vector<int> role(static_cast<std::size_t>(n), 0);  // 1 position, 2 velocity
+    for (const KinematicPair& k : want) {
+      auto bad = [&](const char* why) {
+        return std::invalid_argument("kinematic pair (position " + std::to_string(k.position) +
+                                     ", velocity " + std::to_string(k.velocity) + "): " + why);
+      };
+      if (k.position < 0 || k.position >= qb || k.velocity < 0 || k.velocity >= qb)
+        throw bad("not a component outside the quadratures");
+      if (k.position == k.velocity) throw bad("a component paired with itself");
+      int& rp = role[static_cast<std::size_t>(k.position)];
+      int& rv = role[static_cast<std::size_t>(k.velocity)];
+      if (rp == 1) throw bad("the position is already in another pair");
+      if (rp == 2) throw bad("the position is another pair's velocity");
+      if (rv == 1) throw bad("the velocity is another pair's position");
+      rp = 1;
+      rv = 2;
+    }
+    n_ = n;
+    nq_ = quadratures;
+    pairs_ = want;
+    keep_.clear();
+    where_.assign(static_cast<std::size_t>(n), -1);
+    for (Eigen::Index i = 0; i < qb; ++i)
+      if (role[static_cast<std::size_t>(i)] != 1) {
+        where_[static_cast<std::size_t>(i)] = static_cast<int>(keep_.size());
+        keep_.push_back(static_cast<int>(i));
+      }
+  }
+  Eigen::Index size() const { return n_; }
+  Eigen::Index reduced() const { return static_cast<Eigen::Index>(keep_.size()); }
+  Eigen::Index quadrature_begin() const { return n_ - nq_; }
+  const std::vector<int>& keep() const { return keep_; }          ///< reduced → full index
+  int where(int full) const { return where_[static_cast<std::size_t>(full)]; }  ///< or −1
+  const std::vector<KinematicPair>& pairs() const { return pairs_; }
+
+ private:
+  bool same(const std::vector<KinematicPair>& w) const {
+    if (w.size() != pairs_.size()) return false;
+    for (std::size_t i = 0; i < w.size(); ++i)
+      if (w[i].position != pairs_[i].position || w[i].velocity != pairs_[i].velocity) return false;
+    return true;
+  }
+  Eigen::Index n_ = -1;
+  int nq_ = 0;
+  std::vector<KinematicPair> pairs_;
+  std::vector<int> keep_, where_;
+};
+
+/// LU of σI − J over a Reduction; Scalar is double or std::complex<double>.
+template <class Scalar>
+class ShiftedLU {
+ public:
+  using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+
+  /// Factorizes σI − J (J: n × n, its quadrature columns zero).
+  void factorize(const Reduction& red, const Eigen::MatrixXd& J, Scalar sigma) {
+    red_ = &red;
+    J_ = &J;
+    sigma_ = sigma;
+    const std::vector<int>& keep = red.keep();
+    const Eigen::Index m = red.reduced();
+    E_.resize(m, m);
+    for (Eigen::Index c = 0; c < m; ++c)
+      for (Eigen::Index r = 0; r < m; ++r) E_(r, c) = Scalar(-J(keep[r], keep[c]));
+    E_.diagonal().array() += sigma;
+    for (const KinematicPair& k : red.pairs()) {
+      const int v = red.where(k.velocity);
+      for (Eigen::Index r = 0; r < m; ++r) E_(r, v) -= Scalar(J(keep[r], k.position)) / sigma;
+    }
+    lu_.compute(E_);
+    x_.resize(m);
+  }
+
+  /// b ← (σI − J)⁻¹ b, b of the full size n.
+  void solve(Vector& b) const {
+    const Reduction& red = *red_;
+    const Eigen::MatrixXd& J = *J_;
+    const std::vector<int>& keep = red.keep();
+    const Eigen::Index m = red.reduced(), n = red.size(), qb = red.quadrature_begin();
+    if (m == n) {  // nothing eliminated: the full system
+      solve_reduced(b);
+      return;
+    }
+    for (Eigen::Index r = 0; r < m; ++r) x_(r) = b(keep[r]);
+    for (const KinematicPair& k : red.pairs()) {
+      const Scalar rp = b(k.position) / sigma_;
+      for (Eigen::Index r = 0; r < m; ++r) x_(r) += J(keep[r], k.position) * rp;
+    }
+    solve_reduced(x_);
+    for (Eigen::Index r = 0; r < m; ++r) b(keep[r]) = x_(r);
+    for (const KinematicPair& k : red.pairs())
+      b(k.position) = (b(k.position) + x_(red.where(k.velocity))) / sigma_;
+    for (Eigen::Index q = qb; q < n; ++q) {
+      Scalar s = b(q);
+      for (Eigen::Index j = 0; j < qb; ++j) s += J(q, j) * b(j);
+      b(q) = s / sigma_;
+    }
+  }
+
+ private:
+  void solve_reduced(Vector& v) const {
+    if constexpr (std::is_same_v<Scalar, double>)
+      v = lu_.solve(v);
+    else
+      lu_.solve(v);
+  }
+  using Lu = std::conditional_t<std::is_same_v<Scalar, double>, Eigen::PartialPivLU<Matrix>, ComplexLU>;
+  const Reduction* red_ = nullptr;
+  const Eigen::MatrixXd* J_ = nullptr;
+  Scalar sigma_{};
+  Matrix E_;
+  Lu lu_;
+  mutable Vector x_;
+};
+
+}  // namespace torsim::integrators
