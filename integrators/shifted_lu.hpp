@@ -114,9 +114,10 @@ class ShiftedLU {
     for (Eigen::Index c = 0; c < m; ++c)
       for (Eigen::Index r = 0; r < m; ++r) E_(r, c) = Scalar(-J(keep[r], keep[c]));
     E_.diagonal().array() += sigma;
+    inv_sigma_ = Scalar(1) / sigma;  // one (complex) division, then products
     for (const KinematicPair& k : red.pairs()) {
       const int v = red.where(k.velocity);
-      for (Eigen::Index r = 0; r < m; ++r) E_(r, v) -= Scalar(J(keep[r], k.position)) / sigma;
+      for (Eigen::Index r = 0; r < m; ++r) E_(r, v) -= J(keep[r], k.position) * inv_sigma_;
     }
     lu_.compute(E_);
     x_.resize(m);
@@ -134,17 +135,17 @@ class ShiftedLU {
     }
     for (Eigen::Index r = 0; r < m; ++r) x_(r) = b(keep[r]);
     for (const KinematicPair& k : red.pairs()) {
-      const Scalar rp = b(k.position) / sigma_;
+      const Scalar rp = b(k.position) * inv_sigma_;
       for (Eigen::Index r = 0; r < m; ++r) x_(r) += J(keep[r], k.position) * rp;
     }
     solve_reduced(x_);
     for (Eigen::Index r = 0; r < m; ++r) b(keep[r]) = x_(r);
     for (const KinematicPair& k : red.pairs())
-      b(k.position) = (b(k.position) + x_(red.where(k.velocity))) / sigma_;
+      b(k.position) = (b(k.position) + x_(red.where(k.velocity))) * inv_sigma_;
     for (Eigen::Index q = qb; q < n; ++q) {
       Scalar s = b(q);
       for (Eigen::Index j = 0; j < qb; ++j) s += J(q, j) * b(j);
-      b(q) = s / sigma_;
+      b(q) = s * inv_sigma_;
     }
   }
 
@@ -158,7 +159,7 @@ class ShiftedLU {
   using Lu = std::conditional_t<std::is_same_v<Scalar, double>, Eigen::PartialPivLU<Matrix>, ComplexLU>;
   const Reduction* red_ = nullptr;
   const Eigen::MatrixXd* J_ = nullptr;
-  Scalar sigma_{};
+  Scalar sigma_{}, inv_sigma_{};
   Matrix E_;
   Lu lu_;
   mutable Vector x_;
