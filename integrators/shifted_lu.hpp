@@ -11,7 +11,7 @@
 //    right-hand side depends on them (their columns of J are zero), so
 //    Δk = (r_k + Σ_j J_kj Δj)/σ once the rest is solved.
 //
-// What is left is factorized with partial pivoting. The Newton iterates are
+// What is left is factorized with partial pivoting (dense_lu.hpp). The Newton iterates are
 // those of the full system (in exact arithmetic), at (m/n)³ of the
 // factorization and (m/n)² of each solve's cost: for the paper's hand 22
 // of 33 components (the nine joint angles and cube position out, and the two
@@ -30,7 +30,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "radau5/complex_lu.hpp"
+#include "dense_lu.hpp"
 #include "torsim/integrator.hpp"
 
 namespace torsim::integrators {
@@ -99,8 +99,9 @@ class Reduction {
 /// LU of σI − J over a Reduction; Scalar is double or std::complex<double>.
 template <class Scalar>
 class ShiftedLU {
+  static constexpr bool kComplex = !std::is_same_v<Scalar, double>;
+
  public:
-  using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
   using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
 
   /// Factorizes σI − J (J: n × n, its quadrature columns zero).
@@ -108,19 +109,34 @@ class ShiftedLU {
     red_ = &red;
     J_ = &J;
     sigma_ = sigma;
+    inv_sigma_ = Scalar(1) / sigma;  // one (complex) division, then products
     const std::vector<int>& keep = red.keep();
     const Eigen::Index m = red.reduced();
-    E_.resize(m, m);
+    if (lu_.size() != m) lu_.resize(m);
     for (Eigen::Index c = 0; c < m; ++c)
-      for (Eigen::Index r = 0; r < m; ++r) E_(r, c) = Scalar(-J(keep[r], keep[c]));
-    E_.diagonal().array() += sigma;
-    inv_sigma_ = Scalar(1) / sigma;  // one (complex) division, then products
-    for (const KinematicPair& k : red.pairs()) {
-      const int v = red.where(k.velocity);
-      for (Eigen::Index r = 0; r < m; ++r) E_(r, v) -= J(keep[r], k.position) * inv_sigma_;
+      for (Eigen::Index r = 0; r < m; ++r) {
+        lu_.re(r, c) = -J(keep[r], keep[c]);
+        if constexpr (kComplex) lu_.im(r, c) = 0;
+      }
+    for (Eigen::Index r = 0; r < m; ++r) {
+      lu_.re(r, r) += real(sigma);
+      if constexpr (kComplex) lu_.im(r, r) += sigma.imag();
     }
-    lu_.compute(E_);
-    x_.resize(m);
+    // J's position columns over the kept rows, contiguous for the solves.
+    const std::vector<KinematicPair>& pairs = red.pairs();
+    Jp_.resize(m, static_cast<Eigen::Index>(pairs.size()));
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const int v = red.where(pairs[k].velocity);
+      for (Eigen::Index r = 0; r < m; ++r) {
+        const double j = J(keep[r], pairs[k].position);
+        Jp_(r, static_cast<Eigen::Index>(k)) = j;
+        lu_.re(r, v) -= j * real(inv_sigma_);
+        if constexpr (kComplex) lu_.im(r, v) -= j * inv_sigma_.imag();
+      }
+    }
+    lu_.compute();
+    xr_.resize(m);
+    xi_.resize(kComplex ? m : 0);
   }
 
   /// b ← (σI − J)⁻¹ b, b of the full size n.
@@ -129,19 +145,22 @@ class ShiftedLU {
     const Eigen::MatrixXd& J = *J_;
     const std::vector<int>& keep = red.keep();
     const Eigen::Index m = red.reduced(), n = red.size(), qb = red.quadrature_begin();
-    if (m == n) {  // nothing eliminated: the full system
-      solve_reduced(b);
-      return;
+    for (Eigen::Index r = 0; r < m; ++r) set(r, b(keep[r]));
+    const std::vector<KinematicPair>& pairs = red.pairs();
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const Scalar rp = b(pairs[k].position) * inv_sigma_;
+      const double* jp = &Jp_(0, static_cast<Eigen::Index>(k));
+      const double rr = real(rp);
+      for (Eigen::Index r = 0; r < m; ++r) xr_(r) += jp[r] * rr;
+      if constexpr (kComplex) {
+        const double ri = rp.imag();
+        for (Eigen::Index r = 0; r < m; ++r) xi_(r) += jp[r] * ri;
+      }
     }
-    for (Eigen::Index r = 0; r < m; ++r) x_(r) = b(keep[r]);
-    for (const KinematicPair& k : red.pairs()) {
-      const Scalar rp = b(k.position) * inv_sigma_;
-      for (Eigen::Index r = 0; r < m; ++r) x_(r) += J(keep[r], k.position) * rp;
-    }
-    solve_reduced(x_);
-    for (Eigen::Index r = 0; r < m; ++r) b(keep[r]) = x_(r);
+    lu_.solve(xr_.data(), kComplex ? xi_.data() : nullptr);
+    for (Eigen::Index r = 0; r < m; ++r) b(keep[r]) = get(r);
     for (const KinematicPair& k : red.pairs())
-      b(k.position) = (b(k.position) + x_(red.where(k.velocity))) * inv_sigma_;
+      b(k.position) = (b(k.position) + get(red.where(k.velocity))) * inv_sigma_;
     for (Eigen::Index q = qb; q < n; ++q) {
       Scalar s = b(q);
       for (Eigen::Index j = 0; j < qb; ++j) s += J(q, j) * b(j);
@@ -150,19 +169,28 @@ class ShiftedLU {
   }
 
  private:
-  void solve_reduced(Vector& v) const {
-    if constexpr (std::is_same_v<Scalar, double>)
-      v = lu_.solve(v);
+  static double real(Scalar s) {
+    if constexpr (kComplex)
+      return s.real();
     else
-      lu_.solve(v);
+      return s;
   }
-  using Lu = std::conditional_t<std::is_same_v<Scalar, double>, Eigen::PartialPivLU<Matrix>, ComplexLU>;
+  Scalar get(Eigen::Index r) const {
+    if constexpr (kComplex)
+      return {xr_(r), xi_(r)};
+    else
+      return xr_(r);
+  }
+  void set(Eigen::Index r, Scalar v) const {
+    xr_(r) = real(v);
+    if constexpr (kComplex) xi_(r) = v.imag();
+  }
   const Reduction* red_ = nullptr;
   const Eigen::MatrixXd* J_ = nullptr;
   Scalar sigma_{}, inv_sigma_{};
-  Matrix E_;
-  Lu lu_;
-  mutable Vector x_;
+  DenseLU<kComplex> lu_;
+  Eigen::MatrixXd Jp_;  ///< J(keep[r], pair k's position)
+  mutable Eigen::VectorXd xr_, xi_;  ///< the reduced right-hand side, real and imaginary parts
 };
 
 }  // namespace torsim::integrators

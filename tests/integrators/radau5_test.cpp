@@ -48,24 +48,5 @@ TEST(RadauTableau, TransformationBlockDiagonalizesTheInverse) {
   EXPECT_NEAR(t.mu.imag(), mu.imag(), 1e-12);
 }
 
-TEST(ComplexLU, SolvesLikeEigensPartialPivotingLU) {
-  // The shape of radau5's systems: μ/h − J with a random J, n = 33, and one
-  // matrix whose first column needs a row swap.
-  std::srand(3);
-  for (const std::complex<double> shift : {std::complex<double>(2.7e3, -3.05e3), {0, 0}}) {
-    Eigen::MatrixXcd A = Eigen::MatrixXd::Random(33, 33).cast<std::complex<double>>();
-    A.diagonal().array() += shift;
-    A(0, 0) = 0;
-    const Eigen::VectorXcd b = Eigen::VectorXcd::Random(33);
-    ComplexLU lu;
-    lu.compute(A);
-    Eigen::VectorXcd x = b;
-    lu.solve(x);
-    const Eigen::VectorXcd ref = A.partialPivLu().solve(b);
-    EXPECT_LT((A * x - b).norm() / b.norm(), 1e-12);
-    EXPECT_LT((x - ref).norm() / ref.norm(), 1e-10);
-  }
-}
-
 }  // namespace
 }  // namespace torsim::integrators

@@ -1,6 +1,7 @@
-// The Newton matrices σI − J with kinematic pairs and quadratures eliminated
-// (integrators/shifted_lu.hpp): the same solution as the full system's dense
-// LU, for a real and a complex shift; nothing changed when nothing is
+// The implicit integrators' linear algebra: the dense LU (dense_lu.hpp)
+// against Eigen's; the Newton matrices σI − J with kinematic pairs and
+// quadratures eliminated (shifted_lu.hpp): the same solution as the full
+// system's dense LU, for a real and a complex shift; nothing changed when nothing is
 // eliminated; malformed declarations refused; and radau5 and rodas on a
 // second-order problem with a quadrature as accurate as without declaring it.
 #include "shifted_lu.hpp"
@@ -67,6 +68,44 @@ TEST(ShiftedLU, EliminatingPairsAndQuadraturesSolvesTheFullSystem) {
   }
 }
 
+TEST(DenseLU, SolvesLikeEigensPartialPivotingLU) {
+  // The shape of radau5's systems: σ − J with a random J, n = 33, and a
+  // matrix whose first column needs a row swap; real and complex.
+  std::srand(3);
+  for (const std::complex<double> shift : {std::complex<double>(2.7e3, -3.05e3), {0, 0}}) {
+    Eigen::MatrixXcd A = Eigen::MatrixXd::Random(33, 33).cast<std::complex<double>>();
+    A.diagonal().array() += shift;
+    A(0, 0) = 0;
+    const Eigen::VectorXcd b = Eigen::VectorXcd::Random(33);
+    DenseLU<true> lu;
+    lu.resize(33);
+    for (int j = 0; j < 33; ++j)
+      for (int i = 0; i < 33; ++i) {
+        lu.re(i, j) = A(i, j).real();
+        lu.im(i, j) = A(i, j).imag();
+      }
+    lu.compute();
+    Eigen::VectorXd xr = b.real(), xi = b.imag();
+    lu.solve(xr.data(), xi.data());
+    const Eigen::VectorXcd x = xr.cast<std::complex<double>>() + std::complex<double>(0, 1) * xi;
+    const Eigen::VectorXcd ref = A.partialPivLu().solve(b);
+    EXPECT_LT((A * x - b).norm() / b.norm(), 1e-12);
+    EXPECT_LT((x - ref).norm() / ref.norm(), 1e-10);
+
+    const Eigen::MatrixXd Ar = A.real();
+    DenseLU<false> real;
+    real.resize(33);
+    for (int j = 0; j < 33; ++j)
+      for (int i = 0; i < 33; ++i) real.re(i, j) = Ar(i, j);
+    real.compute();
+    Eigen::VectorXd y = b.real();
+    real.solve(y.data(), nullptr);
+    const Eigen::VectorXd yref = Ar.partialPivLu().solve(Eigen::VectorXd(b.real()));
+    EXPECT_LT((Ar * y - b.real()).norm() / b.real().norm(), 1e-12);
+    EXPECT_LT((y - yref).norm() / yref.norm(), 1e-10);
+  }
+}
+
 TEST(ShiftedLU, WithNothingToEliminateItIsTheFullLUEntryForEntry) {
   const Shape s(4);
   Reduction red;
@@ -75,13 +114,15 @@ TEST(ShiftedLU, WithNothingToEliminateItIsTheFullLUEntryForEntry) {
   const double sigma = 1234.5;
   ShiftedLU<double> lu;
   lu.factorize(red, s.J, sigma);
-  Eigen::MatrixXd E = -s.J;
-  E.diagonal().array() += sigma;
-  const Eigen::PartialPivLU<Eigen::MatrixXd> full(E);
+  DenseLU<false> full;
+  full.resize(Shape::n);
+  for (int j = 0; j < Shape::n; ++j)
+    for (int i = 0; i < Shape::n; ++i) full.re(i, j) = -s.J(i, j) + (i == j ? sigma : 0.0);
+  full.compute();
   const Eigen::VectorXd b = Eigen::VectorXd::Random(Shape::n);
-  Eigen::VectorXd x = b;
+  Eigen::VectorXd x = b, ref = b;
   lu.solve(x);
-  const Eigen::VectorXd ref = full.solve(b);
+  full.solve(ref.data(), nullptr);
   for (int i = 0; i < Shape::n; ++i) EXPECT_EQ(x(i), ref(i)) << i;  // bit for bit
 }
 

@@ -1,0 +1,158 @@
+// LU factorization with partial pivoting of a small dense matrix, real or
+// complex, for the implicit integrators' Newton systems (shifted_lu.hpp):
+// P A = L U (Doolittle, unit lower L), right-looking, column by column.
+//
+// Complex matrices keep their real and imaginary parts in two column-major
+// arrays, so the updates of a column (a_ij −= l_ik u_kj, i > k) and the
+// triangular solves run over contiguous doubles, two lanes at a time, with
+// the complex products written out in real arithmetic; the pivot is chosen by
+// |re| + |im| as LAPACK's izamax does (|re| for a real matrix). The diagonal's
+// reciprocals are kept, so a solve multiplies instead of dividing. At the
+// paper hand's 22 components, against Eigen's PartialPivLU (blocked, for
+// large matrices) and the interleaved complex LU this replaces, a radau5 step
+// spends about half as long in its linear algebra. A zero pivot gives
+// non-finite solutions, which the Newton iterations and error estimates
+// reject (the step is retried smaller).
+//
+// Checked against Eigen's LU in tests/integrators/shifted_lu_test.cpp.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <utility>
+#include <vector>
+
+namespace torsim::integrators {
+
+template <bool Complex>
+class DenseLU {
+ public:
+  /// An n × n matrix to fill with re()/im() before compute().
+  void resize(Eigen::Index n) {
+    n_ = n;
+    re_.resize(n, n);
+    if constexpr (Complex) im_.resize(n, n);
+    inv_re_.resize(n);
+    inv_im_.resize(n);
+    piv_.resize(static_cast<std::size_t>(n));
+  }
+  Eigen::Index size() const { return n_; }
+  double& re(Eigen::Index i, Eigen::Index j) { return re_(i, j); }
+  double& im(Eigen::Index i, Eigen::Index j) { return im_(i, j); }
+
+  /// Factorizes the matrix in place.
+  void compute() {
+    const Eigen::Index n = n_;
+    for (Eigen::Index k = 0; k < n; ++k) {
+      Eigen::Index p = k;
+      double best = -1;
+      for (Eigen::Index i = k; i < n; ++i) {
+        const double s = Complex ? std::abs(re_(i, k)) + std::abs(imag(i, k)) : std::abs(re_(i, k));
+        if (s > best) {
+          best = s;
+          p = i;
+        }
+      }
+      piv_[static_cast<std::size_t>(k)] = p;
+      if (p != k) {
+        re_.row(k).swap(re_.row(p));
+        if constexpr (Complex) im_.row(k).swap(im_.row(p));
+      }
+      // 1 / pivot, and column k of L.
+      double ir, ii = 0;
+      if constexpr (Complex) {
+        const double pr = re_(k, k), pi = im_(k, k), d = pr * pr + pi * pi;
+        ir = pr / d;
+        ii = -pi / d;
+      } else {
+        ir = 1.0 / re_(k, k);
+      }
+      inv_re_(k) = ir;
+      inv_im_(k) = ii;
+      double* lr = &re_(0, k);
+      double* li = Complex ? &im_(0, k) : nullptr;
+      for (Eigen::Index i = k + 1; i < n; ++i) {
+        if constexpr (Complex) {
+          const double xr = lr[i], xi = li[i];
+          lr[i] = xr * ir - xi * ii;
+          li[i] = xr * ii + xi * ir;
+        } else {
+          lr[i] *= ir;
+        }
+      }
+      // The trailing columns: a_ij −= l_ik u_kj.
+      for (Eigen::Index j = k + 1; j < n; ++j) {
+        double* cr = &re_(0, j);
+        if constexpr (Complex) {
+          double* ci = &im_(0, j);
+          const double ur = cr[k], ui = ci[k];
+          if (ur == 0 && ui == 0) continue;
+          for (Eigen::Index i = k + 1; i < n; ++i) {
+            cr[i] -= lr[i] * ur - li[i] * ui;
+            ci[i] -= lr[i] * ui + li[i] * ur;
+          }
+        } else {
+          const double u = cr[k];
+          if (u == 0) continue;
+          for (Eigen::Index i = k + 1; i < n; ++i) cr[i] -= lr[i] * u;
+        }
+      }
+    }
+  }
+
+  /// b ← A⁻¹ b, b split into real and imaginary parts (bi unused when real).
+  void solve(double* br, double* bi) const {
+    const Eigen::Index n = n_;
+    for (Eigen::Index k = 0; k < n; ++k)
+      if (const Eigen::Index p = piv_[static_cast<std::size_t>(k)]; p != k) {
+        std::swap(br[k], br[p]);
+        if constexpr (Complex) std::swap(bi[k], bi[p]);
+      }
+    for (Eigen::Index k = 0; k < n; ++k) {  // L y = P b
+      const double* lr = &re_(0, k);
+      if constexpr (Complex) {
+        const double* li = &im_(0, k);
+        const double yr = br[k], yi = bi[k];
+        for (Eigen::Index i = k + 1; i < n; ++i) {
+          br[i] -= lr[i] * yr - li[i] * yi;
+          bi[i] -= lr[i] * yi + li[i] * yr;
+        }
+      } else {
+        const double y = br[k];
+        for (Eigen::Index i = k + 1; i < n; ++i) br[i] -= lr[i] * y;
+      }
+    }
+    for (Eigen::Index k = n - 1; k >= 0; --k) {  // U x = y
+      const double* ur = &re_(0, k);
+      if constexpr (Complex) {
+        const double* ui = &im_(0, k);
+        const double xr = br[k] * inv_re_(k) - bi[k] * inv_im_(k);
+        const double xi = br[k] * inv_im_(k) + bi[k] * inv_re_(k);
+        br[k] = xr;
+        bi[k] = xi;
+        for (Eigen::Index i = 0; i < k; ++i) {
+          br[i] -= ur[i] * xr - ui[i] * xi;
+          bi[i] -= ur[i] * xi + ui[i] * xr;
+        }
+      } else {
+        const double x = br[k] * inv_re_(k);
+        br[k] = x;
+        for (Eigen::Index i = 0; i < k; ++i) br[i] -= ur[i] * x;
+      }
+    }
+  }
+
+ private:
+  double imag(Eigen::Index i, Eigen::Index j) const {
+    if constexpr (Complex)
+      return im_(i, j);
+    else
+      return 0;
+  }
+  Eigen::Index n_ = 0;
+  Eigen::MatrixXd re_, im_;
+  Eigen::VectorXd inv_re_, inv_im_;
+  std::vector<Eigen::Index> piv_;
+};
+
+}  // namespace torsim::integrators
