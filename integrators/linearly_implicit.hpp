@@ -16,6 +16,9 @@
 // computed once per accepted step and kept only for the retries of a
 // rejected one, with M refactorized for the retry's h.
 //
+// M is factorized with the problem's kinematic pairs and quadratures
+// eliminated (shifted_lu.hpp).
+//
 // Step control: err = max_i |e_i| / (atol + rtol max(|y_i|, |y_i,new|)),
 // h ← h · clamp(0.9 err^(−1/(p̂+1)), 0.2, 5) with p̂ the embedded order, and
 // no growth right after a rejection.

@@ -14,6 +14,11 @@
 // The iteration starts from the previous step's collocation polynomial and
 // stops when its contraction θ predicts ‖ΔW‖ below κ = min(0.03, √rtol').
 //
+// Linear algebra. Both systems are factorized with the problem's kinematic
+// pairs (y'_p = y_v) and quadratures eliminated first (shifted_lu.hpp: for
+// the hand 22 of 33 components), by a dense LU that keeps complex parts apart
+// so that its loops run two lanes at a time (dense_lu.hpp).
+//
 // Jacobian reuse. J (forward differences, n evaluations) is kept after an
 // accepted step whose Newton contraction θ ≤ `jacobian_theta` (default 0.1;
 // RADAU5's 0.001 recomputed it 531 times on the paper run instead of 58); it is

@@ -189,5 +189,40 @@ TEST(IntegratorKit, NamesTheFailingCheckAndRunsOneAlone) {
   EXPECT_TRUE(testing::check_integrator(*euler, {.accuracy = 1e-4, .adaptive = false, .only = {"stop_honoured"}}));
 }
 
+/// RK4 at a fixed step that wrongly freezes the problem's quadratures (as
+/// an implicit method would if it dropped their rows from its systems).
+class FrozenQuadratures final : public Integrator {
+  Outcome do_advance(OdeProblem& p, double& t, Eigen::VectorXd& y, double t_end) override {
+    const Eigen::Index n = y.size(), live = n - p.quadratures();
+    Eigen::VectorXd k1(n), k2(n), k3(n), k4(n), tmp(n);
+    while (t < t_end) {
+      const double h = std::min(1e-3, t_end - t);
+      evaluate(p, t, y, k1);
+      tmp = y + 0.5 * h * k1;
+      evaluate(p, t + 0.5 * h, tmp, k2);
+      tmp = y + 0.5 * h * k2;
+      evaluate(p, t + 0.5 * h, tmp, k3);
+      tmp = y + h * k3;
+      evaluate(p, t + h, tmp, k4);
+      y.head(live) += (h / 6) * (k1 + 2 * k2 + 2 * k3 + k4).head(live);
+      t = t_end - t <= h ? t_end : t + h;
+      note_step(h);
+      if (p.after_step(t, y) == OdeProblem::Verdict::Stop) return Outcome::Stopped;
+    }
+    return Outcome::Reached;
+  }
+};
+
+TEST(IntegratorKit, CatchesAnIntegratorThatMishandlesTheDeclaredQuadratures) {
+  FrozenQuadratures bad;
+  const ::testing::AssertionResult r = testing::check_integrator(bad, {.accuracy = 1e-8, .adaptive = false, .only = {}});
+  ASSERT_FALSE(r);
+  EXPECT_NE(message(r).find("kinematic_pairs: 1 of 4 states\n    E(2 pi) = 0, expected 3.14159"), std::string::npos) << r.message();
+  // Everything else it does right.
+  EXPECT_TRUE(testing::check_integrator(bad, {.accuracy = 1e-8, .adaptive = false,
+                                             .only = {"oscillator_accuracy", "stop_honoured"}}))
+      << "the rest of the kit";
+}
+
 }  // namespace
 }  // namespace torsim

@@ -13,6 +13,10 @@
 //     state and the state reported at every time of a 1 ms output grid are
 //     within `accuracy` of cos t; every grid time is reported once, in order,
 //     and advance() ends exactly at t_end;
+//   - the same oscillator as θ' = ω, ω' = −θ with its running integral
+//     E' = ω² (E(2π) = π), declaring the pair (θ, ω) and the quadrature E:
+//     all three within `accuracy` at 2π (an implicit method that eliminates
+//     them from its Newton systems wrongly fails here);
 //   - stiff and time-dependent: y' = −50 (y − sin t) + cos t, y(0) = 1, over
 //     10 s (solution sin t + e^(−50 t)): the final state within `accuracy`
 //     (an implicit method that mistreats ∂f/∂t fails here);
@@ -22,7 +26,8 @@
 //     y' = 1: no step reaching into it is accepted (after_step() never sees a
 //     non-finite state) and the advance fails instead of going on.
 // Each is a named check (the report's names: oscillator_accuracy,
-// dense_output, ends_at_t_end, stiff_forced, stop_honoured, nan_rejected),
+// dense_output, ends_at_t_end, kinematic_pairs, stiff_forced, stop_honoured,
+// nan_rejected),
 // reported with expected, actual and tolerance (torsim/testing/kit.hpp);
 // IntegratorCheckOptions::only runs some alone.
 #pragma once
@@ -33,6 +38,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <span>
 
 #include "torsim/integrator.hpp"
 #include "torsim/testing/kit.hpp"
@@ -55,6 +61,23 @@ class Oscillator final : public OdeProblem {
   }
   Verdict after_step(double, Eigen::VectorXd&) override { return Verdict::Continue; }
   bool time_dependent() const override { return false; }
+};
+
+/// θ' = ω, ω' = −θ, E' = ω², declaring (θ, ω) a kinematic pair and E a quadrature.
+class SecondOrder final : public OdeProblem {
+ public:
+  void derivative(double, const Eigen::VectorXd& y, Eigen::VectorXd& dy) override {
+    dy(0) = y(1);
+    dy(1) = -y(0);
+    dy(2) = y(1) * y(1);
+  }
+  Verdict after_step(double, Eigen::VectorXd&) override { return Verdict::Continue; }
+  bool time_dependent() const override { return false; }
+  int quadratures() const override { return 1; }
+  std::span<const KinematicPair> kinematic_pairs() const override { return pair_; }
+
+ private:
+  KinematicPair pair_[1] = {{0, 1}};
 };
 
 class Forced final : public OdeProblem {
@@ -127,7 +150,7 @@ inline Integrator::Outcome advance_scalar(Integrator& integ, OdeProblem& p, doub
 
 /// Runs the reference problems through `integ` (see the file comment), each
 /// a named check: oscillator_accuracy, dense_output, ends_at_t_end,
-/// stiff_forced, stop_honoured, nan_rejected (adaptive methods).
+/// kinematic_pairs, stiff_forced, stop_honoured, nan_rejected (adaptive methods).
 inline ::testing::AssertionResult check_integrator(Integrator& integ,
                                                    const IntegratorCheckOptions& o = {}) {
   KitOptions ko;
@@ -160,6 +183,24 @@ inline ::testing::AssertionResult check_integrator(Integrator& integ,
       rep.at_least("dense_output", "-max |y(t_k) - cos t_k| on the 1 ms grid", -o.accuracy,
                    -grid.max_error, 0.0, where);
     }
+  }
+  if (rep.wants("kinematic_pairs")) {
+    integ.restart();
+    detail::SecondOrder p;
+    Eigen::VectorXd z(3);
+    z << 1, 0, 0;
+    double t = 0;
+    const Integrator::Outcome out = integ.advance(p, t, z, two_pi);
+    const std::string failure = out == Integrator::Outcome::Reached ? "" : integ.failure();
+    auto where = [&] {
+      return "theta' = omega, omega' = -theta, E' = omega^2 from (1, 0, 0) over 2 pi, declaring "
+             "(theta, omega) a kinematic pair and E a quadrature" +
+             (failure.empty() ? "" : ": " + failure);
+    };
+    rep.holds("kinematic_pairs", "outcome reached", out == Integrator::Outcome::Reached, 1, 0, where);
+    rep.near("kinematic_pairs", "theta(2 pi)", 1.0, z(0), o.accuracy, where);
+    rep.near("kinematic_pairs", "omega(2 pi)", 0.0, z(1), o.accuracy, where);
+    rep.near("kinematic_pairs", "E(2 pi)", two_pi / 2, z(2), o.accuracy * two_pi / 2, where);
   }
   Eigen::VectorXd y;
   double t = 0;
