@@ -148,7 +148,7 @@ class ShiftedLU {
     for (Eigen::Index r = 0; r < m; ++r) set(r, b(keep[r]));
     const std::vector<KinematicPair>& pairs = red.pairs();
     for (std::size_t k = 0; k < pairs.size(); ++k) {
-      const Scalar rp = b(pairs[k].position) * inv_sigma_;
+      const Scalar rp = mul(b(pairs[k].position), inv_sigma_);
       const double* jp = &Jp_(0, static_cast<Eigen::Index>(k));
       const double rr = real(rp);
       for (Eigen::Index r = 0; r < m; ++r) xr_(r) += jp[r] * rr;
@@ -160,15 +160,23 @@ class ShiftedLU {
     lu_.solve(xr_.data(), kComplex ? xi_.data() : nullptr);
     for (Eigen::Index r = 0; r < m; ++r) b(keep[r]) = get(r);
     for (const KinematicPair& k : red.pairs())
-      b(k.position) = (b(k.position) + get(red.where(k.velocity))) * inv_sigma_;
+      b(k.position) = mul(b(k.position) + get(red.where(k.velocity)), inv_sigma_);
     for (Eigen::Index q = qb; q < n; ++q) {
       Scalar s = b(q);
       for (Eigen::Index j = 0; j < qb; ++j) s += J(q, j) * b(j);
-      b(q) = s * inv_sigma_;
+      b(q) = mul(s, inv_sigma_);
     }
   }
 
  private:
+  /// a b, for complex numbers written out (GCC's complex multiply calls
+  /// libgcc's __muldc3, which checks for infinities).
+  static Scalar mul(Scalar a, Scalar b) {
+    if constexpr (kComplex)
+      return {a.real() * b.real() - a.imag() * b.imag(), a.real() * b.imag() + a.imag() * b.real()};
+    else
+      return a * b;
+  }
   static double real(Scalar s) {
     if constexpr (kComplex)
       return s.real();

@@ -148,10 +148,14 @@ bool Radau5::newton(OdeProblem& p, double t, const Eigen::VectorXd& y, double h,
     fx_ = Ti(0, 0) * F_[0] + Ti(0, 1) * F_[1] + Ti(0, 2) * F_[2] - (tab_.gamma / h) * W_[0];
     lu1_.solve(fx_);
     const std::complex<double> muh = tab_.mu / h;
+    const double mr = muh.real(), mi = muh.imag();
     for (Eigen::Index i = 0; i < n_; ++i) {
       const double g2 = Ti(1, 0) * F_[0](i) + Ti(1, 1) * F_[1](i) + Ti(1, 2) * F_[2](i);
       const double g3 = Ti(2, 0) * F_[0](i) + Ti(2, 1) * F_[1](i) + Ti(2, 2) * F_[2](i);
-      c2_(i) = std::complex<double>(g2, g3) - muh * std::complex<double>(W_[1](i), W_[2](i));
+      // (g2 + i g3) − μ/h (W₂ + i W₃), the product written out: GCC's
+      // complex multiply calls libgcc's __muldc3 here.
+      const double w2 = W_[1](i), w3 = W_[2](i);
+      c2_(i) = std::complex<double>(g2 - (mr * w2 - mi * w3), g3 - (mr * w3 + mi * w2));
     }
     lu2_.solve(c2_);
     ++newt_;
