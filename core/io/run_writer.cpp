@@ -188,13 +188,17 @@ class Writer {
                       list.data());
   }
 
+  /// A scalar variable-length UTF-8 string attribute, through the C API with
+  /// one datatype and dataspace for all of them (the C++ API built both for
+  /// each of a run file's ~170 string attributes).
   template <class Obj>
-  static void attr(Obj& o, const char* key, const std::string& value) {
-    H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
-    st.setCset(H5T_CSET_UTF8);
-    H5::Attribute a = o.createAttribute(key, st, H5::DataSpace(H5S_SCALAR));
+  void attr(Obj& o, const char* key, const std::string& value) {
+    const hid_t a = H5Acreate2(o.getId(), key, vl_.type, vl_.space, H5P_DEFAULT, H5P_DEFAULT);
+    if (a < 0) throw H5::AttributeIException("attr", std::string("cannot create attribute ") + key);
     const char* c = value.c_str();
-    a.write(st, &c);
+    const herr_t w = H5Awrite(a, vl_.type, &c);
+    H5Aclose(a);
+    if (w < 0) throw H5::AttributeIException("attr", std::string("cannot write attribute ") + key);
   }
   void root_attr(const char* key, const std::string& value) {
     H5::Group g = file_.openGroup("/");
@@ -224,6 +228,20 @@ class Writer {
   QuietCerr quiet_;  ///< first: restored after every HDF5 member is gone
   int exceptions_ = std::uncaught_exceptions();
   bool abandoned_ = false;
+  struct VlString {  ///< the string attributes' datatype and (scalar) dataspace
+    hid_t type = H5Tcopy(H5T_C_S1), space = H5Screate(H5S_SCALAR);
+    VlString() {
+      if (type < 0 || space < 0 || H5Tset_size(type, H5T_VARIABLE) < 0 ||
+          H5Tset_cset(type, H5T_CSET_UTF8) < 0)
+        throw H5::DataTypeIException("Writer", "cannot make the string attribute type");
+    }
+    ~VlString() {
+      if (type >= 0) H5Tclose(type);
+      if (space >= 0) H5Sclose(space);
+    }
+    VlString(const VlString&) = delete;
+    VlString& operator=(const VlString&) = delete;
+  } vl_;
 
   static void check(herr_t e) {
     if (e < 0) throw H5::Exception("attach_all", "an HDF5 call failed");
@@ -244,8 +262,8 @@ class Writer {
     return file_.createDataSet(
         name, single_ ? H5::PredType::IEEE_F32LE : H5::PredType::NATIVE_DOUBLE, sp, pl, ap);
   }
-  static void describe(H5::DataSet& ds, const char* units, const char* long_name,
-                       const std::vector<std::string>& dims) {
+  void describe(H5::DataSet& ds, const char* units, const char* long_name,
+                const std::vector<std::string>& dims) {
     attr(ds, "units", units);
     attr(ds, "long_name", long_name);
     std::string names;
