@@ -101,7 +101,7 @@ class DenseLU {
   }
 
   /// b ← A⁻¹ b, b split into real and imaginary parts (bi unused when real).
-  void solve(double* br, double* bi) const {
+  void solve(double* __restrict br, double* __restrict bi) const {
     const Eigen::Index n = n_;
     for (Eigen::Index k = 0; k < n; ++k)
       if (const Eigen::Index p = piv_[static_cast<std::size_t>(k)]; p != k) {
@@ -109,9 +109,9 @@ class DenseLU {
         if constexpr (Complex) std::swap(bi[k], bi[p]);
       }
     for (Eigen::Index k = 0; k < n; ++k) {  // L y = P b
-      const double* lr = &re_(0, k);
+      const double* __restrict lr = &re_(0, k);  // b and the factors never overlap
       if constexpr (Complex) {
-        const double* li = &im_(0, k);
+        const double* __restrict li = &im_(0, k);
         const double yr = br[k], yi = bi[k];
         for (Eigen::Index i = k + 1; i < n; ++i) {
           br[i] -= lr[i] * yr - li[i] * yi;
@@ -123,9 +123,9 @@ class DenseLU {
       }
     }
     for (Eigen::Index k = n - 1; k >= 0; --k) {  // U x = y
-      const double* ur = &re_(0, k);
+      const double* __restrict ur = &re_(0, k);
       if constexpr (Complex) {
-        const double* ui = &im_(0, k);
+        const double* __restrict ui = &im_(0, k);
         const double xr = br[k] * inv_re_(k) - bi[k] * inv_im_(k);
         const double xi = br[k] * inv_im_(k) + bi[k] * inv_re_(k);
         br[k] = xr;
