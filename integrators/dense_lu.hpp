@@ -108,36 +108,70 @@ class DenseLU {
         std::swap(br[k], br[p]);
         if constexpr (Complex) std::swap(bi[k], bi[p]);
       }
-    for (Eigen::Index k = 0; k < n; ++k) {  // L y = P b
-      const double* __restrict lr = &re_(0, k);  // b and the factors never overlap
+    // Two columns per pass: b_i ← (b_i − l_ik y_k) − l_i,k+1 y_k+1, the same
+    // operations in the same order as one column at a time, with half the
+    // passes over b (at this size the loops' set-up costs as much as the
+    // arithmetic).
+    Eigen::Index k = 0;
+    for (; k + 1 < n; k += 2) {  // L y = P b
+      const double* __restrict l0r = &re_(0, k);  // b and the factors never overlap
+      const double* __restrict l1r = &re_(0, k + 1);
       if constexpr (Complex) {
-        const double* __restrict li = &im_(0, k);
-        const double yr = br[k], yi = bi[k];
-        for (Eigen::Index i = k + 1; i < n; ++i) {
-          br[i] -= lr[i] * yr - li[i] * yi;
-          bi[i] -= lr[i] * yi + li[i] * yr;
+        const double* __restrict l0i = &im_(0, k);
+        const double* __restrict l1i = &im_(0, k + 1);
+        const double y0r = br[k], y0i = bi[k];
+        const double y1r = br[k + 1] - (l0r[k + 1] * y0r - l0i[k + 1] * y0i);
+        const double y1i = bi[k + 1] - (l0r[k + 1] * y0i + l0i[k + 1] * y0r);
+        br[k + 1] = y1r;
+        bi[k + 1] = y1i;
+        for (Eigen::Index i = k + 2; i < n; ++i) {
+          br[i] = (br[i] - (l0r[i] * y0r - l0i[i] * y0i)) - (l1r[i] * y1r - l1i[i] * y1i);
+          bi[i] = (bi[i] - (l0r[i] * y0i + l0i[i] * y0r)) - (l1r[i] * y1i + l1i[i] * y1r);
         }
       } else {
-        const double y = br[k];
-        for (Eigen::Index i = k + 1; i < n; ++i) br[i] -= lr[i] * y;
+        const double y0 = br[k];
+        const double y1 = br[k + 1] - l0r[k + 1] * y0;
+        br[k + 1] = y1;
+        for (Eigen::Index i = k + 2; i < n; ++i) br[i] = (br[i] - l0r[i] * y0) - l1r[i] * y1;
       }
     }
-    for (Eigen::Index k = n - 1; k >= 0; --k) {  // U x = y
-      const double* __restrict ur = &re_(0, k);
+    // (the last column, when n is odd, updates nothing below it)
+    k = n - 1;
+    for (; k >= 1; k -= 2) {  // U x = y
+      const double* __restrict u0r = &re_(0, k);
+      const double* __restrict u1r = &re_(0, k - 1);
       if constexpr (Complex) {
-        const double* __restrict ui = &im_(0, k);
-        const double xr = br[k] * inv_re_(k) - bi[k] * inv_im_(k);
-        const double xi = br[k] * inv_im_(k) + bi[k] * inv_re_(k);
-        br[k] = xr;
-        bi[k] = xi;
-        for (Eigen::Index i = 0; i < k; ++i) {
-          br[i] -= ur[i] * xr - ui[i] * xi;
-          bi[i] -= ur[i] * xi + ui[i] * xr;
+        const double* __restrict u0i = &im_(0, k);
+        const double* __restrict u1i = &im_(0, k - 1);
+        const double x0r = br[k] * inv_re_(k) - bi[k] * inv_im_(k);
+        const double x0i = br[k] * inv_im_(k) + bi[k] * inv_re_(k);
+        br[k] = x0r;
+        bi[k] = x0i;
+        const double y1r = br[k - 1] - (u0r[k - 1] * x0r - u0i[k - 1] * x0i);
+        const double y1i = bi[k - 1] - (u0r[k - 1] * x0i + u0i[k - 1] * x0r);
+        const double x1r = y1r * inv_re_(k - 1) - y1i * inv_im_(k - 1);
+        const double x1i = y1r * inv_im_(k - 1) + y1i * inv_re_(k - 1);
+        br[k - 1] = x1r;
+        bi[k - 1] = x1i;
+        for (Eigen::Index i = 0; i < k - 1; ++i) {
+          br[i] = (br[i] - (u0r[i] * x0r - u0i[i] * x0i)) - (u1r[i] * x1r - u1i[i] * x1i);
+          bi[i] = (bi[i] - (u0r[i] * x0i + u0i[i] * x0r)) - (u1r[i] * x1i + u1i[i] * x1r);
         }
       } else {
-        const double x = br[k] * inv_re_(k);
-        br[k] = x;
-        for (Eigen::Index i = 0; i < k; ++i) br[i] -= ur[i] * x;
+        const double x0 = br[k] * inv_re_(k);
+        br[k] = x0;
+        const double x1 = (br[k - 1] - u0r[k - 1] * x0) * inv_re_(k - 1);
+        br[k - 1] = x1;
+        for (Eigen::Index i = 0; i < k - 1; ++i) br[i] = (br[i] - u0r[i] * x0) - u1r[i] * x1;
+      }
+    }
+    if (k == 0) {  // n odd: x_0 is left
+      if constexpr (Complex) {
+        const double yr = br[0], yi = bi[0];
+        br[0] = yr * inv_re_(0) - yi * inv_im_(0);
+        bi[0] = yr * inv_im_(0) + yi * inv_re_(0);
+      } else {
+        br[0] *= inv_re_(0);
       }
     }
   }

@@ -134,6 +134,11 @@ class ShiftedLU {
         if constexpr (kComplex) lu_.im(r, v) -= j * inv_sigma_.imag();
       }
     }
+    // The quadratures' rows of J, contiguous for the solves.
+    const Eigen::Index n = red.size(), qb = red.quadrature_begin();
+    Jq_.resize(qb, n - qb);
+    for (Eigen::Index q = qb; q < n; ++q)
+      for (Eigen::Index j = 0; j < qb; ++j) Jq_(j, q - qb) = J(q, j);
     lu_.compute();
     xr_.resize(m);
     xi_.resize(kComplex ? m : 0);
@@ -147,14 +152,31 @@ class ShiftedLU {
     const Eigen::Index m = red.reduced(), n = red.size(), qb = red.quadrature_begin();
     for (Eigen::Index r = 0; r < m; ++r) set(r, b(keep[r]));
     const std::vector<KinematicPair>& pairs = red.pairs();
-    for (std::size_t k = 0; k < pairs.size(); ++k) {
+    // Two pairs per pass (x_r ← (x_r + J_rp r_p/σ) + J_rp' r_p'/σ: the
+    // order of one at a time, half the passes over x).
+    double* __restrict xr = xr_.data();
+    double* __restrict xi = kComplex ? xi_.data() : nullptr;
+    std::size_t k = 0;
+    for (; k + 1 < pairs.size(); k += 2) {
+      const Scalar r0 = mul(b(pairs[k].position), inv_sigma_);
+      const Scalar r1 = mul(b(pairs[k + 1].position), inv_sigma_);
+      const double* __restrict j0 = &Jp_(0, static_cast<Eigen::Index>(k));
+      const double* __restrict j1 = &Jp_(0, static_cast<Eigen::Index>(k + 1));
+      const double a0 = real(r0), a1 = real(r1);
+      for (Eigen::Index r = 0; r < m; ++r) xr[r] = (xr[r] + j0[r] * a0) + j1[r] * a1;
+      if constexpr (kComplex) {
+        const double b0 = r0.imag(), b1 = r1.imag();
+        for (Eigen::Index r = 0; r < m; ++r) xi[r] = (xi[r] + j0[r] * b0) + j1[r] * b1;
+      }
+    }
+    if (k < pairs.size()) {
       const Scalar rp = mul(b(pairs[k].position), inv_sigma_);
-      const double* jp = &Jp_(0, static_cast<Eigen::Index>(k));
+      const double* __restrict jp = &Jp_(0, static_cast<Eigen::Index>(k));
       const double rr = real(rp);
-      for (Eigen::Index r = 0; r < m; ++r) xr_(r) += jp[r] * rr;
+      for (Eigen::Index r = 0; r < m; ++r) xr[r] += jp[r] * rr;
       if constexpr (kComplex) {
         const double ri = rp.imag();
-        for (Eigen::Index r = 0; r < m; ++r) xi_(r) += jp[r] * ri;
+        for (Eigen::Index r = 0; r < m; ++r) xi[r] += jp[r] * ri;
       }
     }
     lu_.solve(xr_.data(), kComplex ? xi_.data() : nullptr);
@@ -162,8 +184,9 @@ class ShiftedLU {
     for (const KinematicPair& k : red.pairs())
       b(k.position) = mul(b(k.position) + get(red.where(k.velocity)), inv_sigma_);
     for (Eigen::Index q = qb; q < n; ++q) {
+      const double* __restrict jq = &Jq_(0, q - qb);  // row q of J, contiguous
       Scalar s = b(q);
-      for (Eigen::Index j = 0; j < qb; ++j) s += J(q, j) * b(j);
+      for (Eigen::Index j = 0; j < qb; ++j) s += jq[j] * b(j);
       b(q) = mul(s, inv_sigma_);
     }
   }
@@ -198,6 +221,7 @@ class ShiftedLU {
   Scalar sigma_{}, inv_sigma_{};
   DenseLU<kComplex> lu_;
   Eigen::MatrixXd Jp_;  ///< J(keep[r], pair k's position)
+  Eigen::MatrixXd Jq_;  ///< J(quadrature q, j) at (j, q − first quadrature)
   mutable Eigen::VectorXd xr_, xi_;  ///< the reduced right-hand side, real and imaginary parts
 };
 
