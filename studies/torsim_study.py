@@ -5,9 +5,6 @@ import os
 
 import xarray as xr
 
-NON_RUN_DIMS = ["time", "finger", "joint", "xyz", "quat", "dir"]
-
-
 def arguments(doc):
     """STUDY.h5 [-o OUTDIR]; OUTDIR is created."""
     ap = argparse.ArgumentParser(description=doc.splitlines()[0])
@@ -21,4 +18,6 @@ def arguments(doc):
 def open_study(path):
     """The dataset and its per-run summary as a pandas DataFrame (index: run)."""
     ds = xr.open_dataset(path, engine="h5netcdf")
-    return ds, ds.drop_dims(NON_RUN_DIMS).to_dataframe()
+    # Every dimension but "run" is a run file's (time, finger, ...): what is
+    # left is one row per run.
+    return ds, ds.drop_dims([d for d in ds.dims if d != "run"]).to_dataframe()

@@ -512,16 +512,23 @@ std::size_t dimension_size(const std::string& name, std::size_t n_time) {
   throw Error("no dimension '" + name + "'");
 }
 
+namespace {
+/// Every status a run reports itself, with its code (0..3, and 7: the codes
+/// 4..6 are a study's own).
+constexpr std::pair<RunStatus, int> kRunStatuses[] = {{RunStatus::Ok, 0},
+                                                      {RunStatus::ContactLost, 1},
+                                                      {RunStatus::Diverged, 2},
+                                                      {RunStatus::Failed, 3},
+                                                      {RunStatus::OutOfMemory, 7}};
+}  // namespace
+
 const std::vector<std::string>& status_names() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> v(8);
-    for (RunStatus s : {RunStatus::Ok, RunStatus::ContactLost, RunStatus::Diverged,
-                        RunStatus::Failed})
-      v[static_cast<std::size_t>(s)] = to_string(s);
+    for (const auto& [s, code] : kRunStatuses) v[static_cast<std::size_t>(code)] = to_string(s);
     v[4] = "missing";
     v[5] = "crashed";
     v[6] = "timeout";
-    v[7] = to_string(RunStatus::OutOfMemory);
     return v;
   }();
   return names;
@@ -589,9 +596,9 @@ std::vector<RunAttribute> run_attributes(const RunResult& r, const RunMetadata& 
   text("git_commit", git_commit());
   text("plugins", plugins_json(meta.plugins));
   text("status", to_string(r.status));
-  // The statuses a run reports itself (codes 0-3 of status_names()).
+  // The statuses a run reports itself (a study's rows add missing, crashed, timeout).
   std::string flags;
-  for (std::size_t i = 0; i < 4; ++i) flags += (i ? ", " : "") + status_names()[i];
+  for (const auto& [s, code] : kRunStatuses) flags += (flags.empty() ? "" : ", ") + std::string(to_string(s));
   text("status_flags", flags);
   text("status_message", r.status_message);
   for (const RunNumber& n : run_numbers(r)) {

@@ -49,5 +49,17 @@ TEST(FileFormat, EveryVariableUsesDeclaredDimensionsAndTheStatusCodesAreTheRunsO
   EXPECT_EQ(status_code(""), 4);
 }
 
+TEST(FileFormat, StatusFlagsListEveryStatusARunReportsItself) {
+  RunResult r;
+  std::string flags;
+  for (const RunAttribute& a : run_attributes(r, RunMetadata{}))
+    if (std::string(a.name) == "status_flags") flags = a.text;
+  for (RunStatus st : {RunStatus::Ok, RunStatus::ContactLost, RunStatus::Diverged,
+                       RunStatus::Failed, RunStatus::OutOfMemory})
+    EXPECT_NE(flags.find(to_string(st)), std::string::npos) << to_string(st) << " not in " << flags;
+  for (const char* study_only : {"missing", "crashed", "timeout"})
+    EXPECT_EQ(flags.find(study_only), std::string::npos) << flags;
+}
+
 }  // namespace
 }  // namespace torsim
