@@ -17,7 +17,8 @@
 // of 33 components (the nine joint angles and cube position out, and the two
 // energy integrals). Without pairs and quadratures, the matrix and the LU are
 // the full σI − J's, entry for entry. The rows of J for the positions are
-// not read (the identity y'_p = y_v stands for them).
+// not read (the identity y'_p = y_v stands for them); what the solves need
+// of J (its position columns, its quadrature rows) is copied at factorize().
 //
 // Checked against a dense LU of σI − J in tests/integrators/shifted_lu_test.cpp.
 #pragma once
@@ -107,7 +108,6 @@ class ShiftedLU {
   /// Factorizes σI − J (J: n × n, its quadrature columns zero).
   void factorize(const Reduction& red, const Eigen::MatrixXd& J, Scalar sigma) {
     red_ = &red;
-    J_ = &J;
     sigma_ = sigma;
     inv_sigma_ = Scalar(1) / sigma;  // one (complex) division, then products
     const std::vector<int>& keep = red.keep();
@@ -147,7 +147,6 @@ class ShiftedLU {
   /// b ← (σI − J)⁻¹ b, b of the full size n.
   void solve(Vector& b) const {
     const Reduction& red = *red_;
-    const Eigen::MatrixXd& J = *J_;
     const std::vector<int>& keep = red.keep();
     const Eigen::Index m = red.reduced(), n = red.size(), qb = red.quadrature_begin();
     for (Eigen::Index r = 0; r < m; ++r) set(r, b(keep[r]));
@@ -217,7 +216,6 @@ class ShiftedLU {
     if constexpr (kComplex) xi_(r) = v.imag();
   }
   const Reduction* red_ = nullptr;
-  const Eigen::MatrixXd* J_ = nullptr;
   Scalar sigma_{}, inv_sigma_{};
   DenseLU<kComplex> lu_;
   Eigen::MatrixXd Jp_;  ///< J(keep[r], pair k's position)

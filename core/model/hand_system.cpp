@@ -241,6 +241,16 @@ HandSystem::HandSystem(const HandParams& p, std::shared_ptr<const NormalModel> n
   scratch_.resize(layout_.size);
 }
 
+std::span<const KinematicPair> HandSystem::kinematic_pairs() {
+  static constexpr std::array<KinematicPair, 9> pairs = [] {
+    std::array<KinematicPair, 9> k{};
+    for (int i = 0; i < 6; ++i) k[static_cast<std::size_t>(i)] = {StateLayout::q + i, StateLayout::qd + i};
+    for (int i = 0; i < 3; ++i) k[static_cast<std::size_t>(6 + i)] = {StateLayout::x + i, StateLayout::xd + i};
+    return k;
+  }();
+  return pairs;  // stage_assembly: d(q) = v.head<6>(), d(x) = xd
+}
+
 void HandSystem::initial_state(const std::array<Vec3, 2>& q, const Vec3& x,
                                const Eigen::Quaterniond& R, Eigen::VectorXd& y) {
   y.setZero(layout_.size);

@@ -52,14 +52,6 @@ double equilibrium_penetration(const NormalModel& m, double r, double f) {
   return 0.5 * (lo + hi);
 }
 
-constexpr auto kinematic_pairs_of_the_hand() {
-  std::array<KinematicPair, 9> k{};
-  for (int i = 0; i < 6; ++i) k[static_cast<std::size_t>(i)] = {StateLayout::q + i, StateLayout::qd + i};
-  for (int i = 0; i < 3; ++i) k[static_cast<std::size_t>(6 + i)] = {StateLayout::x + i, StateLayout::xd + i};
-  return k;
-}
-constexpr std::array<KinematicPair, 9> kKinematic = kinematic_pairs_of_the_hand();
-
 class HandProblem final : public OdeProblem {
  public:
   static constexpr double kBlowUp = 1e6;
@@ -136,8 +128,9 @@ class HandProblem final : public OdeProblem {
   }
   bool time_dependent() const override { return ramping; }
   int quadratures() const override { return 2; }  // dissipated energy, setpoint work (last two)
-  /// q̇ = (q̇₁, q̇₂) and ẋ are components of the state (HandSystem's stage_assembly).
-  std::span<const KinematicPair> kinematic_pairs() const override { return kKinematic; }
+  std::span<const KinematicPair> kinematic_pairs() const override {
+    return HandSystem::kinematic_pairs();
+  }
   void stop(RunStatus s, double t, std::string why) {
     status = s;
     time = t;

@@ -124,6 +124,27 @@ TEST(Constraints, StabilizationDrivesAViolationToZeroAtRateGamma) {
             1e-9 * Av.norm() * sim.hand->params().gamma);
 }
 
+TEST(RightHandSide, TheDeclaredKinematicPairsAreExactIdentitiesOfTheDerivative) {
+  // What radau5 and rodas eliminate from their Newton systems must hold bit
+  // for bit: y'_p = y_v at any state, rolling or slipping; and nothing else
+  // is declared (no velocity paired twice, none a quadrature).
+  for (const char* config : {"configs/paper.yaml", "configs/paper-slip.yaml"}) {
+    Simulation sim = test::simulation(config);
+    for (unsigned seed : {1u, 2u, 3u}) {
+      const Eigen::VectorXd y = test::moving_state(sim, seed);
+      Eigen::VectorXd dy(sim.hand->size());
+      sim.hand->derivative(sim.initial_setpoint, y, dy);
+      const auto pairs = HandSystem::kinematic_pairs();
+      ASSERT_EQ(pairs.size(), 9u);
+      for (const KinematicPair& k : pairs) {
+        EXPECT_EQ(dy(k.position), y(k.velocity))
+            << config << " seed " << seed << ": (" << k.position << ", " << k.velocity << ")";
+        EXPECT_LT(k.velocity, sim.hand->layout().dissipated);
+      }
+    }
+  }
+}
+
 TEST(RightHandSide, DoesNotAllocate) {
   // The rolling constraint and the slipping patch; the derivative and a sample.
   for (const char* config : {"configs/paper.yaml", "configs/paper-slip.yaml"}) {

@@ -34,12 +34,14 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <memory>
+#include <span>
 #include <string>
 
 #include "torsim/contact_geometry.hpp"
 #include "torsim/controller.hpp"
 #include "torsim/export.hpp"
 #include "torsim/hand.hpp"
+#include "torsim/integrator.hpp"
 #include "torsim/kinematics.hpp"
 #include "torsim/normal_model.hpp"
 #include "torsim/tangential_model.hpp"
@@ -99,6 +101,10 @@ class TORSIM_API HandSystem final {
   const StateLayout& layout() const { return layout_; }
   const HandParams& params() const { return p_; }
   int size() const { return layout_.size; }
+  /// The components whose derivative is another component exactly: the
+  /// joint angles (q̇₁, q̇₂ are the state's) and the cube's position (ẋ), for
+  /// the implicit integrators' Newton systems (OdeProblem::kinematic_pairs).
+  static std::span<const KinematicPair> kinematic_pairs();
 
   /// Fills y from a configuration at rest and records J_ωi(0) and Δr_i(0).
   void initial_state(const std::array<Vec3, 2>& q, const Vec3& x, const Eigen::Quaterniond& R,
