@@ -14,7 +14,7 @@
 // What is left is factorized with partial pivoting (dense_lu.hpp). The Newton iterates are
 // those of the full system (in exact arithmetic), at (m/n)³ of the
 // factorization and (m/n)² of each solve's cost: for the paper's hand 22
-// of 33 components (the nine joint angles and cube position out, and the two
+// of 33 components (the six joint angles and the cube's position out, and the two
 // energy integrals). Without pairs and quadratures, the matrix and the LU are
 // the full σI − J's, entry for entry. The rows of J for the positions are
 // not read (the identity y'_p = y_v stands for them); what the solves need
