@@ -40,7 +40,9 @@
 
 /// The SDK's API version, the one place it is written (torsimConfig.cmake
 /// reads it from here). 5: model claims and state edges (claims.hpp).
-#define TORSIM_SDK_API_VERSION 5
+/// 6: OdeProblem::kinematic_pairs() (a virtual an integrator built against 6
+/// calls, which a torsim of 5 does not have).
+#define TORSIM_SDK_API_VERSION 6
 #ifndef TORSIM_PLUGIN_API_VERSION
 /// The SDK API version a plugin is compiled against (overridden only by
 /// torsim's own test of a mismatched plugin).
