@@ -33,7 +33,7 @@ class DenseLU {
     re_.resize(n, n);
     if constexpr (Complex) im_.resize(n, n);
     inv_re_.resize(n);
-    inv_im_.resize(n);
+    if constexpr (Complex) inv_im_.resize(n);
     piv_.resize(static_cast<std::size_t>(n));
   }
   Eigen::Index size() const { return n_; }
@@ -47,7 +47,8 @@ class DenseLU {
       Eigen::Index p = k;
       double best = -1;
       for (Eigen::Index i = k; i < n; ++i) {
-        const double s = Complex ? std::abs(re_(i, k)) + std::abs(imag(i, k)) : std::abs(re_(i, k));
+        double s = std::abs(re_(i, k));
+        if constexpr (Complex) s += std::abs(im_(i, k));
         if (s > best) {
           best = s;
           p = i;
@@ -68,7 +69,7 @@ class DenseLU {
         ir = 1.0 / re_(k, k);
       }
       inv_re_(k) = ir;
-      inv_im_(k) = ii;
+      if constexpr (Complex) inv_im_(k) = ii;
       double* lr = &re_(0, k);
       double* li = Complex ? &im_(0, k) : nullptr;
       for (Eigen::Index i = k + 1; i < n; ++i) {
@@ -177,12 +178,6 @@ class DenseLU {
   }
 
  private:
-  double imag(Eigen::Index i, Eigen::Index j) const {
-    if constexpr (Complex)
-      return im_(i, j);
-    else
-      return 0;
-  }
   Eigen::Index n_ = 0;
   Eigen::MatrixXd re_, im_;
   Eigen::VectorXd inv_re_, inv_im_;

@@ -43,8 +43,8 @@ class Reduction {
  public:
   /// n components, the problem's pairs and its trailing quadratures.
   void setup(Eigen::Index n, std::span<const KinematicPair> pairs, int quadratures) {
+    if (n == n_ && quadratures == nq_ && same(pairs)) return;  // no work (nor allocation) per advance
     const std::vector<KinematicPair> want(pairs.begin(), pairs.end());
-    if (n == n_ && quadratures == nq_ && same(want)) return;
     const Eigen::Index qb = n - quadratures;
     if (quadratures < 0 || qb < 0)
       throw std::invalid_argument("the problem declares " + std::to_string(quadratures) +
@@ -85,7 +85,7 @@ class Reduction {
   const std::vector<KinematicPair>& pairs() const { return pairs_; }
 
  private:
-  bool same(const std::vector<KinematicPair>& w) const {
+  bool same(std::span<const KinematicPair> w) const {
     if (w.size() != pairs_.size()) return false;
     for (std::size_t i = 0; i < w.size(); ++i)
       if (w[i].position != pairs_[i].position || w[i].velocity != pairs_[i].velocity) return false;

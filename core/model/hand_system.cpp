@@ -69,17 +69,6 @@ Mat3 invert_finger_inertia(const Mat3& H) {
   return inv;
 }
 
-/// The rolling constraint solve (MODEL.md §4): λ = (A M⁻¹ Aᵀ)⁻¹ (A M⁻¹ Q + Ȧv + γ A v),
-/// v̇ = M⁻¹ (Q − Aᵀ λ).
-///
-/// A's rows 2i, 2i + 1 (contact i) are zero in the other finger's three joint
-/// columns, and M⁻¹ is block diagonal, so M⁻¹Aᵀ is zero in finger i's rows
-/// for the other contact's columns. Each product below is the sum Eigen's
-/// fixed-size products form (term by term in increasing column index; a
-/// product with such a zero adds ±0 to a partial sum, which leaves it
-/// unchanged), with those terms left out: the same values, about a third
-/// fewer operations. Its own function, so that the caller's inlining
-/// budget is not spent here.
 /// Two lanes of doubles (GCC vector extension): lane-wise IEEE arithmetic,
 /// one SSE2 register. Rows 2i and 2i + 1 of A (contact i) share their zero
 /// columns and sit next to each other in A's column-major storage, so their
@@ -92,20 +81,20 @@ using Pair = double __attribute__((vector_size(16)));
   return r;
 }
 
-/// Rows 2F, 2F + 1 of A times c (12 entries): finger F's columns, then the
-/// object's (Full), or the object's only.
-template <int F, bool Full>
-[[gnu::always_inline]] inline Pair rows_dot(const Eigen::Matrix<double, 4, 12>& A, const double* c) {
+/// Rows 2F, 2F + 1 of A times a 12-vector c (c(k) its entry k): finger F's
+/// columns, then the object's (Full), or the object's only.
+template <int F, bool Full, class C>
+[[gnu::always_inline]] inline Pair rows_dot(const Eigen::Matrix<double, 4, 12>& A, C c) {
   const double* a = A.data() + 2 * F;  // A(2F, k) at a[4k], A(2F + 1, k) at a[4k + 1]
   constexpr int j = 3 * F;
   Pair sum;
   if constexpr (Full) {
-    sum = load_pair(a + 4 * j) * c[j] + load_pair(a + 4 * (j + 1)) * c[j + 1] +
-          load_pair(a + 4 * (j + 2)) * c[j + 2];
-    for (int k = 6; k < 12; ++k) sum += load_pair(a + 4 * k) * c[k];
+    sum = load_pair(a + 4 * j) * c(j) + load_pair(a + 4 * (j + 1)) * c(j + 1) +
+          load_pair(a + 4 * (j + 2)) * c(j + 2);
+    for (int k = 6; k < 12; ++k) sum += load_pair(a + 4 * k) * c(k);
   } else {
-    sum = load_pair(a + 24) * c[6];
-    for (int k = 7; k < 12; ++k) sum += load_pair(a + 4 * k) * c[k];
+    sum = load_pair(a + 24) * c(6);
+    for (int k = 7; k < 12; ++k) sum += load_pair(a + 4 * k) * c(k);
   }
   return sum;
 }
@@ -128,6 +117,17 @@ template <int F>
   for (int k = 0; k < 3; ++k) m[9 + k] = Minv.rot(k, 0) * a9 + Minv.rot(k, 1) * a10 + Minv.rot(k, 2) * a11;
 }
 
+/// The rolling constraint solve (MODEL.md §4): λ = (A M⁻¹ Aᵀ)⁻¹ (A M⁻¹ Q + Ȧv + γ A v),
+/// v̇ = M⁻¹ (Q − Aᵀ λ).
+///
+/// A's rows 2i, 2i + 1 (contact i) are zero in the other finger's three joint
+/// columns, and M⁻¹ is block diagonal, so M⁻¹Aᵀ is zero in finger i's rows
+/// for the other contact's columns. Each product below is the sum Eigen's
+/// fixed-size products form (term by term in increasing column index; a
+/// product with such a zero adds ±0 to a partial sum, which leaves it
+/// unchanged), with those terms left out: the same values, about a third
+/// fewer operations. Its own function, so that the caller's inlining
+/// budget is not spent here.
 [[gnu::noinline]] void constrained_acceleration(const InverseMass& Minv,
                                                 const Eigen::Matrix<double, 4, 12>& A,
                                                 const Eigen::Vector4d& bias, const Vec12& Q,
@@ -138,28 +138,21 @@ template <int F>
   mi_at_columns<1>(Minv, A, m23);
   const Vec12 MiQ = Minv.apply<1>(Q);
   // S = A M⁻¹ Aᵀ: within a contact finger and object terms, across the two
-  // contacts the object's only. Column c of M⁻¹Aᵀ gathered from its pair.
-  double col[4][12];
-  for (int k = 0; k < 12; ++k) {
-    col[0][k] = m01[k][0];
-    col[1][k] = m01[k][1];
-    col[2][k] = m23[k][0];
-    col[3][k] = m23[k][1];
-  }
+  // contacts the object's only. Column c of M⁻¹Aᵀ is lane c % 2 of its pair.
   Eigen::Matrix4d S;
   double* sp = S.data();  // column c at sp + 4c
-  for (int c = 0; c < 2; ++c) {
-    const Pair top = rows_dot<0, true>(A, col[c]), bottom = rows_dot<1, false>(A, col[c]);
+  for (int c = 0; c < 4; ++c) {
+    const Pair(&m)[12] = c < 2 ? m01 : m23;
+    const int lane = c % 2;
+    auto col = [&m, lane](int k) { return m[k][lane]; };
+    const Pair top = c < 2 ? rows_dot<0, true>(A, col) : rows_dot<0, false>(A, col);
+    const Pair bottom = c < 2 ? rows_dot<1, false>(A, col) : rows_dot<1, true>(A, col);
     __builtin_memcpy(sp + 4 * c, &top, sizeof top);
     __builtin_memcpy(sp + 4 * c + 2, &bottom, sizeof bottom);
   }
-  for (int c = 2; c < 4; ++c) {
-    const Pair top = rows_dot<0, false>(A, col[c]), bottom = rows_dot<1, true>(A, col[c]);
-    __builtin_memcpy(sp + 4 * c, &top, sizeof top);
-    __builtin_memcpy(sp + 4 * c + 2, &bottom, sizeof bottom);
-  }
-  const Pair q01 = rows_dot<0, true>(A, MiQ.data()), q23 = rows_dot<1, true>(A, MiQ.data());
-  const Pair v01 = rows_dot<0, true>(A, v.data()), v23 = rows_dot<1, true>(A, v.data());
+  auto of = [](const Vec12& x) { return [&x](int k) { return x(k); }; };
+  const Pair q01 = rows_dot<0, true>(A, of(MiQ)), q23 = rows_dot<1, true>(A, of(MiQ));
+  const Pair v01 = rows_dot<0, true>(A, of(v)), v23 = rows_dot<1, true>(A, of(v));
   const Eigen::Vector4d AMiQ(q01[0], q01[1], q23[0], q23[1]);
   Av = Eigen::Vector4d(v01[0], v01[1], v23[0], v23[1]);
   lambda = solve_spd4(S, AMiQ + bias + gamma * Av);
@@ -214,6 +207,9 @@ HandSystem::HandSystem(const HandParams& p, std::shared_ptr<const NormalModel> n
                        std::shared_ptr<const Controller> controller)
     : p_(p),
       inertia_(FingerInertia::from(p)),
+      ibar_(p.object_inertia()),
+      inv_ibar_(1.0 / ibar_),
+      inv_mass_(1.0 / p.object_mass),
       normal_(std::move(normal)),
       torsion_(std::move(torsion)),
       tangential_(std::move(tangential)),
@@ -473,7 +469,6 @@ struct HandSystem::Eval {
   // model forces
   Controller::Result cr;
   Vec12 Q;  ///< generalized forces F − h, the right-hand side of Eqs. (11)–(13)
-  double ibar = 0;
   Vec3 Iw;
   double dissipation = 0, contact_energy = 0;
   std::array<double, kFingers> force{}, strain{}, spin_moment{}, spin_slip{};
@@ -556,8 +551,7 @@ inline void HandSystem::stage_model_forces(const Setpoint& sp, const Eigen::Vect
   check(2, -1, "potential_rate", e.cr.potential_rate);
   for (int i = 0; i < kFingers; ++i) e.Q.segment<3>(3 * i) = e.cr.u[i] - e.fk[i].coriolis;  // Eq. (11)
   e.Q(8) -= p_.object_mass * p_.gravity;                                                    // Eq. (12)
-  e.ibar = p_.object_inertia();
-  e.Iw = e.ibar * e.w;                 // I = R Ī Rᵀ with Ī = ibar I₃ (cube)
+  e.Iw = ibar_ * e.w;                 // I = R Ī Rᵀ with Ī = ibar I₃ (cube)
   e.Q.segment<3>(9) -= e.w.cross(e.Iw);  // Eq. (13)
 
   e.dissipation = e.cr.dissipation;
@@ -637,9 +631,8 @@ inline void HandSystem::stage_constraint_solve(Eval& e) const {
   }
   InverseMass Minv;
   for (int i = 0; i < kFingers; ++i) Minv.finger[i] = invert_finger_inertia(e.fk[i].H);
-  Minv.inv_mass = 1.0 / p_.object_mass;
-  const double inv_ibar = 1.0 / e.ibar;  // Ī⁻¹ = I₃ / ibar, written out: one division, not nine
-  Minv.rot << inv_ibar, 0.0, 0.0, 0.0, inv_ibar, 0.0, 0.0, 0.0, inv_ibar;
+  Minv.inv_mass = inv_mass_;
+  Minv.rot << inv_ibar_, 0.0, 0.0, 0.0, inv_ibar_, 0.0, 0.0, 0.0, inv_ibar_;  // Ī⁻¹ = I₃ / ibar
   if (e.rolling) {
     constrained_acceleration(Minv, A, bias, e.Q, e.v, p_.gamma, e.vdot, e.lambda, e.Av);
   } else {

@@ -185,6 +185,7 @@ class TORSIM_API HandSystem final {
 
   HandParams p_;
   FingerInertia inertia_;
+  double ibar_, inv_ibar_, inv_mass_;  ///< the cube's Ī = ibar I₃, 1/ibar, 1/m (from p_, fixed)
   std::shared_ptr<const NormalModel> normal_;
   std::shared_ptr<const TorsionModel> torsion_;
   std::shared_ptr<const TangentialModel> tangential_;
