@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -133,17 +134,24 @@ StudySpec load_study(const std::string& file) {
       if (!a.has(kind)) continue;
       ++given;
       const auto r = a.reals<3>(kind, {0, 0, 0});
-      const long n = static_cast<long>(r[2]);
-      if (n < 1 || r[2] != static_cast<double>(n))
+      // The count is checked as a double: converting one beyond long's range is undefined.
+      if (!(r[2] >= 1) || r[2] != std::floor(r[2]))
         a.fail_key(kind, "expected [start, stop, count] with a whole count ≥ 1");
-      if (static_cast<double>(n) > kMaxStudyRuns)
-        a.fail_key(kind, "count " + std::to_string(n) + " is more than a study may run (" +
-                             std::to_string(static_cast<long>(kMaxStudyRuns)) + ")");
+      if (r[2] > kMaxStudyRuns) {
+        std::ostringstream msg;
+        msg << "count " << std::setprecision(15) << r[2] << " is more than a study may run ("
+            << static_cast<long>(kMaxStudyRuns) << ")";
+        a.fail_key(kind, msg.str());
+      }
+      const long n = static_cast<long>(r[2]);
       for (long k = 0; k < n; ++k) {
         const double u =
             n == 1 ? r[0]
                    : r[0] + (r[1] - r[0]) * static_cast<double>(k) / static_cast<double>(n - 1);
-        ax.values.push_back(num(std::string(kind) == "logspace" ? std::pow(10.0, u) : u));
+        const double value = std::string(kind) == "logspace" ? std::pow(10.0, u) : u;
+        if (!std::isfinite(value))
+          a.fail_key(kind, "value " + std::to_string(k) + " is not a finite number");
+        ax.values.push_back(num(value));
       }
     }
     if (a.has("range")) {
@@ -152,6 +160,8 @@ StudySpec load_study(const std::string& file) {
       ax.lo = r[0];
       ax.hi = r[1];
       if (!(ax.hi > ax.lo)) a.fail_key("range", "expected [low, high] with low < high");
+      if (!std::isfinite(ax.hi - ax.lo))
+        a.fail_key("range", "high − low is beyond a finite number: a narrower range");
     }
     ax.log = a.has("log") ? a.word("log", "false", {"true", "false"}) == "true" : false;
     if (ax.log && ax.lo <= 0 && a.has("range")) a.fail_key("range", "log sampling needs low > 0");

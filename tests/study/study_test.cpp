@@ -133,6 +133,28 @@ TEST(StudySpec, StrictValidation) {
       std::string::npos);
   EXPECT_NE(error_of("axes:\n  - {key: a, linspace: [0, 1, 2.5]}\n").find("whole count"),
             std::string::npos);
+  // A count beyond any integer type is refused as a number, not converted (found by study_fuzz
+  // under UBSan: 3.3e95 cast to long).
+  const std::pair<const char*, const char*> counts[] = {
+      {"3.3e95", "count 3.3e+95 is more than a study may run (1000000)"},
+      {"2e6", "count 2000000 is more than a study may run (1000000)"},
+      {".inf", "expected a number, got '.inf'"},
+      {"-1e30", "whole count"},
+      {".nan", "expected a number, got '.nan'"}};
+  for (const auto& [count, expected] : counts) {
+    const std::string m =
+        error_of(std::string("axes:\n  - {key: a, linspace: [0, 1, ") + count + "]}\n");
+    EXPECT_NE(m.find(expected), std::string::npos) << count << ": " << m;
+  }
+  EXPECT_NE(error_of("axes:\n  - {key: a, logspace: [0, 400, 2]}\n").find("value 1 is not a finite"),
+            std::string::npos);
+  EXPECT_NE(error_of("axes:\n  - {key: a, linspace: [-1e308, 1e308, 3]}\n").find("value 0 is not a finite"),
+            std::string::npos);
+  EXPECT_NE(error_of("combine: sample\nsamples: 2\naxes:\n  - {key: a, range: [-1e308, 1e308]}\n")
+                .find("high − low is beyond a finite number"),
+            std::string::npos);
+  EXPECT_NE(error_of("axes:\n  - {key: a, logspace: [0, 1, 3.3e95]}\n").find("count 3.3e+95 is more"),
+            std::string::npos);
   EXPECT_NE(error_of("axes:\n  - {key: a, range: [0, 1]}\n").find("needs combine: sample"),
             std::string::npos);
   EXPECT_NE(error_of("axes: []\n").find("expected a list of axes"), std::string::npos);
