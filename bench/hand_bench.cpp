@@ -95,6 +95,26 @@ BENCHMARK(BM_StreamSample);
 
 // One call of the C++ `paper` controller (what a Python controller is
 // compared with: docs/python.md, bench/python_bench.py).
+// One study run's config: paper-ramps.yaml (derived from paper.yaml) with an
+// axis override, loaded from its file (the base: chain read and resolved each
+// time) and from the file resolved once, as a study loads its runs.
+std::vector<Override> study_override() {
+  return {{"contact.torsion.params.k_omega", "100", "study axis"}};
+}
+void BM_LoadConfigFile(benchmark::State& st) {
+  const std::string file = std::string(TORSIM_SOURCE_DIR) + "/configs/paper-ramps.yaml";
+  const std::vector<Override> o = study_override();
+  for (auto _ : st) benchmark::DoNotOptimize(load_config(file, o, registry()));
+}
+BENCHMARK(BM_LoadConfigFile)->Unit(benchmark::kMicrosecond);
+void BM_LoadConfigResolved(benchmark::State& st) {
+  const ConfigFile f =
+      resolve_config_file(std::string(TORSIM_SOURCE_DIR) + "/configs/paper-ramps.yaml");
+  const std::vector<Override> o = study_override();
+  for (auto _ : st) benchmark::DoNotOptimize(load_config(f, o, registry()));
+}
+BENCHMARK(BM_LoadConfigResolved)->Unit(benchmark::kMicrosecond);
+
 void BM_PaperController(benchmark::State& st) {
   Simulation sim = paper();
   std::array<FingerSense, 2> f;

@@ -9,6 +9,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "torsim/error.hpp"
 #include "torsim/registry.hpp"
@@ -789,14 +790,27 @@ std::pair<std::string, std::string> resolve_base_text(const std::string& text,
 
 }  // namespace
 
-RunConfig load_config(const std::string& file, const std::vector<Override>& overrides,
+ConfigFile resolve_config_file(const std::string& file) {
+  ConfigFile f;
+  f.file = file;
+  std::tie(f.root_text, f.root_file) = resolve_base(file, f.overrides);
+  return f;
+}
+
+RunConfig load_config(const ConfigFile& file, const std::vector<Override>& overrides,
                       const Registry& registry) {
   std::vector<Override> all;
-  const auto [text, root_file] = resolve_base(file, all);
+  all.reserve(file.overrides.size() + overrides.size());
+  all.insert(all.end(), file.overrides.begin(), file.overrides.end());
   all.insert(all.end(), overrides.begin(), overrides.end());
-  RunConfig c = load_config_text(text, root_file, all, registry);
-  c.source = file;
+  RunConfig c = load_config_text(file.root_text, file.root_file, all, registry);
+  c.source = file.file;
   return c;
+}
+
+RunConfig load_config(const std::string& file, const std::vector<Override>& overrides,
+                      const Registry& registry) {
+  return load_config(resolve_config_file(file), overrides, registry);
 }
 
 RunConfig load_config_yaml(const std::string& text, const std::string& name,

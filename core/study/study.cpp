@@ -364,8 +364,13 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
   rep.total = static_cast<long>(mine.size());
 
   // Every run's config must load before anything runs: a typo is an error now.
+  // (The base file and its base: chain are read once; each run parses it with its overrides.)
   std::vector<RunConfig> configs;
-  for (const StudyRun& r : mine) configs.push_back(load_config(spec.base, r.overrides, registry));
+  configs.reserve(mine.size());
+  if (!mine.empty()) {
+    const ConfigFile base = resolve_config_file(spec.base);
+    for (const StudyRun& r : mine) configs.push_back(load_config(base, r.overrides, registry));
+  }
   if (!configs.empty()) {
     for (const RunConfig& c : configs) {
       if (c.output_dt != configs[0].output_dt)

@@ -239,6 +239,35 @@ TEST(Config, AnErrorInADerivedConfigsSetNamesThatFileAndLine) {
   }
 }
 
+// A study resolves its base file once (resolve_config_file) and loads each
+// run from it: the same resolved config, and the same error at the same line,
+// as loading the file each time.
+TEST(Config, AFileResolvedOnceLoadsAsTheFileDoes) {
+  const std::string file = test::source_path("configs/spin-only.yaml");
+  const ConfigFile resolved = resolve_config_file(file);
+  for (const std::vector<Override>& o :
+       {std::vector<Override>{},
+        std::vector<Override>{{"contact.torsion.params.k_omega", "100", "axis"}},
+        std::vector<Override>{{"t_end", "2", ""}, {"output.dt", "0.01", ""}}}) {
+    const RunConfig a = load_config(file, o, test::registry());
+    const RunConfig b = load_config(resolved, o, test::registry());
+    EXPECT_EQ(to_yaml(a), to_yaml(b));
+    EXPECT_EQ(a.source, b.source);
+  }
+  auto error = [](auto&& load) {
+    try {
+      load();
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::vector<Override> bad{{"contact.normal.params.k_f", "-3", "the study's axis 0"}};
+  const std::string from_file = error([&] { load_config(file, bad, test::registry()); });
+  EXPECT_NE(from_file.find("value -3 is out of range"), std::string::npos) << from_file;
+  EXPECT_EQ(error([&] { load_config(resolved, bad, test::registry()); }), from_file);
+}
+
 TEST(Config, EveryShippedConfigLoadsWithPluginsThatExist) {
   int n = 0;
   for (const auto& e : std::filesystem::directory_iterator(test::source_path("configs"))) {

@@ -109,6 +109,20 @@ TORSIM_API Override parse_override(const std::string& text);
 /// Loads and validates a config file. Throws ConfigError or PluginError.
 TORSIM_API RunConfig load_config(const std::string& file, const std::vector<Override>& overrides,
                                  const Registry& registry);
+/// A config file with its `base:` chain resolved: the root config's text and
+/// file, and the derived files' `set:` entries in order. Loading many configs
+/// that differ only by overrides (a study's runs) resolves the file once.
+struct ConfigFile {
+  std::string file;                ///< as given (RunConfig::source)
+  std::string root_text;           ///< the text of the config at the end of the base: chain
+  std::string root_file;           ///< its file (messages, relative plugin_path)
+  std::vector<Override> overrides; ///< the derived files' set: entries, outermost last
+};
+TORSIM_API ConfigFile resolve_config_file(const std::string& file);
+/// load_config(file, overrides, registry) for a file resolved before: the same
+/// RunConfig and the same errors.
+TORSIM_API RunConfig load_config(const ConfigFile& file, const std::vector<Override>& overrides,
+                                 const Registry& registry);
 /// The same from YAML text (`name` is used in messages).
 TORSIM_API RunConfig load_config_text(const std::string& text, const std::string& name,
                                       const std::vector<Override>& overrides,
