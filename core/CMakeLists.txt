@@ -41,16 +41,34 @@ torsim_library(torsim_sdk sdk sdk/include sdk/src/sdk.cpp sdk/src/kinematics.cpp
 target_link_libraries(torsim_sdk PUBLIC Eigen3::Eigen Boost::headers PRIVATE torsim_warnings)
 
 # torsim::core, the engine (for embedders): the hand's model (model/), the
-# run (run/), configs (config/), the plugin registry (registry/), run and
-# study files (io/), studies (study/) and the viewer (view/). Its public
-# headers are engine/include; the headers of io/, study/ and view/ are
-# private to the tree (the CLI, the Python module and the tests).
+# run (run/), configs (config/), the plugin registry (registry/) and the run
+# file's declared variables (io/run_variables.cpp). No HDF5: a program that
+# only lists plugins or loads configs does not load HDF5 and the ~30 libraries
+# under it (libcurl's TLS and Kerberos stack: ~500 page faults, half of
+# `torsim --help`'s start). Its public headers are engine/include.
 torsim_library(torsim_core core engine/include
   model/hand_system.cpp
   model/contact_geometry.cpp
   run/simulation.cpp
   config/config.cpp
   registry/registry.cpp
+  io/run_variables.cpp
+  ${git_cpp})
+add_dependencies(torsim_core torsim_git_commit)
+set(torsim_private_dirs ${CMAKE_CURRENT_SOURCE_DIR}/config ${CMAKE_CURRENT_SOURCE_DIR}/io
+    ${CMAKE_CURRENT_SOURCE_DIR}/study ${CMAKE_CURRENT_SOURCE_DIR}/view)
+target_include_directories(torsim_core PRIVATE ${torsim_private_dirs})
+target_compile_definitions(torsim_core PUBLIC BOOST_DLL_USE_STD_FS)
+set_property(SOURCE io/run_variables.cpp APPEND PROPERTY COMPILE_DEFINITIONS TORSIM_VERSION_STRING="${PROJECT_VERSION}")
+target_link_libraries(torsim_core
+  PUBLIC torsim_sdk Eigen3::Eigen Boost::headers ${CMAKE_DL_LIBS}
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json torsim_warnings)
+
+# torsim_files, what reads and writes HDF5 (private to the tree, installed
+# beside torsim::core): run and study files (io/), studies (study/) and the
+# viewer (view/). Its headers are private: the CLI's commands, the Python
+# module and the tests.
+torsim_library(torsim_files files io
   io/run_writer.cpp
   io/h5_util.cpp
   io/study_file.cpp
@@ -58,31 +76,41 @@ torsim_library(torsim_core core engine/include
   study/run_cache.cpp
   study/process_pool.cpp
   view/view.cpp
-  ${view_cpp}
-  ${git_cpp})
-add_dependencies(torsim_core torsim_git_commit)
-set(torsim_private_dirs ${CMAKE_CURRENT_SOURCE_DIR}/config ${CMAKE_CURRENT_SOURCE_DIR}/io
-    ${CMAKE_CURRENT_SOURCE_DIR}/study ${CMAKE_CURRENT_SOURCE_DIR}/view)
-target_include_directories(torsim_core PRIVATE ${torsim_private_dirs})
-target_compile_definitions(torsim_core PUBLIC BOOST_DLL_USE_STD_FS)
-set_property(SOURCE io/run_writer.cpp APPEND PROPERTY COMPILE_DEFINITIONS TORSIM_VERSION_STRING="${PROJECT_VERSION}")
+  ${view_cpp})
+target_include_directories(torsim_files PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/study> $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/view>)
+target_include_directories(torsim_files PRIVATE ${torsim_private_dirs})
 set_property(SOURCE view/view.cpp APPEND PROPERTY COMPILE_DEFINITIONS TORSIM_THREE_DIR="${TORSIM_THREE_DIR}")
-target_link_libraries(torsim_core
-  PUBLIC torsim_sdk Eigen3::Eigen Boost::headers ${CMAKE_DL_LIBS}
+target_link_libraries(torsim_files
+  PUBLIC torsim_core
   PRIVATE yaml-cpp hdf5::hdf5_cpp hdf5::hdf5_hl hdf5::hdf5 ZLIB::ZLIB nlohmann_json::nlohmann_json
           torsim_warnings)
 
-# The engine's private headers, for the in-tree programs (not installed).
+# The engine's private headers and both libraries, for the in-tree programs
+# (not installed).
 add_library(torsim_engine_private INTERFACE)
 target_include_directories(torsim_engine_private INTERFACE ${torsim_private_dirs})
-target_link_libraries(torsim_engine_private INTERFACE torsim_core)
+target_link_libraries(torsim_engine_private INTERFACE torsim_core torsim_files)
 
+# The CLI: `torsim` itself lists plugins and prints its help with torsim::core
+# alone; the commands that read or write files (run, study, merge, status,
+# view) are the module torsim_commands, which it loads (dlopen, through its
+# RUNPATH) when one is named: only then are HDF5 and its libraries loaded.
+add_library(torsim_commands MODULE app/commands.cpp)
+set_target_properties(torsim_commands PROPERTIES PREFIX lib OUTPUT_NAME torsim_commands)
+target_compile_options(torsim_commands PRIVATE ${TORSIM_SMALL_COPY_FLAGS})
+target_link_libraries(torsim_commands PRIVATE torsim_engine_private Boost::program_options
+                      nlohmann_json::nlohmann_json torsim_warnings)
 add_executable(torsim app/main.cpp)
-target_link_libraries(torsim PRIVATE torsim_engine_private Boost::program_options nlohmann_json::nlohmann_json
-                      torsim_warnings)
+target_include_directories(torsim PRIVATE ${torsim_private_dirs})
+target_link_libraries(torsim PRIVATE torsim_core Boost::program_options nlohmann_json::nlohmann_json
+                      ${CMAKE_DL_LIBS} torsim_warnings)
+add_dependencies(torsim torsim_commands)
 
 install(TARGETS torsim_core torsim_sdk torsim_warnings EXPORT torsimTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS torsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS torsim_files LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS torsim_commands LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY sdk/include/torsim engine/include/torsim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

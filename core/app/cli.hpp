@@ -1,0 +1,44 @@
+// What the CLI's two parts share (main.cpp, the `torsim` executable, and
+// commands.cpp, the module it loads for the commands that use files): how a
+// command's errors reach the user.
+#pragma once
+
+#include <boost/program_options/errors.hpp>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <new>
+#include <string>
+
+namespace torsim::app {
+
+/// Runs `body` (a command; returns its exit code) and reports what it throws:
+/// an option error (exit 2), out of memory (1), any other error (1, leaving
+/// without the libraries' teardown, see below).
+template <class F>
+int guarded(const std::string& cmd, F&& body) {
+  namespace po = boost::program_options;
+  try {
+    return body();
+  } catch (const po::error& e) {
+    std::cerr << "torsim " << cmd << ": " << e.what() << "\n";
+    return 2;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "torsim " << cmd
+              << ": error: out of memory (the machine could not give what this command asked "
+                 "for: a smaller output grid, fewer variables, or fewer runs at once)\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "torsim " << cmd << ": error: " << e.what() << "\n";
+    // After an I/O error HDF5 may hold a file it could not close (a full
+    // disk): its library teardown at exit would then crash on it (1.10's
+    // H5F__close_cb). The message is out and temporary files are removed, so
+    // leave without that teardown.
+    std::cout.flush();
+    std::cerr.flush();
+    std::fflush(nullptr);
+    std::_Exit(1);
+  }
+}
+
+}  // namespace torsim::app

@@ -1,0 +1,506 @@
+// The CLI's commands that read or write files (run, study, merge, status,
+// view): the module libtorsim_commands.so, which `torsim` (main.cpp) loads
+// only when one of them is named, so that HDF5 and its libraries are loaded
+// only then. One entry point, torsim_command().
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <ctime>
+#include <unistd.h>
+
+#include <boost/program_options.hpp>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "torsim/config.hpp"
+#include "torsim/error.hpp"
+#include "torsim/hand_system.hpp"
+#include "torsim/registry.hpp"
+#include "torsim/run_writer.hpp"
+#include "torsim/simulation.hpp"
+#include "memory.hpp"
+#include "cli.hpp"
+#include "progress.hpp"
+#include "signals.hpp"
+#include "torsim/study.hpp"
+#include "torsim/view.hpp"
+
+namespace po = boost::program_options;
+using namespace torsim;
+
+namespace {
+
+/// A fatal signal (a plugin's bug, most likely): say which plugin was running
+/// in the thread that took it, then die of the signal as before. The first
+/// thread to crash speaks; another crashing meanwhile waits for the end.
+std::atomic<bool> g_crashing{false};
+char g_partial_file[4096] = "";  ///< the file a run is streaming to, removed on a crash
+extern "C" void on_fatal_signal(int sig) {
+  if (g_crashing.exchange(true)) {
+    for (;;) pause();
+  }
+  char msg[512] = "torsim: fatal signal ";
+  auto add = [&](const char* t) {
+    const std::size_t n = std::strlen(msg), m = std::strlen(t);
+    if (n + m < sizeof msg) std::memcpy(msg + n, t, m + 1);
+  };
+  add(sig == SIGSEGV   ? "SIGSEGV"
+      : sig == SIGBUS  ? "SIGBUS"
+      : sig == SIGFPE  ? "SIGFPE"
+      : sig == SIGILL  ? "SIGILL"
+                       : "SIGABRT");
+  if (const char* p = running_plugin()) {
+    add(" while running ");
+    add(p);
+    add(" (a bug in that plugin: run it through its test kit)\n");
+  } else {
+    add(" outside the plugins\n");
+  }
+  (void)!write(STDERR_FILENO, msg, std::strlen(msg));
+  if (g_partial_file[0] != '\0') unlink(g_partial_file);  // the run's unfinished OUT.tmp
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
+void name_the_plugin_on_a_crash() {
+  for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) {
+    struct sigaction a {};
+    a.sa_handler = on_fatal_signal;
+    sigemptyset(&a.sa_mask);
+    a.sa_flags = SA_NODEFER;
+    sigaction(sig, &a, nullptr);
+  }
+}
+
+std::atomic<bool> g_run_stop{false};
+std::atomic<int> g_run_signal{0};
+extern "C" void on_run_signal(int sig) {
+  g_run_signal = sig;
+  g_run_stop = true;
+}
+
+/// Wall time per phase of a command, from main() on (`torsim run --timings`).
+std::chrono::steady_clock::time_point g_main_entered;
+class Phases {
+ public:
+  void mark(const char* name) { marks_.emplace_back(name, std::chrono::steady_clock::now()); }
+  void print() const {
+    auto last = g_main_entered;
+    std::printf("  timings (ms)        ");
+    for (const auto& [name, at] : marks_) {
+      std::printf(" %s %.2f,", name, std::chrono::duration<double, std::milli>(at - last).count());
+      last = at;
+    }
+    std::printf(" since main() %.2f\n",
+                std::chrono::duration<double, std::milli>(last - g_main_entered).count());
+  }
+
+ private:
+  std::vector<std::pair<const char*, std::chrono::steady_clock::time_point>> marks_;
+};
+
+/// The CF `history` line: when, and the command.
+std::string history_line(const std::vector<std::string>& args, const char* cmd) {
+  char when[64];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  std::string line = std::string(when) + " torsim " + cmd;
+  for (const std::string& a : args) line += " " + a;
+  return line;
+}
+
+std::vector<LoadedPlugin> loaded(const RunConfig& c, const Registry& reg) {
+  std::vector<LoadedPlugin> v;
+  for (const PluginChoice* p : {&c.normal, &c.torsion, &c.tangential, &c.controller, &c.integrator}) {
+    const PluginInfo& i = reg.find(p->kind, p->name);
+    v.push_back({i.name, to_string(i.kind), i.version, i.file});
+  }
+  return v;
+}
+
+/// Parses a command's options with one positional argument (`name`, of
+/// `count` values, -1 for any number) stored by `store`.
+template <class T>
+po::variables_map parse(const std::vector<std::string>& args, const po::options_description& opts,
+                        const char* name, int count, T* store) {
+  po::options_description hidden;
+  hidden.add_options()(name, po::value(store));
+  po::options_description all;
+  all.add(opts).add(hidden);
+  po::positional_options_description pos;
+  pos.add(name, count);
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
+  po::notify(vm);
+  return vm;
+}
+
+int cmd_run(const std::vector<std::string>& args) {
+  po::options_description opts("torsim run CONFIG [options]");
+  std::string config, out;
+  std::vector<std::string> sets;
+  opts.add_options()("help,h", "show this help")(
+      "output,o", po::value(&out), "HDF5 file to write (default: results/<config name>.h5)")(
+      "set", po::value(&sets)->composing(),
+      "override a config value: --set key.path=value (repeatable)")("quiet,q", "no progress bar")(
+      "timings", "print where the process's time went: plugins found, config, plugins loaded "
+                 "and the hand built, the run, the file written");
+  const po::variables_map vm = parse(args, opts, "config", 1, &config);
+  if (vm.count("help")) {
+    std::cout << opts
+              << "\nRuns one simulation of CONFIG (a YAML file, e.g. configs/paper.yaml)"
+                 " and writes it to HDF5.\n";
+    return 0;
+  }
+  if (config.empty()) {
+    std::cerr << "torsim run: a CONFIG file is required (see torsim run --help)\n";
+    return 2;
+  }
+  Phases phases;
+  std::vector<Override> overrides;
+  for (const std::string& s : sets) overrides.push_back(parse_override(s));
+  const Registry reg(config_plugin_path(config, overrides));
+  phases.mark("plugins found");
+  const RunConfig cfg = load_config(config, overrides, reg);
+  phases.mark("config read");
+  if (!cfg.output.series)
+    throw ConfigError(config + ": output.series: false records per-run summaries only, which "
+                               "is for studies (torsim study); a run file holds the time series");
+  if (out.empty()) out = "results/" + std::filesystem::path(config).stem().string() + ".h5";
+  output_target(out);  // a folder or device at -o is refused before the run
+  const std::filesystem::path parent = std::filesystem::path(out).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+
+  Simulation sim = build_simulation(cfg, reg);
+  phases.mark("plugins loaded, hand built");
+  // The samples go to OUT.tmp as the run computes (renamed onto OUT at the
+  // end; removed if the run is interrupted, or by the crash handler).
+  RunFileStream stream(out, cfg.output, sim.hand->params(), output_times(sim.config).size());
+  std::snprintf(g_partial_file, sizeof g_partial_file, "%s", stream.temporary().c_str());
+  name_the_plugin_on_a_crash();
+  // Ctrl-C or SIGTERM: the run stops at its next step and nothing is written
+  // (a file being written when it comes is finished first).
+  std::signal(SIGINT, on_run_signal);
+  std::signal(SIGTERM, on_run_signal);
+  RunOptions ro;
+  ro.stop = &g_run_stop;
+  ro.sink = &stream;
+  const bool tty = isatty(STDERR_FILENO) && !vm.count("quiet");
+  if (tty) {
+    ro.progress = [last = -1](double t, double t_end) mutable {
+      const int pct = static_cast<int>(100 * t / t_end);
+      if (pct == last) return;
+      last = pct;
+      const int bar = pct / 4;
+      std::fprintf(stderr, "\r  [%.*s%*s] %3d%%  t = %.3f s", bar, "#########################",
+                   25 - bar, "", pct, t);
+      std::fflush(stderr);
+    };
+  }
+  const RunResult r = run_simulation(sim, ro);
+  phases.mark("run");
+  if (tty) std::fprintf(stderr, "\r%*s\r", 60, "");
+  if (g_run_stop) {
+    std::fprintf(stderr, "torsim run: interrupted (%s) at t = %g s; nothing written to %s\n",
+                 g_run_signal == SIGTERM ? "SIGTERM" : "SIGINT", r.status_time, out.c_str());
+    return 128 + g_run_signal;
+  }
+
+  RunMetadata meta;
+  meta.config_yaml = to_yaml(sim.config);  // effective: placed bases included
+  meta.plugins = loaded(cfg, reg);
+  meta.output = cfg.output;
+  meta.history = history_line(args, "run");
+  phases.mark("metadata");
+  stream.finish(r, meta);
+  g_partial_file[0] = '\0';
+  phases.mark("file written");
+
+  const Sample& last = r.final_sample;
+  const Vec3 ex = last.virtual_position - last.setpoint.position;
+  const double sim_time = r.time.back();
+  std::printf("torsim run %s -> %s\n", config.c_str(), out.c_str());
+  std::printf("  status               %s at t = %.6g s%s%s\n", to_string(r.status), r.status_time,
+              r.status_message.empty() ? "" : ": ", r.status_message.c_str());
+  std::printf("  final x~ - x_d       (%.3e, %.3e, %.3e) m  |.| = %.3e m\n", ex.x(), ex.y(), ex.z(),
+              ex.norm());
+  std::printf("  final theta~ - th_d  %.3e rad\n", last.virtual_attitude - last.setpoint.attitude);
+  std::printf("  final f_1, f_2       %.6f N, %.6f N (f_d = %.3f N)\n", last.normal_force[0],
+              last.normal_force[1], last.setpoint.grasp_force);
+  std::printf("  max |A v|            %.3e m/s\n", r.max_constraint_residual);
+  std::printf("  energy audit         max |E + D - E0 - W| = %.3e J (E0 = %.6e J)\n",
+              r.max_audit_residual, r.initial_energy);
+  std::printf("  wall time            %.3f s (%.2f simulated s per wall s)\n", r.wall_seconds,
+              r.wall_seconds > 0 ? sim_time / r.wall_seconds : 0.0);
+  std::printf("  integrator           %s: %ld steps, %ld rejected, %ld rhs evaluations",
+              cfg.integrator.name.c_str(), r.stats.steps, r.stats.rejected, r.stats.evaluations);
+  if (r.stats.jacobians > 0 || r.stats.factorizations > 0)
+    std::printf(", %ld Jacobians, %ld factorizations", r.stats.jacobians, r.stats.factorizations);
+  std::printf("\n");
+  if (vm.count("timings")) phases.print();
+  return r.status == RunStatus::Ok ? 0 : 3;
+}
+
+int cmd_study(const std::vector<std::string>& args) {
+  po::options_description opts("torsim study STUDY [options]");
+  std::string study, out, shard = "1/1", cache_dir;
+  // TORSIM_STUDY_ISOLATION sets the default (e.g. thread, to debug a study in one process).
+  const char* iso_env = std::getenv("TORSIM_STUDY_ISOLATION");
+  std::string isolation = iso_env && *iso_env ? iso_env : "process";
+  int jobs = 0;
+  double run_timeout = -1, run_memory = -1;
+  std::vector<std::string> sets;
+  opts.add_options()("help,h", "show this help")(
+      "set", po::value(&sets)->composing(),
+      "override a value of every run's config: --set key.path=value (repeatable; not a swept key)")(
+      "output,o", po::value(&out), "study file to write (default: results/<study name>.h5)")(
+      "jobs,j", po::value(&jobs), "parallel workers (default: all cores)")(
+      "resume", "finish an interrupted study (its FILE.parts folder)")(
+      "retry-failed", "with --resume: run again the runs that failed, crashed, timed out or ran "
+                      "out of memory")(
+      "isolation", po::value(&isolation),
+      "process (default): each run in a worker process, a crash or hang costs that run only; "
+      "thread: worker threads, no containment (default: $TORSIM_STUDY_ISOLATION, else process)")(
+      "run-timeout", po::value(&run_timeout),
+      "seconds a run may take before it is killed and recorded as timeout (default: the "
+      "study's limits.run_seconds, 3600; 0: none)")(
+      "run-memory", po::value(&run_memory),
+      "MB of address space a run may use, past which it is recorded as out_of_memory (default: "
+      "the study's limits.run_memory_mb, or RAM / jobs)")(
+      "shard", po::value(&shard), "run only shard K of N (runs with index % N == K-1)")(
+      "cache", po::value(&cache_dir),
+      "reuse runs computed before (same resolved config, plugins, torsim) from DIR, and keep "
+      "new ones there")(
+      "quiet,q", "no progress output");
+  const po::variables_map vm = parse(args, opts, "study", 1, &study);
+  if (vm.count("help")) {
+    std::cout
+        << opts
+        << "\nRuns every point of STUDY (a YAML file, e.g. studies/smoke.yaml) on N workers"
+           " into one HDF5 file (torsim-study/1). Kill it at any time: --resume finishes it.\n";
+    return 0;
+  }
+  if (study.empty()) {
+    std::cerr << "torsim study: a STUDY file is required (see torsim study --help)\n";
+    return 2;
+  }
+  if (vm.count("jobs") && jobs < 1) {
+    std::cerr << "torsim study: --jobs must be at least 1, got " << jobs
+              << " (leave it out for all cores)\n";
+    return 2;
+  }
+  StudyOptions o;
+  if (isolation == "thread") {
+    o.isolation = StudyOptions::Isolation::Thread;
+    if (vm.count("run-timeout") || vm.count("run-memory")) {
+      std::cerr << "torsim study: --run-timeout and --run-memory need --isolation process (a "
+                   "thread cannot be stopped)\n";
+      return 2;
+    }
+  } else if (isolation != "process") {
+    std::cerr << "torsim study: --isolation (or TORSIM_STUDY_ISOLATION) expects process or "
+                 "thread, got '"
+              << isolation << "'\n";
+    return 2;
+  }
+  if ((vm.count("run-timeout") && run_timeout < 0) || (vm.count("run-memory") && run_memory < 0)) {
+    std::cerr << "torsim study: --run-timeout and --run-memory take a value ≥ 0 (0: no limit)\n";
+    return 2;
+  }
+  if (vm.count("retry-failed") && !vm.count("resume")) {
+    std::cerr << "torsim study: --retry-failed goes with --resume\n";
+    return 2;
+  }
+  o.run_timeout = run_timeout;
+  o.run_memory_mb = run_memory;
+  o.retry_failed = vm.count("retry-failed") > 0;
+  for (const std::string& s : sets) o.sets.push_back(parse_override(s));
+  o.history = history_line(args, "study");
+  o.cache = cache_dir;
+  o.jobs = jobs;
+  o.resume = vm.count("resume") > 0;
+  if (!vm.count("quiet")) o.progress = app::study_progress_printer(isatty(STDERR_FILENO));
+  if (std::sscanf(shard.c_str(), "%ld/%ld", &o.shard_k, &o.shard_n) != 2 || o.shard_n < 1 ||
+      o.shard_k < 1 || o.shard_k > o.shard_n) {
+    std::cerr << "torsim study: --shard expects K/N with 1 <= K <= N, got '" << shard << "'\n";
+    return 2;
+  }
+  const StudySpec spec = load_study(study);
+  const Registry reg(config_plugin_path(spec.base, {}));
+  if (out.empty())
+    out = "results/" + std::filesystem::path(study).stem().string() +
+          (o.shard_n > 1 ? "-shard" + std::to_string(o.shard_k) + "of" + std::to_string(o.shard_n)
+                         : "") +
+          ".h5";
+  output_target(out);  // a folder or device at -o is refused before any run
+  const std::filesystem::path parent = std::filesystem::path(out).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+  o.output = out;
+  name_the_plugin_on_a_crash();
+  StudyReport r;
+  {
+    // Ctrl-C, or SIGTERM (Slurm's cancel and time limit): the runs in
+    // progress finish, what is done is kept (exit 130 / 143 below).
+    app::StopOnSignals signals;
+    o.stop = signals.flag();
+    o.stop_signal = signals.signal();
+    r = run_study(spec, o, reg);
+  }
+  if (r.finished_before) {
+    std::printf("torsim study %s: %s is complete, nothing to resume\n", study.c_str(), out.c_str());
+    return 0;
+  }
+  if (r.interrupted) {
+    std::printf(
+        "torsim study %s: interrupted (%s) with %ld of %ld runs done (kept in %s.parts); "
+        "run again with --resume to finish\n",
+        study.c_str(), r.signal == SIGTERM ? "SIGTERM" : "SIGINT", r.run + r.skipped, r.total,
+        out.c_str());
+    std::fflush(stdout);
+    return 128 + (r.signal ? r.signal : SIGINT);
+  }
+  std::printf("torsim study %s -> %s\n", study.c_str(), out.c_str());
+  std::printf("  runs                 %ld (%ld run now, %ld resumed), %ld not ok\n", r.total, r.run,
+              r.skipped, r.failed);
+  if (r.retried) std::printf("  retried              %ld failed runs of the earlier attempt\n", r.retried);
+  if (r.crashed + r.timed_out + r.out_of_memory > 0)
+    std::printf("  contained faults     %ld crashed, %ld timeout, %ld out_of_memory (see the "
+                "status and status_message variables)\n",
+                r.crashed, r.timed_out, r.out_of_memory);
+  if (!o.cache.empty())
+    std::printf("  run cache            %ld of the %ld from %s%s\n", r.cached, r.run, o.cache.c_str(),
+                r.cache_damaged ? (", " + std::to_string(r.cache_damaged) +
+                                   " damaged entries recomputed")
+                                      .c_str()
+                                : "");
+  std::printf(
+      "  wall time            %.2f s (runs %.2f s, HDF5 writing %.3f s CPU = %.1f %% of the "
+      "wall)\n",
+      r.wall_seconds, r.run_seconds, r.hdf5_seconds,
+      r.wall_seconds > 0 ? 100 * r.hdf5_seconds / r.wall_seconds : 0.0);
+  return 0;
+}
+
+int cmd_status(const std::vector<std::string>& args) {
+  po::options_description opts("torsim status STUDY [options]");
+  std::string study, dir = "results";
+  long shards = 1;
+  opts.add_options()("help,h", "show this help")(
+      "shards", po::value(&shards), "the number of shards it was split into (default 1)")(
+      "dir", po::value(&dir), "where its files are (default: results)");
+  const po::variables_map vm = parse(args, opts, "study", 1, &study);
+  if (vm.count("help")) {
+    std::cout << opts
+              << "\nWhat is done, failed and missing of a study, per shard, from its files and "
+                 "parts.\nExit 0 when every run is done, 3 when runs are missing.\n";
+    return 0;
+  }
+  if (study.empty() || shards < 1) {
+    std::cerr << "torsim status: give the STUDY file (and --shards N >= 1)\n";
+    return 2;
+  }
+  const StudySpec spec = load_study(study);
+  const std::vector<ShardState> st = study_state(spec, dir, shards);
+  long runs = 0, missing = 0;
+  std::printf("torsim status %s in %s/\n", study.c_str(), dir.c_str());
+  std::printf("  %-7s %6s %6s %7s %7s %8s  %s\n", "shard", "runs", "ok", "not ok", "failed",
+              "missing", "state");
+  for (const ShardState& s : st) {
+    runs += s.runs;
+    missing += s.missing();
+    const std::string where = std::filesystem::path(s.file).filename().string();
+    const std::string state = s.finished      ? "done (" + where + ")"
+                              : s.in_progress ? "interrupted (" + where + ".parts): resume it"
+                                              : "not started";
+    std::printf("  %-7s %6ld %6ld %7ld %7ld %8ld  %s\n",
+                (std::to_string(s.k) + "/" + std::to_string(s.n)).c_str(), s.runs, s.ok,
+                s.not_ok, s.failed, s.missing(), state.c_str());
+  }
+  std::printf("  %ld of %ld runs done, %ld missing\n", runs - missing, runs, missing);
+  return missing == 0 ? 0 : 3;
+}
+
+int cmd_merge(const std::vector<std::string>& args) {
+  po::options_description opts("torsim merge FILE... -o OUT");
+  std::vector<std::string> inputs;
+  std::string out;
+  opts.add_options()("help,h", "show this help")("output,o", po::value(&out), "merged study file")(
+      "partial", "write the merge even if runs are missing (their status: missing)");
+  const po::variables_map vm = parse(args, opts, "input", -1, &inputs);
+  if (vm.count("help")) {
+    std::cout << opts
+              << "\nJoins study files of one study (e.g. the shards of --shard K/N) into one.\n";
+    return 0;
+  }
+  if (inputs.empty() || out.empty()) {
+    std::cerr << "torsim merge: give the input study files and -o OUT\n";
+    return 2;
+  }
+  output_target(out);
+  // Ctrl-C or SIGTERM: stop between inputs; OUT.tmp is removed, OUT untouched.
+  std::signal(SIGINT, on_run_signal);
+  std::signal(SIGTERM, on_run_signal);
+  try {
+    merge_study_files(inputs, out, vm.count("partial") > 0, &g_run_stop);
+  } catch (const Error& e) {
+    if (!g_run_stop) throw;
+    std::fprintf(stderr, "torsim merge: %s\n", e.what());
+    return 128 + g_run_signal;
+  }
+  std::printf("torsim merge: %zu files -> %s\n", inputs.size(), out.c_str());
+  return 0;
+}
+
+int cmd_view(const std::vector<std::string>& args) {
+  po::options_description opts("torsim view FILE [options]");
+  std::string input;
+  ViewOptions o;
+  opts.add_options()("help,h", "show this help")(
+      "output,o", po::value(&o.output), "the page to write (default: FILE with .html)")(
+      "run", po::value(&o.run), "for a study file: the run to show (its run index)")(
+      "fps", po::value(&o.fps), "animation frames per simulated second (default 30)");
+  const po::variables_map vm = parse(args, opts, "file", 1, &input);
+  if (vm.count("help")) {
+    std::cout << opts
+              << "\nWrites one HTML page replaying FILE (a torsim run file, or one run of a "
+                 "study file) in 3-D:\nthe fingers, the twisting fingertips, the cube, the "
+                 "contact traces, forces and strain,\nwith a time scrubber and plots. It opens "
+                 "offline in any browser (three.js is inlined).\n";
+    return 0;
+  }
+  if (input.empty()) {
+    std::cerr << "torsim view: a run or study FILE is required (see torsim view --help)\n";
+    return 2;
+  }
+  o.input = input;
+  const ViewReport r = write_view_page(o);
+  std::printf("torsim view %s -> %s (%ld frames, %.2f MB, %.3f s)\n", input.c_str(),
+              r.output.c_str(), r.frames, static_cast<double>(r.bytes) / 1e6, r.seconds);
+  return 0;
+}
+
+}  // namespace
+
+/// The command `cmd` with its arguments (after the command's name); main()
+/// was entered at `main_entered_ns` (steady clock, for --timings). Errors are
+/// reported here as main() reports its own (cli.hpp).
+extern "C" TORSIM_API int torsim_command(const char* cmd, int argc, char** argv,
+                                         long long main_entered_ns) {
+  g_main_entered = std::chrono::steady_clock::time_point(std::chrono::nanoseconds(main_entered_ns));
+  const std::string name = cmd;
+  const std::vector<std::string> args(argv, argv + argc);
+  return app::guarded(name, [&] {
+    if (name == "run") return cmd_run(args);
+    if (name == "study") return cmd_study(args);
+    if (name == "merge") return cmd_merge(args);
+    if (name == "status") return cmd_status(args);
+    if (name == "view") return cmd_view(args);
+    std::cerr << "torsim: unknown command '" << name << "'\n";
+    return 2;
+  });
+}
