@@ -154,3 +154,7 @@ set_tests_properties(slurm.submit_cancel_resume_merge PROPERTIES TIMEOUT 600 LAB
 add_test(NAME elf.no_library_from_the_working_directory
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/elf/runpath_test.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(elf.no_library_from_the_working_directory PROPERTIES TIMEOUT 300)
+add_test(NAME elf.start_without_hdf5
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/elf/startup_libraries_test.sh ${PROJECT_BINARY_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR} ${PROJECT_SOURCE_DIR}/configs/paper.yaml)
+set_tests_properties(elf.start_without_hdf5 PROPERTIES TIMEOUT 120)

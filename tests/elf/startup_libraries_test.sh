@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# What `torsim --help` and `torsim plugins` load (issue 16: process start
+# <= 15 ms): torsim::core and the executable do not need HDF5, so neither
+# command maps libhdf5 (nor the libcurl/TLS/Kerberos chain under it, ~11 ms of
+# page faults here); `torsim run` loads it with the commands module and writes
+# a file that opens.
+#   startup_libraries_test.sh BUILD_DIR WORK_DIR
+set -euo pipefail
+build=$1 work=$2/startup_libraries
+rm -rf "$work" && mkdir -p "$work"
+torsim=$build/bin/torsim
+status=0
+for lib in "$torsim" "$build"/lib*/libtorsim_core.so; do
+  if readelf -d "$lib" | grep -E 'NEEDED.*(hdf5|curl)'; then
+    echo "FAIL: $lib needs HDF5"; status=1
+  fi
+done
+loaded() {  # the libraries a command maps, by the loader's own account
+  LD_DEBUG=files "$torsim" "$@" 2>&1 >/dev/null | sed -n 's/.*file=\([^ ]*\) \[0\];  needed by.*/\1/p;s/.*file=\([^ ]*\) \[0\];  dynamically loaded by.*/\1/p' | sort -u
+}
+for cmd in --help plugins; do
+  libs=$(loaded $cmd)
+  [ -n "$libs" ] || { echo "FAIL: LD_DEBUG=files showed nothing for torsim $cmd"; status=1; }
+  if grep -E 'hdf5|curl' <<< "$libs"; then
+    echo "FAIL: torsim $cmd loads HDF5"; status=1
+  else
+    echo "torsim $cmd: $(wc -l <<< "$libs") libraries, no HDF5"
+  fi
+done
+libs=$(LD_DEBUG=files "$torsim" run "$3" -q -o "$work/run.h5" --set t_end=0.05 2>&1 >/dev/null | grep -c 'libhdf5_serial.so' || true)
+[ "$libs" -gt 0 ] || { echo "FAIL: torsim run did not load HDF5 (LD_DEBUG)"; status=1; }
+/usr/bin/python3 -c "import h5py, sys; f = h5py.File(sys.argv[1]); assert f['time'].shape[0] == 51, f['time'].shape" "$work/run.h5" \
+  || { echo "FAIL: torsim run's file"; status=1; }
+exit $status
