@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs each libFuzzer target of a TORSIM_FUZZ build for SECONDS (default 60),
-# seeded with the shipped configs and studies and with parts written by
+# seeded with the shipped configs and studies (and the regression seeds in
+# tests/fuzz/seeds/) and with parts written by
 # fuzz_part_seed; fails on the first crash, hang, leak or property violation
 # (the reproducer is kept in ARTIFACTS, default the build's fuzz-artifacts/).
 #   tests/fuzz/run.sh BUILD_DIR [SECONDS]
@@ -14,6 +15,7 @@ trap 'rm -rf "$work"' EXIT
 mkdir -p "$artifacts" "$work/config" "$work/study" "$work/part"
 cp "$src"/configs/*.yaml "$work/config/"
 cp "$src"/studies/*.yaml "$work/study/"
+cp "$src"/tests/fuzz/seeds/study/*.yaml "$work/study/"  # regression seeds of faults found
 "$build/bin/fuzz_part_seed" "$work/part"
 status=0
 for target in config study part; do
