@@ -3,20 +3,11 @@
 // (commands.cpp), loaded when one of them is named.
 #include <dlfcn.h>
 
-#include <atomic>
-#include <chrono>
-#include <csignal>
-#include <ctime>
-#include <unistd.h>
-
 #include <boost/program_options.hpp>
-#include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <cstring>
-#include <filesystem>
+#include <chrono>
 #include <iostream>
-#include <sstream>
+#include <string>
+#include <vector>
 
 #include "torsim/error.hpp"
 #include "torsim/registry.hpp"
