@@ -18,7 +18,13 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <mutex>
 #include <sstream>
+#include <stdexcept>
+#include <variant>
+
+#include <nlohmann/json.hpp>
 
 namespace torsim {
 
@@ -113,10 +119,143 @@ void write_lines(const std::string& file, const std::vector<std::string>& lines)
   if (ec) fs::remove(tmp, ec);
 }
 
+/// The manifest cache: beside the probe cache, one per torsim build kind,
+/// SDK version and manifest layout (a plugin this torsim would refuse is
+/// never listed from an older torsim's record).
+std::string manifest_cache_file() {
+  const std::string probe = probe_cache_file();
+  if (probe.empty()) return {};
+  std::string tag = TORSIM_ABI_TAG;
+  std::replace(tag.begin(), tag.end(), '/', '_');
+  return (fs::path(probe).parent_path() /
+          ("manifests-v1-" + tag + "-api" + std::to_string(kApiVersion) + "-m" +
+           std::to_string(sizeof(PluginManifest)) + ".json"))
+      .string();
+}
+
+/// A number as JSON, infinities as strings (JSON has none).
+nlohmann::json json_number(double x) {
+  if (std::isfinite(x)) return x;
+  return std::isnan(x) ? "nan" : x > 0 ? "inf" : "-inf";
+}
+double number_of(const nlohmann::json& j) {
+  if (j.is_string()) {
+    const std::string v = j.get<std::string>();
+    if (v == "inf") return INFINITY;
+    if (v == "-inf") return -INFINITY;
+    if (v == "nan") return NAN;
+    throw std::runtime_error("not a number");
+  }
+  return j.get<double>();
+}
+
+nlohmann::json to_json(const PluginInfo& p) {
+  nlohmann::json params = nlohmann::json::array();
+  for (const ParamSpec& s : p.params) {
+    nlohmann::json d;
+    if (const auto* x = std::get_if<double>(&s.default_value))
+      d = {{"real", json_number(*x)}};
+    else if (const auto* i = std::get_if<std::int64_t>(&s.default_value))
+      d = {{"integer", *i}};
+    else if (const auto* b = std::get_if<bool>(&s.default_value))
+      d = {{"boolean", *b}};
+    else
+      d = {{"text", std::get<std::string>(s.default_value)}};
+    params.push_back({{"name", s.name}, {"type", static_cast<int>(s.type)}, {"unit", s.unit},
+                      {"default", d}, {"min", json_number(s.min)}, {"max", json_number(s.max)},
+                      {"choices", s.choices}, {"doc", s.doc}});
+  }
+  return {{"name", p.name},       {"kind", static_cast<int>(p.kind)}, {"version", p.version},
+          {"summary", p.summary}, {"params", params}};
+}
+
+PluginInfo info_of(const nlohmann::json& j) {
+  PluginInfo p;
+  p.name = j.at("name").get<std::string>();
+  const int kind = j.at("kind").get<int>();
+  if (kind < 0 || kind > static_cast<int>(PluginKind::Tangential))
+    throw std::runtime_error("bad kind");
+  p.kind = static_cast<PluginKind>(kind);
+  p.version = j.at("version").get<std::string>();
+  p.summary = j.at("summary").get<std::string>();
+  for (const nlohmann::json& q : j.at("params")) {
+    ParamSpec s;
+    s.name = q.at("name").get<std::string>();
+    const int type = q.at("type").get<int>();
+    if (type < 0 || type > static_cast<int>(ParamType::Choice)) throw std::runtime_error("bad type");
+    s.type = static_cast<ParamType>(type);
+    s.unit = q.at("unit").get<std::string>();
+    const nlohmann::json& d = q.at("default");
+    if (d.contains("real"))
+      s.default_value = number_of(d.at("real"));
+    else if (d.contains("integer"))
+      s.default_value = d.at("integer").get<std::int64_t>();
+    else if (d.contains("boolean"))
+      s.default_value = d.at("boolean").get<bool>();
+    else
+      s.default_value = d.at("text").get<std::string>();
+    s.min = number_of(q.at("min"));
+    s.max = number_of(q.at("max"));
+    s.choices = q.at("choices").get<std::vector<std::string>>();
+    s.doc = q.at("doc").get<std::string>();
+    p.params.push_back(std::move(s));
+  }
+  return p;
+}
+
+using ManifestCache = std::map<std::string, std::vector<PluginInfo>>;  // file identity -> plugins
+
+/// The cache's entries; none when it is missing or damaged (every library
+/// is then loaded, as without a cache).
+ManifestCache read_manifest_cache(const std::string& file) {
+  ManifestCache c;
+  if (file.empty()) return c;
+  std::ifstream in(file);
+  if (!in) return c;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    for (const auto& [id, list] : j.at("libraries").items()) {
+      std::vector<PluginInfo> infos;
+      for (const nlohmann::json& p : list) infos.push_back(info_of(p));
+      c[id] = std::move(infos);
+    }
+  } catch (const std::exception&) {
+    return {};
+  }
+  return c;
+}
+
+/// Best effort (no cache is no error): written to a temporary name, renamed.
+void write_manifest_cache(const std::string& file, const ManifestCache& c) {
+  nlohmann::json libs = nlohmann::json::object();
+  for (const auto& [id, infos] : c) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const PluginInfo& p : infos) list.push_back(to_json(p));
+    libs[id] = std::move(list);
+  }
+  std::vector<std::string> one = {nlohmann::json({{"libraries", libs}}).dump()};
+  write_lines(file, one);
+}
+
+/// The path at the end of a file identity ("device inode size mtime path").
+std::string identity_path(const std::string& id) {
+  std::size_t at = 0;
+  for (int field = 0; field < 4 && at != std::string::npos; ++field) at = id.find(' ', at + 1);
+  return at == std::string::npos ? std::string() : id.substr(at + 1);
+}
+
 }  // namespace
 
 struct Registry::Library {
+  std::string path;
   boost::dll::shared_library lib;
+  const PluginHandshake* handshake = nullptr;  ///< set once loaded and checked
+  std::once_flag once;  ///< a library listed from the manifest cache loads at its first create()
+  std::string error;    ///< why that load failed
+  /// Loads the library at `path` and checks its handshake (entry point,
+  /// magic, SDK version, ABI, manifest size, a manifest count): "" when it
+  /// is a torsim plugin library this torsim can use, else why not.
+  std::string open();
 };
 
 Registry::~Registry() = default;
@@ -179,8 +318,35 @@ Registry::Registry(const std::vector<std::string>& extra_dirs) {
     seen_.push_back(f.file);
     failures_.push_back(std::move(f));
   }
-  for (std::size_t i = 0; i < files.size(); ++i)
-    if (!bad[i]) load(files[i]);
+  // Libraries the manifest cache knows, unchanged since, are listed from it
+  // and not loaded; the others are loaded, and recorded for the next time.
+  const std::string manifests = manifest_cache_file();
+  const ManifestCache listed = read_manifest_cache(manifests);
+  ManifestCache record;
+  bool changed = false;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    if (bad[i]) continue;
+    if (const auto it = listed.find(ids[i]); !ids[i].empty() && it != listed.end()) {
+      list_cached(files[i], it->second);
+      record[ids[i]] = it->second;
+      continue;
+    }
+    std::vector<PluginInfo> fresh;
+    load(files[i], &fresh);
+    if (!fresh.empty() && !ids[i].empty()) {
+      record[ids[i]] = std::move(fresh);
+      changed = true;
+    }
+  }
+  // Other folders' entries stay while they are true of their files.
+  for (const auto& [id, infos] : listed) {
+    if (record.count(id)) continue;
+    if (file_identity(identity_path(id)) == id)
+      record[id] = infos;
+    else
+      changed = true;
+  }
+  if (changed && !manifests.empty()) write_manifest_cache(manifests, record);
   // Failures in the order of the search path, as the files are.
   std::stable_sort(failures_.begin(), failures_.end(),
                    [&](const PluginFailure& a, const PluginFailure& b) {
@@ -296,39 +462,24 @@ bool valid_plugin_name(const std::string& n) {
 }
 }  // namespace
 
-void Registry::load(const std::string& file) {
-  std::error_code ec;
-  const fs::path canon = fs::canonical(file, ec);
-  const std::string path = ec ? file : canon.string();
-  if (std::find(seen_.begin(), seen_.end(), path) != seen_.end()) return;
-  seen_.push_back(path);
-
-  if (const std::string bad = check_elf(path); !bad.empty()) {
-    failures_.push_back({path, "cannot load the shared object: " + bad});
-    return;
-  }
-  auto library = std::make_shared<Library>();
+std::string Registry::Library::open() {
+  if (const std::string bad = check_elf(path); !bad.empty())
+    return "cannot load the shared object: " + bad;
   try {
-    library->lib.load(path, boost::dll::load_mode::rtld_now | boost::dll::load_mode::rtld_local);
+    lib.load(path, boost::dll::load_mode::rtld_now | boost::dll::load_mode::rtld_local);
   } catch (const std::exception& e) {
-    failures_.push_back({path, std::string("cannot load the shared object: ") + e.what()});
-    return;
+    return std::string("cannot load the shared object: ") + e.what();
   }
-  if (!library->lib.has("torsim_plugin_entry")) {
-    failures_.push_back({path, "not a torsim plugin: no 'torsim_plugin_entry' entry point"});
-    return;
-  }
+  if (!lib.has("torsim_plugin_entry"))
+    return "not a torsim plugin: no 'torsim_plugin_entry' entry point";
   const PluginHandshake* h = nullptr;
   try {
-    h = library->lib.get_alias<const PluginHandshake*()>("torsim_plugin_entry")();
+    h = lib.get_alias<const PluginHandshake*()>("torsim_plugin_entry")();
   } catch (const std::exception& e) {
-    failures_.push_back({path, std::string("entry point failed: ") + e.what()});
-    return;
+    return std::string("entry point failed: ") + e.what();
   }
-  if (h == nullptr || h->magic != kHandshakeMagic) {
-    failures_.push_back({path, "entry point returned no valid torsim handshake"});
-    return;
-  }
+  if (h == nullptr || h->magic != kHandshakeMagic)
+    return "entry point returned no valid torsim handshake";
   const std::string abi = h->abi_tag ? h->abi_tag : "(none)";
   if (h->api_version != kApiVersion || abi != TORSIM_ABI_TAG ||
       h->manifest_size != sizeof(PluginManifest)) {
@@ -337,13 +488,28 @@ void Registry::load(const std::string& file) {
       << abi << "', manifest size " << h->manifest_size << "; this torsim has API version "
       << kApiVersion << ", ABI '" << TORSIM_ABI_TAG << "', manifest size " << sizeof(PluginManifest)
       << ". Rebuild the plugin against this SDK.";
-    failures_.push_back({path, m.str()});
+    return m.str();
+  }
+  if (h->manifests == nullptr || h->manifest_count == 0 || h->manifest_count > 1000)
+    return "the handshake lists no plugins";
+  handshake = h;
+  return {};
+}
+
+void Registry::load(const std::string& file, std::vector<PluginInfo>* listed) {
+  std::error_code ec;
+  const fs::path canon = fs::canonical(file, ec);
+  const std::string path = ec ? file : canon.string();
+  if (std::find(seen_.begin(), seen_.end(), path) != seen_.end()) return;
+  seen_.push_back(path);
+
+  auto library = std::make_shared<Library>();
+  library->path = path;
+  if (std::string why = library->open(); !why.empty()) {
+    failures_.push_back({path, std::move(why)});
     return;
   }
-  if (h->manifests == nullptr || h->manifest_count == 0 || h->manifest_count > 1000) {
-    failures_.push_back({path, "the handshake lists no plugins"});
-    return;
-  }
+  const PluginHandshake* h = library->handshake;
   // Every manifest names its plugin with a lowercase identifier: what a config
   // can name. A library of one plugin is named after it,
   // torsim-plugin-<kind>-<name>.so (what torsim_add_plugin builds): what a
@@ -398,17 +564,34 @@ void Registry::load(const std::string& file) {
     }
     infos.push_back(std::move(info));
   }
-  for (std::uint32_t k = 0; k < count; ++k) {
+  if (listed != nullptr) listed->insert(listed->end(), infos.begin(), infos.end());
+  add(std::move(infos), library);
+}
+
+void Registry::list_cached(const std::string& file, std::vector<PluginInfo> infos) {
+  std::error_code ec;
+  const fs::path canon = fs::canonical(file, ec);
+  const std::string path = ec ? file : canon.string();
+  if (std::find(seen_.begin(), seen_.end(), path) != seen_.end()) return;
+  seen_.push_back(path);
+  auto library = std::make_shared<Library>();
+  library->path = path;
+  for (PluginInfo& i : infos) i.file = path;
+  add(std::move(infos), library);
+}
+
+void Registry::add(std::vector<PluginInfo> infos, const std::shared_ptr<Library>& library) {
+  for (std::size_t k = 0; k < infos.size(); ++k) {
     PluginInfo& info = infos[k];
     for (PluginInfo& other : plugins_) {
       if (other.kind == info.kind && other.name == info.name) {
-        other.conflicts.push_back(path);
+        other.conflicts.push_back(info.file);
         info.conflicts.push_back(other.file);
       }
     }
     plugins_.push_back(std::move(info));
     libraries_.push_back(library);
-    manifests_.push_back(&h->manifests[k]);
+    manifest_index_.push_back(static_cast<std::uint32_t>(k));
   }
 }
 
@@ -452,9 +635,24 @@ std::shared_ptr<PluginObject> Registry::create(PluginKind kind, const std::strin
   const PluginInfo& info = find(kind, name);
   const std::size_t idx = static_cast<std::size_t>(&info - plugins_.data());
   std::shared_ptr<Library> lib = libraries_[idx];
+  const std::uint32_t k = manifest_index_[idx];
+  // A library listed from the manifest cache is loaded now, once (studies
+  // create plugins from several threads), and must still say what it said.
+  std::call_once(lib->once, [&] {
+    if (lib->handshake != nullptr) return;
+    lib->error = lib->open();
+    if (lib->error.empty() &&
+        (k >= lib->handshake->manifest_count || lib->handshake->manifests[k].kind != kind ||
+         lib->handshake->manifests[k].name == nullptr || name != lib->handshake->manifests[k].name))
+      lib->error = "the library no longer lists this plugin where torsim found it (it changed "
+                   "after torsim listed it)";
+  });
+  if (!lib->error.empty())
+    throw PluginError(std::string(to_string(kind)) + " plugin '" + name + "' (" + info.file +
+                      "): " + lib->error);
   PluginObject* raw = nullptr;
   try {
-    raw = manifests_[idx]->create(params);
+    raw = lib->handshake->manifests[k].create(params);
   } catch (const std::exception& e) {
     throw PluginError(std::string(to_string(kind)) + " plugin '" + name + "' (" + info.file +
                       ") failed to construct: " + e.what());

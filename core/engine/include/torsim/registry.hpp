@@ -14,6 +14,7 @@
 // Every object created keeps its library loaded for as long as it lives.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -45,6 +46,10 @@ class TORSIM_API Registry final {
   /// Scans the default search path plus `extra_dirs`. Each library is first
   /// loaded in a child process (probe): one that crashes or hangs there is a
   /// failure, never loaded here; the others are loaded into this process.
+  /// A library that passed before, unchanged since (device, inode, size,
+  /// modification time), is listed from the manifest cache instead (its
+  /// plugins' names, versions and parameter tables, as it declared them)
+  /// and loaded only when one of its plugins is created.
   explicit Registry(const std::vector<std::string>& extra_dirs = {});
   ~Registry();
   Registry(Registry&&) noexcept;
@@ -85,13 +90,19 @@ class TORSIM_API Registry final {
   void scan(const std::string& dir, std::vector<std::string>& files);
   /// Loads `files` in a child process; the ones that crash or hang it.
   static std::vector<PluginFailure> probe(const std::vector<std::string>& files);
-  void load(const std::string& file);
   struct Library;
+  /// Loads a library and lists its plugins; on success their entries are
+  /// appended to `listed` too (the manifest cache's record of the file).
+  void load(const std::string& file, std::vector<PluginInfo>* listed = nullptr);
+  /// Lists a library's plugins from the manifest cache, unloaded: it is
+  /// loaded at its first create().
+  void list_cached(const std::string& file, std::vector<PluginInfo> infos);
+  void add(std::vector<PluginInfo> infos, const std::shared_ptr<Library>& library);
   std::vector<std::string> search_path_;
   std::vector<PluginInfo> plugins_;
   std::vector<PluginFailure> failures_;
   std::vector<std::shared_ptr<Library>> libraries_;  // parallel to plugins_
-  std::vector<const PluginManifest*> manifests_;     // parallel to plugins_
+  std::vector<std::uint32_t> manifest_index_;        // parallel to plugins_: in its library
   std::vector<std::string> seen_;
 };
 
