@@ -12,6 +12,10 @@
 
 namespace torsim::app {
 
+/// The commands of libtorsim_commands.so (commands.cpp's torsim_command()):
+/// main.cpp loads the module for these and no others.
+inline constexpr const char* kFileCommands[] = {"run", "study", "merge", "status", "view"};
+
 /// Runs `body` (a command; returns its exit code) and reports what it throws:
 /// an option error (exit 2), out of memory (1), any other error (1, leaving
 /// without the libraries' teardown, see below).

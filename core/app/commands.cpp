@@ -500,7 +500,7 @@ extern "C" TORSIM_API int torsim_command(const char* cmd, int argc, char** argv,
     if (name == "merge") return cmd_merge(args);
     if (name == "status") return cmd_status(args);
     if (name == "view") return cmd_view(args);
-    std::cerr << "torsim: unknown command '" << name << "'\n";
+    std::cerr << "torsim: unknown command '" << name << "' (not one of app::kFileCommands)\n";
     return 2;
   });
 }

@@ -111,7 +111,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string cmd = argv[1];
-  for (const char* c : {"run", "study", "merge", "status", "view"})
+  for (const char* c : app::kFileCommands)
     if (cmd == c) return file_command(cmd, argc - 2, argv + 2, main_entered);
   const std::vector<std::string> args(argv + 2, argv + argc);
   return app::guarded(cmd, [&] {

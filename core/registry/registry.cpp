@@ -76,8 +76,16 @@ std::string file_identity(const std::string& path) {
          " " + path;
 }
 
-/// $XDG_CACHE_HOME/torsim/probed-v1 (or ~/.cache/...), "" without a home.
-std::string probe_cache_file() {
+/// The path at the end of a file identity ("device inode size mtime path").
+std::string identity_path(const std::string& id) {
+  std::size_t at = 0;
+  for (int field = 0; field < 4 && at != std::string::npos; ++field) at = id.find(' ', at + 1);
+  return at == std::string::npos ? std::string() : id.substr(at + 1);
+}
+
+/// $XDG_CACHE_HOME/torsim/<stem>-<ABI tag> (or ~/.cache/...), "" without a
+/// home: one cache per torsim build kind.
+std::string cache_file(const std::string& stem) {
   const char* xdg = std::getenv("XDG_CACHE_HOME");
   const char* home = std::getenv("HOME");
   fs::path dir;
@@ -87,10 +95,12 @@ std::string probe_cache_file() {
     dir = fs::path(home) / ".cache";
   else
     return {};
-  std::string tag = TORSIM_ABI_TAG;  // one cache per torsim build kind
+  std::string tag = TORSIM_ABI_TAG;
   std::replace(tag.begin(), tag.end(), '/', '_');
-  return (dir / "torsim" / ("probed-v1-" + tag)).string();
+  return (dir / "torsim" / (stem + "-" + tag)).string();
 }
+
+std::string probe_cache_file() { return cache_file("probed-v1"); }
 
 std::vector<std::string> read_lines(const std::string& file) {
   std::vector<std::string> lines;
@@ -123,14 +133,9 @@ void write_lines(const std::string& file, const std::vector<std::string>& lines)
 /// SDK version and manifest layout (a plugin this torsim would refuse is
 /// never listed from an older torsim's record).
 std::string manifest_cache_file() {
-  const std::string probe = probe_cache_file();
-  if (probe.empty()) return {};
-  std::string tag = TORSIM_ABI_TAG;
-  std::replace(tag.begin(), tag.end(), '/', '_');
-  return (fs::path(probe).parent_path() /
-          ("manifests-v1-" + tag + "-api" + std::to_string(kApiVersion) + "-m" +
-           std::to_string(sizeof(PluginManifest)) + ".json"))
-      .string();
+  const std::string f = cache_file("manifests-v1-api" + std::to_string(kApiVersion) + "-m" +
+                                   std::to_string(sizeof(PluginManifest)));
+  return f.empty() ? f : f + ".json";
 }
 
 /// A number as JSON, infinities as strings (JSON has none).
@@ -237,13 +242,6 @@ void write_manifest_cache(const std::string& file, const ManifestCache& c) {
   write_lines(file, one);
 }
 
-/// The path at the end of a file identity ("device inode size mtime path").
-std::string identity_path(const std::string& id) {
-  std::size_t at = 0;
-  for (int field = 0; field < 4 && at != std::string::npos; ++field) at = id.find(' ', at + 1);
-  return at == std::string::npos ? std::string() : id.substr(at + 1);
-}
-
 }  // namespace
 
 struct Registry::Library {
@@ -297,12 +295,9 @@ Registry::Registry(const std::vector<std::string>& extra_dirs) {
                                                               : probe(to_probe);
   if (!to_probe.empty() && !cache.empty()) {
     std::vector<std::string> passed;  // the entries still true of their files, and the new ones
-    for (const std::string& line : known) {
-      std::size_t at = 0;
-      for (int field = 0; field < 4 && at != std::string::npos; ++field) at = line.find(' ', at + 1);
-      if (at != std::string::npos && file_identity(line.substr(at + 1)) == line)
+    for (const std::string& line : known)
+      if (const std::string path = identity_path(line); !path.empty() && file_identity(path) == line)
         passed.push_back(line);
-    }
     for (std::size_t i = 0; i < files.size(); ++i) {
       const bool failed = std::any_of(crashed.begin(), crashed.end(),
                                       [&](const PluginFailure& f) { return f.file == files[i]; });
@@ -496,15 +491,21 @@ std::string Registry::Library::open() {
   return {};
 }
 
-void Registry::load(const std::string& file, std::vector<PluginInfo>* listed) {
+std::shared_ptr<Registry::Library> Registry::claim(const std::string& file) {
   std::error_code ec;
   const fs::path canon = fs::canonical(file, ec);
   const std::string path = ec ? file : canon.string();
-  if (std::find(seen_.begin(), seen_.end(), path) != seen_.end()) return;
+  if (std::find(seen_.begin(), seen_.end(), path) != seen_.end()) return nullptr;
   seen_.push_back(path);
-
   auto library = std::make_shared<Library>();
   library->path = path;
+  return library;
+}
+
+void Registry::load(const std::string& file, std::vector<PluginInfo>* listed) {
+  const std::shared_ptr<Library> library = claim(file);
+  if (!library) return;
+  const std::string& path = library->path;
   if (std::string why = library->open(); !why.empty()) {
     failures_.push_back({path, std::move(why)});
     return;
@@ -569,14 +570,9 @@ void Registry::load(const std::string& file, std::vector<PluginInfo>* listed) {
 }
 
 void Registry::list_cached(const std::string& file, std::vector<PluginInfo> infos) {
-  std::error_code ec;
-  const fs::path canon = fs::canonical(file, ec);
-  const std::string path = ec ? file : canon.string();
-  if (std::find(seen_.begin(), seen_.end(), path) != seen_.end()) return;
-  seen_.push_back(path);
-  auto library = std::make_shared<Library>();
-  library->path = path;
-  for (PluginInfo& i : infos) i.file = path;
+  const std::shared_ptr<Library> library = claim(file);
+  if (!library) return;
+  for (PluginInfo& i : infos) i.file = library->path;
   add(std::move(infos), library);
 }
 

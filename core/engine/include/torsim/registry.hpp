@@ -91,6 +91,9 @@ class TORSIM_API Registry final {
   /// Loads `files` in a child process; the ones that crash or hang it.
   static std::vector<PluginFailure> probe(const std::vector<std::string>& files);
   struct Library;
+  /// The library at `file` (its canonical path), new; nullptr when that file
+  /// was seen already (through a symlink or another folder).
+  std::shared_ptr<Library> claim(const std::string& file);
   /// Loads a library and lists its plugins; on success their entries are
   /// appended to `listed` too (the manifest cache's record of the file).
   void load(const std::string& file, std::vector<PluginInfo>* listed = nullptr);
