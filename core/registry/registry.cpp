@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <boost/dll/runtime_symbol_info.hpp>
 #include <boost/dll/shared_library.hpp>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -129,13 +130,18 @@ void write_lines(const std::string& file, const std::vector<std::string>& lines)
   if (ec) fs::remove(tmp, ec);
 }
 
-/// The manifest cache: beside the probe cache, one per torsim build kind,
-/// SDK version and manifest layout (a plugin this torsim would refuse is
-/// never listed from an older torsim's record).
-std::string manifest_cache_file() {
+/// The manifest cache of one plugin folder: beside the probe cache, one per
+/// torsim build kind, SDK version and manifest layout (a plugin this torsim
+/// would refuse is never listed from an older torsim's record), named by a
+/// hash (FNV-1a) of the folder.
+std::string manifest_cache_file(const std::string& folder) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (const unsigned char c : folder) h = (h ^ c) * 1099511628211ULL;
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
   const std::string f = cache_file("manifests-v1-api" + std::to_string(kApiVersion) + "-m" +
                                    std::to_string(sizeof(PluginManifest)));
-  return f.empty() ? f : f + ".json";
+  return f.empty() ? f : f + "-" + hex + ".json";
 }
 
 /// A number as JSON, infinities as strings (JSON has none).
@@ -277,7 +283,12 @@ Registry::Registry(const std::vector<std::string>& extra_dirs) {
   }
   for (const std::string& d : extra_dirs) search_path_.push_back(d);
   std::vector<std::string> files;
-  for (const std::string& d : search_path_) scan(d, files);
+  std::vector<std::size_t> folder_begin;  // where each search folder's files start in `files`
+  for (const std::string& d : search_path_) {
+    folder_begin.push_back(files.size());
+    scan(d, files);
+  }
+  folder_begin.push_back(files.size());
   // A library that crashes or hangs while it loads (a static initializer, a
   // damaged dynamic section) is found by a child process first: it is listed
   // as a failure, and this process never loads it.
@@ -315,33 +326,28 @@ Registry::Registry(const std::vector<std::string>& extra_dirs) {
   }
   // Libraries the manifest cache knows, unchanged since, are listed from it
   // and not loaded; the others are loaded, and recorded for the next time.
-  const std::string manifests = manifest_cache_file();
-  const ManifestCache listed = read_manifest_cache(manifests);
-  ManifestCache record;
-  bool changed = false;
-  for (std::size_t i = 0; i < files.size(); ++i) {
-    if (bad[i]) continue;
-    if (const auto it = listed.find(ids[i]); !ids[i].empty() && it != listed.end()) {
-      list_cached(files[i], it->second);
-      record[ids[i]] = it->second;
-      continue;
+  // One cache per search folder, holding its libraries only: a registry
+  // reads what it lists, however many build trees the machine has.
+  for (std::size_t f = 0; f < search_path_.size(); ++f) {
+    const std::string manifests = manifest_cache_file(search_path_[f]);
+    const ManifestCache listed = read_manifest_cache(manifests);
+    ManifestCache record;
+    for (std::size_t i = folder_begin[f]; i < folder_begin[f + 1]; ++i) {
+      if (bad[i]) continue;
+      if (const auto it = listed.find(ids[i]); !ids[i].empty() && it != listed.end()) {
+        list_cached(files[i], it->second);
+        record[ids[i]] = it->second;
+        continue;
+      }
+      std::vector<PluginInfo> fresh;
+      load(files[i], &fresh);
+      if (!fresh.empty() && !ids[i].empty()) record[ids[i]] = std::move(fresh);
     }
-    std::vector<PluginInfo> fresh;
-    load(files[i], &fresh);
-    if (!fresh.empty() && !ids[i].empty()) {
-      record[ids[i]] = std::move(fresh);
-      changed = true;
-    }
+    // Rewritten when a library was added, changed or removed.
+    bool same = record.size() == listed.size();
+    for (const auto& [id, infos] : record) same = same && listed.count(id) > 0;
+    if (!same && !manifests.empty()) write_manifest_cache(manifests, record);
   }
-  // Other folders' entries stay while they are true of their files.
-  for (const auto& [id, infos] : listed) {
-    if (record.count(id)) continue;
-    if (file_identity(identity_path(id)) == id)
-      record[id] = infos;
-    else
-      changed = true;
-  }
-  if (changed && !manifests.empty()) write_manifest_cache(manifests, record);
   // Failures in the order of the search path, as the files are.
   std::stable_sort(failures_.begin(), failures_.end(),
                    [&](const PluginFailure& a, const PluginFailure& b) {
