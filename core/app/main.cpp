@@ -112,7 +112,10 @@ int main(int argc, char** argv) {
   }
   const std::string cmd = argv[1];
   for (const char* c : app::kFileCommands)
-    if (cmd == c) return file_command(cmd, argc - 2, argv + 2, main_entered);
+    if (cmd == c) {
+      app::heap_on_huge_pages();
+      return file_command(cmd, argc - 2, argv + 2, main_entered);
+    }
   const std::vector<std::string> args(argv + 2, argv + argc);
   return app::guarded(cmd, [&] {
     if (cmd == "--help" || cmd == "-h" || cmd == "help") {

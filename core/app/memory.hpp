@@ -2,6 +2,11 @@
 #pragma once
 
 #include <malloc.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdlib>
 
 namespace torsim::app {
 
@@ -13,6 +18,33 @@ namespace torsim::app {
 inline void retain_freed_memory() {
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
+}
+
+/// For a process that writes files (run, study): backs the heap with
+/// transparent huge pages where the kernel offers them on request
+/// (/sys/kernel/mm/transparent_hugepage/enabled = madvise or always). A paper
+/// run touches ~10 MB of fresh heap (HDF5 and its libraries, the run's
+/// buffers, the block of samples): as 4 KiB pages that is ~600 first-touch
+/// page faults, as 2 MiB pages a handful (docs/benchmarks.md, fourth pass).
+/// The heap is grown now by 64 MiB of address space (nothing is touched) and
+/// that range, from the first 2 MiB boundary, is advised MADV_HUGEPAGE, as
+/// glibc's own glibc.malloc.hugetlb=1 tunable does (which only the
+/// environment of a starting process can set). Later growth keeps the 64 MiB
+/// step (M_TOP_PAD). Where THP is off, madvise fails and nothing changes.
+/// Call after retain_freed_memory() (everything below 32 MiB from the heap).
+inline void heap_on_huge_pages() {
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  constexpr int kReserve = 64 << 20;
+  mallopt(M_TOP_PAD, kReserve);
+  const auto before = reinterpret_cast<std::uintptr_t>(sbrk(0));
+  // Larger than the initial heap's top: malloc grows the heap by it plus the
+  // pad; freed, it returns to the top (M_TRIM_THRESHOLD keeps it there).
+  void* grow = std::malloc(std::size_t{1} << 20);
+  asm volatile("" : : "r"(grow) : "memory");  // not elided with the free
+  std::free(grow);
+  const auto after = reinterpret_cast<std::uintptr_t>(sbrk(0));
+  const std::uintptr_t from = (before + kHuge - 1) & ~(kHuge - 1), to = after & ~(kHuge - 1);
+  if (to > from) (void)madvise(reinterpret_cast<void*>(from), to - from, MADV_HUGEPAGE);
 }
 
 }  // namespace torsim::app
