@@ -57,6 +57,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C CXX HL)
 find_package(nlohmann_json 3 REQUIRED)  # plugins --json, the plugins attribute
 find_package(ZLIB REQUIRED)  # the study workers deflate their rows themselves
+find_package(Threads REQUIRED)  # torsim run loads its file module on a second thread
 
 # Warnings for project code only.
 # Small fixed-size zeroing and copies (a 12-vector's setZero, a ContactState)

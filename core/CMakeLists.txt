@@ -50,6 +50,7 @@ torsim_library(torsim_core core engine/include
   model/hand_system.cpp
   model/contact_geometry.cpp
   run/simulation.cpp
+  run/deferred_file.cpp
   config/config.cpp
   registry/registry.cpp
   io/run_variables.cpp
@@ -62,7 +63,7 @@ target_compile_definitions(torsim_core PUBLIC BOOST_DLL_USE_STD_FS)
 set_property(SOURCE io/run_variables.cpp APPEND PROPERTY COMPILE_DEFINITIONS TORSIM_VERSION_STRING="${PROJECT_VERSION}")
 target_link_libraries(torsim_core
   PUBLIC torsim_sdk Eigen3::Eigen Boost::headers ${CMAKE_DL_LIBS}
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json torsim_warnings)
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json Threads::Threads torsim_warnings)
 
 # torsim_files, what reads and writes HDF5 (private to the tree, installed
 # beside torsim::core): run and study files (io/), studies (study/) and the
@@ -92,16 +93,19 @@ add_library(torsim_engine_private INTERFACE)
 target_include_directories(torsim_engine_private INTERFACE ${torsim_private_dirs})
 target_link_libraries(torsim_engine_private INTERFACE torsim_core torsim_files)
 
-# The CLI: `torsim` itself lists plugins and prints its help with torsim::core
-# alone; the commands that read or write files (run, study, merge, status,
-# view) are the module torsim_commands, which it loads (dlopen, through its
-# RUNPATH) when one is named: only then are HDF5 and its libraries loaded.
+# The CLI: `torsim` itself lists plugins, prints its help and runs `torsim
+# run` with torsim::core alone; the commands that read or write files (study,
+# merge, status, view) and the run's file are the module torsim_commands,
+# which it loads (dlopen, through its RUNPATH) when one is named, or on a
+# second thread while a run computes: only then are HDF5 and its libraries
+# loaded.
 add_library(torsim_commands MODULE app/commands.cpp)
 set_target_properties(torsim_commands PROPERTIES PREFIX lib OUTPUT_NAME torsim_commands)
 target_compile_options(torsim_commands PRIVATE ${TORSIM_SMALL_COPY_FLAGS})
 target_link_libraries(torsim_commands PRIVATE torsim_engine_private Boost::program_options
                       nlohmann_json::nlohmann_json torsim_warnings)
-add_executable(torsim app/main.cpp)
+add_executable(torsim app/main.cpp app/run_command.cpp)
+target_compile_options(torsim PRIVATE ${TORSIM_SMALL_COPY_FLAGS})
 target_include_directories(torsim PRIVATE ${torsim_private_dirs})
 target_link_libraries(torsim PRIVATE torsim_core Boost::program_options nlohmann_json::nlohmann_json
                       ${CMAKE_DL_LIBS} torsim_warnings)

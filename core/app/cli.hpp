@@ -3,6 +3,8 @@
 // command's errors reach the user.
 #pragma once
 
+#include <dlfcn.h>
+
 #include <boost/program_options/errors.hpp>
 #include <cstdio>
 #include <cstdlib>
@@ -13,8 +15,22 @@
 namespace torsim::app {
 
 /// The commands of libtorsim_commands.so (commands.cpp's torsim_command()):
-/// main.cpp loads the module for these and no others.
-inline constexpr const char* kFileCommands[] = {"run", "study", "merge", "status", "view"};
+/// main.cpp loads the module for these (and `torsim run` for its file).
+inline constexpr const char* kFileCommands[] = {"study", "merge", "status", "view"};
+
+/// The symbol `name` of libtorsim_commands.so (beside libtorsim_core, found
+/// through the executable's RUNPATH), loaded now if it is not; nullptr, with
+/// `error` saying why, if the module or the symbol is missing.
+inline void* commands_module_symbol(const char* name, std::string& error) {
+  void* module = dlopen("libtorsim_commands.so", RTLD_LAZY | RTLD_LOCAL);
+  if (module == nullptr) {
+    error = std::string("cannot load its commands module: ") + dlerror();
+    return nullptr;
+  }
+  void* symbol = dlsym(module, name);
+  if (symbol == nullptr) error = std::string("libtorsim_commands.so has no ") + name + ": " + dlerror();
+  return symbol;
+}
 
 /// Runs `body` (a command; returns its exit code) and reports what it throws:
 /// an option error (exit 2), out of memory (1), any other error (1, leaving

@@ -1,7 +1,9 @@
-// The CLI's commands that read or write files (run, study, merge, status,
-// view): the module libtorsim_commands.so, which `torsim` (main.cpp) loads
-// only when one of them is named, so that HDF5 and its libraries are loaded
-// only then. One entry point, torsim_command().
+// The CLI's commands that read or write HDF5 files (study, merge, status,
+// view) and the file of `torsim run`: the module libtorsim_commands.so, which
+// `torsim` (main.cpp) loads only when one of them is named, so that HDF5 and
+// its libraries are loaded only then (`torsim run`, run_command.cpp, loads it
+// on a second thread while its run computes). Two entry points:
+// torsim_command() and torsim_open_run_file().
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -21,10 +23,11 @@
 #include "torsim/error.hpp"
 #include "torsim/hand_system.hpp"
 #include "torsim/registry.hpp"
+#include "torsim/run_file.hpp"
 #include "torsim/run_writer.hpp"
 #include "torsim/simulation.hpp"
-#include "memory.hpp"
 #include "cli.hpp"
+#include "command_util.hpp"
 #include "progress.hpp"
 #include "signals.hpp"
 #include "torsim/study.hpp"
@@ -32,220 +35,9 @@
 
 namespace po = boost::program_options;
 using namespace torsim;
+using namespace torsim::app;
 
 namespace {
-
-/// A fatal signal (a plugin's bug, most likely): say which plugin was running
-/// in the thread that took it, then die of the signal as before. The first
-/// thread to crash speaks; another crashing meanwhile waits for the end.
-std::atomic<bool> g_crashing{false};
-char g_partial_file[4096] = "";  ///< the file a run is streaming to, removed on a crash
-extern "C" void on_fatal_signal(int sig) {
-  if (g_crashing.exchange(true)) {
-    for (;;) pause();
-  }
-  char msg[512] = "torsim: fatal signal ";
-  auto add = [&](const char* t) {
-    const std::size_t n = std::strlen(msg), m = std::strlen(t);
-    if (n + m < sizeof msg) std::memcpy(msg + n, t, m + 1);
-  };
-  add(sig == SIGSEGV   ? "SIGSEGV"
-      : sig == SIGBUS  ? "SIGBUS"
-      : sig == SIGFPE  ? "SIGFPE"
-      : sig == SIGILL  ? "SIGILL"
-                       : "SIGABRT");
-  if (const char* p = running_plugin()) {
-    add(" while running ");
-    add(p);
-    add(" (a bug in that plugin: run it through its test kit)\n");
-  } else {
-    add(" outside the plugins\n");
-  }
-  (void)!write(STDERR_FILENO, msg, std::strlen(msg));
-  if (g_partial_file[0] != '\0') unlink(g_partial_file);  // the run's unfinished OUT.tmp
-  std::signal(sig, SIG_DFL);
-  std::raise(sig);
-}
-
-void name_the_plugin_on_a_crash() {
-  for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) {
-    struct sigaction a {};
-    a.sa_handler = on_fatal_signal;
-    sigemptyset(&a.sa_mask);
-    a.sa_flags = SA_NODEFER;
-    sigaction(sig, &a, nullptr);
-  }
-}
-
-std::atomic<bool> g_run_stop{false};
-std::atomic<int> g_run_signal{0};
-extern "C" void on_run_signal(int sig) {
-  g_run_signal = sig;
-  g_run_stop = true;
-}
-
-/// Wall time per phase of a command, from main() on (`torsim run --timings`).
-std::chrono::steady_clock::time_point g_main_entered;
-class Phases {
- public:
-  void mark(const char* name) { marks_.emplace_back(name, std::chrono::steady_clock::now()); }
-  void print() const {
-    auto last = g_main_entered;
-    std::printf("  timings (ms)        ");
-    for (const auto& [name, at] : marks_) {
-      std::printf(" %s %.2f,", name, std::chrono::duration<double, std::milli>(at - last).count());
-      last = at;
-    }
-    std::printf(" since main() %.2f\n",
-                std::chrono::duration<double, std::milli>(last - g_main_entered).count());
-  }
-
- private:
-  std::vector<std::pair<const char*, std::chrono::steady_clock::time_point>> marks_;
-};
-
-/// The CF `history` line: when, and the command.
-std::string history_line(const std::vector<std::string>& args, const char* cmd) {
-  char when[64];
-  const std::time_t now = std::time(nullptr);
-  std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-  std::string line = std::string(when) + " torsim " + cmd;
-  for (const std::string& a : args) line += " " + a;
-  return line;
-}
-
-std::vector<LoadedPlugin> loaded(const RunConfig& c, const Registry& reg) {
-  std::vector<LoadedPlugin> v;
-  for (const PluginChoice* p : {&c.normal, &c.torsion, &c.tangential, &c.controller, &c.integrator}) {
-    const PluginInfo& i = reg.find(p->kind, p->name);
-    v.push_back({i.name, to_string(i.kind), i.version, i.file});
-  }
-  return v;
-}
-
-/// Parses a command's options with one positional argument (`name`, of
-/// `count` values, -1 for any number) stored by `store`.
-template <class T>
-po::variables_map parse(const std::vector<std::string>& args, const po::options_description& opts,
-                        const char* name, int count, T* store) {
-  po::options_description hidden;
-  hidden.add_options()(name, po::value(store));
-  po::options_description all;
-  all.add(opts).add(hidden);
-  po::positional_options_description pos;
-  pos.add(name, count);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
-  po::notify(vm);
-  return vm;
-}
-
-int cmd_run(const std::vector<std::string>& args) {
-  po::options_description opts("torsim run CONFIG [options]");
-  std::string config, out;
-  std::vector<std::string> sets;
-  opts.add_options()("help,h", "show this help")(
-      "output,o", po::value(&out), "HDF5 file to write (default: results/<config name>.h5)")(
-      "set", po::value(&sets)->composing(),
-      "override a config value: --set key.path=value (repeatable)")("quiet,q", "no progress bar")(
-      "timings", "print where the process's time went: plugins found, config, plugins loaded "
-                 "and the hand built, the run, the file written");
-  const po::variables_map vm = parse(args, opts, "config", 1, &config);
-  if (vm.count("help")) {
-    std::cout << opts
-              << "\nRuns one simulation of CONFIG (a YAML file, e.g. configs/paper.yaml)"
-                 " and writes it to HDF5.\n";
-    return 0;
-  }
-  if (config.empty()) {
-    std::cerr << "torsim run: a CONFIG file is required (see torsim run --help)\n";
-    return 2;
-  }
-  Phases phases;
-  std::vector<Override> overrides;
-  for (const std::string& s : sets) overrides.push_back(parse_override(s));
-  const Registry reg(config_plugin_path(config, overrides));
-  phases.mark("plugins found");
-  const RunConfig cfg = load_config(config, overrides, reg);
-  phases.mark("config read");
-  if (!cfg.output.series)
-    throw ConfigError(config + ": output.series: false records per-run summaries only, which "
-                               "is for studies (torsim study); a run file holds the time series");
-  if (out.empty()) out = "results/" + std::filesystem::path(config).stem().string() + ".h5";
-  output_target(out);  // a folder or device at -o is refused before the run
-  const std::filesystem::path parent = std::filesystem::path(out).parent_path();
-  if (!parent.empty()) std::filesystem::create_directories(parent);
-
-  Simulation sim = build_simulation(cfg, reg);
-  phases.mark("plugins loaded, hand built");
-  // The samples go to OUT.tmp as the run computes (renamed onto OUT at the
-  // end; removed if the run is interrupted, or by the crash handler).
-  RunFileStream stream(out, cfg.output, sim.hand->params(), output_times(sim.config).size());
-  std::snprintf(g_partial_file, sizeof g_partial_file, "%s", stream.temporary().c_str());
-  name_the_plugin_on_a_crash();
-  // Ctrl-C or SIGTERM: the run stops at its next step and nothing is written
-  // (a file being written when it comes is finished first).
-  std::signal(SIGINT, on_run_signal);
-  std::signal(SIGTERM, on_run_signal);
-  RunOptions ro;
-  ro.stop = &g_run_stop;
-  ro.sink = &stream;
-  const bool tty = isatty(STDERR_FILENO) && !vm.count("quiet");
-  if (tty) {
-    ro.progress = [last = -1](double t, double t_end) mutable {
-      const int pct = static_cast<int>(100 * t / t_end);
-      if (pct == last) return;
-      last = pct;
-      const int bar = pct / 4;
-      std::fprintf(stderr, "\r  [%.*s%*s] %3d%%  t = %.3f s", bar, "#########################",
-                   25 - bar, "", pct, t);
-      std::fflush(stderr);
-    };
-  }
-  const RunResult r = run_simulation(sim, ro);
-  phases.mark("run");
-  if (tty) std::fprintf(stderr, "\r%*s\r", 60, "");
-  if (g_run_stop) {
-    std::fprintf(stderr, "torsim run: interrupted (%s) at t = %g s; nothing written to %s\n",
-                 g_run_signal == SIGTERM ? "SIGTERM" : "SIGINT", r.status_time, out.c_str());
-    return 128 + g_run_signal;
-  }
-
-  RunMetadata meta;
-  meta.config_yaml = to_yaml(sim.config);  // effective: placed bases included
-  meta.plugins = loaded(cfg, reg);
-  meta.output = cfg.output;
-  meta.history = history_line(args, "run");
-  phases.mark("metadata");
-  stream.finish(r, meta);
-  g_partial_file[0] = '\0';
-  phases.mark("file written");
-
-  const Sample& last = r.final_sample;
-  const Vec3 ex = last.virtual_position - last.setpoint.position;
-  const double sim_time = r.time.back();
-  std::printf("torsim run %s -> %s\n", config.c_str(), out.c_str());
-  std::printf("  status               %s at t = %.6g s%s%s\n", to_string(r.status), r.status_time,
-              r.status_message.empty() ? "" : ": ", r.status_message.c_str());
-  std::printf("  final x~ - x_d       (%.3e, %.3e, %.3e) m  |.| = %.3e m\n", ex.x(), ex.y(), ex.z(),
-              ex.norm());
-  std::printf("  final theta~ - th_d  %.3e rad\n", last.virtual_attitude - last.setpoint.attitude);
-  std::printf("  final f_1, f_2       %.6f N, %.6f N (f_d = %.3f N)\n", last.normal_force[0],
-              last.normal_force[1], last.setpoint.grasp_force);
-  std::printf("  max |A v|            %.3e m/s\n", r.max_constraint_residual);
-  std::printf("  energy audit         max |E + D - E0 - W| = %.3e J (E0 = %.6e J)\n",
-              r.max_audit_residual, r.initial_energy);
-  std::printf("  wall time            %.3f s (%.2f simulated s per wall s)\n", r.wall_seconds,
-              r.wall_seconds > 0 ? sim_time / r.wall_seconds : 0.0);
-  std::printf("  integrator           %s: %ld steps, %ld rejected, %ld rhs evaluations",
-              cfg.integrator.name.c_str(), r.stats.steps, r.stats.rejected, r.stats.evaluations);
-  if (r.stats.jacobians > 0 || r.stats.factorizations > 0)
-    std::printf(", %ld Jacobians, %ld factorizations", r.stats.jacobians, r.stats.factorizations);
-  std::printf("\n");
-  if (vm.count("timings")) phases.print();
-  return r.status == RunStatus::Ok ? 0 : 3;
-}
-
 int cmd_study(const std::vector<std::string>& args) {
   po::options_description opts("torsim study STUDY [options]");
   std::string study, out, shard = "1/1", cache_dir;
@@ -486,16 +278,12 @@ int cmd_view(const std::vector<std::string>& args) {
 
 }  // namespace
 
-/// The command `cmd` with its arguments (after the command's name); main()
-/// was entered at `main_entered_ns` (steady clock, for --timings). Errors are
-/// reported here as main() reports its own (cli.hpp).
-extern "C" TORSIM_API int torsim_command(const char* cmd, int argc, char** argv,
-                                         long long main_entered_ns) {
-  g_main_entered = std::chrono::steady_clock::time_point(std::chrono::nanoseconds(main_entered_ns));
+/// The command `cmd` with its arguments (after the command's name). Errors
+/// are reported here as main() reports its own (cli.hpp).
+extern "C" TORSIM_API int torsim_command(const char* cmd, int argc, char** argv) {
   const std::string name = cmd;
   const std::vector<std::string> args(argv, argv + argc);
   return app::guarded(name, [&] {
-    if (name == "run") return cmd_run(args);
     if (name == "study") return cmd_study(args);
     if (name == "merge") return cmd_merge(args);
     if (name == "status") return cmd_status(args);
@@ -503,4 +291,12 @@ extern "C" TORSIM_API int torsim_command(const char* cmd, int argc, char** argv,
     std::cerr << "torsim: unknown command '" << name << "' (not one of app::kFileCommands)\n";
     return 2;
   });
+}
+
+/// `torsim run`'s file: a RunFileStream (torsim_files, HDF5), for
+/// run_command.cpp, which has no HDF5 of its own. Throws what it throws.
+extern "C" TORSIM_API RunFileSink* torsim_open_run_file(const std::string& path,
+                                                        const RunConfig::Output& output,
+                                                        const HandParams& hand, std::size_t expected) {
+  return new RunFileStream(path, output, hand, expected);
 }

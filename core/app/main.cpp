@@ -1,8 +1,7 @@
 // `torsim`: the help, --version and `plugins` here, with torsim::core alone;
-// the commands that read or write files are in libtorsim_commands.so
+// `run` here too (run_command.cpp), its file written by libtorsim_commands.so;
+// the other commands that read or write files are in that module
 // (commands.cpp), loaded when one of them is named.
-#include <dlfcn.h>
-
 #include <boost/program_options.hpp>
 #include <chrono>
 #include <iostream>
@@ -15,6 +14,7 @@
 #include "cli.hpp"
 #include "memory.hpp"
 #include "plugins_json.hpp"
+#include "run_command.hpp"
 
 namespace po = boost::program_options;
 using namespace torsim;
@@ -79,26 +79,16 @@ int cmd_plugins(const std::vector<std::string>& args) {
   return 0;
 }
 
-/// Loads libtorsim_commands.so (beside libtorsim_core, found through this
-/// executable's RUNPATH) and runs `cmd` in it.
-int file_command(const std::string& cmd, int argc, char** argv,
-                 std::chrono::steady_clock::time_point main_entered) {
-  void* module = dlopen("libtorsim_commands.so", RTLD_LAZY | RTLD_LOCAL);
-  if (module == nullptr) {
-    std::cerr << "torsim " << cmd << ": error: cannot load its commands module: " << dlerror()
-              << "\n";
-    return 1;
-  }
-  using Command = int (*)(const char*, int, char**, long long);
-  auto command = reinterpret_cast<Command>(dlsym(module, "torsim_command"));
+/// Runs `cmd` (one of app::kFileCommands) in libtorsim_commands.so.
+int file_command(const std::string& cmd, int argc, char** argv) {
+  std::string error;
+  using Command = int (*)(const char*, int, char**);
+  auto command = reinterpret_cast<Command>(app::commands_module_symbol("torsim_command", error));
   if (command == nullptr) {
-    std::cerr << "torsim " << cmd << ": error: libtorsim_commands.so has no torsim_command: "
-              << dlerror() << "\n";
+    std::cerr << "torsim " << cmd << ": error: " << error << "\n";
     return 1;
   }
-  return command(cmd.c_str(), argc, argv,
-                 std::chrono::duration_cast<std::chrono::nanoseconds>(main_entered.time_since_epoch())
-                     .count());
+  return command(cmd.c_str(), argc, argv);
 }
 
 }  // namespace
@@ -114,9 +104,13 @@ int main(int argc, char** argv) {
   for (const char* c : app::kFileCommands)
     if (cmd == c) {
       app::heap_on_huge_pages();
-      return file_command(cmd, argc - 2, argv + 2, main_entered);
+      return file_command(cmd, argc - 2, argv + 2);
     }
   const std::vector<std::string> args(argv + 2, argv + argc);
+  if (cmd == "run") {
+    app::heap_on_huge_pages();
+    return app::guarded(cmd, [&] { return app::run_command(args, main_entered); });
+  }
   return app::guarded(cmd, [&] {
     if (cmd == "--help" || cmd == "-h" || cmd == "help") {
       std::cout << kUsage;

@@ -16,20 +16,10 @@
 #include <vector>
 
 #include "torsim/export.hpp"
+#include "torsim/run_file.hpp"
 #include "torsim/simulation.hpp"
 
 namespace torsim {
-
-struct LoadedPlugin {
-  std::string name, kind, version, file;
-};
-
-struct RunMetadata {
-  std::string config_yaml;  ///< the fully resolved config
-  std::vector<LoadedPlugin> plugins;
-  RunConfig::Output output;  ///< variables, precision, compression (unset: all, double, none)
-  std::string history;       ///< the CF `history` line (the command that wrote the file)
-};
 
 TORSIM_API void write_run_file(const std::string& path, const RunResult& r,
                                const RunMetadata& meta);
@@ -42,7 +32,7 @@ TORSIM_API void write_run_file(const std::string& path, const RunResult& r,
 /// finish() writes the coordinates and attributes, closes and renames the
 /// file onto PATH; a stream destroyed unfinished (an interrupted run, an
 /// error) removes PATH.tmp. The file's contents equal write_run_file's.
-class TORSIM_API RunFileStream final : public SampleSink {
+class TORSIM_API RunFileStream final : public RunFileSink {
  public:
   static constexpr std::size_t kBlock = 2048;
   /// `expected`: the samples of the output grid (output_times(config).size()).
@@ -53,20 +43,14 @@ class TORSIM_API RunFileStream final : public SampleSink {
   RunFileStream& operator=(const RunFileStream&) = delete;
   void add(double t, const Sample& s) override;  ///< records an HDF5 failure for finish()
   /// Throws Error naming the file when a write failed (here or in add()).
-  void finish(const RunResult& r, const RunMetadata& meta);
+  void finish(const RunResult& r, const RunMetadata& meta) override;
   /// PATH.tmp, the file being written (removed unless finish() succeeds).
-  const std::string& temporary() const;
+  const std::string& temporary() const override;
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
-
-/// Where a file given as `path` is written: `path` itself, or the file a
-/// symlink at `path` points to (written through; the link stays). Throws
-/// Error for a folder, a device node, a pipe or a socket at `path`: those are
-/// never replaced (the file is written as TARGET.tmp and renamed onto TARGET).
-TORSIM_API std::string output_target(const std::string& path);
 
 /// The git commit torsim was built from ("unknown" outside a checkout).
 TORSIM_API const char* git_commit();

@@ -1,0 +1,198 @@
+// `torsim run`: one run into an HDF5 file, from the executable, which has no
+// HDF5 of its own. The file is written by libtorsim_commands.so
+// (torsim_open_run_file(), a RunFileStream), which loads HDF5 and the ~30
+// libraries under it: ~13 ms and ~500 page faults on the project's VM, a
+// quarter of the paper run's process. That module is loaded on a second
+// thread while the run computes (DeferredRunFile, torsim/run_file.hpp), so
+// the run does not wait for it (docs/benchmarks.md, fourth pass).
+#include "run_command.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "torsim/config.hpp"
+#include "torsim/error.hpp"
+#include "torsim/hand_system.hpp"
+#include "torsim/registry.hpp"
+#include "torsim/run_file.hpp"
+#include "torsim/simulation.hpp"
+#include "cli.hpp"
+#include "command_util.hpp"
+
+namespace torsim::app {
+namespace {
+
+/// Samples a run holds while its file module loads, at most: more than a
+/// paper run makes (1 ms grid, radau5 rtol 1e-3) in that time here; 8192 ×
+/// sizeof(Sample) ≈ 6 MB of address space, touched only as samples come.
+constexpr std::size_t kHold = 16384;
+
+/// The file of `torsim run`, opened once libtorsim_commands.so is loaded on
+/// DeferredRunFile's thread: started after the plugins are loaded (the
+/// dynamic loader takes one dlopen at a time, so the plugins first).
+DeferredRunFile run_file(const std::string& out, const RunConfig::Output& output,
+                         const HandParams& hand, std::size_t expected) {
+  return DeferredRunFile(output_target(out) + ".tmp", std::min(expected, kHold), [=] {
+    using Open = RunFileSink* (*)(const std::string&, const RunConfig::Output&, const HandParams&,
+                                  std::size_t);
+    std::string error;
+    const auto open = reinterpret_cast<Open>(commands_module_symbol("torsim_open_run_file", error));
+    if (open == nullptr) throw Error(error);
+    return DeferredRunFile::Opener(
+        [=] { return std::unique_ptr<RunFileSink>(open(out, output, hand, expected)); });
+  });
+}
+
+/// Wall time per phase of a command, from main() on (`torsim run --timings`).
+class Phases {
+ public:
+  explicit Phases(std::chrono::steady_clock::time_point main_entered) : start_(main_entered) {}
+  void mark(const char* name) { marks_.emplace_back(name, std::chrono::steady_clock::now()); }
+  void print() const {
+    auto last = start_;
+    std::printf("  timings (ms)        ");
+    for (const auto& [name, at] : marks_) {
+      std::printf(" %s %.2f,", name, std::chrono::duration<double, std::milli>(at - last).count());
+      last = at;
+    }
+    std::printf(" since main() %.2f\n",
+                std::chrono::duration<double, std::milli>(last - start_).count());
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_;
+  std::vector<std::pair<const char*, std::chrono::steady_clock::time_point>> marks_;
+};
+
+/// The plugins the run loaded, for the file's `plugins` attribute.
+std::vector<LoadedPlugin> loaded(const RunConfig& c, const Registry& reg) {
+  std::vector<LoadedPlugin> v;
+  for (const PluginChoice* p : {&c.normal, &c.torsion, &c.tangential, &c.controller, &c.integrator}) {
+    const PluginInfo& i = reg.find(p->kind, p->name);
+    v.push_back({i.name, to_string(i.kind), i.version, i.file});
+  }
+  return v;
+}
+
+}  // namespace
+
+int run_command(const std::vector<std::string>& args,
+                std::chrono::steady_clock::time_point main_entered) {
+  namespace po = boost::program_options;
+  po::options_description opts("torsim run CONFIG [options]");
+  std::string config, out;
+  std::vector<std::string> sets;
+  opts.add_options()("help,h", "show this help")(
+      "output,o", po::value(&out), "HDF5 file to write (default: results/<config name>.h5)")(
+      "set", po::value(&sets)->composing(),
+      "override a config value: --set key.path=value (repeatable)")("quiet,q", "no progress bar")(
+      "timings", "print where the process's time went: plugins found, config, plugins loaded "
+                 "and the hand built, the run, the file written");
+  const po::variables_map vm = parse(args, opts, "config", 1, &config);
+  if (vm.count("help")) {
+    std::cout << opts
+              << "\nRuns one simulation of CONFIG (a YAML file, e.g. configs/paper.yaml)"
+                 " and writes it to HDF5.\n";
+    return 0;
+  }
+  if (config.empty()) {
+    std::cerr << "torsim run: a CONFIG file is required (see torsim run --help)\n";
+    return 2;
+  }
+  Phases phases(main_entered);
+  std::vector<Override> overrides;
+  for (const std::string& s : sets) overrides.push_back(parse_override(s));
+  const Registry reg(config_plugin_path(config, overrides));
+  phases.mark("plugins found");
+  const RunConfig cfg = load_config(config, overrides, reg);
+  phases.mark("config read");
+  if (!cfg.output.series)
+    throw ConfigError(config + ": output.series: false records per-run summaries only, which "
+                               "is for studies (torsim study); a run file holds the time series");
+  if (out.empty()) out = "results/" + std::filesystem::path(config).stem().string() + ".h5";
+  output_target(out);  // a folder or device at -o is refused before the run
+  const std::filesystem::path parent = std::filesystem::path(out).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+
+  Simulation sim = build_simulation(cfg, reg);
+  phases.mark("plugins loaded, hand built");
+  // The samples go to OUT.tmp as the run computes (renamed onto OUT at the
+  // end; removed if the run is interrupted, or by the crash handler).
+  DeferredRunFile stream = run_file(out, cfg.output, sim.hand->params(), output_times(sim.config).size());
+  std::snprintf(g_partial_file, sizeof g_partial_file, "%s", stream.temporary().c_str());
+  name_the_plugin_on_a_crash();
+  // Ctrl-C or SIGTERM: the run stops at its next step and nothing is written
+  // (a file being written when it comes is finished first).
+  std::signal(SIGINT, on_run_signal);
+  std::signal(SIGTERM, on_run_signal);
+  RunOptions ro;
+  ro.stop = &g_run_stop;
+  ro.sink = &stream;
+  const bool tty = isatty(STDERR_FILENO) && !vm.count("quiet");
+  if (tty) {
+    ro.progress = [last = -1](double t, double t_end) mutable {
+      const int pct = static_cast<int>(100 * t / t_end);
+      if (pct == last) return;
+      last = pct;
+      const int bar = pct / 4;
+      std::fprintf(stderr, "\r  [%.*s%*s] %3d%%  t = %.3f s", bar, "#########################",
+                   25 - bar, "", pct, t);
+      std::fflush(stderr);
+    };
+  }
+  const RunResult r = run_simulation(sim, ro);
+  phases.mark("run");
+  if (tty) std::fprintf(stderr, "\r%*s\r", 60, "");
+  if (g_run_stop) {
+    std::fprintf(stderr, "torsim run: interrupted (%s) at t = %g s; nothing written to %s\n",
+                 g_run_signal == SIGTERM ? "SIGTERM" : "SIGINT", r.status_time, out.c_str());
+    return 128 + g_run_signal;
+  }
+
+  RunMetadata meta;
+  meta.config_yaml = to_yaml(sim.config);  // effective: placed bases included
+  meta.plugins = loaded(cfg, reg);
+  meta.output = cfg.output;
+  meta.history = history_line(args, "run");
+  phases.mark("metadata");
+  stream.file().finish(r, meta);
+  g_partial_file[0] = '\0';
+  phases.mark("file written");
+
+  const Sample& last = r.final_sample;
+  const Vec3 ex = last.virtual_position - last.setpoint.position;
+  const double sim_time = r.time.back();
+  std::printf("torsim run %s -> %s\n", config.c_str(), out.c_str());
+  std::printf("  status               %s at t = %.6g s%s%s\n", to_string(r.status), r.status_time,
+              r.status_message.empty() ? "" : ": ", r.status_message.c_str());
+  std::printf("  final x~ - x_d       (%.3e, %.3e, %.3e) m  |.| = %.3e m\n", ex.x(), ex.y(), ex.z(),
+              ex.norm());
+  std::printf("  final theta~ - th_d  %.3e rad\n", last.virtual_attitude - last.setpoint.attitude);
+  std::printf("  final f_1, f_2       %.6f N, %.6f N (f_d = %.3f N)\n", last.normal_force[0],
+              last.normal_force[1], last.setpoint.grasp_force);
+  std::printf("  max |A v|            %.3e m/s\n", r.max_constraint_residual);
+  std::printf("  energy audit         max |E + D - E0 - W| = %.3e J (E0 = %.6e J)\n",
+              r.max_audit_residual, r.initial_energy);
+  std::printf("  wall time            %.3f s (%.2f simulated s per wall s)\n", r.wall_seconds,
+              r.wall_seconds > 0 ? sim_time / r.wall_seconds : 0.0);
+  std::printf("  integrator           %s: %ld steps, %ld rejected, %ld rhs evaluations",
+              cfg.integrator.name.c_str(), r.stats.steps, r.stats.rejected, r.stats.evaluations);
+  if (r.stats.jacobians > 0 || r.stats.factorizations > 0)
+    std::printf(", %ld Jacobians, %ld factorizations", r.stats.jacobians, r.stats.factorizations);
+  std::printf("\n");
+  if (vm.count("timings")) {
+    phases.print();
+    std::printf("  file module          loaded in %.2f ms while the run computed, %zu samples held\n",
+                stream.load_ms(), stream.held());
+  }
+  return r.status == RunStatus::Ok ? 0 : 3;
+}
+
+
+}  // namespace torsim::app
