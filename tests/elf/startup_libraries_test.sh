@@ -2,11 +2,12 @@
 # What `torsim --help` and `torsim plugins` load (issue 16: process start
 # <= 15 ms): torsim::core and the executable do not need HDF5, so neither
 # command maps libhdf5 (nor the libcurl/TLS/Kerberos chain under it, ~11 ms of
-# page faults here); `torsim run` loads it with the commands module and writes
-# a file that opens.
+# page faults here); `torsim run` loads it with the commands module (on a
+# second thread, while the run computes) and writes a file that opens; with
+# the module missing, `torsim run` says so, exits 1 and leaves no file.
 #   startup_libraries_test.sh BUILD_DIR WORK_DIR
 set -euo pipefail
-build=$1 work=$2/startup_libraries
+build=$(realpath "$1") work=$2/startup_libraries
 rm -rf "$work" && mkdir -p "$work"
 torsim=$build/bin/torsim
 status=0
@@ -31,4 +32,21 @@ libs=$(LD_DEBUG=files "$torsim" run "$3" -q -o "$work/run.h5" --set t_end=0.05 2
 [ "$libs" -gt 0 ] || { echo "FAIL: torsim run did not load HDF5 (LD_DEBUG)"; status=1; }
 /usr/bin/python3 -c "import h5py, sys; f = h5py.File(sys.argv[1]); assert f['time'].shape[0] == 51, f['time'].shape" "$work/run.h5" \
   || { echo "FAIL: torsim run's file"; status=1; }
+# the executable and its libraries without libtorsim_commands.so
+mkdir -p "$work/nomodule/bin" "$work/nomodule/lib"
+cp "$torsim" "$work/nomodule/bin/"
+for f in "$build"/lib/libtorsim_core.so* "$build"/lib/libtorsim_sdk.so* "$build"/lib/torsim; do
+  ln -s "$f" "$work/nomodule/lib/"
+done
+set +e
+msg=$("$work/nomodule/bin/torsim" run "$3" -q -o "$work/nomodule/run.h5" --set t_end=0.05 2>&1)
+rc=$?
+set -e
+if [ $rc -ne 1 ] || ! grep -q "cannot load its commands module" <<< "$msg"; then
+  echo "FAIL: torsim run without its module: exit $rc: $msg"; status=1
+elif [ -e "$work/nomodule/run.h5" ] || [ -e "$work/nomodule/run.h5.tmp" ]; then
+  echo "FAIL: torsim run without its module left a file: $(ls "$work/nomodule")"; status=1
+else
+  echo "torsim run without its module: exit 1, \"$msg\", no file left"
+fi
 exit $status

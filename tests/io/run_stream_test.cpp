@@ -2,13 +2,16 @@
 // write_run_file (the same file from a finished run's samples): the same
 // variables, values, dimensions and attributes, for a run that spans several
 // blocks, one that ends early, and the output options; an unfinished stream
-// leaves nothing behind.
+// leaves nothing behind. DeferredRunFile (torsim run's file, opened when
+// its module has loaded) writes the same file wherever in the run it opens.
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <thread>
 
 #include "h5_util.hpp"
 #include "run_record.hpp"
@@ -148,6 +151,128 @@ TEST(RunFileStream, AnUnwritablePathIsAnErrorNamingIt) {
   } catch (const Error& e) {
     test::expect_contains(e.what(), "cannot write " + bad);
   }
+}
+
+/// The run of `overrides` into `path` through a DeferredRunFile holding at
+/// most `hold` samples, whose load returns once `released` reads true (set
+/// by `release_at`, checked after each output sample: t ≥ release_at; < 0:
+/// never during the run, so after it). Returns the samples it held.
+std::size_t deferred(const std::vector<std::string>& overrides, const std::string& path,
+                     std::size_t hold, double release_at, RunMetadata& meta) {
+  Simulation sim = test::simulation("configs/paper.yaml", overrides);
+  meta.output = sim.config.output;
+  const std::size_t expected = output_times(sim.config).size();
+  std::atomic<bool> released{release_at == 0};
+  DeferredRunFile file(path + ".tmp", hold, [&] {
+    while (!released.load()) std::this_thread::sleep_for(std::chrono::microseconds(50));
+    return DeferredRunFile::Opener([&] {
+      return std::make_unique<RunFileStream>(path, sim.config.output, sim.hand->params(), expected);
+    });
+  });
+  RunOptions o;
+  o.sink = &file;
+  if (release_at > 0) o.progress = [&](double t, double) {
+    if (t >= release_at) released = true;
+  };
+  const RunResult r = run_simulation(sim, o);
+  released = true;
+  file.file().finish(r, meta);
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  return file.held();
+}
+
+/// The same run written after it from its samples.
+void written_after(const std::vector<std::string>& overrides, const std::string& path,
+                   const RunMetadata& meta) {
+  Simulation sim = test::simulation("configs/paper.yaml", overrides);
+  write_run_file(path, run_simulation(sim, RunOptions{}), meta);
+}
+
+TEST(DeferredRunFile, WritesTheSameFileWhereverInTheRunItOpens) {
+  // 0.5 s at 0.1 ms: 5,001 samples, two whole blocks and a part.
+  const std::vector<std::string> run = {"t_end=0.5", "output.dt=1e-4"};
+  RunMetadata meta;
+  const std::string ref = temp_path("deferred_ref.h5");
+  written_after(run, ref, RunMetadata{});
+  struct Case {
+    const char* what;
+    double release_at;
+    std::size_t hold;
+  };
+  for (const Case& c : {Case{"at once", 0, 5001}, Case{"across a block, mid-run", 0.25, 5001},
+                        Case{"after the run: every sample held", -1, 5001}}) {
+    const std::string a = temp_path("deferred.h5");
+    const std::size_t held = deferred(run, a, c.hold, c.release_at, meta);
+    SCOPED_TRACE(std::string(c.what) + ", " + std::to_string(held) + " samples held");
+    expect_same_files(a, ref, 5001);
+    if (c.release_at < 0) {
+      EXPECT_EQ(held, 5001u);
+    } else if (c.release_at > 0) {
+      EXPECT_GE(held, 2500u) << "held until released at t = 0.25 s";
+    }
+  }
+}
+
+TEST(DeferredRunFile, AtItsLimitTheRunWaitsForTheLoad) {
+  // The load takes 50 ms; at most 1,000 samples are held, then add() waits.
+  const std::vector<std::string> run = {"t_end=0.3", "output.dt=1e-4"};
+  Simulation sim = test::simulation("configs/paper.yaml", run);
+  const std::string a = temp_path("deferred_limit.h5"), ref = temp_path("deferred_limit_ref.h5");
+  RunMetadata meta;
+  meta.output = sim.config.output;
+  DeferredRunFile file(a + ".tmp", 1000, [&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    return DeferredRunFile::Opener([&] {
+      return std::make_unique<RunFileStream>(a, sim.config.output, sim.hand->params(), 3001);
+    });
+  });
+  RunOptions o;
+  o.sink = &file;
+  const auto t0 = std::chrono::steady_clock::now();
+  const RunResult r = run_simulation(sim, o);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  file.file().finish(r, meta);
+  EXPECT_EQ(file.held(), 1000u);
+  EXPECT_GE(ms, 45.0) << "the run went on past the limit without the file";
+  written_after(run, ref, RunMetadata{});
+  expect_same_files(a, ref, 3001);
+}
+
+TEST(DeferredRunFile, ALoadThatFailsIsReportedByFileAndLeavesNoFile) {
+  Simulation sim = test::simulation("configs/paper.yaml", {"t_end=0.05"});
+  const std::string a = temp_path("deferred_fail.h5");
+  {
+    DeferredRunFile file(a + ".tmp", 100, []() -> DeferredRunFile::Opener {
+      throw Error("cannot load its commands module: libtorsim_commands.so: no such file");
+    });
+    EXPECT_TRUE(fs::exists(a + ".tmp")) << "created before the run";
+    RunOptions o;
+    o.sink = &file;
+    EXPECT_NO_THROW(run_simulation(sim, o)) << "add() records the failure, never throws";
+    try {
+      file.file();
+      FAIL() << "no error";
+    } catch (const Error& e) {
+      test::expect_contains(e.what(), "cannot load its commands module");
+    }
+  }
+  EXPECT_FALSE(fs::exists(a + ".tmp"));
+  EXPECT_FALSE(fs::exists(a));
+}
+
+TEST(DeferredRunFile, AFolderThatCannotBeWrittenIsRefusedBeforeTheRun) {
+  const std::string bad = temp_path("no/such/folder/x.h5.tmp");
+  bool loaded = false;
+  try {
+    DeferredRunFile file(bad, 100, [&] {
+      loaded = true;
+      return DeferredRunFile::Opener();
+    });
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    test::expect_contains(e.what(), "cannot write " + bad);
+  }
+  EXPECT_FALSE(loaded) << "nothing is loaded for a file that cannot be written";
 }
 
 }  // namespace
