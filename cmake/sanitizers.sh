@@ -6,6 +6,7 @@
 #         part-file fuzzers, FUZZ_SECONDS (default 60) each
 #   tsan  ThreadSanitizer build (clang, TORSIM_SANITIZE=thread) in build-tsan/:
 #         the study tests with worker threads (TORSIM_STUDY_ISOLATION=thread)
+#         and the run tests (torsim run loads its file module on a second thread)
 #   cmake/sanitizers.sh [asan] [tsan]     (no argument: both)
 # (clang, not g++, because it builds these ~2x faster; the same option works
 # with g++: -DTORSIM_SANITIZE=address,undefined.)
@@ -45,9 +46,9 @@ for stage in "${stages[@]}"; do
       stamp "TSan build (core, plugins, torsim)"
       cmake -S . -B build-tsan "${common[@]}" -DTORSIM_SANITIZE=thread -DTORSIM_PYTHON=OFF >/dev/null
       cmake --build build-tsan -j"$jobs" --target torsim torsim_plugins
-      stamp "TSan: the study tests with worker threads"
+      stamp "TSan: the study tests with worker threads, torsim run with its file module loading on a second thread"
       TORSIM_STUDY_ISOLATION=thread TSAN_OPTIONS=halt_on_error=1 \
-        ctest --test-dir build-tsan --output-on-failure -j"$jobs" -R '^python\.study_'
+        ctest --test-dir build-tsan --output-on-failure -j"$jobs" -R '^python\.(study_|run_)'
       ;;
     *) echo "usage: $0 [asan] [tsan]" >&2; exit 2 ;;
   esac

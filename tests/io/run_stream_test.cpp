@@ -214,28 +214,40 @@ TEST(DeferredRunFile, WritesTheSameFileWhereverInTheRunItOpens) {
 }
 
 TEST(DeferredRunFile, AtItsLimitTheRunWaitsForTheLoad) {
-  // The load takes 50 ms; at most 1,000 samples are held, then add() waits.
-  const std::vector<std::string> run = {"t_end=0.3", "output.dt=1e-4"};
+  // At most 1,000 of the 1,501 samples are held, then add() waits for the
+  // load. The load takes three times as long as the whole run does without a
+  // file (timed first: a sanitizer build is ~50x slower), so the run reaches
+  // the limit before it returns.
+  const std::vector<std::string> run = {"t_end=0.15", "output.dt=1e-4"};
+  const auto since = [](std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  auto t0 = std::chrono::steady_clock::now();
+  {
+    Simulation timed = test::simulation("configs/paper.yaml", run);
+    run_simulation(timed, RunOptions{});
+  }
+  const double load_s = 3 * since(t0);
   Simulation sim = test::simulation("configs/paper.yaml", run);
   const std::string a = temp_path("deferred_limit.h5"), ref = temp_path("deferred_limit_ref.h5");
   RunMetadata meta;
   meta.output = sim.config.output;
   DeferredRunFile file(a + ".tmp", 1000, [&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::this_thread::sleep_for(std::chrono::duration<double>(load_s));
     return DeferredRunFile::Opener([&] {
-      return std::make_unique<RunFileStream>(a, sim.config.output, sim.hand->params(), 3001);
+      return std::make_unique<RunFileStream>(a, sim.config.output, sim.hand->params(), 1501);
     });
   });
   RunOptions o;
   o.sink = &file;
-  const auto t0 = std::chrono::steady_clock::now();
+  t0 = std::chrono::steady_clock::now();
   const RunResult r = run_simulation(sim, o);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const double run_s = since(t0);
   file.file().finish(r, meta);
   EXPECT_EQ(file.held(), 1000u);
-  EXPECT_GE(ms, 45.0) << "the run went on past the limit without the file";
+  EXPECT_GE(run_s, 0.9 * load_s) << "the run went on past the limit without the file";
   written_after(run, ref, RunMetadata{});
-  expect_same_files(a, ref, 3001);
+  expect_same_files(a, ref, 1501);
 }
 
 TEST(DeferredRunFile, ALoadThatFailsIsReportedByFileAndLeavesNoFile) {
