@@ -11,15 +11,19 @@ with radau5 at rtol 1e-3 (final state 2.8e-8 from a dopri5 rtol 1e-12
 reference: the fastest setting at 1e-6) and 1e-6. `torsim run --timings`
 splits each process after main(): plugins found, config read, plugins loaded,
 the run (samples streamed to the file), the file finished. The cost of one
-output sample in the CLI is the run's wall time at a 1 ms grid minus at a
-10 ms grid (radau5's steps do not depend on the grid), over the 9,000
-samples between them.
+output sample in the CLI is the process's CPU time (user + system) at a 1 ms
+grid minus at a 10 ms grid (radau5's steps do not depend on the grid), over
+the 9,000 samples between them. (Not the run phase's wall time: `torsim run`
+loads HDF5 on a second thread while the run computes and holds the samples
+until then, so a 10 ms-grid run can end before its file opens and wait in
+"file written".)
 Prints a table; exit 0 whatever the numbers (a benchmark, not a test).
 
 usage: process_bench.py TORSIM SOURCE_DIR [REPEATS]
 """
 import os
 import re
+import resource
 import statistics as st
 import subprocess
 import sys
@@ -47,12 +51,16 @@ cases = {
     "run paper, shipped (dopri5 1e-8)": (run, None),
 }
 walls = {k: [] for k in cases}
+cpus = {k: [] for k in cases}
 phases = {k: {} for k in cases}
 for _ in range(repeats):
     for name, (cmd, _) in cases.items():
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         p = subprocess.run(cmd, capture_output=True, text=True)
         walls[name].append(time.perf_counter() - t0)
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpus[name].append(r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime)
         if p.returncode != 0:
             sys.exit(f"{' '.join(cmd)} failed: {p.stderr}")
         for line in p.stdout.splitlines():
@@ -60,13 +68,14 @@ for _ in range(repeats):
                 for key, value in re.findall(r" ([a-z(), ]+?) ([0-9.]+),?", line.split("(ms)", 1)[1]):
                     phases[name].setdefault(key.strip(), []).append(float(value))
 print(f"whole processes, medians of {repeats} (this machine), ms:")
-print(f"  {'process':40s} {'wall':>7s} {'target':>7s}  after main(): phases")
+print(f"  {'process':40s} {'wall':>7s} {'CPU':>7s} {'target':>7s}  after main(): phases")
 for name, (_, target) in cases.items():
     w = st.median(walls[name]) * 1e3
     t = f"{target}" if target else ""
     ph = ", ".join(f"{k} {st.median(v):.1f}" for k, v in phases[name].items())
-    print(f"  {name:40s} {w:7.1f} {t:>7s}  {ph}")
-fine = st.median(phases["run paper, radau5 1e-3 (final 2.8e-8)"]["run"])
-coarse = st.median(phases["run paper, radau5 1e-3, 10 ms grid"]["run"])
-print(f"  one output sample in the CLI (radau5 1e-3, 1 ms minus 10 ms grid): "
-      f"{(fine - coarse) / 9000 * 1e3:.2f} us (target 0.6 us)")
+    c = st.median(cpus[name]) * 1e3
+    print(f"  {name:40s} {w:7.1f} {c:7.1f} {t:>7s}  {ph}")
+fine = st.median(cpus["run paper, radau5 1e-3 (final 2.8e-8)"])
+coarse = st.median(cpus["run paper, radau5 1e-3, 10 ms grid"])
+print(f"  one output sample in the CLI (radau5 1e-3, CPU at 1 ms minus at 10 ms grid): "
+      f"{(fine - coarse) / 9000 * 1e6:.2f} us (target 0.6 us)")
