@@ -29,8 +29,9 @@ namespace torsim::app {
 namespace {
 
 /// Samples a run holds while its file module loads, at most: more than a
-/// paper run makes (1 ms grid, radau5 rtol 1e-3) in that time here; 8192 ×
-/// sizeof(Sample) ≈ 6 MB of address space, touched only as samples come.
+/// paper run makes (1 ms grid, radau5 rtol 1e-3: 10,001) in that time here;
+/// 16,384 × 736 bytes ≈ 12 MB of address space, touched only as samples
+/// come (past it the run waits for the module).
 constexpr std::size_t kHold = 16384;
 
 /// The file of `torsim run`, opened once libtorsim_commands.so is loaded on
