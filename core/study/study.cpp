@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <csignal>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -340,6 +341,46 @@ std::string part_path(const std::string& dir, long index) {
 
 }  // namespace
 
+namespace {
+/// Each run's config, parsed on up to `jobs` threads (0: all cores; one per
+/// 64 runs at most): each parses the resolved text with its run's overrides
+/// and only reads the registry. The error thrown is the one of the first run
+/// (by position in `runs`) that fails, as when they are parsed in turn: each
+/// thread takes every T-th run in order and stops at its first failure, so
+/// the lowest failing position is the first failure of its thread.
+std::vector<RunConfig> load_run_configs(const StudySpec& spec, const std::vector<StudyRun>& runs,
+                                        int jobs, const Registry& registry) {
+  const std::size_t n = runs.size();
+  std::vector<RunConfig> configs(n);
+  if (n == 0) return configs;
+  const ConfigFile base = resolve_config_file(spec.base);
+  const std::size_t cores = jobs > 0 ? static_cast<std::size_t>(jobs)
+                                     : std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t T = std::min(cores, n / 64 + 1);
+  std::vector<std::exception_ptr> error(T);
+  std::vector<std::size_t> failed_at(T, n);
+  auto load = [&](std::size_t t) {
+    for (std::size_t k = t; k < n; k += T) {
+      try {
+        configs[k] = load_config(base, runs[k].overrides, registry);
+      } catch (...) {
+        error[t] = std::current_exception();
+        failed_at[t] = k;
+        return;
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (std::size_t t = 1; t < T; ++t) threads.emplace_back(load, t);
+  load(0);
+  for (std::thread& th : threads) th.join();
+  const std::size_t first = static_cast<std::size_t>(
+      std::min_element(failed_at.begin(), failed_at.end()) - failed_at.begin());
+  if (error[first]) std::rethrow_exception(error[first]);
+  return configs;
+}
+}  // namespace
+
 StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Registry& registry) {
   const auto wall0 = std::chrono::steady_clock::now();
   StudyReport rep;
@@ -365,12 +406,7 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
 
   // Every run's config must load before anything runs: a typo is an error now.
   // (The base file and its base: chain are read once; each run parses it with its overrides.)
-  std::vector<RunConfig> configs;
-  configs.reserve(mine.size());
-  if (!mine.empty()) {
-    const ConfigFile base = resolve_config_file(spec.base);
-    for (const StudyRun& r : mine) configs.push_back(load_config(base, r.overrides, registry));
-  }
+  const std::vector<RunConfig> configs = load_run_configs(spec, mine, opt.jobs, registry);
   if (!configs.empty()) {
     for (const RunConfig& c : configs) {
       if (c.output_dt != configs[0].output_dt)

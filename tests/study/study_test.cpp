@@ -1,11 +1,13 @@
 // Study specs: grid, zip and sampled expansion, seeds, key-path overrides,
-// strict validation.
+// strict validation; a study's configs, loaded in parallel, fail as in turn.
 #include "torsim/study.hpp"
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <set>
+#include <sstream>
 
 #include "support/support.hpp"
 #include "torsim/error.hpp"
@@ -168,6 +170,33 @@ TEST(StudySpec, StrictValidation) {
     EXPECT_NE(std::string(e.what()).find("axes.0 (controller.params.kp_zeta=1)"), std::string::npos)
         << e.what();
   }
+}
+
+TEST(StudyConfigs, ParsedInParallelTheFirstFailingRunIsTheOneReported) {
+  // 300 runs parsed on 3 threads, each taking every 3rd run. Runs 151
+  // (thread 1), 200 (thread 2) and 225 (thread 0) have a friction
+  // coefficient out of range. In turn, run 151's error comes first, and in
+  // parallel it must be that one too: not the first thread's (225), nor the
+  // last to fail (225 again, reached last), nor a race between them. Nothing
+  // may be written.
+  std::ostringstream values;
+  for (int k = 0; k < 300; ++k)
+    values << (k ? ", " : "") << (k == 151 ? "-1.5" : k == 200 ? "-2.5" : k == 225 ? "-3.5" : "0.5");
+  const StudySpec spec =
+      spec_of("axes:\n  - {key: contact.friction.mu, values: [" + values.str() + "]}\n");
+  StudyOptions o;
+  o.jobs = 3;
+  o.output = ::testing::TempDir() + "/study_test_parallel_configs.h5";
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    try {
+      run_study(spec, o, test::registry());
+      FAIL() << "accepted";
+    } catch (const ConfigError& e) {
+      test::expect_contains(e.what(), "got -1.5");
+    }
+  }
+  EXPECT_FALSE(std::filesystem::exists(o.output + ".parts"));
+  EXPECT_FALSE(std::filesystem::exists(o.output));
 }
 
 }  // namespace
