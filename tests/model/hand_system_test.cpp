@@ -6,9 +6,13 @@
 
 #include <Eigen/SVD>
 #include <atomic>
+#include <chrono>
 #include <cstdlib>
+#include <memory>
+#include <thread>
 
 #include "support/support.hpp"
+#include "torsim/run_file.hpp"
 #include "torsim/run_writer.hpp"
 
 // Counts heap allocations made by this thread while g_counting is set: by
@@ -256,6 +260,32 @@ TEST(OutputSampling, TheFileStreamAllocatesOnlyPerBlock) {
   for (std::size_t i = 0; i + 1 < RunFileStream::kBlock; ++i) stream.add(1e-3 * i, s);
   g_counting = false;
   EXPECT_EQ(g_allocations, 0) << "in " << RunFileStream::kBlock - 1 << " samples";
+}
+
+TEST(OutputSampling, ADeferredFileHoldsItsSamplesWithoutAllocating) {
+  // torsim run's file while its module loads: the samples are held in memory
+  // reserved once (DeferredRunFile's hold), so holding allocates nothing.
+  Simulation sim = test::simulation("configs/paper.yaml");
+  const Eigen::VectorXd y = test::moving_state(sim, 3);
+  Sample s;
+  sim.hand->sample(sim.initial_setpoint, y, s);
+  const std::string path =
+      ::testing::TempDir() + "/torsim_alloc_deferred_" + std::to_string(getpid()) + ".h5";
+  std::atomic<bool> released{false};
+  DeferredRunFile file(path + ".tmp", 3000, [&] {
+    while (!released.load()) std::this_thread::sleep_for(std::chrono::microseconds(100));
+    return DeferredRunFile::Opener([&] {
+      return std::make_unique<RunFileStream>(path, sim.config.output, sim.hand->params(), 3000);
+    });
+  });
+  g_allocations = 0;
+  g_counting = true;
+  for (int i = 0; i < 3000; ++i) file.add(1e-3 * i, s);
+  g_counting = false;
+  released = true;
+  EXPECT_EQ(g_allocations, 0) << "in 3000 held samples";
+  file.file();
+  EXPECT_EQ(file.held(), 3000u);
 }
 
 }  // namespace
