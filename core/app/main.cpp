@@ -2,9 +2,11 @@
 // `run` here too (run_command.cpp), its file written by libtorsim_commands.so;
 // the other commands that read or write files are in that module
 // (commands.cpp), loaded when one of them is named.
+#include <algorithm>
 #include <boost/program_options.hpp>
 #include <chrono>
 #include <iostream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -101,16 +103,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string cmd = argv[1];
-  for (const char* c : app::kFileCommands)
-    if (cmd == c) {
-      app::heap_on_huge_pages();
-      return file_command(cmd, argc - 2, argv + 2);
-    }
+  const bool module_command = std::any_of(std::begin(app::kFileCommands), std::end(app::kFileCommands),
+                                          [&](const char* c) { return cmd == c; });
+  if (module_command || cmd == "run") app::heap_on_huge_pages();  // the commands writing files
+  if (module_command) return file_command(cmd, argc - 2, argv + 2);
   const std::vector<std::string> args(argv + 2, argv + argc);
-  if (cmd == "run") {
-    app::heap_on_huge_pages();
-    return app::guarded(cmd, [&] { return app::run_command(args, main_entered); });
-  }
+  if (cmd == "run") return app::guarded(cmd, [&] { return app::run_command(args, main_entered); });
   return app::guarded(cmd, [&] {
     if (cmd == "--help" || cmd == "-h" || cmd == "help") {
       std::cout << kUsage;

@@ -37,9 +37,11 @@ constexpr std::size_t kHold = 16384;
 /// The file of `torsim run`, opened once libtorsim_commands.so is loaded on
 /// DeferredRunFile's thread: started after the plugins are loaded (the
 /// dynamic loader takes one dlopen at a time, so the plugins first).
-DeferredRunFile run_file(const std::string& out, const RunConfig::Output& output,
-                         const HandParams& hand, std::size_t expected) {
-  return DeferredRunFile(output_target(out) + ".tmp", std::min(expected, kHold), [=] {
+/// `target`: output_target(out), where RunFileStream writes too.
+DeferredRunFile run_file(const std::string& out, const std::string& target,
+                         const RunConfig::Output& output, const HandParams& hand,
+                         std::size_t expected) {
+  return DeferredRunFile(target + ".tmp", std::min(expected, kHold), [=] {
     using Open = RunFileSink* (*)(const std::string&, const RunConfig::Output&, const HandParams&,
                                   std::size_t);
     std::string error;
@@ -117,7 +119,7 @@ int run_command(const std::vector<std::string>& args,
     throw ConfigError(config + ": output.series: false records per-run summaries only, which "
                                "is for studies (torsim study); a run file holds the time series");
   if (out.empty()) out = "results/" + std::filesystem::path(config).stem().string() + ".h5";
-  output_target(out);  // a folder or device at -o is refused before the run
+  const std::string target = output_target(out);  // a folder or device at -o is refused now
   const std::filesystem::path parent = std::filesystem::path(out).parent_path();
   if (!parent.empty()) std::filesystem::create_directories(parent);
 
@@ -125,7 +127,8 @@ int run_command(const std::vector<std::string>& args,
   phases.mark("plugins loaded, hand built");
   // The samples go to OUT.tmp as the run computes (renamed onto OUT at the
   // end; removed if the run is interrupted, or by the crash handler).
-  DeferredRunFile stream = run_file(out, cfg.output, sim.hand->params(), output_times(sim.config).size());
+  DeferredRunFile stream =
+      run_file(out, target, cfg.output, sim.hand->params(), output_times(sim.config).size());
   std::snprintf(g_partial_file, sizeof g_partial_file, "%s", stream.temporary().c_str());
   name_the_plugin_on_a_crash();
   // Ctrl-C or SIGTERM: the run stops at its next step and nothing is written
@@ -194,6 +197,5 @@ int run_command(const std::vector<std::string>& args,
   }
   return r.status == RunStatus::Ok ? 0 : 3;
 }
-
 
 }  // namespace torsim::app

@@ -73,9 +73,7 @@ void DeferredRunFile::open() {
   if (!opener_) throw Error("cannot open " + temporary_ + ": no file to open it with");
   file_ = opener_();
   if (!file_) throw Error("cannot open " + temporary_ + ": its opener returned no file");
-  held_count_ = held_.size();
   for (const auto& [t, s] : held_) file_->add(t, s);
-  held_.clear();
 }
 
 }  // namespace torsim

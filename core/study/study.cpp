@@ -339,10 +339,12 @@ std::string part_path(const std::string& dir, long index) {
   return (fs::path(dir) / buf).string();
 }
 
-}  // namespace
+/// The study's workers: --jobs, or every core.
+int workers(int jobs) {
+  return std::max(1, jobs > 0 ? jobs : static_cast<int>(std::thread::hardware_concurrency()));
+}
 
-namespace {
-/// Each run's config, parsed on up to `jobs` threads (0: all cores; one per
+/// Each run's config, parsed on up to `jobs` threads (workers(); one per
 /// 64 runs at most): each parses the resolved text with its run's overrides
 /// and only reads the registry. The error thrown is the one of the first run
 /// (by position in `runs`) that fails, as when they are parsed in turn: each
@@ -354,9 +356,7 @@ std::vector<RunConfig> load_run_configs(const StudySpec& spec, const std::vector
   std::vector<RunConfig> configs(n);
   if (n == 0) return configs;
   const ConfigFile base = resolve_config_file(spec.base);
-  const std::size_t cores = jobs > 0 ? static_cast<std::size_t>(jobs)
-                                     : std::max(1u, std::thread::hardware_concurrency());
-  const std::size_t T = std::min(cores, n / 64 + 1);
+  const std::size_t T = std::min(static_cast<std::size_t>(workers(jobs)), n / 64 + 1);
   std::vector<std::exception_ptr> error(T);
   std::vector<std::size_t> failed_at(T, n);
   auto load = [&](std::size_t t) {
@@ -379,6 +379,7 @@ std::vector<RunConfig> load_run_configs(const StudySpec& spec, const std::vector
   if (error[first]) std::rethrow_exception(error[first]);
   return configs;
 }
+
 }  // namespace
 
 StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Registry& registry) {
@@ -502,8 +503,7 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
     rep.hdf5_seconds += thread_cpu_seconds() - h0;
   }
 
-  const int jobs =
-      std::max(1, opt.jobs > 0 ? opt.jobs : static_cast<int>(std::thread::hardware_concurrency()));
+  const int jobs = workers(opt.jobs);
   // Per-run limits (worker processes only): the study's, unless the command line says.
   const double timeout = opt.run_timeout >= 0 ? opt.run_timeout : spec.run_seconds;
   double memory_mb = opt.run_memory_mb >= 0 ? opt.run_memory_mb : spec.run_memory_mb;

@@ -245,15 +245,23 @@ TEST(OutputSampling, DoesNotAllocatePerSample) {
   }
 }
 
+/// A sample of the paper scenario in motion, for the sinks' allocation tests.
+Sample moving_sample(const Simulation& sim) {
+  Sample s;
+  sim.hand->sample(sim.initial_setpoint, test::moving_state(sim, 3), s);
+  return s;
+}
+
+std::string temp_file(const std::string& stem) {
+  return ::testing::TempDir() + "/" + stem + "_" + std::to_string(getpid()) + ".h5";
+}
+
 TEST(OutputSampling, TheFileStreamAllocatesOnlyPerBlock) {
   // RunFileStream::add fills its block, sized once; only writing a full
   // block to the file (every kBlock samples) calls into HDF5.
   Simulation sim = test::simulation("configs/paper.yaml");
-  const Eigen::VectorXd y = test::moving_state(sim, 3);
-  Sample s;
-  sim.hand->sample(sim.initial_setpoint, y, s);
-  const std::string path =
-      ::testing::TempDir() + "/torsim_alloc_" + std::to_string(getpid()) + ".h5";
+  const Sample s = moving_sample(sim);
+  const std::string path = temp_file("torsim_alloc");
   RunFileStream stream(path, sim.config.output, sim.hand->params(), 3 * RunFileStream::kBlock);
   g_allocations = 0;
   g_counting = true;
@@ -266,11 +274,8 @@ TEST(OutputSampling, ADeferredFileHoldsItsSamplesWithoutAllocating) {
   // torsim run's file while its module loads: the samples are held in memory
   // reserved once (DeferredRunFile's hold), so holding allocates nothing.
   Simulation sim = test::simulation("configs/paper.yaml");
-  const Eigen::VectorXd y = test::moving_state(sim, 3);
-  Sample s;
-  sim.hand->sample(sim.initial_setpoint, y, s);
-  const std::string path =
-      ::testing::TempDir() + "/torsim_alloc_deferred_" + std::to_string(getpid()) + ".h5";
+  const Sample s = moving_sample(sim);
+  const std::string path = temp_file("torsim_alloc_deferred");
   std::atomic<bool> released{false};
   DeferredRunFile file(path + ".tmp", 3000, [&] {
     while (!released.load()) std::this_thread::sleep_for(std::chrono::microseconds(100));

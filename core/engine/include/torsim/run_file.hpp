@@ -76,7 +76,7 @@ class TORSIM_API DeferredRunFile final : public SampleSink {
   RunFileSink& file();
   const std::string& temporary() const { return temporary_; }
   /// Samples held before the file was opened; how long `load` took [ms].
-  std::size_t held() const { return held_count_; }
+  std::size_t held() const { return held_.size(); }
   double load_ms() const;
 
  private:
@@ -84,8 +84,7 @@ class TORSIM_API DeferredRunFile final : public SampleSink {
 
   std::string temporary_;
   std::size_t hold_;
-  std::vector<std::pair<double, Sample>> held_;
-  std::size_t held_count_ = 0;
+  std::vector<std::pair<double, Sample>> held_;  ///< kept after the file opens (its memory is reserved anyway)
   std::unique_ptr<RunFileSink> file_;
   std::exception_ptr error_;
   Opener opener_;                          ///< set by the loader, read after loaded_ (acquire)
