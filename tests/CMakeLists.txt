@@ -59,6 +59,11 @@ if(TORSIM_PYTHON)
     set_tests_properties(python.module_${t} PROPERTIES TIMEOUT 600 ENVIRONMENT
       "PYTHONPATH=${TORSIM_PYTHONPATH};TORSIM=$<TARGET_FILE:torsim>;TORSIM_SOURCE_DIR=${PROJECT_SOURCE_DIR};TORSIM_BAD_PLUGIN_DIR=${TORSIM_BAD_PLUGIN_DIR};TORSIM_CRASHING_PLUGIN_DIR=${TORSIM_CRASHING_PLUGIN_DIR}")
   endforeach()
+  # Its tests time threads against each other on the machine's two cores (the
+  # caller's Python ticking while a run computes, two runs overlapping): with
+  # another test on the other core the caller has none to tick on (CI: 194
+  # ticks in 0.78 s against the 196 asked).
+  set_tests_properties(python.module_threads PROPERTIES RUN_SERIAL TRUE)
 endif()
 
 # The docs' generated sections (docs/config.md's keys, docs/file-format.md's
