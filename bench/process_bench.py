@@ -17,6 +17,11 @@ the 9,000 samples between them. (Not the run phase's wall time: `torsim run`
 loads HDF5 on a second thread while the run computes and holds the samples
 until then, so a 10 ms-grid run can end before its file opens and wait in
 "file written".)
+Also prints how fast this machine gives a process fresh memory (first touch
+of anonymous pages, 4 KiB and transparent huge pages, each in a new
+process): on the project's VM it swings from ~300 MB/s to several GB/s
+between sessions, and the processes' times swing with it (docs/benchmarks.md,
+fifth pass), so numbers from different days compare only with it beside them.
 Prints a table; exit 0 whatever the numbers (a benchmark, not a test).
 
 usage: process_bench.py TORSIM SOURCE_DIR [REPEATS]
@@ -67,6 +72,36 @@ for _ in range(repeats):
             if line.strip().startswith("timings (ms)"):
                 for key, value in re.findall(r" ([a-z(), ]+?) ([0-9.]+),?", line.split("(ms)", 1)[1]):
                     phases[name].setdefault(key.strip(), []).append(float(value))
+
+
+# First touch of 64 MiB of fresh anonymous memory in a new process, one write
+# per 4 KiB page, minus a second pass over the same pages (the loop itself).
+TOUCH = """
+import mmap, sys, time
+n = 64 << 20
+m = mmap.mmap(-1, n)
+if sys.argv[1] == "huge":
+    m.madvise(mmap.MADV_HUGEPAGE)
+passes = []
+for _ in range(2):
+    t = time.perf_counter()
+    for i in range(0, n, 4096):
+        m[i] = 1
+    passes.append(time.perf_counter() - t)
+print(n / (passes[0] - passes[1]) / 1e6)
+"""
+
+
+def first_touch(kind):
+    rates = [float(subprocess.run([sys.executable, "-c", TOUCH, kind], capture_output=True, text=True,
+                                  check=True).stdout) for _ in range(3)]
+    return st.median(rates)
+
+
+small, huge = first_touch("small"), first_touch("huge")
+print(f"fresh memory on this machine now (first touch, median of 3 new processes): "
+      f"{small:.0f} MB/s in 4 KiB pages ({4096 / small:.1f} us a page fault), "
+      f"{huge:.0f} MB/s in 2 MiB pages")
 print(f"whole processes, medians of {repeats} (this machine), ms:")
 print(f"  {'process':40s} {'wall':>7s} {'CPU':>7s} {'target':>7s}  after main(): phases")
 for name, (_, target) in cases.items():

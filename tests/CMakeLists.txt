@@ -16,6 +16,8 @@ endfunction()
 add_subdirectory(plugins/bad)
 
 torsim_add_test(kinematics_test sdk/kinematics_test.cpp)
+torsim_add_test(memory_test app/memory_test.cpp)
+target_include_directories(memory_test PRIVATE ${PROJECT_SOURCE_DIR}/core/app)
 torsim_add_test(contact_geometry_test model/contact_geometry_test.cpp)
 torsim_add_test(hand_system_test model/hand_system_test.cpp)
 torsim_add_test(config_test config/config_test.cpp)

@@ -27,24 +27,39 @@ inline void retain_freed_memory() {
 /// buffers, the block of samples): as 4 KiB pages that is ~600 first-touch
 /// page faults, as 2 MiB pages a handful (docs/benchmarks.md, fourth pass).
 /// The heap is grown now by 64 MiB of address space (nothing is touched) and
-/// that range, from the first 2 MiB boundary, is advised MADV_HUGEPAGE, as
-/// glibc's own glibc.malloc.hugetlb=1 tunable does (which only the
-/// environment of a starting process can set). Later growth keeps the 64 MiB
-/// step (M_TOP_PAD). Where THP is off, madvise fails and nothing changes.
+/// that range, from a 2 MiB boundary past every page already touched, is
+/// advised MADV_HUGEPAGE, as glibc's own glibc.malloc.hugetlb=1 tunable does
+/// (which only the environment of a starting process can set). The next
+/// allocation starts at that boundary (tests/app/memory_test.cpp checks it). Later growth
+/// keeps the 64 MiB step (M_TOP_PAD). Where THP is off, madvise fails and
+/// nothing changes.
 /// Call after retain_freed_memory() (everything below 32 MiB from the heap).
 inline void heap_on_huge_pages() {
   constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  constexpr std::size_t kGrow = std::size_t{1} << 20;
+  constexpr std::uintptr_t kHeader = 2 * sizeof(std::size_t);  // malloc's chunk header
   constexpr int kReserve = 64 << 20;
   mallopt(M_TOP_PAD, kReserve);
-  const auto before = reinterpret_cast<std::uintptr_t>(sbrk(0));
   // Larger than the initial heap's top: malloc grows the heap by it plus the
-  // pad; freed, it returns to the top (M_TRIM_THRESHOLD keeps it there).
-  void* grow = std::malloc(std::size_t{1} << 20);
+  // pad, carved from the start of the top chunk (the untouched rest of the
+  // heap), and writes the new top's header just past it, touching that one
+  // page; freed, it returns to the top (M_TRIM_THRESHOLD keeps it there).
+  void* grow = std::malloc(kGrow);
   asm volatile("" : : "r"(grow) : "memory");  // not elided with the free
+  const auto top = reinterpret_cast<std::uintptr_t>(grow);
   std::free(grow);
-  const auto after = reinterpret_cast<std::uintptr_t>(sbrk(0));
-  const std::uintptr_t from = (before + kHuge - 1) & ~(kHuge - 1), to = after & ~(kHuge - 1);
-  if (to > from) (void)madvise(reinterpret_cast<void*>(from), to - from, MADV_HUGEPAGE);
+  // Advised from the first 2 MiB boundary past that touched page: a 2 MiB
+  // range with a page already touched is faulted in 4 KiB pages.
+  const auto end = reinterpret_cast<std::uintptr_t>(sbrk(0));
+  const std::uintptr_t from = (top + kGrow + kHeader + kHuge) & ~(kHuge - 1);
+  const std::uintptr_t to = end & ~(kHuge - 1);
+  if (to <= from || madvise(reinterpret_cast<void*>(from), to - from, MADV_HUGEPAGE) != 0) return;
+  // The top chunk starts below `from` (1–3 MiB below, in 4 KiB pages): taken
+  // by one allocation never freed or touched (address space only), so that
+  // what the process allocates next starts at `from`, on huge pages (~400
+  // fewer page faults in a paper run).
+  static void* const below = std::malloc(from - top - kHeader);  // reachable: no leak reported
+  asm volatile("" : : "r"(below) : "memory");  // kept: it holds the top at `from`
 }
 
 }  // namespace torsim::app
