@@ -106,6 +106,7 @@ int main(int argc, char** argv) {
   const bool module_command = std::any_of(std::begin(app::kFileCommands), std::end(app::kFileCommands),
                                           [&](const char* c) { return cmd == c; });
   if (module_command || cmd == "run") app::heap_on_huge_pages();  // the commands writing files
+  if (cmd == "run") app::one_arena();  // its file's module is loaded by a second thread
   if (module_command) return file_command(cmd, argc - 2, argv + 2);
   const std::vector<std::string> args(argv + 2, argv + argc);
   if (cmd == "run") return app::guarded(cmd, [&] { return app::run_command(args, main_entered); });

@@ -62,4 +62,13 @@ inline void heap_on_huge_pages() {
   asm volatile("" : : "r"(below) : "memory");  // kept: it holds the top at `from`
 }
 
+/// For `torsim run`, whose second thread loads HDF5 while the run computes
+/// (DeferredRunFile): one malloc arena for all threads, so that the loader's
+/// allocations come from the heap on huge pages instead of a thread arena in
+/// 4 KiB pages: ~125 fewer page faults on the loader, which is the longer of
+/// the two (docs/benchmarks.md, fifth pass). The run's thread does not
+/// allocate while it computes, so the two do not contend for the arena.
+/// Call before the second thread starts.
+inline void one_arena() { mallopt(M_ARENA_MAX, 1); }
+
 }  // namespace torsim::app
