@@ -79,7 +79,7 @@ for _ in range(repeats):
 TOUCH = """
 import mmap, sys, time
 n = 64 << 20
-m = mmap.mmap(-1, n)
+m = mmap.mmap(-1, n, flags=mmap.MAP_PRIVATE | mmap.MAP_ANONYMOUS)  # (shared: no THP)
 if sys.argv[1] == "huge":
     m.madvise(mmap.MADV_HUGEPAGE)
 passes = []
