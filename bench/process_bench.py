@@ -17,11 +17,13 @@ the 9,000 samples between them. (Not the run phase's wall time: `torsim run`
 loads HDF5 on a second thread while the run computes and holds the samples
 until then, so a 10 ms-grid run can end before its file opens and wait in
 "file written".)
+Each run writes a new file (the last one removed first, untimed), and one
+case writes over its last file, as re-running into the same -o does.
 Also prints how fast this machine gives a process fresh memory (first touch
 of anonymous pages, 4 KiB and transparent huge pages, each in a new
-process): on the project's VM it swings from ~300 MB/s to several GB/s
-between sessions, and the processes' times swing with it (docs/benchmarks.md,
-fifth pass), so numbers from different days compare only with it beside them.
+process): on the project's VM a 4 KiB page fault costs ~10-14 us, and the
+rate drifts between sessions (docs/benchmarks.md, fifth pass), so numbers
+from different days compare only with it beside them.
 Prints a table; exit 0 whatever the numbers (a benchmark, not a test).
 
 usage: process_bench.py TORSIM SOURCE_DIR [REPEATS]
@@ -47,10 +49,17 @@ def radau5(rtol):
 
 
 run = [torsim, "run", paper, "-q", "-o", out, "--timings"]
+# Each run writes a new file: the last run's is removed first, untimed. The
+# one case marked "over its last file" keeps it, so that its process also
+# replaces that file (what re-running into the same -o costs: the file system
+# frees the old file's blocks in the unlink, ~5 ms for 7.6 MB on this VM's
+# ext4 with `discard`, strace -T; docs/benchmarks.md, fifth pass).
+OVER = "run paper, radau5 1e-3, over its last file"
 cases = {
     "torsim --help": ([torsim, "--help"], 15),
     "torsim plugins": ([torsim, "plugins"], 15),
     "run paper, radau5 1e-3 (final 2.8e-8)": (run + radau5(1.0e-3), 50),
+    OVER: (run + radau5(1.0e-3), None),
     "run paper, radau5 1e-3, 10 ms grid": (run + radau5(1.0e-3) + ["--set", "output.dt=0.01"], None),
     "run paper, radau5 1e-6": (run + radau5(1.0e-6), None),
     "run paper, shipped (dopri5 1e-8)": (run, None),
@@ -60,6 +69,8 @@ cpus = {k: [] for k in cases}
 phases = {k: {} for k in cases}
 for _ in range(repeats):
     for name, (cmd, _) in cases.items():
+        if name != OVER and os.path.exists(out):
+            os.remove(out)
         r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         p = subprocess.run(cmd, capture_output=True, text=True)
@@ -103,13 +114,13 @@ print(f"fresh memory on this machine now (first touch, median of 3 new processes
       f"{small:.0f} MB/s in 4 KiB pages ({4096 / small:.1f} us a page fault), "
       f"{huge:.0f} MB/s in 2 MiB pages")
 print(f"whole processes, medians of {repeats} (this machine), ms:")
-print(f"  {'process':40s} {'wall':>7s} {'CPU':>7s} {'target':>7s}  after main(): phases")
+print(f"  {'process':44s} {'wall':>7s} {'CPU':>7s} {'target':>7s}  after main(): phases")
 for name, (_, target) in cases.items():
     w = st.median(walls[name]) * 1e3
     t = f"{target}" if target else ""
     ph = ", ".join(f"{k} {st.median(v):.1f}" for k, v in phases[name].items())
     c = st.median(cpus[name]) * 1e3
-    print(f"  {name:40s} {w:7.1f} {c:7.1f} {t:>7s}  {ph}")
+    print(f"  {name:44s} {w:7.1f} {c:7.1f} {t:>7s}  {ph}")
 fine = st.median(cpus["run paper, radau5 1e-3 (final 2.8e-8)"])
 coarse = st.median(cpus["run paper, radau5 1e-3, 10 ms grid"])
 print(f"  one output sample in the CLI (radau5 1e-3, CPU at 1 ms minus at 10 ms grid): "
