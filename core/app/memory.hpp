@@ -30,9 +30,9 @@ inline void retain_freed_memory() {
 /// that range, from a 2 MiB boundary past every page already touched, is
 /// advised MADV_HUGEPAGE, as glibc's own glibc.malloc.hugetlb=1 tunable does
 /// (which only the environment of a starting process can set). The next
-/// allocation starts at that boundary (tests/app/memory_test.cpp checks it). Later growth
-/// keeps the 64 MiB step (M_TOP_PAD). Where THP is off, madvise fails and
-/// nothing changes.
+/// allocation starts at that boundary (tests/app/memory_test.cpp checks it).
+/// Later growth keeps the 64 MiB step (M_TOP_PAD). Where THP is off, madvise
+/// fails and nothing changes.
 /// Call after retain_freed_memory() (everything below 32 MiB from the heap).
 inline void heap_on_huge_pages() {
   constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;

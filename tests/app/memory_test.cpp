@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -17,8 +18,13 @@ namespace {
 
 constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
 
+// The sanitizers bring their own allocator (GCC says so with __SANITIZE_*__,
+// clang, which the sanitizer stages use, with __has_feature).
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr bool kGlibcMalloc = false;  // the sanitizers bring their own allocator
+constexpr bool kGlibcMalloc = false;
+#elif defined(__has_feature)
+constexpr bool kGlibcMalloc = !__has_feature(address_sanitizer) && !__has_feature(thread_sanitizer) &&
+                              !__has_feature(memory_sanitizer);
 #else
 constexpr bool kGlibcMalloc = true;
 #endif
