@@ -10,6 +10,19 @@
 
 namespace torsim::app {
 
+/// Whether malloc is glibc's: a sanitizer brings its own allocator, whose
+/// layout heap_on_huge_pages() knows nothing of (GCC says so with
+/// __SANITIZE_*__, clang, which the sanitizer stages use, with __has_feature).
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+inline constexpr bool kGlibcMalloc = false;
+#elif defined(__has_feature)
+inline constexpr bool kGlibcMalloc = !__has_feature(address_sanitizer) &&
+                                     !__has_feature(thread_sanitizer) &&
+                                     !__has_feature(memory_sanitizer);
+#else
+inline constexpr bool kGlibcMalloc = true;
+#endif
+
 /// For a process that does many runs (studies, benchmarks): makes glibc keep
 /// freed run buffers (a 10 s run at 1 ms holds ~7 MB of samples) in its heap
 /// for the next run instead of unmapping them, so the next run does not pay
@@ -32,9 +45,10 @@ inline void retain_freed_memory() {
 /// (which only the environment of a starting process can set). The next
 /// allocation starts at that boundary (tests/app/memory_test.cpp checks it).
 /// Later growth keeps the 64 MiB step (M_TOP_PAD). Where THP is off, madvise
-/// fails and nothing changes.
+/// fails and nothing changes; under a sanitizer's allocator nothing is done.
 /// Call after retain_freed_memory() (everything below 32 MiB from the heap).
 inline void heap_on_huge_pages() {
+  if constexpr (!kGlibcMalloc) return;
   constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
   constexpr std::size_t kGrow = std::size_t{1} << 20;
   constexpr std::uintptr_t kHeader = 2 * sizeof(std::size_t);  // malloc's chunk header

@@ -11,23 +11,13 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include "memory.hpp"
 
 namespace {
 
 constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
-
-// The sanitizers bring their own allocator (GCC says so with __SANITIZE_*__,
-// clang, which the sanitizer stages use, with __has_feature).
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr bool kGlibcMalloc = false;
-#elif defined(__has_feature)
-constexpr bool kGlibcMalloc = !__has_feature(address_sanitizer) && !__has_feature(thread_sanitizer) &&
-                              !__has_feature(memory_sanitizer);
-#else
-constexpr bool kGlibcMalloc = true;
-#endif
 
 std::string read(const char* path) {
   std::ifstream in(path);
@@ -49,13 +39,29 @@ long smaps_field(std::uintptr_t a, const std::string& field) {
   bool inside = false;
   while (std::getline(in, line)) {
     std::uintptr_t lo = 0, hi = 0;
-    if (std::sscanf(line.c_str(), "%lx-%lx ", &lo, &hi) == 2 && line.find(':') > line.find(' ')) {
+    if (std::sscanf(line.c_str(), "%lx-%lx ", &lo, &hi) == 2) {  // a mapping's first line
       inside = lo <= a && a < hi;
       continue;
     }
     if (inside && line.rfind(field + ":", 0) == 0) return std::stol(line.substr(field.size() + 1));
   }
   return -1;
+}
+
+/// The name at the end of the /proc/self/maps line of the mapping holding a
+/// ("[heap]" for the program's break heap; "" for an anonymous mapping).
+std::string mapping_name(std::uintptr_t a) {
+  std::ifstream in("/proc/self/maps");
+  std::string line;
+  while (std::getline(in, line)) {
+    std::uintptr_t lo = 0, hi = 0;
+    if (std::sscanf(line.c_str(), "%lx-%lx ", &lo, &hi) != 2 || a < lo || a >= hi) continue;
+    std::istringstream fields(line);
+    std::string address, permissions, offset, device, inode, name;
+    fields >> address >> permissions >> offset >> device >> inode >> name;
+    return name;
+  }
+  return "(unmapped)";
 }
 
 long vmstat(const std::string& key) {
@@ -68,7 +74,7 @@ long vmstat(const std::string& key) {
 }
 
 TEST(HeapOnHugePages, WhatIsAllocatedNextStartsOnA2MiBBoundaryInAnAdvisedRange) {
-  if (!kGlibcMalloc) GTEST_SKIP() << "not glibc's malloc (a sanitizer build)";
+  if (!torsim::app::kGlibcMalloc) GTEST_SKIP() << "not glibc's malloc (a sanitizer build)";
   if (!thp_on_request()) GTEST_SKIP() << "transparent huge pages are off on this machine";
   torsim::app::retain_freed_memory();
   torsim::app::heap_on_huge_pages();
@@ -90,6 +96,22 @@ TEST(HeapOnHugePages, WhatIsAllocatedNextStartsOnA2MiBBoundaryInAnAdvisedRange) 
     GTEST_SKIP() << "the kernel had no free huge page (thp_fault_fallback rose)";
   EXPECT_GE(huge_kb, 2048) << "expected at least one 2 MiB huge page (2048 kB) in the range";
   std::free(p);
+}
+
+// one_arena() (torsim run): a second thread's allocations come from the main
+// arena, in the program's heap (on huge pages there), not from an arena of
+// that thread's own, mapped apart in 4 KiB pages.
+TEST(OneArena, ASecondThreadAllocatesFromTheProgramsHeap) {
+  if (!torsim::app::kGlibcMalloc) GTEST_SKIP() << "not glibc's malloc (a sanitizer build)";
+  torsim::app::one_arena();
+  std::uintptr_t a = 0;
+  std::thread([&a] {
+    void* p = std::malloc(4096);
+    a = reinterpret_cast<std::uintptr_t>(p);
+    std::free(p);
+  }).join();
+  EXPECT_EQ(mapping_name(a), "[heap]") << "expected the second thread's allocation in the program's "
+                                          "heap; it is in another mapping";
 }
 
 }  // namespace
