@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include "torsim/detail/lanes.hpp"
 #include "torsim/error.hpp"
 
 namespace torsim {
@@ -318,12 +319,11 @@ void HandSystem::contacts(const Eigen::VectorXd& y, std::array<ContactGeometry, 
   const Mat3 R = quat.normalized().toRotationMatrix();
   const Vec3 x = y.segment<3>(StateLayout::x), xd = y.segment<3>(StateLayout::xd),
              w = y.segment<3>(StateLayout::w);
-  for (int i = 0; i < kFingers; ++i) {
-    FingerKinematics fk;
-    finger_kinematics(p_, inertia_, p_.base[i], y.segment<3>(StateLayout::q + 3 * i),
-                      y.segment<3>(StateLayout::qd + 3 * i), fk);
-    contact_geometry(i, p_, R, x, xd, w, fk, g[i]);
-  }
+  std::array<FingerKinematics, kFingers> fk;
+  finger_kinematics_both(p_, inertia_, p_.base,
+                         {y.segment<3>(StateLayout::q), y.segment<3>(StateLayout::q + 3)},
+                         {y.segment<3>(StateLayout::qd), y.segment<3>(StateLayout::qd + 3)}, fk);
+  contact_geometry_both(p_, R, x, xd, w, fk, g);
 }
 
 void HandSystem::constraints(const Eigen::VectorXd& y, Eigen::Matrix<double, 4, 12>& A,
@@ -488,18 +488,19 @@ inline void HandSystem::stage_kinematics(const Eigen::VectorXd& y, Eval& e) cons
   e.xd = y.segment<3>(L.xd);
   e.w = y.segment<3>(L.w);
   e.v = y.segment<12>(L.v);
+  const std::array<Vec3, kFingers> q = {y.segment<3>(L.q), y.segment<3>(L.q + 3)},
+                                   qd = {y.segment<3>(L.qd), y.segment<3>(L.qd + 3)};
+  finger_kinematics_both(p_, inertia_, p_.base, q, qd, e.fk);
   for (int i = 0; i < kFingers; ++i) {
-    const Vec3 q = y.segment<3>(L.q + 3 * i), qd = y.segment<3>(L.qd + 3 * i);
-    finger_kinematics(p_, inertia_, p_.base[i], q, qd, e.fk[i]);
-    contact_geometry(i, p_, e.R, e.x, e.xd, e.w, e.fk[i], e.g[i]);
     FingerSense& f = sense_[static_cast<std::size_t>(i)];  // filled in place
-    f.q = q;
-    f.qdot = qd;
+    f.q = q[i];
+    f.qdot = qd[i];
     f.tip = e.fk[i].tip;
     f.tip_velocity = e.fk[i].tip_velocity;
     f.J0 = e.fk[i].J0;
     f.J_omega = e.fk[i].Jw;
   }
+  contact_geometry_both(p_, e.R, e.x, e.xd, e.w, e.fk, e.g);
 }
 
 // Stage 2: what the contact models see (contact_), from the geometry.

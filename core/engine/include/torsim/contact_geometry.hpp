@@ -14,6 +14,8 @@
 // derivative of the rows along the motion with v held fixed.
 #pragma once
 
+#include <array>
+
 #include "torsim/export.hpp"
 #include "torsim/hand.hpp"
 #include "torsim/kinematics.hpp"
@@ -36,5 +38,26 @@ struct ContactGeometry {
 TORSIM_API void contact_geometry(int finger, const HandParams& p, const Mat3& R, const Vec3& x,
                                  const Vec3& xd, const Vec3& w, const FingerKinematics& fk,
                                  ContactGeometry& g);
+
+/// Both contacts at once, g[i] for finger i: the same values, bit for bit, as
+/// contact_geometry(i, …), computed in the two lanes of SSE2 registers.
+TORSIM_API void contact_geometry_both(const HandParams& p, const Mat3& R, const Vec3& x,
+                                      const Vec3& xd, const Vec3& w,
+                                      const std::array<FingerKinematics, 2>& fk,
+                                      std::array<ContactGeometry, 2>& g);
+
+namespace detail {
+/// contact_geometry_both's two builds (it calls the AVX one where the CPU has
+/// AVX), for the test that they agree bit for bit; call _avx only where
+/// cpu_has_avx() (kinematics.hpp).
+TORSIM_API void contact_geometry_both_baseline(const HandParams& p, const Mat3& R, const Vec3& x,
+                                               const Vec3& xd, const Vec3& w,
+                                               const std::array<FingerKinematics, 2>& fk,
+                                               std::array<ContactGeometry, 2>& g);
+TORSIM_API void contact_geometry_both_avx(const HandParams& p, const Mat3& R, const Vec3& x,
+                                          const Vec3& xd, const Vec3& w,
+                                          const std::array<FingerKinematics, 2>& fk,
+                                          std::array<ContactGeometry, 2>& g);
+}  // namespace detail
 
 }  // namespace torsim

@@ -10,6 +10,8 @@
 // H_i = blockdiag(H_planar(q_i2), I_axis).
 #pragma once
 
+#include <array>
+
 #include "torsim/export.hpp"
 #include "torsim/hand.hpp"
 
@@ -39,6 +41,33 @@ TORSIM_API Mat3 omega_jacobian(const Vec3& q);
 
 TORSIM_API void finger_kinematics(const HandParams& p, const FingerInertia& in, const Vec3& base,
                                   const Vec3& q, const Vec3& qd, FingerKinematics& out);
+
+/// Both fingers at once, k[i] from base[i], q[i], qd[i]: the same values, bit
+/// for bit, as finger_kinematics for each, computed in the two lanes of SSE2
+/// registers (the sines and cosines from the same libm calls).
+TORSIM_API void finger_kinematics_both(const HandParams& p, const FingerInertia& in,
+                                       const std::array<Vec3, 2>& base,
+                                       const std::array<Vec3, 2>& q,
+                                       const std::array<Vec3, 2>& qd,
+                                       std::array<FingerKinematics, 2>& k);
+
+namespace detail {
+/// finger_kinematics_both's two builds, for the test that they agree bit for
+/// bit: the baseline x86-64 one and the AVX one (call it only where
+/// cpu_has_avx()); finger_kinematics_both calls the AVX one where it can.
+TORSIM_API void finger_kinematics_both_baseline(const HandParams& p, const FingerInertia& in,
+                                                const std::array<Vec3, 2>& base,
+                                                const std::array<Vec3, 2>& q,
+                                                const std::array<Vec3, 2>& qd,
+                                                std::array<FingerKinematics, 2>& k);
+TORSIM_API void finger_kinematics_both_avx(const HandParams& p, const FingerInertia& in,
+                                           const std::array<Vec3, 2>& base,
+                                           const std::array<Vec3, 2>& q,
+                                           const std::array<Vec3, 2>& qd,
+                                           std::array<FingerKinematics, 2>& k);
+/// Whether this CPU runs AVX code.
+TORSIM_API bool cpu_has_avx();
+}  // namespace detail
 
 /// Kinetic energy ½ q̇ᵀ H q̇ of one finger [J].
 inline double finger_kinetic_energy(const FingerKinematics& k, const Vec3& qd) {

@@ -1,0 +1,121 @@
+// Lane arithmetic for the hand's right-hand side (engine-internal).
+//
+// Pair is two doubles in one SSE2 register (a GCC vector extension): +, −, ×
+// and ÷ act lane by lane with the same IEEE rounding as the scalar
+// operations, so an expression written once over T ∈ {double, Pair} gives,
+// in each lane of the Pair instantiation, the bits of the double one. The
+// two fingers' contacts are evaluated side by side this way
+// (contact_geometry_both), the two contacts' rows of the constraint solve
+// likewise (hand_system.cpp).
+//
+// V3<T> spells out each operation's order, which is the order Eigen's
+// fixed-size expressions use (a dot product (a₀b₀ + a₁b₁) + a₂b₂, a product
+// Mᵀc term by term in increasing row of M, a cross product
+// (a₁b₂ − a₂b₁, a₂b₀ − a₀b₂, a₀b₁ − a₁b₀)): contact_geometry_test checks the
+// lanes against one another and the geometry against its derivatives.
+#pragma once
+
+/// On a function: compiled for AVX, called only where the CPU has it
+/// (has_avx()). AVX's three-operand VEX forms of the same SSE2 operations
+/// spare the register copies and spills two-operand SSE2 needs (~20 % of a
+/// contact_geometry_both call's instructions): target "avx" enables no fused
+/// multiply-add, so nothing is contracted, every operation rounds as in the
+/// baseline x86-64 code, and the results are the same bits
+/// (contact_geometry_test: AvxAndBaselineGiveTheSameBits). Eigen's own
+/// packets stay SSE2 (its choice follows the translation unit's flags).
+#if defined(__GNUC__) && defined(__x86_64__)
+#define TORSIM_AVX_TARGET __attribute__((target("avx")))
+#else
+#define TORSIM_AVX_TARGET
+#endif
+
+/// TORSIM_LANES_DISPATCH(name, (parameters), (arguments)) defines name as
+/// the choice between detail::name_avx and detail::name_baseline: an ifunc
+/// where the toolchain has them (the loader runs the resolver once, when it
+/// binds the symbol; calls then go straight to the chosen build), else a
+/// call of the baseline. Not under a sanitizer (a resolver runs before the
+/// sanitizer's runtime is set up) nor clang (the sanitizer builds' compiler).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__ELF__) && \
+    !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+#define TORSIM_LANES_DISPATCH(name, params, args)                                   \
+  extern "C" {                                                                      \
+  static decltype(&name) torsim_resolve_##name() {                                  \
+    __builtin_cpu_init(); /* resolvers run before constructors */                   \
+    return ::torsim::lanes::has_avx() ? detail::name##_avx : detail::name##_baseline; \
+  }                                                                                 \
+  }                                                                                 \
+  void name params __attribute__((ifunc("torsim_resolve_" #name)));
+#else
+#define TORSIM_LANES_DISPATCH(name, params, args) \
+  void name params { detail::name##_baseline args; }
+#endif
+
+namespace torsim::lanes {
+
+/// Whether this CPU runs AVX code (and the OS saves its registers).
+inline bool has_avx() {
+#if defined(__GNUC__) && defined(__x86_64__)
+  return __builtin_cpu_supports("avx");
+#else
+  return false;
+#endif
+}
+
+using Pair = double __attribute__((vector_size(16)));
+
+[[gnu::always_inline]] inline Pair load_pair(const double* p) {
+  Pair r;
+  __builtin_memcpy(&r, p, sizeof r);
+  return r;
+}
+
+template <class T>
+struct V3 {
+  T x, y, z;
+};
+
+template <class T>
+[[gnu::always_inline]] inline V3<T> operator+(const V3<T>& a, const V3<T>& b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+template <class T>
+[[gnu::always_inline]] inline V3<T> operator-(const V3<T>& a, const V3<T>& b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+template <class T>
+[[gnu::always_inline]] inline V3<T> operator-(const V3<T>& a) {
+  return {-a.x, -a.y, -a.z};
+}
+/// s v (s a lane value or a double, the same in both lanes).
+template <class T, class S>
+[[gnu::always_inline]] inline V3<T> operator*(const S& s, const V3<T>& v) {
+  return {s * v.x, s * v.y, s * v.z};
+}
+template <class T>
+[[gnu::always_inline]] inline T dot(const V3<T>& a, const V3<T>& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+template <class T>
+[[gnu::always_inline]] inline V3<T> cross(const V3<T>& a, const V3<T>& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+
+/// A 3×3 matrix by its columns.
+template <class T>
+struct M3 {
+  V3<T> col[3];
+};
+/// Mᵀ c: entry k is column k of M dotted with c.
+template <class T>
+[[gnu::always_inline]] inline V3<T> transpose_times(const M3<T>& m, const V3<T>& c) {
+  return {dot(m.col[0], c), dot(m.col[1], c), dot(m.col[2], c)};
+}
+/// (s M)ᵀ c: s multiplies each entry of M before its product with c (as Eigen
+/// evaluates (s Mᵀ) c).
+template <class T>
+[[gnu::always_inline]] inline V3<T> scaled_transpose_times(const T& s, const M3<T>& m,
+                                                           const V3<T>& c) {
+  return {dot(s * m.col[0], c), dot(s * m.col[1], c), dot(s * m.col[2], c)};
+}
+
+}  // namespace torsim::lanes
