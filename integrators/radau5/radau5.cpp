@@ -111,16 +111,28 @@ double Radau5::rms(const Eigen::VectorXd& v) const {
   return std::sqrt((v.array() / scal_.array()).square().mean());
 }
 
-void Radau5::poly(const std::array<Eigen::VectorXd, 3>& Z, double s, Eigen::VectorXd& out) const {
+std::array<double, 3> Radau5::lagrange(double s) const {
   // Lagrange basis on the nodes {0, c1, c2, 1}; node 0 carries Z = 0.
   const Eigen::Vector3d& c = tab_.c;
-  out.setZero();
+  std::array<double, 3> l;
   for (int i = 0; i < 3; ++i) {
-    double l = s / c(i);
+    l[static_cast<std::size_t>(i)] = s / c(i);
     for (int j = 0; j < 3; ++j)
-      if (j != i) l *= (s - c(j)) / (c(i) - c(j));
-    out += l * Z[static_cast<std::size_t>(i)];
+      if (j != i) l[static_cast<std::size_t>(i)] *= (s - c(j)) / (c(i) - c(j));
   }
+  return l;
+}
+
+// One pass over the state: each entry is ((0 + l₀Z₀) + l₁Z₁) + l₂Z₂ (the sum
+// started from zero, as out.setZero() and three `+=` passes formed it).
+void Radau5::poly(const std::array<Eigen::VectorXd, 3>& Z, double s, Eigen::VectorXd& out) const {
+  const std::array<double, 3> l = lagrange(s);
+  out = ((Eigen::VectorXd::Zero(Z[0].size()) + l[0] * Z[0]) + l[1] * Z[1]) + l[2] * Z[2];
+}
+
+void Radau5::interpolate(double s, Eigen::VectorXd& out) const {
+  const std::array<double, 3> l = lagrange(s);
+  out = (((Eigen::VectorXd::Zero(Z_[0].size()) + l[0] * Z_[0]) + l[1] * Z_[1]) + l[2] * Z_[2]) + yold_;
 }
 
 bool Radau5::newton(OdeProblem& p, double t, const Eigen::VectorXd& y, double h, double& h_retry) {
@@ -263,8 +275,7 @@ Integrator::Outcome Radau5::run(OdeProblem& p, double& t, Eigen::VectorXd& y, do
             out->report(y);  // as after_step() left it
             continue;
           }
-          poly(Z_, (tk - t) / h, tmp_);
-          tmp_ += yold_;
+          interpolate((tk - t) / h, tmp_);  // y_old + the collocation polynomial at tk
           out->report(tmp_);
         }
       }

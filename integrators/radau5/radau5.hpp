@@ -93,8 +93,12 @@ class Radau5 final : public Integrator {
   /// or are too slow (then h_retry is the step to retry with).
   bool newton(OdeProblem& p, double t, const Eigen::VectorXd& y, double h, double& h_retry);
   double rms(const Eigen::VectorXd& v) const;
+  /// The Lagrange basis polynomials L_i of the collocation nodes at s (units of h).
+  std::array<double, 3> lagrange(double s) const;
   /// Σ_i L_i(s) Z_i: the collocation polynomial minus y at s = (τ − t)/h.
   void poly(const std::array<Eigen::VectorXd, 3>& Z, double s, Eigen::VectorXd& out) const;
+  /// The dense output at t + s h: yold_ + poly(Z_, s).
+  void interpolate(double s, Eigen::VectorXd& out) const;
 
   const RadauTableau& tab_;
   double rtol_, atol_, dt_max_, dt_min_, dt_, jac_theta_;
