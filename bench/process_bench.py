@@ -19,7 +19,8 @@ until then, so a 10 ms-grid run can end before its file opens and wait in
 "file written".)
 Each run writes a new file (the last one removed first, untimed), and one
 case writes over its last file, as re-running into the same -o does.
-Also prints how fast this machine gives a process fresh memory (first touch
+Also prints how fast one fixed loop runs pinned to each CPU (on the project's VM
+one vCPU is at times 25-45 % slower) and how fast this machine gives a process fresh memory (first touch
 of anonymous pages, 4 KiB and transparent huge pages, each in a new
 process): on the project's VM a 4 KiB page fault costs ~10-14 us, and the
 rate drifts between sessions (docs/benchmarks.md, fifth pass), so numbers
@@ -113,6 +114,25 @@ small, huge = first_touch("small"), first_touch("huge")
 print(f"fresh memory on this machine now (first touch, median of 3 new processes): "
       f"{small:.0f} MB/s in 4 KiB pages ({4096 / small:.1f} us a page fault), "
       f"{huge:.0f} MB/s in 2 MiB pages")
+
+# The same fixed loop pinned to each CPU in turn: on the project's VM one vCPU
+# at times runs the same code 25-45 % slower than the other (docs/benchmarks.md,
+# sixth pass), and a process lands on either. Shown so that a slow table can be
+# told from a slow CPU.
+SPIN = "import time\nt = time.perf_counter()\nx = 0\nfor i in range(2000000): x += i\nprint(time.perf_counter() - t)"
+
+
+def spin(cpu):
+    def pin():
+        os.sched_setaffinity(0, {cpu})
+    return st.median(float(subprocess.run([sys.executable, "-c", SPIN], capture_output=True, text=True,
+                                          check=True, preexec_fn=pin).stdout) for _ in range(3))
+
+
+if hasattr(os, "sched_getaffinity"):
+    cpu_ids = sorted(os.sched_getaffinity(0))
+    print("the same loop on each CPU (median of 3, ms): " +
+          ", ".join(f"CPU {c} {spin(c) * 1e3:.0f}" for c in cpu_ids))
 print(f"whole processes, medians of {repeats} (this machine), ms:")
 print(f"  {'process':44s} {'wall':>7s} {'CPU':>7s} {'target':>7s}  after main(): phases")
 for name, (_, target) in cases.items():
