@@ -194,6 +194,17 @@ namespace {
   store<0>(0, r, g[0]);
   store<1>(1, r, g[1]);
 }
+
+void both_baseline(const HandParams& p, const Mat3& R, const Vec3& x, const Vec3& xd,
+                   const Vec3& w, const std::array<FingerKinematics, 2>& fk,
+                   std::array<ContactGeometry, 2>& g) {
+  both(p, R, x, xd, w, fk, g);
+}
+TORSIM_AVX_TARGET void both_avx(const HandParams& p, const Mat3& R, const Vec3& x, const Vec3& xd,
+                                const Vec3& w, const std::array<FingerKinematics, 2>& fk,
+                                std::array<ContactGeometry, 2>& g) {
+  both(p, R, x, xd, w, fk, g);
+}
 }  // namespace
 
 namespace detail {
@@ -201,18 +212,16 @@ void contact_geometry_both_baseline(const HandParams& p, const Mat3& R, const Ve
                                     const Vec3& xd, const Vec3& w,
                                     const std::array<FingerKinematics, 2>& fk,
                                     std::array<ContactGeometry, 2>& g) {
-  both(p, R, x, xd, w, fk, g);
+  both_baseline(p, R, x, xd, w, fk, g);
 }
-
-TORSIM_AVX_TARGET void contact_geometry_both_avx(const HandParams& p, const Mat3& R, const Vec3& x,
-                                                 const Vec3& xd, const Vec3& w,
-                                                 const std::array<FingerKinematics, 2>& fk,
-                                                 std::array<ContactGeometry, 2>& g) {
-  both(p, R, x, xd, w, fk, g);
+void contact_geometry_both_avx(const HandParams& p, const Mat3& R, const Vec3& x, const Vec3& xd,
+                               const Vec3& w, const std::array<FingerKinematics, 2>& fk,
+                               std::array<ContactGeometry, 2>& g) {
+  both_avx(p, R, x, xd, w, fk, g);
 }
 }  // namespace detail
 
-TORSIM_LANES_DISPATCH(contact_geometry_both,
+TORSIM_LANES_DISPATCH(contact_geometry_both, both_avx, both_baseline,
                       (const HandParams& p, const Mat3& R, const Vec3& x, const Vec3& xd,
                        const Vec3& w, const std::array<FingerKinematics, 2>& fk,
                        std::array<ContactGeometry, 2>& g),

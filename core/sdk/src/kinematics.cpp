@@ -132,25 +132,36 @@ void finger_kinematics(const HandParams& p, const FingerInertia& in, const Vec3&
   store<0>(evaluate<double>(l1, L, in, b, qv, c1, s1, c2, s2), in, k);
 }
 
+namespace {
+void both_baseline(const HandParams& p, const FingerInertia& in, const std::array<Vec3, 2>& base,
+                   const std::array<Vec3, 2>& q, const std::array<Vec3, 2>& qd,
+                   std::array<FingerKinematics, 2>& k) {
+  both(p, in, base, q, qd, k);
+}
+TORSIM_AVX_TARGET void both_avx(const HandParams& p, const FingerInertia& in,
+                                const std::array<Vec3, 2>& base, const std::array<Vec3, 2>& q,
+                                const std::array<Vec3, 2>& qd, std::array<FingerKinematics, 2>& k) {
+  both(p, in, base, q, qd, k);
+}
+}  // namespace
+
 namespace detail {
 void finger_kinematics_both_baseline(const HandParams& p, const FingerInertia& in,
                                      const std::array<Vec3, 2>& base,
                                      const std::array<Vec3, 2>& q,
                                      const std::array<Vec3, 2>& qd,
                                      std::array<FingerKinematics, 2>& k) {
-  both(p, in, base, q, qd, k);
+  both_baseline(p, in, base, q, qd, k);
 }
-TORSIM_AVX_TARGET void finger_kinematics_both_avx(const HandParams& p, const FingerInertia& in,
-                                                  const std::array<Vec3, 2>& base,
-                                                  const std::array<Vec3, 2>& q,
-                                                  const std::array<Vec3, 2>& qd,
-                                                  std::array<FingerKinematics, 2>& k) {
-  both(p, in, base, q, qd, k);
+void finger_kinematics_both_avx(const HandParams& p, const FingerInertia& in,
+                                const std::array<Vec3, 2>& base, const std::array<Vec3, 2>& q,
+                                const std::array<Vec3, 2>& qd, std::array<FingerKinematics, 2>& k) {
+  both_avx(p, in, base, q, qd, k);
 }
 bool cpu_has_avx() { return lanes::has_avx(); }
 }  // namespace detail
 
-TORSIM_LANES_DISPATCH(finger_kinematics_both,
+TORSIM_LANES_DISPATCH(finger_kinematics_both, both_avx, both_baseline,
                       (const HandParams& p, const FingerInertia& in, const std::array<Vec3, 2>& base,
                        const std::array<Vec3, 2>& q, const std::array<Vec3, 2>& qd,
                        std::array<FingerKinematics, 2>& k),

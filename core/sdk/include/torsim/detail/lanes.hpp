@@ -29,25 +29,28 @@
 #define TORSIM_AVX_TARGET
 #endif
 
-/// TORSIM_LANES_DISPATCH(name, (parameters), (arguments)) defines name as
-/// the choice between detail::name_avx and detail::name_baseline: an ifunc
-/// where the toolchain has them (the loader runs the resolver once, when it
-/// binds the symbol; calls then go straight to the chosen build), else a
-/// call of the baseline. Not under a sanitizer (a resolver runs before the
-/// sanitizer's runtime is set up) nor clang (the sanitizer builds' compiler).
+/// TORSIM_LANES_DISPATCH(name, avx, baseline, (parameters), (arguments))
+/// defines name as the choice between the functions avx and baseline (of
+/// internal linkage: the resolver takes their addresses PC-relative, with no
+/// relocation of its own library that may not be done yet when it runs). An
+/// ifunc where the toolchain has them: the loader runs the resolver once, when
+/// it binds the symbol, and calls then go straight to the chosen build. Else a
+/// call of the baseline: under a sanitizer (a resolver runs before the
+/// sanitizer's runtime is set up) and with clang (the sanitizer builds'
+/// compiler).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__ELF__) && \
     !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
-#define TORSIM_LANES_DISPATCH(name, params, args)                                   \
-  extern "C" {                                                                      \
-  static decltype(&name) torsim_resolve_##name() {                                  \
-    __builtin_cpu_init(); /* resolvers run before constructors */                   \
-    return ::torsim::lanes::has_avx() ? detail::name##_avx : detail::name##_baseline; \
-  }                                                                                 \
-  }                                                                                 \
+#define TORSIM_LANES_DISPATCH(name, avx, baseline, params, args)     \
+  extern "C" {                                                       \
+  static decltype(&name) torsim_resolve_##name() {                   \
+    __builtin_cpu_init(); /* resolvers run before constructors */    \
+    return ::torsim::lanes::has_avx() ? avx : baseline;              \
+  }                                                                  \
+  }                                                                  \
   void name params __attribute__((ifunc("torsim_resolve_" #name)));
 #else
-#define TORSIM_LANES_DISPATCH(name, params, args) \
-  void name params { detail::name##_baseline args; }
+#define TORSIM_LANES_DISPATCH(name, avx, baseline, params, args) \
+  void name params { baseline args; }
 #endif
 
 namespace torsim::lanes {
