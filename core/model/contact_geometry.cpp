@@ -73,10 +73,10 @@ template <class T>
   // cᵀ [n×] J_ω = (c × n)ᵀ J_ω and −cᵀ [d×] = −(c × d)ᵀ.
   const V3<T> cy = ms * rY, cz = s * rZ;  // Eqs. (4)–(5) sign convention
   const M3<T> mJ0{{-fk.J0.col[0], -fk.J0.col[1], -fk.J0.col[2]}};
-  g.y_q = lanes::transpose_times(mJ0, cy) +
-          lanes::scaled_transpose_times(g.rho, fk.Jw, cross(cy, n));
-  g.z_q = lanes::transpose_times(mJ0, cz) +
-          lanes::scaled_transpose_times(g.rho, fk.Jw, cross(cz, n));
+  g.y_q =
+      lanes::transpose_times(mJ0, cy) + lanes::scaled_transpose_times(g.rho, fk.Jw, cross(cy, n));
+  g.z_q =
+      lanes::transpose_times(mJ0, cz) + lanes::scaled_transpose_times(g.rho, fk.Jw, cross(cz, n));
   g.y_x = cy;
   g.z_x = cz;
   g.y_theta = -cross(cy, d);
@@ -96,8 +96,12 @@ template <class T>
   return g;
 }
 
-V3<double> v3(const double* v) { return {v[0], v[1], v[2]}; }
-V3<double> v3(const Vec3& v) { return v3(v.data()); }
+V3<double> v3(const double* v) {
+  return {v[0], v[1], v[2]};
+}
+V3<double> v3(const Vec3& v) {
+  return v3(v.data());
+}
 
 Object object(const Mat3& R, const Vec3& x, const Vec3& xd, const Vec3& w) {
   return {v3(R.data()), v3(R.data() + 3), v3(R.data() + 6), v3(x), v3(xd), v3(w)};
@@ -156,20 +160,25 @@ template <int L, class T>
   g.bias_z = lane<L>(r.bias_z);
 }
 
-M3<double> m3(const Mat3& m) { return {{v3(m.data()), v3(m.data() + 3), v3(m.data() + 6)}}; }
+M3<double> m3(const Mat3& m) {
+  return {{v3(m.data()), v3(m.data() + 3), v3(m.data() + 6)}};
+}
 
 Tip<double> tip(const FingerKinematics& k) {
-  return {v3(k.tip), v3(k.tip_velocity), v3(k.tip_bias), v3(k.omega), v3(k.omega_bias), m3(k.J0),
-          m3(k.Jw)};
+  return {v3(k.tip),        v3(k.tip_velocity), v3(k.tip_bias), v3(k.omega),
+          v3(k.omega_bias), m3(k.J0),           m3(k.Jw)};
 }
 
 /// Finger 0's entries in lane 0, finger 1's in lane 1 (from n doubles at a, b).
 V3<Pair> pair(const double* a, const double* b) {
   return {Pair{a[0], b[0]}, Pair{a[1], b[1]}, Pair{a[2], b[2]}};
 }
-V3<Pair> pair(const Vec3& a, const Vec3& b) { return pair(a.data(), b.data()); }
+V3<Pair> pair(const Vec3& a, const Vec3& b) {
+  return pair(a.data(), b.data());
+}
 M3<Pair> pair(const Mat3& a, const Mat3& b) {
-  return {{pair(a.data(), b.data()), pair(a.data() + 3, b.data() + 3), pair(a.data() + 6, b.data() + 6)}};
+  return {{pair(a.data(), b.data()), pair(a.data() + 3, b.data() + 3),
+           pair(a.data() + 6, b.data() + 6)}};
 }
 
 }  // namespace
@@ -177,7 +186,8 @@ M3<Pair> pair(const Mat3& a, const Mat3& b) {
 void contact_geometry(int finger, const HandParams& p, const Mat3& R, const Vec3& x, const Vec3& xd,
                       const Vec3& w, const FingerKinematics& fk, ContactGeometry& g) {
   const double s = finger == 0 ? -1.0 : 1.0;  // (−1)^i with i = finger + 1
-  store<0>(finger, evaluate<double>(s, p.tip_radius, p.half_width(), object(R, x, xd, w), tip(fk)), g);
+  store<0>(finger, evaluate<double>(s, p.tip_radius, p.half_width(), object(R, x, xd, w), tip(fk)),
+           g);
 }
 
 namespace {
@@ -186,18 +196,18 @@ namespace {
                                         const std::array<FingerKinematics, 2>& fk,
                                         std::array<ContactGeometry, 2>& g) {
   const FingerKinematics &a = fk[0], &b = fk[1];
-  const Tip<Pair> t{pair(a.tip, b.tip),     pair(a.tip_velocity, b.tip_velocity),
-                    pair(a.tip_bias, b.tip_bias), pair(a.omega, b.omega),
-                    pair(a.omega_bias, b.omega_bias), pair(a.J0, b.J0), pair(a.Jw, b.Jw)};
+  const Tip<Pair> t{
+      pair(a.tip, b.tip),     pair(a.tip_velocity, b.tip_velocity), pair(a.tip_bias, b.tip_bias),
+      pair(a.omega, b.omega), pair(a.omega_bias, b.omega_bias),     pair(a.J0, b.J0),
+      pair(a.Jw, b.Jw)};
   const Geometry<Pair> r =
       evaluate<Pair>(Pair{-1.0, 1.0}, p.tip_radius, p.half_width(), object(R, x, xd, w), t);
   store<0>(0, r, g[0]);
   store<1>(1, r, g[1]);
 }
 
-void both_baseline(const HandParams& p, const Mat3& R, const Vec3& x, const Vec3& xd,
-                   const Vec3& w, const std::array<FingerKinematics, 2>& fk,
-                   std::array<ContactGeometry, 2>& g) {
+void both_baseline(const HandParams& p, const Mat3& R, const Vec3& x, const Vec3& xd, const Vec3& w,
+                   const std::array<FingerKinematics, 2>& fk, std::array<ContactGeometry, 2>& g) {
   both(p, R, x, xd, w, fk, g);
 }
 TORSIM_AVX_TARGET void both_avx(const HandParams& p, const Mat3& R, const Vec3& x, const Vec3& xd,

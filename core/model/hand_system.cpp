@@ -70,17 +70,12 @@ Mat3 invert_finger_inertia(const Mat3& H) {
   return inv;
 }
 
-/// Two lanes of doubles (GCC vector extension): lane-wise IEEE arithmetic,
-/// one SSE2 register. Rows 2i and 2i + 1 of A (contact i) share their zero
-/// columns and sit next to each other in A's column-major storage, so their
-/// sums are formed side by side, each lane term by term as before.
-using Pair = double __attribute__((vector_size(16)));
-
-[[gnu::always_inline]] inline Pair load_pair(const double* p) {
-  Pair r;
-  __builtin_memcpy(&r, p, sizeof r);
-  return r;
-}
+/// Rows 2i and 2i + 1 of A (contact i) share their zero columns and sit next
+/// to each other in A's column-major storage, so their sums are formed side by
+/// side in the two lanes of a Pair (torsim/detail/lanes.hpp), each lane term
+/// by term as before.
+using lanes::load_pair;
+using lanes::Pair;
 
 /// Rows 2F, 2F + 1 of A times a 12-vector c (c(k) its entry k): finger F's
 /// columns, then the object's (Full), or the object's only.

@@ -117,16 +117,20 @@ std::string differs(const FingerKinematics& e, const FingerKinematics& a) {
        {differs("tip", e.tip, a.tip), differs("tip_velocity", e.tip_velocity, a.tip_velocity),
         differs("tip_bias", e.tip_bias, a.tip_bias), differs("omega", e.omega, a.omega),
         differs("omega_bias", e.omega_bias, a.omega_bias), differs("J0", e.J0, a.J0),
-        differs("Jw", e.Jw, a.Jw), differs("H", e.H, a.H), differs("coriolis", e.coriolis, a.coriolis)})
+        differs("Jw", e.Jw, a.Jw), differs("H", e.H, a.H),
+        differs("coriolis", e.coriolis, a.coriolis)})
     if (!d.empty()) return d;
   return "";
 }
 
 std::string differs(const ContactGeometry& e, const ContactGeometry& a) {
-  const double es[] = {e.side, e.penetration, e.penetration_rate, e.rho, e.Y, e.Z, e.bias_y, e.bias_z};
-  const double as[] = {a.side, a.penetration, a.penetration_rate, a.rho, a.Y, a.Z, a.bias_y, a.bias_z};
+  const double es[] = {e.side, e.penetration, e.penetration_rate, e.rho,
+                       e.Y,    e.Z,           e.bias_y,           e.bias_z};
+  const double as[] = {a.side, a.penetration, a.penetration_rate, a.rho,
+                       a.Y,    a.Z,           a.bias_y,           a.bias_z};
   for (const std::string& d :
-       {first_difference("(side, penetration, penetration_rate, rho, Y, Z, bias_y, bias_z)", es, as, 8),
+       {first_difference("(side, penetration, penetration_rate, rho, Y, Z, bias_y, bias_z)", es, as,
+                         8),
         differs("point", e.point, a.point), differs("row_y", e.row_y, a.row_y),
         differs("row_z", e.row_z, a.row_z),
         differs("grad_penetration", e.grad_penetration, a.grad_penetration)})
@@ -170,7 +174,8 @@ using KinematicsBoth = void (*)(const HandParams&, const FingerInertia&, const s
                                 const std::array<Vec3, 2>&, const std::array<Vec3, 2>&,
                                 std::array<FingerKinematics, 2>&);
 using GeometryBoth = void (*)(const HandParams&, const Mat3&, const Vec3&, const Vec3&, const Vec3&,
-                              const std::array<FingerKinematics, 2>&, std::array<ContactGeometry, 2>&);
+                              const std::array<FingerKinematics, 2>&,
+                              std::array<ContactGeometry, 2>&);
 
 void expect_kinematics_as_reference(KinematicsBoth both) {
   std::mt19937_64 gen(11);

@@ -48,8 +48,9 @@ struct Kinematics {
 
 template <class T>
 [[gnu::always_inline]] inline Kinematics<T> evaluate(double l1, double L, const FingerInertia& in,
-                                                     const T (&base)[3], const T (&qd)[3], const T& c1, const T& s1,
-                                                     const T& c2, const T& s2) {
+                                                     const T (&base)[3], const T (&qd)[3],
+                                                     const T& c1, const T& s1, const T& c2,
+                                                     const T& s2) {
   Kinematics<T> k;
   const T ad = qd[0] + qd[1];
   k.c1 = c1, k.s1 = s1, k.c2 = c2, k.s2 = s2;
@@ -108,14 +109,12 @@ template <int L, class T>
 
 [[gnu::always_inline]] inline void both(const HandParams& p, const FingerInertia& in,
                                         const std::array<Vec3, 2>& base,
-                                        const std::array<Vec3, 2>& q,
-                                        const std::array<Vec3, 2>& qd,
+                                        const std::array<Vec3, 2>& q, const std::array<Vec3, 2>& qd,
                                         std::array<FingerKinematics, 2>& k) {
   const double l1 = p.link_length[0], L = p.link_length[1] + p.link_length[2];
   const Pair b[3] = {Pair{base[0](0), base[1](0)}, Pair{base[0](1), base[1](1)},
                      Pair{base[0](2), base[1](2)}};
-  const Pair qv[3] = {Pair{qd[0](0), qd[1](0)}, Pair{qd[0](1), qd[1](1)},
-                      Pair{qd[0](2), qd[1](2)}};
+  const Pair qv[3] = {Pair{qd[0](0), qd[1](0)}, Pair{qd[0](1), qd[1](1)}, Pair{qd[0](2), qd[1](2)}};
   const Pair c1{std::cos(q[0](0)), std::cos(q[1](0))}, s1{std::sin(q[0](0)), std::sin(q[1](0))};
   const Pair c2{std::cos(q[0](1)), std::cos(q[1](1))}, s2{std::sin(q[0](1)), std::sin(q[1](1))};
   const Kinematics<Pair> r = evaluate<Pair>(l1, L, in, b, qv, c1, s1, c2, s2);
@@ -147,8 +146,7 @@ TORSIM_AVX_TARGET void both_avx(const HandParams& p, const FingerInertia& in,
 
 namespace detail {
 void finger_kinematics_both_baseline(const HandParams& p, const FingerInertia& in,
-                                     const std::array<Vec3, 2>& base,
-                                     const std::array<Vec3, 2>& q,
+                                     const std::array<Vec3, 2>& base, const std::array<Vec3, 2>& q,
                                      const std::array<Vec3, 2>& qd,
                                      std::array<FingerKinematics, 2>& k) {
   both_baseline(p, in, base, q, qd, k);
@@ -158,13 +156,15 @@ void finger_kinematics_both_avx(const HandParams& p, const FingerInertia& in,
                                 const std::array<Vec3, 2>& qd, std::array<FingerKinematics, 2>& k) {
   both_avx(p, in, base, q, qd, k);
 }
-bool cpu_has_avx() { return lanes::has_avx(); }
+bool cpu_has_avx() {
+  return lanes::has_avx();
+}
 }  // namespace detail
 
 TORSIM_LANES_DISPATCH(finger_kinematics_both, both_avx, both_baseline,
-                      (const HandParams& p, const FingerInertia& in, const std::array<Vec3, 2>& base,
-                       const std::array<Vec3, 2>& q, const std::array<Vec3, 2>& qd,
-                       std::array<FingerKinematics, 2>& k),
+                      (const HandParams& p, const FingerInertia& in,
+                       const std::array<Vec3, 2>& base, const std::array<Vec3, 2>& q,
+                       const std::array<Vec3, 2>& qd, std::array<FingerKinematics, 2>& k),
                       (p, in, base, q, qd, k))
 
 Eigen::Vector2d finger_ik(const HandParams& p, const Vec3& base, const Vec3& tip, double elbow) {

@@ -1,18 +1,19 @@
-// Lane arithmetic for the hand's right-hand side (engine-internal).
+// Lane arithmetic for the hand's right-hand side (an implementation detail of
+// the SDK and the engine; no stability promise to plugins).
 //
-// Pair is two doubles in one SSE2 register (a GCC vector extension): +, −, ×
-// and ÷ act lane by lane with the same IEEE rounding as the scalar
-// operations, so an expression written once over T ∈ {double, Pair} gives,
-// in each lane of the Pair instantiation, the bits of the double one. The
-// two fingers' contacts are evaluated side by side this way
-// (contact_geometry_both), the two contacts' rows of the constraint solve
-// likewise (hand_system.cpp).
+// Pair is two doubles in one SSE2 register (a GCC vector extension, also
+// clang's): +, −, × and ÷ act lane by lane with the same IEEE rounding as the
+// scalar operations, so an expression written once over T ∈ {double, Pair}
+// gives, in each lane of the Pair instantiation, the bits of the double one.
+// The two fingers' kinematics (finger_kinematics_both) and contacts
+// (contact_geometry_both) are evaluated side by side this way, the two
+// contacts' rows of the constraint solve likewise (hand_system.cpp).
 //
 // V3<T> spells out each operation's order, which is the order Eigen's
 // fixed-size expressions use (a dot product (a₀b₀ + a₁b₁) + a₂b₂, a product
 // Mᵀc term by term in increasing row of M, a cross product
-// (a₁b₂ − a₂b₁, a₂b₀ − a₀b₂, a₀b₁ − a₁b₀)): contact_geometry_test checks the
-// lanes against one another and the geometry against its derivatives.
+// (a₁b₂ − a₂b₁, a₂b₀ − a₀b₂, a₀b₁ − a₁b₀)). tests/model/lanes_test.cpp checks
+// every lane and both builds against the Eigen forms, bit for bit.
 #pragma once
 
 /// On a function: compiled for AVX, called only where the CPU has it
@@ -21,7 +22,7 @@
 /// contact_geometry_both call's instructions): target "avx" enables no fused
 /// multiply-add, so nothing is contracted, every operation rounds as in the
 /// baseline x86-64 code, and the results are the same bits
-/// (contact_geometry_test: AvxAndBaselineGiveTheSameBits). Eigen's own
+/// (lanes_test: Lanes.*AvxBuildGivesTheReferenceBits). Eigen's own
 /// packets stay SSE2 (its choice follows the translation unit's flags).
 #if defined(__GNUC__) && defined(__x86_64__)
 #define TORSIM_AVX_TARGET __attribute__((target("avx")))
@@ -40,17 +41,19 @@
 /// compiler).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__ELF__) && \
     !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
-#define TORSIM_LANES_DISPATCH(name, avx, baseline, params, args)     \
-  extern "C" {                                                       \
-  static decltype(&name) torsim_resolve_##name() {                   \
-    __builtin_cpu_init(); /* resolvers run before constructors */    \
-    return ::torsim::lanes::has_avx() ? avx : baseline;              \
-  }                                                                  \
-  }                                                                  \
+#define TORSIM_LANES_DISPATCH(name, avx, baseline, params, args)  \
+  extern "C" {                                                    \
+  static decltype(&name) torsim_resolve_##name() {                \
+    __builtin_cpu_init(); /* resolvers run before constructors */ \
+    return ::torsim::lanes::has_avx() ? avx : baseline;           \
+  }                                                               \
+  }                                                               \
   void name params __attribute__((ifunc("torsim_resolve_" #name)));
 #else
 #define TORSIM_LANES_DISPATCH(name, avx, baseline, params, args) \
-  void name params { baseline args; }
+  void name params {                                             \
+    baseline args;                                               \
+  }
 #endif
 
 namespace torsim::lanes {
