@@ -39,7 +39,7 @@ using lanes::Pair;
 /// omega = J_ω q̇ term by term, the zero entries included).
 template <class T>
 struct Kinematics {
-  T c1, s1, c2, s2, ca, sa;
+  T ca, sa;  ///< cos, sin of q1 + q2
   T tip_x, tip_y, tip_z;
   T j00, j01, j10, j11;  ///< J0's nonzero entries (row, column)
   T tv_x, tv_y, tv_z, tb_x, tb_y, om_x, om_y, om_z, ob_x, ob_y;
@@ -53,7 +53,6 @@ template <class T>
                                                      const T& s2) {
   Kinematics<T> k;
   const T ad = qd[0] + qd[1];
-  k.c1 = c1, k.s1 = s1, k.c2 = c2, k.s2 = s2;
   const T ca = c1 * c2 - s1 * s2, sa = s1 * c2 + c1 * s2;  // cos, sin of a = q1 + q2
   k.ca = ca, k.sa = sa;
   k.tip_x = base[0] + (l1 * c1 + L * ca);
