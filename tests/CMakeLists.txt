@@ -106,6 +106,12 @@ add_test(NAME python.rolling_unchanged
   COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_rolling_unchanged.py
           $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR} "${CMAKE_BUILD_TYPE}")
 set_tests_properties(python.rolling_unchanged PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+# The stiff fast path (radau5, rtol 1e-3; issue 16): every variable, bit for bit.
+add_test(NAME python.radau5_paper_unchanged
+  COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_rolling_unchanged.py
+          $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR} "${CMAKE_BUILD_TYPE}"
+          paper_radau5_sha256.json)
+set_tests_properties(python.radau5_paper_unchanged PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 
 add_test(NAME python.run_signals
   COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_run_signals.py

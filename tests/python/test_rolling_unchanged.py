@@ -1,8 +1,11 @@
 """The rolling contact is the paper's, bit for bit: every variable the paper
 run wrote before tangential models existed is unchanged (SHA-256 of its
-float64 data against tests/data/paper_rolling_sha256.json).
+float64 data against tests/data/paper_rolling_sha256.json). With a
+FINGERPRINTS file, the same for the run it names: configs/paper.yaml with
+the file's "args" (tests/data/paper_radau5_sha256.json: the stiff fast
+path, radau5 at rtol 1e-3, every variable of its file).
 
-usage: test_rolling_unchanged.py TORSIM SOURCE_DIR WORK_DIR BUILD_TYPE"""
+usage: test_rolling_unchanged.py TORSIM SOURCE_DIR WORK_DIR BUILD_TYPE [FINGERPRINTS]"""
 import hashlib
 import json
 import pathlib
@@ -18,10 +21,11 @@ if build_type != "Release":
     # (Debug, sanitizers) round differently.
     print(f"SKIP: fingerprints are for the Release build, this is '{build_type}'")
     sys.exit(77)
-ref = json.loads((pathlib.Path(src) / "tests/data/paper_rolling_sha256.json").read_text())
-out = pathlib.Path(work) / "rolling_unchanged.h5"
-subprocess.run([torsim, "run", str(pathlib.Path(src) / "configs/paper.yaml"), "-o", str(out), "-q"],
-               check=True)
+fingerprints = sys.argv[5] if len(sys.argv) > 5 else "paper_rolling_sha256.json"
+ref = json.loads((pathlib.Path(src) / "tests/data" / fingerprints).read_text())
+out = pathlib.Path(work) / ("unchanged_" + pathlib.Path(fingerprints).stem + ".h5")
+subprocess.run([torsim, "run", str(pathlib.Path(src) / "configs/paper.yaml"), "-o", str(out), "-q"] +
+               ref.get("args", []), check=True)
 bad = []
 with h5py.File(out, "r") as f:
     assert f["rolling_force"].attrs["units"] in (b"N", "N")
