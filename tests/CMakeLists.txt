@@ -110,7 +110,7 @@ set_tests_properties(python.rolling_unchanged PROPERTIES TIMEOUT 300 SKIP_RETURN
 add_test(NAME python.radau5_paper_unchanged
   COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_rolling_unchanged.py
           $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR} "${CMAKE_BUILD_TYPE}"
-          paper_radau5_sha256.json)
+          paper_radau5_sha256.json "${CMAKE_CXX_COMPILER_ID}")
 set_tests_properties(python.radau5_paper_unchanged PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 
 add_test(NAME python.run_signals

@@ -5,7 +5,12 @@ FINGERPRINTS file, the same for the run it names: configs/paper.yaml with
 the file's "args" (tests/data/paper_radau5_sha256.json: the stiff fast
 path, radau5 at rtol 1e-3, every variable of its file).
 
-usage: test_rolling_unchanged.py TORSIM SOURCE_DIR WORK_DIR BUILD_TYPE [FINGERPRINTS]"""
+A fingerprint file may name the compiler whose arithmetic it holds
+("compiler_id", CMake's CMAKE_CXX_COMPILER_ID): radau5's LU and complex
+arithmetic round differently under clang (the sanitizer builds), where the
+dopri5 run happens not to.
+
+usage: test_rolling_unchanged.py TORSIM SOURCE_DIR WORK_DIR BUILD_TYPE [FINGERPRINTS [COMPILER_ID]]"""
 import hashlib
 import json
 import pathlib
@@ -23,6 +28,10 @@ if build_type != "Release":
     sys.exit(77)
 fingerprints = sys.argv[5] if len(sys.argv) > 5 else "paper_rolling_sha256.json"
 ref = json.loads((pathlib.Path(src) / "tests/data" / fingerprints).read_text())
+compiler = sys.argv[6] if len(sys.argv) > 6 else None
+if "compiler_id" in ref and compiler != ref["compiler_id"]:
+    print(f"SKIP: {fingerprints} is {ref['compiler_id']}'s arithmetic, this build is {compiler}'s")
+    sys.exit(77)
 out = pathlib.Path(work) / ("unchanged_" + pathlib.Path(fingerprints).stem + ".h5")
 subprocess.run([torsim, "run", str(pathlib.Path(src) / "configs/paper.yaml"), "-o", str(out), "-q"] +
                ref.get("args", []), check=True)
