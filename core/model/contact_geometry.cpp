@@ -8,6 +8,7 @@ namespace torsim {
 namespace {
 
 using lanes::M3;
+using lanes::lane;
 using lanes::Pair;
 using lanes::V3;
 
@@ -107,16 +108,6 @@ Object object(const Mat3& R, const Vec3& x, const Vec3& xd, const Vec3& w) {
   return {v3(R.data()), v3(R.data() + 3), v3(R.data() + 6), v3(x), v3(xd), v3(w)};
 }
 
-/// Lane L of t.
-template <int L>
-[[gnu::always_inline]] inline double lane(const Pair& t) {
-  return t[L];
-}
-template <int L>
-[[gnu::always_inline]] inline double lane(const double& t) {
-  static_assert(L == 0);
-  return t;
-}
 
 template <int L, class T>
 [[gnu::always_inline]] inline void put(RowVec12& row, int at, const V3<T>& v) {

@@ -123,16 +123,21 @@ std::array<double, 3> Radau5::lagrange(double s) const {
   return l;
 }
 
-// One pass over the state: each entry is ((0 + l₀Z₀) + l₁Z₁) + l₂Z₂ (the sum
-// started from zero, as out.setZero() and three `+=` passes formed it).
+namespace {
+/// Σ_i l_i Z_i as one expression, each entry ((0 + l₀Z₀) + l₁Z₁) + l₂Z₂ (the
+/// sum started from zero, as out.setZero() and three `+=` passes formed it):
+/// one pass over the state when assigned. It refers to Z, which must outlive it.
+auto collocation(const std::array<Eigen::VectorXd, 3>& Z, const std::array<double, 3>& l) {
+  return ((Eigen::VectorXd::Zero(Z[0].size()) + l[0] * Z[0]) + l[1] * Z[1]) + l[2] * Z[2];
+}
+}  // namespace
+
 void Radau5::poly(const std::array<Eigen::VectorXd, 3>& Z, double s, Eigen::VectorXd& out) const {
-  const std::array<double, 3> l = lagrange(s);
-  out = ((Eigen::VectorXd::Zero(Z[0].size()) + l[0] * Z[0]) + l[1] * Z[1]) + l[2] * Z[2];
+  out = collocation(Z, lagrange(s));
 }
 
 void Radau5::interpolate(double s, Eigen::VectorXd& out) const {
-  const std::array<double, 3> l = lagrange(s);
-  out = (((Eigen::VectorXd::Zero(Z_[0].size()) + l[0] * Z_[0]) + l[1] * Z_[1]) + l[2] * Z_[2]) + yold_;
+  out = collocation(Z_, lagrange(s)) + yold_;
 }
 
 bool Radau5::newton(OdeProblem& p, double t, const Eigen::VectorXd& y, double h, double& h_retry) {

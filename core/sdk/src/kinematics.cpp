@@ -32,6 +32,7 @@ Mat3 omega_jacobian(const Vec3& q) {
 }
 
 namespace {
+using lanes::lane;
 using lanes::Pair;
 
 /// One finger per lane: everything finger_kinematics computes, each
@@ -81,15 +82,6 @@ template <class T>
   return k;
 }
 
-template <int L>
-[[gnu::always_inline]] inline double lane(const Pair& t) {
-  return t[L];
-}
-template <int L>
-[[gnu::always_inline]] inline double lane(const double& t) {
-  static_assert(L == 0);
-  return t;
-}
 
 template <int L, class T>
 [[gnu::always_inline]] inline void store(const Kinematics<T>& r, const FingerInertia& in,

@@ -75,6 +75,17 @@ using Pair = double __attribute__((vector_size(16)));
   return r;
 }
 
+/// Lane L of t (of a double, the value itself: the scalar instantiation).
+template <int L>
+[[gnu::always_inline]] inline double lane(const Pair& t) {
+  return t[L];
+}
+template <int L>
+[[gnu::always_inline]] inline double lane(const double& t) {
+  static_assert(L == 0);
+  return t;
+}
+
 template <class T>
 struct V3 {
   T x, y, z;
