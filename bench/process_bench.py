@@ -16,7 +16,8 @@ grid minus at a 10 ms grid (radau5's steps do not depend on the grid), over
 the 9,000 samples between them. (Not the run phase's wall time: `torsim run`
 loads HDF5 on a second thread while the run computes and holds the samples
 until then, so a 10 ms-grid run can end before its file opens and wait in
-"file written".)
+"file written".) Beside it, what the kernel alone charges for those samples'
+bytes: a plain write of as many bytes into a new file, in a new process.
 Each run writes a new file (the last one removed first, untimed), and one
 case writes over its last file, as re-running into the same -o does.
 Also prints how fast one fixed loop runs pinned to each CPU (on the project's VM
@@ -68,6 +69,7 @@ cases = {
 walls = {k: [] for k in cases}
 cpus = {k: [] for k in cases}
 phases = {k: {} for k in cases}
+sizes = {}
 for _ in range(repeats):
     for name, (cmd, _) in cases.items():
         if name != OVER and os.path.exists(out):
@@ -80,6 +82,8 @@ for _ in range(repeats):
         cpus[name].append(r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime)
         if p.returncode != 0:
             sys.exit(f"{' '.join(cmd)} failed: {p.stderr}")
+        if os.path.exists(out):
+            sizes[name] = os.path.getsize(out)
         for line in p.stdout.splitlines():
             if line.strip().startswith("timings (ms)"):
                 for key, value in re.findall(r" ([a-z(), ]+?) ([0-9.]+),?", line.split("(ms)", 1)[1]):
@@ -108,6 +112,28 @@ def first_touch(kind):
     rates = [float(subprocess.run([sys.executable, "-c", TOUCH, kind], capture_output=True, text=True,
                                   check=True).stdout) for _ in range(3)]
     return st.median(rates)
+
+
+WRITE = """
+import os, sys, time
+n, path = int(sys.argv[1]), sys.argv[2]
+block = b"\\1" * 16384
+t = time.process_time()
+fd = os.open(path, os.O_CREAT | os.O_TRUNC | os.O_WRONLY)
+for _ in range(n // len(block)):
+    os.write(fd, block)
+os.write(fd, block[:n % len(block)])
+os.close(fd)
+print(time.process_time() - t)
+"""
+
+
+def write_cost(n, path):
+    """CPU seconds a new process spends writing n bytes into a new file at path (removed after)."""
+    cost = float(subprocess.run([sys.executable, "-c", WRITE, str(n), path], capture_output=True, text=True,
+                                check=True).stdout)
+    os.remove(path)
+    return cost
 
 
 small, huge = first_touch("small"), first_touch("huge")
@@ -141,7 +167,17 @@ for name, (_, target) in cases.items():
     ph = ", ".join(f"{k} {st.median(v):.1f}" for k, v in phases[name].items())
     c = st.median(cpus[name]) * 1e3
     print(f"  {name:44s} {w:7.1f} {c:7.1f} {t:>7s}  {ph}")
-fine = st.median(cpus["run paper, radau5 1e-3 (final 2.8e-8)"])
-coarse = st.median(cpus["run paper, radau5 1e-3, 10 ms grid"])
+FINE, COARSE = "run paper, radau5 1e-3 (final 2.8e-8)", "run paper, radau5 1e-3, 10 ms grid"
+fine, coarse = st.median(cpus[FINE]), st.median(cpus[COARSE])
 print(f"  one output sample in the CLI (radau5 1e-3, CPU at 1 ms minus at 10 ms grid): "
       f"{(fine - coarse) / 9000 * 1e6:.2f} us (target 0.6 us)")
+# What the kernel alone charges for the 9,000 samples' bytes: a new process
+# writes as many bytes as the 1 ms grid's file has more than the 10 ms grid's
+# into a new file beside them, in 16 KiB writes (one variable's chunk of 2,048
+# samples), and times its own CPU (user + system) from open to close. Any
+# writer of that file pays it; it is part of the sample's 0.6 us above.
+extra = sizes[FINE] - sizes[COARSE]
+scratch = os.path.join(os.path.dirname(out), "bytes.bin")
+print(f"  of which the kernel's copy of those samples' {extra / 9000:.0f} bytes each into the page cache "
+      f"(a plain write of the same {extra / 1e6:.1f} MB, median of 5): "
+      f"{st.median(write_cost(extra, scratch) for _ in range(5)) / 9000 * 1e6:.2f} us")
