@@ -524,7 +524,8 @@ const std::vector<ConfigKey>& config_schema() {
            +[](RunConfig& c) { return &c.controller; }, "the controller (joint angles only for the paper's)");
     plugin("", "integrator", PluginKind::Integrator, "dopri5",
            +[](RunConfig& c) { return &c.integrator; }, "the integrator");
-    real("", "t_end", "s", 0, 1e7, TORSIM_REAL(c.t_end), "the simulated time");
+    real("", "t_end", "s", 0, 1e7, TORSIM_REAL(c.t_end),
+         "the simulated time (0: the record is the initial sample alone)");
     integer("", "max_steps", 1, 1e12, +[](const RunConfig& c) -> long long { return c.max_steps; },
             +[](RunConfig& c, long long v) { c.max_steps = static_cast<long>(v); },
             "a run taking more integrator steps is stopped as diverged");

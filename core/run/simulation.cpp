@@ -307,7 +307,10 @@ Setpoint setpoint_at(const Simulation& sim, double t, std::size_t n_active) {
 }
 
 namespace {
+// Samples after t = 0: none for a run of zero length (t_end = 0: the initial
+// state is the whole record), else at least the one at t_end.
 long output_count(const RunConfig& c) {
+  if (!(c.t_end > 0)) return 0;
   return std::max(1L, std::lround(std::ceil(c.t_end / c.output_dt - 1e-9)));
 }
 double output_time(const RunConfig& c, long k) {
@@ -424,7 +427,8 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
 
   const int work = hand.layout().work;
   try {
-    for (std::size_t next_break = 0;; ++next_break) {
+    // (t_end = 0: nothing to integrate; the record is the initial sample.)
+    for (std::size_t next_break = 0; t < c.t_end; ++next_break) {
       const bool at_break = next_break < breaks.size();
       const double goal = at_break ? breaks[next_break] : c.t_end;
       grid.limit = goal;
