@@ -7,8 +7,8 @@
 namespace torsim {
 namespace {
 
-using lanes::M3;
 using lanes::lane;
+using lanes::M3;
 using lanes::Pair;
 using lanes::V3;
 
@@ -107,7 +107,6 @@ V3<double> v3(const Vec3& v) {
 Object object(const Mat3& R, const Vec3& x, const Vec3& xd, const Vec3& w) {
   return {v3(R.data()), v3(R.data() + 3), v3(R.data() + 6), v3(x), v3(xd), v3(w)};
 }
-
 
 template <int L, class T>
 [[gnu::always_inline]] inline void put(RowVec12& row, int at, const V3<T>& v) {

@@ -82,7 +82,6 @@ template <class T>
   return k;
 }
 
-
 template <int L, class T>
 [[gnu::always_inline]] inline void store(const Kinematics<T>& r, const FingerInertia& in,
                                          FingerKinematics& k) {
