@@ -35,3 +35,11 @@ add_custom_target(bench-process
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/process_bench.py $<TARGET_FILE:torsim>
           ${PROJECT_SOURCE_DIR}
   DEPENDS torsim torsim_plugins USES_TERMINAL)
+
+# cmake --build build --target bench-instructions: instruction counts (callgrind)
+# of one right-hand side, one CLI output sample and the whole paper process,
+# the figures that do not move with code placement (needs valgrind).
+add_custom_target(bench-instructions
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/instructions_bench.py $<TARGET_FILE:torsim>
+          $<TARGET_FILE:torsim_bench> ${PROJECT_SOURCE_DIR}
+  DEPENDS torsim torsim_bench torsim_plugins USES_TERMINAL)
