@@ -58,7 +58,7 @@ def calls_of(profile, function):
     for i, line in enumerate(lines):
         if "*" in line.split(":", 1)[0] and function in line:
             for up in range(i - 1, -1, -1):
-                m = re.match(r"\s*([\d,]+)\s+(?:\([\d.]+%\)\s+)?<\s.*\(([\d,]+)x\)", lines[up])
+                m = re.match(r"\s*([\d,]+)\s+(?:\(\s*[\d.]+%\)\s+)?<\s.*\(([\d,]+)x\)", lines[up])
                 if m is None:
                     break
                 ir += int(m.group(1).replace(",", ""))

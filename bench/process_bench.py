@@ -20,9 +20,9 @@ until then, so a 10 ms-grid run can end before its file opens and wait in
 bytes: a plain write of as many bytes into a new file, in a new process.
 Each run writes a new file (the last one removed first, untimed), and one
 case writes over its last file, as re-running into the same -o does.
-Also prints how fast one fixed loop runs pinned to each CPU (on the project's VM
-one vCPU is at times 25-45 % slower) and how fast this machine gives a process fresh memory (first touch
-of anonymous pages, 4 KiB and transparent huge pages, each in a new
+Also prints how fast one fixed loop runs pinned to each CPU (on the project's
+VM one vCPU is at times 25-45 % slower) and how fast this machine gives a
+process fresh memory (first touch of anonymous pages, 4 KiB and transparent huge pages, each in a new
 process): on the project's VM a 4 KiB page fault costs ~10-14 us, and the
 rate drifts between sessions (docs/benchmarks.md, fifth pass), so numbers
 from different days compare only with it beside them.
@@ -175,7 +175,7 @@ print(f"  one output sample in the CLI (radau5 1e-3, CPU at 1 ms minus at 10 ms 
 # writes as many bytes as the 1 ms grid's file has more than the 10 ms grid's
 # into a new file beside them, in 16 KiB writes (one variable's chunk of 2,048
 # samples), and times its own CPU (user + system) from open to close. Any
-# writer of that file pays it; it is part of the sample's 0.6 us above.
+# writer of that file pays it; it is part of the per-sample figure above.
 extra = sizes[FINE] - sizes[COARSE]
 scratch = os.path.join(os.path.dirname(out), "bytes.bin")
 print(f"  of which the kernel's copy of those samples' {extra / 9000:.0f} bytes each into the page cache "

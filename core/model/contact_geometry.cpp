@@ -159,7 +159,7 @@ Tip<double> tip(const FingerKinematics& k) {
           v3(k.omega_bias), m3(k.J0),           m3(k.Jw)};
 }
 
-/// Finger 0's entries in lane 0, finger 1's in lane 1 (from n doubles at a, b).
+/// Finger 0's entries in lane 0, finger 1's in lane 1 (from 3 doubles at a, b).
 V3<Pair> pair(const double* a, const double* b) {
   return {Pair{a[0], b[0]}, Pair{a[1], b[1]}, Pair{a[2], b[2]}};
 }
@@ -206,20 +206,6 @@ TORSIM_AVX_TARGET void both_avx(const HandParams& p, const Mat3& R, const Vec3& 
   both(p, R, x, xd, w, fk, g);
 }
 }  // namespace
-
-namespace detail {
-void contact_geometry_both_baseline(const HandParams& p, const Mat3& R, const Vec3& x,
-                                    const Vec3& xd, const Vec3& w,
-                                    const std::array<FingerKinematics, 2>& fk,
-                                    std::array<ContactGeometry, 2>& g) {
-  both_baseline(p, R, x, xd, w, fk, g);
-}
-void contact_geometry_both_avx(const HandParams& p, const Mat3& R, const Vec3& x, const Vec3& xd,
-                               const Vec3& w, const std::array<FingerKinematics, 2>& fk,
-                               std::array<ContactGeometry, 2>& g) {
-  both_avx(p, R, x, xd, w, fk, g);
-}
-}  // namespace detail
 
 TORSIM_LANES_DISPATCH(contact_geometry_both, both_avx, both_baseline,
                       (const HandParams& p, const Mat3& R, const Vec3& x, const Vec3& xd,

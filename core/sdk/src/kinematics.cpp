@@ -135,17 +135,6 @@ TORSIM_AVX_TARGET void both_avx(const HandParams& p, const FingerInertia& in,
 }  // namespace
 
 namespace detail {
-void finger_kinematics_both_baseline(const HandParams& p, const FingerInertia& in,
-                                     const std::array<Vec3, 2>& base, const std::array<Vec3, 2>& q,
-                                     const std::array<Vec3, 2>& qd,
-                                     std::array<FingerKinematics, 2>& k) {
-  both_baseline(p, in, base, q, qd, k);
-}
-void finger_kinematics_both_avx(const HandParams& p, const FingerInertia& in,
-                                const std::array<Vec3, 2>& base, const std::array<Vec3, 2>& q,
-                                const std::array<Vec3, 2>& qd, std::array<FingerKinematics, 2>& k) {
-  both_avx(p, in, base, q, qd, k);
-}
 bool cpu_has_avx() {
   return lanes::has_avx();
 }

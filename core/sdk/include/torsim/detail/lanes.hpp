@@ -38,10 +38,22 @@
 /// it binds the symbol, and calls then go straight to the chosen build. Else a
 /// call of the baseline: under a sanitizer (a resolver runs before the
 /// sanitizer's runtime is set up) and with clang (the sanitizer builds'
-/// compiler).
+/// compiler). It also defines detail::name_baseline and detail::name_avx,
+/// each build by itself, for the test that they agree bit for bit
+/// (lanes_test; call _avx only where the CPU has AVX).
+#define TORSIM_LANES_BUILDS(name, avx, baseline, params, args) \
+  namespace detail {                                           \
+  void name##_baseline params {                                \
+    baseline args;                                             \
+  }                                                            \
+  void name##_avx params {                                     \
+    avx args;                                                  \
+  }                                                            \
+  }
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__ELF__) && \
     !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
 #define TORSIM_LANES_DISPATCH(name, avx, baseline, params, args)  \
+  TORSIM_LANES_BUILDS(name, avx, baseline, params, args)          \
   extern "C" {                                                    \
   static decltype(&name) torsim_resolve_##name() {                \
     __builtin_cpu_init(); /* resolvers run before constructors */ \
@@ -51,6 +63,7 @@
   void name params __attribute__((ifunc("torsim_resolve_" #name)));
 #else
 #define TORSIM_LANES_DISPATCH(name, avx, baseline, params, args) \
+  TORSIM_LANES_BUILDS(name, avx, baseline, params, args)         \
   void name params {                                             \
     baseline args;                                               \
   }
