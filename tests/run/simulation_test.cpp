@@ -20,13 +20,15 @@ TEST(OutputGrid, AZeroLengthRunRecordsTheInitialStateOnlyAndEndsOk) {
   EXPECT_EQ(r.stats.steps, 0);
   EXPECT_EQ(r.stats.evaluations, 0);
   // Nothing moved: the final state is the initial one, bit for bit, and the
-  // energy audit is the initial sample against itself.
+  // one sample is of that state.
   ASSERT_EQ(r.final_state.size(), sim.y0.size());
   EXPECT_EQ(std::memcmp(r.final_state.data(), sim.y0.data(),
                         sizeof(double) * static_cast<std::size_t>(sim.y0.size())),
             0);
-  EXPECT_EQ(r.initial_energy, r.samples[0].energy);
-  EXPECT_EQ(r.max_audit_residual, 0.0);
+  EXPECT_EQ(r.samples[0].x, Vec3(sim.y0.segment<3>(StateLayout::x)));
+  EXPECT_EQ(r.samples[0].quat, Eigen::Vector4d(sim.y0.segment<4>(StateLayout::quat)));
+  EXPECT_EQ(r.samples[0].q[0], Vec3(sim.y0.segment<3>(StateLayout::q)));
+  EXPECT_EQ(r.samples[0].q[1], Vec3(sim.y0.segment<3>(StateLayout::q + 3)));
 }
 
 TEST(OutputGrid, EndsAtTEndWhenTEndIsNotAMultipleOfDt) {
