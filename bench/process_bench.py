@@ -11,12 +11,14 @@ with radau5 at rtol 1e-3 (final state 2.8e-8 from a dopri5 rtol 1e-12
 reference: the fastest setting at 1e-6) and 1e-6. `torsim run --timings`
 splits each process after main(): plugins found, config read, plugins loaded,
 the run (samples streamed to the file), the file finished. The cost of one
-output sample in the CLI is the process's CPU time (user + system) at a 1 ms
-grid minus at a 10 ms grid (radau5's steps do not depend on the grid), over
-the 9,000 samples between them. (Not the run phase's wall time: `torsim run`
-loads HDF5 on a second thread while the run computes and holds the samples
-until then, so a 10 ms-grid run can end before its file opens and wait in
-"file written".) Beside it, what the kernel alone charges for those samples'
+output sample in the CLI, radau5's steps not depending on the grid, is taken
+from a 1 ms minus a 10 ms grid over the 9,000 samples between them: on the
+run's thread (the run phase's wall time: computing the sample and handing
+it to the file's thread, DeferredRunFile), on the file's thread beside it
+(its CPU time giving the file the samples, from --timings), and the whole
+process's CPU time (user + system). (Not the process's wall time: `torsim
+run` loads HDF5 on that second thread while the run computes, so a 10 ms-grid
+run can end before its file opens and wait in "file written".) Beside it, what the kernel alone charges for those samples'
 bytes: a plain write of as many bytes into a new file, in a new process.
 Each run writes a new file (the last one removed first, untimed), and one
 case writes over its last file, as re-running into the same -o does.
@@ -69,6 +71,7 @@ cases = {
 walls = {k: [] for k in cases}
 cpus = {k: [] for k in cases}
 phases = {k: {} for k in cases}
+writer = {k: [] for k in cases}  # the file's thread's CPU for the samples [ms]
 sizes = {}
 for _ in range(repeats):
     for name, (cmd, _) in cases.items():
@@ -85,6 +88,9 @@ for _ in range(repeats):
         if os.path.exists(out):
             sizes[name] = os.path.getsize(out)
         for line in p.stdout.splitlines():
+            m = re.search(r"wrote the samples in ([0-9.]+) ms CPU", line)
+            if m:
+                writer[name].append(float(m.group(1)))
             if line.strip().startswith("timings (ms)"):
                 for key, value in re.findall(r" ([a-z(), ]+?) ([0-9.]+),?", line.split("(ms)", 1)[1]):
                     phases[name].setdefault(key.strip(), []).append(float(value))
@@ -169,8 +175,13 @@ for name, (_, target) in cases.items():
     print(f"  {name:44s} {w:7.1f} {c:7.1f} {t:>7s}  {ph}")
 FINE, COARSE = "run paper, radau5 1e-3 (final 2.8e-8)", "run paper, radau5 1e-3, 10 ms grid"
 fine, coarse = st.median(cpus[FINE]), st.median(cpus[COARSE])
-print(f"  one output sample in the CLI (radau5 1e-3, CPU at 1 ms minus at 10 ms grid): "
-      f"{(fine - coarse) / 9000 * 1e6:.2f} us (target 0.6 us)")
+print(f"  one output sample in the CLI, radau5 1e-3, 1 ms minus 10 ms grid over 9,000 samples:")
+print(f"    on the run's thread (the run phase's wall time): "
+      f"{(st.median(phases[FINE]['run']) - st.median(phases[COARSE]['run'])) / 9000 * 1e3:.2f} us "
+      f"(target 0.6 us)")
+print(f"    on the file's thread beside it (its CPU for the samples): "
+      f"{(st.median(writer[FINE]) - st.median(writer[COARSE])) / 9000 * 1e3:.2f} us")
+print(f"    the whole process's CPU (user + system): {(fine - coarse) / 9000 * 1e6:.2f} us")
 # What the kernel alone charges for the 9,000 samples' bytes: a new process
 # writes as many bytes as the 1 ms grid's file has more than the 10 ms grid's
 # into a new file beside them, in 16 KiB writes (one variable's chunk of 2,048
@@ -178,6 +189,6 @@ print(f"  one output sample in the CLI (radau5 1e-3, CPU at 1 ms minus at 10 ms 
 # writer of that file pays it; it is part of the per-sample figure above.
 extra = sizes[FINE] - sizes[COARSE]
 scratch = os.path.join(os.path.dirname(out), "bytes.bin")
-print(f"  of which the kernel's copy of those samples' {extra / 9000:.0f} bytes each into the page cache "
+print(f"    of which the kernel's copy of those samples' {extra / 9000:.0f} bytes each into the page cache "
       f"(a plain write of the same {extra / 1e6:.1f} MB, median of 5): "
       f"{st.median(write_cost(extra, scratch) for _ in range(5)) / 9000 * 1e6:.2f} us")

@@ -6,8 +6,10 @@
 #         part-file fuzzers, FUZZ_SECONDS (default 60) each
 #   tsan  ThreadSanitizer build (clang, TORSIM_SANITIZE=thread) in build-tsan/:
 #         the study tests with worker threads (TORSIM_STUDY_ISOLATION=thread)
-#         and the run tests (torsim run loads its file module on a second thread),
-#         and a study's configs parsed on several threads (StudyConfigs)
+#         and the run tests (torsim run loads its file module and writes the
+#         file on a second thread), DeferredRunFile's own tests (the ring
+#         between the two), and a study's configs parsed on several threads
+#         (StudyConfigs)
 #   cmake/sanitizers.sh [asan] [tsan]     (no argument: both)
 # (clang, not g++, because it builds these ~2x faster; the same option works
 # with g++: -DTORSIM_SANITIZE=address,undefined.)
@@ -46,10 +48,10 @@ for stage in "${stages[@]}"; do
     tsan)
       stamp "TSan build (core, plugins, torsim)"
       cmake -S . -B build-tsan "${common[@]}" -DTORSIM_SANITIZE=thread -DTORSIM_PYTHON=OFF >/dev/null
-      cmake --build build-tsan -j"$jobs" --target torsim torsim_plugins study_test
-      stamp "TSan: the study tests with worker threads, torsim run with its file module loading on a second thread, a study's configs parsed in parallel"
+      cmake --build build-tsan -j"$jobs" --target torsim torsim_plugins study_test run_stream_test
+      stamp "TSan: the study tests with worker threads, torsim run with its file module loading and its file written on a second thread, DeferredRunFile, a study's configs parsed in parallel"
       TORSIM_STUDY_ISOLATION=thread TSAN_OPTIONS=halt_on_error=1 \
-        ctest --test-dir build-tsan --output-on-failure -j"$jobs" -R '^python\.(study_|run_)|^StudyConfigs\.'
+        ctest --test-dir build-tsan --output-on-failure -j"$jobs" -R '^python\.(study_|run_)|^StudyConfigs\.|^DeferredRunFile\.'
       ;;
     *) echo "usage: $0 [asan] [tsan]" >&2; exit 2 ;;
   esac

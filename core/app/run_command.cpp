@@ -4,7 +4,9 @@
 // libraries under it: ~13 ms and ~500 page faults on the project's VM, a
 // quarter of the paper run's process. That module is loaded on a second
 // thread while the run computes (DeferredRunFile, torsim/run_file.hpp), so
-// the run does not wait for it (docs/benchmarks.md, fourth pass).
+// the run does not wait for it (docs/benchmarks.md, fourth pass), and the
+// same thread then writes the samples to the file as the run hands them over
+// (eighth pass).
 #include "run_command.hpp"
 
 #include <algorithm>
@@ -28,10 +30,11 @@
 namespace torsim::app {
 namespace {
 
-/// Samples a run holds while its file module loads, at most: more than a
-/// paper run makes (1 ms grid, radau5 rtol 1e-3: 10,001) in that time here;
-/// 16,384 × 736 bytes ≈ 12 MB of address space, touched only as samples
-/// come (past it the run waits for the module).
+/// The ring of samples between the run and the file's thread, at most: more
+/// than a paper run makes while its file module loads (1 ms grid, radau5
+/// rtol 1e-3: 10,001 in that time here); 16,384 × 736 bytes ≈ 12 MB of
+/// address space, touched only as samples come (when it is full, the run
+/// waits for the module, or for the file).
 constexpr std::size_t kHold = 16384;
 
 /// The file of `torsim run`, opened once libtorsim_commands.so is loaded on
@@ -192,8 +195,9 @@ int run_command(const std::vector<std::string>& args,
   std::printf("\n");
   if (vm.count("timings")) {
     phases.print();
-    std::printf("  file module          loaded in %.2f ms while the run computed, %zu samples held\n",
-                stream.load_ms(), stream.held());
+    std::printf("  file module          loaded in %.2f ms while the run computed, %zu samples held; "
+                "the file's thread wrote the samples in %.2f ms CPU\n",
+                stream.load_ms(), stream.held(), stream.write_cpu_ms());
   }
   return r.status == RunStatus::Ok ? 0 : 3;
 }

@@ -373,6 +373,7 @@ struct RunFileStream::Impl {
   /// Writes the samples held in `block` to rows [written, written + rows).
   void flush_block() {
     if (rows == 0) return;
+    H5::Exception::dontPrint();  // per thread (see finish)
     if (direct) {
       // Double precision, no filters: the block of each variable is its
       // chunk's bytes (rows × width doubles, row-major), written as one
@@ -444,6 +445,7 @@ RunFileStream::RunFileStream(const std::string& path_given, const RunConfig::Out
 RunFileStream::~RunFileStream() {
   if (impl_->finished) return;
   try {
+    H5::Exception::dontPrint();  // per thread (see finish)
     QuietCerr quiet;  // the data sets' destructors, when their close fails too
     quiet.silence();
     impl_->sets.clear();
@@ -472,6 +474,10 @@ void RunFileStream::add(double, const Sample& s) {
 }
 
 void RunFileStream::finish(const RunResult& r, const RunMetadata& meta) {
+  // HDF5's automatic error printing is per thread (Debian's HDF5 is built
+  // thread-safe), and a stream may be opened and fed on one thread and
+  // finished on another (DeferredRunFile): silenced on each.
+  H5::Exception::dontPrint();
   Impl& m = *impl_;
   try {
     if (m.error.empty()) {

@@ -1,6 +1,14 @@
 // DeferredRunFile (torsim/run_file.hpp): a run file opened while the run
-// computes.
+// computes and written on a thread beside it.
+//
+// The ring: the run's thread (add) writes slot n % hold for sample n once
+// the writer has taken sample n - hold, and publishes the samples added so
+// far every kBatch samples (or when the ring is full) under mutex_; the
+// writer takes the published ones in order and records how far it got
+// (taken_) under mutex_. Slots [taken_, published_) belong to the writer,
+// the others to the run's thread.
 #include <fcntl.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -12,68 +20,148 @@
 #include "torsim/run_file.hpp"
 
 namespace torsim {
+namespace {
+
+double thread_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
+
+}  // namespace
 
 DeferredRunFile::DeferredRunFile(std::string temporary, std::size_t hold,
                                  std::function<Opener()> load)
-    : temporary_(std::move(temporary)), hold_(hold) {
+    : temporary_(std::move(temporary)), hold_(std::max<std::size_t>(hold, 1)) {
   const int fd = ::open(temporary_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (fd < 0) throw Error("cannot write " + temporary_ + ": " + std::strerror(errno));
   ::close(fd);
-  held_.reserve(hold_);
+  ring_.reserve(hold_);
+  slots_ = ring_.data();
   started_ = std::chrono::steady_clock::now();
   loader_ = std::thread([this, load = std::move(load)] {
     try {
-      opener_ = load();
+      const Opener opener = load();
+      loaded_at_ = std::chrono::steady_clock::now();
+      loaded_.store(true, std::memory_order_release);
+      bool drop = false;
+      {
+        std::lock_guard<std::mutex> l(mutex_);
+        drop = drop_;
+      }
+      if (!drop) {  // not when destroyed meanwhile: the file would only be removed
+        if (!opener) throw Error("cannot open " + temporary_ + ": no file to open it with");
+        std::unique_ptr<RunFileSink> f = opener();
+        if (!f) throw Error("cannot open " + temporary_ + ": its opener returned no file");
+        file_ = std::move(f);
+      }
     } catch (...) {
-      load_error_ = std::current_exception();
+      if (!loaded_.load(std::memory_order_relaxed)) {
+        loaded_at_ = std::chrono::steady_clock::now();
+        loaded_.store(true, std::memory_order_release);
+      }
+      error_ = std::current_exception();
+      failed_.store(true, std::memory_order_relaxed);
     }
-    loaded_at_ = std::chrono::steady_clock::now();
-    loaded_.store(true, std::memory_order_release);
+    held_at_open_ = count_.load(std::memory_order_relaxed);
+    write();
   });
 }
 
 DeferredRunFile::~DeferredRunFile() {
-  if (loader_.joinable()) loader_.join();
-  if (!file_) std::remove(temporary_.c_str());
+  if (!stopped_) stop(true);
+  file_.reset();
+  std::remove(temporary_.c_str());  // gone already when the file was finished
+}
+
+void DeferredRunFile::write() {
+  const double cpu0 = thread_cpu_ms();
+  std::size_t taken = 0;
+  for (;;) {
+    std::size_t until = 0;
+    bool drop = false;
+    {
+      std::unique_lock<std::mutex> l(mutex_);
+      taken_ = taken;
+      room_.notify_one();
+      more_.wait(l, [&] { return published_ > taken || closing_; });
+      if (published_ == taken) break;  // closing, every sample taken
+      until = published_;
+      drop = drop_;
+    }
+    if (drop || failed_.load(std::memory_order_relaxed)) {
+      taken = until;
+      continue;
+    }
+    try {
+      for (; taken < until; ++taken) {
+        const Slot& slot = slots_[taken % hold_];
+        file_->add(slot.t, slot.s);
+      }
+    } catch (...) {
+      error_ = std::current_exception();
+      failed_.store(true, std::memory_order_relaxed);
+      taken = until;
+    }
+  }
+  write_cpu_ms_ = thread_cpu_ms() - cpu0;
+}
+
+void DeferredRunFile::publish() {
+  {
+    std::lock_guard<std::mutex> l(mutex_);
+    published_ = added_;
+    room_seen_ = taken_;
+  }
+  handed_ = added_;
+  more_.notify_one();
 }
 
 void DeferredRunFile::add(double t, const Sample& s) {
-  if (file_) {
-    file_->add(t, s);
+  if (stopped_) {  // after file(): straight to the file, on this thread
+    if (file_ && !error_) file_->add(t, s);
     return;
   }
-  if (error_) return;  // reported by file()
-  if (!loaded_.load(std::memory_order_acquire) && held_.size() < hold_) {
-    held_.emplace_back(t, s);
-    return;
+  if (failed_.load(std::memory_order_relaxed)) return;  // reported by file()
+  if (added_ - room_seen_ == hold_) {  // the ring is full: hand it over, wait for a slot
+    publish();
+    std::unique_lock<std::mutex> l(mutex_);
+    room_.wait(l, [&] { return added_ - taken_ < hold_ || failed_.load(std::memory_order_relaxed); });
+    room_seen_ = taken_;
+    if (added_ - room_seen_ == hold_) return;  // failed
   }
-  try {
-    open();
-  } catch (...) {
-    error_ = std::current_exception();
-    return;
+  if (added_ < hold_) {
+    ring_.emplace_back(t, s);  // within the reserve: slots_ stays put
+  } else {
+    Slot& slot = slots_[added_ % hold_];
+    slot.t = t;
+    slot.s = s;
   }
-  file_->add(t, s);
+  count_.store(++added_, std::memory_order_relaxed);
+  if (added_ - handed_ >= kBatch) publish();
+}
+
+void DeferredRunFile::stop(bool drop) {
+  {
+    std::lock_guard<std::mutex> l(mutex_);
+    published_ = added_;
+    closing_ = true;
+    drop_ = drop;
+  }
+  more_.notify_one();
+  loader_.join();
+  stopped_ = true;
 }
 
 RunFileSink& DeferredRunFile::file() {
+  if (!stopped_) stop(false);
   if (error_) std::rethrow_exception(error_);
-  if (!file_) open();
   return *file_;
 }
 
 double DeferredRunFile::load_ms() const {
   if (!loaded_.load(std::memory_order_acquire)) return 0;
   return std::chrono::duration<double, std::milli>(loaded_at_ - started_).count();
-}
-
-void DeferredRunFile::open() {
-  if (loader_.joinable()) loader_.join();
-  if (load_error_) std::rethrow_exception(load_error_);
-  if (!opener_) throw Error("cannot open " + temporary_ + ": no file to open it with");
-  file_ = opener_();
-  if (!file_) throw Error("cannot open " + temporary_ + ": its opener returned no file");
-  for (const auto& [t, s] : held_) file_->add(t, s);
 }
 
 }  // namespace torsim

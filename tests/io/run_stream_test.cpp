@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <thread>
 
@@ -200,7 +201,9 @@ TEST(DeferredRunFile, WritesTheSameFileWhereverInTheRunItOpens) {
     std::size_t hold;
   };
   for (const Case& c : {Case{"at once", 0, 5001}, Case{"across a block, mid-run", 0.25, 5001},
-                        Case{"after the run: every sample held", -1, 5001}}) {
+                        Case{"after the run: every sample held", -1, 5001},
+                        Case{"at once, through a ring of 100 samples (50 times round)", 0, 100},
+                        Case{"mid-run, through a ring of 1,000 samples", 0.05, 1000}}) {
     const std::string a = temp_path("deferred.h5");
     const std::size_t held = deferred(run, a, c.hold, c.release_at, meta);
     SCOPED_TRACE(std::string(c.what) + ", " + std::to_string(held) + " samples held");
@@ -208,7 +211,8 @@ TEST(DeferredRunFile, WritesTheSameFileWhereverInTheRunItOpens) {
     if (c.release_at < 0) {
       EXPECT_EQ(held, 5001u);
     } else if (c.release_at > 0) {
-      EXPECT_GE(held, 2500u) << "held until released at t = 0.25 s";
+      EXPECT_GE(held, static_cast<std::size_t>(c.release_at / 1e-4))
+          << "held until released at t = " << c.release_at << " s";
     }
   }
 }
@@ -285,6 +289,100 @@ TEST(DeferredRunFile, AFolderThatCannotBeWrittenIsRefusedBeforeTheRun) {
     test::expect_contains(e.what(), "cannot write " + bad);
   }
   EXPECT_FALSE(loaded) << "nothing is loaded for a file that cannot be written";
+}
+
+/// A file that records which thread gives it each sample, and fails (throws
+/// from add) at sample `fail_at`.
+struct RecordingSink final : RunFileSink {
+  std::thread::id opened_on = std::this_thread::get_id();
+  std::size_t adds = 0, fail_at = std::numeric_limits<std::size_t>::max();
+  std::vector<double> times;        ///< of the samples taken (before the failure)
+  std::vector<std::thread::id> by;  ///< the thread of each add
+  std::string tmp = "recording.tmp";
+  void add(double t, const Sample&) override {
+    by.push_back(std::this_thread::get_id());
+    if (adds++ == fail_at) throw Error("cannot write recording.h5: disk full (test)");
+    times.push_back(t);
+  }
+  void finish(const RunResult&, const RunMetadata&) override {}
+  const std::string& temporary() const override { return tmp; }
+};
+
+TEST(DeferredRunFile, TheFileHearsOnlyFromTheWriterUntilFileReturnsThenFromTheCaller) {
+  // Every call into the file from one thread at a time (HDF5 is not
+  // thread-safe): the opener and each add() on the writer, never on the
+  // run's thread, until file() has returned; later samples on the caller's.
+  const std::string a = temp_path("deferred_threads.h5");
+  RecordingSink* sink = nullptr;
+  Sample s;
+  DeferredRunFile file(a + ".tmp", 300, [&] {
+    return DeferredRunFile::Opener([&] {
+      auto f = std::make_unique<RecordingSink>();
+      sink = f.get();
+      return f;
+    });
+  });
+  for (int i = 0; i < 1000; ++i) file.add(1e-3 * i, s);  // 3 times round the ring
+  RunFileSink& f = file.file();
+  ASSERT_EQ(&f, sink);
+  file.add(1.0, s);
+  ASSERT_EQ(sink->times.size(), 1001u);
+  EXPECT_NE(sink->opened_on, std::this_thread::get_id()) << "opened on the run's thread";
+  for (std::size_t i = 0; i < 1000; ++i) {
+    ASSERT_EQ(sink->by[i], sink->opened_on) << "sample " << i << " from another thread";
+    ASSERT_EQ(sink->times[i], 1e-3 * static_cast<double>(i)) << "sample " << i << " out of order";
+  }
+  EXPECT_EQ(sink->by[1000], std::this_thread::get_id()) << "after file(): the caller's thread";
+}
+
+TEST(DeferredRunFile, AFileThatFailsTakesNoMoreSamplesAndDoesNotHoldUpTheRun) {
+  // The file fails at its 500th sample; the ring (64 samples) would fill and
+  // the run wait for ever if the writer stopped taking them. The run ends,
+  // nothing after the failure reaches the file, and file() reports it.
+  Simulation sim = test::simulation("configs/paper.yaml", {"t_end=0.5", "output.dt=1e-4"});
+  RecordingSink* sink = nullptr;
+  DeferredRunFile file(temp_path("deferred_failing.h5") + ".tmp", 64, [&] {
+    return DeferredRunFile::Opener([&] {
+      auto f = std::make_unique<RecordingSink>();
+      f->fail_at = 500;
+      sink = f.get();
+      return f;
+    });
+  });
+  RunOptions o;
+  o.sink = &file;
+  const RunResult r = run_simulation(sim, o);
+  EXPECT_EQ(r.time.size(), 5001u) << "the run went on to its end";
+  try {
+    file.file();
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    test::expect_contains(e.what(), "disk full (test)");
+  }
+  ASSERT_NE(sink, nullptr);
+  EXPECT_EQ(sink->adds, 501u) << "samples given to the file after it failed";
+  EXPECT_EQ(sink->times.size(), 500u);
+}
+
+TEST(DeferredRunFile, DestroyedBeforeItsFileOpensItNeverOpensItAndLeavesNothing) {
+  // An interrupted `torsim run`: the DeferredRunFile goes before its module
+  // has loaded. The opener is not called (the file would only be removed),
+  // the samples are dropped, and PATH.tmp is gone.
+  const std::string a = temp_path("deferred_dropped.h5");
+  std::atomic<int> opened{0};
+  Sample s;
+  {
+    DeferredRunFile file(a + ".tmp", 1000, [&] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      return DeferredRunFile::Opener([&] {
+        ++opened;
+        return std::make_unique<RecordingSink>();
+      });
+    });
+    for (int i = 0; i < 300; ++i) file.add(1e-3 * i, s);
+  }
+  EXPECT_EQ(opened.load(), 0);
+  EXPECT_FALSE(fs::exists(a + ".tmp"));
 }
 
 }  // namespace

@@ -1,17 +1,20 @@
 // A run file as the engine sees it: what is written beside the samples
 // (RunMetadata), the sink that writes them (RunFileSink), and a file opened
-// when it can be while the run computes (DeferredRunFile). torsim_files
-// implements RunFileSink with HDF5 (RunFileStream, core/io/torsim/run_writer.hpp);
-// `torsim run` (core/app/run_command.cpp) opens one through the module
-// libtorsim_commands.so, which it loads on a second thread meanwhile.
+// when it can be and written on a second thread while the run computes
+// (DeferredRunFile). torsim_files implements RunFileSink with HDF5
+// (RunFileStream, core/io/torsim/run_writer.hpp); `torsim run`
+// (core/app/run_command.cpp) opens one through the module
+// libtorsim_commands.so, which that thread loads first.
 #pragma once
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstddef>
 #include <exception>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <utility>
@@ -45,53 +48,87 @@ class RunFileSink : public SampleSink {
   virtual const std::string& temporary() const = 0;
 };
 
-/// A run file opened when it can be: what `torsim run` writes to while
-/// libtorsim_commands.so (HDF5 and the ~30 libraries under it) loads.
+/// A run file opened when it can be and written beside the run: what
+/// `torsim run` writes to while libtorsim_commands.so (HDF5 and the ~30
+/// libraries under it) loads, and afterwards.
 ///
-/// `load` runs on a thread of its own, started by the constructor, and
-/// returns the opener; the run computes meanwhile. Until `load` has
-/// returned, samples are held (at most `hold`, in memory reserved once: no
-/// allocation per sample; at the limit add() waits for `load`). The opener
-/// is then called on the run's thread (so every call into the file, HDF5's
-/// included, comes from that thread), the held samples go to the file in
-/// order and later ones as they come: the file is the one the opener's sink
+/// `load` runs on a thread of its own (the writer), started by the
+/// constructor, and returns the opener; the writer then calls the opener and
+/// gives the file every sample in order, while the run computes. add() only
+/// copies the sample into a ring of `hold` samples, in memory reserved once
+/// (no allocation per sample), and hands them over `kBatch` at a time; the
+/// run waits only when the ring is full (while `load` is still running, or
+/// the file is slower than the run). Every call into the file, HDF5's
+/// included, comes from one thread at a time: the writer's until file() has
+/// returned, the caller's afterwards. The file is the one the opener's sink
 /// writes when given every sample itself (DeferredRunFile tests).
+///
+/// A failure (`load`, the opener or the sink's add() throwing) is kept and
+/// rethrown by file(); the samples after it are dropped, so the run is never
+/// held up by a file that has failed.
 ///
 /// `temporary` (the file's PATH.tmp) is created at once, so a folder that
 /// cannot be written is refused before the run; until the file is opened,
 /// destroying this removes it (afterwards the file does, unless finished).
+/// Destroyed before file(), the samples not yet written are dropped.
 class TORSIM_API DeferredRunFile final : public SampleSink {
  public:
   using Opener = std::function<std::unique_ptr<RunFileSink>()>;
-  /// Throws Error naming `temporary` when it cannot be created.
+  /// Samples handed to the writer at once (one wake-up of its thread).
+  static constexpr std::size_t kBatch = 256;
+  /// Throws Error naming `temporary` when it cannot be created; `hold` ≥ 1.
   DeferredRunFile(std::string temporary, std::size_t hold, std::function<Opener()> load);
-  ~DeferredRunFile() override;  ///< waits for `load`
+  ~DeferredRunFile() override;  ///< waits for `load`, then for the writer to stop
   DeferredRunFile(const DeferredRunFile&) = delete;
   DeferredRunFile& operator=(const DeferredRunFile&) = delete;
 
-  void add(double t, const Sample& s) override;  ///< records a failure to open for file()
-  /// The file with every sample so far in it (waits for `load` if need be).
-  /// Throws what `load` or the opener threw (the module missing, the file
-  /// refused).
+  void add(double t, const Sample& s) override;
+  /// The file with every sample so far in it: waits for `load`, the opener
+  /// and the writer to take the last sample; later add()s go to the file
+  /// directly. Throws what `load`, the opener or the sink threw (the module
+  /// missing, the file refused).
   RunFileSink& file();
   const std::string& temporary() const { return temporary_; }
-  /// Samples held before the file was opened; how long `load` took [ms].
-  std::size_t held() const { return held_.size(); }
+  /// After file(): the samples that came before the file was opened, and
+  /// the CPU time the writer spent giving the file its samples [ms]. How
+  /// long `load` took [ms] (0 until it has returned).
+  std::size_t held() const { return held_at_open_; }
+  double write_cpu_ms() const { return write_cpu_ms_; }
   double load_ms() const;
 
  private:
-  void open();
+  struct Slot {
+    Slot(double time, const Sample& sample) : t(time), s(sample) {}
+    double t;
+    Sample s;
+  };
+  void write();    ///< the writer's loop (on loader_)
+  void publish();  ///< hands the samples added so far to the writer
+  void stop(bool drop);
 
   std::string temporary_;
   std::size_t hold_;
-  std::vector<std::pair<double, Sample>> held_;  ///< kept after the file opens (its memory is reserved anyway)
+  std::vector<Slot> ring_;  ///< reserved to `hold`, filled once, then overwritten in turn
+  Slot* slots_ = nullptr;   ///< ring_.data(): the writer reads through it, never ring_ itself
+  std::size_t added_ = 0;   ///< samples added (the run's thread only)
+  std::size_t handed_ = 0;  ///< added_ when last published (the run's thread only)
+  std::size_t room_seen_ = 0;  ///< taken_ when last looked at (the run's thread only)
+  std::atomic<std::size_t> count_{0};  ///< added_, for the writer's held_at_open_
   std::unique_ptr<RunFileSink> file_;
-  std::exception_ptr error_;
-  Opener opener_;                          ///< set by the loader, read after loaded_ (acquire)
-  std::exception_ptr load_error_;          ///< likewise
+  std::exception_ptr error_;  ///< written by the writer, read after it has stopped
+  // Shared with the writer, under mutex_: samples handed over and taken,
+  // whether the run has ended, whether the file has failed.
+  std::mutex mutex_;
+  std::condition_variable more_, room_;
+  std::size_t published_ = 0, taken_ = 0;
+  bool closing_ = false, drop_ = false;
+  std::atomic<bool> failed_{false};
+  std::size_t held_at_open_ = 0;
+  double write_cpu_ms_ = 0;
   std::atomic<bool> loaded_{false};
   std::chrono::steady_clock::time_point started_, loaded_at_;
-  std::thread loader_;                     ///< last: started when the rest is built
+  bool stopped_ = false;  ///< the writer has been joined (the run's thread only)
+  std::thread loader_;    ///< last: started when the rest is built
 };
 
 /// Where a file given as `path` is written: `path` itself, or the file a
