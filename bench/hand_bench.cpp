@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "memory.hpp"
+#include "torsim/run_file.hpp"
 #include "torsim/run_writer.hpp"
 #include "torsim/config.hpp"
 #include "torsim/registry.hpp"
@@ -92,6 +93,32 @@ void BM_StreamSample(benchmark::State& st) {
   std::filesystem::remove(path);
 }
 BENCHMARK(BM_StreamSample);
+
+// One sample handed to `torsim run`'s file thread (DeferredRunFile::add: the
+// copy into the ring, a hand-over every kBatch samples), the file itself
+// taking the samples on that thread and dropping them. What the run's thread
+// pays per sample besides BM_OutputSample and the interpolation.
+void BM_HandOverSample(benchmark::State& st) {
+  struct Dropping final : RunFileSink {
+    std::string tmp;
+    void add(double, const Sample& s) override { benchmark::DoNotOptimize(&s); }
+    void finish(const RunResult&, const RunMetadata&) override {}
+    const std::string& temporary() const override { return tmp; }
+  };
+  Simulation sim = paper();
+  Sample s;
+  sim.hand->sample(sim.initial_setpoint, moving(sim), s);
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("torsim_bench_handover_" + std::to_string(getpid()) + ".tmp"))
+          .string();
+  DeferredRunFile file(path, 16384, [] {
+    return DeferredRunFile::Opener([] { return std::make_unique<Dropping>(); });
+  });
+  double t = 0;
+  for (auto _ : st) file.add(t += 1e-3, s);
+  file.file();
+}
+BENCHMARK(BM_HandOverSample);
 
 // One call of the C++ `paper` controller (what a Python controller is
 // compared with: docs/python.md, bench/python_bench.py).

@@ -4,7 +4,8 @@
   HandSystem::evaluate, inclusive);
   one output sample in the CLI: the whole `torsim run` process's instructions
   with radau5 at rtol 1e-3 on a 1 ms grid minus on a 10 ms grid (the steps do
-  not depend on the grid), over the 9,000 samples between them;
+  not depend on the grid), over the 9,000 samples between them, and each
+  thread's share (the run's; the file's, which loads HDF5 and writes);
   the whole paper process (radau5 1e-3, 1 ms grid, HDF5 written).
 
 Why beside the timings: on the project's VM the same instructions run ~10 %
@@ -33,10 +34,12 @@ if shutil.which("valgrind") is None or shutil.which("callgrind_annotate") is Non
 work = tempfile.mkdtemp(prefix="torsim_instructions_")
 
 
-def callgrind(cmd, name):
-    """Runs cmd under callgrind; returns the profile's path and the total instructions."""
+def callgrind(cmd, name, threads=False):
+    """Runs cmd under callgrind; returns the profile's path and the total instructions
+    (with threads: the total and each thread's, in the order they started)."""
     out = os.path.join(work, name + ".callgrind")
-    p = subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}"] + cmd,
+    p = subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}"] +
+                       (["--separate-threads=yes"] if threads else []) + cmd,
                        capture_output=True, text=True)
     if p.returncode != 0:
         sys.exit(f"instructions_bench: {' '.join(cmd)} failed under callgrind (exit {p.returncode}):\n"
@@ -44,7 +47,17 @@ def callgrind(cmd, name):
     m = re.search(r"Collected : (\d+)", p.stderr)
     if m is None:
         sys.exit(f"instructions_bench: no instruction total in callgrind's output for {name}:\n{p.stderr[-2000:]}")
-    return out, int(m.group(1))
+    if not threads:
+        return out, int(m.group(1))
+    per_thread = []
+    for k in range(1, 100):
+        part = f"{out}-{k:02d}"
+        if not os.path.exists(part):
+            break
+        with open(part) as f:
+            t = re.search(r"^totals: (\d+)", f.read(), re.M)
+        per_thread.append(int(t.group(1)) if t else 0)
+    return out, (int(m.group(1)), per_thread)
 
 
 def calls_of(profile, function):
@@ -79,12 +92,17 @@ totals = {}
 for grid in ("0.001", "0.01"):
     out = os.path.join(work, f"paper_{grid}.h5")
     _, totals[grid] = callgrind([torsim, "run", paper, "-q", "-o", out] + radau5 + ["--set", f"output.dt={grid}"],
-                                f"run_{grid}")
+                                f"run_{grid}", threads=True)
     os.remove(out)
 shutil.rmtree(work)
 
 print("instructions (callgrind), this build:")
 print(f"  one right-hand side (HandSystem::evaluate, {rhs_calls} calls): {rhs_ir / rhs_calls:,.0f}")
+fine, coarse = totals["0.001"], totals["0.01"]
 print(f"  one output sample in the CLI (radau5 1e-3, 1 ms minus 10 ms grid, over 9,000 samples): "
-      f"{(totals['0.001'] - totals['0.01']) / 9000:,.0f}")
-print(f"  the whole paper process (radau5 1e-3, 1 ms grid, HDF5 written): {totals['0.001'] / 1e6:,.1f} M")
+      f"{(fine[0] - coarse[0]) / 9000:,.0f}")
+names = ["the run's thread", "the file's thread (loads HDF5, writes the samples)"]
+for k, (a, b) in enumerate(zip(fine[1], coarse[1])):
+    name = names[k] if k < len(names) else f"thread {k + 1}"
+    print(f"    on {name}: {(a - b) / 9000:,.0f}")
+print(f"  the whole paper process (radau5 1e-3, 1 ms grid, HDF5 written): {fine[0] / 1e6:,.1f} M")

@@ -13,10 +13,10 @@ splits each process after main(): plugins found, config read, plugins loaded,
 the run (samples streamed to the file), the file finished. The cost of one
 output sample in the CLI, radau5's steps not depending on the grid, is taken
 from a 1 ms minus a 10 ms grid over the 9,000 samples between them: on the
-run's thread (the run phase's wall time: computing the sample and handing
-it to the file's thread, DeferredRunFile), on the file's thread beside it
-(its CPU time giving the file the samples, from --timings), and the whole
-process's CPU time (user + system). (Not the process's wall time: `torsim
+run's thread (computing the sample and handing it to the file's thread,
+DeferredRunFile: the run phase's wall time, and that thread's CPU time from
+--timings), on the file's thread beside it (its CPU time giving the file the
+samples, from --timings), and the whole process's CPU time (user + system). (Not the process's wall time: `torsim
 run` loads HDF5 on that second thread while the run computes, so a 10 ms-grid
 run can end before its file opens and wait in "file written".) Beside it, what the kernel alone charges for those samples'
 bytes: a plain write of as many bytes into a new file, in a new process.
@@ -72,6 +72,7 @@ walls = {k: [] for k in cases}
 cpus = {k: [] for k in cases}
 phases = {k: {} for k in cases}
 writer = {k: [] for k in cases}  # the file's thread's CPU for the samples [ms]
+runner = {k: [] for k in cases}  # the run's thread's CPU in the run [ms]
 sizes = {}
 for _ in range(repeats):
     for name, (cmd, _) in cases.items():
@@ -88,9 +89,10 @@ for _ in range(repeats):
         if os.path.exists(out):
             sizes[name] = os.path.getsize(out)
         for line in p.stdout.splitlines():
-            m = re.search(r"wrote the samples in ([0-9.]+) ms CPU", line)
+            m = re.search(r"the run's ([0-9.]+) ms CPU.*written in ([0-9.]+) ms CPU", line)
             if m:
-                writer[name].append(float(m.group(1)))
+                runner[name].append(float(m.group(1)))
+                writer[name].append(float(m.group(2)))
             if line.strip().startswith("timings (ms)"):
                 for key, value in re.findall(r" ([a-z(), ]+?) ([0-9.]+),?", line.split("(ms)", 1)[1]):
                     phases[name].setdefault(key.strip(), []).append(float(value))
@@ -176,11 +178,14 @@ for name, (_, target) in cases.items():
 FINE, COARSE = "run paper, radau5 1e-3 (final 2.8e-8)", "run paper, radau5 1e-3, 10 ms grid"
 fine, coarse = st.median(cpus[FINE]), st.median(cpus[COARSE])
 print(f"  one output sample in the CLI, radau5 1e-3, 1 ms minus 10 ms grid over 9,000 samples:")
-print(f"    on the run's thread (the run phase's wall time): "
+print(f"    on the run's thread, the run phase's wall time: "
       f"{(st.median(phases[FINE]['run']) - st.median(phases[COARSE]['run'])) / 9000 * 1e3:.2f} us "
       f"(target 0.6 us)")
-print(f"    on the file's thread beside it (its CPU for the samples): "
-      f"{(st.median(writer[FINE]) - st.median(writer[COARSE])) / 9000 * 1e3:.2f} us")
+if writer[FINE] and writer[COARSE]:  # (a build that writes on the run's thread prints none)
+    print(f"    on the run's thread, its CPU time: "
+          f"{(st.median(runner[FINE]) - st.median(runner[COARSE])) / 9000 * 1e3:.2f} us")
+    print(f"    on the file's thread beside it, its CPU for the samples: "
+          f"{(st.median(writer[FINE]) - st.median(writer[COARSE])) / 9000 * 1e3:.2f} us")
 print(f"    the whole process's CPU (user + system): {(fine - coarse) / 9000 * 1e6:.2f} us")
 # What the kernel alone charges for the 9,000 samples' bytes: a new process
 # writes as many bytes as the 1 ms grid's file has more than the 10 ms grid's
