@@ -365,6 +365,10 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   if (sink == nullptr) r.samples.reserve(static_cast<std::size_t>(n_out + 1));
   Sample streamed;  // with a sink: each sample in turn
   auto record = [&](double tt, const Eigen::VectorXd& state) {
+    // Recomputed at each sample even outside a ramp: the segment after a
+    // ramp starts at e.t + e.ramp, where (t − e.t) / e.ramp can round just
+    // below 1, so the setpoint in force there differs in its last bits from
+    // the schedule's at the later sample times (OutputGrid test).
     problem.setpoint = setpoint_at(sim, tt, problem.n_active);
     r.time.push_back(tt);
     Sample& s = sink != nullptr ? streamed : r.samples.emplace_back();
