@@ -70,8 +70,7 @@ DeferredRunFile::DeferredRunFile(std::string temporary, std::size_t hold,
 
 DeferredRunFile::~DeferredRunFile() {
   if (!stopped_) stop(true);
-  file_.reset();
-  std::remove(temporary_.c_str());  // gone already when the file was finished
+  if (!file_) std::remove(temporary_.c_str());  // else the file's own (gone once finished)
 }
 
 void DeferredRunFile::write() {
