@@ -16,10 +16,12 @@ from a 1 ms minus a 10 ms grid over the 9,000 samples between them: on the
 run's thread (computing the sample and handing it to the file's thread,
 DeferredRunFile: the run phase's wall time, and that thread's CPU time from
 --timings), on the file's thread beside it (its CPU time giving the file the
-samples, from --timings), and the whole process's CPU time (user + system). (Not the process's wall time: `torsim
-run` loads HDF5 on that second thread while the run computes, so a 10 ms-grid
-run can end before its file opens and wait in "file written".) Beside it, what the kernel alone charges for those samples'
-bytes: a plain write of as many bytes into a new file, in a new process.
+samples, from --timings), and the whole process's CPU time (user + system).
+(Not the process's wall time: `torsim run` loads HDF5 on that second thread
+while the run computes, so a 10 ms-grid run can end before its file opens and
+wait in "file written".) Beside it, what the kernel alone charges for those
+samples' bytes: a plain write of as many bytes into a new file, in a new
+process.
 Each run writes a new file (the last one removed first, untimed), and one
 case writes over its last file, as re-running into the same -o does.
 Also prints how fast one fixed loop runs pinned to each CPU (on the project's

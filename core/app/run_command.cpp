@@ -12,7 +12,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -25,6 +24,7 @@
 #include "torsim/registry.hpp"
 #include "torsim/run_file.hpp"
 #include "torsim/simulation.hpp"
+#include "torsim/thread_clock.hpp"
 #include "cli.hpp"
 #include "command_util.hpp"
 
@@ -54,13 +54,6 @@ DeferredRunFile run_file(const std::string& out, const std::string& target,
     return DeferredRunFile::Opener(
         [=] { return std::unique_ptr<RunFileSink>(open(out, output, hand, expected)); });
   });
-}
-
-/// The CPU time of the calling thread [ms].
-double thread_cpu_ms() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
 }
 
 /// Wall time per phase of a command, from main() on (`torsim run --timings`).
@@ -161,9 +154,9 @@ int run_command(const std::vector<std::string>& args,
       std::fflush(stderr);
     };
   }
-  const double run_cpu0 = thread_cpu_ms();
+  const double run_cpu0 = thread_cpu_seconds();
   const RunResult r = run_simulation(sim, ro);
-  const double run_cpu = thread_cpu_ms() - run_cpu0;
+  const double run_cpu_ms = 1e3 * (thread_cpu_seconds() - run_cpu0);
   phases.mark("run");
   if (tty) std::fprintf(stderr, "\r%*s\r", 60, "");
   if (g_run_stop) {
@@ -207,7 +200,7 @@ int run_command(const std::vector<std::string>& args,
     phases.print();
     std::printf("  threads              the run's %.2f ms CPU; the file's: its module loaded in %.2f ms "
                 "while the run computed (%zu samples held), the samples written in %.2f ms CPU\n",
-                run_cpu, stream.load_ms(), stream.held(), stream.write_cpu_ms());
+                run_cpu_ms, stream.load_ms(), stream.held(), stream.write_cpu_ms());
   }
   return r.status == RunStatus::Ok ? 0 : 3;
 }

@@ -8,7 +8,6 @@
 // (taken_) under mutex_. Slots [taken_, published_) belong to the writer,
 // the others to the run's thread.
 #include <fcntl.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -18,18 +17,9 @@
 
 #include "torsim/error.hpp"
 #include "torsim/run_file.hpp"
+#include "torsim/thread_clock.hpp"
 
 namespace torsim {
-namespace {
-
-double thread_cpu_ms() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
-}
-
-}  // namespace
-
 DeferredRunFile::DeferredRunFile(std::string temporary, std::size_t hold,
                                  std::function<Opener()> load)
     : temporary_(std::move(temporary)), hold_(std::max<std::size_t>(hold, 1)) {
@@ -40,30 +30,30 @@ DeferredRunFile::DeferredRunFile(std::string temporary, std::size_t hold,
   slots_ = ring_.data();
   started_ = std::chrono::steady_clock::now();
   loader_ = std::thread([this, load = std::move(load)] {
+    Opener opener;
     try {
-      const Opener opener = load();
-      loaded_at_ = std::chrono::steady_clock::now();
-      loaded_.store(true, std::memory_order_release);
-      bool drop = false;
-      {
-        std::lock_guard<std::mutex> l(mutex_);
-        drop = drop_;
-      }
-      if (!drop) {  // not when destroyed meanwhile: the file would only be removed
-        if (!opener) throw Error("cannot open " + temporary_ + ": no file to open it with");
-        std::unique_ptr<RunFileSink> f = opener();
-        if (!f) throw Error("cannot open " + temporary_ + ": its opener returned no file");
-        file_ = std::move(f);
-      }
+      opener = load();
     } catch (...) {
-      if (!loaded_.load(std::memory_order_relaxed)) {
-        loaded_at_ = std::chrono::steady_clock::now();
-        loaded_.store(true, std::memory_order_release);
-      }
       error_ = std::current_exception();
-      failed_.store(true, std::memory_order_relaxed);
     }
-    held_at_open_ = count_.load(std::memory_order_relaxed);
+    loaded_at_ = std::chrono::steady_clock::now();
+    loaded_.store(true, std::memory_order_release);
+    bool drop = false;
+    {
+      std::lock_guard<std::mutex> l(mutex_);
+      drop = drop_;
+    }
+    if (!error_ && !drop) {  // not when destroyed meanwhile: the file would only be removed
+      try {
+        if (!opener) throw Error("cannot open " + temporary_ + ": no file to open it with");
+        file_ = opener();
+        if (!file_) throw Error("cannot open " + temporary_ + ": its opener returned no file");
+      } catch (...) {
+        error_ = std::current_exception();
+      }
+    }
+    if (error_) failed_.store(true, std::memory_order_relaxed);
+    held_at_open_ = added_.load(std::memory_order_relaxed);
     write();
   });
 }
@@ -74,7 +64,7 @@ DeferredRunFile::~DeferredRunFile() {
 }
 
 void DeferredRunFile::write() {
-  const double cpu0 = thread_cpu_ms();
+  const double cpu0 = thread_cpu_seconds();
   std::size_t taken = 0;
   for (;;) {
     std::size_t until = 0;
@@ -103,16 +93,16 @@ void DeferredRunFile::write() {
       taken = until;
     }
   }
-  write_cpu_ms_ = thread_cpu_ms() - cpu0;
+  write_cpu_ms_ = 1e3 * (thread_cpu_seconds() - cpu0);
 }
 
-void DeferredRunFile::publish() {
+void DeferredRunFile::publish(std::size_t added) {
   {
     std::lock_guard<std::mutex> l(mutex_);
-    published_ = added_;
+    published_ = added;
     room_seen_ = taken_;
   }
-  handed_ = added_;
+  handed_ = added;
   more_.notify_one();
 }
 
@@ -122,28 +112,29 @@ void DeferredRunFile::add(double t, const Sample& s) {
     return;
   }
   if (failed_.load(std::memory_order_relaxed)) return;  // reported by file()
-  if (added_ - room_seen_ == hold_) {  // the ring is full: hand it over, wait for a slot
-    publish();
+  const std::size_t n = added_.load(std::memory_order_relaxed);  // written here only
+  if (n - room_seen_ == hold_) {  // the ring is full: hand it over, wait for a slot
+    publish(n);
     std::unique_lock<std::mutex> l(mutex_);
-    room_.wait(l, [&] { return added_ - taken_ < hold_ || failed_.load(std::memory_order_relaxed); });
+    room_.wait(l, [&] { return n - taken_ < hold_ || failed_.load(std::memory_order_relaxed); });
     room_seen_ = taken_;
-    if (added_ - room_seen_ == hold_) return;  // failed
+    if (n - room_seen_ == hold_) return;  // failed
   }
-  if (added_ < hold_) {
+  if (n < hold_) {
     ring_.emplace_back(t, s);  // within the reserve: slots_ stays put
   } else {
-    Slot& slot = slots_[added_ % hold_];
+    Slot& slot = slots_[n % hold_];
     slot.t = t;
     slot.s = s;
   }
-  count_.store(++added_, std::memory_order_relaxed);
-  if (added_ - handed_ >= kBatch) publish();
+  added_.store(n + 1, std::memory_order_relaxed);
+  if (n + 1 - handed_ >= kBatch) publish(n + 1);
 }
 
 void DeferredRunFile::stop(bool drop) {
   {
     std::lock_guard<std::mutex> l(mutex_);
-    published_ = added_;
+    published_ = added_.load(std::memory_order_relaxed);
     closing_ = true;
     drop_ = drop;
   }

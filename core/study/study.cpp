@@ -1,6 +1,5 @@
 #include "torsim/study.hpp"
 
-#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -29,6 +28,7 @@
 #include "torsim/registry.hpp"
 #include "torsim/run_writer.hpp"
 #include "torsim/simulation.hpp"
+#include "torsim/thread_clock.hpp"
 #include "yaml_reader.hpp"
 
 namespace torsim {
@@ -280,14 +280,6 @@ std::vector<StudyRun> expand_study(const StudySpec& s) {
 }
 
 namespace {
-
-/// CPU time of the calling thread [s]: what HDF5 work costs, not time spent
-/// waiting for a core while the workers run.
-double thread_cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 std::string run_key(const StudySpec& s, const StudyRun& r) {
   // FNV-1a over the spec text and the run's overrides.

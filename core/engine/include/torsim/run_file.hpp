@@ -103,17 +103,18 @@ class TORSIM_API DeferredRunFile final : public SampleSink {
     Sample s;
   };
   void write();    ///< the writer's loop (on loader_)
-  void publish();  ///< hands the samples added so far to the writer
+  void publish(std::size_t added);  ///< hands the first `added` samples to the writer
   void stop(bool drop);
 
   std::string temporary_;
   std::size_t hold_;
   std::vector<Slot> ring_;  ///< reserved to `hold`, filled once, then overwritten in turn
   Slot* slots_ = nullptr;   ///< ring_.data(): the writer reads through it, never ring_ itself
-  std::size_t added_ = 0;   ///< samples added (the run's thread only)
-  std::size_t handed_ = 0;  ///< added_ when last published (the run's thread only)
+  /// Samples added: written by the run's thread only, read once by the
+  /// writer when the file opens (held_at_open_).
+  std::atomic<std::size_t> added_{0};
+  std::size_t handed_ = 0;     ///< added_ when last published (the run's thread only)
   std::size_t room_seen_ = 0;  ///< taken_ when last looked at (the run's thread only)
-  std::atomic<std::size_t> count_{0};  ///< added_, for the writer's held_at_open_
   std::unique_ptr<RunFileSink> file_;
   std::exception_ptr error_;  ///< written by the writer, read after it has stopped
   // Shared with the writer, under mutex_: samples handed over and taken,
