@@ -58,16 +58,15 @@ Eigen::Vector4d solve_spd4(const Eigen::Matrix4d& S, const Eigen::Vector4d& b) {
   return x;
 }
 
-Mat3 invert_finger_inertia(const Mat3& H) {
+void invert_finger_inertia(const Mat3& H, Mat3& inv) {
   // H = blockdiag(planar 2×2, H33).
   const double det = H(0, 0) * H(1, 1) - H(0, 1) * H(1, 0);
-  Mat3 inv = Mat3::Zero();
+  inv.setZero();
   inv(0, 0) = H(1, 1) / det;
   inv(0, 1) = -H(0, 1) / det;
   inv(1, 0) = -H(1, 0) / det;
   inv(1, 1) = H(0, 0) / det;
   inv(2, 2) = 1.0 / H(2, 2);
-  return inv;
 }
 
 /// Rows 2i and 2i + 1 of A (contact i) share their zero columns and sit next
@@ -231,6 +230,10 @@ HandSystem::HandSystem(const HandParams& p, std::shared_ptr<const NormalModel> n
   layout_.work = at++;
   layout_.size = at;
   scratch_.resize(layout_.size);
+  for (int i = 0; i < kFingers; ++i) {  // what the models see that no evaluation changes
+    contact_[static_cast<std::size_t>(i)].finger = i;
+    contact_[static_cast<std::size_t>(i)].radius = p_.tip_radius;
+  }
 }
 
 std::span<const KinematicPair> HandSystem::kinematic_pairs() {
@@ -256,6 +259,8 @@ void HandSystem::initial_state(const std::array<Vec3, 2>& q, const Vec3& x,
   for (int i = 0; i < kFingers; ++i) {
     Jw0_[i] = omega_jacobian(q[i]);
     dr0_[i] = g[i].penetration;
+    contact_[static_cast<std::size_t>(i)].penetration0 = dr0_[i];
+    contact_[static_cast<std::size_t>(i)].J_omega0 = Jw0_[i];
   }
   // Model states start from the contact as it is at t = 0.
   const Mat3 Rm = u.toRotationMatrix();
@@ -503,14 +508,12 @@ inline void HandSystem::stage_contact_states(Eval& e) const {
   for (int i = 0; i < kFingers; ++i) {
     // Reused across evaluations (built once: the struct is large); every
     // field a model reads in this call is set here, in stage_model_forces()
-    // or by evaluate_patch().
+    // or by evaluate_patch(), or, fixed for the run, by the constructor
+    // (finger, radius) and initial_state() (penetration0, J_omega0).
     ContactState& c = contact_[static_cast<std::size_t>(i)];
-    c.finger = i;
-    c.radius = p_.tip_radius;
     c.normal_force = 0;
     c.penetration = e.g[i].penetration;
     c.penetration_rate = e.g[i].penetration_rate;
-    c.penetration0 = dr0_[i];
     c.normal = e.R.col(0);
     c.tangent_y = e.R.col(1);
     c.tangent_z = e.R.col(2);
@@ -518,7 +521,6 @@ inline void HandSystem::stage_contact_states(Eval& e) const {
     c.omega_tip = e.fk[i].omega;
     c.qdot = sense_[static_cast<std::size_t>(i)].qdot;
     c.J_omega = e.fk[i].Jw;
-    c.J_omega0 = Jw0_[i];
   }
 }
 
@@ -626,7 +628,7 @@ inline void HandSystem::stage_constraint_solve(Eval& e) const {
     bias(2 * i + 1) = e.g[i].bias_z;
   }
   InverseMass Minv;
-  for (int i = 0; i < kFingers; ++i) Minv.finger[i] = invert_finger_inertia(e.fk[i].H);
+  for (int i = 0; i < kFingers; ++i) invert_finger_inertia(e.fk[i].H, Minv.finger[i]);
   Minv.inv_mass = inv_mass_;
   Minv.rot << inv_ibar_, 0.0, 0.0, 0.0, inv_ibar_, 0.0, 0.0, 0.0, inv_ibar_;  // Ī⁻¹ = I₃ / ibar
   if (e.rolling) {
