@@ -1,8 +1,8 @@
 // DeferredRunFile (torsim/run_file.hpp): a run file opened while the run
 // computes and written on a thread beside it.
 //
-// The ring: the run's thread (add) writes slot n % hold for sample n once
-// the writer has taken sample n - hold, and publishes the samples added so
+// The ring: the run's thread (slot, add) writes slot n % hold for sample n
+// once the writer has taken sample n - hold, and publishes the samples added so
 // far every kBatch samples (or when the ring is full) under mutex_; the
 // writer takes the published ones in order and records how far it got
 // (taken_) under mutex_. Slots [taken_, published_) belong to the writer,
@@ -106,6 +106,23 @@ void DeferredRunFile::publish(std::size_t added) {
   more_.notify_one();
 }
 
+bool DeferredRunFile::room(std::size_t n) {
+  if (n - room_seen_ < hold_) return true;
+  publish(n);  // the ring is full: hand it over, wait for a slot
+  std::unique_lock<std::mutex> l(mutex_);
+  room_.wait(l, [&] { return n - taken_ < hold_ || failed_.load(std::memory_order_relaxed); });
+  room_seen_ = taken_;
+  return n - room_seen_ < hold_;
+}
+
+Sample* DeferredRunFile::slot() {
+  if (stopped_ || failed_.load(std::memory_order_relaxed)) return nullptr;
+  const std::size_t n = added_.load(std::memory_order_relaxed);  // written here only
+  if (!room(n)) return nullptr;
+  if (n < hold_ && n == ring_.size()) ring_.emplace_back();  // within the reserve: slots_ stays put
+  return &slots_[n % hold_].s;
+}
+
 void DeferredRunFile::add(double t, const Sample& s) {
   if (stopped_) {  // after file(): straight to the file, on this thread
     if (file_ && !error_) file_->add(t, s);
@@ -113,20 +130,10 @@ void DeferredRunFile::add(double t, const Sample& s) {
   }
   if (failed_.load(std::memory_order_relaxed)) return;  // reported by file()
   const std::size_t n = added_.load(std::memory_order_relaxed);  // written here only
-  if (n - room_seen_ == hold_) {  // the ring is full: hand it over, wait for a slot
-    publish(n);
-    std::unique_lock<std::mutex> l(mutex_);
-    room_.wait(l, [&] { return n - taken_ < hold_ || failed_.load(std::memory_order_relaxed); });
-    room_seen_ = taken_;
-    if (n - room_seen_ == hold_) return;  // failed
-  }
-  if (n < hold_) {
-    ring_.emplace_back(t, s);  // within the reserve: slots_ stays put
-  } else {
-    Slot& slot = slots_[n % hold_];
-    slot.t = t;
-    slot.s = s;
-  }
+  if (!room(n)) return;  // the file failed while the run waited
+  Slot& slot = n < hold_ && n == ring_.size() ? ring_.emplace_back() : slots_[n % hold_];
+  slot.t = t;
+  if (&s != &slot.s) slot.s = s;  // else computed in place (slot())
   added_.store(n + 1, std::memory_order_relaxed);
   if (n + 1 - handed_ >= kBatch) publish(n + 1);
 }

@@ -363,7 +363,8 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   problem.setpoint = setpoint_at(sim, 0, problem.n_active);
   SampleSink* const sink = options.sink;
   if (sink == nullptr) r.samples.reserve(static_cast<std::size_t>(n_out + 1));
-  Sample streamed;  // with a sink: each sample in turn
+  Sample streamed;                 // with a sink that offers no slot: each sample in turn
+  const Sample* last = &streamed;  // with a sink: the last sample taken (streamed or a slot)
   auto record = [&](double tt, const Eigen::VectorXd& state) {
     // Recomputed at each sample even outside a ramp: the segment after a
     // ramp starts at e.t + e.ramp, where (t − e.t) / e.ramp can round just
@@ -371,10 +372,14 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
     // the schedule's at the later sample times (OutputGrid test).
     problem.setpoint = setpoint_at(sim, tt, problem.n_active);
     r.time.push_back(tt);
-    Sample& s = sink != nullptr ? streamed : r.samples.emplace_back();
+    Sample* const slot = sink != nullptr ? sink->slot() : nullptr;  // computed in place there
+    Sample& s = slot != nullptr ? *slot : sink != nullptr ? streamed : r.samples.emplace_back();
     hand.sample(problem.setpoint, state, s);
     if (r.time.size() == 1) r.initial_energy = s.energy;
-    if (sink != nullptr) sink->add(tt, s);
+    if (sink != nullptr) {
+      sink->add(tt, s);  // s stays readable (SampleSink::slot)
+      last = &s;
+    }
     r.max_constraint_residual = std::max(r.max_constraint_residual, s.constraint_residual);
     r.max_audit_residual =
         std::max(r.max_audit_residual,
@@ -462,7 +467,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   if (r.status == RunStatus::Ok) r.status_time = t;
   r.stats = integ.stats();
   r.final_state = y;
-  r.final_sample = sink != nullptr ? streamed : r.samples.back();
+  r.final_sample = sink != nullptr ? *last : r.samples.back();
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;
 }

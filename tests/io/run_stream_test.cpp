@@ -217,6 +217,76 @@ TEST(DeferredRunFile, WritesTheSameFileWhereverInTheRunItOpens) {
   }
 }
 
+TEST(DeferredRunFile, SamplesComputedInItsSlotsOrCopiedInWriteTheSameFile) {
+  // A run's 1,001 samples through a ring of 100 (ten times round): two of
+  // every three written into slot() as the run computes them, the third
+  // given to add() from the caller's own Sample, as a sink without slots is.
+  const std::vector<std::string> run = {"t_end=0.1", "output.dt=1e-4"};
+  Simulation sim = test::simulation("configs/paper.yaml", run);
+  const RunResult ref = run_simulation(sim, RunOptions{});
+  ASSERT_EQ(ref.samples.size(), 1001u);
+  const std::string a = temp_path("deferred_slots.h5"), b = temp_path("deferred_slots_ref.h5");
+  RunMetadata meta;
+  meta.output = sim.config.output;
+  write_run_file(b, ref, meta);
+  DeferredRunFile file(a + ".tmp", 100, [&] {
+    return DeferredRunFile::Opener([&] {
+      return std::make_unique<RunFileStream>(a, sim.config.output, sim.hand->params(), 1001);
+    });
+  });
+  for (std::size_t k = 0; k < ref.samples.size(); ++k) {
+    if (k % 3 == 2) {
+      const Sample own = ref.samples[k];
+      file.add(ref.time[k], own);
+      continue;
+    }
+    Sample* slot = file.slot();
+    ASSERT_NE(slot, nullptr) << "sample " << k;
+    if (k == 400) {  // a sample that failed half-way: its slot is offered again
+      slot->energy = -1;
+      ASSERT_EQ(file.slot(), slot);
+    }
+    *slot = ref.samples[k];
+    file.add(ref.time[k], *slot);
+  }
+  file.file().finish(ref, meta);
+  expect_same_files(a, b, 1001);
+  EXPECT_EQ(file.slot(), nullptr) << "after file(), samples go to the file directly";
+}
+
+TEST(DeferredRunFile, TheRunsFinalSampleIsItsLastSlotBitForBit) {
+  // The run computes its samples in the ring (slot()); RunResult::final_sample
+  // is the last of them, the same as the run's without a sink.
+  const std::vector<std::string> run = {"t_end=0.2", "output.dt=1e-3"};
+  Simulation plain = test::simulation("configs/paper.yaml", run);
+  const RunResult ref = run_simulation(plain, RunOptions{});
+  Simulation sim = test::simulation("configs/paper.yaml", run);
+  const std::string a = temp_path("deferred_final.h5");
+  DeferredRunFile file(a + ".tmp", 64, [&] {
+    return DeferredRunFile::Opener([&] {
+      return std::make_unique<RunFileStream>(a, sim.config.output, sim.hand->params(), 201);
+    });
+  });
+  RunOptions o;
+  o.sink = &file;
+  const RunResult r = run_simulation(sim, o);
+  const Sample &x = r.final_sample, &y = ref.samples.back();
+  const auto same = [](const auto& u, const auto& v) {  // bit for bit
+    const auto bytes = sizeof(double) * static_cast<std::size_t>(u.size());
+    return std::memcmp(u.data(), v.data(), bytes) == 0;
+  };
+  EXPECT_TRUE(same(x.x, y.x) && same(x.xd, y.xd) && same(x.w, y.w) && same(x.quat, y.quat));
+  EXPECT_TRUE(same(x.q[0], y.q[0]) && same(x.q[1], y.q[1]) && same(x.lambda, y.lambda));
+  EXPECT_TRUE(same(x.setpoint.position, y.setpoint.position));
+  EXPECT_EQ(std::memcmp(&x.energy, &y.energy, sizeof x.energy), 0)
+      << x.energy << " vs " << y.energy;
+  EXPECT_EQ(x.dissipated, y.dissipated);
+  EXPECT_EQ(x.spin_moment, y.spin_moment);
+  RunMetadata meta;
+  meta.output = sim.config.output;
+  file.file().finish(r, meta);
+}
+
 TEST(DeferredRunFile, AtItsLimitTheRunWaitsForTheLoad) {
   // At most 1,000 of the 1,501 samples are held, then add() waits for the
   // load. The load takes three times as long as the whole run does without a

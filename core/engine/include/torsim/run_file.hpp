@@ -54,11 +54,12 @@ class RunFileSink : public SampleSink {
 ///
 /// `load` runs on a thread of its own (the writer), started by the
 /// constructor, and returns the opener; the writer then calls the opener and
-/// gives the file every sample in order, while the run computes. add() only
-/// copies the sample into a ring of `hold` samples, in memory reserved once
-/// (no allocation per sample), and hands them over `kBatch` at a time; the
-/// run waits only when the ring is full (while `load` is still running, or
-/// the file is slower than the run). Every call into the file, HDF5's
+/// gives the file every sample in order, while the run computes. The run
+/// computes each sample in a slot of a ring of `hold` samples (slot()), in
+/// memory reserved once (no allocation per sample), or add() copies it
+/// there; they are handed over `kBatch` at a time. The run waits only when
+/// the ring is full (while `load` is still running, or the file is slower
+/// than the run). Every call into the file, HDF5's
 /// included, comes from one thread at a time: the writer's until file() has
 /// returned, the caller's afterwards. The file is the one the opener's sink
 /// writes when given every sample itself (DeferredRunFile tests).
@@ -82,6 +83,9 @@ class TORSIM_API DeferredRunFile final : public SampleSink {
   DeferredRunFile(const DeferredRunFile&) = delete;
   DeferredRunFile& operator=(const DeferredRunFile&) = delete;
 
+  /// The ring's next slot (waiting for one while the ring is full), or
+  /// nullptr once the file has failed or after file().
+  Sample* slot() override;
   void add(double t, const Sample& s) override;
   /// The file with every sample so far in it: waits for `load`, the opener
   /// and the writer to take the last sample; later add()s go to the file
@@ -98,17 +102,19 @@ class TORSIM_API DeferredRunFile final : public SampleSink {
 
  private:
   struct Slot {
+    Slot() {}  // user-provided: no zero-fill of the whole Sample before its initializers
     Slot(double time, const Sample& sample) : t(time), s(sample) {}
-    double t;
+    double t = 0;
     Sample s;
   };
   void write();    ///< the writer's loop (on loader_)
   void publish(std::size_t added);  ///< hands the first `added` samples to the writer
   void stop(bool drop);
+  bool room(std::size_t n);  ///< waits while slot n is the writer's; false: the file failed
 
   std::string temporary_;
   std::size_t hold_;
-  std::vector<Slot> ring_;  ///< reserved to `hold`, filled once, then overwritten in turn
+  std::vector<Slot> ring_;  ///< reserved to `hold`, grown one slot at a time, then reused in turn
   Slot* slots_ = nullptr;   ///< ring_.data(): the writer reads through it, never ring_ itself
   /// Samples added: written by the run's thread only, read once by the
   /// writer when the file opens (held_at_open_).
