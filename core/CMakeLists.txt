@@ -56,6 +56,13 @@ torsim_library(torsim_core core engine/include
   io/run_variables.cpp
   ${git_cpp})
 add_dependencies(torsim_core torsim_git_commit)
+# The right-hand side's code (the hand's equations, the contact geometry, the
+# fingers' kinematics): each function on a cache line of its own, so that an
+# edit elsewhere in the library does not move it across line boundaries. On
+# the project's VM that alone moved BM_RightHandSide by up to 10 % with the
+# same instructions (docs/benchmarks.md, seventh and ninth passes).
+set_property(SOURCE model/hand_system.cpp model/contact_geometry.cpp sdk/src/kinematics.cpp
+             APPEND PROPERTY COMPILE_OPTIONS -falign-functions=64)
 set(torsim_private_dirs ${CMAKE_CURRENT_SOURCE_DIR}/config ${CMAKE_CURRENT_SOURCE_DIR}/io
     ${CMAKE_CURRENT_SOURCE_DIR}/study ${CMAKE_CURRENT_SOURCE_DIR}/view)
 target_include_directories(torsim_core PRIVATE ${torsim_private_dirs})
