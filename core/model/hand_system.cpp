@@ -30,7 +30,8 @@ struct InverseMass {
 };
 
 /// Solves S x = b for a symmetric positive definite 4×4 S (Cholesky, unrolled).
-Eigen::Vector4d solve_spd4(const Eigen::Matrix4d& S, const Eigen::Vector4d& b) {
+[[gnu::always_inline]] inline Eigen::Vector4d solve_spd4(const Eigen::Matrix4d& S,
+                                                         const Eigen::Vector4d& b) {
   double L[4][4] = {};
   for (int j = 0; j < 4; ++j) {
     double d = S(j, j);
@@ -58,7 +59,7 @@ Eigen::Vector4d solve_spd4(const Eigen::Matrix4d& S, const Eigen::Vector4d& b) {
   return x;
 }
 
-void invert_finger_inertia(const Mat3& H, Mat3& inv) {
+[[gnu::always_inline]] inline void invert_finger_inertia(const Mat3& H, Mat3& inv) {
   // H = blockdiag(planar 2×2, H33).
   const double det = H(0, 0) * H(1, 1) - H(0, 1) * H(1, 0);
   inv.setZero();
@@ -123,11 +124,11 @@ template <int F>
 /// unchanged), with those terms left out: the same values, about a third
 /// fewer operations. Its own function, so that the caller's inlining
 /// budget is not spent here.
-[[gnu::noinline]] void constrained_acceleration(const InverseMass& Minv,
-                                                const Eigen::Matrix<double, 4, 12>& A,
-                                                const Eigen::Vector4d& bias, const Vec12& Q,
-                                                const Vec12& v, double gamma, Vec12& vdot,
-                                                Eigen::Vector4d& lambda, Eigen::Vector4d& Av) {
+[[gnu::always_inline]] inline void solve_constraints(const InverseMass& Minv,
+                                                     const Eigen::Matrix<double, 4, 12>& A,
+                                                     const Eigen::Vector4d& bias, const Vec12& Q,
+                                                     const Vec12& v, double gamma, Vec12& vdot,
+                                                     Eigen::Vector4d& lambda, Eigen::Vector4d& Av) {
   Pair m01[12], m23[12];  // M⁻¹Aᵀ: row k, columns (0, 1) and (2, 3)
   mi_at_columns<0>(Minv, A, m01);
   mi_at_columns<1>(Minv, A, m23);
@@ -157,6 +158,21 @@ template <int F>
   for (int k = 3; k < 6; ++k) vdot(k) = MiQ(k) - (m23[k][0] * l2 + m23[k][1] * l3);
   for (int k = 6; k < 12; ++k)
     vdot(k) = MiQ(k) - (m01[k][0] * l0 + m01[k][1] * l1 + m23[k][0] * l2 + m23[k][1] * l3);
+}
+
+[[gnu::noinline]] void constrained_acceleration(const InverseMass& Minv,
+                                                const Eigen::Matrix<double, 4, 12>& A,
+                                                const Eigen::Vector4d& bias, const Vec12& Q,
+                                                const Vec12& v, double gamma, Vec12& vdot,
+                                                Eigen::Vector4d& lambda, Eigen::Vector4d& Av) {
+  solve_constraints(Minv, A, bias, Q, v, gamma, vdot, lambda, Av);
+}
+/// The same, compiled for AVX (called from HandSystem::evaluate_models_avx).
+[[gnu::noinline]] TORSIM_AVX_TARGET void constrained_acceleration_avx(
+    const InverseMass& Minv, const Eigen::Matrix<double, 4, 12>& A, const Eigen::Vector4d& bias,
+    const Vec12& Q, const Vec12& v, double gamma, Vec12& vdot, Eigen::Vector4d& lambda,
+    Eigen::Vector4d& Av) {
+  solve_constraints(Minv, A, bias, Q, v, gamma, vdot, lambda, Av);
 }
 
 }  // namespace
@@ -210,6 +226,7 @@ HandSystem::HandSystem(const HandParams& p, std::shared_ptr<const NormalModel> n
       tangential_(std::move(tangential)),
       controller_(std::move(controller)) {
   rolling_ = tangential_->constraint();
+  use_avx(true);
   layout_.normal_size = normal_->state_size();
   layout_.torsion_size = torsion_->state_size();
   layout_.tangential_size = rolling_ ? 0 : tangential_->state_size();
@@ -418,7 +435,10 @@ void HandSystem::evaluate(const Setpoint& sp, const Eigen::VectorXd& y, Eigen::V
     ~Leave() { t_running = nullptr; }
   } leave;
   try {
-    evaluate_models<false>(sp, y, dy, s, stage);
+    if (avx_)
+      evaluate_models_avx(sp, y, dy, s, stage);
+    else
+      evaluate_models<false>(sp, y, dy, s, stage);
     // A non-finite derivative from a finite state: some plugin output went
     // bad. Evaluate again, checking each output, to record which (the models
     // are pure functions of y; this costs nothing while everything is finite).
@@ -632,7 +652,10 @@ inline void HandSystem::stage_constraint_solve(Eval& e) const {
   Minv.inv_mass = inv_mass_;
   Minv.rot << inv_ibar_, 0.0, 0.0, 0.0, inv_ibar_, 0.0, 0.0, 0.0, inv_ibar_;  // Ī⁻¹ = I₃ / ibar
   if (e.rolling) {
-    constrained_acceleration(Minv, A, bias, e.Q, e.v, p_.gamma, e.vdot, e.lambda, e.Av);
+    if (avx_)  // the build evaluate() runs (use_avx)
+      constrained_acceleration_avx(Minv, A, bias, e.Q, e.v, p_.gamma, e.vdot, e.lambda, e.Av);
+    else
+      constrained_acceleration(Minv, A, bias, e.Q, e.v, p_.gamma, e.vdot, e.lambda, e.Av);
   } else {
     e.vdot = Minv.apply<1>(e.Q);  // the tangential forces are in Q
     e.Av = A * e.v;
@@ -698,8 +721,8 @@ void HandSystem::stage_sample(const Setpoint& sp, const Eigen::VectorXd& y, cons
 // The right-hand side in its named stages: kinematics → contact states →
 // model forces → constraint solve → assembly (→ sample).
 template <bool Checking>
-void HandSystem::evaluate_models(const Setpoint& sp, const Eigen::VectorXd& y,
-                                 Eigen::VectorXd& d, Sample* s, int& stage) const {
+inline void HandSystem::evaluate_stages(const Setpoint& sp, const Eigen::VectorXd& y,
+                                        Eigen::VectorXd& d, Sample* s, int& stage) const {
   Eval e;
   stage_kinematics(y, e);
   stage_contact_states(e);
@@ -707,6 +730,26 @@ void HandSystem::evaluate_models(const Setpoint& sp, const Eigen::VectorXd& y,
   stage_constraint_solve(e);
   stage_assembly(e, d);
   if (s != nullptr) stage_sample(sp, y, e, *s);
+}
+
+// The same stages in two builds: the baseline x86-64 one and, where the CPU
+// has it, the AVX one (use_avx), which spares the register copies of
+// two-operand SSE2 (~6 % of the instructions) and rounds every operation
+// alike (target "avx" enables no fused multiply-add; hand_system_test).
+template <bool Checking>
+void HandSystem::evaluate_models(const Setpoint& sp, const Eigen::VectorXd& y, Eigen::VectorXd& d,
+                                 Sample* s, int& stage) const {
+  evaluate_stages<Checking>(sp, y, d, s, stage);
+}
+
+TORSIM_AVX_TARGET void HandSystem::evaluate_models_avx(const Setpoint& sp, const Eigen::VectorXd& y,
+                                                       Eigen::VectorXd& d, Sample* s,
+                                                       int& stage) const {
+  evaluate_stages<false>(sp, y, d, s, stage);
+}
+
+void HandSystem::use_avx(bool on) {
+  avx_ = on && lanes::has_avx();
 }
 
 }  // namespace torsim
