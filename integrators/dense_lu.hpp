@@ -40,8 +40,8 @@ class DenseLU {
   double& re(Eigen::Index i, Eigen::Index j) { return re_(i, j); }
   double& im(Eigen::Index i, Eigen::Index j) { return im_(i, j); }
 
-  /// Factorizes the matrix in place.
-  void compute() {
+  /// Factorizes the matrix in place (inlined into each of ShiftedLU's builds).
+  [[gnu::always_inline]] void compute() {
     const Eigen::Index n = n_;
     for (Eigen::Index k = 0; k < n; ++k) {
       Eigen::Index p = k;
@@ -102,7 +102,7 @@ class DenseLU {
   }
 
   /// b ← A⁻¹ b, b split into real and imaginary parts (bi unused when real).
-  void solve(double* __restrict br, double* __restrict bi) const {
+  [[gnu::always_inline]] void solve(double* __restrict br, double* __restrict bi) const {
     const Eigen::Index n = n_;
     for (Eigen::Index k = 0; k < n; ++k)
       if (const Eigen::Index p = piv_[static_cast<std::size_t>(k)]; p != k) {
