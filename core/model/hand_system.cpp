@@ -122,8 +122,7 @@ template <int F>
 /// fixed-size products form (term by term in increasing column index; a
 /// product with such a zero adds ±0 to a partial sum, which leaves it
 /// unchanged), with those terms left out: the same values, about a third
-/// fewer operations. Its own function, so that the caller's inlining
-/// budget is not spent here.
+/// fewer operations.
 [[gnu::always_inline]] inline void solve_constraints(const InverseMass& Minv,
                                                      const Eigen::Matrix<double, 4, 12>& A,
                                                      const Eigen::Vector4d& bias, const Vec12& Q,
@@ -160,6 +159,8 @@ template <int F>
     vdot(k) = MiQ(k) - (m01[k][0] * l0 + m01[k][1] * l1 + m23[k][0] * l2 + m23[k][1] * l3);
 }
 
+/// solve_constraints in a function of its own, so that the caller's inlining
+/// budget is not spent there (the baseline build).
 [[gnu::noinline]] void constrained_acceleration(const InverseMass& Minv,
                                                 const Eigen::Matrix<double, 4, 12>& A,
                                                 const Eigen::Vector4d& bias, const Vec12& Q,
