@@ -106,21 +106,23 @@ void DeferredRunFile::publish(std::size_t added) {
   more_.notify_one();
 }
 
-bool DeferredRunFile::room(std::size_t n) {
-  if (n - room_seen_ < hold_) return true;
-  publish(n);  // the ring is full: hand it over, wait for a slot
-  std::unique_lock<std::mutex> l(mutex_);
-  room_.wait(l, [&] { return n - taken_ < hold_ || failed_.load(std::memory_order_relaxed); });
-  room_seen_ = taken_;
-  return n - room_seen_ < hold_;
+DeferredRunFile::Slot* DeferredRunFile::next_slot() {
+  if (stopped_ || failed_.load(std::memory_order_relaxed)) return nullptr;  // failure: file()
+  const std::size_t n = added_.load(std::memory_order_relaxed);  // written here only
+  if (n - room_seen_ == hold_) {  // the ring is full: hand it over, wait for a slot
+    publish(n);
+    std::unique_lock<std::mutex> l(mutex_);
+    room_.wait(l, [&] { return n - taken_ < hold_ || failed_.load(std::memory_order_relaxed); });
+    room_seen_ = taken_;
+    if (n - room_seen_ == hold_) return nullptr;  // the file failed while the run waited
+  }
+  if (n < hold_ && n == ring_.size()) ring_.emplace_back();  // within the reserve: slots_ stays put
+  return &slots_[n % hold_];
 }
 
 Sample* DeferredRunFile::slot() {
-  if (stopped_ || failed_.load(std::memory_order_relaxed)) return nullptr;
-  const std::size_t n = added_.load(std::memory_order_relaxed);  // written here only
-  if (!room(n)) return nullptr;
-  if (n < hold_ && n == ring_.size()) ring_.emplace_back();  // within the reserve: slots_ stays put
-  return &slots_[n % hold_].s;
+  Slot* const next = next_slot();
+  return next != nullptr ? &next->s : nullptr;
 }
 
 void DeferredRunFile::add(double t, const Sample& s) {
@@ -128,14 +130,13 @@ void DeferredRunFile::add(double t, const Sample& s) {
     if (file_ && !error_) file_->add(t, s);
     return;
   }
-  if (failed_.load(std::memory_order_relaxed)) return;  // reported by file()
-  const std::size_t n = added_.load(std::memory_order_relaxed);  // written here only
-  if (!room(n)) return;  // the file failed while the run waited
-  Slot& slot = n < hold_ && n == ring_.size() ? ring_.emplace_back() : slots_[n % hold_];
-  slot.t = t;
-  if (&s != &slot.s) slot.s = s;  // else computed in place (slot())
-  added_.store(n + 1, std::memory_order_relaxed);
-  if (n + 1 - handed_ >= kBatch) publish(n + 1);
+  Slot* const next = next_slot();
+  if (next == nullptr) return;  // the file failed: reported by file()
+  next->t = t;
+  if (&s != &next->s) next->s = s;  // else computed in place (slot())
+  const std::size_t n = added_.load(std::memory_order_relaxed) + 1;
+  added_.store(n, std::memory_order_relaxed);
+  if (n - handed_ >= kBatch) publish(n);
 }
 
 void DeferredRunFile::stop(bool drop) {

@@ -103,14 +103,15 @@ class TORSIM_API DeferredRunFile final : public SampleSink {
  private:
   struct Slot {
     Slot() {}  // user-provided: no zero-fill of the whole Sample before its initializers
-    Slot(double time, const Sample& sample) : t(time), s(sample) {}
     double t = 0;
     Sample s;
   };
   void write();    ///< the writer's loop (on loader_)
   void publish(std::size_t added);  ///< hands the first `added` samples to the writer
   void stop(bool drop);
-  bool room(std::size_t n);  ///< waits while slot n is the writer's; false: the file failed
+  /// The slot of the next sample (waiting while the ring is full), or
+  /// nullptr after file() or once the file has failed (slot(), add()).
+  Slot* next_slot();
 
   std::string temporary_;
   std::size_t hold_;
