@@ -83,9 +83,10 @@ void DeferredRunFile::write() {
       continue;
     }
     try {
-      for (; taken < until; ++taken) {
-        const Slot& slot = slots_[taken % hold_];
+      for (std::size_t k = taken % hold_; taken < until; ++taken) {
+        const Slot& slot = slots_[k];
         file_->add(slot.t, slot.s);
+        k = k + 1 == hold_ ? 0 : k + 1;
       }
     } catch (...) {
       error_ = std::current_exception();
@@ -117,7 +118,7 @@ DeferredRunFile::Slot* DeferredRunFile::next_slot() {
     if (n - room_seen_ == hold_) return nullptr;  // the file failed while the run waited
   }
   if (n < hold_ && n == ring_.size()) ring_.emplace_back();  // within the reserve: slots_ stays put
-  return &slots_[n % hold_];
+  return &slots_[cursor_];
 }
 
 Sample* DeferredRunFile::slot() {
@@ -130,12 +131,15 @@ void DeferredRunFile::add(double t, const Sample& s) {
     if (file_ && !error_) file_->add(t, s);
     return;
   }
-  Slot* const next = next_slot();
+  // Computed in place: s is the slot that slot() found (and waited for) for
+  // this sample; else the next slot is found here.
+  Slot* const next = cursor_ < ring_.size() && &s == &slots_[cursor_].s ? &slots_[cursor_] : next_slot();
   if (next == nullptr) return;  // the file failed: reported by file()
   next->t = t;
-  if (&s != &next->s) next->s = s;  // else computed in place (slot())
+  if (&s != &next->s) next->s = s;
   const std::size_t n = added_.load(std::memory_order_relaxed) + 1;
   added_.store(n, std::memory_order_relaxed);
+  cursor_ = cursor_ + 1 == hold_ ? 0 : cursor_ + 1;
   if (n - handed_ >= kBatch) publish(n);
 }
 

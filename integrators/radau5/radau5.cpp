@@ -8,6 +8,7 @@
 
 #include "../adaptive_params.hpp"
 #include "../fd_jacobian.hpp"
+#include "torsim/detail/lanes.hpp"
 
 namespace torsim::integrators {
 
@@ -124,20 +125,50 @@ std::array<double, 3> Radau5::lagrange(double s) const {
 }
 
 namespace {
-/// Σ_i l_i Z_i as one expression, each entry ((0 + l₀Z₀) + l₁Z₁) + l₂Z₂ (the
-/// sum started from zero, as out.setZero() and three `+=` passes formed it):
-/// one pass over the state when assigned. It refers to Z, which must outlive it.
-auto collocation(const std::array<Eigen::VectorXd, 3>& Z, const std::array<double, 3>& l) {
-  return ((Eigen::VectorXd::Zero(Z[0].size()) + l[0] * Z[0]) + l[1] * Z[1]) + l[2] * Z[2];
+[[gnu::always_inline]] inline void collocate_entries(const std::array<Eigen::VectorXd, 3>& Z,
+                                                    const std::array<double, 3>& l,
+                                                    const Eigen::VectorXd* y, Eigen::VectorXd& out) {
+  const Eigen::Index n = Z[0].size();
+  out.resize(n);
+  const double *z0 = Z[0].data(), *z1 = Z[1].data(), *z2 = Z[2].data();
+  const double l0 = l[0], l1 = l[1], l2 = l[2];
+  double* o = out.data();
+  if (y == nullptr) {
+    for (Eigen::Index i = 0; i < n; ++i) o[i] = ((0.0 + l0 * z0[i]) + l1 * z1[i]) + l2 * z2[i];
+  } else {
+    const double* yy = y->data();
+    for (Eigen::Index i = 0; i < n; ++i)
+      o[i] = (((0.0 + l0 * z0[i]) + l1 * z1[i]) + l2 * z2[i]) + yy[i];
+  }
 }
 }  // namespace
 
+void Collocation::baseline(const std::array<Eigen::VectorXd, 3>& Z, const std::array<double, 3>& l,
+                           const Eigen::VectorXd* y, Eigen::VectorXd& out) {
+  collocate_entries(Z, l, y, out);
+}
+
+TORSIM_AVX_TARGET void Collocation::avx(const std::array<Eigen::VectorXd, 3>& Z,
+                                        const std::array<double, 3>& l, const Eigen::VectorXd* y,
+                                        Eigen::VectorXd& out) {
+  collocate_entries(Z, l, y, out);
+}
+
+void collocate(const std::array<Eigen::VectorXd, 3>& Z, const std::array<double, 3>& l,
+               const Eigen::VectorXd* y, Eigen::VectorXd& out) {
+  static const bool avx = lanes::has_avx();
+  if (avx)
+    Collocation::avx(Z, l, y, out);
+  else
+    Collocation::baseline(Z, l, y, out);
+}
+
 void Radau5::poly(const std::array<Eigen::VectorXd, 3>& Z, double s, Eigen::VectorXd& out) const {
-  out = collocation(Z, lagrange(s));
+  collocate(Z, lagrange(s), nullptr, out);
 }
 
 void Radau5::interpolate(double s, Eigen::VectorXd& out) const {
-  out = collocation(Z_, lagrange(s)) + yold_;
+  collocate(Z_, lagrange(s), &yold_, out);
 }
 
 bool Radau5::newton(OdeProblem& p, double t, const Eigen::VectorXd& y, double h, double& h_retry) {

@@ -84,7 +84,8 @@ class TORSIM_API DeferredRunFile final : public SampleSink {
   DeferredRunFile& operator=(const DeferredRunFile&) = delete;
 
   /// The ring's next slot (waiting for one while the ring is full), or
-  /// nullptr once the file has failed or after file().
+  /// nullptr once the file has failed or after file(). add(t, *slot())
+  /// then takes that slot as it is: nothing copied, nothing looked up again.
   Sample* slot() override;
   void add(double t, const Sample& s) override;
   /// The file with every sample so far in it: waits for `load`, the opener
@@ -120,6 +121,7 @@ class TORSIM_API DeferredRunFile final : public SampleSink {
   /// Samples added: written by the run's thread only, read once by the
   /// writer when the file opens (held_at_open_).
   std::atomic<std::size_t> added_{0};
+  std::size_t cursor_ = 0;     ///< added_ % hold_: the next sample's slot (the run's thread only)
   std::size_t handed_ = 0;     ///< added_ when last published (the run's thread only)
   std::size_t room_seen_ = 0;  ///< taken_ when last looked at (the run's thread only)
   std::unique_ptr<RunFileSink> file_;
