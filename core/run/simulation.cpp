@@ -318,6 +318,37 @@ double output_time(const RunConfig& c, long k) {
 }
 }  // namespace
 
+namespace {
+/// setpoint_at(sim, t, n_active) at increasing times t (the output grid),
+/// reused while it cannot change: every entry in force a step or a ramp
+/// whose (t − e.t) / e.ramp has reached 1 (blend factor exactly 1, rate
+/// exactly 0, from then on: the quotient only grows with t), and no further
+/// entry come into force. The same bits as computing it at each time.
+class SettledSetpoint {
+ public:
+  explicit SettledSetpoint(const Simulation& sim) : sim_(sim) {}
+  const Setpoint& at(double t, std::size_t n_active) {
+    const auto& sched = sim_.config.schedule;
+    std::size_t m = 0;  // the entries in force at t (setpoint_at's loop)
+    while (m < n_active && m < sched.size() && !(sched[m].t > t)) ++m;
+    if (settled_ && m == in_force_) return sp_;
+    sp_ = setpoint_at(sim_, t, n_active);
+    in_force_ = m;
+    settled_ = true;
+    for (std::size_t k = 0; k < m; ++k)
+      if (sched[k].ramp > 0 && std::clamp((t - sched[k].t) / sched[k].ramp, 0.0, 1.0) < 1)
+        settled_ = false;
+    return sp_;
+  }
+
+ private:
+  const Simulation& sim_;
+  Setpoint sp_;
+  std::size_t in_force_ = 0;
+  bool settled_ = false;
+};
+}  // namespace
+
 std::vector<double> output_times(const RunConfig& c) {
   std::vector<double> t = {0.0};
   for (long k = 1, n = output_count(c); k <= n; ++k) t.push_back(output_time(c, k));
@@ -365,12 +396,13 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   if (sink == nullptr) r.samples.reserve(static_cast<std::size_t>(n_out + 1));
   Sample streamed;                 // with a sink that offers no slot: each sample in turn
   const Sample* last = &streamed;  // with a sink: the last sample taken (streamed or a slot)
+  SettledSetpoint schedule(sim);
   auto record = [&](double tt, const Eigen::VectorXd& state) {
-    // Recomputed at each sample even outside a ramp: the segment after a
+    // The schedule's at each sample even outside a ramp: the segment after a
     // ramp starts at e.t + e.ramp, where (t − e.t) / e.ramp can round just
     // below 1, so the setpoint in force there differs in its last bits from
     // the schedule's at the later sample times (OutputGrid test).
-    problem.setpoint = setpoint_at(sim, tt, problem.n_active);
+    problem.setpoint = schedule.at(tt, problem.n_active);
     r.time.push_back(tt);
     Sample* const slot = sink != nullptr ? sink->slot() : nullptr;  // computed in place there
     Sample& s = slot != nullptr ? *slot : sink != nullptr ? streamed : r.samples.emplace_back();
