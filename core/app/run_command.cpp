@@ -132,7 +132,7 @@ int run_command(const std::vector<std::string>& args,
   // The samples go to OUT.tmp as the run computes (renamed onto OUT at the
   // end; removed if the run is interrupted, or by the crash handler).
   DeferredRunFile stream =
-      run_file(out, target, cfg.output, sim.hand->params(), output_times(sim.config).size());
+      run_file(out, target, cfg.output, sim.hand->params(), output_sample_count(sim.config));
   std::snprintf(g_partial_file, sizeof g_partial_file, "%s", stream.temporary().c_str());
   name_the_plugin_on_a_crash();
   // Ctrl-C or SIGTERM: the run stops at its next step and nothing is written

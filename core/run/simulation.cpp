@@ -350,9 +350,16 @@ class SettledSetpoint {
 }  // namespace
 
 std::vector<double> output_times(const RunConfig& c) {
-  std::vector<double> t = {0.0};
-  for (long k = 1, n = output_count(c); k <= n; ++k) t.push_back(output_time(c, k));
+  const long n = output_count(c);
+  std::vector<double> t;
+  t.reserve(static_cast<std::size_t>(n + 1));
+  t.push_back(0.0);
+  for (long k = 1; k <= n; ++k) t.push_back(output_time(c, k));
   return t;
+}
+
+std::size_t output_sample_count(const RunConfig& c) {
+  return static_cast<std::size_t>(output_count(c) + 1);
 }
 
 RunResult run_simulation(Simulation& sim, const RunOptions& options) {

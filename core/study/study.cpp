@@ -502,7 +502,7 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
   if (memory_mb == 0 && opt.isolation == StudyOptions::Isolation::Process)
     memory_mb = std::floor(physical_memory_mb() / jobs);  // the workers together fit in memory
 
-  const std::size_t grid_len = mine.empty() ? 0 : output_times(configs[longest]).size();
+  const std::size_t grid_len = mine.empty() ? 0 : output_sample_count(configs[longest]);
 
   // The run cache: one key per run of everything that decides its record.
   std::optional<study_detail::RunCache> cache;

@@ -18,6 +18,7 @@ TEST(OutputGrid, AZeroLengthRunRecordsTheInitialStateOnlyAndEndsOk) {
   EXPECT_EQ(r.status_time, 0.0);
   ASSERT_EQ(r.time, std::vector<double>{0.0});
   EXPECT_EQ(output_times(sim.config), r.time);
+  EXPECT_EQ(output_sample_count(sim.config), r.time.size());
   ASSERT_EQ(r.samples.size(), 1U);
   EXPECT_EQ(r.stats.steps, 0);
   EXPECT_EQ(r.stats.evaluations, 0);
@@ -39,6 +40,7 @@ TEST(OutputGrid, EndsAtTEndWhenTEndIsNotAMultipleOfDt) {
   EXPECT_EQ(r.status, RunStatus::Ok) << r.status_message;
   EXPECT_EQ(r.time, (std::vector<double>{0.0, 0.02, 0.04, 0.05}));
   EXPECT_EQ(output_times(sim.config), r.time);
+  EXPECT_EQ(output_sample_count(sim.config), r.time.size());
   EXPECT_EQ(r.status_time, 0.05);
 }
 
@@ -47,6 +49,7 @@ TEST(OutputGrid, ARunShorterThanOneIntervalEndsWithItsSampleAtTEnd) {
   const RunResult r = run_simulation(sim);
   EXPECT_EQ(r.status, RunStatus::Ok) << r.status_message;
   EXPECT_EQ(r.time, (std::vector<double>{0.0, 0.01}));
+  EXPECT_EQ(output_sample_count(sim.config), 2u);
 }
 
 /// The setpoint fields, bit for bit.
@@ -87,8 +90,9 @@ TEST(OutputGrid, EverySampleRecordsTheScheduleSetpointAtItsTime) {
           << r.samples[k].setpoint.attitude << " (rate " << r.samples[k].setpoint.attitude_rate
           << "), the schedule has " << want.attitude << " (rate " << want.attitude_rate << ")";
     }
-    if (std::string(config).find("ramps") != std::string::npos)
+    if (std::string(config).find("ramps") != std::string::npos) {
       EXPECT_GT(ramping, 10) << "no sample inside a ramp: the case tests nothing";
+    }
   }
 }
 

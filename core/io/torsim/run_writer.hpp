@@ -35,7 +35,7 @@ TORSIM_API void write_run_file(const std::string& path, const RunResult& r,
 class TORSIM_API RunFileStream final : public RunFileSink {
  public:
   static constexpr std::size_t kBlock = 2048;
-  /// `expected`: the samples of the output grid (output_times(config).size()).
+  /// `expected`: the samples of the output grid (output_sample_count(config)).
   RunFileStream(const std::string& path, const RunConfig::Output& output, const HandParams& hand,
                 std::size_t expected);
   ~RunFileStream() override;

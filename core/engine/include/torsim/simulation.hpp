@@ -121,6 +121,8 @@ struct RunOptions {
 /// The output times of a run: 0, then min(k output.dt, t_end) for k = 1, 2, ...
 /// up to t_end (what run_simulation records when the run reaches t_end).
 TORSIM_API std::vector<double> output_times(const RunConfig& c);
+/// output_times(c).size(), without forming them.
+TORSIM_API std::size_t output_sample_count(const RunConfig& c);
 
 /// Integrates the simulation to config.t_end (or until it stops).
 TORSIM_API RunResult run_simulation(Simulation& sim, const RunOptions& options = {});
