@@ -16,7 +16,10 @@ from a 1 ms minus a 10 ms grid over the 9,000 samples between them: on the
 run's thread (computing the sample and handing it to the file's thread,
 DeferredRunFile: the run phase's wall time, and that thread's CPU time from
 --timings), on the file's thread beside it (its CPU time giving the file the
-samples, from --timings), and the whole process's CPU time (user + system).
+samples, from --timings), and the whole process's CPU time (user + system); the run phase's and the
+run thread's figures also as the median of the paired repeats' differences
+and from the fastest repeat of each grid (less exposed to the VM's slow
+minutes, when another guest's load stretches some repeats).
 (Not the process's wall time: `torsim run` loads HDF5 on that second thread
 while the run computes, so a 10 ms-grid run can end before its file opens and
 wait in "file written".) Beside it, what the kernel alone charges for those
@@ -189,6 +192,17 @@ if writer[FINE] and writer[COARSE]:  # (a build that writes on the run's thread 
     print(f"    on the file's thread beside it, its CPU for the samples: "
           f"{(st.median(writer[FINE]) - st.median(writer[COARSE])) / 9000 * 1e3:.2f} us")
 print(f"    the whole process's CPU (user + system): {(fine - coarse) / 9000 * 1e6:.2f} us")
+# The same two differences less exposed to this VM's slow minutes (another
+# guest's load stretching some repeats by 30-60 %): the median of the
+# differences of the repeats run one after the other (a slow minute
+# stretches both), and the fastest repeat of each grid.
+paired = lambda a, b: st.median(x - y for x, y in zip(a, b)) / 9000 * 1e3
+fastest = lambda a, b: (min(a) - min(b)) / 9000 * 1e3
+print(f"    the run phase's wall time, paired repeats: {paired(phases[FINE]['run'], phases[COARSE]['run']):.2f} us; "
+      f"fastest repeats: {fastest(phases[FINE]['run'], phases[COARSE]['run']):.2f} us")
+if writer[FINE] and writer[COARSE]:
+    print(f"    the run's thread's CPU time, paired repeats: {paired(runner[FINE], runner[COARSE]):.2f} us; "
+          f"fastest repeats: {fastest(runner[FINE], runner[COARSE]):.2f} us")
 # What the kernel alone charges for the 9,000 samples' bytes: a new process
 # writes as many bytes as the 1 ms grid's file has more than the 10 ms grid's
 # into a new file beside them, in 16 KiB writes (one variable's chunk of 2,048

@@ -392,16 +392,8 @@ std::string HandSystem::describe(const NonFinite& n) const {
 }
 
 namespace {
-/// Whether every entry is finite, from the exponent bits: they are all ones
-/// (inf, NaN) iff adding 2⁵² to them carries into the sign bit. Integer
-/// and/add/or only, so the loop vectorizes; Eigen's allFinite is a
-/// compare and a branch per entry.
 bool all_finite(const Eigen::VectorXd& v) {
-  const auto* bits = reinterpret_cast<const std::uint64_t*>(v.data());
-  constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL, kOne = 0x0010000000000000ULL;
-  std::uint64_t carry = 0;
-  for (Eigen::Index i = 0; i < v.size(); ++i) carry |= (bits[i] & kExponent) + kOne;
-  return (carry >> 63) == 0;
+  return lanes::all_finite(v.data(), v.size());
 }
 
 /// Records the first non-finite output; FiniteCheck<false> compiles to nothing
@@ -443,7 +435,7 @@ void HandSystem::evaluate(const Setpoint& sp, const Eigen::VectorXd& y, Eigen::V
     // A non-finite derivative from a finite state: some plugin output went
     // bad. Evaluate again, checking each output, to record which (the models
     // are pure functions of y; this costs nothing while everything is finite).
-    if (non_finite_.stage < 0 && !all_finite(dy) && all_finite(y))
+    if (non_finite_.stage < 0 && !(avx_ ? lanes::all_finite_avx(dy.data(), dy.size()) : all_finite(dy)) && all_finite(y))
       evaluate_models<true>(sp, y, dy, s, stage);
   } catch (const std::bad_alloc&) {
     if (stage < 0) throw;

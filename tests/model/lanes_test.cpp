@@ -6,15 +6,19 @@
 // build and in the AVX build. Not a tolerance: the run's results are
 // bit-identical across this change only if every entry is. (A NaN's sign
 // and payload are not specified by C++ and may differ; only "NaN" is
-// compared for those.)
+// compared for those.) Also the finiteness check of each derivative
+// (lanes::all_finite) in both builds.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <sstream>
+#include <vector>
 
 #include "torsim/contact_geometry.hpp"
+#include "torsim/detail/lanes.hpp"
 #include "torsim/kinematics.hpp"
 
 namespace torsim {
@@ -244,6 +248,40 @@ TEST(Lanes, ContactGeometryGivesTheReferenceBitsInEachContactsLane) {
 TEST(Lanes, ContactGeometryAvxBuildGivesTheReferenceBits) {
   if (!detail::cpu_has_avx()) GTEST_SKIP() << "this CPU has no AVX";
   expect_geometry_as_reference(detail::contact_geometry_both_avx);
+}
+
+// all_finite (the right-hand side's check of each derivative) in both
+// builds: every length up to 40 (the AVX build's eight-entry passes and
+// its tail), a finite vector of signed zeros, subnormals, the largest
+// doubles and negative entries is finite; with +inf, −inf or a NaN at any
+// one position it is not.
+void expect_finite_check(bool (*all_finite)(const double*, long), const char* build) {
+  const double kBad[] = {std::numeric_limits<double>::infinity(),
+                         -std::numeric_limits<double>::infinity(),
+                         std::numeric_limits<double>::quiet_NaN()};
+  std::vector<double> v;
+  for (long n = 0; n <= 40; ++n) {
+    v.assign(static_cast<std::size_t>(n), 0.0);
+    for (long i = 0; i < n; ++i) {
+      const double kFinite[] = {-0.0, 4.9e-324, -std::numeric_limits<double>::max(),
+                                std::numeric_limits<double>::max(), -1.5, 0.0, 2.2e-308};
+      v[static_cast<std::size_t>(i)] = kFinite[i % 7];
+    }
+    EXPECT_TRUE(all_finite(v.data(), n)) << build << ": n = " << n;
+    for (long at = 0; at < n; ++at)
+      for (double bad : kBad) {
+        const double keep = v[static_cast<std::size_t>(at)];
+        v[static_cast<std::size_t>(at)] = bad;
+        EXPECT_FALSE(all_finite(v.data(), n)) << build << ": n = " << n << ", " << bad << " at " << at;
+        v[static_cast<std::size_t>(at)] = keep;
+      }
+  }
+}
+
+TEST(Lanes, AllFiniteFindsAnyInfiniteOrNaNEntry) {
+  expect_finite_check(lanes::all_finite, "baseline");
+  if (!detail::cpu_has_avx()) GTEST_SKIP() << "this CPU has no AVX";
+  expect_finite_check(lanes::all_finite_avx, "AVX");
 }
 
 }  // namespace

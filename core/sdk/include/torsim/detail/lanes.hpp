@@ -148,4 +148,42 @@ template <class T>
   return {dot(s * m.col[0], c), dot(s * m.col[1], c), dot(s * m.col[2], c)};
 }
 
+/// Whether the n entries at p are all finite (none infinite or NaN), from
+/// the exponent bits: they are all ones (inf, NaN) iff adding 2⁵² to them
+/// carries into the sign bit. Integer and/add/or only, so the loop
+/// vectorizes (three operations per two entries); Eigen's allFinite is a
+/// compare and a branch per entry.
+inline bool all_finite(const double* p, long n) {
+  constexpr unsigned long long kExponent = 0x7ff0000000000000ULL, kOne = 0x0010000000000000ULL;
+  unsigned long long carry = 0;
+  for (long i = 0; i < n; ++i) {
+    unsigned long long bits;
+    __builtin_memcpy(&bits, p + i, sizeof bits);
+    carry |= (bits & kExponent) + kOne;
+  }
+  return (carry >> 63) == 0;
+}
+
+/// The same in the AVX build (AVX has no 256-bit integer operations): the
+/// sum of p_i · 0, each term ±0 for a finite entry and NaN for an infinite
+/// or NaN one, is 0 iff all are finite; eight entries a pass in two sums of
+/// four lanes (a multiply and an add per four entries). Call only where the
+/// CPU has AVX (has_avx()).
+TORSIM_AVX_TARGET inline bool all_finite_avx(const double* p, long n) {
+  using Lanes4 = double __attribute__((vector_size(32)));
+  Lanes4 a = {0, 0, 0, 0}, b = {0, 0, 0, 0};
+  long i = 0;
+  for (; i + 8 <= n; i += 8) {
+    Lanes4 x, y;
+    __builtin_memcpy(&x, p + i, sizeof x);
+    __builtin_memcpy(&y, p + i + 4, sizeof y);
+    a += x * 0.0;
+    b += y * 0.0;
+  }
+  a += b;
+  double sum = (a[0] + a[1]) + (a[2] + a[3]);
+  for (; i < n; ++i) sum += p[i] * 0.0;
+  return sum == 0;
+}
+
 }  // namespace torsim::lanes
