@@ -94,31 +94,70 @@ void BM_StreamSample(benchmark::State& st) {
 }
 BENCHMARK(BM_StreamSample);
 
+/// A run file that takes every sample on the writer's thread and drops it.
+struct DroppingFile final : RunFileSink {
+  std::string tmp;
+  void add(double, const Sample& s) override { benchmark::DoNotOptimize(&s); }
+  void finish(const RunResult&, const RunMetadata&) override {}
+  const std::string& temporary() const override { return tmp; }
+};
+
+std::string scratch_path(const char* name) {
+  return (std::filesystem::temp_directory_path() /
+          ("torsim_bench_" + std::string(name) + "_" + std::to_string(getpid()) + ".tmp"))
+      .string();
+}
+
+/// DeferredRunFile's `load`: opens a DroppingFile at once.
+DeferredRunFile::Opener open_dropping() {
+  return [] { return std::make_unique<DroppingFile>(); };
+}
+
 // One sample handed to `torsim run`'s file thread (DeferredRunFile::add: the
 // copy into the ring, a hand-over every kBatch samples), the file itself
 // taking the samples on that thread and dropping them. What the run's thread
 // pays per sample besides BM_OutputSample and the interpolation.
 void BM_HandOverSample(benchmark::State& st) {
-  struct Dropping final : RunFileSink {
-    std::string tmp;
-    void add(double, const Sample& s) override { benchmark::DoNotOptimize(&s); }
-    void finish(const RunResult&, const RunMetadata&) override {}
-    const std::string& temporary() const override { return tmp; }
-  };
   Simulation sim = paper();
   Sample s;
   sim.hand->sample(sim.initial_setpoint, moving(sim), s);
-  const std::string path =
-      (std::filesystem::temp_directory_path() / ("torsim_bench_handover_" + std::to_string(getpid()) + ".tmp"))
-          .string();
-  DeferredRunFile file(path, 16384, [] {
-    return DeferredRunFile::Opener([] { return std::make_unique<Dropping>(); });
-  });
+  DeferredRunFile file(scratch_path("handover"), 16384, open_dropping);
   double t = 0;
   for (auto _ : st) file.add(t += 1e-3, s);
   file.file();
 }
 BENCHMARK(BM_HandOverSample);
+
+// The paper run as `torsim run` makes it on its thread (radau5 at rtol 1e-3,
+// the samples computed in DeferredRunFile's slots, here a file that drops
+// them), on a 1 ms and a 10 ms output grid: the steps do not depend on the
+// grid, so (1 ms − 10 ms) / 9,000 is the cost of one output sample on the
+// run's thread in this process (interpolation, setpoint, sample, hand-over),
+// what process_bench.py measures in the CLI's whole process.
+void BM_StreamedPaperRun(benchmark::State& st, const std::string& dt) {
+  const std::vector<std::string> o = {"integrator={plugin: radau5, params: {rtol: 1.0e-3}}",
+                                      "output.dt=" + dt};
+  const std::string path = scratch_path("streamed");
+  RunResult r;
+  for (auto _ : st) {
+    st.PauseTiming();
+    Simulation sim = paper(o);
+    std::optional<DeferredRunFile> file;
+    file.emplace(path, output_sample_count(sim.config), open_dropping);
+    RunOptions ro;
+    ro.sink = &*file;
+    st.ResumeTiming();
+    r = run_simulation(sim, ro);
+    st.PauseTiming();
+    file->file();
+    file.reset();
+    st.ResumeTiming();
+  }
+  st.counters["samples"] = static_cast<double>(r.time.size());
+  st.counters["steps"] = static_cast<double>(r.stats.steps);
+}
+BENCHMARK_CAPTURE(BM_StreamedPaperRun, grid_1ms, std::string("0.001"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_StreamedPaperRun, grid_10ms, std::string("0.01"))->Unit(benchmark::kMillisecond);
 
 // One call of the C++ `paper` controller (what a Python controller is
 // compared with: docs/python.md, bench/python_bench.py).
