@@ -435,7 +435,8 @@ void HandSystem::evaluate(const Setpoint& sp, const Eigen::VectorXd& y, Eigen::V
     // A non-finite derivative from a finite state: some plugin output went
     // bad. Evaluate again, checking each output, to record which (the models
     // are pure functions of y; this costs nothing while everything is finite).
-    if (non_finite_.stage < 0 && !(avx_ ? lanes::all_finite_avx(dy.data(), dy.size()) : all_finite(dy)) && all_finite(y))
+    if (non_finite_.stage < 0 &&
+        !(avx_ ? lanes::all_finite_avx(dy.data(), dy.size()) : all_finite(dy)) && all_finite(y))
       evaluate_models<true>(sp, y, dy, s, stage);
   } catch (const std::bad_alloc&) {
     if (stage < 0) throw;

@@ -133,7 +133,8 @@ void DeferredRunFile::add(double t, const Sample& s) {
   }
   // Computed in place: s is the slot that slot() found (and waited for) for
   // this sample; else the next slot is found here.
-  Slot* const next = cursor_ < ring_.size() && &s == &slots_[cursor_].s ? &slots_[cursor_] : next_slot();
+  Slot* const next =
+      cursor_ < ring_.size() && &s == &slots_[cursor_].s ? &slots_[cursor_] : next_slot();
   if (next == nullptr) return;  // the file failed: reported by file()
   next->t = t;
   if (&s != &next->s) next->s = s;

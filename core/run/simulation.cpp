@@ -316,9 +316,7 @@ long output_count(const RunConfig& c) {
 double output_time(const RunConfig& c, long k) {
   return std::min(c.t_end, static_cast<double>(k) * c.output_dt);
 }
-}  // namespace
 
-namespace {
 /// setpoint_at(sim, t, n_active) at increasing times t (the output grid),
 /// reused while it cannot change: every entry in force a step or a ramp
 /// whose (t − e.t) / e.ramp has reached 1 (blend factor exactly 1, rate

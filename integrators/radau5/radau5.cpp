@@ -127,7 +127,8 @@ std::array<double, 3> Radau5::lagrange(double s) const {
 namespace {
 [[gnu::always_inline]] inline void collocate_entries(const std::array<Eigen::VectorXd, 3>& Z,
                                                     const std::array<double, 3>& l,
-                                                    const Eigen::VectorXd* y, Eigen::VectorXd& out) {
+                                                    const Eigen::VectorXd* y,
+                                                    Eigen::VectorXd& out) {
   const Eigen::Index n = Z[0].size();
   out.resize(n);
   const double *z0 = Z[0].data(), *z1 = Z[1].data(), *z2 = Z[2].data();
