@@ -376,10 +376,12 @@
     return lo;
   }
   function setPlaying(p) { playing = p; playBtn.textContent = p ? 'pause' : 'play'; last = null; }
-  let ticks = 0;
+  let ticks = 0, firstTick = null, lastTick = null;  // (the test hook's)
   function tick(now) {
     if (!playing) return;
     ++ticks;
+    if (firstTick === null) firstTick = now;
+    lastTick = now;
     if (last !== null) simTime += (now - last) / 1000 * Number(speedSel.value);
     last = now;
     if (simTime >= F.t[N - 1]) { simTime = F.t[N - 1]; setPlaying(false); }
@@ -429,15 +431,21 @@
     },
     play(seconds) {
       frame = 0; simTime = F.t[0]; show(0); shown = 0; ticks = 0;
+      firstTick = lastTick = null;
       const start = performance.now();
       setPlaying(true);
       requestAnimationFrame(tick);
       return new Promise((done) => setTimeout(() => {
         const wall = (performance.now() - start) / 1000;
         setPlaying(false);
-        // shown: frames drawn; ticks: the browser's animation callbacks (its display rate)
+        // shown: frames drawn; ticks: the browser's animation callbacks (its
+        // display rate); first_tick, last_tick: when the first and the last
+        // came [s from the start; a frame's time, which may precede it], the
+        // span the player's clock ran over
         done({ wall, shown, ticks, fps: shown / wall, display_fps: ticks / wall,
-               simulated: simTime - F.t[0] });
+               simulated: simTime - F.t[0],
+               first_tick: firstTick === null ? null : (firstTick - start) / 1000,
+               last_tick: lastTick === null ? null : (lastTick - start) / 1000 });
       }, seconds * 1000));
     },
   };

@@ -104,13 +104,21 @@ with Browser() as br:
     play = br.evaluate("torsimView.play(3)")
     assert br.console_errors() == [], br.console_errors()
 assert bench["median_ms"] < 1000 / 30 / 2, bench
-# 1 simulated s per wall s, to the frame the timer fell between
-assert abs(play["simulated"] - play["wall"]) < 2 / play["display_fps"] + 0.02 * play["wall"], play
+# 1 simulated s per wall s over the span the player's clock ran (its first to
+# its last animation callback), to 1 % of it. The browser's own delays are
+# bounded apart: its first callback, and the timer after the last, each
+# within 0.5 s (under a loaded CI the first has come 0.1 s late: over the
+# 2 frames once allowed for it).
+assert play["first_tick"] is not None and play["first_tick"] < 0.5, play
+assert play["wall"] - play["last_tick"] < 0.5, play
+ran = play["last_tick"] - play["first_tick"]
+assert abs(play["simulated"] - ran) < 0.01 * ran, play
 # each animation callback of the browser shows the next frame (none dropped by drawing)
 assert play["shown"] >= 0.7 * min(30, play["display_fps"]) * play["wall"], play
 print(f"playing: frame drawn in {bench['median_ms']:.2f} ms median ({bench['max_ms']:.1f} ms max), "
       f"{play['fps']:.1f} frames/s shown at a display rate of {play['display_fps']:.1f}/s, "
-      f"{play['simulated'] / play['wall']:.3f} simulated s per wall s")
+      f"{play['simulated'] / ran:.3f} simulated s per wall s from its first callback "
+      f"(at {play['first_tick'] * 1e3:+.0f} ms from the start, a frame time) to its last")
 
 # 3. A run that lost contact: the page shows where and why.
 lost = os.path.join(work, "lost.h5")
