@@ -142,27 +142,22 @@ namespace {
       o[i] = (((0.0 + l0 * z0[i]) + l1 * z1[i]) + l2 * z2[i]) + yy[i];
   }
 }
+void collocate_baseline_build(const std::array<Eigen::VectorXd, 3>& Z,
+                              const std::array<double, 3>& l, const Eigen::VectorXd* y,
+                              Eigen::VectorXd& out) {
+  collocate_entries(Z, l, y, out);
+}
+TORSIM_AVX_TARGET void collocate_avx_build(const std::array<Eigen::VectorXd, 3>& Z,
+                                           const std::array<double, 3>& l,
+                                           const Eigen::VectorXd* y, Eigen::VectorXd& out) {
+  collocate_entries(Z, l, y, out);
+}
 }  // namespace
 
-void Collocation::baseline(const std::array<Eigen::VectorXd, 3>& Z, const std::array<double, 3>& l,
-                           const Eigen::VectorXd* y, Eigen::VectorXd& out) {
-  collocate_entries(Z, l, y, out);
-}
-
-TORSIM_AVX_TARGET void Collocation::avx(const std::array<Eigen::VectorXd, 3>& Z,
-                                        const std::array<double, 3>& l, const Eigen::VectorXd* y,
-                                        Eigen::VectorXd& out) {
-  collocate_entries(Z, l, y, out);
-}
-
-void collocate(const std::array<Eigen::VectorXd, 3>& Z, const std::array<double, 3>& l,
-               const Eigen::VectorXd* y, Eigen::VectorXd& out) {
-  static const bool avx = lanes::has_avx();
-  if (avx)
-    Collocation::avx(Z, l, y, out);
-  else
-    Collocation::baseline(Z, l, y, out);
-}
+TORSIM_LANES_DISPATCH(collocate, collocate_avx_build, collocate_baseline_build,
+                      (const std::array<Eigen::VectorXd, 3>& Z, const std::array<double, 3>& l,
+                       const Eigen::VectorXd* y, Eigen::VectorXd& out),
+                      (Z, l, y, out))
 
 void Radau5::poly(const std::array<Eigen::VectorXd, 3>& Z, double s, Eigen::VectorXd& out) const {
   collocate(Z, lagrange(s), nullptr, out);
