@@ -272,15 +272,30 @@ Setpoint setpoint_at(const Simulation& sim, double t) {
   return setpoint_at(sim, t, sim.config.schedule.size());
 }
 
-Setpoint setpoint_at(const Simulation& sim, double t, std::size_t n_active) {
+namespace {
+/// How long the setpoint computed at t holds (for the output grid's reuse,
+/// SettledSetpoint): `settled` when every entry in force is a step or a ramp
+/// whose (t − e.t) / e.ramp has reached 1 (blend factor exactly 1, rate
+/// exactly 0; the quotient only grows with t), until `until`, when the next
+/// entry of the n_active comes into force.
+struct Holds {
+  bool settled = true;
+  double until = std::numeric_limits<double>::infinity();
+};
+
+Setpoint schedule_setpoint(const Simulation& sim, double t, std::size_t n_active, Holds* holds) {
   Setpoint sp = sim.initial_setpoint;
   const auto& sched = sim.config.schedule;
   for (std::size_t k = 0; k < n_active && k < sched.size(); ++k) {
     const ScheduleEntry& e = sched[k];
-    if (e.t > t) break;
+    if (e.t > t) {
+      if (holds != nullptr) holds->until = e.t;
+      break;
+    }
     double s = 1, ds = 0;  // blend factor and its time derivative
     if (e.ramp > 0) {
       const double tau = std::clamp((t - e.t) / e.ramp, 0.0, 1.0);
+      if (holds != nullptr && tau < 1) holds->settled = false;
       if (e.shape == RampShape::MinJerk) {
         s = tau * tau * tau * (10 - 15 * tau + 6 * tau * tau);
         ds = tau < 1 ? 30 * tau * tau * (1 - tau) * (1 - tau) / e.ramp : 0;
@@ -305,6 +320,11 @@ Setpoint setpoint_at(const Simulation& sim, double t, std::size_t n_active) {
   }
   return sp;
 }
+}  // namespace
+
+Setpoint setpoint_at(const Simulation& sim, double t, std::size_t n_active) {
+  return schedule_setpoint(sim, t, n_active, nullptr);
+}
 
 namespace {
 // Samples after t = 0: none for a run of zero length (t_end = 0: the initial
@@ -318,32 +338,23 @@ double output_time(const RunConfig& c, long k) {
 }
 
 /// setpoint_at(sim, t, n_active) at increasing times t (the output grid),
-/// reused while it cannot change: every entry in force a step or a ramp
-/// whose (t − e.t) / e.ramp has reached 1 (blend factor exactly 1, rate
-/// exactly 0, from then on: the quotient only grows with t), and no further
-/// entry come into force. The same bits as computing it at each time.
+/// reused while it holds (Holds): the same bits as computing it each time.
 class SettledSetpoint {
  public:
   explicit SettledSetpoint(const Simulation& sim) : sim_(sim) {}
   const Setpoint& at(double t, std::size_t n_active) {
-    const auto& sched = sim_.config.schedule;
-    std::size_t m = 0;  // the entries in force at t (setpoint_at's loop)
-    while (m < n_active && m < sched.size() && !(sched[m].t > t)) ++m;
-    if (settled_ && m == in_force_) return sp_;
-    sp_ = setpoint_at(sim_, t, n_active);
-    in_force_ = m;
-    settled_ = true;
-    for (std::size_t k = 0; k < m; ++k)
-      if (sched[k].ramp > 0 && std::clamp((t - sched[k].t) / sched[k].ramp, 0.0, 1.0) < 1)
-        settled_ = false;
+    if (holds_.settled && n_active == n_active_ && t < holds_.until) return sp_;
+    holds_ = Holds{};
+    sp_ = schedule_setpoint(sim_, t, n_active, &holds_);
+    n_active_ = n_active;
     return sp_;
   }
 
  private:
   const Simulation& sim_;
   Setpoint sp_;
-  std::size_t in_force_ = 0;
-  bool settled_ = false;
+  Holds holds_{false, 0};  // nothing computed yet
+  std::size_t n_active_ = 0;
 };
 }  // namespace
 
