@@ -3,9 +3,16 @@
 // its final state against a tight-tolerance reference.
 #include <benchmark/benchmark.h>
 
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <optional>
-#include <unistd.h>
+#include <thread>
 
 #include "memory.hpp"
 #include "torsim/run_file.hpp"
@@ -50,6 +57,61 @@ void BM_RightHandSide(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_RightHandSide);
+
+// The same beside another thread of this process that changes its mappings
+// (a page of its own made read-only and writable again, every 100 us), as the
+// dynamic loader does for each library it loads (mprotect of its RELRO,
+// munmap): `torsim run`'s HDF5 loader, ~60 times while the run computes. Each
+// change makes every other vCPU running the process flush its TLB. The
+// thread is kept off this thread's CPU. Counter `remaps` per evaluation:
+// (this − BM_RightHandSide) / remaps is what one change costs the run
+// (~10 us on the project's VM, docs/benchmarks.md, eleventh pass).
+void BM_RightHandSideBesideRemaps(benchmark::State& st) {
+  cpu_set_t mine;
+  CPU_ZERO(&mine);
+  if (sched_getaffinity(0, sizeof mine, &mine) != 0 || CPU_COUNT(&mine) < 2) {
+    st.SkipWithError("needs two CPUs");
+    return;
+  }
+  const int here = sched_getcpu();
+  cpu_set_t others = mine;
+  CPU_CLR(here, &others);
+  cpu_set_t one;  // this thread stays where it is, for the run (restored after)
+  CPU_ZERO(&one);
+  CPU_SET(here, &one);
+  pthread_setaffinity_np(pthread_self(), sizeof one, &one);
+  Simulation sim = paper();
+  const Eigen::VectorXd y = moving(sim);
+  Eigen::VectorXd dy(sim.hand->size());
+  std::atomic<bool> stop{false};
+  std::atomic<long> remaps{0};
+  const long page = sysconf(_SC_PAGESIZE);
+  void* const p = mmap(nullptr, static_cast<std::size_t>(page), PROT_READ | PROT_WRITE,
+                       MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  std::thread remapper([&] {
+    pthread_setaffinity_np(pthread_self(), sizeof others, &others);
+    while (!stop.load(std::memory_order_relaxed)) {
+      static_cast<volatile char*>(p)[0] = 1;  // present, so the change must be flushed
+      mprotect(p, static_cast<std::size_t>(page), PROT_READ);
+      mprotect(p, static_cast<std::size_t>(page), PROT_READ | PROT_WRITE);
+      remaps.fetch_add(2, std::memory_order_relaxed);
+      std::this_thread::sleep_for(std::chrono::microseconds(100));
+    }
+  });
+  const long r0 = remaps.load();
+  for (auto _ : st) {
+    sim.hand->derivative(sim.initial_setpoint, y, dy);
+    benchmark::DoNotOptimize(dy.data());
+    benchmark::ClobberMemory();
+  }
+  const long r = remaps.load() - r0;
+  stop = true;
+  remapper.join();
+  munmap(p, static_cast<std::size_t>(page));
+  pthread_setaffinity_np(pthread_self(), sizeof mine, &mine);
+  st.counters["remaps"] = benchmark::Counter(static_cast<double>(r) / static_cast<double>(st.iterations()));
+}
+BENCHMARK(BM_RightHandSideBesideRemaps);
 
 void BM_OutputSample(benchmark::State& st) {
   Simulation sim = paper();

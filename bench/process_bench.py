@@ -64,12 +64,22 @@ run = [torsim, "run", paper, "-q", "-o", out, "--timings"]
 # frees the old file's blocks in the unlink, ~5 ms for 7.6 MB on this VM's
 # ext4 with `discard`, strace -T; docs/benchmarks.md, fifth pass).
 OVER = "run paper, radau5 1e-3, over its last file"
+GRIDS = (1, 2, 5, 10)  # [ms] the output grids of the per-sample slope
+# The vCPU of the "one vCPU" cases: the last this process may use.
+ONE = max(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None
 cases = {
     "torsim --help": ([torsim, "--help"], 15),
     "torsim plugins": ([torsim, "plugins"], 15),
     "run paper, radau5 1e-3 (final 2.8e-8)": (run + radau5(1.0e-3), 50),
     OVER: (run + radau5(1.0e-3), None),
     "run paper, radau5 1e-3, 10 ms grid": (run + radau5(1.0e-3) + ["--set", "output.dt=0.01"], None),
+    # More grids for the per-sample slope, and the same runs with the process
+    # on one vCPU (its threads never run at once), below the table.
+    **{f"run paper, radau5 1e-3, {g} ms grid": (run + radau5(1.0e-3) + ["--set", f"output.dt={g / 1000}"],
+                                                 None) for g in (2, 5)},
+    **{f"run paper, radau5 1e-3, {g} ms grid, one vCPU": (run + radau5(1.0e-3) +
+                                                          ["--set", f"output.dt={g / 1000}"], None)
+       for g in GRIDS},
     "run paper, radau5 1e-6": (run + radau5(1.0e-6), None),
     "run paper, shipped (dopri5 1e-8)": (run, None),
 }
@@ -85,7 +95,8 @@ for _ in range(repeats):
             os.remove(out)
         r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
-        p = subprocess.run(cmd, capture_output=True, text=True)
+        pin = (lambda: os.sched_setaffinity(0, {ONE})) if name.endswith("one vCPU") and ONE is not None else None
+        p = subprocess.run(cmd, capture_output=True, text=True, preexec_fn=pin)
         walls[name].append(time.perf_counter() - t0)
         r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
         cpus[name].append(r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime)
@@ -203,6 +214,31 @@ print(f"    the run phase's wall time, paired repeats: {paired(phases[FINE]['run
 if writer[FINE] and writer[COARSE]:
     print(f"    the run's thread's CPU time, paired repeats: {paired(runner[FINE], runner[COARSE]):.2f} us; "
           f"fastest repeats: {fastest(runner[FINE], runner[COARSE]):.2f} us")
+# The slope over four grids (least squares through the medians of each: less
+# exposed to one noisy grid than a difference of two), and with the process
+# on one vCPU. There its threads take turns, so the run's thread's CPU time is
+# its own work only: what BM_StreamedPaperRun measures in-process. With two
+# vCPUs the HDF5 loader runs beside the run; on the project's VM every change
+# of the process's mappings by it (dlopen's mprotect and munmap, ~60) makes
+# the run's vCPU flush its TLB, ~10 us each (docs/benchmarks.md, eleventh
+# pass), a fixed cost the slope leaves out.
+def slope(values):
+    """us per sample: least squares of the run thread's CPU [ms] on the sample count."""
+    n = [10000 // g + 1 for g in GRIDS]
+    mn, mv = st.mean(n), st.mean(values)
+    return sum((a - mn) * (b - mv) for a, b in zip(n, values)) / sum((a - mn) ** 2 for a in n) * 1e3
+
+
+if writer[FINE] and writer[COARSE]:
+    two = {1: FINE, 10: COARSE, **{g: f"run paper, radau5 1e-3, {g} ms grid" for g in (2, 5)}}
+    for label, names in (("two vCPUs", [two[g] for g in GRIDS]),
+                         (f"the process on one vCPU (CPU {ONE})",
+                          [f"run paper, radau5 1e-3, {g} ms grid, one vCPU" for g in GRIDS])):
+        med = [st.median(runner[k]) for k in names]
+        print(f"    the run's thread's CPU time, slope over the {', '.join(map(str, GRIDS))} ms grids, "
+              f"{label}: {slope(med):.2f} us (medians; fastest repeats: "
+              f"{slope([min(runner[k]) for k in names]):.2f} us; run phase "
+              + ", ".join(f"{m:.1f}" for m in med) + " ms CPU)")
 # What the kernel alone charges for the 9,000 samples' bytes: a new process
 # writes as many bytes as the 1 ms grid's file has more than the 10 ms grid's
 # into a new file beside them, in 16 KiB writes (one variable's chunk of 2,048
