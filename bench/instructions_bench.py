@@ -79,7 +79,11 @@ def calls_of(profile, function):
     return ir, calls
 
 
-rhs_profile, _ = callgrind([bench, "--benchmark_filter=^BM_RightHandSide$", "--benchmark_min_time=0.01"],
+# 0.3 s, not less: under valgrind the first iteration alone (the evaluation's
+# code translated on first use) can take longer than a shorter minimum, and
+# the benchmark then stops after it (seen under a loaded CI: no full
+# evaluation counted). Google Benchmark 1.7 has no fixed iteration count flag.
+rhs_profile, _ = callgrind([bench, "--benchmark_filter=^BM_RightHandSide$", "--benchmark_min_time=0.3"],
                            "rhs")
 rhs_ir, rhs_calls = calls_of(rhs_profile, "torsim::HandSystem::evaluate(")
 if rhs_calls == 0:
