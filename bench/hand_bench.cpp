@@ -61,9 +61,10 @@ BENCHMARK(BM_RightHandSide);
 // The same beside another thread of this process that changes its mappings
 // (a page of its own made read-only and writable again, every 100 us), as the
 // dynamic loader does for each library it loads (mprotect of its RELRO,
-// munmap): `torsim run`'s HDF5 loader, ~60 times while the run computes. Each
-// change makes every other vCPU running the process flush its TLB. The
-// thread is kept off this thread's CPU. Counter `remaps` per evaluation:
+// munmap): `torsim run`'s HDF5 loader, 39 times while the run computes (38
+// mprotect, 1 munmap: strace). Each change must be flushed from the TLB of
+// every other vCPU running the process. The thread is kept off this thread's
+// CPU. Counter `remaps` per evaluation:
 // (this − BM_RightHandSide) / remaps is what one change costs the run
 // (~10 us on the project's VM, docs/benchmarks.md, eleventh pass).
 void BM_RightHandSideBesideRemaps(benchmark::State& st) {
@@ -88,6 +89,11 @@ void BM_RightHandSideBesideRemaps(benchmark::State& st) {
   const long page = sysconf(_SC_PAGESIZE);
   void* const p = mmap(nullptr, static_cast<std::size_t>(page), PROT_READ | PROT_WRITE,
                        MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (p == MAP_FAILED) {
+    pthread_setaffinity_np(pthread_self(), sizeof mine, &mine);
+    st.SkipWithError("mmap of one page failed");
+    return;
+  }
   std::thread remapper([&] {
     pthread_setaffinity_np(pthread_self(), sizeof others, &others);
     while (!stop.load(std::memory_order_relaxed)) {

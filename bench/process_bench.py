@@ -64,25 +64,34 @@ run = [torsim, "run", paper, "-q", "-o", out, "--timings"]
 # frees the old file's blocks in the unlink, ~5 ms for 7.6 MB on this VM's
 # ext4 with `discard`, strace -T; docs/benchmarks.md, fifth pass).
 OVER = "run paper, radau5 1e-3, over its last file"
+FINE, COARSE = "run paper, radau5 1e-3 (final 2.8e-8)", "run paper, radau5 1e-3, 10 ms grid"
 GRIDS = (1, 2, 5, 10)  # [ms] the output grids of the per-sample slope
-# The vCPU of the "one vCPU" cases: the last this process may use.
+# The vCPU of the "one vCPU" cases (the last this process may use); none
+# where the affinity cannot be set, and then no such cases.
 ONE = max(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None
+
+
+def grid_case(g, one_vcpu=False):
+    """The case of the radau5 1e-3 paper run on a g ms grid (one_vcpu: the process pinned to ONE)."""
+    if one_vcpu:
+        return f"run paper, radau5 1e-3, {g} ms grid, one vCPU"
+    return {1: FINE, 10: COARSE}.get(g, f"run paper, radau5 1e-3, {g} ms grid")
+
+
 cases = {
     "torsim --help": ([torsim, "--help"], 15),
     "torsim plugins": ([torsim, "plugins"], 15),
-    "run paper, radau5 1e-3 (final 2.8e-8)": (run + radau5(1.0e-3), 50),
+    FINE: (run + radau5(1.0e-3), 50),
     OVER: (run + radau5(1.0e-3), None),
-    "run paper, radau5 1e-3, 10 ms grid": (run + radau5(1.0e-3) + ["--set", "output.dt=0.01"], None),
-    # More grids for the per-sample slope, and the same runs with the process
-    # on one vCPU (its threads never run at once), below the table.
-    **{f"run paper, radau5 1e-3, {g} ms grid": (run + radau5(1.0e-3) + ["--set", f"output.dt={g / 1000}"],
-                                                 None) for g in (2, 5)},
-    **{f"run paper, radau5 1e-3, {g} ms grid, one vCPU": (run + radau5(1.0e-3) +
-                                                          ["--set", f"output.dt={g / 1000}"], None)
-       for g in GRIDS},
+    # The other grids of the per-sample slope, and all of them with the
+    # process on one vCPU (its threads never run at once), below the table.
+    **{grid_case(g): (run + radau5(1.0e-3) + ["--set", f"output.dt={g / 1000}"], None) for g in GRIDS[1:]},
+    **({grid_case(g, True): (run + radau5(1.0e-3) + ["--set", f"output.dt={g / 1000}"], None) for g in GRIDS}
+       if ONE is not None else {}),
     "run paper, radau5 1e-6": (run + radau5(1.0e-6), None),
     "run paper, shipped (dopri5 1e-8)": (run, None),
 }
+PINNED = {grid_case(g, True) for g in GRIDS} if ONE is not None else set()
 walls = {k: [] for k in cases}
 cpus = {k: [] for k in cases}
 phases = {k: {} for k in cases}
@@ -95,7 +104,7 @@ for _ in range(repeats):
             os.remove(out)
         r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
-        pin = (lambda: os.sched_setaffinity(0, {ONE})) if name.endswith("one vCPU") and ONE is not None else None
+        pin = (lambda: os.sched_setaffinity(0, {ONE})) if name in PINNED else None
         p = subprocess.run(cmd, capture_output=True, text=True, preexec_fn=pin)
         walls[name].append(time.perf_counter() - t0)
         r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -191,7 +200,6 @@ for name, (_, target) in cases.items():
     ph = ", ".join(f"{k} {st.median(v):.1f}" for k, v in phases[name].items())
     c = st.median(cpus[name]) * 1e3
     print(f"  {name:44s} {w:7.1f} {c:7.1f} {t:>7s}  {ph}")
-FINE, COARSE = "run paper, radau5 1e-3 (final 2.8e-8)", "run paper, radau5 1e-3, 10 ms grid"
 fine, coarse = st.median(cpus[FINE]), st.median(cpus[COARSE])
 print(f"  one output sample in the CLI, radau5 1e-3, 1 ms minus 10 ms grid over 9,000 samples:")
 print(f"    on the run's thread, the run phase's wall time: "
@@ -218,22 +226,23 @@ if writer[FINE] and writer[COARSE]:
 # exposed to one noisy grid than a difference of two), and with the process
 # on one vCPU. There its threads take turns, so the run's thread's CPU time is
 # its own work only: what BM_StreamedPaperRun measures in-process. With two
-# vCPUs the HDF5 loader runs beside the run; on the project's VM every change
-# of the process's mappings by it (dlopen's mprotect and munmap, ~60) makes
-# the run's vCPU flush its TLB, ~10 us each (docs/benchmarks.md, eleventh
-# pass), a fixed cost the slope leaves out.
+# vCPUs the HDF5 loader runs beside the run and costs it 1-2 ms, a fixed cost
+# the slope leaves out (part of it: each change of the process's mappings by
+# the loader, 38 mprotect and 1 munmap, costs the run's vCPU ~10 us;
+# docs/benchmarks.md, eleventh pass).
 def slope(values):
-    """us per sample: least squares of the run thread's CPU [ms] on the sample count."""
+    """us per sample: least squares of the run thread's CPU [ms] on the sample count
+    (paper.yaml's 10 s on a g ms grid: 10,000 / g + 1 samples)."""
     n = [10000 // g + 1 for g in GRIDS]
     mn, mv = st.mean(n), st.mean(values)
     return sum((a - mn) * (b - mv) for a, b in zip(n, values)) / sum((a - mn) ** 2 for a in n) * 1e3
 
 
 if writer[FINE] and writer[COARSE]:
-    two = {1: FINE, 10: COARSE, **{g: f"run paper, radau5 1e-3, {g} ms grid" for g in (2, 5)}}
-    for label, names in (("two vCPUs", [two[g] for g in GRIDS]),
-                         (f"the process on one vCPU (CPU {ONE})",
-                          [f"run paper, radau5 1e-3, {g} ms grid, one vCPU" for g in GRIDS])):
+    series = [("two vCPUs", [grid_case(g) for g in GRIDS])]
+    if ONE is not None:
+        series.append((f"the process on one vCPU (CPU {ONE})", [grid_case(g, True) for g in GRIDS]))
+    for label, names in series:
         med = [st.median(runner[k]) for k in names]
         print(f"    the run's thread's CPU time, slope over the {', '.join(map(str, GRIDS))} ms grids, "
               f"{label}: {slope(med):.2f} us (medians; fastest repeats: "
