@@ -16,6 +16,9 @@
 // every lane and both builds against the Eigen forms, bit for bit.
 #pragma once
 
+#include <cmath>
+#include <type_traits>
+
 /// On a function: compiled for AVX, called only where the CPU has it
 /// (has_avx()). AVX's three-operand VEX forms of the same SSE2 operations
 /// spare the register copies and spills two-operand SSE2 needs (~20 % of a
@@ -146,6 +149,122 @@ template <class T>
 [[gnu::always_inline]] inline V3<T> scaled_transpose_times(const T& s, const M3<T>& m,
                                                            const V3<T>& c) {
   return {dot(s * m.col[0], c), dot(s * m.col[1], c), dot(s * m.col[2], c)};
+}
+
+/// sin x and cos x in each lane, to within ~0.5 ulp, for the joint angles of
+/// the kinematics: what glibc's sincos computes, without its four calls a
+/// right-hand side (~40 ns of ~350; docs/benchmarks.md, thirteenth pass).
+/// Not glibc's algorithm, so an occasional last bit differs from it; the
+/// same bits in every lane and in both builds (+, −, × only: nothing to
+/// contract without FMA), tests/model/lanes_test.cpp.
+///
+/// x = k π/2 + r with k = round(2x/π), r + rr (a double-double) from π/2
+/// in four parts, the first three of 33 bits so that k times each is exact
+/// (Cody–Waite, |x| ≤ kSinCosMax); sin and cos of r + rr from their Taylor
+/// series on |r| ≤ π/4 + ε through x¹⁷ and x¹⁸ (the first term left out
+/// below 2⁻⁶² of the result), cos as (1 − r²/2) + the rest with the rounding
+/// of 1 − r²/2 and of r² carried (r² exact as a double-double, Dekker);
+/// then the quadrant k mod 4 swaps and negates. Outside |x| ≤ kSinCosMax,
+/// and for inf and NaN, each such lane is std::sin and std::cos.
+inline constexpr double kSinCosMax = 1024.0;
+
+namespace sincos_detail {
+using PairBits = long long __attribute__((vector_size(16)));
+template <class T>
+struct BitsOf;
+template <>
+struct BitsOf<double> {
+  using type = long long;
+};
+template <>
+struct BitsOf<Pair> {
+  using type = PairBits;
+};
+template <class T>
+using Bits = typename BitsOf<T>::type;
+
+template <class T>
+[[gnu::always_inline]] inline Bits<T> bits(const T& x) {
+  Bits<T> b;
+  __builtin_memcpy(&b, &x, sizeof b);
+  return b;
+}
+template <class T>
+[[gnu::always_inline]] inline T value(const Bits<T>& b) {
+  T x;
+  __builtin_memcpy(&x, &b, sizeof x);
+  return x;
+}
+/// a where m is all ones, b where it is zero.
+template <class T>
+[[gnu::always_inline]] inline T select(const Bits<T>& m, const T& a, const T& b) {
+  return value<T>((m & bits(a)) | (~m & bits(b)));
+}
+/// All ones where a == b, else zero.
+template <class T>
+[[gnu::always_inline]] inline Bits<T> equal(const T& a, const T& b) {
+  if constexpr (std::is_same_v<T, double>)
+    return -static_cast<long long>(a == b);
+  else
+    return (Bits<T>)(a == b);
+}
+/// hi − w as hi' + e exactly (Knuth's two-sum of hi and −w).
+template <class T>
+[[gnu::always_inline]] inline T minus(T& hi, const T& w) {
+  const T s = hi - w, bb = s - hi;
+  const T e = (hi - (s - bb)) - (w + bb);
+  hi = s;
+  return e;
+}
+}  // namespace sincos_detail
+
+template <class T>
+[[gnu::always_inline]] inline void sincos(const T& x, T& sin_x, T& cos_x) {
+  using namespace sincos_detail;
+  constexpr double kTwoOverPi = 0x1.45f306dc9c883p-1;
+  constexpr double kRound = 0x1.8p52;  // adding it rounds to an integer, ties to even
+  constexpr double kP1 = 0x1.921fb54400000p+0, kP2 = 0x1.0b4611a600000p-34,
+                   kP3 = 0x1.3198a2e000000p-69, kP4 = 0x1.b839a252049c1p-104;  // Σ = π/2 − 7e-49
+  constexpr double kSplit = 134217729.0;  // 2²⁷ + 1
+  const T t = x * kTwoOverPi + kRound;
+  const T k = t - kRound;
+  // r = x − k π/2 as r + rr, not renormalized: rr (|rr| ≲ ulp(r)) is only
+  // needed at the end, r as early as possible (the kinematics, hence the
+  // whole right-hand side, wait on it).
+  const T a = x - k * kP1;  // exact
+  T r = a;
+  T rr = minus(r, k * kP2);
+  rr = (rr - k * kP3) - k * kP4;
+  const T z = r * r;
+  const T sp = r * kSplit, rh = sp - (sp - r), rl = r - rh;
+  const T zz = ((rh * rh - z) + 2.0 * (rh * rl)) + rl * rl;  // r² = z + zz
+  const T z2 = z * z, z4 = z2 * z2;
+  // Σ c_i zⁱ, i < 8, by Estrin's scheme (three levels, not Horner's seven).
+  auto poly = [&](double c0, double c1, double c2, double c3, double c4, double c5, double c6,
+                  double c7) {
+    return ((c0 + c1 * z) + z2 * (c2 + c3 * z)) + z4 * ((c4 + c5 * z) + z2 * (c6 + c7 * z));
+  };
+  const T ps = z * poly(-0x1.5555555555555p-3, 0x1.1111111111111p-7, -0x1.a01a01a01a01ap-13,
+                        0x1.71de3a556c734p-19, -0x1.ae64567f544e4p-26, 0x1.6124613a86d09p-33,
+                        -0x1.ae7f3e733b81fp-41, 0x1.952c77030ad4ap-49);  // 1/3! … 1/17!
+  const T sin_r = r + (r * ps + (rr - (0.5 * z) * rr));
+  const T pc = z2 * poly(0x1.5555555555555p-5, -0x1.6c16c16c16c17p-10, 0x1.a01a01a01a01ap-16,
+                         -0x1.27e4fb7789f5cp-22, 0x1.1eed8eff8d898p-29, -0x1.93974a8c07c9dp-37,
+                         0x1.ae7f3e733b81fp-45, -0x1.6827863b97d97p-53);  // 1/4! … 1/18!
+  const T hz = 0.5 * z, w = 1.0 - hz;
+  const T cos_r = w + (((1.0 - w) - hz) + (pc - (r * rr + 0.5 * zz)));
+  // k mod 4 in t's low bits: odd swaps sin and cos; 2, 3 negate sin; 1, 2 cos.
+  const Bits<T> n = bits(t), sign = bits(-(T{} + 0.0));
+  const Bits<T> odd = -(n & 1), half = -((n >> 1) & 1);
+  sin_x = value<T>(bits(select(odd, cos_r, sin_r)) ^ (half & sign));
+  cos_x = value<T>(bits(select(odd, sin_r, cos_r)) ^ ((odd ^ half) & sign));
+  sin_x = select(equal(x, T{} + 0.0), x, sin_x);  // sin(−0) = −0
+  if constexpr (std::is_same_v<T, double>) {
+    if (!(std::abs(x) <= kSinCosMax)) sin_x = std::sin(x), cos_x = std::cos(x);
+  } else {
+    for (int i = 0; i < static_cast<int>(sizeof(T) / sizeof(double)); ++i)
+      if (!(std::abs(x[i]) <= kSinCosMax)) sin_x[i] = std::sin(x[i]), cos_x[i] = std::cos(x[i]);
+  }
 }
 
 /// Whether the n entries at p are all finite (none infinite or NaN), from
