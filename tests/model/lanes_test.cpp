@@ -319,9 +319,9 @@ std::vector<double> sincos_arguments() {
 }
 
 // Faithfully rounded: within one unit in the last place of the exact sin x
-// and cos x (the analysis in lanes.hpp allows ~0.7; glibc's sin and cos are
-// within ~0.56 on the same arguments, its manual claims 1). Also reports how
-// often a result differs from glibc's in its last bit.
+// and cos x (0.80 and 0.76 the worst here, 0.87 on 4.4 M arguments; glibc's
+// sin and cos ~0.56 on the same arguments, its manual claims 1). Also
+// reports how often a result differs from glibc's in its last bit.
 TEST(Lanes, SinCosIsFaithfullyRounded) {
   const std::vector<double> xs = sincos_arguments();
   double worst_sin = 0, worst_cos = 0, at_sin = 0, at_cos = 0;

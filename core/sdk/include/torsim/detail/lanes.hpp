@@ -151,15 +151,17 @@ template <class T>
   return {dot(s * m.col[0], c), dot(s * m.col[1], c), dot(s * m.col[2], c)};
 }
 
-/// sin x and cos x in each lane, to within ~0.5 ulp, for the joint angles of
-/// the kinematics: what glibc's sincos computes, without its four calls a
-/// right-hand side (~40 ns of ~350; docs/benchmarks.md, thirteenth pass).
-/// Not glibc's algorithm, so an occasional last bit differs from it; the
-/// same bits in every lane and in both builds (+, −, × only: nothing to
-/// contract without FMA), tests/model/lanes_test.cpp.
+/// sin x and cos x in each lane, faithfully rounded (within 1 ulp: 0.87 the
+/// worst measured, glibc's 0.56), for the joint angles of the kinematics:
+/// what glibc's sincos computed there, without its four calls a right-hand
+/// side, whose chain of dependent operations starts here (~35 ns of ~355;
+/// docs/benchmarks.md, thirteenth pass). Not glibc's algorithm: ~1.5 % of
+/// results differ from its in the last bit. The same bits in every lane and
+/// in both builds (+, −, × only: nothing to contract without FMA),
+/// tests/model/lanes_test.cpp.
 ///
-/// x = k π/2 + r with k = round(2x/π), r + rr (a double-double) from π/2
-/// in four parts, the first three of 33 bits so that k times each is exact
+/// x = k π/2 + r with k = round(2x/π), r + rr (an unnormalized
+/// double-double) from π/2 in four parts, the first three of 33 bits so that k times each is exact
 /// (Cody–Waite, |x| ≤ kSinCosMax); sin and cos of r + rr from their Taylor
 /// series on |r| ≤ π/4 + ε through x¹⁷ and x¹⁸ (the first term left out
 /// below 2⁻⁶² of the result), cos as (1 − r²/2) + the rest with the rounding
