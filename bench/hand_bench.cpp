@@ -75,6 +75,10 @@ void BM_RightHandSideBesideRemaps(benchmark::State& st) {
     return;
   }
   const int here = sched_getcpu();
+  if (here < 0 || !CPU_ISSET(here, &mine)) {
+    st.SkipWithError("cannot tell which CPU this thread is on");
+    return;
+  }
   cpu_set_t others = mine;
   CPU_CLR(here, &others);
   cpu_set_t one;  // this thread stays where it is, for the run (restored after)
