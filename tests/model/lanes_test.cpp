@@ -7,8 +7,7 @@
 // bit-identical across this change only if every entry is. (A NaN's sign
 // and payload are not specified by C++ and may differ; only "NaN" is
 // compared for those.) Also the finiteness check of each derivative
-// (lanes::all_finite) in both builds, and the kinematics' sin and cos
-// (lanes::sincos): faithfully rounded, the same bits in each lane.
+// (lanes::all_finite) in both builds.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -32,9 +31,7 @@ void reference_kinematics(const HandParams& p, const FingerInertia& in, const Ve
                           const Vec3& q, const Vec3& qd, FingerKinematics& k) {
   const double l1 = p.link_length[0], L = p.link_length[1] + p.link_length[2];
   const double ad = qd(0) + qd(1);
-  double c1, s1, c2, s2;  // the kinematics' trigonometry (tested below against long double)
-  lanes::sincos(q(0), s1, c1);
-  lanes::sincos(q(1), s2, c2);
+  const double c1 = std::cos(q(0)), s1 = std::sin(q(0)), c2 = std::cos(q(1)), s2 = std::sin(q(1));
   const double ca = c1 * c2 - s1 * s2, sa = s1 * c2 + c1 * s2;
   k.tip = base + Vec3(l1 * c1 + L * ca, l1 * s1 + L * sa, 0);
   k.J0 << -l1 * s1 - L * sa, -L * sa, 0, l1 * c1 + L * ca, L * ca, 0, 0, 0, 0;
@@ -285,108 +282,6 @@ TEST(Lanes, AllFiniteFindsAnyInfiniteOrNaNEntry) {
   expect_finite_check(lanes::all_finite, "baseline");
   if (!detail::cpu_has_avx()) GTEST_SKIP() << "this CPU has no AVX";
   expect_finite_check(lanes::all_finite_avx, "AVX");
-}
-
-// ---- lanes::sincos, the kinematics' sin and cos (since issue 16's thirteenth
-// pass; glibc's before).
-
-/// |got − ref| in units in the last place of ref rounded to double (ref from
-/// long double sinl/cosl: ~2⁻⁶³ relative, 2⁻¹⁰ of a double's ulp).
-double ulp_error(double got, long double ref) {
-  const double r = static_cast<double>(ref);
-  const double ulp = r == 0 ? std::numeric_limits<double>::denorm_min()
-                            : std::nextafter(std::abs(r), INFINITY) - std::abs(r);
-  return static_cast<double>(std::abs(static_cast<long double>(got) - ref) / ulp);
-}
-
-/// The arguments the accuracy test draws: joint angles over two turns each
-/// way, any angle up to the reduction's bound (1,024 rad), magnitudes from
-/// 2⁻⁶⁰ to 2¹⁰, and the 41 doubles around each multiple of π/2 up to the
-/// bound, where the reduction cancels most.
-std::vector<double> sincos_arguments() {
-  std::mt19937_64 g(2026);
-  std::uniform_real_distribution<double> turns(-4 * M_PI, 4 * M_PI), any(-1024, 1024), ex(-60, 10);
-  std::vector<double> x;
-  for (int i = 0; i < 400000; ++i) x.push_back(turns(g));
-  for (int i = 0; i < 100000; ++i) x.push_back(any(g));
-  for (int i = 0; i < 100000; ++i) x.push_back((i % 2 ? 1 : -1) * std::exp2(ex(g)));
-  for (int k = -652; k <= 652; ++k) {
-    double v = static_cast<double>(static_cast<long double>(k) * (M_PIl / 2));
-    for (int j = 0; j < 20; ++j) v = std::nextafter(v, -INFINITY);
-    for (int j = 0; j <= 40; ++j, v = std::nextafter(v, INFINITY)) x.push_back(v);
-  }
-  return x;
-}
-
-// Faithfully rounded: within one unit in the last place of the exact sin x
-// and cos x (0.80 and 0.76 the worst here, 0.87 on 4.4 M arguments; glibc's
-// sin and cos ~0.56 on the same arguments, its manual claims 1). Also
-// reports how often a result differs from glibc's in its last bit.
-TEST(Lanes, SinCosIsFaithfullyRounded) {
-  const std::vector<double> xs = sincos_arguments();
-  double worst_sin = 0, worst_cos = 0, at_sin = 0, at_cos = 0;
-  long not_glibc = 0;
-  for (double x : xs) {
-    double s, c;
-    lanes::sincos(x, s, c);
-    const double es = ulp_error(s, sinl(static_cast<long double>(x)));
-    const double ec = ulp_error(c, cosl(static_cast<long double>(x)));
-    if (es > worst_sin) worst_sin = es, at_sin = x;
-    if (ec > worst_cos) worst_cos = ec, at_cos = x;
-    not_glibc += (s != std::sin(x)) + (c != std::cos(x));
-  }
-  EXPECT_LT(worst_sin, 1.0) << "sin: expected < 1 ulp, actual " << worst_sin << " ulp at x = "
-                            << std::hexfloat << at_sin;
-  EXPECT_LT(worst_cos, 1.0) << "cos: expected < 1 ulp, actual " << worst_cos << " ulp at x = "
-                            << std::hexfloat << at_cos;
-  RecordProperty("worst_sin_ulp", std::to_string(worst_sin));
-  RecordProperty("worst_cos_ulp", std::to_string(worst_cos));
-  RecordProperty("differs_from_glibc_per_million",
-                 std::to_string(1e6 * static_cast<double>(not_glibc) / (2.0 * static_cast<double>(xs.size()))));
-}
-
-// The two lanes of a Pair give the bits the scalar form gives (the baseline
-// and AVX kinematics are compared with it through the tests above).
-TEST(Lanes, SinCosGivesTheScalarBitsInEachLane) {
-  const std::vector<double> xs = sincos_arguments();
-  for (std::size_t i = 0; i + 1 < xs.size(); i += 2) {
-    lanes::Pair s, c;
-    lanes::sincos(lanes::Pair{xs[i], xs[i + 1]}, s, c);
-    for (int l = 0; l < 2; ++l) {
-      double s1, c1;
-      const double x = xs[i + static_cast<std::size_t>(l)], sl = s[l], cl = c[l];
-      lanes::sincos(x, s1, c1);
-      ASSERT_EQ(std::memcmp(&s1, &sl, sizeof s1), 0) << std::hexfloat << x;
-      ASSERT_EQ(std::memcmp(&c1, &cl, sizeof c1), 0) << std::hexfloat << x;
-    }
-  }
-}
-
-// sin(±0) = ±0 and cos(±0) = 1 exactly; beyond the reduction's bound, and
-// for ±inf and NaN, each lane is what std::sin and std::cos give.
-TEST(Lanes, SinCosKeepsZerosSignAndDefersToLibmOutsideItsRange) {
-  for (double z : {0.0, -0.0}) {
-    double s, c;
-    lanes::sincos(z, s, c);
-    EXPECT_EQ(s, 0.0);
-    EXPECT_EQ(std::signbit(s), std::signbit(z));
-    EXPECT_EQ(c, 1.0);
-  }
-  const double inf = std::numeric_limits<double>::infinity(), nan = std::nan("");
-  for (double x : {std::nextafter(lanes::kSinCosMax, INFINITY), -1025.0, 1e10, -3e300, inf, -inf, nan}) {
-    lanes::Pair s, c;
-    lanes::sincos(lanes::Pair{x, 0.5}, s, c);  // one lane beyond, one within
-    if (std::isnan(std::sin(x))) {
-      EXPECT_TRUE(std::isnan(s[0]) && std::isnan(c[0])) << x;
-    } else {
-      EXPECT_EQ(s[0], std::sin(x)) << x;
-      EXPECT_EQ(c[0], std::cos(x)) << x;
-    }
-    double s1, c1;
-    lanes::sincos(0.5, s1, c1);
-    EXPECT_EQ(s[1], s1);
-    EXPECT_EQ(c[1], c1);
-  }
 }
 
 }  // namespace

@@ -105,9 +105,8 @@ template <int L, class T>
   const Pair b[3] = {Pair{base[0](0), base[1](0)}, Pair{base[0](1), base[1](1)},
                      Pair{base[0](2), base[1](2)}};
   const Pair qv[3] = {Pair{qd[0](0), qd[1](0)}, Pair{qd[0](1), qd[1](1)}, Pair{qd[0](2), qd[1](2)}};
-  Pair c1, s1, c2, s2;
-  lanes::sincos(Pair{q[0](0), q[1](0)}, s1, c1);
-  lanes::sincos(Pair{q[0](1), q[1](1)}, s2, c2);
+  const Pair c1{std::cos(q[0](0)), std::cos(q[1](0))}, s1{std::sin(q[0](0)), std::sin(q[1](0))};
+  const Pair c2{std::cos(q[0](1)), std::cos(q[1](1))}, s2{std::sin(q[0](1)), std::sin(q[1](1))};
   const Kinematics<Pair> r = evaluate<Pair>(l1, L, in, b, qv, c1, s1, c2, s2);
   store<0>(r, in, k[0]);
   store<1>(r, in, k[1]);
@@ -118,9 +117,7 @@ void finger_kinematics(const HandParams& p, const FingerInertia& in, const Vec3&
                        const Vec3& q, const Vec3& qd, FingerKinematics& k) {
   const double l1 = p.link_length[0], L = p.link_length[1] + p.link_length[2];
   const double b[3] = {base(0), base(1), base(2)}, qv[3] = {qd(0), qd(1), qd(2)};
-  double c1, s1, c2, s2;
-  lanes::sincos(q(0), s1, c1);
-  lanes::sincos(q(1), s2, c2);
+  const double c1 = std::cos(q(0)), s1 = std::sin(q(0)), c2 = std::cos(q(1)), s2 = std::sin(q(1));
   store<0>(evaluate<double>(l1, L, in, b, qv, c1, s1, c2, s2), in, k);
 }
 

@@ -39,16 +39,13 @@ struct FingerKinematics {
 /// J_ωi(q) = [[0, 0, cos a], [0, 0, sin a], [1, 1, 0]].
 TORSIM_API Mat3 omega_jacobian(const Vec3& q);
 
-/// The finger's kinematics at q, q̇; sin q₁, cos q₁, sin q₂, cos q₂ from
-/// lanes::sincos (not libm: within 1 ulp, and the same bits as the lanes of
-/// finger_kinematics_both).
+/// The finger's kinematics at q, q̇.
 TORSIM_API void finger_kinematics(const HandParams& p, const FingerInertia& in, const Vec3& base,
                                   const Vec3& q, const Vec3& qd, FingerKinematics& out);
 
 /// Both fingers at once, k[i] from base[i], q[i], qd[i]: the same values, bit
 /// for bit, as finger_kinematics for each, computed in the two lanes of SSE2
-/// registers (the sines and cosines of both from lanes::sincos, faithfully
-/// rounded, torsim/detail/lanes.hpp).
+/// registers (torsim/detail/lanes.hpp).
 TORSIM_API void finger_kinematics_both(const HandParams& p, const FingerInertia& in,
                                        const std::array<Vec3, 2>& base,
                                        const std::array<Vec3, 2>& q,
