@@ -16,7 +16,7 @@ import h5py
 import numpy as np
 
 # Attributes that record the machine and the moment, not the result.
-VOLATILE = {"wall_time", "git_commit", "history", "date_created", "torsim_version",
+VOLATILE = {"wall_time", "git_commit", "source", "history", "date_created", "torsim_version",
             "plugins", "steps_per_second", "timings"}
 
 

@@ -32,7 +32,6 @@
 #include <vector>
 
 #include "dense_lu.hpp"
-#include "torsim/detail/lanes.hpp"
 #include "torsim/integrator.hpp"
 
 namespace torsim::integrators {
@@ -108,33 +107,12 @@ class ShiftedLU {
 
   /// Factorizes σI − J (J: n × n, its quadrature columns zero).
   void factorize(const Reduction& red, const Eigen::MatrixXd& J, Scalar sigma) {
-    if (avx_)
-      factorize_avx(red, J, sigma);
-    else
-      factorize_stages(red, J, sigma);
-  }
-  /// b ← (σI − J)⁻¹ b, b of the full size n.
-  void solve(Vector& b) const {
-    if (avx_)
-      solve_avx(b);
-    else
-      solve_stages(b);
-  }
-  /// Which build runs: the one compiled for AVX where the CPU has it (the
-  /// default there: its loops four doubles wide, each element's operations
-  /// as in the baseline's, no fused multiply-add), else the baseline x86-64
-  /// one. Both give the same bits (shifted_lu_test); true without AVX is ignored.
-  void use_avx(bool on) { avx_ = on && lanes::has_avx(); }
-  bool uses_avx() const { return avx_; }
-
- private:
-  TORSIM_AVX_TARGET void factorize_avx(const Reduction& red, const Eigen::MatrixXd& J,
-                                       Scalar sigma) {
     factorize_stages(red, J, sigma);
   }
-  TORSIM_AVX_TARGET void solve_avx(Vector& b) const { solve_stages(b); }
-
-  [[gnu::always_inline]] void factorize_stages(const Reduction& red, const Eigen::MatrixXd& J,
+  /// b ← (σI − J)⁻¹ b, b of the full size n.
+  void solve(Vector& b) const { solve_stages(b); }
+ private:
+  void factorize_stages(const Reduction& red, const Eigen::MatrixXd& J,
                                                Scalar sigma) {
     red_ = &red;
     sigma_ = sigma;
@@ -173,7 +151,7 @@ class ShiftedLU {
     xi_.resize(kComplex ? m : 0);
   }
 
-  [[gnu::always_inline]] void solve_stages(Vector& b) const {
+  void solve_stages(Vector& b) const {
     const Reduction& red = *red_;
     const std::vector<int>& keep = red.keep();
     const Eigen::Index m = red.reduced(), n = red.size(), qb = red.quadrature_begin();
@@ -242,7 +220,6 @@ class ShiftedLU {
     xr_(r) = real(v);
     if constexpr (kComplex) xi_(r) = v.imag();
   }
-  bool avx_ = lanes::has_avx();
   const Reduction* red_ = nullptr;
   Scalar sigma_{}, inv_sigma_{};
   DenseLU<kComplex> lu_;

@@ -180,11 +180,9 @@ void contact_geometry(int finger, const HandParams& p, const Mat3& R, const Vec3
            g);
 }
 
-namespace {
-[[gnu::always_inline]] inline void both(const HandParams& p, const Mat3& R, const Vec3& x,
-                                        const Vec3& xd, const Vec3& w,
-                                        const std::array<FingerKinematics, 2>& fk,
-                                        std::array<ContactGeometry, 2>& g) {
+TORSIM_AVX_CLONES void contact_geometry_both(const HandParams& p, const Mat3& R, const Vec3& x, const Vec3& xd,
+                           const Vec3& w, const std::array<FingerKinematics, 2>& fk,
+                           std::array<ContactGeometry, 2>& g) {
   const FingerKinematics &a = fk[0], &b = fk[1];
   const Tip<Pair> t{
       pair(a.tip, b.tip),     pair(a.tip_velocity, b.tip_velocity), pair(a.tip_bias, b.tip_bias),
@@ -195,22 +193,5 @@ namespace {
   store<0>(0, r, g[0]);
   store<1>(1, r, g[1]);
 }
-
-void both_baseline(const HandParams& p, const Mat3& R, const Vec3& x, const Vec3& xd, const Vec3& w,
-                   const std::array<FingerKinematics, 2>& fk, std::array<ContactGeometry, 2>& g) {
-  both(p, R, x, xd, w, fk, g);
-}
-TORSIM_AVX_TARGET void both_avx(const HandParams& p, const Mat3& R, const Vec3& x, const Vec3& xd,
-                                const Vec3& w, const std::array<FingerKinematics, 2>& fk,
-                                std::array<ContactGeometry, 2>& g) {
-  both(p, R, x, xd, w, fk, g);
-}
-}  // namespace
-
-TORSIM_LANES_DISPATCH(contact_geometry_both, both_avx, both_baseline,
-                      (const HandParams& p, const Mat3& R, const Vec3& x, const Vec3& xd,
-                       const Vec3& w, const std::array<FingerKinematics, 2>& fk,
-                       std::array<ContactGeometry, 2>& g),
-                      (p, R, x, xd, w, fk, g))
 
 }  // namespace torsim

@@ -159,23 +159,14 @@ template <int F>
     vdot(k) = MiQ(k) - (m01[k][0] * l0 + m01[k][1] * l1 + m23[k][0] * l2 + m23[k][1] * l3);
 }
 
-/// solve_constraints in a function of its own, so that the caller's inlining
-/// budget is not spent there (the baseline build).
-[[gnu::noinline]] void constrained_acceleration(const InverseMass& Minv,
-                                                const Eigen::Matrix<double, 4, 12>& A,
-                                                const Eigen::Vector4d& bias, const Vec12& Q,
-                                                const Vec12& v, double gamma, Vec12& vdot,
-                                                Eigen::Vector4d& lambda, Eigen::Vector4d& Av) {
-  solve_constraints(Minv, A, bias, Q, v, gamma, vdot, lambda, Av);
-}
-/// The same, compiled for AVX (called from HandSystem::evaluate_models_avx).
-[[gnu::noinline]] TORSIM_AVX_TARGET void constrained_acceleration_avx(
+/// solve_constraints in a function of its own (so that the caller's inlining
+/// budget is not spent there), in the AVX clone where the CPU has it.
+[[gnu::noinline]] TORSIM_AVX_CLONES void constrained_acceleration(
     const InverseMass& Minv, const Eigen::Matrix<double, 4, 12>& A, const Eigen::Vector4d& bias,
     const Vec12& Q, const Vec12& v, double gamma, Vec12& vdot, Eigen::Vector4d& lambda,
     Eigen::Vector4d& Av) {
   solve_constraints(Minv, A, bias, Q, v, gamma, vdot, lambda, Av);
 }
-
 }  // namespace
 
 FrictionDemand friction_demand(const Sample& s, int i, const HandParams& p) {
@@ -227,7 +218,6 @@ HandSystem::HandSystem(const HandParams& p, std::shared_ptr<const NormalModel> n
       tangential_(std::move(tangential)),
       controller_(std::move(controller)) {
   rolling_ = tangential_->constraint();
-  use_avx(true);
   layout_.normal_size = normal_->state_size();
   layout_.torsion_size = torsion_->state_size();
   layout_.tangential_size = rolling_ ? 0 : tangential_->state_size();
@@ -428,15 +418,12 @@ void HandSystem::evaluate(const Setpoint& sp, const Eigen::VectorXd& y, Eigen::V
     ~Leave() { t_running = nullptr; }
   } leave;
   try {
-    if (avx_)
-      evaluate_models_avx(sp, y, dy, s, stage);
-    else
-      evaluate_models<false>(sp, y, dy, s, stage);
+    evaluate_models<false>(sp, y, dy, s, stage);
     // A non-finite derivative from a finite state: some plugin output went
     // bad. Evaluate again, checking each output, to record which (the models
     // are pure functions of y; this costs nothing while everything is finite).
     if (non_finite_.stage < 0 &&
-        !(avx_ ? lanes::all_finite_avx(dy.data(), dy.size()) : all_finite(dy)) && all_finite(y))
+        !all_finite(dy) && all_finite(y))
       evaluate_models<true>(sp, y, dy, s, stage);
   } catch (const std::bad_alloc&) {
     if (stage < 0) throw;
@@ -646,10 +633,7 @@ inline void HandSystem::stage_constraint_solve(Eval& e) const {
   Minv.inv_mass = inv_mass_;
   Minv.rot << inv_ibar_, 0.0, 0.0, 0.0, inv_ibar_, 0.0, 0.0, 0.0, inv_ibar_;  // Ī⁻¹ = I₃ / ibar
   if (e.rolling) {
-    if (avx_)  // the build evaluate() runs (use_avx)
-      constrained_acceleration_avx(Minv, A, bias, e.Q, e.v, p_.gamma, e.vdot, e.lambda, e.Av);
-    else
-      constrained_acceleration(Minv, A, bias, e.Q, e.v, p_.gamma, e.vdot, e.lambda, e.Av);
+    constrained_acceleration(Minv, A, bias, e.Q, e.v, p_.gamma, e.vdot, e.lambda, e.Av);
   } else {
     e.vdot = Minv.apply<1>(e.Q);  // the tangential forces are in Q
     e.Av = A * e.v;
@@ -726,24 +710,11 @@ inline void HandSystem::evaluate_stages(const Setpoint& sp, const Eigen::VectorX
   if (s != nullptr) stage_sample(sp, y, e, *s);
 }
 
-// The same stages in two builds: the baseline x86-64 one and, where the CPU
-// has it, the AVX one (use_avx), which spares the register copies of
-// two-operand SSE2 (~6 % of the instructions) and rounds every operation
-// alike (target "avx" enables no fused multiply-add; hand_system_test).
+// The right-hand side, the stages inlined into one function (evaluate()).
 template <bool Checking>
 void HandSystem::evaluate_models(const Setpoint& sp, const Eigen::VectorXd& y, Eigen::VectorXd& d,
                                  Sample* s, int& stage) const {
   evaluate_stages<Checking>(sp, y, d, s, stage);
-}
-
-TORSIM_AVX_TARGET void HandSystem::evaluate_models_avx(const Setpoint& sp, const Eigen::VectorXd& y,
-                                                       Eigen::VectorXd& d, Sample* s,
-                                                       int& stage) const {
-  evaluate_stages<false>(sp, y, d, s, stage);
-}
-
-void HandSystem::use_avx(bool on) {
-  avx_ = on && lanes::has_avx();
 }
 
 }  // namespace torsim

@@ -8,7 +8,6 @@
 
 #include "../adaptive_params.hpp"
 #include "../fd_jacobian.hpp"
-#include "torsim/detail/lanes.hpp"
 
 namespace torsim::integrators {
 
@@ -124,40 +123,12 @@ std::array<double, 3> Radau5::lagrange(double s) const {
   return l;
 }
 
-namespace {
-[[gnu::always_inline]] inline void collocate_entries(const std::array<Eigen::VectorXd, 3>& Z,
-                                                    const std::array<double, 3>& l,
-                                                    const Eigen::VectorXd* y,
-                                                    Eigen::VectorXd& out) {
+void collocate(const std::array<Eigen::VectorXd, 3>& Z, const std::array<double, 3>& l,
+               const Eigen::VectorXd* y, Eigen::VectorXd& out) {
   const Eigen::Index n = Z[0].size();
-  out.resize(n);
-  const double *z0 = Z[0].data(), *z1 = Z[1].data(), *z2 = Z[2].data();
-  const double l0 = l[0], l1 = l[1], l2 = l[2];
-  double* o = out.data();
-  if (y == nullptr) {
-    for (Eigen::Index i = 0; i < n; ++i) o[i] = ((0.0 + l0 * z0[i]) + l1 * z1[i]) + l2 * z2[i];
-  } else {
-    const double* yy = y->data();
-    for (Eigen::Index i = 0; i < n; ++i)
-      o[i] = (((0.0 + l0 * z0[i]) + l1 * z1[i]) + l2 * z2[i]) + yy[i];
-  }
+  out = ((Eigen::VectorXd::Zero(n) + l[0] * Z[0]) + l[1] * Z[1]) + l[2] * Z[2];
+  if (y != nullptr) out += *y;
 }
-void collocate_baseline_build(const std::array<Eigen::VectorXd, 3>& Z,
-                              const std::array<double, 3>& l, const Eigen::VectorXd* y,
-                              Eigen::VectorXd& out) {
-  collocate_entries(Z, l, y, out);
-}
-TORSIM_AVX_TARGET void collocate_avx_build(const std::array<Eigen::VectorXd, 3>& Z,
-                                           const std::array<double, 3>& l,
-                                           const Eigen::VectorXd* y, Eigen::VectorXd& out) {
-  collocate_entries(Z, l, y, out);
-}
-}  // namespace
-
-TORSIM_LANES_DISPATCH(collocate, collocate_avx_build, collocate_baseline_build,
-                      (const std::array<Eigen::VectorXd, 3>& Z, const std::array<double, 3>& l,
-                       const Eigen::VectorXd* y, Eigen::VectorXd& out),
-                      (Z, l, y, out))
 
 void Radau5::poly(const std::array<Eigen::VectorXd, 3>& Z, double s, Eigen::VectorXd& out) const {
   collocate(Z, lagrange(s), nullptr, out);

@@ -69,20 +69,9 @@ struct RadauTableau {
 /// The collocation polynomial's values from the stage values Z and the
 /// Lagrange weights l (Radau5::lagrange): out_i = ((0 + l₀Z₀ᵢ) + l₁Z₁ᵢ) + l₂Z₂ᵢ,
 /// plus y_i where y is given (the dense output y_old + poly), each entry
-/// rounded in that order (the order of the Eigen expression it replaces: the
-/// sum from zero, as setZero() and three `+=` passes formed it). One loop in
-/// two builds chosen by TORSIM_LANES_DISPATCH (torsim/detail/lanes.hpp): the
-/// baseline x86-64 one and, where the CPU has it, an AVX one (four entries a
-/// vector, no fused multiply-add: the same bits; radau5_test). out may not
-/// alias Z or y.
+/// rounded in that order. out may not alias Z or y.
 void collocate(const std::array<Eigen::VectorXd, 3>& Z, const std::array<double, 3>& l,
                const Eigen::VectorXd* y, Eigen::VectorXd& out);
-namespace detail {  // each build by itself, for radau5_test
-void collocate_baseline(const std::array<Eigen::VectorXd, 3>& Z, const std::array<double, 3>& l,
-                        const Eigen::VectorXd* y, Eigen::VectorXd& out);
-void collocate_avx(const std::array<Eigen::VectorXd, 3>& Z, const std::array<double, 3>& l,
-                   const Eigen::VectorXd* y, Eigen::VectorXd& out);
-}  // namespace detail
 
 class Radau5 final : public Integrator {
  public:

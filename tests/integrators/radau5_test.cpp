@@ -8,7 +8,6 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "torsim/detail/lanes.hpp"
 
 namespace torsim::integrators {
 namespace {
@@ -49,46 +48,6 @@ TEST(RadauTableau, TransformationBlockDiagonalizesTheInverse) {
   const std::complex<double> mu = 1.0 / ev;
   EXPECT_NEAR(t.mu.real(), mu.real(), 1e-12);
   EXPECT_NEAR(t.mu.imag(), mu.imag(), 1e-12);
-}
-
-// The dense output and the Newton predictor (collocate) give, in both
-// builds, the bits of the Eigen expression they replaced, entry by entry:
-// over a length that leaves a tail after the AVX build's four-entry vectors,
-// with signed zeros and weights of both signs. With positive weights every
-// term at a zero entry is −0, and only the sum from zero makes it +0.
-TEST(Collocation, BothBuildsGiveTheBitsOfTheEigenExpression) {
-  if (!lanes::has_avx()) GTEST_SKIP() << "this CPU has no AVX";
-  const Eigen::Index n = 33;
-  std::array<Eigen::VectorXd, 3> Z;
-  for (Eigen::VectorXd& z : Z) z = Eigen::VectorXd::Random(n) * 3.7;
-  Z[0](0) = Z[1](0) = Z[2](0) = -0.0;
-  Z[1](5) = 1e300;
-  Z[2](5) = -1e300;
-  const Eigen::VectorXd y = Eigen::VectorXd::Random(n);
-  for (const std::array<double, 3> l : {std::array<double, 3>{0.31, 0.77, 1.9},
-                                        std::array<double, 3>{0.31, -0.77, 1.9},
-                                        std::array<double, 3>{-2.5e-3, 0.0, 7.25}}) {
-    const Eigen::VectorXd poly =
-        ((Eigen::VectorXd::Zero(n) + l[0] * Z[0]) + l[1] * Z[1]) + l[2] * Z[2];
-    const Eigen::VectorXd dense = poly + y;
-    for (const Eigen::VectorXd* shift : {static_cast<const Eigen::VectorXd*>(nullptr), &y}) {
-      const Eigen::VectorXd& ref = shift != nullptr ? dense : poly;
-      Eigen::VectorXd base, avx;
-      detail::collocate_baseline(Z, l, shift, base);
-      detail::collocate_avx(Z, l, shift, avx);
-      ASSERT_EQ(base.size(), n);
-      ASSERT_EQ(avx.size(), n);
-      const std::size_t bytes = sizeof(double) * static_cast<std::size_t>(n);
-      EXPECT_EQ(std::memcmp(base.data(), ref.data(), bytes), 0)
-          << "baseline, max |difference| " << (base - ref).cwiseAbs().maxCoeff();
-      EXPECT_EQ(std::memcmp(avx.data(), ref.data(), bytes), 0)
-          << "AVX, max |difference| " << (avx - ref).cwiseAbs().maxCoeff();
-      if (shift == nullptr) {
-        EXPECT_FALSE(std::signbit(base(0))) << "baseline: 0 + l·(−0) is +0";
-        EXPECT_FALSE(std::signbit(avx(0))) << "AVX: 0 + l·(−0) is +0";
-      }
-    }
-  }
 }
 
 }  // namespace

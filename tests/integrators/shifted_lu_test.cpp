@@ -128,51 +128,6 @@ TEST(ShiftedLU, WithNothingToEliminateItIsTheFullLUEntryForEntry) {
   for (int i = 0; i < Shape::n; ++i) EXPECT_EQ(x(i), ref(i)) << i;  // bit for bit
 }
 
-template <class Scalar>
-void expect_avx_build_as_baseline(const Eigen::MatrixXd& J, const Reduction& red, Scalar sigma) {
-  using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
-  ShiftedLU<Scalar> avx, base;
-  ASSERT_TRUE(avx.uses_avx()) << "the default where the CPU has AVX";
-  base.use_avx(false);
-  ASSERT_FALSE(base.uses_avx());
-  avx.factorize(red, J, sigma);
-  base.factorize(red, J, sigma);
-  const Vector b = Vector::Random(J.rows());
-  Vector x = b, y = b;
-  avx.solve(x);
-  base.solve(y);
-  ASSERT_TRUE(y.allFinite());
-  EXPECT_EQ(std::memcmp(x.data(), y.data(), sizeof(Scalar) * static_cast<std::size_t>(x.size())), 0)
-      << "σ = " << sigma << ": max |difference| " << (x - y).cwiseAbs().maxCoeff();
-}
-
-TEST(ShiftedLU, TheAvxBuildGivesTheBaselineBits) {
-  // factorize() and solve() run the AVX build where the CPU has it: loops
-  // four doubles wide, each element's operations those of the baseline.
-  // Real and complex shifts; the hand's shape in small (6 unknowns after the
-  // eliminations) and, with nothing eliminated, 12 and 27 (an odd size: the
-  // solves' two-column passes and the loops' remainders).
-  if (!torsim::detail::cpu_has_avx()) GTEST_SKIP() << "this CPU has no AVX";
-  for (unsigned seed : {1u, 2u, 3u}) {
-    const Shape s(seed);
-    Reduction eliminated, full;
-    eliminated.setup(Shape::n, s.pairs, Shape::nq);
-    full.setup(Shape::n, {}, 0);
-    std::srand(seed);
-    const Eigen::MatrixXd big = 50 * Eigen::MatrixXd::Random(27, 27);
-    Reduction big_full;
-    big_full.setup(27, {}, 0);
-    for (double sigma : {3.6e3, 40.0, 0.5}) {
-      const std::complex<double> mu(2.68 * sigma, -3.05 * sigma);
-      expect_avx_build_as_baseline(s.J, eliminated, sigma);
-      expect_avx_build_as_baseline(s.J, eliminated, mu);
-      expect_avx_build_as_baseline(s.J, full, sigma);
-      expect_avx_build_as_baseline(big, big_full, sigma);
-      expect_avx_build_as_baseline(big, big_full, mu);
-    }
-  }
-}
-
 TEST(ShiftedLU, RefusesMalformedDeclarationsNamingThePair) {
   Reduction red;
   auto message = [&](std::vector<KinematicPair> pairs, int nq) -> std::string {

@@ -151,59 +151,6 @@ TEST(RightHandSide, TheDeclaredKinematicPairsAreExactIdentitiesOfTheDerivative) 
   }
 }
 
-TEST(RightHandSide, TheAvxBuildGivesTheBaselineBitsForEveryShippedConfig) {
-  // evaluate() runs the AVX build where the CPU has it: the same operations
-  // in three-operand form, no fused multiply-add. Every derivative and sample
-  // of every shipped config's models (rolling and slipping contacts, each
-  // normal, torsion and tangential model) must be the baseline's bit for bit.
-  if (!detail::cpu_has_avx()) GTEST_SKIP() << "this CPU has no AVX";
-  const auto same = [](const double* a, const double* b, Eigen::Index n) {
-    return std::memcmp(a, b, sizeof(double) * static_cast<std::size_t>(n)) == 0;
-  };
-  for (const char* config :
-       {"configs/paper.yaml", "configs/paper-slip.yaml", "configs/paper-ramps.yaml",
-        "configs/paper-literal.yaml", "configs/paper-consistent.yaml", "configs/hertz.yaml",
-        "configs/lugre-spin.yaml", "configs/spin-only.yaml", "configs/coulomb-patch-rodas.yaml",
-        "configs/no-torsion-control.yaml", "configs/oracle.yaml", "configs/stiff-radau5.yaml"}) {
-    Simulation sim = test::simulation(config);
-    HandSystem& hand = *sim.hand;
-    ASSERT_TRUE(hand.uses_avx()) << config << ": the default where the CPU has AVX";
-    for (unsigned seed : {1u, 2u, 3u, 4u}) {
-      SCOPED_TRACE(std::string(config) + " seed " + std::to_string(seed));
-      const Eigen::VectorXd y = test::moving_state(sim, seed);
-      Eigen::VectorXd d_avx(hand.size()), d_base(hand.size());
-      Sample s_avx, s_base;
-      hand.derivative(sim.initial_setpoint, y, d_avx);
-      hand.sample(sim.initial_setpoint, y, s_avx);
-      hand.use_avx(false);
-      ASSERT_FALSE(hand.uses_avx());
-      hand.derivative(sim.initial_setpoint, y, d_base);
-      hand.sample(sim.initial_setpoint, y, s_base);
-      hand.use_avx(true);
-      ASSERT_TRUE(d_base.allFinite());
-      EXPECT_TRUE(same(d_avx.data(), d_base.data(), d_avx.size()))
-          << "derivative: max |difference| " << (d_avx - d_base).cwiseAbs().maxCoeff();
-      EXPECT_TRUE(same(s_avx.lambda.data(), s_base.lambda.data(), 4)) << "lambda";
-      for (int i = 0; i < kFingers; ++i) {
-        EXPECT_TRUE(same(s_avx.tangential_force[i].data(), s_base.tangential_force[i].data(), 2));
-        EXPECT_TRUE(same(s_avx.slip_velocity[i].data(), s_base.slip_velocity[i].data(), 2));
-        EXPECT_TRUE(same(s_avx.u[i].data(), s_base.u[i].data(), 3)) << "u, finger " << i + 1;
-      }
-      for (const auto& [what, a, b] :
-           {std::tuple{"energy", s_avx.energy, s_base.energy},
-            std::tuple{"kinetic", s_avx.kinetic, s_base.kinetic},
-            std::tuple{"potential", s_avx.potential, s_base.potential},
-            std::tuple{"constraint_residual", s_avx.constraint_residual,
-                       s_base.constraint_residual},
-            std::tuple{"virtual_attitude", s_avx.virtual_attitude, s_base.virtual_attitude},
-            std::tuple{"normal_force 1", s_avx.normal_force[0], s_base.normal_force[0]},
-            std::tuple{"spin_moment 2", s_avx.spin_moment[1], s_base.spin_moment[1]},
-            std::tuple{"strain_norm 1", s_avx.strain_norm[0], s_base.strain_norm[0]}})
-        EXPECT_TRUE(same(&a, &b, 1)) << what << ": " << a << " vs " << b;
-    }
-  }
-}
-
 TEST(RightHandSide, DoesNotAllocate) {
   // The rolling constraint and the slipping patch; the derivative and a sample.
   for (const char* config : {"configs/paper.yaml", "configs/paper-slip.yaml"}) {

@@ -2,12 +2,11 @@
 // finger_kinematics_both and contact_geometry_both give, bit for bit, what
 // the fingers' kinematics and the contact geometry give in their plain Eigen
 // form (below: the form both had until the lanes, which the paper run's
-// file was written with), for each finger in turn, in the baseline x86-64
-// build and in the AVX build. Not a tolerance: the run's results are
+// file was written with), for each finger in turn. Not a tolerance: the run's results are
 // bit-identical across this change only if every entry is. (A NaN's sign
 // and payload are not specified by C++ and may differ; only "NaN" is
 // compared for those.) Also the finiteness check of each derivative
-// (lanes::all_finite) in both builds.
+// (lanes::all_finite).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -231,28 +230,15 @@ void expect_geometry_as_reference(GeometryBoth both) {
 }
 
 TEST(Lanes, FingerKinematicsGiveTheReferenceBitsInEachFingersLane) {
-  expect_kinematics_as_reference(finger_kinematics_both);  // the build this CPU runs
-  expect_kinematics_as_reference(detail::finger_kinematics_both_baseline);
-}
-
-TEST(Lanes, FingerKinematicsAvxBuildGivesTheReferenceBits) {
-  if (!detail::cpu_has_avx()) GTEST_SKIP() << "this CPU has no AVX";
-  expect_kinematics_as_reference(detail::finger_kinematics_both_avx);
+  expect_kinematics_as_reference(finger_kinematics_both);
 }
 
 TEST(Lanes, ContactGeometryGivesTheReferenceBitsInEachContactsLane) {
   expect_geometry_as_reference(contact_geometry_both);
-  expect_geometry_as_reference(detail::contact_geometry_both_baseline);
 }
 
-TEST(Lanes, ContactGeometryAvxBuildGivesTheReferenceBits) {
-  if (!detail::cpu_has_avx()) GTEST_SKIP() << "this CPU has no AVX";
-  expect_geometry_as_reference(detail::contact_geometry_both_avx);
-}
-
-// all_finite (the right-hand side's check of each derivative) in both
-// builds: every length up to 40 (the AVX build's eight-entry passes and
-// its tail), a finite vector of signed zeros, subnormals, the largest
+// all_finite (the right-hand side's check of each derivative): every length
+// up to 40, a finite vector of signed zeros, subnormals, the largest
 // doubles and negative entries is finite; with +inf, −inf or a NaN at any
 // one position it is not.
 void expect_finite_check(bool (*all_finite)(const double*, long), const char* build) {
@@ -280,8 +266,6 @@ void expect_finite_check(bool (*all_finite)(const double*, long), const char* bu
 
 TEST(Lanes, AllFiniteFindsAnyInfiniteOrNaNEntry) {
   expect_finite_check(lanes::all_finite, "baseline");
-  if (!detail::cpu_has_avx()) GTEST_SKIP() << "this CPU has no AVX";
-  expect_finite_check(lanes::all_finite_avx, "AVX");
 }
 
 }  // namespace

@@ -97,20 +97,6 @@ template <int L, class T>
   k.coriolis = Vec3(lane<L>(r.cor_x), lane<L>(r.cor_y), 0);
 }
 
-[[gnu::always_inline]] inline void both(const HandParams& p, const FingerInertia& in,
-                                        const std::array<Vec3, 2>& base,
-                                        const std::array<Vec3, 2>& q, const std::array<Vec3, 2>& qd,
-                                        std::array<FingerKinematics, 2>& k) {
-  const double l1 = p.link_length[0], L = p.link_length[1] + p.link_length[2];
-  const Pair b[3] = {Pair{base[0](0), base[1](0)}, Pair{base[0](1), base[1](1)},
-                     Pair{base[0](2), base[1](2)}};
-  const Pair qv[3] = {Pair{qd[0](0), qd[1](0)}, Pair{qd[0](1), qd[1](1)}, Pair{qd[0](2), qd[1](2)}};
-  const Pair c1{std::cos(q[0](0)), std::cos(q[1](0))}, s1{std::sin(q[0](0)), std::sin(q[1](0))};
-  const Pair c2{std::cos(q[0](1)), std::cos(q[1](1))}, s2{std::sin(q[0](1)), std::sin(q[1](1))};
-  const Kinematics<Pair> r = evaluate<Pair>(l1, L, in, b, qv, c1, s1, c2, s2);
-  store<0>(r, in, k[0]);
-  store<1>(r, in, k[1]);
-}
 }  // namespace
 
 void finger_kinematics(const HandParams& p, const FingerInertia& in, const Vec3& base,
@@ -121,30 +107,20 @@ void finger_kinematics(const HandParams& p, const FingerInertia& in, const Vec3&
   store<0>(evaluate<double>(l1, L, in, b, qv, c1, s1, c2, s2), in, k);
 }
 
-namespace {
-void both_baseline(const HandParams& p, const FingerInertia& in, const std::array<Vec3, 2>& base,
-                   const std::array<Vec3, 2>& q, const std::array<Vec3, 2>& qd,
-                   std::array<FingerKinematics, 2>& k) {
-  both(p, in, base, q, qd, k);
+TORSIM_AVX_CLONES void finger_kinematics_both(const HandParams& p, const FingerInertia& in,
+                            const std::array<Vec3, 2>& base,
+                            const std::array<Vec3, 2>& q, const std::array<Vec3, 2>& qd,
+                            std::array<FingerKinematics, 2>& k) {
+  const double l1 = p.link_length[0], L = p.link_length[1] + p.link_length[2];
+  const Pair b[3] = {Pair{base[0](0), base[1](0)}, Pair{base[0](1), base[1](1)},
+                     Pair{base[0](2), base[1](2)}};
+  const Pair qv[3] = {Pair{qd[0](0), qd[1](0)}, Pair{qd[0](1), qd[1](1)}, Pair{qd[0](2), qd[1](2)}};
+  const Pair c1{std::cos(q[0](0)), std::cos(q[1](0))}, s1{std::sin(q[0](0)), std::sin(q[1](0))};
+  const Pair c2{std::cos(q[0](1)), std::cos(q[1](1))}, s2{std::sin(q[0](1)), std::sin(q[1](1))};
+  const Kinematics<Pair> r = evaluate<Pair>(l1, L, in, b, qv, c1, s1, c2, s2);
+  store<0>(r, in, k[0]);
+  store<1>(r, in, k[1]);
 }
-TORSIM_AVX_TARGET void both_avx(const HandParams& p, const FingerInertia& in,
-                                const std::array<Vec3, 2>& base, const std::array<Vec3, 2>& q,
-                                const std::array<Vec3, 2>& qd, std::array<FingerKinematics, 2>& k) {
-  both(p, in, base, q, qd, k);
-}
-}  // namespace
-
-namespace detail {
-bool cpu_has_avx() {
-  return lanes::has_avx();
-}
-}  // namespace detail
-
-TORSIM_LANES_DISPATCH(finger_kinematics_both, both_avx, both_baseline,
-                      (const HandParams& p, const FingerInertia& in,
-                       const std::array<Vec3, 2>& base, const std::array<Vec3, 2>& q,
-                       const std::array<Vec3, 2>& qd, std::array<FingerKinematics, 2>& k),
-                      (p, in, base, q, qd, k))
 
 Eigen::Vector2d finger_ik(const HandParams& p, const Vec3& base, const Vec3& tip, double elbow) {
   const double l1 = p.link_length[0], L = p.link_length[1] + p.link_length[2];

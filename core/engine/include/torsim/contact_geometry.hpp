@@ -46,18 +46,4 @@ TORSIM_API void contact_geometry_both(const HandParams& p, const Mat3& R, const 
                                       const std::array<FingerKinematics, 2>& fk,
                                       std::array<ContactGeometry, 2>& g);
 
-namespace detail {
-/// contact_geometry_both's two builds (it calls the AVX one where the CPU has
-/// AVX), for the test that they agree bit for bit; call _avx only where
-/// cpu_has_avx() (kinematics.hpp).
-TORSIM_API void contact_geometry_both_baseline(const HandParams& p, const Mat3& R, const Vec3& x,
-                                               const Vec3& xd, const Vec3& w,
-                                               const std::array<FingerKinematics, 2>& fk,
-                                               std::array<ContactGeometry, 2>& g);
-TORSIM_API void contact_geometry_both_avx(const HandParams& p, const Mat3& R, const Vec3& x,
-                                          const Vec3& xd, const Vec3& w,
-                                          const std::array<FingerKinematics, 2>& fk,
-                                          std::array<ContactGeometry, 2>& g);
-}  // namespace detail
-
 }  // namespace torsim

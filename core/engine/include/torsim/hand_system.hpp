@@ -153,12 +153,6 @@ class TORSIM_API HandSystem final {
     const char* output = "";
     double value = 0;
   };
-  /// Which build of the evaluation runs: the one compiled for AVX where the
-  /// CPU has it (the default there), else the baseline x86-64 one. Both give
-  /// the same bits (hand_system_test); use_avx(true) without AVX is ignored.
-  void use_avx(bool on);
-  bool uses_avx() const { return avx_; }
-
   const NonFinite& non_finite() const { return non_finite_; }
   void clear_non_finite() const { non_finite_ = NonFinite{}; }
   /// "torsion plugin 'x' returned object_torque[0] = nan at contact 1"
@@ -170,12 +164,6 @@ class TORSIM_API HandSystem final {
   template <bool Checking>
   [[gnu::noinline]] void evaluate_models(const Setpoint& sp, const Eigen::VectorXd& y,
                                          Eigen::VectorXd& dy, Sample* s, int& stage) const;
-  /// evaluate_models<false> compiled for AVX (its three-operand forms of the
-  /// same SSE2 operations, no fused multiply-add: the same bits; use_avx()).
-  [[gnu::noinline]] TORSIM_AVX_TARGET void evaluate_models_avx(const Setpoint& sp,
-                                                               const Eigen::VectorXd& y,
-                                                               Eigen::VectorXd& dy, Sample* s,
-                                                               int& stage) const;
   template <bool Checking>
   [[gnu::always_inline]] void evaluate_stages(const Setpoint& sp, const Eigen::VectorXd& y,
                                               Eigen::VectorXd& dy, Sample* s, int& stage) const;
@@ -207,7 +195,6 @@ class TORSIM_API HandSystem final {
   std::shared_ptr<const TangentialModel> tangential_;
   std::shared_ptr<const Controller> controller_;
   bool rolling_ = true;
-  bool avx_ = false;                    ///< evaluate() runs evaluate_models_avx (use_avx)
   mutable bool force_rolling_ = false;  ///< initial_tangential_state(): solve λ as if rolling
   StateLayout layout_;
   std::array<Mat3, 2> Jw0_{Mat3::Zero(), Mat3::Zero()};

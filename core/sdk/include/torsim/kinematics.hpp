@@ -52,24 +52,6 @@ TORSIM_API void finger_kinematics_both(const HandParams& p, const FingerInertia&
                                        const std::array<Vec3, 2>& qd,
                                        std::array<FingerKinematics, 2>& k);
 
-namespace detail {
-/// finger_kinematics_both's two builds, for the test that they agree bit for
-/// bit: the baseline x86-64 one and the AVX one (call it only where
-/// cpu_has_avx()); finger_kinematics_both calls the AVX one where it can.
-TORSIM_API void finger_kinematics_both_baseline(const HandParams& p, const FingerInertia& in,
-                                                const std::array<Vec3, 2>& base,
-                                                const std::array<Vec3, 2>& q,
-                                                const std::array<Vec3, 2>& qd,
-                                                std::array<FingerKinematics, 2>& k);
-TORSIM_API void finger_kinematics_both_avx(const HandParams& p, const FingerInertia& in,
-                                           const std::array<Vec3, 2>& base,
-                                           const std::array<Vec3, 2>& q,
-                                           const std::array<Vec3, 2>& qd,
-                                           std::array<FingerKinematics, 2>& k);
-/// Whether this CPU runs AVX code.
-TORSIM_API bool cpu_has_avx();
-}  // namespace detail
-
 /// Kinetic energy ½ q̇ᵀ H q̇ of one finger [J].
 inline double finger_kinetic_energy(const FingerKinematics& k, const Vec3& qd) {
   return 0.5 * qd.dot(k.H * qd);

@@ -13,75 +13,30 @@
 // fixed-size expressions use (a dot product (a₀b₀ + a₁b₁) + a₂b₂, a product
 // Mᵀc term by term in increasing row of M, a cross product
 // (a₁b₂ − a₂b₁, a₂b₀ − a₀b₂, a₀b₁ − a₁b₀)). tests/model/lanes_test.cpp checks
-// every lane and both builds against the Eigen forms, bit for bit.
+// every lane against the Eigen forms, bit for bit.
 #pragma once
 
 #include <cmath>
 #include <type_traits>
 
-/// On a function: compiled for AVX, called only where the CPU has it
-/// (has_avx()). AVX's three-operand VEX forms of the same SSE2 operations
-/// spare the register copies and spills two-operand SSE2 needs (~20 % of a
-/// contact_geometry_both call's instructions): target "avx" enables no fused
-/// multiply-add, so nothing is contracted, every operation rounds as in the
-/// baseline x86-64 code, and the results are the same bits
-/// (lanes_test: Lanes.*AvxBuildGivesTheReferenceBits). Eigen's own
-/// packets stay SSE2 (its choice follows the translation unit's flags).
-#if defined(__GNUC__) && defined(__x86_64__)
-#define TORSIM_AVX_TARGET __attribute__((target("avx")))
-#else
-#define TORSIM_AVX_TARGET
-#endif
-
-/// TORSIM_LANES_DISPATCH(name, avx, baseline, (parameters), (arguments))
-/// defines name as the choice between the functions avx and baseline (of
-/// internal linkage: the resolver takes their addresses PC-relative, with no
-/// relocation of its own library that may not be done yet when it runs). An
-/// ifunc where the toolchain has them: the loader runs the resolver once, when
-/// it binds the symbol, and calls then go straight to the chosen build. Else a
-/// call of the baseline: under a sanitizer (a resolver runs before the
-/// sanitizer's runtime is set up) and with clang (the sanitizer builds'
-/// compiler). It also defines detail::name_baseline and detail::name_avx,
-/// each build by itself, for the test that they agree bit for bit
-/// (lanes_test; call _avx only where the CPU has AVX).
-#define TORSIM_LANES_BUILDS(name, avx, baseline, params, args) \
-  namespace detail {                                           \
-  void name##_baseline params {                                \
-    baseline args;                                             \
-  }                                                            \
-  void name##_avx params {                                     \
-    avx args;                                                  \
-  }                                                            \
-  }
+/// On the right-hand side's three arithmetic kernels (both fingers'
+/// kinematics, both contacts' geometry, the rolling constraint solve): GCC
+/// compiles each twice, for the baseline x86-64 and for AVX, and the loader
+/// picks the AVX clone where the CPU has it (an ifunc the compiler writes).
+/// AVX's three-operand forms of the same SSE2 operations spare register
+/// copies; target "avx" enables no fused multiply-add, so every operation
+/// rounds as in the baseline and the bits are the same (lanes_test compares
+/// the clones this CPU runs with plain Eigen forms compiled for the baseline;
+/// what it earns: docs/benchmarks.md). Not under clang or a sanitizer (whose runtime is not
+/// set up when an ifunc resolver runs).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__ELF__) && \
     !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
-#define TORSIM_LANES_DISPATCH(name, avx, baseline, params, args)  \
-  TORSIM_LANES_BUILDS(name, avx, baseline, params, args)          \
-  extern "C" {                                                    \
-  static decltype(&name) torsim_resolve_##name() {                \
-    __builtin_cpu_init(); /* resolvers run before constructors */ \
-    return ::torsim::lanes::has_avx() ? avx : baseline;           \
-  }                                                               \
-  }                                                               \
-  void name params __attribute__((ifunc("torsim_resolve_" #name)));
+#define TORSIM_AVX_CLONES __attribute__((target_clones("avx", "default")))
 #else
-#define TORSIM_LANES_DISPATCH(name, avx, baseline, params, args) \
-  TORSIM_LANES_BUILDS(name, avx, baseline, params, args)         \
-  void name params {                                             \
-    baseline args;                                               \
-  }
+#define TORSIM_AVX_CLONES
 #endif
 
 namespace torsim::lanes {
-
-/// Whether this CPU runs AVX code (and the OS saves its registers).
-inline bool has_avx() {
-#if defined(__GNUC__) && defined(__x86_64__)
-  return __builtin_cpu_supports("avx");
-#else
-  return false;
-#endif
-}
 
 using Pair = double __attribute__((vector_size(16)));
 
@@ -165,28 +120,6 @@ inline bool all_finite(const double* p, long n) {
     carry |= (bits & kExponent) + kOne;
   }
   return (carry >> 63) == 0;
-}
-
-/// The same in the AVX build (AVX has no 256-bit integer operations): the
-/// sum of p_i · 0, each term ±0 for a finite entry and NaN for an infinite
-/// or NaN one, is 0 iff all are finite; eight entries a pass in two sums of
-/// four lanes (a multiply and an add per four entries). Call only where the
-/// CPU has AVX (has_avx()).
-TORSIM_AVX_TARGET inline bool all_finite_avx(const double* p, long n) {
-  using Lanes4 = double __attribute__((vector_size(32)));
-  Lanes4 a = {0, 0, 0, 0}, b = {0, 0, 0, 0};
-  long i = 0;
-  for (; i + 8 <= n; i += 8) {
-    Lanes4 x, y;
-    __builtin_memcpy(&x, p + i, sizeof x);
-    __builtin_memcpy(&y, p + i + 4, sizeof y);
-    a += x * 0.0;
-    b += y * 0.0;
-  }
-  a += b;
-  double sum = (a[0] + a[1]) + (a[2] + a[3]);
-  for (; i < n; ++i) sum += p[i] * 0.0;
-  return sum == 0;
 }
 
 }  // namespace torsim::lanes
