@@ -6,7 +6,7 @@
 #include <limits>
 #include <sstream>
 
-#include "torsim/detail/lanes.hpp"
+#include "torsim/detail/avx_clones.hpp"
 #include "torsim/error.hpp"
 
 namespace torsim {
@@ -72,10 +72,15 @@ struct InverseMass {
 
 /// Rows 2i and 2i + 1 of A (contact i) share their zero columns and sit next
 /// to each other in A's column-major storage, so their sums are formed side by
-/// side in the two lanes of a Pair (torsim/detail/lanes.hpp), each lane term
-/// by term as before.
-using lanes::load_pair;
-using lanes::Pair;
+/// side in the two lanes of a Pair: two doubles in one SSE2 register (a GCC
+/// vector extension, also clang's), +, − and × lane by lane with the scalar
+/// operations' IEEE rounding, each lane term by term as the scalar sum.
+using Pair = double __attribute__((vector_size(16)));
+[[gnu::always_inline]] inline Pair load_pair(const double* p) {
+  Pair r;
+  __builtin_memcpy(&r, p, sizeof r);
+  return r;
+}
 
 /// Rows 2F, 2F + 1 of A times a 12-vector c (c(k) its entry k): finger F's
 /// columns, then the object's (Full), or the object's only.
@@ -383,7 +388,7 @@ std::string HandSystem::describe(const NonFinite& n) const {
 
 namespace {
 bool all_finite(const Eigen::VectorXd& v) {
-  return lanes::all_finite(v.data(), v.size());
+  return v.allFinite();
 }
 
 /// Records the first non-finite output; FiniteCheck<false> compiles to nothing

@@ -39,8 +39,8 @@ TORSIM_API void contact_geometry(int finger, const HandParams& p, const Mat3& R,
                                  const Vec3& xd, const Vec3& w, const FingerKinematics& fk,
                                  ContactGeometry& g);
 
-/// Both contacts at once, g[i] for finger i: the same values, bit for bit, as
-/// contact_geometry(i, …), computed in the two lanes of SSE2 registers.
+/// Both contacts at once, g[i] for finger i: contact_geometry(i, …) for each (in
+/// the AVX clone where the CPU has it: torsim/detail/avx_clones.hpp).
 TORSIM_API void contact_geometry_both(const HandParams& p, const Mat3& R, const Vec3& x,
                                       const Vec3& xd, const Vec3& w,
                                       const std::array<FingerKinematics, 2>& fk,

@@ -39,7 +39,6 @@
 
 #include "torsim/contact_geometry.hpp"
 #include "torsim/controller.hpp"
-#include "torsim/detail/lanes.hpp"
 #include "torsim/export.hpp"
 #include "torsim/hand.hpp"
 #include "torsim/integrator.hpp"

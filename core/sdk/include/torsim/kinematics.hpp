@@ -43,9 +43,8 @@ TORSIM_API Mat3 omega_jacobian(const Vec3& q);
 TORSIM_API void finger_kinematics(const HandParams& p, const FingerInertia& in, const Vec3& base,
                                   const Vec3& q, const Vec3& qd, FingerKinematics& out);
 
-/// Both fingers at once, k[i] from base[i], q[i], qd[i]: the same values, bit
-/// for bit, as finger_kinematics for each, computed in the two lanes of SSE2
-/// registers (torsim/detail/lanes.hpp).
+/// Both fingers at once, k[i] from base[i], q[i], qd[i]: finger_kinematics for
+/// each (in the AVX clone where the CPU has it: torsim/detail/avx_clones.hpp).
 TORSIM_API void finger_kinematics_both(const HandParams& p, const FingerInertia& in,
                                        const std::array<Vec3, 2>& base,
                                        const std::array<Vec3, 2>& q,

@@ -1,12 +1,11 @@
-// The right-hand side's two-lane evaluations (torsim/detail/lanes.hpp):
-// finger_kinematics_both and contact_geometry_both give, bit for bit, what
-// the fingers' kinematics and the contact geometry give in their plain Eigen
-// form (below: the form both had until the lanes, which the paper run's
-// file was written with), for each finger in turn. Not a tolerance: the run's results are
-// bit-identical across this change only if every entry is. (A NaN's sign
-// and payload are not specified by C++ and may differ; only "NaN" is
-// compared for those.) Also the finiteness check of each derivative
-// (lanes::all_finite).
+// The right-hand side's kernels as the right-hand side runs them (in the AVX
+// clone where this CPU has it, torsim/detail/avx_clones.hpp):
+// finger_kinematics_both and contact_geometry_both give, bit for bit, the
+// plain Eigen forms below, compiled here for the baseline x86-64 (the forms
+// the paper run's fingerprints were written with), for each finger in turn.
+// Not a tolerance: the run's results are the same on a CPU without AVX only
+// if every entry is. (A NaN's sign and payload are not specified by C++ and
+// may differ; only "NaN" is compared for those.)
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -17,14 +16,13 @@
 #include <vector>
 
 #include "torsim/contact_geometry.hpp"
-#include "torsim/detail/lanes.hpp"
 #include "torsim/kinematics.hpp"
 
 namespace torsim {
 namespace {
 
 // ---- The reference forms (Eigen expressions; the order Eigen evaluates them
-// in is the order the lanes must keep).
+// in is the order the kernels must keep).
 
 void reference_kinematics(const HandParams& p, const FingerInertia& in, const Vec3& base,
                           const Vec3& q, const Vec3& qd, FingerKinematics& k) {
@@ -189,15 +187,15 @@ void expect_kinematics_as_reference(KinematicsBoth both) {
     Inputs s = draw(gen, i);
     if (i % 9 == 0) s.q[i % 2](i % 3) = special[(i / 9) % 5];
     if (i % 13 == 0) s.qd[i % 2](i % 3) = special[(i / 13) % 5];
-    std::array<FingerKinematics, 2> single, lanes;
+    std::array<FingerKinematics, 2> single, both_out;
     for (int f = 0; f < 2; ++f) finger_kinematics(p, in, s.base[f], s.q[f], s.qd[f], single[f]);
-    both(p, in, s.base, s.q, s.qd, lanes);
+    both(p, in, s.base, s.q, s.qd, both_out);
     for (int f = 0; f < 2; ++f) {
       FingerKinematics ref;
       reference_kinematics(p, in, s.base[f], s.q[f], s.qd[f], ref);
-      const std::string d1 = differs(ref, single[f]), d2 = differs(ref, lanes[f]);
+      const std::string d1 = differs(ref, single[f]), d2 = differs(ref, both_out[f]);
       ASSERT_EQ(d1, "") << "finger_kinematics, draw " << i << ", finger " << f + 1;
-      ASSERT_EQ(d2, "") << "both fingers at once, draw " << i << ", finger " << f + 1;
+      ASSERT_EQ(d2, "") << "finger_kinematics_both, draw " << i << ", finger " << f + 1;
     }
   }
 }
@@ -216,56 +214,25 @@ void expect_geometry_as_reference(GeometryBoth both) {
         for (double* m : {k.J0.data(), k.Jw.data()})
           for (int e = 0; e < 9; ++e) m[e] = (e + i) % 4 == 0 ? 0.0 : n(gen);
     }
-    std::array<ContactGeometry, 2> single, lanes;
+    std::array<ContactGeometry, 2> single, both_out;
     for (int f = 0; f < 2; ++f) contact_geometry(f, p, s.R, s.x, s.xd, s.w, fk[f], single[f]);
-    both(p, s.R, s.x, s.xd, s.w, fk, lanes);
+    both(p, s.R, s.x, s.xd, s.w, fk, both_out);
     for (int f = 0; f < 2; ++f) {
       ContactGeometry ref;
       reference_geometry(f, p, s.R, s.x, s.xd, s.w, fk[f], ref);
-      const std::string d1 = differs(ref, single[f]), d2 = differs(ref, lanes[f]);
+      const std::string d1 = differs(ref, single[f]), d2 = differs(ref, both_out[f]);
       ASSERT_EQ(d1, "") << "contact_geometry, draw " << i << ", finger " << f + 1;
-      ASSERT_EQ(d2, "") << "both contacts at once, draw " << i << ", finger " << f + 1;
+      ASSERT_EQ(d2, "") << "contact_geometry_both, draw " << i << ", finger " << f + 1;
     }
   }
 }
 
-TEST(Lanes, FingerKinematicsGiveTheReferenceBitsInEachFingersLane) {
+TEST(RightHandSideKernels, FingerKinematicsGiveTheBaselineBitsOfTheEigenForm) {
   expect_kinematics_as_reference(finger_kinematics_both);
 }
 
-TEST(Lanes, ContactGeometryGivesTheReferenceBitsInEachContactsLane) {
+TEST(RightHandSideKernels, ContactGeometryGivesTheBaselineBitsOfTheEigenForm) {
   expect_geometry_as_reference(contact_geometry_both);
-}
-
-// all_finite (the right-hand side's check of each derivative): every length
-// up to 40, a finite vector of signed zeros, subnormals, the largest
-// doubles and negative entries is finite; with +inf, −inf or a NaN at any
-// one position it is not.
-void expect_finite_check(bool (*all_finite)(const double*, long), const char* build) {
-  const double kBad[] = {std::numeric_limits<double>::infinity(),
-                         -std::numeric_limits<double>::infinity(),
-                         std::numeric_limits<double>::quiet_NaN()};
-  std::vector<double> v;
-  for (long n = 0; n <= 40; ++n) {
-    v.assign(static_cast<std::size_t>(n), 0.0);
-    for (long i = 0; i < n; ++i) {
-      const double kFinite[] = {-0.0, 4.9e-324, -std::numeric_limits<double>::max(),
-                                std::numeric_limits<double>::max(), -1.5, 0.0, 2.2e-308};
-      v[static_cast<std::size_t>(i)] = kFinite[i % 7];
-    }
-    EXPECT_TRUE(all_finite(v.data(), n)) << build << ": n = " << n;
-    for (long at = 0; at < n; ++at)
-      for (double bad : kBad) {
-        const double keep = v[static_cast<std::size_t>(at)];
-        v[static_cast<std::size_t>(at)] = bad;
-        EXPECT_FALSE(all_finite(v.data(), n)) << build << ": n = " << n << ", " << bad << " at " << at;
-        v[static_cast<std::size_t>(at)] = keep;
-      }
-  }
-}
-
-TEST(Lanes, AllFiniteFindsAnyInfiniteOrNaNEntry) {
-  expect_finite_check(lanes::all_finite, "baseline");
 }
 
 }  // namespace
