@@ -60,16 +60,6 @@ find_package(ZLIB REQUIRED)  # the study workers deflate their rows themselves
 find_package(Threads REQUIRED)  # torsim run loads its file module on a second thread
 
 # Warnings for project code only.
-# Small fixed-size zeroing and copies (a 12-vector's setZero, a ContactState)
-# inline as moves, not `rep stos`/`rep movs`, whose start-up cost GCC's generic
-# x86-64 tuning pays from 64 bytes on: 18 % of the contact geometry's time
-# went to three such setZero calls. Values are unchanged (issue 16).
-set(TORSIM_SMALL_COPY_FLAGS)
-if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set(TORSIM_SMALL_COPY_FLAGS -mmemset-strategy=unrolled_loop:512:noalign,libcall:-1:noalign
-      -mmemcpy-strategy=unrolled_loop:512:noalign,libcall:-1:noalign)
-endif()
-
 add_library(torsim_warnings INTERFACE)
 target_compile_options(torsim_warnings INTERFACE -Wall -Wextra)
 

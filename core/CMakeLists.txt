@@ -31,7 +31,6 @@ function(torsim_library target export include_dir)
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${include_dir}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_features(${target} PUBLIC cxx_std_20)
-  target_compile_options(${target} PRIVATE ${TORSIM_SMALL_COPY_FLAGS})
 endfunction()
 
 # torsim::sdk (core/sdk): what a plugin links, and all it links: the model
@@ -56,13 +55,6 @@ torsim_library(torsim_core core engine/include
   io/run_variables.cpp
   ${git_cpp})
 add_dependencies(torsim_core torsim_git_commit)
-# The right-hand side's code (the hand's equations, the contact geometry, the
-# fingers' kinematics): each function on a cache line of its own, so that an
-# edit elsewhere in the library does not move it across line boundaries. On
-# the project's VM that alone moved BM_RightHandSide by up to 10 % with the
-# same instructions (docs/benchmarks.md, seventh and ninth passes).
-set_property(SOURCE model/hand_system.cpp model/contact_geometry.cpp sdk/src/kinematics.cpp
-             APPEND PROPERTY COMPILE_OPTIONS -falign-functions=64)
 set(torsim_private_dirs ${CMAKE_CURRENT_SOURCE_DIR}/config ${CMAKE_CURRENT_SOURCE_DIR}/io
     ${CMAKE_CURRENT_SOURCE_DIR}/study ${CMAKE_CURRENT_SOURCE_DIR}/view)
 target_include_directories(torsim_core PRIVATE ${torsim_private_dirs})
@@ -108,11 +100,9 @@ target_link_libraries(torsim_engine_private INTERFACE torsim_core torsim_files)
 # loaded.
 add_library(torsim_commands MODULE app/commands.cpp)
 set_target_properties(torsim_commands PROPERTIES PREFIX lib OUTPUT_NAME torsim_commands)
-target_compile_options(torsim_commands PRIVATE ${TORSIM_SMALL_COPY_FLAGS})
 target_link_libraries(torsim_commands PRIVATE torsim_engine_private Boost::program_options
                       nlohmann_json::nlohmann_json torsim_warnings)
 add_executable(torsim app/main.cpp app/run_command.cpp)
-target_compile_options(torsim PRIVATE ${TORSIM_SMALL_COPY_FLAGS})
 target_include_directories(torsim PRIVATE ${torsim_private_dirs})
 target_link_libraries(torsim PRIVATE torsim_core Boost::program_options nlohmann_json::nlohmann_json
                       ${CMAKE_DL_LIBS} torsim_warnings)

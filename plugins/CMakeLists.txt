@@ -1,5 +1,3 @@
-# In-tree plugins: the engine's small-copy flags (TORSIM_SMALL_COPY_FLAGS, top level).
-add_compile_options(${TORSIM_SMALL_COPY_FLAGS})
 add_subdirectory(normal/lumped_quadratic)
 add_subdirectory(normal/hertz)
 add_subdirectory(normal/hunt_crossley)
