@@ -130,132 +130,12 @@ void write_lines(const std::string& file, const std::vector<std::string>& lines)
   if (ec) fs::remove(tmp, ec);
 }
 
-/// The manifest cache of one plugin folder: beside the probe cache, one per
-/// torsim build kind, SDK version and manifest layout (a plugin this torsim
-/// would refuse is never listed from an older torsim's record), named by a
-/// hash (FNV-1a) of the folder.
-std::string manifest_cache_file(const std::string& folder) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (const unsigned char c : folder) h = (h ^ c) * 1099511628211ULL;
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-  const std::string f = cache_file("manifests-v1-api" + std::to_string(kApiVersion) + "-m" +
-                                   std::to_string(sizeof(PluginManifest)));
-  return f.empty() ? f : f + "-" + hex + ".json";
-}
-
-/// A number as JSON, infinities as strings (JSON has none).
-nlohmann::json json_number(double x) {
-  if (std::isfinite(x)) return x;
-  return std::isnan(x) ? "nan" : x > 0 ? "inf" : "-inf";
-}
-double number_of(const nlohmann::json& j) {
-  if (j.is_string()) {
-    const std::string v = j.get<std::string>();
-    if (v == "inf") return INFINITY;
-    if (v == "-inf") return -INFINITY;
-    if (v == "nan") return NAN;
-    throw std::runtime_error("not a number");
-  }
-  return j.get<double>();
-}
-
-nlohmann::json to_json(const PluginInfo& p) {
-  nlohmann::json params = nlohmann::json::array();
-  for (const ParamSpec& s : p.params) {
-    nlohmann::json d;
-    if (const auto* x = std::get_if<double>(&s.default_value))
-      d = {{"real", json_number(*x)}};
-    else if (const auto* i = std::get_if<std::int64_t>(&s.default_value))
-      d = {{"integer", *i}};
-    else if (const auto* b = std::get_if<bool>(&s.default_value))
-      d = {{"boolean", *b}};
-    else
-      d = {{"text", std::get<std::string>(s.default_value)}};
-    params.push_back({{"name", s.name}, {"type", static_cast<int>(s.type)}, {"unit", s.unit},
-                      {"default", d}, {"min", json_number(s.min)}, {"max", json_number(s.max)},
-                      {"choices", s.choices}, {"doc", s.doc}});
-  }
-  return {{"name", p.name},       {"kind", static_cast<int>(p.kind)}, {"version", p.version},
-          {"summary", p.summary}, {"params", params}};
-}
-
-PluginInfo info_of(const nlohmann::json& j) {
-  PluginInfo p;
-  p.name = j.at("name").get<std::string>();
-  const int kind = j.at("kind").get<int>();
-  if (kind < 0 || kind > static_cast<int>(PluginKind::Tangential))
-    throw std::runtime_error("bad kind");
-  p.kind = static_cast<PluginKind>(kind);
-  p.version = j.at("version").get<std::string>();
-  p.summary = j.at("summary").get<std::string>();
-  for (const nlohmann::json& q : j.at("params")) {
-    ParamSpec s;
-    s.name = q.at("name").get<std::string>();
-    const int type = q.at("type").get<int>();
-    if (type < 0 || type > static_cast<int>(ParamType::Choice)) throw std::runtime_error("bad type");
-    s.type = static_cast<ParamType>(type);
-    s.unit = q.at("unit").get<std::string>();
-    const nlohmann::json& d = q.at("default");
-    if (d.contains("real"))
-      s.default_value = number_of(d.at("real"));
-    else if (d.contains("integer"))
-      s.default_value = d.at("integer").get<std::int64_t>();
-    else if (d.contains("boolean"))
-      s.default_value = d.at("boolean").get<bool>();
-    else
-      s.default_value = d.at("text").get<std::string>();
-    s.min = number_of(q.at("min"));
-    s.max = number_of(q.at("max"));
-    s.choices = q.at("choices").get<std::vector<std::string>>();
-    s.doc = q.at("doc").get<std::string>();
-    p.params.push_back(std::move(s));
-  }
-  return p;
-}
-
-using ManifestCache = std::map<std::string, std::vector<PluginInfo>>;  // file identity -> plugins
-
-/// The cache's entries; none when it is missing or damaged (every library
-/// is then loaded, as without a cache).
-ManifestCache read_manifest_cache(const std::string& file) {
-  ManifestCache c;
-  if (file.empty()) return c;
-  std::ifstream in(file);
-  if (!in) return c;
-  try {
-    const nlohmann::json j = nlohmann::json::parse(in);
-    for (const auto& [id, list] : j.at("libraries").items()) {
-      std::vector<PluginInfo> infos;
-      for (const nlohmann::json& p : list) infos.push_back(info_of(p));
-      c[id] = std::move(infos);
-    }
-  } catch (const std::exception&) {
-    return {};
-  }
-  return c;
-}
-
-/// Best effort (no cache is no error): written to a temporary name, renamed.
-void write_manifest_cache(const std::string& file, const ManifestCache& c) {
-  nlohmann::json libs = nlohmann::json::object();
-  for (const auto& [id, infos] : c) {
-    nlohmann::json list = nlohmann::json::array();
-    for (const PluginInfo& p : infos) list.push_back(to_json(p));
-    libs[id] = std::move(list);
-  }
-  std::vector<std::string> one = {nlohmann::json({{"libraries", libs}}).dump()};
-  write_lines(file, one);
-}
-
 }  // namespace
 
 struct Registry::Library {
   std::string path;
   boost::dll::shared_library lib;
   const PluginHandshake* handshake = nullptr;  ///< set once loaded and checked
-  std::once_flag once;  ///< a library listed from the manifest cache loads at its first create()
-  std::string error;    ///< why that load failed
   /// Loads the library at `path` and checks its handshake (entry point,
   /// magic, SDK version, ABI, manifest size, a manifest count): "" when it
   /// is a torsim plugin library this torsim can use, else why not.
@@ -283,12 +163,7 @@ Registry::Registry(const std::vector<std::string>& extra_dirs) {
   }
   for (const std::string& d : extra_dirs) search_path_.push_back(d);
   std::vector<std::string> files;
-  std::vector<std::size_t> folder_begin;  // where each search folder's files start in `files`
-  for (const std::string& d : search_path_) {
-    folder_begin.push_back(files.size());
-    scan(d, files);
-  }
-  folder_begin.push_back(files.size());
+  for (const std::string& d : search_path_) scan(d, files);
   // A library that crashes or hangs while it loads (a static initializer, a
   // damaged dynamic section) is found by a child process first: it is listed
   // as a failure, and this process never loads it.
@@ -324,30 +199,8 @@ Registry::Registry(const std::vector<std::string>& extra_dirs) {
     seen_.push_back(f.file);
     failures_.push_back(std::move(f));
   }
-  // Libraries the manifest cache knows, unchanged since, are listed from it
-  // and not loaded; the others are loaded, and recorded for the next time.
-  // One cache per search folder, holding its libraries only: a registry
-  // reads what it lists, however many build trees the machine has.
-  for (std::size_t f = 0; f < search_path_.size(); ++f) {
-    const std::string manifests = manifest_cache_file(search_path_[f]);
-    const ManifestCache listed = read_manifest_cache(manifests);
-    ManifestCache record;
-    for (std::size_t i = folder_begin[f]; i < folder_begin[f + 1]; ++i) {
-      if (bad[i]) continue;
-      if (const auto it = listed.find(ids[i]); !ids[i].empty() && it != listed.end()) {
-        list_cached(files[i], it->second);
-        record[ids[i]] = it->second;
-        continue;
-      }
-      std::vector<PluginInfo> fresh;
-      load(files[i], &fresh);
-      if (!fresh.empty() && !ids[i].empty()) record[ids[i]] = std::move(fresh);
-    }
-    // Rewritten when a library was added, changed or removed.
-    bool same = record.size() == listed.size();
-    for (const auto& [id, infos] : record) same = same && listed.count(id) > 0;
-    if (!same && !manifests.empty()) write_manifest_cache(manifests, record);
-  }
+  for (std::size_t i = 0; i < files.size(); ++i)
+    if (!bad[i]) load(files[i]);
   // Failures in the order of the search path, as the files are.
   std::stable_sort(failures_.begin(), failures_.end(),
                    [&](const PluginFailure& a, const PluginFailure& b) {
@@ -508,7 +361,7 @@ std::shared_ptr<Registry::Library> Registry::claim(const std::string& file) {
   return library;
 }
 
-void Registry::load(const std::string& file, std::vector<PluginInfo>* listed) {
+void Registry::load(const std::string& file) {
   const std::shared_ptr<Library> library = claim(file);
   if (!library) return;
   const std::string& path = library->path;
@@ -571,14 +424,6 @@ void Registry::load(const std::string& file, std::vector<PluginInfo>* listed) {
     }
     infos.push_back(std::move(info));
   }
-  if (listed != nullptr) listed->insert(listed->end(), infos.begin(), infos.end());
-  add(std::move(infos), library);
-}
-
-void Registry::list_cached(const std::string& file, std::vector<PluginInfo> infos) {
-  const std::shared_ptr<Library> library = claim(file);
-  if (!library) return;
-  for (PluginInfo& i : infos) i.file = library->path;
   add(std::move(infos), library);
 }
 
@@ -638,20 +483,6 @@ std::shared_ptr<PluginObject> Registry::create(PluginKind kind, const std::strin
   const std::size_t idx = static_cast<std::size_t>(&info - plugins_.data());
   std::shared_ptr<Library> lib = libraries_[idx];
   const std::uint32_t k = manifest_index_[idx];
-  // A library listed from the manifest cache is loaded now, once (studies
-  // create plugins from several threads), and must still say what it said.
-  std::call_once(lib->once, [&] {
-    if (lib->handshake != nullptr) return;
-    lib->error = lib->open();
-    if (lib->error.empty() &&
-        (k >= lib->handshake->manifest_count || lib->handshake->manifests[k].kind != kind ||
-         lib->handshake->manifests[k].name == nullptr || name != lib->handshake->manifests[k].name))
-      lib->error = "the library no longer lists this plugin where torsim found it (it changed "
-                   "after torsim listed it)";
-  });
-  if (!lib->error.empty())
-    throw PluginError(std::string(to_string(kind)) + " plugin '" + name + "' (" + info.file +
-                      "): " + lib->error);
   PluginObject* raw = nullptr;
   try {
     raw = lib->handshake->manifests[k].create(params);

@@ -89,7 +89,7 @@ env2 = {**os.environ, "TORSIM_PLUGIN_PATH": swap, "XDG_CACHE_HOME": cache}
 r = subprocess.run([torsim, "plugins"], capture_output=True, text=True, env=env2, timeout=60)
 assert r.returncode == 0 and "FAILED" not in r.stdout, (r.returncode, r.stdout, r.stderr)
 probe_cache = [f for f in os.listdir(os.path.join(cache, "torsim")) if f.startswith("probed-v1")]
-assert len(probe_cache) == 1, os.listdir(os.path.join(cache, "torsim"))  # (beside the manifest caches)
+assert len(probe_cache) == 1, os.listdir(os.path.join(cache, "torsim"))
 entries = open(os.path.join(cache, "torsim", probe_cache[0])).read()
 assert target in entries, entries
 os.remove(target)

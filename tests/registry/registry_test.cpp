@@ -204,7 +204,7 @@ TEST(Registry, ObjectsKeepTheirLibraryLoadedAfterTheRegistryIsGone) {
 }
 
 /// XDG_CACHE_HOME set to an empty folder of its own for a scope (the probe
-/// and manifest caches start empty), restored after.
+/// cache starts empty), restored after.
 class FreshCache {
  public:
   explicit FreshCache(const std::string& name) : dir_(temp_dir(name)) {
@@ -224,65 +224,9 @@ class FreshCache {
   std::optional<std::string> old_;
 };
 
-void expect_same_listing(const std::vector<PluginInfo>& a, const std::vector<PluginInfo>& b) {
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    SCOPED_TRACE(a[i].file + ": " + a[i].name);
-    EXPECT_EQ(a[i].name, b[i].name);
-    EXPECT_EQ(a[i].kind, b[i].kind);
-    EXPECT_EQ(a[i].version, b[i].version);
-    EXPECT_EQ(a[i].summary, b[i].summary);
-    EXPECT_EQ(a[i].file, b[i].file);
-    EXPECT_EQ(a[i].conflicts, b[i].conflicts);
-    ASSERT_EQ(a[i].params.size(), b[i].params.size());
-    for (std::size_t k = 0; k < a[i].params.size(); ++k) {
-      const ParamSpec &x = a[i].params[k], &y = b[i].params[k];
-      EXPECT_EQ(x.name, y.name);
-      EXPECT_EQ(x.type, y.type);
-      EXPECT_EQ(x.unit, y.unit);
-      EXPECT_TRUE(x.default_value == y.default_value) << x.name;  // doubles bit for bit
-      EXPECT_EQ(x.min, y.min) << x.name;
-      EXPECT_EQ(x.max, y.max) << x.name;
-      EXPECT_EQ(x.choices, y.choices);
-      EXPECT_EQ(x.doc, y.doc);
-    }
-  }
-}
-
-TEST(Registry, ALibraryListedFromTheManifestCacheIsAsLoadedAndLoadsAtItsFirstCreate) {
-  // The first registry loads every library and records what each declared;
-  // the second lists the unchanged ones from that record, field for field
-  // the same (parameter defaults and ranges bit for bit, infinities
-  // included), and loads a library only when one of its plugins is created.
-  const FreshCache cache("manifests");
-  std::vector<PluginInfo> cold;
-  std::vector<PluginFailure> cold_failures;
-  std::string file;
-  {
-    const Registry r({TORSIM_BAD_PLUGIN_DIR});
-    cold = r.plugins();
-    cold_failures = r.failures();
-    file = r.find(PluginKind::Torsion, "throwing-evaluate").file;
-  }
-  ASSERT_FALSE(loaded(file));  // nothing of that registry holds it
-  const Registry r({TORSIM_BAD_PLUGIN_DIR});
-  EXPECT_FALSE(loaded(file)) << "listed from the manifest cache, it should not be loaded yet";
-  expect_same_listing(r.plugins(), cold);
-  ASSERT_EQ(r.failures().size(), cold_failures.size());  // refused ones are loaded, refused again
-  for (std::size_t i = 0; i < cold_failures.size(); ++i) {
-    EXPECT_EQ(r.failures()[i].file, cold_failures[i].file);
-    EXPECT_EQ(r.failures()[i].reason, cold_failures[i].reason);
-  }
-  auto m = r.create_as<TorsionModel>(PluginKind::Torsion, "throwing-evaluate", ParamSet());
-  EXPECT_TRUE(loaded(file));
-  ContactState c;
-  c.radius = 0.015;
-  EXPECT_EQ(m->evaluate(c, {}, {}).energy, 0.0);
-}
-
 TEST(Registry, ALibraryChangedSinceItWasListedIsLoadedAgainNotTrusted) {
-  // Its identity (device, inode, size, modification time) changed: what the
-  // cache says of it is not used, and the new file is checked as any new one.
+  // Its identity (device, inode, size, modification time) changed: it is
+  // probed and checked again as any new file.
   const FreshCache cache("changed");
   const fs::path d = temp_dir("changed-lib");
   const fs::path plugin = d / "torsim-plugin-torsion-throwing-evaluate.so";

@@ -46,10 +46,8 @@ class TORSIM_API Registry final {
   /// Scans the default search path plus `extra_dirs`. Each library is first
   /// loaded in a child process (probe): one that crashes or hangs there is a
   /// failure, never loaded here; the others are loaded into this process.
-  /// A library that passed before, unchanged since (device, inode, size,
-  /// modification time), is listed from the manifest cache instead (its
-  /// plugins' names, versions and parameter tables, as it declared them)
-  /// and loaded only when one of its plugins is created.
+  /// A library that passed the probe before, unchanged since (device, inode,
+  /// size, modification time), is not probed again (the probe cache).
   explicit Registry(const std::vector<std::string>& extra_dirs = {});
   ~Registry();
   Registry(Registry&&) noexcept;
@@ -94,12 +92,8 @@ class TORSIM_API Registry final {
   /// The library at `file` (its canonical path), new; nullptr when that file
   /// was seen already (through a symlink or another folder).
   std::shared_ptr<Library> claim(const std::string& file);
-  /// Loads a library and lists its plugins; on success their entries are
-  /// appended to `listed` too (the manifest cache's record of the file).
-  void load(const std::string& file, std::vector<PluginInfo>* listed = nullptr);
-  /// Lists a library's plugins from the manifest cache, unloaded: it is
-  /// loaded at its first create().
-  void list_cached(const std::string& file, std::vector<PluginInfo> infos);
+  /// Loads a library and lists its plugins.
+  void load(const std::string& file);
   void add(std::vector<PluginInfo> infos, const std::shared_ptr<Library>& library);
   std::vector<std::string> search_path_;
   std::vector<PluginInfo> plugins_;
