@@ -201,7 +201,7 @@ void BM_HandOverSample(benchmark::State& st) {
 BENCHMARK(BM_HandOverSample);
 
 // The paper run as `torsim run` makes it on its thread (radau5 at rtol 1e-3,
-// the samples computed in DeferredRunFile's slots, here a file that drops
+// the samples copied into DeferredRunFile's ring, here a file that drops
 // them), on a 1 ms and a 10 ms output grid: the steps do not depend on the
 // grid, so (1 ms − 10 ms) / 9,000 is the cost of one output sample on the
 // run's thread in this process (interpolation, setpoint, sample, hand-over),

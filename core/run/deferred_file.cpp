@@ -121,23 +121,15 @@ DeferredRunFile::Slot* DeferredRunFile::next_slot() {
   return &slots_[cursor_];
 }
 
-Sample* DeferredRunFile::slot() {
-  Slot* const next = next_slot();
-  return next != nullptr ? &next->s : nullptr;
-}
-
 void DeferredRunFile::add(double t, const Sample& s) {
   if (stopped_) {  // after file(): straight to the file, on this thread
     if (file_ && !error_) file_->add(t, s);
     return;
   }
-  // Computed in place: s is the slot that slot() found (and waited for) for
-  // this sample; else the next slot is found here.
-  Slot* const next =
-      cursor_ < ring_.size() && &s == &slots_[cursor_].s ? &slots_[cursor_] : next_slot();
+  Slot* const next = next_slot();
   if (next == nullptr) return;  // the file failed: reported by file()
   next->t = t;
-  if (&s != &next->s) next->s = s;
+  next->s = s;
   const std::size_t n = added_.load(std::memory_order_relaxed) + 1;
   added_.store(n, std::memory_order_relaxed);
   cursor_ = cursor_ + 1 == hold_ ? 0 : cursor_ + 1;

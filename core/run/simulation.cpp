@@ -410,8 +410,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   problem.setpoint = setpoint_at(sim, 0, problem.n_active);
   SampleSink* const sink = options.sink;
   if (sink == nullptr) r.samples.reserve(static_cast<std::size_t>(n_out + 1));
-  Sample streamed;                 // with a sink that offers no slot: each sample in turn
-  const Sample* last = &streamed;  // with a sink: the last sample taken (streamed or a slot)
+  Sample streamed;  // with a sink: each sample in turn
   SettledSetpoint schedule(sim);
   auto record = [&](double tt, const Eigen::VectorXd& state) {
     // The schedule's at each sample even outside a ramp: the segment after a
@@ -420,14 +419,10 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
     // the schedule's at the later sample times (OutputGrid test).
     problem.setpoint = schedule.at(tt, problem.n_active);
     r.time.push_back(tt);
-    Sample* const slot = sink != nullptr ? sink->slot() : nullptr;  // computed in place there
-    Sample& s = slot != nullptr ? *slot : sink != nullptr ? streamed : r.samples.emplace_back();
+    Sample& s = sink != nullptr ? streamed : r.samples.emplace_back();
     hand.sample(problem.setpoint, state, s);
     if (r.time.size() == 1) r.initial_energy = s.energy;
-    if (sink != nullptr) {
-      sink->add(tt, s);  // s stays readable (SampleSink::slot)
-      last = &s;
-    }
+    if (sink != nullptr) sink->add(tt, s);
     r.max_constraint_residual = std::max(r.max_constraint_residual, s.constraint_residual);
     r.max_audit_residual =
         std::max(r.max_audit_residual,
@@ -515,7 +510,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   if (r.status == RunStatus::Ok) r.status_time = t;
   r.stats = integ.stats();
   r.final_state = y;
-  r.final_sample = sink != nullptr ? *last : r.samples.back();
+  r.final_sample = sink != nullptr ? streamed : r.samples.back();
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;
 }

@@ -217,15 +217,14 @@ TEST(DeferredRunFile, WritesTheSameFileWhereverInTheRunItOpens) {
   }
 }
 
-TEST(DeferredRunFile, SamplesComputedInItsSlotsOrCopiedInWriteTheSameFile) {
-  // A run's 1,001 samples through a ring of 100 (ten times round): two of
-  // every three written into slot() as the run computes them, the third
-  // given to add() from the caller's own Sample, as a sink without slots is.
+TEST(DeferredRunFile, SamplesThroughItsRingWriteTheSameFile) {
+  // A run's 1,001 samples through a ring of 100 (ten times round) write the
+  // file the samples give when written at once.
   const std::vector<std::string> run = {"t_end=0.1", "output.dt=1e-4"};
   Simulation sim = test::simulation("configs/paper.yaml", run);
   const RunResult ref = run_simulation(sim, RunOptions{});
   ASSERT_EQ(ref.samples.size(), 1001u);
-  const std::string a = temp_path("deferred_slots.h5"), b = temp_path("deferred_slots_ref.h5");
+  const std::string a = temp_path("deferred_ring.h5"), b = temp_path("deferred_ring_ref.h5");
   RunMetadata meta;
   meta.output = sim.config.output;
   write_run_file(b, ref, meta);
@@ -234,29 +233,14 @@ TEST(DeferredRunFile, SamplesComputedInItsSlotsOrCopiedInWriteTheSameFile) {
       return std::make_unique<RunFileStream>(a, sim.config.output, sim.hand->params(), 1001);
     });
   });
-  for (std::size_t k = 0; k < ref.samples.size(); ++k) {
-    if (k % 3 == 2) {
-      const Sample own = ref.samples[k];
-      file.add(ref.time[k], own);
-      continue;
-    }
-    Sample* slot = file.slot();
-    ASSERT_NE(slot, nullptr) << "sample " << k;
-    if (k == 400) {  // a sample that failed half-way: its slot is offered again
-      slot->energy = -1;
-      ASSERT_EQ(file.slot(), slot);
-    }
-    *slot = ref.samples[k];
-    file.add(ref.time[k], *slot);
-  }
+  for (std::size_t k = 0; k < ref.samples.size(); ++k) file.add(ref.time[k], ref.samples[k]);
   file.file().finish(ref, meta);
   expect_same_files(a, b, 1001);
-  EXPECT_EQ(file.slot(), nullptr) << "after file(), samples go to the file directly";
 }
 
-TEST(DeferredRunFile, TheRunsFinalSampleIsItsLastSlotBitForBit) {
-  // The run computes its samples in the ring (slot()); RunResult::final_sample
-  // is the last of them, the same as the run's without a sink.
+TEST(DeferredRunFile, TheRunsFinalSampleWithASinkIsItsLastSampleBitForBit) {
+  // The run gives its samples to the sink; RunResult::final_sample is the
+  // last of them, the same as the run's without a sink.
   const std::vector<std::string> run = {"t_end=0.2", "output.dt=1e-3"};
   Simulation plain = test::simulation("configs/paper.yaml", run);
   const RunResult ref = run_simulation(plain, RunOptions{});

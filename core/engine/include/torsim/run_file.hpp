@@ -54,10 +54,9 @@ class RunFileSink : public SampleSink {
 ///
 /// `load` runs on a thread of its own (the writer), started by the
 /// constructor, and returns the opener; the writer then calls the opener and
-/// gives the file every sample in order, while the run computes. The run
-/// computes each sample in a slot of a ring of `hold` samples (slot()), in
-/// memory reserved once (no allocation per sample), or add() copies it
-/// there; they are handed over `kBatch` at a time. The run waits only when
+/// gives the file every sample in order, while the run computes. add()
+/// copies each sample into a ring of `hold` samples, in memory reserved once
+/// (no allocation per sample); they are handed over `kBatch` at a time. The run waits only when
 /// the ring is full (while `load` is still running, or the file is slower
 /// than the run). Every call into the file, HDF5's
 /// included, comes from one thread at a time: the writer's until file() has
@@ -87,10 +86,6 @@ class TORSIM_API DeferredRunFile final : public SampleSink {
   DeferredRunFile(const DeferredRunFile&) = delete;
   DeferredRunFile& operator=(const DeferredRunFile&) = delete;
 
-  /// The ring's next slot (waiting for one while the ring is full), or
-  /// nullptr once the file has failed or after file(). add(t, *slot())
-  /// then takes that slot as it is: nothing copied, nothing looked up again.
-  Sample* slot() override;
   void add(double t, const Sample& s) override;
   /// The file with every sample so far in it: waits for `load`, the opener
   /// and the writer to take the last sample; later add()s go to the file
@@ -115,7 +110,7 @@ class TORSIM_API DeferredRunFile final : public SampleSink {
   void publish(std::size_t added);  ///< hands the first `added` samples to the writer
   void stop(bool drop);
   /// The slot of the next sample (waiting while the ring is full), or
-  /// nullptr after file() or once the file has failed (slot(), add()).
+  /// nullptr after file() or once the file has failed.
   Slot* next_slot();
 
   std::string temporary_;

@@ -93,18 +93,9 @@ struct RunResult {
 /// stays empty). add() is called in time order, once per output time, from
 /// the thread running the run; it must not throw (record a failure and
 /// report it when the caller finishes the sink).
-///
-/// A sink that keeps its samples may offer the memory for the next one
-/// (slot()), so that the run computes it there instead of copying it in.
 class SampleSink {
  public:
   virtual ~SampleSink() = default;
-  /// Where the next sample may be computed, or nullptr (the default: add()
-  /// is given a sample the run owns). The run fills every field of *slot()
-  /// and passes it to add(); until the next slot() call nothing else writes
-  /// it, so the run may still read it (its last sample, RunResult::final_sample).
-  /// A slot left unfilled (the sample failed) is offered again.
-  virtual Sample* slot() { return nullptr; }
   virtual void add(double t, const Sample& s) = 0;
 };
 
