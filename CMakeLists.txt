@@ -63,6 +63,18 @@ find_package(Threads REQUIRED)  # torsim run loads its file module on a second t
 add_library(torsim_warnings INTERFACE)
 target_compile_options(torsim_warnings INTERFACE -Wall -Wextra)
 
+# The plugin kinds, from the one table that declares them (torsim/plugin_kinds.hpp):
+# torsim_add_plugin(KIND ...) takes these, and the installed package says them.
+file(READ core/sdk/include/torsim/plugin_kinds.hpp _torsim_kinds_text)
+string(REGEX MATCHALL "\n  X\\([A-Za-z]+, [a-z]+," _torsim_kind_rows "${_torsim_kinds_text}")
+set(TORSIM_PLUGIN_KINDS)
+foreach(_row IN LISTS _torsim_kind_rows)
+  string(REGEX REPLACE "^\n  X\\([A-Za-z]+, ([a-z]+),$" "\\1" _kind "${_row}")
+  list(APPEND TORSIM_PLUGIN_KINDS ${_kind})
+endforeach()
+if(NOT TORSIM_PLUGIN_KINDS)
+  message(FATAL_ERROR "no plugin kinds read from core/sdk/include/torsim/plugin_kinds.hpp")
+endif()
 include(cmake/TorsimPlugin.cmake)
 
 add_subdirectory(core)

@@ -266,7 +266,7 @@ void BM_PaperController(benchmark::State& st) {
   }
   Setpoint sp = sim.initial_setpoint;
   for (auto _ : st) {
-    Controller::Result r = sim.controller->evaluate(f, sp);
+    Controller::Result r = sim.plugins.get<const Controller>()->evaluate(f, sp);
     benchmark::DoNotOptimize(&r);
     benchmark::ClobberMemory();
   }
@@ -275,14 +275,14 @@ BENCHMARK(BM_PaperController);
 
 class Plain final : public OdeProblem {
  public:
-  Plain(const HandSystem& h, const Setpoint& sp) : h_(h), sp_(sp) {}
+  Plain(HandSystem& h, const Setpoint& sp) : h_(h), sp_(sp) {}
   void derivative(double, const Eigen::VectorXd& y, Eigen::VectorXd& dy) override {
     h_.derivative(sp_, y, dy);
   }
   Verdict after_step(double, Eigen::VectorXd&) override { return Verdict::Continue; }
 
  private:
-  const HandSystem& h_;
+  HandSystem& h_;
   Setpoint sp_;
 };
 
@@ -292,7 +292,7 @@ void BM_Rk4Step(benchmark::State& st) {
   Eigen::VectorXd y = moving(sim);
   double t = 0;
   for (auto _ : st) {
-    sim.integrator->advance(p, t, y, t + 1.6e-4);
+    sim.plugins.get<Integrator>()->advance(p, t, y, t + 1.6e-4);
     benchmark::DoNotOptimize(y.data());
   }
 }

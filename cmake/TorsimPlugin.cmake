@@ -1,15 +1,16 @@
-# torsim_add_plugin(NAME KIND <normal|torsion|tangential|controller|integrator> SOURCES ...
+# torsim_add_plugin(NAME KIND <kind> SOURCES ...
 #                   [OUTPUT_DIRECTORY dir] [NO_INSTALL])
 #
+# KIND is one of TORSIM_PLUGIN_KINDS (normal, torsion, ...: the kinds of
+# torsim/plugin_kinds.hpp, set by torsim's own CMakeLists and by torsimConfig.cmake).
 # Builds a torsim plugin: a shared object named torsim-plugin-<kind>-<name>.so
 # with hidden visibility (only the Boost.DLL entry point is exported),
 # linked against torsim::sdk, placed where torsim finds it and installed to
 # <libdir>/torsim/plugins. The in-tree plugins use this very function.
 function(torsim_add_plugin NAME)
   cmake_parse_arguments(ARG "NO_INSTALL" "KIND;OUTPUT_DIRECTORY" "SOURCES" ${ARGN})
-  set(kinds normal torsion tangential controller integrator)
-  if(NOT ARG_KIND IN_LIST kinds)
-    message(FATAL_ERROR "torsim_add_plugin(${NAME}): KIND must be one of ${kinds}")
+  if(NOT ARG_KIND IN_LIST TORSIM_PLUGIN_KINDS)
+    message(FATAL_ERROR "torsim_add_plugin(${NAME}): KIND must be one of ${TORSIM_PLUGIN_KINDS}")
   endif()
   if(NOT ARG_SOURCES)
     message(FATAL_ERROR "torsim_add_plugin(${NAME}): no SOURCES")

@@ -47,6 +47,10 @@ target_link_libraries(torsim_sdk PUBLIC Eigen3::Eigen Boost::headers PRIVATE tor
 # `torsim --help`'s start). Its public headers are engine/include.
 torsim_library(torsim_core core engine/include
   model/hand_system.cpp
+  model/contact_assembly.cpp
+  model/model_forces.cpp
+  model/constraint_solve.cpp
+  model/friction_demand.cpp
   model/contact_geometry.cpp
   run/simulation.cpp
   run/deferred_file.cpp

@@ -173,3 +173,9 @@ add_test(NAME elf.start_without_hdf5
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/elf/startup_libraries_test.sh ${PROJECT_BINARY_DIR}
           ${CMAKE_CURRENT_BINARY_DIR} ${PROJECT_SOURCE_DIR}/configs/paper.yaml)
 set_tests_properties(elf.start_without_hdf5 PROPERTIES TIMEOUT 120)
+# The plugin kinds follow their one table (torsim/plugin_kinds.hpp); the kit's
+# dispatch must name every kind (-Werror=switch).
+torsim_add_test(plugin_kinds_test sdk/plugin_kinds_test.cpp)
+string(REPLACE ";" "\\;" _torsim_kinds_define "${TORSIM_PLUGIN_KINDS}")
+target_compile_definitions(plugin_kinds_test PRIVATE "TORSIM_CMAKE_PLUGIN_KINDS=\"${_torsim_kinds_define}\"")
+target_compile_options(plugin_kinds_test PRIVATE -Werror=switch)

@@ -42,9 +42,8 @@ const char* kUsage =
 int cmd_plugins(const std::vector<std::string>& args) {
   po::options_description opts("torsim plugins [options]");
   std::string kind;
-  opts.add_options()("help,h", "show this help")(
-      "kind", po::value(&kind),
-      "only plugins of this kind: normal, torsion, tangential, controller, integrator")(
+  const std::string kinds_help = "only plugins of this kind: " + plugin_kind_names();
+  opts.add_options()("help,h", "show this help")("kind", po::value(&kind), kinds_help.c_str())(
       "json", "machine-readable output");
   po::variables_map vm;
   po::store(po::command_line_parser(args).options(opts).run(), vm);
@@ -53,10 +52,8 @@ int cmd_plugins(const std::vector<std::string>& args) {
     std::cout << opts;
     return 0;
   }
-  if (!kind.empty() && kind != "normal" && kind != "torsion" && kind != "tangential" &&
-      kind != "controller" && kind != "integrator") {
-    std::cerr << "torsim plugins: unknown kind '" << kind
-              << "' (normal, torsion, tangential, controller, integrator)\n";
+  if (!kind.empty() && !plugin_kind_named(kind)) {
+    std::cerr << "torsim plugins: unknown kind '" << kind << "' (" << plugin_kind_names() << ")\n";
     return 2;
   }
   const Registry reg;

@@ -25,12 +25,17 @@ nlohmann::ordered_json json_bound(double x, ParamType t) {
 }
 }  // namespace detail
 
-/// The search path, the plugins of `kind` (all if empty) with their
+/// The plugin kinds (name, config key, default plugin, summary), the search
+/// path, the plugins of `kind` (all if empty) with their
 /// parameter tables, and the failures, as JSON (torsim plugins --json and
 /// torsim.plugins()): numbers as numbers, ranges as [min, max] (null:
 /// unbounded), every string escaped.
 inline std::string plugins_json(const Registry& reg, const std::string& kind = "") {
   nlohmann::ordered_json out;
+  out["kinds"] = nlohmann::ordered_json::array();  // plugin_kinds.hpp, in its order
+  for (const PluginKindInfo& k : kPluginKinds)
+    out["kinds"].push_back({{"name", k.name}, {"config_key", config_key(k.kind)},
+                            {"default", k.default_plugin}, {"summary", k.summary}});
   out["search_path"] = reg.search_path();
   out["plugins"] = nlohmann::ordered_json::array();
   for (const PluginInfo& p : reg.plugins()) {

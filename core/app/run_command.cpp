@@ -77,16 +77,6 @@ class Phases {
   std::vector<std::pair<const char*, std::chrono::steady_clock::time_point>> marks_;
 };
 
-/// The plugins the run loaded, for the file's `plugins` attribute.
-std::vector<LoadedPlugin> loaded(const RunConfig& c, const Registry& reg) {
-  std::vector<LoadedPlugin> v;
-  for (const PluginChoice* p : {&c.normal, &c.torsion, &c.tangential, &c.controller, &c.integrator}) {
-    const PluginInfo& i = reg.find(p->kind, p->name);
-    v.push_back({i.name, to_string(i.kind), i.version, i.file});
-  }
-  return v;
-}
-
 }  // namespace
 
 int run_command(const std::vector<std::string>& args,
@@ -167,7 +157,7 @@ int run_command(const std::vector<std::string>& args,
 
   RunMetadata meta;
   meta.config_yaml = to_yaml(sim.config);  // effective: placed bases included
-  meta.plugins = loaded(cfg, reg);
+  meta.plugins = loaded_plugins(cfg, reg);
   meta.output = cfg.output;
   meta.history = history_line(args, "run");
   phases.mark("metadata");

@@ -260,8 +260,7 @@ struct ConfigKey {
   void (*set_int)(RunConfig&, long long) = nullptr;   ///< Integer
   std::string* (*word)(RunConfig&) = nullptr;  ///< Word
   const char* choices = "";                     ///< Word: "a|b"; Plugin: the default plugin
-  PluginChoice* (*plugin)(RunConfig&) = nullptr;  ///< Plugin
-  PluginKind kind = PluginKind::Normal;           ///< Plugin
+  PluginKind kind = PluginKind::Normal;  ///< Plugin: its kind (RunConfig::plugin)
   // Custom: its own reading, writing and documentation.
   void (*read)(RunConfig&, MapReader&, const ReadContext&) = nullptr;
   void (*write)(YAML::Emitter&, const RunConfig&) = nullptr;
@@ -415,13 +414,16 @@ const std::vector<ConfigKey>& config_schema() {
       e.set_int = set;
       k.push_back(e);
     };
-    auto plugin = [&](const char* sec, const char* key, PluginKind kind, const char* def,
-                      PluginChoice* (*acc)(RunConfig&), const char* doc) {
-      ConfigKey e{sec, key, KeyType::Plugin, "", 0, 0, doc};
-      e.plugin = acc;
-      e.kind = kind;
-      e.choices = def;
-      k.push_back(e);
+    // The key of each plugin kind in section `sec`, in the table's order; its
+    // params are the plugin's (torsim plugins).
+    auto plugins = [&](const char* sec) {
+      for (const PluginKindInfo& i : kPluginKinds) {
+        if (std::string(i.section) != sec) continue;
+        ConfigKey e{i.section, i.name, KeyType::Plugin, "", 0, 0, i.summary};
+        e.kind = i.kind;
+        e.choices = i.default_plugin;
+        k.push_back(e);
+      }
     };
 
     // hand (Table I)
@@ -490,12 +492,7 @@ const std::vector<ConfigKey>& config_schema() {
            "s, m, rad, rad, N, s", "[]", read_schedule, write_schedule,
            "setpoint changes at increasing t; a ramp (> 0) blends linearly or min-jerk");
     // contact
-    plugin("contact", "normal", PluginKind::Normal, "lumped-quadratic",
-           +[](RunConfig& c) { return &c.normal; }, "the normal (indentation) model; its params are the plugin's (torsim plugins)");
-    plugin("contact", "torsion", PluginKind::Torsion, "paper",
-           +[](RunConfig& c) { return &c.torsion; }, "the torsional contact model");
-    plugin("contact", "tangential", PluginKind::Tangential, "rolling",
-           +[](RunConfig& c) { return &c.tangential; }, "rolling (the constraint) or a compliant friction model");
+    plugins("contact");  // contact.normal, contact.torsion, ... (plugin_kinds.hpp)
     custom("contact", "friction", "{mu, patch}", "1", "{mu: 1, patch: hertz}",
            +[](RunConfig& c, MapReader& k, const ReadContext&) {
              MapReader f = k.map("friction");
@@ -520,10 +517,7 @@ const std::vector<ConfigKey>& config_schema() {
     real("contact", "stabilization", "1/s", 0, 1e9, TORSIM_REAL(c.hand.gamma),
          "gamma: d/dt(A v) = -gamma A v");
     // models, run
-    plugin("", "controller", PluginKind::Controller, "paper",
-           +[](RunConfig& c) { return &c.controller; }, "the controller (joint angles only for the paper's)");
-    plugin("", "integrator", PluginKind::Integrator, "dopri5",
-           +[](RunConfig& c) { return &c.integrator; }, "the integrator");
+    plugins("");  // controller, integrator (plugin_kinds.hpp)
     real("", "t_end", "s", 0, 1e7, TORSIM_REAL(c.t_end),
          "the simulated time (0: the record is the initial sample alone)");
     integer("", "max_steps", 1, 1e12, +[](const RunConfig& c) -> long long { return c.max_steps; },
@@ -635,7 +629,7 @@ void read_key(const ConfigKey& k, RunConfig& c, MapReader& m, const ReadContext&
     }
     case KeyType::Plugin: {
       const bool given = m.has(k.key);
-      *k.plugin(c) = read_plugin(m, k.key, k.kind, k.choices, ctx.reg);
+      c.plugin(k.kind) = read_plugin(m, k.key, k.kind, k.choices, ctx.reg);
       if (k.kind == PluginKind::Tangential && given)
         check_combination(c, ctx.reg, MapReader(m.node()[k.key], m.full(k.key), ctx.src));
       break;
@@ -663,7 +657,7 @@ void write_key(YAML::Emitter& e, const ConfigKey& k, const RunConfig& c) {
       e << YAML::Key << k.key << YAML::Value << *k.word(mc);
       break;
     case KeyType::Plugin:
-      emit_plugin(e, k.key, *k.plugin(mc));
+      emit_plugin(e, k.key, mc.plugin(k.kind));
       break;
     case KeyType::Custom:
       k.write(e, c);
@@ -703,6 +697,20 @@ RunConfig build(const YAML::Node& root, const std::string& name, const Registry&
 }
 
 }  // namespace
+
+PluginChoice& RunConfig::plugin(PluginKind k) {
+  switch (k) {
+#define TORSIM_DETAIL_KIND_CASE(E, name, section, def, summary) \
+  case PluginKind::E:                                         \
+    return name;
+    TORSIM_PLUGIN_KINDS(TORSIM_DETAIL_KIND_CASE)
+#undef TORSIM_DETAIL_KIND_CASE
+  }
+  throw Error(std::string("no plugin kind ") + std::to_string(index_of(k)));
+}
+const PluginChoice& RunConfig::plugin(PluginKind k) const {
+  return const_cast<RunConfig*>(this)->plugin(k);
+}
 
 Override parse_override(const std::string& text) {
   const auto eq = text.find('=');

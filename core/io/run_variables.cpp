@@ -13,8 +13,23 @@
 #include "run_record.hpp"
 #include "run_variables.hpp"
 #include "torsim/error.hpp"
+#include "torsim/registry.hpp"
 
 namespace torsim {
+
+std::vector<LoadedPlugin> loaded_plugins(const RunConfig& c, const Registry& reg,
+                                         const std::string& own_controller) {
+  std::vector<LoadedPlugin> v;
+  for (const PluginKindInfo& k : kPluginKinds) {
+    if (k.kind == PluginKind::Controller && !own_controller.empty()) {
+      v.push_back({own_controller, k.name, "", "python"});
+      continue;
+    }
+    const PluginInfo& i = reg.find(k.kind, c.plugin(k.kind).name);
+    v.push_back({i.name, to_string(i.kind), i.version, i.file});
+  }
+  return v;
+}
 
 std::string plugins_json(const std::vector<LoadedPlugin>& p) {
   nlohmann::ordered_json j = nlohmann::ordered_json::array();

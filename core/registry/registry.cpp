@@ -380,6 +380,13 @@ void Registry::load(const std::string& file) {
   for (std::uint32_t k = 0; k < count; ++k) {
     const PluginManifest& man = h->manifests[k];
     const std::string name = man.name ? man.name : "";
+    if (!is_known(man.kind)) {
+      failures_.push_back({path, "the manifest of '" + name + "' gives the kind value " +
+                                     std::to_string(index_of(man.kind)) +
+                                     ", which is none of this torsim's kinds (" +
+                                     plugin_kind_names() + ")"});
+      return;
+    }
     if (!valid_plugin_name(name)) {
       failures_.push_back({path, "the manifest names the plugin '" + name +
                                      "': a plugin name is a lowercase identifier (a-z, 0-9 and "
@@ -495,6 +502,13 @@ std::shared_ptr<PluginObject> Registry::create(PluginKind kind, const std::strin
   }
   if (raw == nullptr)
     throw PluginError(std::string(to_string(kind)) + " plugin '" + name + "' returned no object");
+  if (raw->kind() != kind) {
+    const PluginKind made = raw->kind();
+    delete raw;
+    throw PluginError(std::string(to_string(kind)) + " plugin '" + name + "' (" + info.file +
+                      ") made an object of another kind (a " + to_string(made) +
+                      " plugin): it does not implement the " + to_string(kind) + " interface");
+  }
   // The deleter owns a reference to the library: it stays loaded while the object lives.
   return std::shared_ptr<PluginObject>(raw, [lib](PluginObject* o) { delete o; });
 }

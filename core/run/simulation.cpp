@@ -59,12 +59,12 @@ class HandProblem final : public OdeProblem {
   void derivative(double t, const Eigen::VectorXd& y, Eigen::VectorXd& dy) override {
     if (ramping) setpoint = setpoint_at(sim_, t, n_active);
     hand_.derivative(setpoint, y, dy);
-    if (std::isnan(non_finite_time) && hand_.non_finite().stage >= 0) non_finite_time = t;
+    if (std::isnan(non_finite_time) && hand_.non_finite().found()) non_finite_time = t;
   }
   /// The plugin output that went non-finite since the last accepted step, for
   /// the message of a run that then fails ("" if none).
   std::string culprit() const {
-    if (hand_.non_finite().stage < 0) return "";
+    if (!hand_.non_finite().found()) return "";
     std::ostringstream m;
     m << hand_.describe(hand_.non_finite()) << ", t = " << non_finite_time << " s";
     return m.str();
@@ -168,19 +168,16 @@ Simulation build_simulation(const RunConfig& config_given, const Registry& regis
   }
   const RunConfig& config = own.controller ? with_own : config_given;
   s.config = config;
-  s.normal =
-      registry.create_as<NormalModel>(PluginKind::Normal, config.normal.name, config.normal.params);
-  s.torsion = registry.create_as<TorsionModel>(PluginKind::Torsion, config.torsion.name,
-                                               config.torsion.params);
-  s.tangential = registry.create_as<TangentialModel>(
-      PluginKind::Tangential, config.tangential.name, config.tangential.params);
-  check_slip_coupling(*s.tangential, config.tangential.name, *s.torsion, config.torsion.name);
-  s.controller = own.controller ? own.controller
-                                 : registry.create_as<Controller>(PluginKind::Controller,
-                                                                  config.controller.name,
-                                                                  config.controller.params);
-  s.integrator = registry.create_as<Integrator>(PluginKind::Integrator, config.integrator.name,
-                                                config.integrator.params);
+  for (const PluginKindInfo& k : kPluginKinds) {
+    const PluginChoice& c = config.plugin(k.kind);
+    if (k.kind == PluginKind::Controller && own.controller)
+      s.plugins.set(own.controller, own.name);
+    else
+      s.plugins.set(registry.create(k.kind, c.name, c.params), c.name);
+  }
+  const auto normal = s.plugins.get<const NormalModel>();
+  check_slip_coupling(*s.plugins.get<const TangentialModel>(), config.tangential.name,
+                      *s.plugins.get<const TorsionModel>(), config.torsion.name);
   HandParams& p = s.config.hand;
   std::array<Vec3, 2> q = config.joints;
   if (config.initial == "ik") {
@@ -190,7 +187,7 @@ Simulation build_simulation(const RunConfig& config_given, const Registry& regis
     try {
       dr0 = config.initial_penetration
                 ? *config.initial_penetration
-                : equilibrium_penetration(*s.normal, p.tip_radius, config.grasp_force);
+                : equilibrium_penetration(*normal, p.tip_radius, config.grasp_force);
     } catch (const Error& e) {
       throw Error(config.source + ": task.grasp_force: " + e.what());
     }
@@ -239,9 +236,7 @@ Simulation build_simulation(const RunConfig& config_given, const Registry& regis
     std::normal_distribution<double> n(0, config.initial_noise);
     for (int i = 0; i < kFingers; ++i) q[i](2) += n(gen);
   }
-  s.hand = std::make_unique<HandSystem>(p, s.normal, s.torsion, s.tangential, s.controller);
-  s.hand->set_model_names(config.normal.name, config.torsion.name, config.controller.name,
-                          config.tangential.name);
+  s.hand = std::make_unique<HandSystem>(p, s.plugins);
   s.hand->initial_state(q, config.object_position, Eigen::Quaterniond::Identity(), s.y0);
   FingerKinematics k[2];
   const FingerInertia in = FingerInertia::from(p);
@@ -375,7 +370,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   const auto wall0 = std::chrono::steady_clock::now();
   const RunConfig& c = sim.config;
   HandSystem& hand = *sim.hand;
-  Integrator& integ = *sim.integrator;
+  Integrator& integ = *sim.plugins.get<Integrator>();
   HandProblem problem(sim);
   problem.max_steps = c.max_steps;
   problem.stop_flag = options.stop;

@@ -311,14 +311,6 @@ bool failed_status(const std::string& s) {
   return s == "failed" || s == "crashed" || s == "timeout" || s == "out_of_memory";
 }
 
-/// The plugins a run uses, as the study file records them.
-std::string plugins_of(const RunConfig& c) {
-  std::vector<LoadedPlugin> plugins;
-  for (const PluginChoice* p : {&c.normal, &c.torsion, &c.tangential, &c.controller, &c.integrator})
-    plugins.push_back({p->name, to_string(p->kind), p->version, ""});
-  return plugins_json(plugins);
-}
-
 double physical_memory_mb() {
   const long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGESIZE);
   return pages > 0 && size > 0 ? static_cast<double>(pages) * static_cast<double>(size) / 1048576.0
@@ -519,14 +511,11 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
       if (decides.initial_noise == 0) decides.seed = 0;
       std::string id = std::string(torsim_version()) + "\n" + to_yaml(decides) + "\nrecords " +
                        recorded + "\n";
-      for (const PluginChoice* p : {&configs[k].normal, &configs[k].torsion,
-                                    &configs[k].tangential, &configs[k].controller,
-                                    &configs[k].integrator}) {
-        const std::string& file = registry.find(p->kind, p->name).file;
-        auto it = file_ids.find(file);
-        if (it == file_ids.end()) it = file_ids.emplace(file, study_detail::file_digest(file)).first;
-        id += std::string(to_string(p->kind)) + " " + p->name + " " + p->version + " " +
-              it->second + "\n";
+      for (const LoadedPlugin& l : loaded_plugins(configs[k], registry)) {
+        auto it = file_ids.find(l.file);
+        if (it == file_ids.end())
+          it = file_ids.emplace(l.file, study_detail::file_digest(l.file)).first;
+        id += l.kind + " " + l.name + " " + l.version + " " + it->second + "\n";
       }
       cache_keys[k] = study_detail::digest(id);
     }
@@ -597,7 +586,7 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
       extra["run_seconds"] = f.seconds;
       f.record = study_detail::make_record(
           r.index, result, std::move(extra),
-          {{"config_yaml", config_yaml}, {"plugins", plugins_of(configs[k])}});
+          {{"config_yaml", config_yaml}, {"plugins", plugins_json(loaded_plugins(configs[k], registry))}});
       std::erase_if(f.record.vars, [&](const RunVariable& v) {
         return std::find(keep.begin(), keep.end(), v.name) == keep.end();
       });
@@ -736,7 +725,7 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
           f.record = study_detail::make_record(
               mine[k].index, result, std::move(extra),
               {{"config_yaml", to_yaml(configs[k])},
-               {"plugins", plugins_of(configs[k])},
+               {"plugins", plugins_json(loaded_plugins(configs[k], registry))},
                {"fault_plugin", fault.plugin}});
           f.record.strings["status"] = fault.status;
           seal(f);

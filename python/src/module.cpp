@@ -264,21 +264,6 @@ void compute_interruptibly(F&& work, std::atomic<bool>& stop, bool python_inside
   if (failure) std::rethrow_exception(failure);
 }
 
-std::vector<LoadedPlugin> loaded_plugins(const RunConfig& c, const Registry& reg,
-                                         const std::string& python_controller) {
-  std::vector<LoadedPlugin> v;
-  for (const PluginChoice* p :
-       {&c.normal, &c.torsion, &c.tangential, &c.controller, &c.integrator}) {
-    if (p == &c.controller && !python_controller.empty()) {
-      v.push_back({python_controller, "controller", "", "python"});
-      continue;
-    }
-    const PluginInfo& i = reg.find(p->kind, p->name);
-    v.push_back({i.name, to_string(i.kind), i.version, i.file});
-  }
-  return v;
-}
-
 /// A numpy array owning `data` (moved into a capsule): no copy.
 py::array owning_array(std::vector<double>&& data, const std::vector<std::size_t>& shape) {
   auto* held = new std::vector<double>(std::move(data));
@@ -449,10 +434,8 @@ py::dict study(const std::string& spec_file, const std::string& output, int jobs
 
 /// The registry's JSON (the same as `torsim plugins --json`), parsed by torsim/__init__.py.
 std::string registry_json(const std::optional<std::string>& kind) {
-  static const char* kinds[] = {"normal", "torsion", "tangential", "controller", "integrator"};
-  if (kind && std::find(std::begin(kinds), std::end(kinds), *kind) == std::end(kinds))
-    throw Error("unknown plugin kind '" + *kind +
-                "' (normal, torsion, tangential, controller, integrator)");
+  if (kind && !plugin_kind_named(*kind))
+    throw Error("unknown plugin kind '" + *kind + "' (" + plugin_kind_names() + ")");
   return app::plugins_json(*registry_for({}), kind.value_or(""));
 }
 

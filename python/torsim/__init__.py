@@ -29,7 +29,7 @@ from ._torsim import (ConfigError, ControllerResult, Error, FingerSense, ObjectS
 __version__ = _torsim.version
 git_commit = _torsim.git_commit
 
-__all__ = ["run", "study", "view", "plugins", "plugin_failures", "load_config", "open", "Error",
+__all__ = ["run", "study", "view", "plugins", "plugin_kinds", "plugin_failures", "load_config", "open", "Error",
            "ConfigError", "PluginError", "OutOfMemoryError", "FingerSense", "Setpoint",
            "ObjectSense", "ControllerResult", "run_variables", "standard_variables",
            "__version__"]
@@ -201,6 +201,11 @@ def plugins(kind=None):
     (name, kind, version, file, summary, conflicts, params: name, type, unit,
     default, range [min, max] with None unbounded, or choices, doc)."""
     return _json.loads(_torsim.plugins_json(kind))["plugins"]
+
+
+def plugin_kinds():
+    """The plugin kinds, in torsim's order: each a dict (name, config_key, default, summary)."""
+    return _json.loads(_torsim.plugins_json(None))["kinds"]
 
 
 def plugin_failures():

@@ -50,7 +50,10 @@ def main():
     f = ds["normal_force"].sel(time=1.0, method="nearest")
     assert np.all(np.abs(f.values - 0.5) < 0.05), f.values
     plugins = json.loads(ds.attrs["plugins"])
-    assert {p["kind"] for p in plugins} == {"normal", "torsion", "tangential", "controller", "integrator"}
+    kinds = json.loads(subprocess.run([torsim, "plugins", "--json"], check=True, capture_output=True,
+                                      text=True).stdout)["kinds"]
+    assert [p["kind"] for p in plugins] == [k["name"] for k in kinds]  # one of each kind, in order
+    assert all(p["file"] for p in plugins), plugins
     assert "contact:" in ds.attrs["config_yaml"]
     ds.close()
 

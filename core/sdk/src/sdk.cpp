@@ -71,22 +71,6 @@ Integrator::Outcome Integrator::do_advance_dense(OdeProblem& problem, double& t,
   return t < t_end ? do_advance(problem, t, y, t_end) : Outcome::Reached;
 }
 
-const char* to_string(PluginKind k) {
-  switch (k) {
-    case PluginKind::Normal:
-      return "normal";
-    case PluginKind::Torsion:
-      return "torsion";
-    case PluginKind::Controller:
-      return "controller";
-    case PluginKind::Integrator:
-      return "integrator";
-    case PluginKind::Tangential:
-      return "tangential";
-  }
-  return "?";
-}
-
 const char* to_string(ParamType t) {
   switch (t) {
     case ParamType::Real:

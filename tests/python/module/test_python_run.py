@@ -101,6 +101,17 @@ def test_plugins_are_the_clis_with_plain_values():
     assert type(k["default"]) is float and k["unit"] and lo <= k["default"] <= hi
     with pytest.raises(torsim.Error, match="unknown plugin kind 'wheel'"):
         torsim.plugins(kind="wheel")
+    # the kinds, as the CLI lists them; a run records one plugin of each, in that order
+    kinds = torsim.plugin_kinds()
+    assert kinds == json.loads(cli("plugins", "--json").stdout)["kinds"]
+    ran = json.loads(torsim.run(PAPER, set={"t_end": 0.01}).attrs["plugins"])
+    assert [p["kind"] for p in ran] == [k["name"] for k in kinds]
+    cfg = torsim.load_config(PAPER)
+    for k in kinds:  # each is chosen by its config key, the table's default where none is given
+        node = cfg
+        for part in k["config_key"].split("."):
+            node = node[part]
+        assert node["plugin"], k
 
 
 def test_a_config_error_is_a_ConfigError_with_the_clis_message(work):

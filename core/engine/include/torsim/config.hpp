@@ -74,8 +74,14 @@ struct RunConfig {
   // task
   double grasp_force = 0.5;
   std::vector<ScheduleEntry> schedule;
-  // models
-  PluginChoice normal, torsion, tangential, controller, integrator;
+  // models: one PluginChoice per plugin kind (torsim/plugin_kinds.hpp), named
+  // after it (normal, torsion, controller, integrator, tangential)
+#define TORSIM_DETAIL_KIND_MEMBER(E, name, section, def, summary) PluginChoice name;
+  TORSIM_PLUGIN_KINDS(TORSIM_DETAIL_KIND_MEMBER)
+#undef TORSIM_DETAIL_KIND_MEMBER
+  /// The choice of kind k.
+  PluginChoice& plugin(PluginKind k);
+  const PluginChoice& plugin(PluginKind k) const;
   std::string friction_patch = "hertz";  ///< contact.friction.patch: hertz (c = 3π/16) | uniform (2/3)
   double t_end = 10;
   double output_dt = 1e-3;

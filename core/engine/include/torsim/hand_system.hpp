@@ -35,6 +35,7 @@
 #include <array>
 #include <memory>
 #include <span>
+#include <optional>
 #include <string>
 
 #include "torsim/contact_geometry.hpp"
@@ -44,18 +45,38 @@
 #include "torsim/integrator.hpp"
 #include "torsim/kinematics.hpp"
 #include "torsim/normal_model.hpp"
+#include "torsim/plugin_set.hpp"
 #include "torsim/tangential_model.hpp"
 #include "torsim/torsion_model.hpp"
 
 namespace torsim {
 
+/// Where each part of the state vector lives (the comment above). Each
+/// contact model (a plugin of a kind whose interface is a ContactModel:
+/// normal, torsion, tangential) has a block of model_size[k] states per
+/// contact, contact i's at model[k][i], in the kinds' table order.
 struct StateLayout {
   static constexpr int q = 0, x = 6, quat = 9, v = 13, qd = 13, xd = 19, w = 22, base = 25;
-  std::array<int, 2> normal{}, torsion{}, tangential{};  ///< offsets of each contact's model states
-  int normal_size = 0, torsion_size = 0, tangential_size = 0;  ///< states per contact
-  int dissipated = 0;                      ///< offset of the dissipation integral
-  int work = 0;                            ///< offset of the setpoint-work integral
+  std::array<std::array<int, 2>, kPluginKindCount> model{};  ///< offsets [kind][contact]
+  std::array<int, kPluginKindCount> model_size{};            ///< states per contact [kind]
+  int dissipated = 0;  ///< offset of the dissipation integral
+  int work = 0;        ///< offset of the setpoint-work integral
   int size = 0;
+
+  /// The layout of the contact models in `plugins` (states per contact, in
+  /// the table's order), then the two integrals.
+  static StateLayout of(const PluginSet& plugins);
+  /// Contact i's states of model kind k in y, and their derivatives in dy.
+  StateIn states(PluginKind k, int i, const Eigen::VectorXd& y) const {
+    return {y.data() + at(k, i), static_cast<std::size_t>(size_of(k))};
+  }
+  StateOut states(PluginKind k, int i, Eigen::VectorXd& dy) const {
+    return {dy.data() + at(k, i), static_cast<std::size_t>(size_of(k))};
+  }
+  int at(PluginKind k, int i) const {
+    return model[static_cast<std::size_t>(index_of(k))][static_cast<std::size_t>(i)];
+  }
+  int size_of(PluginKind k) const { return model_size[static_cast<std::size_t>(index_of(k))]; }
 };
 
 /// Everything recorded at one output time.
@@ -91,12 +112,23 @@ struct FrictionDemand {
 TORSIM_API FrictionDemand friction_demand(const Sample& s, int finger, const HandParams& p);
 
 /// The generalized equations of motion, evaluated without allocation.
+///
+/// One evaluation runs named stages, each a job of its own file in
+/// core/model/: the kinematics and contact geometry (kinematics.cpp of the
+/// SDK, contact_geometry.cpp), what the contact models see
+/// (contact_assembly.cpp: ContactState is filled there and nowhere else, and
+/// the constraint matrix assembled there), the plugins' forces
+/// (model_forces.cpp), the constraint solve (constraint_solve.cpp), the
+/// state derivative and the sample (hand_system.cpp); the friction demand
+/// of a sample is friction_demand.cpp's. The evaluations write the
+/// workspace the HandSystem owns (the models' ContactState, the controller's
+/// FingerSense, a derivative for samples): a HandSystem belongs to one run
+/// on one thread, and its evaluations are not const.
 class TORSIM_API HandSystem final {
  public:
-  HandSystem(const HandParams& p, std::shared_ptr<const NormalModel> normal,
-             std::shared_ptr<const TorsionModel> torsion,
-             std::shared_ptr<const TangentialModel> tangential,
-             std::shared_ptr<const Controller> controller);
+  /// The hand with the contact models and the controller of `plugins`
+  /// (those kinds must be set).
+  HandSystem(const HandParams& p, const PluginSet& plugins);
 
   const StateLayout& layout() const { return layout_; }
   const HandParams& params() const { return p_; }
@@ -113,26 +145,22 @@ class TORSIM_API HandSystem final {
   /// Sets the tangential model's states of y from the rolling force that
   /// holds the object at y under the setpoint sp (call after initial_state();
   /// nothing to do for `rolling`).
-  void initial_tangential_state(const Setpoint& sp, Eigen::VectorXd& y) const;
+  void initial_tangential_state(const Setpoint& sp, Eigen::VectorXd& y);
   /// True when the tangential model is the rolling constraint.
   bool rolling() const { return rolling_; }
-
-  /// Names used when a model throws: "<kind> plugin '<name>' threw: ...".
-  void set_model_names(const std::string& normal, const std::string& torsion,
-                       const std::string& controller, const std::string& tangential = "rolling");
 
   // The hand is autonomous but for the task: the setpoint sp in force (the
   // schedule's, at the time of the evaluation: run/simulation.cpp) is an
   // argument of every evaluation, not a state of the system.
   /// dy = f(y; sp). No allocation.
-  void derivative(const Setpoint& sp, const Eigen::VectorXd& y, Eigen::VectorXd& dy) const;
+  void derivative(const Setpoint& sp, const Eigen::VectorXd& y, Eigen::VectorXd& dy);
   /// All derived quantities at y (λ, forces, energies, ‖Av‖, ...).
-  void sample(const Setpoint& sp, const Eigen::VectorXd& y, Sample& s) const;
+  void sample(const Setpoint& sp, const Eigen::VectorXd& y, Sample& s);
   /// What the contact models see at y (the test kit's recorded trajectory).
   void contact_states(const Setpoint& sp, const Eigen::VectorXd& y,
-                      std::array<ContactState, 2>& c) const;
+                      std::array<ContactState, 2>& c);
   /// Total energy E (kinetic + gravity + contact + controller potentials) [J].
-  double energy(const Setpoint& sp, const Eigen::VectorXd& y) const;
+  double energy(const Setpoint& sp, const Eigen::VectorXd& y);
 
   /// Pfaffian matrix A (4×12) and Ȧv at y (for tests and diagnostics).
   void constraints(const Eigen::VectorXd& y, Eigen::Matrix<double, 4, 12>& A,
@@ -141,73 +169,68 @@ class TORSIM_API HandSystem final {
   void contacts(const Eigen::VectorXd& y, std::array<ContactGeometry, 2>& g) const;
 
   /// The first plugin output found not finite, from a finite state, since
-  /// clear_non_finite(): which plugin (stage), which output, which contact.
-  /// An evaluation whose derivative is not finite from a finite state is
+  /// clear_non_finite(): which plugin, which output, which contact. An
+  /// evaluation whose derivative is not finite from a finite state is
   /// repeated checking each output of each model (nothing is checked while
   /// the derivative is finite): the run names the culprit when the
   /// integrator then fails (simulation.cpp).
   struct NonFinite {
-    int stage = -1;        ///< index into the plugin names, −1: none found
-    int contact = -1;      ///< contact (finger) index, −1: not per contact
+    std::optional<PluginKind> plugin;  ///< empty: none found
+    int contact = -1;                  ///< contact (finger) index, −1: not per contact
     const char* output = "";
     double value = 0;
+    bool found() const { return plugin.has_value(); }
   };
   const NonFinite& non_finite() const { return non_finite_; }
-  void clear_non_finite() const { non_finite_ = NonFinite{}; }
+  void clear_non_finite() { non_finite_ = NonFinite{}; }
   /// "torsion plugin 'x' returned object_torque[0] = nan at contact 1"
   std::string describe(const NonFinite& n) const;
 
- private:
-  void evaluate(const Setpoint& sp, const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample* s) const;
-  /// Checking: record the first non-finite plugin output (the slow path).
-  template <bool Checking>
-  [[gnu::noinline]] void evaluate_models(const Setpoint& sp, const Eigen::VectorXd& y,
-                                         Eigen::VectorXd& dy, Sample* s, int& stage) const;
-  template <bool Checking>
-  [[gnu::always_inline]] void evaluate_stages(const Setpoint& sp, const Eigen::VectorXd& y,
-                                              Eigen::VectorXd& dy, Sample* s, int& stage) const;
-  /// The right-hand side's stages (hand_system.cpp), on what one evaluation computes.
-  /// (Inlined into evaluate_models: one function to the optimizer, as fast
-  /// as the unstaged code; bench BM_RightHandSide.)
+  /// What one evaluation computes, stage by stage (core/model/hand_eval.hpp).
   struct Eval;
-  [[gnu::always_inline]] void stage_kinematics(const Eigen::VectorXd& y, Eval& e) const;
-  [[gnu::always_inline]] void stage_contact_states(Eval& e) const;
+
+ private:
+  /// The evaluation at y: dy, and the sample if s; `as_rolling` solves λ as
+  /// if the tangential model were the rolling constraint (its initial state).
+  void evaluate(const Setpoint& sp, const Eigen::VectorXd& y, Eigen::VectorXd& dy, Sample* s,
+                bool as_rolling = false);
+  /// The stages; Checking: record the first non-finite plugin output.
   template <bool Checking>
-  [[gnu::always_inline]] void stage_model_forces(const Setpoint& sp, const Eigen::VectorXd& y,
-                                                 Eigen::VectorXd& d, const Sample* s, Eval& e,
-                                                 int& stage) const;
-  [[gnu::always_inline]] void stage_constraint_solve(Eval& e) const;
-  [[gnu::always_inline]] void stage_assembly(const Eval& e, Eigen::VectorXd& d) const;
+  void evaluate_stages(const Setpoint& sp, const Eigen::VectorXd& y, Eigen::VectorXd& dy,
+                       Sample* s, bool as_rolling, std::optional<PluginKind>& running);
+  void stage_kinematics(const Eigen::VectorXd& y, Eval& e) const;
+  void stage_contact_states(const Eval& e);
+  template <bool Checking>
+  void stage_model_forces(const Setpoint& sp, const Eigen::VectorXd& y, Eigen::VectorXd& d,
+                          const Sample* s, Eval& e, std::optional<PluginKind>& running);
+  void stage_constraint_solve(Eval& e) const;
+  void stage_assembly(const Eval& e, Eigen::VectorXd& d) const;
   void stage_sample(const Setpoint& sp, const Eigen::VectorXd& y, const Eval& e, Sample& s) const;
-  /// Sets `stage` (an index into names_, −1: none) and the running plugin.
-  [[gnu::always_inline]] void enter(int& stage, int next) const;
   /// The compliant tangential model of contact i and the strain's relief.
-  [[gnu::noinline]] TangentialModel::Result evaluate_patch(int i, ContactState& c, StateIn zt,
-                                                           const Eigen::VectorXd& y,
-                                                           Eigen::VectorXd& d, int& stage) const;
+  TangentialModel::Result evaluate_patch(int i, ContactState& c, StateIn zt,
+                                         const Eigen::VectorXd& y, Eigen::VectorXd& d,
+                                         std::optional<PluginKind>& running);
+  /// Marks which plugin runs now (messages, and the fatal-signal handler's running_plugin()).
+  void enter(std::optional<PluginKind>& running, PluginKind k) const;
+  void leave(std::optional<PluginKind>& running) const;
 
   HandParams p_;
   FingerInertia inertia_;
   double ibar_, inv_ibar_, inv_mass_;  ///< the cube's Ī = ibar I₃, 1/ibar, 1/m (from p_, fixed)
+  PluginSet plugins_;
   std::shared_ptr<const NormalModel> normal_;
   std::shared_ptr<const TorsionModel> torsion_;
   std::shared_ptr<const TangentialModel> tangential_;
   std::shared_ptr<const Controller> controller_;
   bool rolling_ = true;
-  mutable bool force_rolling_ = false;  ///< initial_tangential_state(): solve λ as if rolling
   StateLayout layout_;
   std::array<Mat3, 2> Jw0_{Mat3::Zero(), Mat3::Zero()};
   std::array<double, 2> dr0_{0, 0};
-  /// Derivative scratch for sample()/energy(): no allocation per output
-  /// sample. A HandSystem belongs to one run on one thread.
-  mutable Eigen::VectorXd scratch_;
-  mutable std::array<ContactState, 2> contact_;  ///< what the models see, per contact
-  /// What the controller sees, per finger (kept, like contact_: built once,
-  /// its fields set in each evaluation).
-  mutable std::array<FingerSense, 2> sense_;
-  mutable NonFinite non_finite_;
-  std::array<std::string, 4> names_{"normal model", "torsion model", "controller",
-                                    "tangential model"};
+  // The workspace of the evaluations (no allocation per evaluation).
+  Eigen::VectorXd scratch_;                ///< the derivative of sample() and energy()
+  std::array<ContactState, 2> contact_;    ///< what the models see, per contact
+  std::array<FingerSense, 2> sense_;       ///< what the controller sees, per finger
+  NonFinite non_finite_;
 };
 
 /// The plugin this thread is calling inside a HandSystem ("torsion plugin

@@ -66,15 +66,14 @@ class TORSIM_API Registry final {
   /// Creates an instance; the returned pointer keeps the library loaded.
   std::shared_ptr<PluginObject> create(PluginKind kind, const std::string& name,
                                        const ParamSet& params) const;
+  /// The same as the interface T of the kind (T::kKind == kind).
   template <class T>
   std::shared_ptr<T> create_as(PluginKind kind, const std::string& name,
                                const ParamSet& params) const {
-    std::shared_ptr<PluginObject> o = create(kind, name, params);
-    std::shared_ptr<T> t = std::dynamic_pointer_cast<T>(o);
-    if (!t)
-      throw PluginError("plugin '" + name + "' does not implement the " + to_string(kind) +
-                        " interface");
-    return t;
+    if (kind != T::kKind)
+      throw PluginError(std::string("a ") + to_string(kind) + " plugin is not a " +
+                        to_string(T::kKind) + " plugin");
+    return std::static_pointer_cast<T>(create(kind, name, params));  // create() checked its kind
   }
 
   /// The default folder of in-tree plugins (next to the core library).

@@ -28,6 +28,13 @@ namespace torsim {
 struct LoadedPlugin {
   std::string name, kind, version, file;
 };
+class Registry;
+/// The plugins a run of config c loads, one per kind (plugin_kinds.hpp), with
+/// the library file each comes from: what the run file's and the study
+/// file's `plugins` attribute record. `own_controller`, if given, names a
+/// controller supplied by the caller instead (a Python controller: file "python").
+TORSIM_API std::vector<LoadedPlugin> loaded_plugins(const RunConfig& c, const Registry& reg,
+                                                    const std::string& own_controller = "");
 
 struct RunMetadata {
   std::string config_yaml;  ///< the fully resolved config

@@ -23,6 +23,7 @@
 #include "torsim/config.hpp"
 #include "torsim/hand_system.hpp"
 #include "torsim/integrator.hpp"
+#include "torsim/plugin_set.hpp"
 
 namespace torsim {
 
@@ -30,11 +31,7 @@ class Registry;
 
 struct Simulation {
   RunConfig config;
-  std::shared_ptr<const NormalModel> normal;
-  std::shared_ptr<const TorsionModel> torsion;
-  std::shared_ptr<const TangentialModel> tangential;
-  std::shared_ptr<const Controller> controller;
-  std::shared_ptr<Integrator> integrator;
+  PluginSet plugins;  ///< one object per plugin kind (plugin_kinds.hpp), as the config names them
   std::unique_ptr<HandSystem> hand;
   Eigen::VectorXd y0;
   Setpoint initial_setpoint;  ///< x_d = x̃(0), θ_d = θ̃(0), q_i3d = q_i3(0), f_d
@@ -48,7 +45,7 @@ TORSIM_API Simulation build_simulation(const RunConfig& config, const Registry& 
 /// (e.g. a controller written in Python): `name` is what messages and the
 /// resolved config call it. The config's controller block is not used.
 struct ControllerOverride {
-  std::shared_ptr<const Controller> controller;
+  std::shared_ptr<Controller> controller;
   std::string name;
 };
 /// The same with the caller's controller.

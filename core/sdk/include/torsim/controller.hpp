@@ -54,6 +54,7 @@ struct Setpoint {
 
 class TORSIM_API Controller : public PluginObject {
  public:
+  static constexpr PluginKind kKind = PluginKind::Controller;
   struct Result {
     std::array<Vec3, 2> u{Vec3::Zero(), Vec3::Zero()};  ///< joint torques [N·m]
     double potential = 0;                               ///< controller potential energy [J]
@@ -73,6 +74,7 @@ class TORSIM_API Controller : public PluginObject {
   ModelClaims claims() const { return do_claims(); }
 
  private:
+  PluginKind do_kind() const final { return kKind; }
   virtual Result do_evaluate(const std::array<FingerSense, 2>& fingers, const Setpoint& sp,
                              const ObjectSense* object) const = 0;
   virtual bool do_uses_object_sensing() const { return false; }

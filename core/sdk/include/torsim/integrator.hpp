@@ -67,6 +67,7 @@ class TORSIM_API OutputGrid {
 
 class TORSIM_API Integrator : public PluginObject {
  public:
+  static constexpr PluginKind kKind = PluginKind::Integrator;
   struct Stats {
     long steps = 0;           ///< accepted steps
     long rejected = 0;        ///< rejected trial steps
@@ -121,6 +122,7 @@ class TORSIM_API Integrator : public PluginObject {
   }
 
  private:
+  PluginKind do_kind() const final { return kKind; }
   virtual Outcome do_advance(OdeProblem& problem, double& t, Eigen::VectorXd& y, double t_end) = 0;
   virtual void do_restart() {}
   /// Default: do_advance() to each output time in turn, then to t_end.

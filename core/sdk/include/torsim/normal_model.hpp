@@ -23,6 +23,7 @@ namespace torsim {
 
 class TORSIM_API NormalModel : public ContactModel {
  public:
+  static constexpr PluginKind kKind = PluginKind::Normal;
   struct Result {
     double force = 0;        ///< f_i [N], along +∂Δr (resisting penetration)
     double energy = 0;       ///< stored elastic energy [J]
@@ -45,6 +46,7 @@ class TORSIM_API NormalModel : public ContactModel {
   }
 
  private:
+  PluginKind do_kind() const final { return kKind; }
   virtual Result do_evaluate(const ContactState& c, StateIn z, StateOut zdot) const = 0;
 };
 

@@ -36,13 +36,15 @@
 
 #include "torsim/export.hpp"
 #include "torsim/params.hpp"
+#include "torsim/plugin_kinds.hpp"
 #include "torsim/plugin_object.hpp"
 
 /// The SDK's API version, the one place it is written (torsimConfig.cmake
 /// reads it from here). 5: model claims and state edges (claims.hpp).
 /// 6: OdeProblem::kinematic_pairs() (a virtual an integrator built against 6
-/// calls, which a torsim of 5 does not have).
-#define TORSIM_SDK_API_VERSION 6
+/// calls, which a torsim of 5 does not have). 7: PluginObject::kind() (the
+/// kinds declared once, plugin_kinds.hpp).
+#define TORSIM_SDK_API_VERSION 7
 #ifndef TORSIM_PLUGIN_API_VERSION
 /// The SDK API version a plugin is compiled against (overridden only by
 /// torsim's own test of a mismatched plugin).
@@ -62,8 +64,6 @@ namespace torsim {
 inline constexpr std::uint32_t kApiVersion = TORSIM_SDK_API_VERSION;
 inline constexpr std::uint32_t kHandshakeMagic = 0x4D495354;  // "TSIM"
 
-enum class PluginKind { Normal, Torsion, Controller, Integrator, Tangential };
-TORSIM_API const char* to_string(PluginKind k);
 
 struct PluginManifest {
   const char* name;

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "torsim/export.hpp"
+#include "torsim/plugin_kinds.hpp"
 
 namespace torsim {
 
@@ -11,6 +12,13 @@ class TORSIM_API PluginObject {
   PluginObject(const PluginObject&) = delete;
   PluginObject& operator=(const PluginObject&) = delete;
   virtual ~PluginObject();
+  /// The kind of plugin the object is: its interface says so (each interface
+  /// implements do_kind() as `final`, returning its kKind), so the registry
+  /// checks what a library created without knowing the interface's type.
+  PluginKind kind() const { return do_kind(); }
+
+ private:
+  virtual PluginKind do_kind() const = 0;
 };
 
 }  // namespace torsim

@@ -37,6 +37,7 @@ namespace torsim {
 
 class TORSIM_API TangentialModel : public ContactModel {
  public:
+  static constexpr PluginKind kKind = PluginKind::Tangential;
   struct Result {
     Eigen::Vector2d force = Eigen::Vector2d::Zero();  ///< F_t along the rows (Y, Z) [N]
     double spin_slip = 0;    ///< σ, rate of the object turning relative to the patch about r_X [rad/s]
@@ -52,6 +53,7 @@ class TORSIM_API TangentialModel : public ContactModel {
   }
 
  private:
+  PluginKind do_kind() const final { return kKind; }
   virtual bool do_constraint() const { return false; }
   virtual Result do_evaluate(const ContactState& c, StateIn z, StateOut zdot) const = 0;
 };

@@ -34,6 +34,7 @@ namespace torsim {
 
 class TORSIM_API TorsionModel : public ContactModel {
  public:
+  static constexpr PluginKind kKind = PluginKind::Torsion;
   struct Result {
     Vec3 object_torque = Vec3::Zero();  ///< torque on the object [N·m]
     Vec3 finger_torque = Vec3::Zero();  ///< generalized force on q_i1, q_i2, q_i3 [N·m]
@@ -73,6 +74,7 @@ class TORSIM_API TorsionModel : public ContactModel {
   }
 
  private:
+  PluginKind do_kind() const final { return kKind; }
   virtual Result do_evaluate(const ContactState& c, StateIn z, StateOut zdot) const = 0;
   virtual SlipCoupling do_slip_coupling() const { return SlipCoupling::PatchLaw; }
   virtual SpinStrain do_spin_strain(const ContactState&, StateIn) const { return {}; }

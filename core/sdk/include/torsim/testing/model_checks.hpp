@@ -63,7 +63,9 @@
 #include "torsim/kinematics.hpp"
 #include "torsim/normal_model.hpp"
 #include "torsim/tangential_model.hpp"
+#include "torsim/plugin_object.hpp"
 #include "torsim/testing/contact_motion.hpp"
+#include "torsim/testing/integrator_checks.hpp"
 #include "torsim/testing/kit.hpp"
 #include "torsim/torsion_model.hpp"
 
@@ -647,6 +649,35 @@ inline ::testing::AssertionResult check_tangential_model(const TangentialModel& 
     }
   }
   return rep.result();
+}
+
+/// The kit's checks of a plugin object of any kind (plugin_kinds.hpp): the
+/// check of its kind, with the kit's defaults (the paper's hand and its
+/// initial setpoint for a controller). Every kind has one: a kind added to
+/// the table without a check here does not compile where the kit is built
+/// with -Werror=switch (tests/sdk/plugin_kinds_test.cpp), and fails here.
+inline ::testing::AssertionResult check_plugin(PluginObject& o, const KitOptions& opt = {}) {
+  switch (o.kind()) {
+    case PluginKind::Normal:
+      return check_normal_model(static_cast<const NormalModel&>(o), opt);
+    case PluginKind::Torsion:
+      return check_torsion_model(static_cast<const TorsionModel&>(o), opt);
+    case PluginKind::Tangential:
+      return check_tangential_model(static_cast<const TangentialModel&>(o), opt);
+    case PluginKind::Controller: {
+      const HandParams hand;
+      Setpoint sp;
+      sp.grasp_force = 0.5;
+      return check_controller(static_cast<const Controller&>(o), hand, sp, opt);
+    }
+    case PluginKind::Integrator: {
+      IntegratorCheckOptions io;
+      io.only = opt.only;
+      return check_integrator(static_cast<Integrator&>(o), io);
+    }
+  }
+  return ::testing::AssertionFailure() << "the test kit has no check for " << to_string(o.kind())
+                                       << " plugins";
 }
 
 }  // namespace torsim::testing
