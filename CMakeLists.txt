@@ -103,6 +103,10 @@ endif()
 # scenario: <prefix>/share/torsim/{configs,studies} (their relative base:
 # paths hold there as in the source tree).
 install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/torsim/configs FILES_MATCHING PATTERN "*.yaml")
+# The references generated from the code's tables (config keys, study keys, the
+# files), and the model as implemented: <prefix>/share/doc/torsim.
+install(FILES docs/config.md docs/study.md docs/file-format.md docs/model.md docs/writing-plugins.md
+        docs/python.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(DIRECTORY studies/ DESTINATION ${CMAKE_INSTALL_DATADIR}/torsim/studies FILES_MATCHING PATTERN "*.yaml")
 
 # Package config for out-of-tree plugins: find_package(torsim CONFIG).

@@ -19,6 +19,8 @@
 #include <iostream>
 #include <sstream>
 
+#include "run_record.hpp"
+#include "study_file.hpp"
 #include "torsim/config.hpp"
 #include "torsim/error.hpp"
 #include "torsim/hand_system.hpp"
@@ -184,8 +186,17 @@ int cmd_status(const std::vector<std::string>& args) {
   long shards = 1;
   opts.add_options()("help,h", "show this help")(
       "shards", po::value(&shards), "the number of shards it was split into (default 1)")(
-      "dir", po::value(&dir), "where its files are (default: results)");
+      "dir", po::value(&dir), "where its files are (default: results)")(
+      "metrics", "list the per-run numbers a study file records (units, long name) and exit");
   const po::variables_map vm = parse(args, opts, "study", 1, &study);
+  if (vm.count("metrics")) {  // the study file's declarations (study_file.cpp, run_numbers())
+    for (const study_detail::StudyNumber& n : study_detail::study_metrics())
+      std::printf("%-24s %-4s %s\n", (std::string(n.name) + (n.per_finger ? "_1, _2" : "")).c_str(),
+                  n.units, n.long_name);
+    for (const RunNumber& n : run_numbers(RunResult{}))
+      std::printf("%-24s %-4s %s\n", n.name, n.units, n.long_name);
+    return 0;
+  }
   if (vm.count("help")) {
     std::cout << opts
               << "\nWhat is done, failed and missing of a study, per shard, from its files and "

@@ -42,13 +42,10 @@ TORSIM_API const std::vector<Dimension>& run_dimensions();
 /// The size of dimension `name` in a run of n_time samples.
 TORSIM_API std::size_t dimension_size(const std::string& name, std::size_t n_time);
 
-/// Run status names by code, declared once: the codes 0..3 and 7 are
-/// RunStatus (to_string), the others what a study records for a row: 4
-/// missing (no run wrote it, a partial merge), 5 crashed, 6 timeout (faults
-/// the worker processes contained). A study file's CF `flag_values` and
-/// `flag_meanings`, and the run file's `status_flags`, come from it.
+/// The status names by code (status.hpp's table): a study file's CF
+/// `flag_values` and `flag_meanings`, and the run file's `status_flags`.
 TORSIM_API const std::vector<std::string>& status_names();
-/// The code of a status name (3, failed, for an unknown name; 4 for "").
+/// The code of a status name (failed's for an unknown name; missing's for "").
 TORSIM_API int status_code(const std::string& name);
 
 /// docs/file-format.md's generated reference: the dimensions, the variables
@@ -84,6 +81,8 @@ struct RunNumber {
   const char* name;
   double value;
   bool count;
+  const char* units;
+  const char* long_name;
 };
 
 /// The run's status time, integrator statistics and residuals, in file order.

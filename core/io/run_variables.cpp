@@ -214,17 +214,21 @@ std::vector<RunVariable> run_variables(const RunResult& r) {
 
 std::vector<RunNumber> run_numbers(const RunResult& r) {
   auto n = [](long v) { return static_cast<double>(v); };
-  return {{"status_time", r.status_time, false},
-          {"integrator_steps", n(r.stats.steps), true},
-          {"integrator_rejected", n(r.stats.rejected), true},
-          {"integrator_evaluations", n(r.stats.evaluations), true},
-          {"integrator_jacobians", n(r.stats.jacobians), true},
-          {"integrator_factorizations", n(r.stats.factorizations), true},
-          {"integrator_min_dt", r.stats.min_dt, false},
-          {"integrator_max_dt", r.stats.max_dt, false},
-          {"wall_time", r.wall_seconds, false},
-          {"max_constraint_residual", r.max_constraint_residual, false},
-          {"max_audit_residual", r.max_audit_residual, false}};
+  return {{"status_time", r.status_time, false, "s", "time the run stopped (t_end when ok)"},
+          {"integrator_steps", n(r.stats.steps), true, "1", "accepted integrator steps"},
+          {"integrator_rejected", n(r.stats.rejected), true, "1", "rejected integrator steps"},
+          {"integrator_evaluations", n(r.stats.evaluations), true, "1",
+           "right-hand-side evaluations"},
+          {"integrator_jacobians", n(r.stats.jacobians), true, "1", "Jacobians formed"},
+          {"integrator_factorizations", n(r.stats.factorizations), true, "1",
+           "Newton matrices factorized"},
+          {"integrator_min_dt", r.stats.min_dt, false, "s", "smallest accepted step"},
+          {"integrator_max_dt", r.stats.max_dt, false, "s", "largest accepted step"},
+          {"wall_time", r.wall_seconds, false, "s", "wall time of the run's integration"},
+          {"max_constraint_residual", r.max_constraint_residual, false, "m/s",
+           "max |A v| over the samples"},
+          {"max_audit_residual", r.max_audit_residual, false, "J",
+           "max |E + D - E0 - W| over the samples (the energy audit)"}};
 }
 
 const std::vector<Dimension>& run_dimensions() {
@@ -244,34 +248,19 @@ std::size_t dimension_size(const std::string& name, std::size_t n_time) {
   throw Error("no dimension '" + name + "'");
 }
 
-namespace {
-/// Every status a run reports itself, with its code (0..3, and 7: the codes
-/// 4..6 are a study's own).
-constexpr std::pair<RunStatus, int> kRunStatuses[] = {{RunStatus::Ok, 0},
-                                                      {RunStatus::ContactLost, 1},
-                                                      {RunStatus::Diverged, 2},
-                                                      {RunStatus::Failed, 3},
-                                                      {RunStatus::OutOfMemory, 7}};
-}  // namespace
-
 const std::vector<std::string>& status_names() {
   static const std::vector<std::string> names = [] {
-    std::vector<std::string> v(8);
-    for (const auto& [s, code] : kRunStatuses) v[static_cast<std::size_t>(code)] = to_string(s);
-    v[4] = "missing";
-    v[5] = "crashed";
-    v[6] = "timeout";
+    std::vector<std::string> v;
+    for (const RunStatusInfo& i : kRunStatuses) v.emplace_back(i.name);
     return v;
   }();
   return names;
 }
 
 int status_code(const std::string& s) {
-  if (s.empty()) return 4;  // no run wrote this row
-  const auto& n = status_names();
-  for (std::size_t i = 0; i < n.size(); ++i)
-    if (s == n[i]) return static_cast<int>(i);
-  return 3;
+  if (s.empty()) return info_of(RunStatus::Missing).code;  // no run wrote this row
+  const std::optional<RunStatus> st = run_status_named(s);
+  return info_of(st.value_or(RunStatus::Failed)).code;
 }
 
 std::string run_file_reference_markdown() {
@@ -300,9 +289,11 @@ std::string run_file_reference_markdown() {
            (a.type == RunAttribute::Type::Text ? "text"
             : a.type == RunAttribute::Type::Real ? "float64" : "int64") + " |\n";
   out += "\n### Status codes (a run file's `status`, a study file's int8 `status`)\n\n"
-         "| code | name |\n|---|---|\n";
-  for (std::size_t i = 0; i < status_names().size(); ++i)
-    out += "| " + std::to_string(i) + " | `" + status_names()[i] + "` |\n";
+         "| code | name | counted as | meaning |\n|---|---|---|---|\n";
+  constexpr const char* kClass[] = {"ok", "stopped early", "failed", "missing"};
+  for (const RunStatusInfo& i : kRunStatuses)
+    out += "| " + std::to_string(i.code) + " | `" + i.name + "` | " +
+           kClass[static_cast<int>(i.cls)] + " | " + i.meaning + " |\n";
   return out;
 }
 
@@ -330,7 +321,8 @@ std::vector<RunAttribute> run_attributes(const RunResult& r, const RunMetadata& 
   text("status", to_string(r.status));
   // The statuses a run reports itself (a study's rows add missing, crashed, timeout).
   std::string flags;
-  for (const auto& [s, code] : kRunStatuses) flags += (flags.empty() ? "" : ", ") + std::string(to_string(s));
+  for (const RunStatusInfo& i : kRunStatuses)
+    if (i.by == StatusBy::Run) flags += (flags.empty() ? "" : ", ") + std::string(i.name);
   text("status_flags", flags);
   text("status_message", r.status_message);
   for (const RunNumber& n : run_numbers(r)) {

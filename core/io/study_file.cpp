@@ -149,6 +149,59 @@ In open_part(const std::string& path) {
 
 }  // namespace
 
+const std::vector<StudyNumber>& study_metrics() {
+  static const std::vector<StudyNumber> m = {
+      // the strain potential's drift (the paper's Section IV): per finger
+      {"strain_max", "J", "max strain potential K_omega", true, true},
+      {"strain_final", "J", "final strain potential K_omega", true, true},
+      {"strain_norm_max", "rad", "max norm of the strain", true, true},
+      {"strain_norm_final", "rad", "final norm of the strain", true, true},
+      {"locus_radius", "m", "radius of the circle best fitting the contact locus on the face",
+       true, true},
+      {"beta", "rad", "approach angle at t = 0: the torsion axis against the face's inward normal",
+       true, true},
+      // the friction demand against contact.friction: per finger
+      {"utilization_max", "1", "max friction utilization s", true, true},
+      {"time_above_limit", "s", "time with s > 1 (the contact slips, or would)", true, true},
+      {"mu_needed_max", "1", "max friction coefficient the contact needs", true, true},
+      {"slip_speed_max", "m/s", "max sliding speed |A_i v|", true, true},
+      {"mu_needed_max", "1", "max friction coefficient either contact needs", false, true},
+      // the torsional joints' motion
+      {"turns", "1", "max turns of the torsional joints from their start (mean of both)", false, true},
+      {"strain_per_rev", "J", "slope of the total strain potential against the turns", false, true},
+      {"strain_norm_per_rev", "rad", "slope of the strain norm against the turns", true, true},
+      // the study's own record of the run
+      {"run_seconds", "s", "wall time of the run in its worker", false, false},
+      {"signal", "1", "the signal that ended the run's worker (0: none)", false, false},
+      {"point", "1", "index of the study point", false, false},
+      {"repeat", "1", "index of the repeat at the point", false, false},
+      {"seed", "1", "the run's seed (derived from the study seed and the run index)", false, false}};
+  return m;
+}
+
+std::optional<NumberInfo> study_number_info(const std::string& name) {
+  for (const StudyNumber& n : study_metrics()) {
+    if (!n.per_finger && name == n.name) return NumberInfo{n.units, n.long_name};
+    if (n.per_finger)
+      for (int i = 1; i <= kFingers; ++i)
+        if (name == std::string(n.name) + "_" + std::to_string(i))
+          return NumberInfo{n.units, std::string(n.long_name) + ", finger " + std::to_string(i)};
+  }
+  for (const RunNumber& n : run_numbers(RunResult{}))
+    if (name == n.name) return NumberInfo{n.units, n.long_name};
+  return std::nullopt;
+}
+
+std::string study_numbers_markdown() {
+  std::string out = "| name | units | long_name |\n|---|---|---|\n";
+  for (const StudyNumber& n : study_metrics())
+    out += "| `" + std::string(n.name) + (n.per_finger ? "_1`, `" + std::string(n.name) + "_2" : "") +
+           "` | " + n.units + " | " + n.long_name + " |\n";
+  for (const RunNumber& n : run_numbers(RunResult{}))
+    out += "| `" + std::string(n.name) + "` | " + n.units + " | " + n.long_name + " |\n";
+  return out;
+}
+
 std::map<std::string, double> metrics(const RunResult& r) {
   std::map<std::string, double> m;
   const auto& S = r.samples;
@@ -490,7 +543,15 @@ struct StudyWriter::Impl {
       for (const auto& m : numbers) a.data.push_back(m.count(k) ? m.at(k) : kNaN);
       const bool axis = k.rfind("axis:", 0) == 0;
       const std::string name = axis ? k.substr(5) : k;
-      a.long_name = axis ? "swept parameter " + name : name;
+      if (axis) {
+        a.long_name = "swept parameter " + name;
+      } else {
+        const std::optional<NumberInfo> info = study_number_info(name);
+        if (!info)  // every per-run number is declared (study_metrics(), run_numbers())
+          throw Error("the study file has no declaration of the per-run number '" + name + "'");
+        a.units = info->units;
+        a.long_name = info->long_name;
+      }
       H5::DataSet ds = h5::write_variable(f, name, a, false);
       if (!axis) tag(ds);
     }

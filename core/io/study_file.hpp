@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -58,8 +59,33 @@ struct Record {
 /// (the dataset's filter pipeline; level 0: raw).
 std::string encode_chunk(const RunVariable& v, std::size_t time_len, bool single, int level);
 
-/// Drift metrics of one run (MODEL.md §7): strain maxima and final values,
-/// turns of the torsional joints, strain per revolution, contact-locus radii.
+/// A per-run number a study file records, declared once (units, long name):
+/// the study file's variables along `run` get their attributes from here.
+struct StudyNumber {
+  const char* name;
+  const char* units;
+  const char* long_name;
+  bool per_finger;    ///< recorded as name_1 and name_2
+  bool from_metrics;  ///< computed by metrics(); else the study's own record of the run
+};
+/// The study's own per-run numbers: the drift and friction metrics metrics()
+/// computes and the study's record of the run (run_seconds, signal, point,
+/// repeat, seed). The run's numbers besides (status_time, integrator
+/// statistics, residuals) are run_numbers()'s.
+const std::vector<StudyNumber>& study_metrics();
+struct NumberInfo {
+  std::string units, long_name;
+};
+/// The units and long name of a per-run number as a study file names it
+/// (name_1, name_2 for a per-finger one), from study_metrics() and
+/// run_numbers(); empty for a name neither declares.
+std::optional<NumberInfo> study_number_info(const std::string& name);
+/// docs/file-format.md's table of them.
+std::string study_numbers_markdown();
+
+/// The drift metrics of one run (study_metrics()): strain maxima and final
+/// values, turns of the torsional joints, strain per revolution, contact-locus
+/// radii, the friction demand's maxima.
 std::map<std::string, double> metrics(const RunResult& r);
 
 /// The record of a finished run: its variables, run_numbers(), metrics and `extra`.

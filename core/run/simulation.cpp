@@ -15,22 +15,6 @@
 
 namespace torsim {
 
-const char* to_string(RunStatus s) {
-  switch (s) {
-    case RunStatus::Ok:
-      return "ok";
-    case RunStatus::ContactLost:
-      return "contact_lost";
-    case RunStatus::Diverged:
-      return "diverged";
-    case RunStatus::Failed:
-      return "failed";
-    case RunStatus::OutOfMemory:
-      return "out_of_memory";
-  }
-  return "?";
-}
-
 namespace {
 
 /// Δr at which the normal model's static force equals f (bisection on [0, r]).

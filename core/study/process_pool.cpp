@@ -230,7 +230,7 @@ struct ProcessPool::Impl {
 
   Fault fault_of(std::size_t j, int status, const Clock::time_point& start) {
     Fault f;
-    f.status = "crashed";
+    f.status = RunStatus::Crashed;
     f.seconds = std::chrono::duration<double>(Clock::now() - start).count();
     f.plugin = std::string(slot(j), strnlen(slot(j), kSlot));
     const std::string where = f.plugin.empty() ? " outside the plugins" : " while " + f.plugin + " ran";
@@ -356,7 +356,7 @@ void ProcessPool::run(const Work& work, const Done& done, const Failed& failed) 
           m.reap(c, true);
           c.task = -1;
           Fault f;
-          f.status = "timeout";
+          f.status = RunStatus::Timeout;
           f.signal = SIGKILL;
           f.seconds = std::chrono::duration<double>(now - start).count();
           f.plugin = std::string(m.slot(j), strnlen(m.slot(j), kSlot));

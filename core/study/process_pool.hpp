@@ -32,11 +32,13 @@
 #include <functional>
 #include <string>
 
+#include "torsim/status.hpp"
+
 namespace torsim::study_detail {
 
 /// Why a task did not come back.
 struct Fault {
-  std::string status;   ///< "crashed" or "timeout"
+  RunStatus status = RunStatus::Crashed;  ///< crashed or timeout (status.hpp)
   int signal = 0;       ///< the signal that ended the child (SIGKILL for a timeout), 0 if it exited
   std::string plugin;   ///< the plugin running when it ended ("torsion plugin 'x'"), "" if none
   std::string message;  ///< one line for the study file's status_message

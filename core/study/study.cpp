@@ -63,6 +63,141 @@ std::string emit(const YAML::Node& n) {
 
 }  // namespace
 
+namespace {
+
+// ---------------------------------------------------------------------------
+// The study spec's keys, declared once: load_study() reads them from this
+// table (types, ranges, choices, defaults), study_reference_markdown() writes
+// docs/study.md's reference from it, and tests/study/study_test.cpp loads a
+// study with each key's example.
+
+enum class StudyKeyType { File, Overrides, Word, Integer, Real, Section, Axes, Text, Values, Spacing, Range, Boolean };
+
+struct StudyKey {
+  const char* section;  ///< "" (top level), "limits", "axes[]" (each axis)
+  const char* key;
+  StudyKeyType type;
+  double lo = -INFINITY, hi = INFINITY;  ///< Integer, Real, Spacing/Range values
+  const char* choices = "";              ///< Word: "a|b"
+  double def_number = 0;                 ///< Integer, Real
+  const char* def_text = "";             ///< Word, and the docs' default of the others
+  const char* unit = "";
+  const char* example = "";  ///< a valid value (YAML), for the docs and the tests
+  const char* needs = "";    ///< other top-level lines the example needs
+  const char* doc = "";
+};
+
+const std::vector<StudyKey>& study_keys() {
+  using T = StudyKeyType;
+  static const std::vector<StudyKey> k = {
+      {"", "base", T::File, -INFINITY, INFINITY, "", 0, "required", "", "../configs/paper.yaml", "",
+       "the config every run derives from, relative to the study file"},
+      {"", "set", T::Overrides, -INFINITY, INFINITY, "", 0, "{}", "", "{t_end: 0.5, contact.friction.mu: 2}", "",
+       "overrides for every run: config key paths and YAML values, applied in order before the axes"},
+      {"", "axes", T::Axes, -INFINITY, INFINITY, "", 0, "required", "", "", "",
+       "the swept keys, each a mapping of the axis keys below; at least one"},
+      {"", "combine", T::Word, -INFINITY, INFINITY, "grid|zip|sample", 0, "grid", "", "zip", "",
+       "grid: every combination of the axes' values (the last axis fastest); zip: the k-th value "
+       "of every axis together (equal lengths); sample: `samples` points drawn in the axes' ranges"},
+      {"", "samples", T::Integer, 0, 10000000, "", 0, "0", "", "4", "",
+       "combine: sample: the number of points (>= 1 there)"},
+      {"", "sampling", T::Word, -INFINITY, INFINITY, "uniform|latin-hypercube", 0, "latin-hypercube", "",
+       "uniform", "", "combine: sample: independent uniform draws, or a Latin hypercube"},
+      {"", "repeats", T::Integer, 1, 1000000, "", 1, "1", "", "2", "",
+       "runs per point, each with its own seed (derived from the study seed and the run index)"},
+      {"", "seed", T::Integer, 0, 9007199254740992.0, "", 1, "1", "", "7", "",
+       "the study seed: the sample points and every run's seed derive from it"},
+      {"", "limits", T::Section, -INFINITY, INFINITY, "", 0, "{}", "", "", "",
+       "per-run limits, enforced on the worker processes (a run past them is recorded as timeout "
+       "or out_of_memory and the study goes on)"},
+      {"limits", "run_seconds", T::Real, 0, 1e9, "", 3600, "3600", "s", "600", "",
+       "a run's wall time (0: none)"},
+      {"limits", "run_memory_mb", T::Real, 0, 1e12, "", 0, "0: RAM / jobs", "MB", "2000", "",
+       "a run's address space (0: the machine's RAM divided by the workers)"},
+      {"axes[]", "key", T::Text, -INFINITY, INFINITY, "", 0, "required", "", "contact.torsion.params.k_omega", "",
+       "the config key path the axis sets (any key of docs/config.md, list elements by index)"},
+      {"axes[]", "values", T::Values, -INFINITY, INFINITY, "", 0, "", "", "[10, 100, 1000]", "",
+       "the values, each any YAML (a number, a list, a mapping: a plugin block)"},
+      {"axes[]", "linspace", T::Spacing, -INFINITY, INFINITY, "", 0, "", "", "[0.3, 0.7, 3]", "",
+       "[start, stop, count]: count evenly spaced values (count a whole number >= 1)"},
+      {"axes[]", "logspace", T::Spacing, -INFINITY, INFINITY, "", 0, "", "", "[1, 3, 3]", "",
+       "[start, stop, count]: 10^u for count evenly spaced u"},
+      {"axes[]", "range", T::Range, -INFINITY, INFINITY, "", 0, "", "", "[0.3, 0.7]", "combine: sample\nsamples: 3",
+       "[low, high] (low < high): the interval combine: sample draws in"},
+      {"axes[]", "log", T::Boolean, -INFINITY, INFINITY, "true|false", 0, "false", "", "true", "combine: sample\nsamples: 3",
+       "with range: draw in log space (low > 0)"}};
+  return k;
+}
+
+const StudyKey& study_key(const char* section, const char* key) {
+  for (const StudyKey& k : study_keys())
+    if (std::string(k.section) == section && std::string(k.key) == key) return k;
+  throw std::logic_error(std::string("undeclared study key ") + section + "." + key);
+}
+
+std::vector<std::string> choices_of(const StudyKey& k) {
+  std::vector<std::string> v;
+  std::stringstream ss(k.choices);
+  for (std::string w; std::getline(ss, w, '|');) v.push_back(w);
+  return v;
+}
+
+std::string read_word(MapReader& m, const char* section, const char* key) {
+  const StudyKey& k = study_key(section, key);
+  return m.word(k.key, k.def_text, choices_of(k));
+}
+long read_integer(MapReader& m, const char* section, const char* key) {
+  const StudyKey& k = study_key(section, key);
+  return static_cast<long>(m.integer(k.key, static_cast<long long>(k.def_number),
+                                     static_cast<long long>(k.lo), static_cast<long long>(k.hi)));
+}
+double read_real(MapReader& m, const char* section, const char* key) {
+  const StudyKey& k = study_key(section, key);
+  return m.real(k.key, k.def_number, k.lo, k.hi);
+}
+
+}  // namespace
+
+std::string study_reference_markdown() {
+  std::string out = "| key | type | unit | default | example | meaning |\n|---|---|---|---|---|---|\n";
+  auto esc = [](std::string t) {
+    for (std::size_t at = 0; (at = t.find('|', at)) != std::string::npos; at += 2) t.replace(at, 1, "\\|");
+    return t;
+  };
+  for (const StudyKey& k : study_keys()) {
+    using T = StudyKeyType;
+    std::string type;
+    switch (k.type) {
+      case T::File: type = "file"; break;
+      case T::Overrides: type = "{key.path: value}"; break;
+      case T::Word: type = "one of " + esc(std::string(k.choices)); break;
+      case T::Integer: type = "integer in [" + num(k.lo) + ", " + num(k.hi) + "]"; break;
+      case T::Real: type = "real in [" + num(k.lo) + ", " + num(k.hi) + "]"; break;
+      case T::Section: type = "mapping"; break;
+      case T::Axes: type = "list of mappings"; break;
+      case T::Text: type = "key path"; break;
+      case T::Values: type = "non-empty list"; break;
+      case T::Spacing: type = "[real, real, integer]"; break;
+      case T::Range: type = "[real, real]"; break;
+      case T::Boolean: type = "boolean"; break;
+    }
+    const std::string path = std::string(k.section).empty()   ? std::string(k.key)
+                             : std::string(k.section) == "axes[]" ? "axes[]." + std::string(k.key)
+                                                                  : std::string(k.section) + "." + k.key;
+    out += "| `" + path + "` | " + type + " | " + k.unit + " | " + esc(k.def_text) + " | " +
+           (std::string(k.example).empty() ? std::string() : "`" + esc(k.example) + "`") + " | " +
+           esc(k.doc) + " |\n";
+  }
+  return out;
+}
+
+std::vector<StudyKeyExample> study_key_examples() {
+  std::vector<StudyKeyExample> v;
+  for (const StudyKey& k : study_keys())
+    if (*k.example) v.push_back({k.section, k.key, k.example, k.needs});
+  return v;
+}
+
 StudySpec load_study(const std::string& file) {
   std::error_code ec;
   const std::uintmax_t size = fs::file_size(file, ec);
@@ -96,15 +231,15 @@ StudySpec load_study(const std::string& file) {
       s.set.push_back({it->first.Scalar(), emit(it->second), where(file, it->first)});
     }
   }
-  s.combine = m.word("combine", "grid", {"grid", "zip", "sample"});
-  s.samples = static_cast<long>(m.integer("samples", 0, 0, 10000000));
-  s.sampling = m.word("sampling", "latin-hypercube", {"uniform", "latin-hypercube"});
-  s.repeats = static_cast<long>(m.integer("repeats", 1, 1, 1000000));
-  s.seed = static_cast<std::uint64_t>(m.integer("seed", 1, 0, 9007199254740992LL));
-  if (const YAML::Node* lim = m.take("limits")) {
-    MapReader l(*lim, "limits", file);
-    s.run_seconds = l.real("run_seconds", s.run_seconds, 0, 1e9);
-    s.run_memory_mb = l.real("run_memory_mb", s.run_memory_mb, 0, 1e12);
+  s.combine = read_word(m, "", "combine");
+  s.samples = read_integer(m, "", "samples");
+  s.sampling = read_word(m, "", "sampling");
+  s.repeats = read_integer(m, "", "repeats");
+  s.seed = static_cast<std::uint64_t>(read_integer(m, "", "seed"));
+  {
+    MapReader l = m.map("limits");
+    s.run_seconds = read_real(l, "limits", "run_seconds");
+    s.run_memory_mb = read_real(l, "limits", "run_memory_mb");
     l.finish();
   }
   const YAML::Node& axes = m.require("axes");
@@ -164,7 +299,7 @@ StudySpec load_study(const std::string& file) {
       if (!std::isfinite(ax.hi - ax.lo))
         a.fail_key("range", "high − low is beyond a finite number: a narrower range");
     }
-    ax.log = a.has("log") ? a.word("log", "false", {"true", "false"}) == "true" : false;
+    ax.log = read_word(a, "axes[]", "log") == "true";
     if (ax.log && ax.lo <= 0 && a.has("range")) a.fail_key("range", "log sampling needs low > 0");
     a.finish();
     if (given != 1) a.fail(axes[i], "give exactly one of values, linspace, logspace, range");
@@ -308,7 +443,8 @@ struct Finished {
 
 /// A run that did not compute: failed, or a fault the worker processes contained.
 bool failed_status(const std::string& s) {
-  return s == "failed" || s == "crashed" || s == "timeout" || s == "out_of_memory";
+  const std::optional<RunStatus> st = run_status_named(s);
+  return st && status_class(*st) == StatusClass::Fault;
 }
 
 double physical_memory_mb() {
@@ -630,9 +766,9 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
     ++rep.run;
     const std::string& status = f.record.strings["status"];
     if (status != "ok") ++rep.failed;
-    if (status == "crashed") ++rep.crashed;
-    if (status == "timeout") ++rep.timed_out;
-    if (status == "out_of_memory") ++rep.out_of_memory;
+    if (status == to_string(RunStatus::Crashed)) ++rep.crashed;
+    if (status == to_string(RunStatus::Timeout)) ++rep.timed_out;
+    if (status == to_string(RunStatus::OutOfMemory)) ++rep.out_of_memory;
     report(false);
   };
   std::string cache_warning;
@@ -727,7 +863,7 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
               {{"config_yaml", to_yaml(configs[k])},
                {"plugins", plugins_json(loaded_plugins(configs[k], registry))},
                {"fault_plugin", fault.plugin}});
-          f.record.strings["status"] = fault.status;
+          f.record.strings["status"] = to_string(fault.status);
           seal(f);
           store(f);
         });
@@ -767,13 +903,14 @@ std::vector<ShardState> study_state(const StudySpec& spec, const std::string& di
     for (const StudyRun& r : all)
       if (r.index % shards == k - 1) ++st.runs;
     auto count = [&](const std::string& status) {
-      if (status == to_string(RunStatus::Ok))
-        ++st.ok;
-      else if (status == to_string(RunStatus::ContactLost) ||
-               status == to_string(RunStatus::Diverged))
-        ++st.not_ok;
-      else if (failed_status(status))
-        ++st.failed;
+      const std::optional<RunStatus> s = run_status_named(status);
+      if (!s) return;
+      switch (status_class(*s)) {
+        case StatusClass::Ok: ++st.ok; break;
+        case StatusClass::Stopped: ++st.not_ok; break;
+        case StatusClass::Fault: ++st.failed; break;
+        case StatusClass::Missing: break;
+      }
     };
     const std::string parts = st.file + ".parts";
     if (fs::is_directory(parts)) {

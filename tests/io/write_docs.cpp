@@ -3,12 +3,16 @@
 //   write_docs <source dir>
 // docs/config.md: config_reference_markdown() (the config schema);
 // docs/file-format.md: run_file_reference_markdown() (dimensions, variables,
-// root attributes, status codes).
+// root attributes, status codes) and study_numbers_markdown() (a study file's
+// per-run numbers); docs/study.md: study_reference_markdown() (the study
+// spec's keys).
 #include <fstream>
 #include <iostream>
 #include <sstream>
 
 #include "run_record.hpp"
+#include "study_file.hpp"
+#include "torsim/study.hpp"
 #include "torsim/config.hpp"
 
 namespace {
@@ -40,6 +44,10 @@ int main(int argc, char** argv) {
       rewrite(src + "/docs/config.md", "config_reference_markdown()",
               torsim::config_reference_markdown()) &&
       rewrite(src + "/docs/file-format.md", "run_file_reference_markdown()",
-              torsim::run_file_reference_markdown());
+              torsim::run_file_reference_markdown()) &&
+      rewrite(src + "/docs/file-format.md", "study_numbers_markdown()",
+              torsim::study_detail::study_numbers_markdown()) &&
+      rewrite(src + "/docs/study.md", "study_reference_markdown()",
+              torsim::study_reference_markdown());
   return ok ? 0 : 1;
 }

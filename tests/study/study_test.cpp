@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "support/support.hpp"
+#include "study_file.hpp"
 #include "torsim/error.hpp"
 
 namespace torsim {
@@ -170,6 +171,79 @@ TEST(StudySpec, StrictValidation) {
     EXPECT_NE(std::string(e.what()).find("axes.0 (controller.params.kp_zeta=1)"), std::string::npos)
         << e.what();
   }
+}
+
+TEST(StudySchema, TheDocsReferenceIsTheSchema) {
+  // docs/study.md's key table is generated from the table load_study() reads
+  // the keys by: regenerate it with `cmake --build build --target docs`.
+  EXPECT_EQ(test::generated_section("docs/study.md", "study_reference_markdown()"),
+            study_reference_markdown())
+      << "regenerate with: cmake --build build --target docs";
+}
+
+TEST(StudySchema, EveryDeclaredKeyIsReadAndItsExampleLoads) {
+  // Each key of the table, given its example (and what that needs), loads;
+  // a key the loader did not read would be an unknown key.
+  int n = 0;
+  for (const StudyKeyExample& k : study_key_examples()) {
+    SCOPED_TRACE(k.section + "." + k.key + ": " + k.value);
+    std::string yaml = k.needs.empty() ? "" : k.needs + "\n";
+    if (k.section == "axes[]") {
+        yaml += "axes:\n  - {key: " + std::string(k.key == "key" ? k.value : "task.grasp_force") +
+              (k.key == "key" ? ", values: [1]" : ", " + k.key + ": " + k.value) +
+              (k.key == "log" ? ", range: [0.3, 0.7]" : "") + "}\n";
+    } else {
+      yaml += "axes:\n  - {key: task.grasp_force, values: [0.4, 0.5]}\n";
+      if (k.key == "base") continue;  // spec_of() writes the base
+      if (k.section.empty())
+        yaml += k.key + ": " + k.value + "\n";
+      else
+        yaml += k.section + ":\n  " + k.key + ": " + k.value + "\n";
+    }
+    StudySpec s;
+    ASSERT_NO_THROW(s = spec_of(yaml)) << yaml;
+    EXPECT_FALSE(expand_study(s).empty());
+    ++n;
+  }
+  EXPECT_GE(n, 14);
+  // An undeclared key is refused with its file, line and path, at every level.
+  EXPECT_NE(error_of("axes:\n  - {key: a, values: [1]}\nlimits:\n  run_minutes: 3\n")
+                .find(".yaml:5:3: limits.run_minutes: unknown key"),
+            std::string::npos);
+  EXPECT_NE(error_of("axes:\n  - {key: a, values: [1], spacing: 2}\n").find("axes.0.spacing: unknown key"),
+            std::string::npos);
+}
+
+TEST(StudyNumbers, EveryNumberARunRecordsIsDeclaredWithUnitsAndLongName) {
+  // The study file writes each per-run number with the units and long name
+  // of its declaration (study_metrics(), run_numbers()), and refuses an
+  // undeclared one: metrics() computes exactly the declared metrics.
+  Simulation sim = test::simulation("configs/paper-slip.yaml", {"t_end=0.2"});
+  const RunResult r = run_simulation(sim);
+  const std::map<std::string, double> m = study_detail::metrics(r);
+  std::set<std::string> declared;
+  for (const study_detail::StudyNumber& n : study_detail::study_metrics()) {
+    if (!n.from_metrics) continue;
+    if (n.per_finger)
+      for (int i = 1; i <= 2; ++i) declared.insert(std::string(n.name) + "_" + std::to_string(i));
+    else
+      declared.insert(n.name);
+  }
+  std::set<std::string> computed;
+  for (const auto& [k, v] : m) computed.insert(k);
+  EXPECT_EQ(computed, declared);
+  std::map<std::string, double> extra = m;
+  for (const study_detail::StudyNumber& n : study_detail::study_metrics())
+    if (!n.from_metrics) extra[n.name] = 1;  // what the study adds: run_seconds, point, ...
+  const study_detail::Record rec = study_detail::make_record(0, r, extra, {});
+  for (const auto& [k, v] : rec.numbers) {
+    const auto info = study_detail::study_number_info(k);
+    ASSERT_TRUE(info) << k << " is not declared";
+    EXPECT_FALSE(info->units.empty()) << k;
+    EXPECT_FALSE(info->long_name.empty()) << k;
+  }
+  EXPECT_FALSE(study_detail::study_number_info("strain_max_3"));
+  EXPECT_EQ(study_detail::study_number_info("strain_max_2")->units, "J");
 }
 
 TEST(StudyConfigs, ParsedInParallelTheFirstFailingRunIsTheOneReported) {

@@ -1,20 +1,15 @@
 // Parameter studies: a YAML spec names a base config and the key paths to
 // sweep; `run_study` runs every point on a pool of workers and writes one
-// HDF5 file (schema "torsim-study/1", docs/file-format.md).
+// HDF5 file (schema "torsim-study/1", docs/file-format.md). The spec's keys
+// are declared once (study.cpp's table): docs/study.md, generated from it,
+// is their reference (installed with the docs).
 //
 //   base: ../configs/paper-ramps.yaml        # relative to the study file
 //   set: {t_end: 1.0}                        # fixed overrides (optional)
 //   axes:
 //     - {key: contact.torsion.params.k_omega, logspace: [1, 3, 3]}   # 10, 100, 1000
 //     - {key: scenario.approach_angle, values: [[0.47, 0.47], [0.35, 0.6]]}
-//     - {key: controller.params.kp_theta, linspace: [5, 15, 3]}
-//     - {key: task.grasp_force, range: [0.3, 0.7]}      # for combine: sample
-//     - {key: contact.friction.mu, range: [0.1, 10], log: true}   # sampled in log space (low > 0)
 //   combine: grid          # grid (all combinations) | zip (element-wise) | sample
-//   samples: 16            # combine: sample — number of points
-//   sampling: latin-hypercube   # uniform | latin-hypercube
-//   repeats: 1             # runs per point, each with its own derived seed
-//   seed: 1                # the study seed
 //
 // Every run is the base config with `set`, then the point's axis values, then
 // `seed` = a seed derived from the study seed and the run index (so a run's
@@ -78,6 +73,15 @@ struct StudyRun {
 };
 
 TORSIM_API StudySpec load_study(const std::string& file);
+/// docs/study.md's reference: every key of a study spec (type, unit, default,
+/// an example, meaning), from the table load_study() reads them by.
+TORSIM_API std::string study_reference_markdown();
+/// Each declared key's example: `section` "" (top level), "limits" or
+/// "axes[]", its value as YAML, and the top-level lines it needs besides.
+struct StudyKeyExample {
+  std::string section, key, value, needs;
+};
+TORSIM_API std::vector<StudyKeyExample> study_key_examples();
 /// Every run of the study, in index order.
 TORSIM_API std::vector<StudyRun> expand_study(const StudySpec& spec);
 /// The seed of run `index` of a study with seed `seed` (splitmix64).

@@ -24,6 +24,7 @@
 #include "torsim/hand_system.hpp"
 #include "torsim/integrator.hpp"
 #include "torsim/plugin_set.hpp"
+#include "torsim/status.hpp"
 
 namespace torsim {
 
@@ -65,15 +66,12 @@ TORSIM_API Setpoint setpoint_at(const Simulation& sim, double t);
 /// The same with only the first n_active entries of the schedule.
 TORSIM_API Setpoint setpoint_at(const Simulation& sim, double t, std::size_t n_active);
 
-/// OutOfMemory: an allocation failed (std::bad_alloc), e.g. past a study's per-run limit.
-enum class RunStatus { Ok, ContactLost, Diverged, Failed, OutOfMemory };
-TORSIM_API const char* to_string(RunStatus s);
 
 struct RunResult {
   std::vector<double> time;
   std::vector<Sample> samples;  ///< every output sample (none when RunOptions::sink takes them)
   Sample final_sample;          ///< the last output sample (also with a sink)
-  RunStatus status = RunStatus::Ok;
+  RunStatus status = RunStatus::Ok;  ///< ok, contact_lost, diverged, failed, out_of_memory (status.hpp)
   double status_time = 0;
   std::string status_message;
   Integrator::Stats stats;
