@@ -1,12 +1,10 @@
-add_subdirectory(normal/lumped_quadratic)
-add_subdirectory(normal/hertz)
-add_subdirectory(normal/hunt_crossley)
-add_subdirectory(normal/kelvin_voigt)
-add_subdirectory(torsion/strain)            # paper, paper-consistent, spin-only: one library
-add_subdirectory(torsion/viscous)
-add_subdirectory(torsion/coulomb_patch)
-add_subdirectory(torsion/lugre_spin)
-add_subdirectory(torsion/none)
-add_subdirectory(tangential/rolling)
-add_subdirectory(tangential/elasto_plastic)
-add_subdirectory(controller/paper_law)       # paper, paper-no-torsion, oracle: one library
+# Every plugin folder plugins/<kind>/<name>/ with a CMakeLists.txt is built:
+# a new plugin is a new folder, nothing to list here. (plugins/template/ is the
+# out-of-tree template, built by the tests against an install.)
+file(GLOB _torsim_plugin_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/*/*/CMakeLists.txt)
+list(SORT _torsim_plugin_dirs)
+foreach(_file IN LISTS _torsim_plugin_dirs)
+  get_filename_component(_dir ${_file} DIRECTORY)
+  add_subdirectory(${_dir})
+endforeach()

@@ -9,6 +9,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <functional>
 #include <tuple>
 
 #include "torsim/error.hpp"
@@ -213,16 +214,20 @@ std::vector<std::string> plugin_dirs(const YAML::Node& root, const std::string& 
 }
 
 // ---------------------------------------------------------------------------
-// The config schema: every key of a run config, declared once. build() reads
-// the keys in this order, to_yaml() writes them in it (the resolved config of
-// every file), config_reference_markdown() documents them.
+// The config schema: every key of a run config, declared once with its type.
+// build() reads the keys in this order, to_yaml() writes them in it (the
+// resolved config of every file), config_reference_markdown() documents them.
+// Every key is made by a maker of its type (real, integer, reals, word,
+// boolean, plugin, optional ..., a mapping or a list of declared fields), which
+// derives its reading, its writing and its documentation (type, valid values,
+// default) from what is declared: no key has a reader or a doc of its own.
 
 void emit_vec(YAML::Emitter& e, const double* v, int n) {
   e << YAML::Flow << YAML::BeginSeq;
   for (int i = 0; i < n; ++i) e << v[i];
   e << YAML::EndSeq;
 }
-void emit_plugin(YAML::Emitter& e, const char* key, const PluginChoice& p) {
+void emit_plugin(YAML::Emitter& e, const std::string& key, const PluginChoice& p) {
   e << YAML::Key << key << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "plugin" << YAML::Value << p.name;
   e << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
@@ -245,425 +250,523 @@ struct ReadContext {
   const std::shared_ptr<const detail::Source>& src;
 };
 
-enum class KeyType { Real, Integer, Reals, Word, Plugin, Custom };
-
-struct ConfigKey {
-  const char* section;  ///< "" (top level), "hand", ...
-  const char* key;
-  KeyType type;
-  const char* unit;
-  double lo, hi;        ///< valid range (Real, Integer, Reals)
-  const char* doc;
-  int n = 0;                                    ///< Reals: count
-  double* (*reals)(RunConfig&) = nullptr;       ///< Real, Reals
-  long long (*get_int)(const RunConfig&) = nullptr;   ///< Integer
-  void (*set_int)(RunConfig&, long long) = nullptr;   ///< Integer
-  std::string* (*word)(RunConfig&) = nullptr;  ///< Word
-  const char* choices = "";                     ///< Word: "a|b"; Plugin: the default plugin
-  PluginKind kind = PluginKind::Normal;  ///< Plugin: its kind (RunConfig::plugin)
-  // Custom: its own reading, writing and documentation.
-  void (*read)(RunConfig&, MapReader&, const ReadContext&) = nullptr;
-  void (*write)(YAML::Emitter&, const RunConfig&) = nullptr;
-  const char* type_doc = "";
-  const char* default_doc = "";
-};
-
-std::vector<std::string> split_choices(const char* c) {
+std::string num(double v) {
+  if (std::isinf(v)) return v < 0 ? "-inf" : "inf";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+std::string interval(double lo, double hi, bool lo_open = false) {
+  return (lo_open ? "(" : "[") + num(lo) + ", " + num(hi) + "]";
+}
+std::string list_text(const double* v, int n) {
+  std::string s = "[";
+  for (int i = 0; i < n; ++i) s += (i ? ", " : "") + num(v[i]);
+  return s + "]";
+}
+std::vector<std::string> split_choices(const std::string& c) {
   std::vector<std::string> v;
   std::stringstream ss(c);
   for (std::string w; std::getline(ss, w, '|');) v.push_back(w);
   return v;
 }
 
-void read_vec3_pair(MapReader& m, const char* key, std::array<Vec3, 2>& v, const char* what) {
-  if (const YAML::Node* b = m.take(key)) {
-    if (!b->IsSequence() || b->size() != static_cast<std::size_t>(kFingers)) m.fail(*b, std::string(key) + ": " + what);
-    for (int i = 0; i < kFingers; ++i) {
-      auto a = m.reals_of<3>((*b)[i], std::string(key) + "[" + std::to_string(i) + "]", -10, 10);
-      v[i] = Vec3(a[0], a[1], a[2]);
-    }
-  }
-}
-void write_vec3_pair(YAML::Emitter& e, const char* key, const std::array<Vec3, 2>& v) {
-  e << YAML::Key << key << YAML::Value << YAML::BeginSeq;
-  for (const Vec3& b : v) emit_vec(e, b.data(), 3);
-  e << YAML::EndSeq;
-}
+/// One declared key of a mapping of objects Obj (RunConfig for the config's
+/// keys, ScheduleEntry for a schedule entry's): its documentation, derived by
+/// its maker, and how it is read and written.
+template <class Obj>
+struct Field {
+  std::string key, type, unit, valid, def, doc;
+  std::function<void(Obj&, MapReader&, const ReadContext&)> read;  ///< default kept when absent
+  std::function<void(YAML::Emitter&, const Obj&)> write;           ///< nothing when unset
+  std::vector<Field<Obj>> sub;  ///< a mapping of fields (contact.friction): its fields, for the docs
+  std::vector<Field<ScheduleEntry>> entry;  ///< a list of entries: the entry's fields, for the docs
+};
 
-void read_schedule(RunConfig& c, MapReader& t, const ReadContext& ctx) {
-  const YAML::Node* sch = t.take("schedule");
-  if (!sch) return;
-  if (!sch->IsSequence()) t.fail(*sch, "schedule: expected a list of setpoint changes");
-  double last = -1;
-  for (std::size_t i = 0; i < sch->size(); ++i) {
-    MapReader e((*sch)[i], t.full("schedule." + std::to_string(i)), ctx.src);
-    ScheduleEntry s;
-    const YAML::Node& tn = e.require("t");
-    s.t = e.to_real(tn, "t");
-    e.check_range(tn, "t", s.t, 0, 1e9);
-    if (s.t <= last) e.fail(tn, "t: schedule times must increase");
-    last = s.t;
-    if (e.has("position_offset")) s.position_offset = e.vec3("position_offset", Vec3::Zero());
-    if (e.has("attitude")) s.attitude = e.real("attitude", 0, -10, 10);
-    if (e.has("torsion")) s.torsion = e.reals<2>("torsion", {0, 0}, -1e4, 1e4);
-    if (e.has("grasp_force")) s.grasp_force = e.real("grasp_force", 0, 0, 1e4);
-    s.ramp = e.real("ramp", 0, 0, 1e6);
-    s.shape = e.word("shape", "linear", {"linear", "min-jerk"}) == "min-jerk" ? RampShape::MinJerk
-                                                                               : RampShape::Linear;
-    e.finish();
-    if (!c.schedule.empty() && c.schedule.back().t + c.schedule.back().ramp > s.t)
-      e.fail(tn, "t: starts before the previous entry's ramp ends (at " +
-                     std::to_string(c.schedule.back().t + c.schedule.back().ramp) + " s)");
-    c.schedule.push_back(s);
+/// Makers, one per type. `acc` gives the member a key reads and writes.
+template <class Obj>
+struct Makers {
+  using F = Field<Obj>;
+  static F real(const char* key, const char* unit, double lo, double hi,
+                std::function<double&(Obj&)> acc, const char* doc, bool lo_open = false,
+                std::function<void(const Obj&, MapReader&)> check = {}) {
+    F f{key, "real", unit, interval(lo, hi, lo_open), "", doc};
+    Obj d{};
+    f.def = num(acc(d));
+    f.read = [=](Obj& o, MapReader& m, const ReadContext&) {
+      double& v = acc(o);
+      if (lo_open) {
+        if (const YAML::Node* n = m.take(key)) {
+          const double x = m.to_real(*n, key);
+          if (!(x > lo) || x > hi)
+            m.fail_key(key, "value " + num(x) + " is out of range " + interval(lo, hi, true));
+          v = x;
+        }
+      } else {
+        v = m.real(key, v, lo, hi);
+      }
+      if (check) check(o, m);
+    };
+    f.write = [=](YAML::Emitter& e, const Obj& o) {
+      e << YAML::Key << key << YAML::Value << acc(const_cast<Obj&>(o));
+    };
+    return f;
   }
-}
-void write_schedule(YAML::Emitter& e, const RunConfig& c) {
-  e << YAML::Key << "schedule" << YAML::Value << YAML::BeginSeq;
-  for (const ScheduleEntry& s : c.schedule) {
-    e << YAML::Flow << YAML::BeginMap << YAML::Key << "t" << YAML::Value << s.t;
-    if (s.position_offset) {
-      e << YAML::Key << "position_offset" << YAML::Value;
-      emit_vec(e, s.position_offset->data(), 3);
-    }
-    if (s.attitude) e << YAML::Key << "attitude" << YAML::Value << *s.attitude;
-    if (s.torsion) {
-      e << YAML::Key << "torsion" << YAML::Value;
-      emit_vec(e, s.torsion->data(), 2);
-    }
-    if (s.grasp_force) e << YAML::Key << "grasp_force" << YAML::Value << *s.grasp_force;
-    if (s.ramp > 0) {
-      e << YAML::Key << "ramp" << YAML::Value << s.ramp;
-      e << YAML::Key << "shape" << YAML::Value
-        << (s.shape == RampShape::MinJerk ? "min-jerk" : "linear");
-    }
-    e << YAML::EndMap;
+  static F integer(const char* key, double lo, double hi, std::function<long long(const Obj&)> get,
+                   std::function<void(Obj&, long long)> set, const char* doc) {
+    F f{key, "integer", "", interval(lo, hi), "", doc};
+    f.def = std::to_string(get(Obj{}));
+    f.read = [=](Obj& o, MapReader& m, const ReadContext&) {
+      set(o, m.integer(key, get(o), static_cast<long long>(lo), static_cast<long long>(hi)));
+    };
+    f.write = [=](YAML::Emitter& e, const Obj& o) { e << YAML::Key << key << YAML::Value << get(o); };
+    return f;
   }
-  e << YAML::EndSeq;
-}
-
-void read_variables(RunConfig& c, MapReader& o, const ReadContext&) {
-  const YAML::Node* v = o.take("variables");
-  if (!v) return;
-  const std::vector<std::string> known = run_variable_names();
-  std::vector<std::string> names;
-  auto add = [&](const YAML::Node& n) {
-    const std::string name = n.IsScalar() ? n.Scalar() : std::string();
-    if (name == "all") {
-      names.insert(names.end(), known.begin(), known.end());
-    } else if (name == "standard") {
-      names.insert(names.end(), standard_variables().begin(), standard_variables().end());
-    } else if (std::find(known.begin(), known.end(), name) != known.end()) {
-      names.push_back(name);
-    } else {
-      o.fail_key("variables",
-                 "'" + name + "' is not a variable (all, standard, or: " + join(known) + ")");
-    }
-  };
-  if (v->IsSequence()) {
-    for (const YAML::Node& n : *v) add(n);
-  } else {
-    add(*v);
+  template <int N>
+  static F reals(const char* key, const char* unit, double lo, double hi,
+                 std::function<double*(Obj&)> acc, const char* doc) {
+    F f{key, "[real; " + std::to_string(N) + "]", unit,
+        std::isinf(lo) ? std::string() : "each in " + interval(lo, hi), "", doc};
+    Obj d{};
+    f.def = list_text(acc(d), N);
+    f.read = [=](Obj& o, MapReader& m, const ReadContext&) {
+      double* v = acc(o);
+      std::array<double, N> def;
+      std::copy(v, v + N, def.begin());
+      const auto a = m.reals<N>(key, def, lo, hi);
+      std::copy(a.begin(), a.end(), v);
+    };
+    f.write = [=](YAML::Emitter& e, const Obj& o) {
+      e << YAML::Key << key << YAML::Value;
+      emit_vec(e, acc(const_cast<Obj&>(o)), N);
+    };
+    return f;
   }
-  std::vector<std::string> unique;
-  for (const std::string& n : names)
-    if (std::find(unique.begin(), unique.end(), n) == unique.end()) unique.push_back(n);
-  c.output.variables = unique;
-}
-
-#define TORSIM_REAL(expr) +[](RunConfig& c) -> double* { return &(expr); }
-#define TORSIM_REALS(expr) +[](RunConfig& c) -> double* { return (expr).data(); }
-
-const std::vector<ConfigKey>& config_schema() {
-  static const std::vector<ConfigKey> keys = [] {
-    std::vector<ConfigKey> k;
-    auto real = [&](const char* sec, const char* key, const char* unit, double lo, double hi,
-                    double* (*acc)(RunConfig&), const char* doc) {
-      ConfigKey e{sec, key, KeyType::Real, unit, lo, hi, doc};
-      e.reals = acc;
-      k.push_back(e);
-    };
-    auto reals = [&](const char* sec, const char* key, int n, const char* unit, double lo,
-                     double hi, double* (*acc)(RunConfig&), const char* doc) {
-      ConfigKey e{sec, key, KeyType::Reals, unit, lo, hi, doc};
-      e.n = n;
-      e.reals = acc;
-      k.push_back(e);
-    };
-    auto custom = [&](const char* sec, const char* key, const char* type, const char* unit,
-                      const char* def, void (*rd)(RunConfig&, MapReader&, const ReadContext&),
-                      void (*wr)(YAML::Emitter&, const RunConfig&), const char* doc) {
-      ConfigKey e{sec, key, KeyType::Custom, unit, 0, 0, doc};
-      e.read = rd;
-      e.write = wr;
-      e.type_doc = type;
-      e.default_doc = def;
-      k.push_back(e);
-    };
-    auto word = [&](const char* sec, const char* key, const char* choices,
-                    std::string* (*acc)(RunConfig&), const char* doc) {
-      ConfigKey e{sec, key, KeyType::Word, "", 0, 0, doc};
-      e.word = acc;
-      e.choices = choices;
-      k.push_back(e);
-    };
-    auto integer = [&](const char* sec, const char* key, double lo, double hi,
-                       long long (*get)(const RunConfig&), void (*set)(RunConfig&, long long),
-                       const char* doc) {
-      ConfigKey e{sec, key, KeyType::Integer, "", lo, hi, doc};
-      e.get_int = get;
-      e.set_int = set;
-      k.push_back(e);
-    };
-    // The key of each plugin kind in section `sec`, in the table's order; its
-    // params are the plugin's (torsim plugins).
-    auto plugins = [&](const char* sec) {
-      for (const PluginKindInfo& i : kPluginKinds) {
-        if (std::string(i.section) != sec) continue;
-        ConfigKey e{i.section, i.name, KeyType::Plugin, "", 0, 0, i.summary};
-        e.kind = i.kind;
-        e.choices = i.default_plugin;
-        k.push_back(e);
+  /// Two 3-vectors, one per finger ([[x, y, z], [x, y, z]]).
+  static F vec3_pair(const char* key, const char* unit, double lo, double hi,
+                     std::function<std::array<Vec3, 2>&(Obj&)> acc, const char* doc) {
+    F f{key, "[[real; 3]; 2]", unit, "each in " + interval(lo, hi), "", doc};
+    Obj d{};
+    const std::array<Vec3, 2>& v0 = acc(d);
+    f.def = "[" + list_text(v0[0].data(), 3) + ", " + list_text(v0[1].data(), 3) + "]";
+    f.read = [=](Obj& o, MapReader& m, const ReadContext&) {
+      const YAML::Node* b = m.take(key);
+      if (!b) return;
+      if (!b->IsSequence() || b->size() != static_cast<std::size_t>(kFingers))
+        m.fail(*b, std::string(key) + ": expected a list of two [x, y, z], one per finger");
+      for (int i = 0; i < kFingers; ++i) {
+        const auto a = m.reals_of<3>((*b)[i], std::string(key) + "[" + std::to_string(i) + "]", lo, hi);
+        acc(o)[static_cast<std::size_t>(i)] = Vec3(a[0], a[1], a[2]);
       }
     };
+    f.write = [=](YAML::Emitter& e, const Obj& o) {
+      e << YAML::Key << key << YAML::Value << YAML::BeginSeq;
+      for (const Vec3& b : acc(const_cast<Obj&>(o))) emit_vec(e, b.data(), 3);
+      e << YAML::EndSeq;
+    };
+    return f;
+  }
+  /// N reals, or unset (not written).
+  template <int N>
+  static F optional_reals(const char* key, const char* unit, double lo, double hi,
+                          std::function<std::optional<std::array<double, N>>&(Obj&)> acc,
+                          const char* doc) {
+    F f = reals_doc<N>(key, unit, lo, hi, doc);
+    f.read = [=](Obj& o, MapReader& m, const ReadContext&) {
+      if (m.has(key)) acc(o) = m.reals<N>(key, {}, lo, hi);
+    };
+    f.write = [=](YAML::Emitter& e, const Obj& o) {
+      const auto& v = acc(const_cast<Obj&>(o));
+      if (!v) return;
+      e << YAML::Key << key << YAML::Value;
+      emit_vec(e, v->data(), N);
+    };
+    return f;
+  }
+  template <int N>
+  static F reals_doc(const char* key, const char* unit, double lo, double hi, const char* doc) {
+    return F{key, "[real; " + std::to_string(N) + "]", unit, "each in " + interval(lo, hi), "unset",
+             doc};
+  }
+  /// A real, or unset (not written).
+  static F optional_real(const char* key, const char* unit, double lo, double hi,
+                         std::function<std::optional<double>&(Obj&)> acc, const char* doc) {
+    F f{key, "real", unit, interval(lo, hi), "unset", doc};
+    f.read = [=](Obj& o, MapReader& m, const ReadContext&) {
+      if (m.has(key)) acc(o) = m.real(key, 0, lo, hi);
+    };
+    f.write = [=](YAML::Emitter& e, const Obj& o) {
+      if (const auto& v = acc(const_cast<Obj&>(o))) e << YAML::Key << key << YAML::Value << *v;
+    };
+    return f;
+  }
+  /// A real, or the word `word` (written as such) meaning unset.
+  static F real_or_word(const char* key, const char* unit, double lo, double hi, const char* word,
+                        std::function<std::optional<double>&(Obj&)> acc, const char* doc) {
+    F f{key, "real or " + std::string(word), unit, interval(lo, hi) + " or " + word, word, doc};
+    f.read = [=](Obj& o, MapReader& m, const ReadContext&) {
+      const YAML::Node* n = m.take(key);
+      if (!n || (n->IsScalar() && n->Scalar() == word)) return;
+      const double v = m.to_real(*n, key);
+      m.check_range(*n, key, v, lo, hi);
+      acc(o) = v;
+    };
+    f.write = [=](YAML::Emitter& e, const Obj& o) {
+      e << YAML::Key << key << YAML::Value;
+      if (const auto& v = acc(const_cast<Obj&>(o)))
+        e << *v;
+      else
+        e << word;
+    };
+    return f;
+  }
+  /// One of `choices` ("a|b"); `after` derives what follows from it.
+  static F word(const char* key, const char* choices, std::function<std::string&(Obj&)> acc,
+                const char* doc, std::function<void(Obj&)> after = {}) {
+    F f{key, "word", "", "", "", doc};
+    for (const std::string& w : split_choices(choices)) f.valid += (f.valid.empty() ? "" : ", ") + w;
+    Obj d{};
+    f.def = acc(d);
+    f.read = [=](Obj& o, MapReader& m, const ReadContext&) {
+      acc(o) = m.word(key, acc(o), split_choices(choices));
+      if (after) after(o);
+    };
+    f.write = [=](YAML::Emitter& e, const Obj& o) {
+      e << YAML::Key << key << YAML::Value << acc(const_cast<Obj&>(o));
+    };
+    return f;
+  }
+  /// One of two words, or unset (not written): false for the first, true for the second.
+  static F optional_choice(const char* key, const char* first, const char* second,
+                           std::function<std::optional<bool>&(Obj&)> acc, const char* def_doc,
+                           const char* doc) {
+    F f{key, "word", "", std::string(first) + ", " + second, def_doc, doc};
+    f.read = [=](Obj& o, MapReader& m, const ReadContext&) {
+      if (m.has(key)) acc(o) = m.word(key, first, {first, second}) == second;
+    };
+    f.write = [=](YAML::Emitter& e, const Obj& o) {
+      if (const auto& v = acc(const_cast<Obj&>(o)))
+        e << YAML::Key << key << YAML::Value << (*v ? second : first);
+    };
+    return f;
+  }
+  /// An integer, or unset (not written).
+  static F optional_integer(const char* key, long long lo, long long hi,
+                            std::function<std::optional<int>&(Obj&)> acc, const char* def_doc,
+                            const char* doc) {
+    F f{key, "integer", "", interval(static_cast<double>(lo), static_cast<double>(hi)), def_doc, doc};
+    f.read = [=](Obj& o, MapReader& m, const ReadContext&) {
+      if (m.has(key)) acc(o) = static_cast<int>(m.integer(key, lo, lo, hi));
+    };
+    f.write = [=](YAML::Emitter& e, const Obj& o) {
+      if (const auto& v = acc(const_cast<Obj&>(o))) e << YAML::Key << key << YAML::Value << *v;
+    };
+    return f;
+  }
+  /// true or false; written only when it is not the default.
+  static F boolean(const char* key, std::function<bool&(Obj&)> acc, const char* doc) {
+    F f{key, "boolean", "", "true, false", "", doc};
+    Obj d{};
+    const bool def = acc(d);
+    f.def = def ? "true" : "false";
+    f.read = [=](Obj& o, MapReader& m, const ReadContext&) {
+      if (const YAML::Node* n = m.take(key)) {
+        try {
+          if (!n->IsScalar()) throw YAML::Exception(YAML::Mark::null_mark(), "");
+          acc(o) = n->as<bool>();
+        } catch (const YAML::Exception&) {
+          m.fail_key(key, "expected true or false");
+        }
+      }
+    };
+    f.write = [=](YAML::Emitter& e, const Obj& o) {
+      const bool v = acc(const_cast<Obj&>(o));
+      if (v != def) e << YAML::Key << key << YAML::Value << v;
+    };
+    return f;
+  }
+};
 
+using Key = Field<RunConfig>;
+using M = Makers<RunConfig>;
+using E = Makers<ScheduleEntry>;
+
+/// A schedule entry's fields, declared once.
+const std::vector<Field<ScheduleEntry>>& schedule_fields() {
+  static const std::vector<Field<ScheduleEntry>> f = [] {
+    std::vector<Field<ScheduleEntry>> v;
+    v.push_back(E::real("t", "s", 0, 1e9, [](ScheduleEntry& s) -> double& { return s.t; },
+                        "when the change starts (required; increasing)"));
+    Field<ScheduleEntry> po = E::reals_doc<3>("position_offset", "m", -INFINITY, INFINITY,
+                                              "x_d − x~(0): the object position setpoint");
+    po.valid = "";
+    po.read = [](ScheduleEntry& s, MapReader& m, const ReadContext&) {
+      if (m.has("position_offset")) s.position_offset = m.vec3("position_offset", Vec3::Zero());
+    };
+    po.write = [](YAML::Emitter& e, const ScheduleEntry& s) {
+      if (!s.position_offset) return;
+      e << YAML::Key << "position_offset" << YAML::Value;
+      emit_vec(e, s.position_offset->data(), 3);
+    };
+    v.push_back(po);
+    v.push_back(E::optional_real("attitude", "rad", -10, 10,
+                                 [](ScheduleEntry& s) -> std::optional<double>& { return s.attitude; },
+                                 "theta_d: the object attitude setpoint"));
+    v.push_back(E::optional_reals<2>(
+        "torsion", "rad", -1e4, 1e4,
+        [](ScheduleEntry& s) -> std::optional<std::array<double, 2>>& { return s.torsion; },
+        "q_13d, q_23d: the torsional joints' setpoints"));
+    v.push_back(E::optional_real("grasp_force", "N", 0, 1e4,
+                                 [](ScheduleEntry& s) -> std::optional<double>& { return s.grasp_force; },
+                                 "f_d: the grasp force"));
+    Field<ScheduleEntry> ramp = E::real("ramp", "s", 0, 1e6, [](ScheduleEntry& s) -> double& { return s.ramp; },
+                                        "0: a step; > 0: the new values are reached over this time");
+    ramp.write = [](YAML::Emitter& e, const ScheduleEntry& s) {
+      if (s.ramp > 0) e << YAML::Key << "ramp" << YAML::Value << s.ramp;
+    };
+    v.push_back(ramp);
+    Field<ScheduleEntry> shape{"shape", "word", "", "linear, min-jerk", "linear",
+                               "how a ramp blends: linearly, or 10 tau^3 - 15 tau^4 + 6 tau^5"};
+    shape.read = [](ScheduleEntry& s, MapReader& m, const ReadContext&) {
+      s.shape = m.word("shape", "linear", {"linear", "min-jerk"}) == "min-jerk" ? RampShape::MinJerk
+                                                                                : RampShape::Linear;
+    };
+    shape.write = [](YAML::Emitter& e, const ScheduleEntry& s) {  // a step has no shape
+      if (s.ramp > 0)
+        e << YAML::Key << "shape" << YAML::Value
+          << (s.shape == RampShape::MinJerk ? "min-jerk" : "linear");
+    };
+    v.push_back(shape);
+    return v;
+  }();
+  return f;
+}
+
+Key schedule_key() {
+  Key k{"schedule", "list of entries", "", "", "[]",
+        "setpoint changes at increasing t; each entry's keys: task.schedule[].*"};
+  k.entry = schedule_fields();
+  k.read = [](RunConfig& c, MapReader& t, const ReadContext& ctx) {
+    const YAML::Node* sch = t.take("schedule");
+    if (!sch) return;
+    if (!sch->IsSequence()) t.fail(*sch, "schedule: expected a list of setpoint changes");
+    double last = -1;
+    for (std::size_t i = 0; i < sch->size(); ++i) {
+      MapReader e((*sch)[i], t.full("schedule." + std::to_string(i)), ctx.src);
+      ScheduleEntry s;
+      const YAML::Node& tn = e.require("t");
+      for (const Field<ScheduleEntry>& f : schedule_fields()) f.read(s, e, ctx);
+      if (s.t <= last) e.fail(tn, "t: schedule times must increase");
+      last = s.t;
+      e.finish();
+      if (!c.schedule.empty() && c.schedule.back().t + c.schedule.back().ramp > s.t)
+        e.fail(tn, "t: starts before the previous entry's ramp ends (at " +
+                       std::to_string(c.schedule.back().t + c.schedule.back().ramp) + " s)");
+      c.schedule.push_back(s);
+    }
+  };
+  k.write = [](YAML::Emitter& e, const RunConfig& c) {
+    e << YAML::Key << "schedule" << YAML::Value << YAML::BeginSeq;
+    for (const ScheduleEntry& s : c.schedule) {
+      e << YAML::Flow << YAML::BeginMap;
+      for (const Field<ScheduleEntry>& f : schedule_fields()) f.write(e, s);
+      e << YAML::EndMap;
+    }
+    e << YAML::EndSeq;
+  };
+  return k;
+}
+
+/// A mapping of declared fields (contact.friction).
+Key mapping(const char* key, std::vector<Key> fields, const char* doc) {
+  Key k{key, "mapping", "", "", "", doc};
+  for (const Key& f : fields) k.def += (k.def.empty() ? "{" : ", ") + f.key + ": " + f.def;
+  k.def += "}";
+  k.sub = fields;
+  k.read = [fields, key](RunConfig& c, MapReader& m, const ReadContext& ctx) {
+    MapReader s = m.map(key);
+    for (const Key& f : fields) f.read(c, s, ctx);
+    s.finish();
+  };
+  k.write = [fields, key](YAML::Emitter& e, const RunConfig& c) {
+    e << YAML::Key << key << YAML::Value << YAML::BeginMap;
+    for (const Key& f : fields) f.write(e, c);
+    e << YAML::EndMap;
+  };
+  return k;
+}
+
+/// The names of the variables a file records (all, standard, or names).
+Key variables_key() {
+  Key k{"variables", "list of names", "", "all, standard, or names of docs/file-format.md",
+        "all (a run), standard (a study)", "what a file records"};
+  k.read = [](RunConfig& c, MapReader& o, const ReadContext&) {
+    const YAML::Node* v = o.take("variables");
+    if (!v) return;
+    const std::vector<std::string> known = run_variable_names();
+    std::vector<std::string> names;
+    auto add = [&](const YAML::Node& n) {
+      const std::string name = n.IsScalar() ? n.Scalar() : std::string();
+      if (name == "all") {
+        names.insert(names.end(), known.begin(), known.end());
+      } else if (name == "standard") {
+        names.insert(names.end(), standard_variables().begin(), standard_variables().end());
+      } else if (std::find(known.begin(), known.end(), name) != known.end()) {
+        names.push_back(name);
+      } else {
+        o.fail_key("variables",
+                   "'" + name + "' is not a variable (all, standard, or: " + join(known) + ")");
+      }
+    };
+    if (v->IsSequence()) {
+      for (const YAML::Node& n : *v) add(n);
+    } else {
+      add(*v);
+    }
+    std::vector<std::string> unique;
+    for (const std::string& n : names)
+      if (std::find(unique.begin(), unique.end(), n) == unique.end()) unique.push_back(n);
+    c.output.variables = unique;
+  };
+  k.write = [](YAML::Emitter& e, const RunConfig& c) {
+    if (c.output.variables)
+      e << YAML::Key << "variables" << YAML::Value << YAML::Flow << *c.output.variables;
+  };
+  return k;
+}
+
+/// plugin_path: a list of folders (resolved against the root config's folder by plugin_dirs()).
+Key folders_key() {
+  Key k{"plugin_path", "list of folders", "", "", "[]",
+        "more plugin folders, relative to the root config's folder"};
+  k.read = [](RunConfig&, MapReader& t, const ReadContext&) { t.allow({"plugin_path"}); };
+  k.write = [](YAML::Emitter& e, const RunConfig& c) {
+    e << YAML::Key << "plugin_path" << YAML::Value << YAML::Flow << c.plugin_path;
+  };
+  return k;
+}
+
+/// The plugin of kind `kind`: {plugin, params}, its params the plugin's own.
+Key plugin_key(const PluginKindInfo& info) {
+  Key k{info.name, "{plugin, params}", "", std::string(info.name) + " plugin", info.default_plugin,
+        info.summary};
+  const PluginKind kind = info.kind;
+  const std::string name = info.name, def = info.default_plugin;
+  k.read = [kind, name, def](RunConfig& c, MapReader& m, const ReadContext& ctx) {
+    const bool given = m.has(name);
+    c.plugin(kind) = read_plugin(m, name, kind, def, ctx.reg);
+    if (kind == PluginKind::Tangential && given)
+      check_combination(c, ctx.reg, MapReader(m.node()[name], m.full(name), ctx.src));
+  };
+  k.write = [kind, name](YAML::Emitter& e, const RunConfig& c) { emit_plugin(e, name, c.plugin(kind)); };
+  return k;
+}
+
+struct SchemaKey {
+  std::string section;  ///< "" (top level), "hand", ...
+  Key key;
+};
+
+#define TORSIM_AT(expr) [](RunConfig & c) -> auto& { return expr; }
+
+const std::vector<SchemaKey>& config_schema() {
+  static const std::vector<SchemaKey> keys = [] {
+    std::vector<SchemaKey> k;
+    auto add = [&](const char* sec, Key key) { k.push_back({sec, std::move(key)}); };
+    // The plugin key of each kind in section `sec`, in the table's order.
+    auto plugins = [&](const char* sec) {
+      for (const PluginKindInfo& i : kPluginKinds)
+        if (std::string(i.section) == sec) add(sec, plugin_key(i));
+    };
     // hand (Table I)
-    reals("hand", "link_lengths", 3, "m", 1e-6, 10, TORSIM_REALS(c.hand.link_length),
-          "l_i1, l_i2, l_i3");
-    reals("hand", "link_masses", 3, "kg", 1e-9, 1e3, TORSIM_REALS(c.hand.link_mass),
-          "m_i1, m_i2, m_i3");
-    real("hand", "fingertip_radius", "m", 1e-6, 1, TORSIM_REAL(c.hand.tip_radius), "r_i");
-    custom("hand", "bases", "[[real; 3]; 2]", "m", "[[0, 0, 0], [0.1, 0, 0]]",
-           +[](RunConfig& c, MapReader& m, const ReadContext&) {
-             read_vec3_pair(m, "bases", c.hand.base, "expected a list of two [x, y, z] positions");
-           },
-           +[](YAML::Emitter& e, const RunConfig& c) { write_vec3_pair(e, "bases", c.hand.base); },
-           "b_1, b_2: the finger bases, each in [-10, 10]");
+    add("hand", M::reals<3>("link_lengths", "m", 1e-6, 10,
+                            [](RunConfig& c) { return c.hand.link_length.data(); }, "l_i1, l_i2, l_i3"));
+    add("hand", M::reals<3>("link_masses", "kg", 1e-9, 1e3,
+                            [](RunConfig& c) { return c.hand.link_mass.data(); }, "m_i1, m_i2, m_i3"));
+    add("hand", M::real("fingertip_radius", "m", 1e-6, 1, TORSIM_AT(c.hand.tip_radius), "r_i"));
+    add("hand", M::vec3_pair("bases", "m", -10, 10, TORSIM_AT(c.hand.base), "b_1, b_2: the finger bases"));
     // object
-    real("object", "mass", "kg", 1e-9, 1e3, TORSIM_REAL(c.hand.object_mass), "the cube's mass");
-    real("object", "size", "m", 1e-6, 10, TORSIM_REAL(c.hand.object_size), "the cube's edge");
-    real("object", "gravity", "m/s^2", 0, 100, TORSIM_REAL(c.hand.gravity),
-         "acts on the object only");
-    // scenario (MODEL.md §6-7)
-    reals("scenario", "object_position", 3, "m", -INFINITY, INFINITY,
-          TORSIM_REALS(c.object_position), "x(0), the object at rest, R = I");
-    word("scenario", "initial", "ik|joints", +[](RunConfig& c) { return &c.initial; },
-         "ik: the tips placed by inverse kinematics at the initial penetration; joints: as given");
-    custom("scenario", "joints", "[[real; 3]; 2]", "rad", "[[2.13, -1.64, 0], [1.01, 1.64, 0]]",
-           +[](RunConfig& c, MapReader& m, const ReadContext&) {
-             read_vec3_pair(m, "joints", c.joints, "expected two lists [q_i1, q_i2, q_i3]");
-           },
-           +[](YAML::Emitter& e, const RunConfig& c) { write_vec3_pair(e, "joints", c.joints); },
-           "q_1, q_2 (Table I): the elbow branch and q_i3(0) for ik, each in [-10, 10]");
-    custom("scenario", "approach_angle", "[real; 2]", "rad", "unset",
-           +[](RunConfig& c, MapReader& m, const ReadContext&) {
-             if (m.has("approach_angle"))
-               c.approach_angle = m.reals<2>("approach_angle", {0, 0}, -1.5, 1.5);
-           },
-           +[](YAML::Emitter& e, const RunConfig& c) {
-             if (!c.approach_angle) return;
-             e << YAML::Key << "approach_angle" << YAML::Value;
-             emit_vec(e, c.approach_angle->data(), 2);
-           },
-           "beta_1, beta_2 in [-1.5, 1.5] (MODEL.md §7): the bases move along x so that each "
-           "torsion axis makes beta_i with its face's inward normal");
-    real("scenario", "initial_noise", "rad", 0, 1, TORSIM_REAL(c.initial_noise),
-         "std. dev. of a random offset of q_i3(0) (from seed)");
-    custom("scenario", "initial_penetration", "real or equilibrium", "m", "equilibrium",
-           +[](RunConfig& c, MapReader& s, const ReadContext&) {
-             if (const YAML::Node* p = s.take("initial_penetration")) {
-               if (!(p->IsScalar() && p->Scalar() == "equilibrium")) {
-                 const double v = s.to_real(*p, "initial_penetration");
-                 s.check_range(*p, "initial_penetration", v, -1, 1);
-                 c.initial_penetration = v;
-               }
-             }
-           },
-           +[](YAML::Emitter& e, const RunConfig& c) {
-             e << YAML::Key << "initial_penetration" << YAML::Value;
-             if (c.initial_penetration)
-               e << *c.initial_penetration;
-             else
-               e << "equilibrium";
-           },
-           "Delta r_i(0) in [-1, 1], or equilibrium: sqrt(f_d / k_f) for the grasp force");
+    add("object", M::real("mass", "kg", 1e-9, 1e3, TORSIM_AT(c.hand.object_mass), "the cube's mass"));
+    add("object", M::real("size", "m", 1e-6, 10, TORSIM_AT(c.hand.object_size), "the cube's edge"));
+    add("object", M::real("gravity", "m/s^2", 0, 100, TORSIM_AT(c.hand.gravity),
+                          "acts on the object only"));
+    // scenario (docs/model.md, the scenario)
+    add("scenario", M::reals<3>("object_position", "m", -INFINITY, INFINITY,
+                                [](RunConfig& c) { return c.object_position.data(); },
+                                "x(0), the object at rest, R = I"));
+    add("scenario", M::word("initial", "ik|joints", TORSIM_AT(c.initial),
+                            "ik: the tips placed by inverse kinematics at the initial penetration; "
+                            "joints: as given"));
+    add("scenario", M::vec3_pair("joints", "rad", -10, 10, TORSIM_AT(c.joints),
+                                 "q_1, q_2 (Table I): the elbow branch and q_i3(0) for ik"));
+    add("scenario", M::optional_reals<2>(
+                        "approach_angle", "rad", -1.5, 1.5, TORSIM_AT(c.approach_angle),
+                        "beta_1, beta_2: the bases move along x so that each torsion axis makes "
+                        "beta_i with its face's inward normal"));
+    add("scenario", M::real("initial_noise", "rad", 0, 1, TORSIM_AT(c.initial_noise),
+                            "std. dev. of a random offset of q_i3(0) (from seed)"));
+    add("scenario", M::real_or_word("initial_penetration", "m", -1, 1, "equilibrium",
+                                    TORSIM_AT(c.initial_penetration),
+                                    "Delta r_i(0), or equilibrium: where the normal model's force "
+                                    "is the grasp force"));
     // task
-    real("task", "grasp_force", "N", 0, 1e4, TORSIM_REAL(c.grasp_force), "f_d");
-    custom("task", "schedule", "list of {t, position_offset, attitude, torsion, grasp_force, ramp, shape}",
-           "s, m, rad, rad, N, s", "[]", read_schedule, write_schedule,
-           "setpoint changes at increasing t; a ramp (> 0) blends linearly or min-jerk");
+    add("task", M::real("grasp_force", "N", 0, 1e4, TORSIM_AT(c.grasp_force), "f_d"));
+    add("task", schedule_key());
     // contact
     plugins("contact");  // contact.normal, contact.torsion, ... (plugin_kinds.hpp)
-    custom("contact", "friction", "{mu, patch}", "1", "{mu: 1, patch: hertz}",
-           +[](RunConfig& c, MapReader& k, const ReadContext&) {
-             MapReader f = k.map("friction");
-             if (const YAML::Node* mu = f.take("mu")) {
-               const double v = f.to_real(*mu, "mu");
-               if (!(v > 0) || v > 1e6)
-                 f.fail_key("mu", "the friction coefficient must be in (0, 1e6], got " + mu->Scalar());
-               c.hand.friction_mu = v;
-             }
-             c.friction_patch = f.word("patch", c.friction_patch, {"hertz", "uniform"});
-             c.hand.friction_c =
-                 c.friction_patch == "hertz" ? 3 * 3.14159265358979323846 / 16 : 2.0 / 3.0;
-             f.finish();
-           },
-           +[](YAML::Emitter& e, const RunConfig& c) {
-             e << YAML::Key << "friction" << YAML::Value << YAML::BeginMap << YAML::Key << "mu"
-               << YAML::Value << c.hand.friction_mu << YAML::Key << "patch" << YAML::Value
-               << c.friction_patch << YAML::EndMap;
-           },
-           "mu in (0, 1e6] and the patch's pressure (hertz: c = 3 pi/16, uniform: 2/3) of the "
-           "limit surface, for the friction demand and the tangential models");
-    real("contact", "stabilization", "1/s", 0, 1e9, TORSIM_REAL(c.hand.gamma),
-         "gamma: d/dt(A v) = -gamma A v");
+    add("contact",
+        mapping("friction",
+                {M::real("mu", "1", 0, 1e6, TORSIM_AT(c.hand.friction_mu),
+                         "the friction coefficient of the limit surface", /*lo_open=*/true),
+                 M::word("patch", "hertz|uniform", TORSIM_AT(c.friction_patch),
+                         "the patch's pressure: hertz (c = 3 pi/16) or uniform (c = 2/3)",
+                         [](RunConfig& c) {
+                           c.hand.friction_c = c.friction_patch == "hertz"
+                                                   ? 3 * 3.14159265358979323846 / 16
+                                                   : 2.0 / 3.0;
+                         })},
+                "the friction budget: the friction demand every run reports and the limit "
+                "surface of a slipping tangential model"));
+    add("contact", M::real("stabilization", "1/s", 0, 1e9, TORSIM_AT(c.hand.gamma),
+                           "gamma: d/dt(A v) = -gamma A v"));
     // models, run
     plugins("");  // controller, integrator (plugin_kinds.hpp)
-    real("", "t_end", "s", 0, 1e7, TORSIM_REAL(c.t_end),
-         "the simulated time (0: the record is the initial sample alone)");
-    integer("", "max_steps", 1, 1e12, +[](const RunConfig& c) -> long long { return c.max_steps; },
-            +[](RunConfig& c, long long v) { c.max_steps = static_cast<long>(v); },
-            "a run taking more integrator steps is stopped as diverged");
-    integer("", "seed", 0, 9007199254740992.0,
-            +[](const RunConfig& c) -> long long { return static_cast<long long>(c.seed); },
-            +[](RunConfig& c, long long v) { c.seed = static_cast<std::uint64_t>(v); },
-            "the seed of every random choice of the run");
+    add("", M::real("t_end", "s", 0, 1e7, TORSIM_AT(c.t_end),
+                    "the simulated time (0: the record is the initial sample alone)"));
+    add("", M::integer("max_steps", 1, 1e12, [](const RunConfig& c) -> long long { return c.max_steps; },
+                       [](RunConfig& c, long long v) { c.max_steps = static_cast<long>(v); },
+                       "a run taking more integrator steps is stopped as diverged"));
+    add("", M::integer("seed", 0, 9007199254740992.0,
+                       [](const RunConfig& c) -> long long { return static_cast<long long>(c.seed); },
+                       [](RunConfig& c, long long v) { c.seed = static_cast<std::uint64_t>(v); },
+                       "the seed of every random choice of the run"));
     // output
-    custom("output", "dt", "real", "s", "0.001",
-           +[](RunConfig& c, MapReader& o, const ReadContext&) {
-             c.output_dt = o.real("dt", c.output_dt, 1e-9, 1e6);
-             if (c.t_end / c.output_dt > kMaxSamples) {
-               std::ostringstream m;
-               m << "t_end / dt = " << c.t_end / c.output_dt << " output samples, more than "
-                 << kMaxSamples << ": a larger dt (or a shorter t_end)";
-               o.fail_key("dt", m.str());
-             }
-           },
-           +[](YAML::Emitter& e, const RunConfig& c) {
-             e << YAML::Key << "dt" << YAML::Value << c.output_dt;
-           },
-           "the output grid, in [1e-9, 1e6] and at most 1e8 samples");
-    custom("output", "variables", "list of names", "", "all (a run), standard (a study)",
-           read_variables,
-           +[](YAML::Emitter& e, const RunConfig& c) {
-             if (c.output.variables)
-               e << YAML::Key << "variables" << YAML::Value << YAML::Flow << *c.output.variables;
-           },
-           "what a file records: variable names, all or standard (docs/file-format.md)");
-    custom("output", "precision", "double|single", "", "double (a run), single (a study)",
-           +[](RunConfig& c, MapReader& o, const ReadContext&) {
-             if (o.has("precision"))
-               c.output.single = o.word("precision", "double", {"double", "single"}) == "single";
-           },
-           +[](YAML::Emitter& e, const RunConfig& c) {
-             if (c.output.single)
-               e << YAML::Key << "precision" << YAML::Value << (*c.output.single ? "single" : "double");
-           },
-           "the time series' floating-point type");
-    custom("output", "compression", "integer", "", "0 (a run), 1 (a study)",
-           +[](RunConfig& c, MapReader& o, const ReadContext&) {
-             if (const YAML::Node* z = o.take("compression")) {
-               const double v = o.to_real(*z, "compression");
-               if (v != std::floor(v) || v < 0 || v > 9)
-                 o.fail_key("compression", "a deflate level, an integer 0..9 (0: none)");
-               c.output.compression = static_cast<int>(v);
-             }
-           },
-           +[](YAML::Emitter& e, const RunConfig& c) {
-             if (c.output.compression)
-               e << YAML::Key << "compression" << YAML::Value << *c.output.compression;
-           },
-           "deflate level 0..9 (with shuffle), 0: none");
-    custom("output", "series", "bool", "", "true",
-           +[](RunConfig& c, MapReader& o, const ReadContext&) {
-             if (const YAML::Node* sr = o.take("series")) {
-               try {
-                 c.output.series = sr->as<bool>();
-               } catch (const YAML::Exception&) {
-                 o.fail_key("series", "expected true or false");
-               }
-             }
-           },
-           +[](YAML::Emitter& e, const RunConfig& c) {
-             if (!c.output.series) e << YAML::Key << "series" << YAML::Value << false;
-           },
-           "false: per-run summaries only (studies)");
-    custom("", "plugin_path", "list of folders", "", "[]",
-           +[](RunConfig&, MapReader& t, const ReadContext&) { t.allow({"plugin_path"}); },
-           +[](YAML::Emitter& e, const RunConfig& c) {
-             e << YAML::Key << "plugin_path" << YAML::Value << YAML::Flow << c.plugin_path;
-           },
-           "more plugin folders, relative to the root config's folder");
+    add("output", M::real("dt", "s", 1e-9, 1e6, TORSIM_AT(c.output_dt),
+                          "the output grid, at most 1e8 samples", false,
+                          [](const RunConfig& c, MapReader& o) {
+                            if (c.t_end / c.output_dt > kMaxSamples) {
+                              std::ostringstream m;
+                              m << "t_end / dt = " << c.t_end / c.output_dt
+                                << " output samples, more than " << kMaxSamples
+                                << ": a larger dt (or a shorter t_end)";
+                              o.fail_key("dt", m.str());
+                            }
+                          }));
+    add("output", variables_key());
+    add("output", M::optional_choice("precision", "double", "single", TORSIM_AT(c.output.single),
+                                     "double (a run), single (a study)",
+                                     "the time series' floating-point type"));
+    add("output", M::optional_integer("compression", 0, 9, TORSIM_AT(c.output.compression),
+                                      "0 (a run), 1 (a study)",
+                                      "deflate level (with shuffle), 0: none"));
+    add("output", M::boolean("series", TORSIM_AT(c.output.series),
+                             "false: per-run summaries only (studies)"));
+    add("", folders_key());
     return k;
   }();
   return keys;
 }
-#undef TORSIM_REAL
-#undef TORSIM_REALS
-
-void read_key(const ConfigKey& k, RunConfig& c, MapReader& m, const ReadContext& ctx) {
-  switch (k.type) {
-    case KeyType::Real: {
-      double* v = k.reals(c);
-      *v = m.real(k.key, *v, k.lo, k.hi);
-      break;
-    }
-    case KeyType::Integer:
-      k.set_int(c, m.integer(k.key, k.get_int(c), static_cast<long long>(k.lo),
-                             static_cast<long long>(k.hi)));
-      break;
-    case KeyType::Reals: {
-      double* v = k.reals(c);
-      if (k.n == 3) {
-        const auto a = m.reals<3>(k.key, {v[0], v[1], v[2]}, k.lo, k.hi);
-        std::copy(a.begin(), a.end(), v);
-      } else {
-        const auto a = m.reals<2>(k.key, {v[0], v[1]}, k.lo, k.hi);
-        std::copy(a.begin(), a.end(), v);
-      }
-      break;
-    }
-    case KeyType::Word: {
-      std::string* w = k.word(c);
-      *w = m.word(k.key, *w, split_choices(k.choices));
-      break;
-    }
-    case KeyType::Plugin: {
-      const bool given = m.has(k.key);
-      c.plugin(k.kind) = read_plugin(m, k.key, k.kind, k.choices, ctx.reg);
-      if (k.kind == PluginKind::Tangential && given)
-        check_combination(c, ctx.reg, MapReader(m.node()[k.key], m.full(k.key), ctx.src));
-      break;
-    }
-    case KeyType::Custom:
-      k.read(c, m, ctx);
-      break;
-  }
-}
-
-void write_key(YAML::Emitter& e, const ConfigKey& k, const RunConfig& c) {
-  RunConfig& mc = const_cast<RunConfig&>(c);  // the accessors only read here
-  switch (k.type) {
-    case KeyType::Real:
-      e << YAML::Key << k.key << YAML::Value << *k.reals(mc);
-      break;
-    case KeyType::Integer:
-      e << YAML::Key << k.key << YAML::Value << k.get_int(c);
-      break;
-    case KeyType::Reals:
-      e << YAML::Key << k.key << YAML::Value;
-      emit_vec(e, k.reals(mc), k.n);
-      break;
-    case KeyType::Word:
-      e << YAML::Key << k.key << YAML::Value << *k.word(mc);
-      break;
-    case KeyType::Plugin:
-      emit_plugin(e, k.key, mc.plugin(k.kind));
-      break;
-    case KeyType::Custom:
-      k.write(e, c);
-      break;
-  }
-}
+#undef TORSIM_AT
 
 RunConfig build(const YAML::Node& root, const std::string& name, const Registry& reg,
                 const std::shared_ptr<const detail::Source>& src) {
@@ -676,12 +779,12 @@ RunConfig build(const YAML::Node& root, const std::string& name, const Registry&
   // unknown keys, before the next one.
   std::string open;
   std::optional<MapReader> section;
-  for (const ConfigKey& k : config_schema()) {
-    if (*k.section == '\0') {
+  for (const SchemaKey& k : config_schema()) {
+    if (k.section.empty()) {
       if (section) section->finish();
       section.reset();
       open.clear();
-      read_key(k, c, top, ctx);
+      k.key.read(c, top, ctx);
       continue;
     }
     if (!section || open != k.section) {
@@ -689,7 +792,7 @@ RunConfig build(const YAML::Node& root, const std::string& name, const Registry&
       section.emplace(top.map(k.section));
       open = k.section;
     }
-    read_key(k, c, *section, ctx);
+    k.key.read(c, *section, ctx);
   }
   if (section) section->finish();
   top.finish();
@@ -849,58 +952,21 @@ std::vector<std::string> config_plugin_path(const std::string& file,
 }
 
 std::string config_reference_markdown() {
-  auto num = [](double v) {
-    if (std::isinf(v)) return std::string(v < 0 ? "-inf" : "inf");
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%g", v);
-    return std::string(buf);
-  };
   std::string out =
       "| key | type | unit | valid | default | meaning |\n|---|---|---|---|---|---|\n";
-  RunConfig d;
-  for (const ConfigKey& k : config_schema()) {
-    std::string type, valid, def;
-    switch (k.type) {
-      case KeyType::Real:
-        type = "real";
-        valid = "[" + num(k.lo) + ", " + num(k.hi) + "]";
-        def = num(*k.reals(d));
-        break;
-      case KeyType::Integer:
-        type = "integer";
-        valid = "[" + num(k.lo) + ", " + num(k.hi) + "]";
-        def = std::to_string(k.get_int(d));
-        break;
-      case KeyType::Reals: {
-        type = "[real; " + std::to_string(k.n) + "]";
-        valid = std::isinf(k.lo) ? "" : "each in [" + num(k.lo) + ", " + num(k.hi) + "]";
-        const double* v = k.reals(d);
-        def = "[";
-        for (int i = 0; i < k.n; ++i) def += (i ? ", " : "") + num(v[i]);
-        def += "]";
-        break;
-      }
-      case KeyType::Word: {
-        type = "word";
-        for (const std::string& w : split_choices(k.choices)) valid += (valid.empty() ? "" : ", ") + w;
-        def = *k.word(d);
-        break;
-      }
-      case KeyType::Plugin:
-        type = "{plugin, params}";
-        valid = std::string(to_string(k.kind)) + " plugin";
-        def = k.choices;
-        break;
-      case KeyType::Custom:
-        type = k.type_doc;
-        def = k.default_doc;
-        break;
-    }
-    const std::string path = *k.section ? std::string(k.section) + "." + k.key : k.key;
-    std::string doc = k.doc;
-    for (std::size_t at = 0; (at = doc.find('|', at)) != std::string::npos; at += 2) doc.replace(at, 1, "\\|");
-    for (std::size_t at = 0; (at = type.find('|', at)) != std::string::npos; at += 2) type.replace(at, 1, "\\|");
-    out += "| `" + path + "` | " + type + " | " + k.unit + " | " + valid + " | " + def + " | " + doc + " |\n";
+  auto esc = [](std::string t) {
+    for (std::size_t at = 0; (at = t.find('|', at)) != std::string::npos; at += 2) t.replace(at, 1, "\\|");
+    return t;
+  };
+  auto row = [&](const std::string& path, const auto& f) {
+    out += "| `" + path + "` | " + esc(f.type) + " | " + f.unit + " | " + esc(f.valid) + " | " +
+           esc(f.def) + " | " + esc(f.doc) + " |\n";
+  };
+  for (const SchemaKey& k : config_schema()) {
+    const std::string path = k.section.empty() ? k.key.key : k.section + "." + k.key.key;
+    row(path, k.key);
+    for (const Key& f : k.key.sub) row(path + "." + f.key, f);
+    for (const Field<ScheduleEntry>& f : k.key.entry) row(path + "[]." + f.key, f);
   }
   return out;
 }
@@ -910,13 +976,13 @@ std::string to_yaml(const RunConfig& c) {
   e.SetDoublePrecision(17);
   e << YAML::BeginMap;
   std::string open;
-  for (const ConfigKey& k : config_schema()) {
+  for (const SchemaKey& k : config_schema()) {
     if (open != k.section) {
       if (!open.empty()) e << YAML::EndMap;
       open = k.section;
       if (!open.empty()) e << YAML::Key << open << YAML::Value << YAML::BeginMap;
     }
-    write_key(e, k, c);
+    k.key.write(e, c);
   }
   if (!open.empty()) e << YAML::EndMap;
   e << YAML::EndMap;

@@ -161,7 +161,7 @@ TEST(FrictionConfig, MuMustBePositive) {
   for (const char* v : {"0", "-1"}) {
     const std::string m = error_of({std::string("contact.friction.mu=") + v});
     expect_contains(m, "contact.friction.mu");
-    expect_contains(m, "must be in (0, 1e6]");
+    expect_contains(m, "is out of range (0, 1e+06]");
   }
 }
 

@@ -266,7 +266,7 @@ TEST(StudyConfigs, ParsedInParallelTheFirstFailingRunIsTheOneReported) {
       run_study(spec, o, test::registry());
       FAIL() << "accepted";
     } catch (const ConfigError& e) {
-      test::expect_contains(e.what(), "got -1.5");
+      test::expect_contains(e.what(), "value -1.5 is out of range");
     }
   }
   EXPECT_FALSE(std::filesystem::exists(o.output + ".parts"));
