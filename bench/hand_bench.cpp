@@ -65,8 +65,7 @@ BENCHMARK(BM_RightHandSide);
 // mprotect, 1 munmap: strace). Each change must be flushed from the TLB of
 // every other vCPU running the process. The thread is kept off this thread's
 // CPU. Counter `remaps` per evaluation:
-// (this − BM_RightHandSide) / remaps is what one change costs the run
-// (~10 us on the project's VM, docs/benchmarks.md, eleventh pass).
+// (this − BM_RightHandSide) / remaps is what one change costs the run.
 void BM_RightHandSideBesideRemaps(benchmark::State& st) {
   cpu_set_t mine;
   CPU_ZERO(&mine);

@@ -8,9 +8,9 @@
   thread's share (the run's; the file's, which loads HDF5 and writes);
   the whole paper process (radau5 1e-3, 1 ms grid, HDF5 written).
 
-Why beside the timings: on the project's VM the same instructions run ~10 %
+Why beside the timings: the same instructions can run several per cent
 faster or slower depending on where the linker places the hot functions of
-libtorsim_core and libtorsim_sdk (docs/benchmarks.md, seventh pass), so two
+libtorsim_core and libtorsim_sdk, so two
 builds' nanoseconds compare only together with their instruction counts,
 which do not move with placement. Counts are the same from run to run up to
 a few hundred instructions (the environment, the file's name).

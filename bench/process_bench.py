@@ -18,8 +18,8 @@ DeferredRunFile: the run phase's wall time, and that thread's CPU time from
 --timings), on the file's thread beside it (its CPU time giving the file the
 samples, from --timings), and the whole process's CPU time (user + system); the run phase's and the
 run thread's figures also as the median of the paired repeats' differences
-and from the fastest repeat of each grid (less exposed to the VM's slow
-minutes, when another guest's load stretches some repeats).
+and from the fastest repeat of each grid (less exposed to slow minutes of a
+shared machine, when other load stretches some repeats).
 (Not the process's wall time: `torsim run` loads HDF5 on that second thread
 while the run computes, so a 10 ms-grid run can end before its file opens and
 wait in "file written".) Beside it, what the kernel alone charges for those
@@ -27,12 +27,11 @@ samples' bytes: a plain write of as many bytes into a new file, in a new
 process.
 Each run writes a new file (the last one removed first, untimed), and one
 case writes over its last file, as re-running into the same -o does.
-Also prints how fast one fixed loop runs pinned to each CPU (on the project's
-VM one vCPU is at times 25-45 % slower) and how fast this machine gives a
-process fresh memory (first touch of anonymous pages, 4 KiB and transparent huge pages, each in a new
-process): on the project's VM a 4 KiB page fault costs ~10-14 us, and the
-rate drifts between sessions (docs/benchmarks.md, fifth pass), so numbers
-from different days compare only with it beside them.
+Also prints how fast one fixed loop runs pinned to each CPU (on a virtual
+machine one CPU can be slower than another) and how fast this machine gives a
+process fresh memory (first touch of anonymous pages, 4 KiB and transparent
+huge pages, each in a new process): the rate can drift between days, so
+numbers from different days compare only with it beside them.
 Prints a table; exit 0 whatever the numbers (a benchmark, not a test).
 
 usage: process_bench.py TORSIM SOURCE_DIR [REPEATS]
@@ -61,8 +60,8 @@ run = [torsim, "run", paper, "-q", "-o", out, "--timings"]
 # Each run writes a new file: the last run's is removed first, untimed. The
 # one case marked "over its last file" keeps it, so that its process also
 # replaces that file (what re-running into the same -o costs: the file system
-# frees the old file's blocks in the unlink, ~5 ms for 7.6 MB on this VM's
-# ext4 with `discard`, strace -T; docs/benchmarks.md, fifth pass).
+# frees the old file's blocks in the unlink, slow on an ext4 mounted with
+# `discard`).
 OVER = "run paper, radau5 1e-3, over its last file"
 FINE, COARSE = "run paper, radau5 1e-3 (final 2.8e-8)", "run paper, radau5 1e-3, 10 ms grid"
 GRIDS = (1, 2, 5, 10)  # [ms] the output grids of the per-sample slope
@@ -174,10 +173,9 @@ print(f"fresh memory on this machine now (first touch, median of 3 new processes
       f"{small:.0f} MB/s in 4 KiB pages ({4096 / small:.1f} us a page fault), "
       f"{huge:.0f} MB/s in 2 MiB pages")
 
-# The same fixed loop pinned to each CPU in turn: on the project's VM one vCPU
-# at times runs the same code 25-45 % slower than the other (docs/benchmarks.md,
-# sixth pass), and a process lands on either. Shown so that a slow table can be
-# told from a slow CPU.
+# The same fixed loop pinned to each CPU in turn: on a virtual machine one CPU
+# can run the same code slower than another, and a process lands on either.
+# Shown so that a slow table can be told from a slow CPU.
 SPIN = "import time\nt = time.perf_counter()\nx = 0\nfor i in range(2000000): x += i\nprint(time.perf_counter() - t)"
 
 
@@ -211,8 +209,8 @@ if writer[FINE] and writer[COARSE]:  # (a build that writes on the run's thread 
     print(f"    on the file's thread beside it, its CPU for the samples: "
           f"{(st.median(writer[FINE]) - st.median(writer[COARSE])) / 9000 * 1e3:.2f} us")
 print(f"    the whole process's CPU (user + system): {(fine - coarse) / 9000 * 1e6:.2f} us")
-# The same two differences less exposed to this VM's slow minutes (another
-# guest's load stretching some repeats by 30-60 %): the median of the
+# The same two differences less exposed to slow minutes (other load stretching
+# some repeats): the median of the
 # differences of the repeats run one after the other (a slow minute
 # stretches both), and the fastest repeat of each grid.
 paired = lambda a, b: st.median(x - y for x, y in zip(a, b)) / 9000 * 1e3
@@ -226,10 +224,10 @@ if writer[FINE] and writer[COARSE]:
 # exposed to one noisy grid than a difference of two), and with the process
 # on one vCPU. There its threads take turns, so the run's thread's CPU time is
 # its own work only: what BM_StreamedPaperRun measures in-process. With two
-# vCPUs the HDF5 loader runs beside the run and costs it 1-2 ms, a fixed cost
-# the slope leaves out (part of it: each change of the process's mappings by
-# the loader, 38 mprotect and 1 munmap, costs the run's vCPU ~10 us;
-# docs/benchmarks.md, eleventh pass).
+# vCPUs the HDF5 loader runs beside the run and costs it a fixed time the
+# slope leaves out (part of it: each change of the process's mappings by the
+# loader, 38 mprotect and 1 munmap, flushes the run's CPU's TLB:
+# BM_RightHandSideBesideRemaps).
 def slope(values):
     """us per sample: least squares of the run thread's CPU [ms] on the sample count
     (paper.yaml's 10 s on a g ms grid: 10,000 / g + 1 samples)."""

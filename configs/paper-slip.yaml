@@ -1,4 +1,4 @@
-# The paper scenario with a contact that can slip (MODEL.md §8): the
+# The paper scenario with a contact that can slip (docs/model.md §8): the
 # elasto-plastic patch in series with the paper's strain, silicone-like
 # friction mu = 1 (Hertzian pressure over the patch), radau5 (the bristles
 # are stiff). With the paper's steps the grasp is lost at the attitude step

@@ -1,10 +1,10 @@
 # The paper scenario: Tahara, Maruta & Yamamoto, Table I and Figs. 4-5,
-# with the choices of ../docs/model.md (MODEL.md §6). Units in comments (SI).
+# with the choices of ../docs/model.md §6. Units in comments (SI).
 hand:
   link_lengths: [0.070, 0.030, 0.024]   # l_i1, l_i2, l_i3 [m]
   link_masses: [0.31, 0.31, 0.14]       # m_i1, m_i2, m_i3 [kg]
   fingertip_radius: 0.015               # r_i [m]
-  bases: [[0.0, 0.0, 0.0], [0.1, 0.0, 0.0]]   # b_1, b_2 [m] (not in the paper; MODEL.md §1)
+  bases: [[0.0, 0.0, 0.0], [0.1, 0.0, 0.0]]   # b_1, b_2 [m] (not in the paper; docs/model.md §1)
 object:
   mass: 0.0021        # [kg]
   size: 0.048         # cube edge [m], W_1 = W_2 = 0.024
@@ -12,12 +12,12 @@ object:
 scenario:
   object_position: [0.050, 0.085, 0.0]   # x(0) [m], object at rest, R = I
   initial: ik          # tips placed by inverse kinematics at y = 0.085, pressed in by the
-                       # equilibrium penetration sqrt(f_d/k_f) = 1.581 mm (MODEL.md §6)
+                       # equilibrium penetration sqrt(f_d/k_f) = 1.581 mm (docs/model.md §6)
   joints: [[2.13, -1.64, 0.0], [1.01, 1.64, 0.0]]   # Table I q_1, q_2 [rad]: elbow branch, q_i3(0)
   initial_penetration: equilibrium   # or a value [m]
 task:
   grasp_force: 0.5     # f_d [N]
-  schedule:            # setpoint changes (the paper gives none; MODEL.md §6); steps
+  schedule:            # setpoint changes (the paper gives none; docs/model.md §6); steps
     - {t: 1.0, position_offset: [0.005, 0.010, 0.0]}   # x_d = x~(0) + offset [m]
     - {t: 3.0, attitude: 0.1}                          # theta_d [rad]
     - {t: 5.0, torsion: [0.7853981633974483, -0.7853981633974483]}   # q_13d, q_23d = +-pi/4 [rad]
@@ -32,12 +32,12 @@ contact:
     plugin: paper                # Eqs. (9)-(13) as printed
     params:
       k_omega: 100               # area-scaled: k_w = 100 pi (2 r dr0 - dr0^2) = 0.0141 N m/rad
-      k_omega_scaling: area-scaled   # MODEL.md §3 (literal: configs/paper-literal.yaml)
+      k_omega_scaling: area-scaled   # docs/model.md §3 (literal: configs/paper-literal.yaml)
       area: frozen               # contact area at dr(0)
       b_omega: 30                # b_w = 30 pi (2 r dr - dr^2) [N m s/rad per m^2]
   stabilization: 1000            # gamma [1/s]: d/dt(A v) = -gamma A v
 controller:
-  plugin: paper                  # Eqs. (14)-(17), u_theta in gradient form (MODEL.md §5)
+  plugin: paper                  # Eqs. (14)-(17), u_theta in gradient form (docs/model.md §5)
   params:
     kp_x: 200                    # K_px = diag(200, 200, 0) [N/m]
     kp_y: 200

@@ -43,8 +43,8 @@ target_link_libraries(torsim_sdk PUBLIC Eigen3::Eigen Boost::headers PRIVATE tor
 # run (run/), configs (config/), the plugin registry (registry/) and the run
 # file's declared variables (io/run_variables.cpp). No HDF5: a program that
 # only lists plugins or loads configs does not load HDF5 and the ~30 libraries
-# under it (libcurl's TLS and Kerberos stack: ~500 page faults, half of
-# `torsim --help`'s start). Its public headers are engine/include.
+# under it (libcurl's TLS and Kerberos stack: hundreds of page faults at
+# start-up). Its public headers are engine/include.
 torsim_library(torsim_core core engine/include
   model/hand_system.cpp
   model/contact_assembly.cpp

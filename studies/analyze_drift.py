@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Drift of the torsional strain (studies/drift.yaml): heatmaps and curves,
-checked against the first-order predictions of MODEL.md §7.
+checked against the first-order predictions of docs/model.md §7.
 
 usage: /usr/bin/python3 studies/analyze_drift.py results/drift.h5 [-o OUTDIR]
 """
@@ -71,7 +71,7 @@ def main():
     fig.savefig(os.path.join(a.outdir, "drift_curves.png"), dpi=110)
     plt.close(fig)
 
-    # MODEL.md §7 checks.
+    # docs/model.md §7 checks.
     rho = R_TIP - DR0
     for i in (1, 2):
         pred = rho * np.tan(df[f"beta_{i}"])

@@ -1,4 +1,4 @@
-# How the torsional strain drifts (the paper's Sec. IV, MODEL.md §7):
+# How the torsional strain drifts (the paper's Sec. IV, docs/model.md §7):
 # approach-angle asymmetry beta_1 - beta_2 x k_omega x torsion schedule
 # (one way: both joints turn one revolution over 8 s, as the paper's
 # alpha_d1 = -alpha_d2; oscillating: +-pi/2 swings, the same travel back and

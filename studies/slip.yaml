@@ -1,4 +1,4 @@
-# Does the contact slip? (issue 9, MODEL.md §8): the paper scenario with its
+# Does the contact slip? (issue 9, docs/model.md §8): the paper scenario with its
 # rolling contact (friction demand only: mu changes nothing but the report)
 # and with the slipping elasto-plastic patch, over
 #   mu in {0.3, 0.5, 1, 2, 10} x {the paper's steps, 0.1 s min-jerk ramps}

@@ -26,7 +26,7 @@ inline constexpr bool kGlibcMalloc = true;
 /// For a process that does many runs (studies, benchmarks): makes glibc keep
 /// freed run buffers (a 10 s run at 1 ms holds ~7 MB of samples) in its heap
 /// for the next run instead of unmapping them, so the next run does not pay
-/// first-touch page faults again (~6 ms per paper run on the project's VM).
+/// first-touch page faults again.
 /// Sets M_MMAP_THRESHOLD to 32 MiB and M_TRIM_THRESHOLD to 256 MiB.
 inline void retain_freed_memory() {
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
@@ -38,7 +38,7 @@ inline void retain_freed_memory() {
 /// (/sys/kernel/mm/transparent_hugepage/enabled = madvise or always). A paper
 /// run touches ~10 MB of fresh heap (HDF5 and its libraries, the run's
 /// buffers, the block of samples): as 4 KiB pages that is ~600 first-touch
-/// page faults, as 2 MiB pages a handful (docs/benchmarks.md, fourth pass).
+/// page faults, as 2 MiB pages a handful (what it earns: docs/benchmarks.md).
 /// The heap is grown now by 64 MiB of address space (nothing is touched) and
 /// that range, from a 2 MiB boundary past every page already touched, is
 /// advised MADV_HUGEPAGE, as glibc's own glibc.malloc.hugetlb=1 tunable does
@@ -70,8 +70,7 @@ inline void heap_on_huge_pages() {
   if (to <= from || madvise(reinterpret_cast<void*>(from), to - from, MADV_HUGEPAGE) != 0) return;
   // The top chunk starts below `from` (1–3 MiB below, in 4 KiB pages): taken
   // by one allocation never freed or touched (address space only), so that
-  // what the process allocates next starts at `from`, on huge pages (~400
-  // fewer page faults in a paper run).
+  // what the process allocates next starts at `from`, on huge pages.
   static void* const below = std::malloc(from - top - kHeader);  // reachable: no leak reported
   asm volatile("" : : "r"(below) : "memory");  // kept: it holds the top at `from`
 }
@@ -79,8 +78,8 @@ inline void heap_on_huge_pages() {
 /// For `torsim run`, whose second thread loads HDF5 while the run computes
 /// (DeferredRunFile): one malloc arena for all threads, so that the loader's
 /// allocations come from the heap on huge pages instead of a thread arena in
-/// 4 KiB pages: ~125 fewer page faults on the loader, which is the longer of
-/// the two (docs/benchmarks.md, fifth pass). The run's thread does not
+/// 4 KiB pages (the loader is the longer of the two threads; what it earns:
+/// docs/benchmarks.md). The run's thread does not
 /// allocate while it computes, so the two do not contend for the arena.
 /// Call before the second thread starts.
 inline void one_arena() { mallopt(M_ARENA_MAX, 1); }

@@ -1,12 +1,11 @@
 // `torsim run`: one run into an HDF5 file, from the executable, which has no
 // HDF5 of its own. The file is written by libtorsim_commands.so
 // (torsim_open_run_file(), a RunFileStream), which loads HDF5 and the ~30
-// libraries under it: ~13 ms and ~500 page faults on the project's VM, a
-// quarter of the paper run's process. That module is loaded on a second
-// thread while the run computes (DeferredRunFile, torsim/run_file.hpp), so
-// the run does not wait for it (docs/benchmarks.md, fourth pass), and the
-// same thread then writes the samples to the file as the run hands them over
-// (eighth pass).
+// libraries under it, a large share of a short run's process
+// (docs/benchmarks.md). That module is loaded on a second thread while the
+// run computes (DeferredRunFile, torsim/run_file.hpp), so the run does not
+// wait for it, and the same thread then writes the samples to the file as the
+// run hands them over.
 #include "run_command.hpp"
 
 #include <algorithm>
@@ -32,8 +31,8 @@ namespace torsim::app {
 namespace {
 
 /// The ring of samples between the run and the file's thread, at most: more
-/// than a paper run makes while its file module loads (1 ms grid, radau5
-/// rtol 1e-3: 10,001 in that time here); 16,384 × 736 bytes ≈ 12 MB of
+/// than a short run makes while its file module loads (the whole paper run
+/// at a 1 ms grid is 10,001 samples); 16,384 × 736 bytes ≈ 12 MB of
 /// address space, touched only as samples come (when it is full, the run
 /// waits for the module, or for the file).
 constexpr std::size_t kHold = 16384;

@@ -150,7 +150,7 @@ class Writer {
   /// object reference to its scale) and each scale's REFERENCE_LIST
   /// (compound {dataset: object reference, dimension: int}, in attach
   /// order). Written once each: H5DSattach_scale rewrites the scale's whole
-  /// list per call, which made the ~90 attachments of a run file ~3 ms.
+  /// list per call, quadratic in the ~90 attachments of a run file.
   void attach_all(const std::vector<std::pair<const H5::DataSet*, const std::vector<std::string>*>>& vars) {
     struct BackRef {  // H5DS's ds_list_t
       hobj_ref_t ref;
@@ -318,8 +318,8 @@ void write_root_attributes(Writer& w, const RunResult& r, const RunMetadata& met
 
 /// FILE.tmp onto FILE (the written file is complete). An old FILE is removed
 /// first: renamed over, ext4 (auto_da_alloc) starts writing the new file back
-/// at once and evicts the old one's pages inside the rename, ~10 ms for a
-/// paper run's 7 MB on the project's VM. FILE is then absent for a moment,
+/// at once and evicts the old one's pages inside the rename, which the
+/// caller then waits for. FILE is then absent for a moment,
 /// never incomplete.
 void rename_onto(const std::string& tmp, const std::string& path) {
   std::error_code ec;

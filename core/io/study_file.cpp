@@ -224,7 +224,7 @@ std::map<std::string, double> metrics(const RunResult& r) {
                         : (i == 0 ? S.front().q[0](0) + S.front().q[0](1)
                                   : 3.14159265358979323846 - S.front().q[1](0) - S.front().q[1](1));
   }
-  // Friction demand (MODEL.md §8): the worst utilization, how long it was
+  // Friction demand (docs/model.md §8): the worst utilization, how long it was
   // above 1 (the contact slips or would), the μ the run needs, the fastest slip.
   for (int i = 0; i < kFingers; ++i) {
     const std::string f = "_" + std::to_string(i + 1);

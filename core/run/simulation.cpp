@@ -165,7 +165,7 @@ Simulation build_simulation(const RunConfig& config_given, const Registry& regis
   HandParams& p = s.config.hand;
   std::array<Vec3, 2> q = config.joints;
   if (config.initial == "ik") {
-    // MODEL.md §6: tip centres level with the object's centre, each pressed
+    // docs/model.md §6: tip centres level with the object's centre, each pressed
     // into its face by Δr_0 (by default the normal model's equilibrium at f_d).
     double dr0 = 0;
     try {
@@ -180,7 +180,7 @@ Simulation build_simulation(const RunConfig& config_given, const Registry& regis
       const double side = i == 0 ? -1.0 : 1.0;
       const Vec3 tip = config.object_position + Vec3(side * reach, 0, 0);
       if (config.approach_angle) {
-        // MODEL.md §7: the torsion axis e(a_i) makes β_i with the face's inward
+        // docs/model.md §7: the torsion axis e(a_i) makes β_i with the face's inward
         // normal (+x for finger 1, −x for finger 2): a_1 = β_1, a_2 = π − β_2.
         // The distal links end at the tip, so the elbow is at tip − (l2 + l3) e(a);
         // the base slides along x (its y, z kept) to lie at l1 from the elbow.

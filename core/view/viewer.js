@@ -144,7 +144,7 @@
       f.link23.rotation.set(0, 0, a);
       f.wrist.position.set(elbow[0] + L2 * e[0], elbow[1] + L2 * e[1], elbow[2]);
       f.wrist.rotation.set(0, Math.PI / 2, a, 'ZYX');
-      // x_0i = b_i + l1 e(q_i1) + (l2 + l3) e(a)  (MODEL.md section 1)
+      // x_0i = b_i + l1 e(q_i1) + (l2 + l3) e(a)  (docs/model.md §1)
       f.tip.position.set(elbow[0] + (L2 + L3) * e[0], elbow[1] + (L2 + L3) * e[1], elbow[2]);
       f.tip.rotation.set(0, 0, a - Math.PI / 2);  // local +y along e(a)
       f.twist.rotation.set(0, q3, 0);             // the torsional joint

@@ -27,7 +27,7 @@ PAPER_GAINS = dict(kp_x=200.0, kp_y=200.0, kv_x=200.0, kv_y=200.0, kp_theta=10.0
 
 
 class PaperController:
-    """Eqs. (14)-(17) with the gradient form of u_theta (MODEL.md section 5)."""
+    """Eqs. (14)-(17) with the gradient form of u_theta (docs/model.md §5)."""
 
     uses_object_sensing = False
 

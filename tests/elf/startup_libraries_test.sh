@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# What `torsim --help` and `torsim plugins` load (issue 16: process start
-# <= 15 ms): torsim::core and the executable do not need HDF5, so neither
-# command maps libhdf5 (nor the libcurl/TLS/Kerberos chain under it, ~11 ms of
-# page faults here); `torsim run` loads it with the commands module (on a
+# What `torsim --help` and `torsim plugins` load: torsim::core and the
+# executable do not need HDF5, so neither command maps libhdf5 (nor the
+# libcurl/TLS/Kerberos chain under it, the bulk of a process's start-up page
+# faults); `torsim run` loads it with the commands module (on a
 # second thread, while the run computes) and writes a file that opens; with
 # the module missing, `torsim run` says so, exits 1 and leaves no file.
 #   startup_libraries_test.sh BUILD_DIR WORK_DIR

@@ -1,5 +1,5 @@
 // Friction demand on every run and the slipping tangential model on the hand
-// (MODEL.md §8): what the rolling contact would need, that the slipping one
+// (docs/model.md §8): what the rolling contact would need, that the slipping one
 // tends to it, closes the energy audit, slips where the demand exceeds μ, and
 // that bad friction input is refused with its key and line.
 #include <gtest/gtest.h>

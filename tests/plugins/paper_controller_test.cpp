@@ -28,7 +28,7 @@ TEST(PaperController, PassesThePluginTestKit) {
 }
 
 TEST(PaperController, AttitudeTermPullsTheVirtualAttitudeTowardsItsSetpoint) {
-  // MODEL.md §5: the printed u_theta is positive feedback; ours must reduce Δθ̃.
+  // docs/model.md §5: the printed u_theta is positive feedback; ours must reduce Δθ̃.
   // Virtual work of the tip forces along ∂θ̃/∂x_0i has the sign of −Δθ̃.
   const HandParams hp;
   const FingerInertia in = FingerInertia::from(hp);

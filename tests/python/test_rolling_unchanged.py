@@ -1,8 +1,8 @@
 """The rolling contact is the paper's, bit for bit: every variable the paper
 run wrote before tangential models existed is unchanged (SHA-256 of its
 float64 data against tests/data/paper_rolling_sha256.json) since the last
-change meant to change it, which the file's "source" names (since issue 16's
-thirteenth pass: the kinematics' sin and cos, docs/benchmarks.md). With a
+change meant to change it, which the file's "source" names (since issue 33:
+the kinematics' sin and cos from glibc again). With a
 FINGERPRINTS file, the same for the run it names: configs/paper.yaml with
 the file's "args" (tests/data/paper_radau5_sha256.json: the stiff fast
 path, radau5 at rtol 1e-3, every variable of its file).

@@ -82,7 +82,7 @@ TEST(PaperScenario, StrainPotentialStaysBoundedWhileTheTorsionOscillates) {
 }
 
 TEST(PaperScenario, LiteralStiffnessRunsAndLocksTheFingertips) {
-  // MODEL.md §3: k_ω = 100 N·m/rad taken literally locks the tips to the
+  // docs/model.md §3: k_ω = 100 N·m/rad taken literally locks the tips to the
   // object; θ̃ barely leaves zero.
   Simulation sim = test::simulation("configs/paper-literal.yaml");
   const RunResult r = run_simulation(sim);

@@ -8,7 +8,7 @@
 //   u_θ̃i  = −K_pθ Δθ̃ J_0iᵀ ∂θ̃/∂x_0i                     (−∇ of K_pθ Δθ̃²/2)
 //   u_αi  = −K_pα (α_i − α_di),  α_i = (0, 0, q_i3)
 //   u_i   = −C_i q̇_i + u_si + u_x̃i + u_θ̃i + u_αi                                 Eq. (17)
-// The u_θ̃ term is the gradient form (MODEL.md §5): with J_θi as printed,
+// The u_θ̃ term is the gradient form (docs/model.md §5): with J_θi as printed,
 // Eq. (15)'s u_θ̃ is positive feedback; the magnitude K_pθ|Δθ̃|/‖Δx_0‖ is the
 // paper's. Potential V = f_d‖Δx_0‖ + Δx̃ᵀK_pxΔx̃ + K_pθΔθ̃²/2 + Σ K_pα Δq_i3²/2;
 // dissipation Σ q̇ᵀC q̇ + 2 dx̃ᵀK_vx dx̃.

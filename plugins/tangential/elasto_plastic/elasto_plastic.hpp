@@ -1,6 +1,6 @@
 // Tangential model `elasto-plastic`: a soft fingertip's patch that sticks,
 // creeps and slides, coupling sliding and spinning through the soft-finger
-// limit surface (MODEL.md §8).
+// limit surface (docs/model.md §8).
 //
 // States per contact: the bristle (shear) deflection z = (z_Y, z_Z) [m] along
 // the Pfaffian rows, and the patch's accumulated spin slip φ [rad].

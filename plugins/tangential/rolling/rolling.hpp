@@ -1,6 +1,6 @@
 // Tangential model `rolling`: the paper's contact, rolling without slipping.
 //
-//   A_i v = 0   (the Pfaffian rows Y_i, Z_i of Eqs. (4)–(5), MODEL.md §2)
+//   A_i v = 0   (the Pfaffian rows Y_i, Z_i of Eqs. (4)–(5), docs/model.md §2)
 // enforced by the core as a constraint with velocity-level stabilization;
 // the constraint force λ_i = (λ_Yi, λ_Zi) [N] is what the contact carries
 // (the run file's `rolling_force`). The contact never slips, whatever the

@@ -12,9 +12,9 @@
 //   finger (consistent): k_ω  J_ωiᵀ s_i + b_ω J_ωiᵀ (ω − J_ωi q̇_i)
 // with ΔJ_ωi = J_ωi(t) − J_ωi(0). Only the consistent variant is the gradient
 // of K_ωi; the paper's pair does work k_ω s_iᵀ(J_ωi(0) q̇_i) that no energy
-// accounts for (MODEL.md §3), which the energy audit reports.
+// accounts for (docs/model.md §3), which the energy audit reports.
 //
-// spin-only (MODEL.md §3): one state φ_i, φ̇_i = r_Xᵀ(ω − J_ωi q̇_i); the same
+// spin-only (docs/model.md §3): one state φ_i, φ̇_i = r_Xᵀ(ω − J_ωi q̇_i); the same
 // k_ω and b_ω on that component alone: τ = −(k_ω φ_i + b_ω φ̇_i) r_X on the
 // object and J_ωiᵀ(k_ω φ_i + b_ω φ̇_i) r_X on the finger. It does not resist
 // rolling (a relative rotation about r_Y or r_Z).
@@ -23,13 +23,13 @@
 //   k_omega          torsional stiffness: [N·m/rad] when literal (Table I: 100);
 //                    with area-scaled, a coefficient [N/(m·rad)] times the
 //                    contact area π(2 r Δr − Δr²) [m²]
-//   k_omega_scaling  literal | area-scaled (MODEL.md §3: area-scaled reproduces the paper)
+//   k_omega_scaling  literal | area-scaled (docs/model.md §3: area-scaled reproduces the paper)
 //   area             frozen (area at Δr(0)) | follow (area at Δr(t); then ∂K_ωi/∂Δr_i
 //                    is applied as an extra normal force so the energy balance closes)
 //   b_omega          damping coefficient [N·m·s/(rad·m²)] times the contact area
 //                    at Δr(t) (Table I: 30)
 //
-// With a slipping patch (a compliant tangential model, MODEL.md §8) the strain
+// With a slipping patch (a compliant tangential model, docs/model.md §8) the strain
 // is in series with the patch: a patch slip at rate σ about r_X relieves it,
 //   ṡ_i = ω − J_ωi q̇_i − σ r_X   (spin-only: φ̇_i = r_Xᵀ(ω − J_ωi q̇_i) − σ),
 // and the patch carries the strain's elastic moment M_s = k_ω r_Xᵀ s_i

@@ -66,7 +66,7 @@ struct RunConfig {
   std::string initial = "ik";  ///< "ik": tips placed at penetration; "joints": as given
   std::array<Vec3, 2> joints{Vec3(2.13, -1.64, 0), Vec3(1.01, 1.64, 0)};
   std::optional<double> initial_penetration;  ///< empty: equilibrium at the grasp force
-  /// β_1, β_2 (MODEL.md §7): if set, the bases are moved along x so that the
+  /// β_1, β_2 (docs/model.md §7): if set, the bases are moved along x so that the
   /// torsion axis of finger i makes β_i with the inward normal of its face.
   std::optional<std::array<double, 2>> approach_angle;
   double initial_noise = 0;  ///< std. dev. of a random offset of q_i3(0) [rad] (seeded)

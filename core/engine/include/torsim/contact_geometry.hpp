@@ -1,4 +1,4 @@
-// Contact geometry of fingertip i on its face of the cube (MODEL.md §2).
+// Contact geometry of fingertip i on its face of the cube (docs/model.md §2).
 //
 // Finger 1 touches the −X face, finger 2 the +X face; s_i = (−1)^i.
 //   Δr_i = r + W + s_i r_Xᵀ(x − x_0i)                        Eq. (7)

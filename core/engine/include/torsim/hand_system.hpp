@@ -1,5 +1,5 @@
 // The dual-finger hand holding a cube: state layout and equations of motion
-// (MODEL.md §4, the paper's eqs. (11)–(13)).
+// (docs/model.md §4, the paper's eqs. (11)–(13)).
 //
 //   M(s) v̇ + h(s, v) + Aᵀλ = F(s, v, u),   v = (q̇_1, q̇_2, ẋ, ω) ∈ R¹²
 //   λ = (A M⁻¹ Aᵀ)⁻¹ (A M⁻¹ (F − h) + Ȧv + γ A v)
@@ -18,7 +18,7 @@
 // velocity v_slip,i = A_i v, the model's force enters F as −A_iᵀ F_t,i, and
 // its patch slip σ_i relieves the torsion model's strain (tangential_model.hpp).
 //
-// Friction demand (MODEL.md §8, reported for every model, never fed back):
+// Friction demand (docs/model.md §8, reported for every model, never fed back):
 // with F_t,i the tangential force (λ_i for rolling), M_i = r_Xᵀτ_i the spin
 // moment of the torsion model's object torque, f_i the normal force and
 // a_i = √(2 r Δr_i − Δr_i²) the radius of the contact area of b_f and b_ω,

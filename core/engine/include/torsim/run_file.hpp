@@ -81,11 +81,10 @@ class RunFileSink : public SampleSink {
 class TORSIM_API DeferredRunFile final : public SampleSink {
  public:
   using Opener = std::function<std::unique_ptr<RunFileSink>()>;
-  /// Samples handed to the writer at once (one wake-up of its thread). Waking
-  /// a thread on the other vCPU costs the run ~10 us on the project's VM: at
-  /// 256 that was 0.04 us a sample of a 0.5 us sample (BM_StreamedPaperRun on
-  /// two vCPUs, docs/benchmarks.md, eleventh pass); the ring (16,384 slots in
-  /// `torsim run`) holds 8 batches.
+  /// Samples handed to the writer at once (one wake-up of its thread, which
+  /// costs the run more than a sample does where that thread runs on another
+  /// CPU: BM_HandOverSample); the ring (16,384 slots in `torsim run`) holds
+  /// 8 batches.
   static constexpr std::size_t kBatch = 2048;
   /// Throws Error naming `temporary` when it cannot be created; `hold` ≥ 1.
   DeferredRunFile(std::string temporary, std::size_t hold, std::function<Opener()> load);

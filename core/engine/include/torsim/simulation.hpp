@@ -1,5 +1,5 @@
 // One run of the paper scenario (or any config): builds the hand from a
-// config, places it (MODEL.md §6), integrates it on the output grid and
+// config, places it (docs/model.md §6), integrates it on the output grid and
 // records every sample, its status and the energy audit.
 //
 // Setpoint changes of the schedule are breakpoints (a step, or the start and

@@ -1,4 +1,4 @@
-// The hand's and the object's physical parameters (MODEL.md §1, Table I).
+// The hand's and the object's physical parameters (docs/model.md §1, Table I).
 #pragma once
 
 #include <array>
@@ -17,7 +17,7 @@ struct HandParams {
   double gravity = 9.81;                                     ///< g [m/s²]
   double gamma = 1000;  ///< constraint stabilization rate γ [1/s]
   /// contact.friction: μ and the limit-surface constant c (3π/16 Hertzian
-  /// pressure, 2/3 uniform) of (|F_t|/μf)² + (|M|/(c μ f a))² ≤ 1 (MODEL.md §8)
+  /// pressure, 2/3 uniform) of (|F_t|/μf)² + (|M|/(c μ f a))² ≤ 1 (docs/model.md §8)
   double friction_mu = 1.0;
   double friction_c = 3 * 3.14159265358979323846 / 16;
 

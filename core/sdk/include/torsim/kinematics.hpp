@@ -1,4 +1,4 @@
-// Finger kinematics and inertia (MODEL.md §1).
+// Finger kinematics and inertia (docs/model.md §1).
 //
 // Finger i: joints q_i1, q_i2 about +z, torsional joint q_i3 about the distal
 // link's axis e(a), a = q_i1 + q_i2. Links 2 and 3 are collinear; the

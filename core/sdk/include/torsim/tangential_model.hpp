@@ -1,5 +1,5 @@
 // Interface of a tangential (friction) contact model: what the contact does
-// in the face plane and how its patch slips (MODEL.md §8).
+// in the face plane and how its patch slips (docs/model.md §8).
 //
 // Two families:
 //   - a constraint (`rolling`, the paper's Eqs. (4)–(5)): the core keeps
