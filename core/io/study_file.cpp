@@ -193,13 +193,49 @@ std::optional<NumberInfo> study_number_info(const std::string& name) {
 }
 
 std::string study_numbers_markdown() {
-  std::string out = "| name | units | long_name |\n|---|---|---|\n";
+  std::string out = "| root attribute | type |\n|---|---|\n";
+  for (const RunAttribute& a : study_attributes(StudyInfo{}, "", ""))
+    out += "| `" + std::string(a.name) + "` | " +
+           (a.type == RunAttribute::Type::Text ? "text" : "float64") + " |\n";
+  out += "\n| per-run number | units | long_name |\n|---|---|---|\n";
   for (const StudyNumber& n : study_metrics())
     out += "| `" + std::string(n.name) + (n.per_finger ? "_1`, `" + std::string(n.name) + "_2" : "") +
            "` | " + n.units + " | " + n.long_name + " |\n";
   for (const RunNumber& n : run_numbers(RunResult{}))
     out += "| `" + std::string(n.name) + "` | " + n.units + " | " + n.long_name + " |\n";
   return out;
+}
+
+std::vector<RunAttribute> study_attributes(const StudyInfo& info, const std::string& shard,
+                                          const std::string& plugins) {
+  std::vector<RunAttribute> a;
+  auto text = [&](const char* name, std::string v) {
+    a.push_back({name, RunAttribute::Type::Text, std::move(v), 0, 0});
+  };
+  auto real = [&](const char* name, double v) { a.push_back({name, RunAttribute::Type::Real, {}, v, 0}); };
+  std::string swept, kinds;
+  for (const AxisInfo& x : info.axes) {
+    swept += (swept.empty() ? "" : "\n") + x.key;
+    kinds += (kinds.empty() ? "" : "\n") + std::string(x.numeric ? "numeric" : "text");
+  }
+  text("schema", "torsim-study/1");
+  text("Conventions", "CF-1.8");
+  text("title", "torsim study: " + info.file);
+  text("source", torsim_version());
+  text("history", info.history);
+  text("references", paper_reference());
+  text("output_precision", info.single ? "single" : "double");
+  real("output_compression", info.compression);
+  text("study_yaml", info.text);
+  text("study_file", info.file);
+  text("git_commit", git_commit());
+  text("plugins", plugins);
+  text("swept", swept);
+  text("swept_kinds", kinds);
+  text("shard", shard);
+  real("total_runs", static_cast<double>(info.total));
+  real("study_runs", static_cast<double>(info.study_runs));
+  return a;
 }
 
 std::map<std::string, double> metrics(const RunResult& r) {
@@ -601,31 +637,14 @@ struct StudyWriter::Impl {
     }
 
     H5::Group root = f.openGroup("/");
-    h5::write_string_attr(root, "schema", "torsim-study/1");
-    h5::write_string_attr(root, "Conventions", "CF-1.8");
-    h5::write_string_attr(root, "title", "torsim study: " + info.file);
-    h5::write_string_attr(root, "source", torsim_version());
-    h5::write_string_attr(root, "history", info.history);
-    h5::write_string_attr(root, "references", paper_reference());
-    h5::write_string_attr(root, "output_precision", info.single ? "single" : "double");
-    h5::write_number_attr(root, "output_compression", info.compression);
-    h5::write_string_attr(root, "study_yaml", info.text);
-    h5::write_string_attr(root, "study_file", info.file);
-    h5::write_string_attr(root, "git_commit", git_commit());
-    h5::write_string_attr(root, "plugins",
-                          strings.empty() || !strings.front().count("plugins")
-                              ? "[]"
-                              : strings.front().at("plugins"));
-    std::string swept, kinds;
-    for (const AxisInfo& a : info.axes) {
-      swept += (swept.empty() ? "" : "\n") + a.key;
-      kinds += (kinds.empty() ? "" : "\n") + std::string(a.numeric ? "numeric" : "text");
+    const std::string plugins =
+        strings.empty() || !strings.front().count("plugins") ? "[]" : strings.front().at("plugins");
+    for (const RunAttribute& a : study_attributes(info, shard, plugins)) {
+      if (a.type == RunAttribute::Type::Text)
+        h5::write_string_attr(root, a.name, a.text);
+      else
+        h5::write_number_attr(root, a.name, a.real);
     }
-    h5::write_string_attr(root, "swept", swept);
-    h5::write_string_attr(root, "swept_kinds", kinds);
-    h5::write_string_attr(root, "shard", shard);
-    h5::write_number_attr(root, "total_runs", static_cast<double>(info.total));
-    h5::write_number_attr(root, "study_runs", static_cast<double>(info.study_runs));
     f.flush(H5F_SCOPE_GLOBAL);
     vars.clear();
     file->close();

@@ -80,7 +80,11 @@ struct NumberInfo {
 /// (name_1, name_2 for a per-finger one), from study_metrics() and
 /// run_numbers(); empty for a name neither declares.
 std::optional<NumberInfo> study_number_info(const std::string& name);
-/// docs/file-format.md's table of them.
+/// The root attributes of torsim-study/1 in file order, declared once.
+std::vector<RunAttribute> study_attributes(const StudyInfo& info, const std::string& shard,
+                                          const std::string& plugins);
+/// docs/file-format.md's tables of a study file: its root attributes and its
+/// per-run numbers.
 std::string study_numbers_markdown();
 
 /// The drift metrics of one run (study_metrics()): strain maxima and final

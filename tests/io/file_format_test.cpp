@@ -3,6 +3,8 @@
 // file and docs/file-format.md follow them.
 #include <gtest/gtest.h>
 
+#include "study_file.hpp"
+
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -18,6 +20,14 @@ TEST(FileFormat, TheDocsReferenceIsTheOutputSchema) {
   // test_run_file.py compares the same table with a written file.
   EXPECT_EQ(test::generated_section("docs/file-format.md", "run_file_reference_markdown()"),
             run_file_reference_markdown())
+      << "regenerate with: cmake --build build --target docs";
+}
+
+TEST(FileFormat, TheStudyFilesTablesAreTheDeclaredOnes) {
+  // docs/file-format.md's study tables (root attributes, per-run numbers)
+  // come from study_attributes() and study_metrics()/run_numbers().
+  EXPECT_EQ(test::generated_section("docs/file-format.md", "study_numbers_markdown()"),
+            study_detail::study_numbers_markdown())
       << "regenerate with: cmake --build build --target docs";
 }
 

@@ -5,7 +5,7 @@
 // docs/file-format.md: run_file_reference_markdown() (dimensions, variables,
 // root attributes, status codes) and study_numbers_markdown() (a study file's
 // per-run numbers); docs/study.md: study_reference_markdown() (the study
-// spec's keys).
+// spec's keys); docs/writing-plugins.md: plugin_kinds_markdown() (the kinds).
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -48,6 +48,8 @@ int main(int argc, char** argv) {
       rewrite(src + "/docs/file-format.md", "study_numbers_markdown()",
               torsim::study_detail::study_numbers_markdown()) &&
       rewrite(src + "/docs/study.md", "study_reference_markdown()",
-              torsim::study_reference_markdown());
+              torsim::study_reference_markdown()) &&
+      rewrite(src + "/docs/writing-plugins.md", "plugin_kinds_markdown()",
+              torsim::plugin_kinds_markdown());
   return ok ? 0 : 1;
 }

@@ -31,6 +31,13 @@ TEST(PluginKinds, EachHasADistinctLowercaseNameThatFindsIt) {
   EXPECT_STREQ(to_string(static_cast<PluginKind>(kPluginKindCount)), "?");
 }
 
+TEST(PluginKinds, TheDocsListThemFromTheTable) {
+  // docs/writing-plugins.md's table of the kinds: cmake --build build --target docs.
+  EXPECT_EQ(test::generated_section("docs/writing-plugins.md", "plugin_kinds_markdown()"),
+            plugin_kinds_markdown())
+      << "regenerate with: cmake --build build --target docs";
+}
+
 TEST(PluginKinds, CMakeReadsTheSameKindsFromTheTable) {
   // TORSIM_PLUGIN_KINDS, what torsim_add_plugin(KIND ...) accepts and the
   // installed package says, is parsed from plugin_kinds.hpp by CMake.

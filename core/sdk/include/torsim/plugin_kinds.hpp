@@ -84,4 +84,14 @@ inline std::string plugin_kind_names(std::string_view sep = ", ") {
   return s;
 }
 
+/// docs/writing-plugins.md's table of the kinds (kind, config key, default
+/// plugin, what it is), from the table.
+inline std::string plugin_kinds_markdown() {
+  std::string out = "| kind | chosen by | default | what it is |\n|---|---|---|---|\n";
+  for (const PluginKindInfo& i : kPluginKinds)
+    out += std::string("| `") + i.name + "` | `" + config_key(i.kind) + "` | `" + i.default_plugin +
+           "` | " + i.summary + " |\n";
+  return out;
+}
+
 }  // namespace torsim
