@@ -10,9 +10,10 @@
 /// AVX's three-operand forms of the same SSE2 operations spare register
 /// copies; target "avx" enables no fused multiply-add, so every operation
 /// rounds as in the baseline and the bits are the same (kernels_test compares
-/// the clones this CPU runs with plain Eigen forms compiled for the baseline;
-/// what it earns: docs/benchmarks.md). Not under clang or a sanitizer (whose runtime is not
-/// set up when an ifunc resolver runs).
+/// the clones this CPU runs with the single-finger entry points, the same
+/// code compiled for the baseline; what it earns: docs/benchmarks.md). Not
+/// under clang or a sanitizer (whose runtime is not set up when an ifunc
+/// resolver runs).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__ELF__) && \
     !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
 #define TORSIM_AVX_CLONES __attribute__((target_clones("avx", "default")))
