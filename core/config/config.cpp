@@ -718,12 +718,18 @@ const std::vector<SchemaKey>& config_schema() {
         mapping("friction",
                 {M::real("mu", "1", 0, 1e6, TORSIM_AT(c.hand.friction_mu),
                          "the friction coefficient of the limit surface", /*lo_open=*/true),
+                 M::real("poisson", "1", 0, 0.5, TORSIM_AT(c.hand.poisson),
+                         "the fingertip's Poisson ratio: the shear modulus G = k_n (1 - nu)/(4 a) "
+                         "from the normal law's stiffness k_n at t = 0, and with it Mindlin's "
+                         "k_t = 8 G a/(2 - nu) and Lubkin's k_phi = 16 G a^3/3"),
                  M::word("patch", "hertz|uniform", TORSIM_AT(c.friction_patch),
-                         "the patch's pressure: hertz (c = 3 pi/16) or uniform (c = 2/3)",
+                         "the patch's pressure: hertz (c = 3 pi/16, Hertz's radius sqrt(r dr)) or uniform (c = 2/3, "
+                         "the geometric radius sqrt(2 r dr - dr^2))",
                          [](RunConfig& c) {
-                           c.hand.friction_c = c.friction_patch == "hertz"
-                                                   ? 3 * 3.14159265358979323846 / 16
-                                                   : 2.0 / 3.0;
+                           const bool hertz = c.friction_patch == "hertz";
+                           c.hand.patch = hertz ? HandParams::Patch::Hertz
+                                                : HandParams::Patch::Uniform;
+                           c.hand.friction_c = hertz ? 3 * 3.14159265358979323846 / 16 : 2.0 / 3.0;
                          })},
                 "the friction budget: the friction demand every run reports and the limit "
                 "surface of a slipping tangential model"));

@@ -145,7 +145,11 @@ const std::vector<VariableSpec>& variable_specs() {
          per_finger<&Sample::spin_moment>},
         {"spin_slip_rate", f, "rad/s", "spin slip rate sigma_i of the patch (0 for rolling)",
          per_finger<&Sample::spin_slip>},
-        {"patch_radius", f, "m", "contact patch radius a_i = sqrt(2 r dr - dr^2)",
+        {"tilt_moment", fd, "N m",
+         "moment of the torsion model on the object about the contact plane's axes (r_Y, r_Z)",
+         per_finger_dir<&Sample::tilt_moment>},
+        {"patch_radius", f, "m",
+         "friction patch radius a_i (hertz: sqrt(r dr); uniform: sqrt(2 r dr - dr^2))",
          demand<&FrictionDemand::patch_radius>},
         {"tangential_ratio", f, "1", "tangential friction demand |F_t,i| / f_i",
          demand<&FrictionDemand::tangential_ratio>},
@@ -156,6 +160,10 @@ const std::vector<VariableSpec>& variable_specs() {
          demand<&FrictionDemand::utilization>},
         {"mu_needed", f, "1", "friction coefficient at which the utilization would be 1",
          demand<&FrictionDemand::mu_needed>},
+        {"rolling_ratio", f, "1",
+         "rolling demand |M_t| / (f a): the centre of pressure's offset over the patch radius "
+         "(a patch carries at most 1)",
+         demand<&FrictionDemand::rolling_ratio>},
         {"contact_locus", fd, "m",
          "contact point on the object face in the object frame (Y_i, Z_i, Eq. 2)",
          per_finger_dir<&Sample::locus>},
@@ -325,6 +333,27 @@ std::vector<RunAttribute> run_attributes(const RunResult& r, const RunMetadata& 
     if (i.by == StatusBy::Run) flags += (flags.empty() ? "" : ", ") + std::string(i.name);
   text("status_flags", flags);
   text("status_message", r.status_message);
+  // Each patch's elastic constants at t = 0 (ContactState::Elastic).
+  struct Constant {
+    const char* name[2];
+    double (*of)(const ContactState::Elastic&);
+  };
+  static const Constant kConstants[] = {
+      {{"patch_normal_stiffness_1", "patch_normal_stiffness_2"},
+       [](const ContactState::Elastic& e) { return e.normal_stiffness; }},
+      {{"patch_radius0_1", "patch_radius0_2"},
+       [](const ContactState::Elastic& e) { return e.patch_radius; }},
+      {{"patch_poisson_1", "patch_poisson_2"},
+       [](const ContactState::Elastic& e) { return e.poisson; }},
+      {{"patch_shear_modulus_1", "patch_shear_modulus_2"},
+       [](const ContactState::Elastic& e) { return e.shear_modulus; }},
+      {{"patch_mindlin_stiffness_1", "patch_mindlin_stiffness_2"},
+       [](const ContactState::Elastic& e) { return e.mindlin(); }},
+      {{"patch_lubkin_stiffness_1", "patch_lubkin_stiffness_2"},
+       [](const ContactState::Elastic& e) { return e.lubkin(); }}};
+  for (const Constant& k : kConstants)
+    for (int i = 0; i < kFingers; ++i)
+      a.push_back({k.name[i], RunAttribute::Type::Real, {}, k.of(r.elastic[static_cast<std::size_t>(i)]), 0});
   for (const RunNumber& n : run_numbers(r)) {
     if (n.count)
       a.push_back({n.name, RunAttribute::Type::Integer, {}, 0, static_cast<long>(n.value)});

@@ -165,6 +165,9 @@ const std::vector<StudyNumber>& study_metrics() {
       {"time_above_limit", "s", "time with s > 1 (the contact slips, or would)", true, true},
       {"mu_needed_max", "1", "max friction coefficient the contact needs", true, true},
       {"slip_speed_max", "m/s", "max sliding speed |A_i v|", true, true},
+      {"rolling_ratio_max", "1",
+       "max rolling demand |M_t|/(f a) (above 1 the in-plane moment exceeds what the patch carries)",
+       true, true},
       {"mu_needed_max", "1", "max friction coefficient either contact needs", false, true},
       // the torsional joints' motion
       {"turns", "1", "max turns of the torsional joints from their start (mean of both)", false, true},
@@ -264,11 +267,12 @@ std::map<std::string, double> metrics(const RunResult& r) {
   // above 1 (the contact slips or would), the μ the run needs, the fastest slip.
   for (int i = 0; i < kFingers; ++i) {
     const std::string f = "_" + std::to_string(i + 1);
-    double smax = S.empty() ? kNaN : 0, mu = smax, slip = smax, above = smax, last = 0;
+    double smax = S.empty() ? kNaN : 0, mu = smax, slip = smax, above = smax, roll = smax, last = 0;
     for (std::size_t k = 0; k < S.size(); ++k) {
       const FrictionDemand d = friction_demand(S[k], i, r.hand);
       smax = std::max(smax, d.utilization);
       mu = std::max(mu, d.mu_needed);
+      roll = std::max(roll, d.rolling_ratio);
       slip = std::max(slip, S[k].slip_velocity[i].norm());
       const double over = d.utilization > 1 ? 1 : 0;
       if (k > 0) above += (r.time[k] - r.time[k - 1]) * 0.5 * (over + last);
@@ -278,6 +282,7 @@ std::map<std::string, double> metrics(const RunResult& r) {
     m["time_above_limit" + f] = above;
     m["mu_needed_max" + f] = mu;
     m["slip_speed_max" + f] = slip;
+    m["rolling_ratio_max" + f] = roll;
   }
   m["mu_needed_max"] = std::max(m["mu_needed_max_1"], m["mu_needed_max_2"]);
   // Turns of the torsional joints (mean of both) and the strain per turn.

@@ -18,7 +18,7 @@ void assemble_contact(ContactState& c, const HandParams& p, const ContactGeometr
   c.J_omega = fk.Jw;
   c.mu = p.friction_mu;
   c.patch_c = p.friction_c;
-  c.patch_radius = ContactState::contact_radius(c.radius, c.penetration);
+  c.patch_radius = p.patch_radius(c.penetration);
 }
 
 void assemble_constraints(const std::array<ContactGeometry, kFingers>& g,

@@ -11,8 +11,9 @@ namespace torsim {
 FrictionDemand friction_demand(const Sample& s, int i, const HandParams& p) {
   FrictionDemand d;
   const double f = s.normal_force[i];
-  const double a = ContactState::contact_radius(p.tip_radius, s.penetration[i]);
+  const double a = p.patch_radius(s.penetration[i]);
   const double Ft = s.tangential_force[i].norm(), M = std::abs(s.spin_moment[i]);
+  const double Mt = s.tilt_moment[i].norm();
   const double inf = std::numeric_limits<double>::infinity();
   const double rt = f > 0 ? Ft / f : (Ft > 0 ? inf : 0.0);
   const double rm = f > 0 && a > 0 ? M / (f * a) : (M > 0 ? inf : 0.0);
@@ -21,6 +22,7 @@ FrictionDemand friction_demand(const Sample& s, int i, const HandParams& p) {
   d.tangential_ratio = rt;
   d.torsional_ratio = rm;
   d.mu_needed = std::sqrt(rt * rt + (rm / c) * (rm / c));
+  d.rolling_ratio = f > 0 && a > 0 ? Mt / (f * a) : (Mt > 0 ? inf : 0.0);
   d.utilization = (rt / mu) * (rt / mu) + (rm / (c * mu)) * (rm / (c * mu));
   return d;
 }

@@ -23,7 +23,7 @@ struct HandSystem::Eval {
   Vec3 Iw;
   double dissipation = 0, contact_energy = 0;
   std::array<double, kFingers> force{}, strain{}, spin_moment{}, spin_slip{};
-  std::array<Eigen::Vector2d, kFingers> tangential_force, slip;
+  std::array<Eigen::Vector2d, kFingers> tangential_force, slip, tilt_moment;
   bool rolling = true;
   // constraint solve (stage_constraint_solve, constraint_solve.cpp)
   Eigen::Vector4d Av, lambda;

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <sstream>
+#include <vector>
 
 #include "hand_eval.hpp"
 #include "torsim/error.hpp"
@@ -110,10 +111,31 @@ void HandSystem::initial_state(const std::array<Vec3, 2>& q, const Vec3& x,
   // Model states start from the contact as it is at t = 0.
   stage_contact_states(e);
   for (int i = 0; i < kFingers; ++i) {
-    const ContactState& c = contact_[static_cast<std::size_t>(i)];
+    ContactState& c = contact_[static_cast<std::size_t>(i)];
     normal_->initial_state(c, layout_.states(PluginKind::Normal, i, y));
+    c.elastic = elastic_constants(c, layout_.states(PluginKind::Normal, i, y));
     torsion_->initial_state(c, layout_.states(PluginKind::Torsion, i, y));
   }
+}
+
+ContactState::Elastic HandSystem::elastic_constants(const ContactState& c, StateIn zn) const {
+  // k_n = ∂f/∂Δr at Δr_0, at rest (a central difference of the normal law).
+  ContactState at = c;
+  at.penetration_rate = 0;
+  std::vector<double> dz(zn.size());
+  auto force = [&](double dr) {
+    at.penetration = dr;
+    return normal_->evaluate(at, zn, dz).force;
+  };
+  const double dr = c.penetration0, h = 1e-4 * dr;
+  ContactState::Elastic el;
+  el.poisson = p_.poisson;
+  el.patch_radius = p_.patch_radius(dr);
+  el.normal_stiffness = dr > 0 ? (force(dr + h) - force(dr - h)) / (2 * h) : 0.0;
+  // Hertz: k_n = 2 E* a with E* = 2G/(1 − ν), so G = k_n (1 − ν) / (4 a).
+  el.shear_modulus =
+      el.patch_radius > 0 ? el.normal_stiffness * (1 - el.poisson) / (4 * el.patch_radius) : 0.0;
+  return el;
 }
 
 void HandSystem::initial_tangential_state(const Setpoint& sp, Eigen::VectorXd& y) {
@@ -314,6 +336,7 @@ void HandSystem::stage_sample(const Setpoint& sp, const Eigen::VectorXd& y, cons
         e.rolling ? Eigen::Vector2d(e.lambda.segment<2>(2 * i)) : e.tangential_force[i];
     s.slip_velocity[i] = e.slip[i];
     s.spin_moment[i] = e.spin_moment[i];
+    s.tilt_moment[i] = e.tilt_moment[i];
     s.spin_slip[i] = e.rolling ? 0.0 : e.spin_slip[i];
   }
 }

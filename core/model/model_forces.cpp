@@ -118,11 +118,15 @@ void HandSystem::stage_model_forces(const Setpoint& sp, const Eigen::VectorXd& y
     if (e.rolling) {
       if (s != nullptr) {
         e.spin_moment[i] = c.normal.dot(tr.object_torque);
+        e.tilt_moment[i] = Eigen::Vector2d(c.tangent_y.dot(tr.object_torque),
+                                           c.tangent_z.dot(tr.object_torque));
         e.slip[i] = Eigen::Vector2d(g.row_y.dot(e.v), g.row_z.dot(e.v));
       }
       continue;
     }
     e.spin_moment[i] = c.normal.dot(tr.object_torque);
+    e.tilt_moment[i] =
+        Eigen::Vector2d(c.tangent_y.dot(tr.object_torque), c.tangent_z.dot(tr.object_torque));
     e.slip[i] = Eigen::Vector2d(g.row_y.dot(e.v), g.row_z.dot(e.v));
     c.normal_force = e.force[i];
     c.slip_velocity = e.slip[i];

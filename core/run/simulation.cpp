@@ -360,6 +360,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   problem.stop_flag = options.stop;
   RunResult r;
   r.hand = hand.params();
+  for (int i = 0; i < kFingers; ++i) r.elastic[static_cast<std::size_t>(i)] = hand.elastic(i);
 
   const long n_out = output_count(c);
   r.time.reserve(static_cast<std::size_t>(n_out + 1));

@@ -92,7 +92,7 @@ TEST(Config, WrongTypeOfPluginParameter) {
   const std::string m = error_of(t);
   expect_contains(m, "bad.yaml:" + std::to_string(line_of(t, "k_omega_scaling: 3")) + ":");
   expect_contains(
-      m, "contact.torsion.params.k_omega_scaling: '3' is not one of {area-scaled, literal}");
+      m, "contact.torsion.params.k_omega_scaling: '3' is not one of {area-scaled, literal, lubkin}");
 }
 
 TEST(Config, OutOfRangeValueGivesTheValidRange) {

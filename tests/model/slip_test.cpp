@@ -42,14 +42,56 @@ TEST(FrictionDemand, RollingForceIsTheTangentialForceAndTheRatiosFollowTheirDefi
       ASSERT_EQ(s.tangential_force[i], Eigen::Vector2d(s.lambda.segment<2>(2 * i)));
       const FrictionDemand d = friction_demand(s, i, r.hand);
       const double f = s.normal_force[i], a = d.patch_radius;
-      EXPECT_NEAR(a * a, 2 * 0.015 * s.penetration[i] - s.penetration[i] * s.penetration[i],
-                  1e-15);
+      EXPECT_NEAR(a * a, 0.015 * s.penetration[i], 1e-15);  // Hertz's radius with patch: hertz
       EXPECT_DOUBLE_EQ(d.tangential_ratio, s.tangential_force[i].norm() / f);
       EXPECT_DOUBLE_EQ(d.torsional_ratio, std::abs(s.spin_moment[i]) / (f * a));
       const double u =
           std::pow(d.tangential_ratio / mu, 2) + std::pow(d.torsional_ratio / (c * mu), 2);
       EXPECT_NEAR(d.utilization, u, 1e-12 * u);
       EXPECT_NEAR(d.mu_needed * d.mu_needed, d.utilization * mu * mu, 1e-12 * u);
+      EXPECT_DOUBLE_EQ(d.rolling_ratio, s.tilt_moment[i].norm() / (f * a));
+    }
+  }
+}
+
+TEST(FrictionDemand, TheTiltMomentIsTheTorsionTorquesPartInTheContactPlane) {
+  // tilt_moment + spin_moment r_X is the torsion model's whole torque on the
+  // object: here from a state with every velocity non-zero, against the
+  // torsion model called directly on what the hand gives it.
+  Simulation sim = test::simulation("configs/paper.yaml");
+  const Eigen::VectorXd y = test::moving_state(sim, 3);
+  Sample s;
+  sim.hand->sample(sim.initial_setpoint, y, s);
+  std::array<ContactState, 2> c;
+  sim.hand->contact_states(sim.initial_setpoint, y, c);
+  const auto torsion = sim.plugins.get<const TorsionModel>();
+  for (int i = 0; i < 2; ++i) {
+    std::vector<double> dz(static_cast<std::size_t>(sim.hand->layout().size_of(PluginKind::Torsion)));
+    const TorsionModel::Result tr =
+        torsion->evaluate(c[i], sim.hand->layout().states(PluginKind::Torsion, i, y), dz);
+    const Vec3 whole = s.spin_moment[i] * c[i].normal + s.tilt_moment[i](0) * c[i].tangent_y +
+                       s.tilt_moment[i](1) * c[i].tangent_z;
+    EXPECT_LT((whole - tr.object_torque).norm(), 1e-15 * (1 + tr.object_torque.norm())) << i;
+  }
+}
+
+TEST(PatchElasticity, TheConstantsFollowTheNormalLawAtTheOperatingPoint) {
+  // lumped-quadratic f = k_f dr^2: k_n = 2 k_f dr_0 at dr_0 = sqrt(f_d/k_f);
+  // Hertz's radius sqrt(r dr_0); G = k_n (1 - nu)/(4 a); Mindlin 8 G a/(2 - nu)
+  // = 2 k_n (1 - nu)/(2 - nu); Lubkin 16 G a^3/3; and the run file has them.
+  for (const char* patch : {"hertz", "uniform"}) {
+    SCOPED_TRACE(patch);
+    const RunResult r = run("configs/paper.yaml", {"t_end=0", std::string("contact.friction.patch=") + patch,
+                                                   "contact.friction.poisson=0.4"});
+    const double kf = 2e5, dr0 = std::sqrt(0.5 / kf), rt = 0.015, nu = 0.4;
+    const double a = std::string(patch) == "hertz" ? std::sqrt(rt * dr0) : std::sqrt(2 * rt * dr0 - dr0 * dr0);
+    for (const ContactState::Elastic& e : r.elastic) {
+      EXPECT_NEAR(e.normal_stiffness, 2 * kf * dr0, 1e-6 * 2 * kf * dr0);
+      EXPECT_NEAR(e.patch_radius, a, 1e-9 * a);
+      EXPECT_DOUBLE_EQ(e.poisson, nu);
+      EXPECT_NEAR(e.shear_modulus, 2 * kf * dr0 * (1 - nu) / (4 * a), 1e-6 * e.shear_modulus);
+      EXPECT_NEAR(e.mindlin(), 2 * 2 * kf * dr0 * (1 - nu) / (2 - nu), 1e-6 * e.mindlin());
+      EXPECT_NEAR(e.lubkin(), 16 * e.shear_modulus * a * a * a / 3, 1e-12 * e.lubkin());
     }
   }
 }

@@ -10,7 +10,12 @@ ElastoPlastic::ElastoPlastic(const ParamSet& p)
       b_(p.real("damping")),
       breakaway_(p.real("breakaway")),
       kappa_(p.real("return_rate")),
-      preload_(p.choice("preload") == "rolling") {}
+      preload_(p.choice("preload") == "rolling"),
+      mindlin_(p.choice("stiffness_law") == "mindlin") {}
+
+double ElastoPlastic::stiffness(const ContactState& c) const {
+  return mindlin_ ? c.elastic.mindlin() : k_;
+}
 
 std::vector<ParamSpec> ElastoPlastic::params() {
   return {real_param("stiffness", "N/m", 2000, 1e-3, 1e12,
@@ -23,12 +28,16 @@ std::vector<ParamSpec> ElastoPlastic::params() {
                      "rate kappa at which a friction pair outside a shrinking limit surface "
                      "returns to it"),
           choice_param("preload", "rolling", {"rolling", "none"},
-                       "initial bristle deflection: the rolling force at t = 0 / k_t, or zero")};
+                       "initial bristle deflection: the rolling force at t = 0 / k_t, or zero"),
+          choice_param("stiffness_law", "given", {"given", "mindlin"},
+                       "k_t: the stiffness parameter, or Mindlin's 8 G a / (2 - nu) from the "
+                       "normal law's stiffness at t = 0 (contact.friction.poisson)")};
 }
 
 void ElastoPlastic::do_initial_state(const ContactState& c, StateOut z) const {
-  z[0] = preload_ ? c.initial_force(0) / k_ : 0.0;
-  z[1] = preload_ ? c.initial_force(1) / k_ : 0.0;
+  const double k = stiffness(c);
+  z[0] = preload_ ? c.initial_force(0) / k : 0.0;
+  z[1] = preload_ ? c.initial_force(1) / k : 0.0;
   z[2] = 0;
 }
 
@@ -36,6 +45,7 @@ TangentialModel::Result ElastoPlastic::do_evaluate(const ContactState& c, StateI
                                                    StateOut zdot) const {
   // Limits of the friction pair; a vanishing patch or force (at contact loss)
   // is kept just positive so that the pair is returned to the surface by κ.
+  const double k_ = stiffness(c);  // (shadows the parameter: Mindlin's, if asked for)
   const double f = std::max(c.normal_force, 1e-12);
   const double nF = 1.0 / (c.mu * f);
   const double nM = 1.0 / std::max(c.patch_c * c.mu * f * c.patch_radius, 1e-15);

@@ -54,8 +54,11 @@ class ElastoPlastic final : public TangentialModel {
   void do_initial_state(const ContactState& c, StateOut z) const override;
   Result do_evaluate(const ContactState& c, StateIn z, StateOut zdot) const override;
 
+  /// k_t at contact c: the parameter, or Mindlin's from the patch's elastic constants.
+  double stiffness(const ContactState& c) const;
+
   double k_, b_, breakaway_, kappa_;
-  bool preload_;
+  bool preload_, mindlin_;
 };
 
 }  // namespace torsim::plugins

@@ -7,14 +7,17 @@ StrainTorsion::StrainTorsion(const ParamSet& p, Coupling coupling)
       k_omega_(p.real("k_omega")),
       b_omega_(p.real("b_omega")),
       area_scaled_(p.choice("k_omega_scaling") == "area-scaled"),
+      lubkin_(p.choice("k_omega_scaling") == "lubkin"),
       follow_(p.choice("area") == "follow") {}
 
 std::vector<ParamSpec> StrainTorsion::params() {
   return {
       real_param("k_omega", "N*m/rad (literal) or N/(m*rad) (area-scaled)", 100, 0, 1e12,
                  "torsional stiffness k_omega of K = k/2 |Omega_obj - Omega_q|^2 (Table I: 100)"),
-      choice_param("k_omega_scaling", "area-scaled", {"area-scaled", "literal"},
-                   "literal: k_omega in N*m/rad; area-scaled: k_omega * pi (2 r dr - dr^2)"),
+      choice_param("k_omega_scaling", "area-scaled", {"area-scaled", "literal", "lubkin"},
+                   "literal: k_omega in N*m/rad; area-scaled: k_omega * pi (2 r dr - dr^2); "
+                   "lubkin: Lubkin's 16 G a^3 / 3 from the normal law's stiffness at t = 0 "
+                   "(k_omega unused)"),
       choice_param("area", "frozen", {"frozen", "follow"},
                    "contact area for area-scaled k_omega: at dr(0) (frozen) or at dr(t) (follow)"),
       real_param("b_omega", "N*m*s/(rad*m^2)", 30, 0, 1e12,
@@ -27,6 +30,7 @@ void StrainTorsion::do_initial_state(const ContactState&, StateOut z) const {
 }
 
 double StrainTorsion::stiffness(const ContactState& c) const {
+  if (lubkin_) return c.elastic.lubkin();
   const double dr_k = follow_ ? c.penetration : c.penetration0;
   return area_scaled_ ? k_omega_ * ContactState::area(c.radius, dr_k) : k_omega_;
 }

@@ -65,7 +65,7 @@ class StrainTorsion : public TorsionModel {
 
   Coupling coupling_;
   double k_omega_, b_omega_;
-  bool area_scaled_, follow_;
+  bool area_scaled_, lubkin_, follow_;
 };
 
 /// Eqs. (9)–(13) as printed (ΔJ_ω on the finger side).

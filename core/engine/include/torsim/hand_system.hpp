@@ -24,7 +24,9 @@
 // a_i = √(2 r Δr_i − Δr_i²) the radius of the contact area of b_f and b_ω,
 //   tangential ratio |F_t,i|/f_i, torsional ratio |M_i|/(f_i a_i),
 //   utilization s_i = (|F_t,i|/μ f_i)² + (|M_i|/(c μ f_i a_i))²,
-//   μ needed √((|F_t,i|/f_i)² + (|M_i|/(c f_i a_i))²)   (s_i = 1 at that μ).
+//   μ needed √((|F_t,i|/f_i)² + (|M_i|/(c f_i a_i))²)   (s_i = 1 at that μ),
+//   rolling ratio |M_t,i|/(f_i a_i), M_t,i the in-plane part of τ_i (≤ 1 for
+//   a patch: its centre of pressure lies inside it).
 // The last two entries integrate the total dissipation rate and the work the
 // moving setpoints do on the controller's potential, so the energy audit
 // E(t) + dissipated(t) − work(t) = E(0) can be checked from the state alone.
@@ -96,6 +98,10 @@ struct Sample {
   std::array<Eigen::Vector2d, 2> tangential_force;  ///< F_t,i along (Y, Z) [N] (λ_i for rolling)
   std::array<Eigen::Vector2d, 2> slip_velocity;     ///< A_i v [m/s]
   std::array<double, 2> spin_moment{}, spin_slip{};  ///< M_i = r_Xᵀτ_i [N·m], σ_i [rad/s]
+  /// M_t,i = (r_Yᵀτ_i, r_Zᵀτ_i): the torsion model's object torque about the
+  /// contact plane's axes, the moment the patch can carry only by moving its
+  /// centre of pressure [N·m]
+  std::array<Eigen::Vector2d, 2> tilt_moment;
 };
 
 /// The friction demand of one contact (see the header comment).
@@ -105,6 +111,11 @@ struct FrictionDemand {
   double torsional_ratio = 0;   ///< |M_i| / (f_i a_i) [1]
   double utilization = 0;       ///< s_i [1]: the contact slips (or would) at 1
   double mu_needed = 0;         ///< μ at which s_i = 1 [1]
+  /// |M_t,i| / (f_i a_i): the centre of pressure's offset from the patch
+  /// centre over the patch radius that the in-plane moment needs; a patch
+  /// carries it only up to 1 (the pressure is compressive: its centre lies
+  /// inside the patch) [1]
+  double rolling_ratio = 0;
 };
 /// Derived from a sample's tangential force, spin moment, normal force and
 /// penetration for contact.friction's μ and c (in p). Out of contact (f ≤ 0 or
@@ -148,6 +159,10 @@ class TORSIM_API HandSystem final {
   void initial_tangential_state(const Setpoint& sp, Eigen::VectorXd& y);
   /// True when the tangential model is the rolling constraint.
   bool rolling() const { return rolling_; }
+  /// Contact i's elastic constants at t = 0 (set by initial_state()).
+  const ContactState::Elastic& elastic(int i) const {
+    return contact_[static_cast<std::size_t>(i)].elastic;
+  }
 
   // The hand is autonomous but for the task: the setpoint sp in force (the
   // schedule's, at the time of the evaluation: run/simulation.cpp) is an
@@ -210,6 +225,9 @@ class TORSIM_API HandSystem final {
   TangentialModel::Result evaluate_patch(int i, ContactState& c, StateIn zt,
                                          const Eigen::VectorXd& y, Eigen::VectorXd& d,
                                          std::optional<PluginKind>& running);
+  /// The patch's elastic constants at the contact c (its penetration0) with
+  /// the normal model's states zn (ContactState::Elastic).
+  ContactState::Elastic elastic_constants(const ContactState& c, StateIn zn) const;
   /// Marks which plugin runs now (messages, and the fatal-signal handler's running_plugin()).
   void enter(std::optional<PluginKind>& running, PluginKind k) const;
   void leave(std::optional<PluginKind>& running) const;

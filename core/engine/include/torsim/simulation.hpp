@@ -81,6 +81,7 @@ struct RunResult {
   double initial_energy = 0;
   Eigen::VectorXd final_state;
   HandParams hand;  ///< the hand the run used (friction_demand() of its samples)
+  std::array<ContactState::Elastic, 2> elastic;  ///< each patch's elastic constants at t = 0
 };
 
 /// Takes a run's output samples as they are taken (RunOptions::sink), e.g.

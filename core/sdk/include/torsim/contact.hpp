@@ -30,7 +30,7 @@ struct ContactState {
   /// c of the soft-finger limit surface (|F_t|/μf)² + (|M|/(c μ f a))² ≤ 1:
   /// 3π/16 for a Hertzian pressure over the patch, 2/3 for a uniform one [1]
   double patch_c = 3 * 3.14159265358979323846 / 16;
-  double patch_radius = 0;  ///< a = √(2 r Δr − Δr²), the radius of the area used for b_f, b_ω [m]
+  double patch_radius = 0;  ///< a, the friction patch's radius (HandParams::patch_radius) [m]
   /// A_i v: the relative sliding velocity of the object's and the fingertip's
   /// material points at the contact, along the Pfaffian rows (Y, Z) [m/s]
   Eigen::Vector2d slip_velocity = Eigen::Vector2d::Zero();
@@ -39,6 +39,23 @@ struct ContactState {
   /// through the patch, M_s = −∂E/∂φ for a patch slip φ [N·m] (TorsionModel::spin_strain)
   double strain_moment = 0;
   double strain_stiffness = 0;  ///< ∂M_s/∂(rotation of the object about r_X) ≥ 0 [N·m/rad]
+  /// The patch's elastic constants at the operating point t = 0 (fixed for
+  /// the run, docs/model.md §8): the normal law's stiffness k_n = ∂f/∂Δr at
+  /// Δr_0, the patch radius a_0 there, Poisson's ratio ν (contact.friction.
+  /// poisson) and the shear modulus G they imply by Hertz's k_n = 4 G a/(1 − ν),
+  /// from which Mindlin's tangential and Lubkin's torsional stiffness follow.
+  struct Elastic {
+    double normal_stiffness = 0;  ///< k_n [N/m]
+    double patch_radius = 0;      ///< a_0 [m]
+    double poisson = 0.5;         ///< ν [1]
+    double shear_modulus = 0;     ///< G = k_n (1 − ν) / (4 a_0) [Pa]
+    /// Mindlin's tangential stiffness 8 G a_0 / (2 − ν) [N/m]
+    double mindlin() const { return 8 * shear_modulus * patch_radius / (2 - poisson); }
+    /// Lubkin's torsional stiffness 16 G a_0³ / 3 [N·m/rad]
+    double lubkin() const {
+      return 16 * shear_modulus * patch_radius * patch_radius * patch_radius / 3;
+    }
+  } elastic;
   /// Tangential force at the start (initial_state only): the rolling
   /// constraint force λ_i that holds the object at t = 0 [N]
   Eigen::Vector2d initial_force = Eigen::Vector2d::Zero();
