@@ -145,6 +145,32 @@ const std::vector<VariableSpec>& variable_specs() {
          per_finger<&Sample::spin_moment>},
         {"spin_slip_rate", f, "rad/s", "spin slip rate sigma_i of the patch (0 for rolling)",
          per_finger<&Sample::spin_slip>},
+        {"patch_sliding", f, "1", "1 while the friction pair is on its limit surface (slides)",
+         [](const Sample& s, const Derived&, double* o) {
+           for (int k = 0; k < kFingers; ++k) o[k] = s.patch[static_cast<std::size_t>(k)].sliding;
+         }},
+        {"patch_tilting", f, "1", "1 while the in-plane moment is at its bound (the patch rolls)",
+         [](const Sample& s, const Derived&, double* o) {
+           for (int k = 0; k < kFingers; ++k) o[k] = s.patch[static_cast<std::size_t>(k)].tilting;
+         }},
+        {"slide_speed", f, "m/s", "the slider's sliding speed (A_i v less the bristles' rate)",
+         [](const Sample& s, const Derived&, double* o) {
+           for (int k = 0; k < kFingers; ++k) o[k] = s.patch[static_cast<std::size_t>(k)].slide_speed;
+         }},
+        {"tilt_slip_rate", f, "rad/s", "the patch's in-plane (rolling) slip rate |sigma_t|",
+         [](const Sample& s, const Derived&, double* o) {
+           for (int k = 0; k < kFingers; ++k) o[k] = s.patch[static_cast<std::size_t>(k)].tilt_slip;
+         }},
+        {"damper_force", fd, "N", "the viscous share of the patch's tangential force (in series)",
+         [](const Sample& s, const Derived&, double* o) {
+           for (int k = 0; k < kFingers; ++k)
+             for (int j = 0; j < 2; ++j) o[2 * k + j] = s.patch[static_cast<std::size_t>(k)].damper_force(j);
+         }},
+        {"damper_moment", fx, "N m", "the viscous share of the patch's moment (in series)",
+         [](const Sample& s, const Derived&, double* o) {
+           for (int k = 0; k < kFingers; ++k)
+             for (int j = 0; j < 3; ++j) o[3 * k + j] = s.patch[static_cast<std::size_t>(k)].damper_moment(j);
+         }},
         {"tilt_moment", fd, "N m",
          "moment of the torsion model on the object about the contact plane's axes (r_Y, r_Z)",
          per_finger_dir<&Sample::tilt_moment>},

@@ -24,6 +24,7 @@ struct HandSystem::Eval {
   double dissipation = 0, contact_energy = 0;
   std::array<double, kFingers> force{}, strain{}, spin_moment{}, spin_slip{};
   std::array<Eigen::Vector2d, kFingers> tangential_force, slip, tilt_moment;
+  std::array<PatchReport, kFingers> patch;
   bool rolling = true;
   // constraint solve (stage_constraint_solve, constraint_solve.cpp)
   Eigen::Vector4d Av, lambda;

@@ -337,6 +337,7 @@ void HandSystem::stage_sample(const Setpoint& sp, const Eigen::VectorXd& y, cons
     s.slip_velocity[i] = e.slip[i];
     s.spin_moment[i] = e.spin_moment[i];
     s.tilt_moment[i] = e.tilt_moment[i];
+    s.patch[i] = e.rolling ? PatchReport{} : e.patch[i];
     s.spin_slip[i] = e.rolling ? 0.0 : e.spin_slip[i];
   }
 }

@@ -39,17 +39,21 @@ struct FiniteCheck {
 [[gnu::noinline]] TangentialModel::Result HandSystem::evaluate_patch(
     int i, ContactState& c, StateIn zt, const Eigen::VectorXd& y, Eigen::VectorXd& d,
     std::optional<PluginKind>& running) {
-  // A compliant tangential model: the patch in series with the strain.
+  // A compliant tangential model: the patch in series with the strain, which
+  // it transmits to the bodies; its slip relieves the strain.
   const StateLayout& L = layout_;
   enter(running, PluginKind::Torsion);
-  const TorsionModel::SpinStrain ss = torsion_->spin_strain(c, zt);
-  c.strain_moment = ss.moment;
-  c.strain_stiffness = ss.stiffness;
+  const TorsionModel::PatchStrain ps = torsion_->patch_strain(c, zt);
+  c.strain_moment = ps.moment;
+  c.strain_stiffness = ps.stiffness;
+  c.strain_damping = ps.damping;
+  c.tilt_stiffness = ps.tilt_stiffness;
+  c.tilt_damping = ps.tilt_damping;
   enter(running, PluginKind::Tangential);
   const TangentialModel::Result gr = tangential_->evaluate(
       c, L.states(PluginKind::Tangential, i, y), L.states(PluginKind::Tangential, i, d));
   enter(running, PluginKind::Torsion);
-  torsion_->relieve(c, zt, gr.spin_slip, L.states(PluginKind::Torsion, i, d));
+  torsion_->relieve(c, zt, gr.slip_rotation, L.states(PluginKind::Torsion, i, d));
   return gr;
 }
 
@@ -110,12 +114,12 @@ void HandSystem::stage_model_forces(const Setpoint& sp, const Eigen::VectorXd& y
     check.span(PluginKind::Torsion, i, "its state derivative", dyp + at, nt);
     e.force[i] = nr.force + tr.normal_force;
     e.Q.noalias() -= e.force[i] * g.grad_penetration.transpose();  // Eqs. (11)–(13), f_i terms
-    e.Q.segment<3>(3 * i) += tr.finger_torque;
-    e.Q.segment<3>(9) += tr.object_torque;
-    e.dissipation += nr.dissipation + tr.dissipation;
     e.contact_energy += nr.energy + tr.energy;
     e.strain[i] = tr.energy;
-    if (e.rolling) {
+    if (e.rolling) {  // the torsion model's torques and damping act on the bodies
+      e.Q.segment<3>(3 * i) += tr.finger_torque;
+      e.Q.segment<3>(9) += tr.object_torque;
+      e.dissipation += nr.dissipation + tr.dissipation;
       if (s != nullptr) {
         e.spin_moment[i] = c.normal.dot(tr.object_torque);
         e.tilt_moment[i] = Eigen::Vector2d(c.tangent_y.dot(tr.object_torque),
@@ -124,29 +128,43 @@ void HandSystem::stage_model_forces(const Setpoint& sp, const Eigen::VectorXd& y
       }
       continue;
     }
-    e.spin_moment[i] = c.normal.dot(tr.object_torque);
-    e.tilt_moment[i] =
-        Eigen::Vector2d(c.tangent_y.dot(tr.object_torque), c.tangent_z.dot(tr.object_torque));
+    // A slipping patch carries the strain: its force and moment act on the
+    // bodies (the object −W, the finger J_ωᵀ W), its dissipation (the
+    // strain's damper, now in series with it, included) replaces the
+    // torsion model's.
+    e.dissipation += nr.dissipation;
     e.slip[i] = Eigen::Vector2d(g.row_y.dot(e.v), g.row_z.dot(e.v));
     c.normal_force = e.force[i];
     c.slip_velocity = e.slip[i];
-    c.spin = c.normal.dot(e.w - e.fk[i].omega);
+    c.rotation_rate = e.w - e.fk[i].omega;
+    c.spin = c.normal.dot(c.rotation_rate);
     const TangentialModel::Result gr = evaluate_patch(i, c, zt, y, d, running);
-    check(PluginKind::Torsion, i, "the spin-strain moment", c.strain_moment);
-    check(PluginKind::Torsion, i, "the spin-strain stiffness", c.strain_stiffness);
+    check.vec(PluginKind::Torsion, i, "the strain's moment on the patch", c.strain_moment);
+    check(PluginKind::Torsion, i, "the strain's stiffness", c.strain_stiffness);
+    check(PluginKind::Torsion, i, "the strain's damping", c.strain_damping);
+    check(PluginKind::Torsion, i, "the strain's tilt stiffness", c.tilt_stiffness);
+    check(PluginKind::Torsion, i, "the strain's tilt damping", c.tilt_damping);
     check(PluginKind::Tangential, i, "force (Y)", gr.force(0));
     check(PluginKind::Tangential, i, "force (Z)", gr.force(1));
-    check(PluginKind::Tangential, i, "spin_slip", gr.spin_slip);
+    check.vec(PluginKind::Tangential, i, "moment", gr.moment);
+    check.vec(PluginKind::Tangential, i, "slip_rotation", gr.slip_rotation);
     check(PluginKind::Tangential, i, "energy", gr.energy);
     check(PluginKind::Tangential, i, "dissipation", gr.dissipation);
     check.span(PluginKind::Tangential, i, "its state derivative",
                d.data() + L.at(PluginKind::Tangential, i), L.size_of(PluginKind::Tangential));
     check.span(PluginKind::Torsion, i, "its state derivative (relieved)", dyp + at, nt);
     e.Q.noalias() -= gr.force(0) * g.row_y.transpose() + gr.force(1) * g.row_z.transpose();
+    e.Q.segment<3>(3 * i).noalias() += e.fk[i].Jw.transpose() * gr.moment;
+    e.Q.segment<3>(9) -= gr.moment;
     e.dissipation += gr.dissipation;
     e.contact_energy += gr.energy;
     e.tangential_force[i] = gr.force;
-    e.spin_slip[i] = gr.spin_slip;
+    e.spin_moment[i] = -c.normal.dot(gr.moment);
+    e.tilt_moment[i] = -Eigen::Vector2d(c.tangent_y.dot(gr.moment), c.tangent_z.dot(gr.moment));
+    e.spin_slip[i] = c.normal.dot(gr.slip_rotation);
+    e.patch[i] = {gr.sliding, gr.tilting, gr.slide_speed,
+                  (gr.slip_rotation - e.spin_slip[i] * c.normal).norm(), gr.damper_force,
+                  gr.damper_moment};
   }
   leave(running);
 }

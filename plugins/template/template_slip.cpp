@@ -22,8 +22,10 @@ torsim::TangentialModel::Result TemplateSlip::do_evaluate(const torsim::ContactS
   zdot[1] = v(1) - relax * zz(1);
   Result r;
   r.force = k_ * zz + b_ * v;
+  r.moment = Result::carry_strain(c);  // it does not slip in rotation: the strain is carried whole
   r.energy = 0.5 * k_ * zz.squaredNorm();
-  r.dissipation = k_ * relax * zz.squaredNorm() + b_ * v.squaredNorm();
+  r.dissipation = k_ * relax * zz.squaredNorm() + b_ * v.squaredNorm() +
+                  (r.moment - c.strain_moment).dot(c.rotation_rate);  // the strain's dampers
   return r;
 }
 

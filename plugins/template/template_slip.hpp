@@ -7,8 +7,9 @@
 //                                                   bodies feel −A_iᵀ F_t)
 //   energy k |z|²/2,  dissipation (k² |v| / F_max) |z|² + b |v|² ≥ 0
 // v = A_i v (ContactState::slip_velocity), μ from contact.friction. It does not
-// slip about the normal (spin_slip = 0): the torsion model's strain is carried
-// whole. A model that slips in spin too returns σ and books M_s σ in its
+// slip in rotation (σ = 0): the torsion model's strain is carried whole,
+// W = M_e + b ω_rel (Result::carry_strain), its dampers' power (W − M_e)·ω_rel booked.
+// A model that slips in rotation too returns σ and books W·σ in its
 // dissipation (see plugins/tangential/elasto_plastic in torsim's source).
 //
 // Parameters

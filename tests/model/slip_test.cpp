@@ -133,14 +133,19 @@ TEST(FrictionDemand, OnlyReportsTheRollingModelDoesNotDependOnMu) {
 // The slipping model tends to rolling as its bristles stiffen (μ large, so
 // nothing slips): object pose and joint angles at t = 2, 4, 6, 8, 10 s.
 TEST(ElastoPlasticHand, ConvergesToRollingAsTheTangentialStiffnessGrows) {
-  const RunResult& ref = rolling_paper();
+  // Where no bound binds (μ = 1000, the rolling arm lifted) the patch is
+  // elastic, and it tends to the rolling contact at first order in 1/k_t.
+  // (paper-consistent: with a slipping patch the strain's moment reaches the
+  // finger as J_ωᵀ W, the consistent form.)
+  const RunResult ref = run("configs/paper-consistent.yaml", {});
+  ASSERT_EQ(ref.status, RunStatus::Ok) << ref.status_message;
   std::vector<double> err;
   for (double k : {1e3, 1e4, 1e5}) {
-    std::ostringstream sets;
     const double b = 0.2 * std::sqrt(k / 2000);  // the same damping ratio
-    const RunResult r = run("configs/paper.yaml",
+    const RunResult r = run("configs/paper-consistent.yaml",
                             {"contact.tangential={plugin: elasto-plastic, params: {stiffness: " +
-                                 std::to_string(k) + ", damping: " + std::to_string(b) + "}}",
+                                 std::to_string(k) + ", damping: " + std::to_string(b) +
+                                 ", rolling_arm: 1e6}}",
                              "contact.friction.mu=1000"});
     ASSERT_EQ(r.status, RunStatus::Ok) << r.status_message;
     double e = 0;
@@ -159,15 +164,77 @@ TEST(ElastoPlasticHand, ConvergesToRollingAsTheTangentialStiffnessGrows) {
   EXPECT_LT(err.back(), 2e-3);
 }
 
-TEST(ElastoPlasticHand, EnergyAuditClosesWithTheConsistentStrain) {
-  for (const char* mu : {"10", "1"}) {
-    const RunResult r = run("configs/paper-consistent.yaml",
-                            {"contact.tangential.plugin=elasto-plastic",
+/// The worst friction utilization and rolling ratio over a run's samples in
+/// contact (a run that loses contact ends at a sample out of it).
+std::pair<double, double> worst_demand(const RunResult& r) {
+  double s = 0, roll = 0;
+  for (const Sample& x : r.samples)
+    for (int i = 0; i < 2; ++i) {
+      if (!(x.penetration[i] > 0)) continue;
+      const FrictionDemand d = friction_demand(x, i, r.hand);
+      s = std::max(s, d.utilization);
+      roll = std::max(roll, d.rolling_ratio);
+    }
+  return {s, roll};
+}
+
+TEST(ElastoPlasticHand, StaysWithinItsSurfacesAtEverySampleAndTheAuditCloses) {
+  // The carried pair on or inside the friction ellipse and the in-plane
+  // moment within f a, at every sample, steps (the grasp may be lost) and
+  // ramps, collapsing f included; the audit closes with the consistent strain.
+  struct Case {
+    const char* config;
+    const char* mu;
+  };
+  for (const Case& c : {Case{"configs/paper-ramps.yaml", "0.3"}, Case{"configs/paper.yaml", "0.5"},
+                        Case{"configs/paper.yaml", "2"}, Case{"configs/paper-consistent.yaml", "1"},
+                        Case{"configs/paper-slip.yaml", "1"}}) {
+    SCOPED_TRACE(std::string(c.config) + ", mu = " + c.mu);
+    const RunResult r = run(c.config, {"contact.tangential.plugin=elasto-plastic",
+                                       std::string("contact.friction.mu=") + c.mu});
+    ASSERT_TRUE(r.status == RunStatus::Ok || r.status == RunStatus::ContactLost) << r.status_message;
+    const auto [s, roll] = worst_demand(r);
+    EXPECT_LE(s, 1 + 1e-6);
+    EXPECT_LE(roll, 1 + 1e-6);
+    EXPECT_GT(std::max(s, roll), 0.999) << "the patch must have reached a bound";
+    if (std::string(c.config) == "configs/paper-consistent.yaml")
+      EXPECT_LT(r.max_audit_residual, 1e-10 * r.initial_energy);
+  }
+  for (const char* mu : {"0.3", "1", "10"}) {  // the consistent strain with ramps: the grasp holds
+    const RunResult r = run("configs/paper-ramps.yaml",
+                            {"contact.torsion.plugin=paper-consistent",
+                             "contact.tangential.plugin=elasto-plastic",
                              std::string("contact.friction.mu=") + mu});
     ASSERT_EQ(r.status, RunStatus::Ok) << r.status_message;
-    // paper-consistent with rolling closes to ~1e-10 relative (docs/model.md)
     EXPECT_LT(r.max_audit_residual, 1e-10 * r.initial_energy) << "mu = " << mu;
   }
+}
+
+TEST(ElastoPlasticHand, TheBoundedPatchDepartsFromRollingWhereTheTiltDemandExceedsIt) {
+  // paper-consistent with ramps: the rolling contact needs a rolling ratio
+  // above 1 most of the time. With μ = 1000 (no friction bound) the patch
+  // still bounds the in-plane moment: it tilts, relieves that part of the
+  // strain, and the run departs from rolling by far more than the elastic
+  // patch's 1/k_t error.
+  const std::vector<std::string> ramps = {"contact.torsion.plugin=paper-consistent"};
+  const RunResult ref = run("configs/paper-ramps.yaml", ramps);
+  std::vector<std::string> sets = ramps;
+  sets.push_back("contact.tangential.plugin=elasto-plastic");
+  sets.push_back("contact.friction.mu=1000");
+  const RunResult r = run("configs/paper-ramps.yaml", sets);
+  ASSERT_EQ(r.status, RunStatus::Ok) << r.status_message;
+  EXPECT_GT(worst_demand(ref).second, 5.0);
+  EXPECT_LE(worst_demand(r).second, 1 + 1e-6);
+  double tilting = 0, strain_ref = 0, strain = 0;
+  for (const Sample& x : r.samples)
+    for (int i = 0; i < 2; ++i) tilting += x.patch[i].tilting;
+  for (int i = 0; i < 2; ++i) {
+    strain_ref += ref.final_sample.strain_energy[i];
+    strain += r.final_sample.strain_energy[i];
+  }
+  EXPECT_GT(tilting / (2.0 * r.samples.size()), 0.1) << "the patch tilts much of the time";
+  EXPECT_LT(strain, 0.8 * strain_ref) << "the strain it cannot carry is relieved";
+  EXPECT_GT((r.final_sample.x - ref.final_sample.x).norm() / 0.01, 1e-2);
 }
 
 TEST(ElastoPlasticHand, WithMuOneHalfTheContactSlipsAtTheAttitudeStep) {

@@ -4,8 +4,9 @@
 // The disk (mass m, spin inertia J = m a²/2 about the normal) slides with
 // velocity v and spins at rate ω on its patch of radius a under a constant
 // normal force f. The patch's spin elasticity, which in the hand is the
-// torsion model's strain, is a torsional spring k_φ in series with the patch:
-// θ̇_e = ω − σ, M_s = k_φ θ_e. The disk feels −F_t and −M_s.
+// torsion model's strain, is a torsional spring k_φ with a damper b_φ in
+// series with the patch: θ̇_e = ω − σ_n, M_e = k_φ θ_e. The disk feels the
+// carried −F and −W·n.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -28,18 +29,20 @@ std::shared_ptr<TangentialModel> model(const std::map<std::string, double>& real
 struct Disk {
   double m = 0.01, a = 0.005, f = 0.1, mu = 0.5, c = 2.0 / 3.0;  // uniform pressure (Farkas)
   double k_phi = 1;                                              // spin spring [N m/rad]
+  double b_phi = 1e-6;                                           // its damper [N m s/rad]
   double J() const { return 0.5 * m * a * a; }
   double F_max() const { return mu * f; }
   double M_max() const { return c * mu * f * a; }
 };
 
-/// State: v (2), ω, z_Y, z_Z, φ (the model's), θ_e (the spring in series).
-using State = std::array<double, 7>;
+/// State: v (2), ω, z_Y, z_Z (the model's), θ_e (the spring in series).
+using State = std::array<double, 6>;
 
 struct Trace {
   double t_slide = -1, t_spin = -1;  ///< first times |v| < 1 % v0 and |ω| < 1 % ω0
-  double max_eta = 0;                ///< worst |η| of the friction pair
+  double max_eta = 0;                ///< worst |η| of the carried friction pair
   double energy_error = 0;           ///< max |E + D − E0| / E0
+  double ratio = 0;                  ///< |v|/(a ω) when |v| and a|ω| last both exceeded 5 % of their start
 };
 
 Trace run_disk(const TangentialModel& law, const Disk& d, double v0, double w0, double t_end) {
@@ -48,30 +51,32 @@ Trace run_disk(const TangentialModel& law, const Disk& d, double v0, double w0, 
   c.mu = d.mu;
   c.patch_c = d.c;
   c.patch_radius = d.a;
+  c.strain_stiffness = d.k_phi;  // a spin spring: no tilt stiffness
+  c.strain_damping = d.b_phi;
+  const Vec3 n = c.normal;
   auto rhs = [&](const State& y, State& dy, double* dissipation, double* eta) {
     c.slip_velocity = Eigen::Vector2d(y[0], y[1]);
     c.spin = y[2];
-    c.strain_moment = d.k_phi * y[6];
-    c.strain_stiffness = d.k_phi;
-    std::array<double, 3> z{y[3], y[4], y[5]}, dz{};
+    c.rotation_rate = y[2] * n;
+    c.strain_moment = d.k_phi * y[5] * n;
+    std::array<double, 2> z{y[3], y[4]}, dz{};
     const TangentialModel::Result r = law.evaluate(c, z, dz);
+    const double Wn = n.dot(r.moment);
     dy[0] = -r.force(0) / d.m;
     dy[1] = -r.force(1) / d.m;
-    dy[2] = -c.strain_moment / d.J();
+    dy[2] = -Wn / d.J();
     dy[3] = dz[0];
     dy[4] = dz[1];
-    dy[5] = dz[2];
-    dy[6] = y[2] - r.spin_slip;
+    dy[5] = y[2] - n.dot(r.slip_rotation);
     if (dissipation) *dissipation = r.dissipation;
-    if (eta)  // the friction pair (the laws here have no viscous term: F_t = F_e)
-      *eta = std::sqrt(r.force.squaredNorm() / (d.F_max() * d.F_max()) +
-                       std::pow(c.strain_moment / d.M_max(), 2));
+    if (eta)  // the pair the patch carries, dampers included
+      *eta = std::sqrt(r.force.squaredNorm() / (d.F_max() * d.F_max()) + std::pow(Wn / d.M_max(), 2));
     return r.energy;
   };
-  State y{v0, 0, w0, 0, 0, 0, 0};
+  State y{v0, 0, w0, 0, 0, 0};
   auto energy = [&](const State& s, double stored) {
     return 0.5 * d.m * (s[0] * s[0] + s[1] * s[1]) + 0.5 * d.J() * s[2] * s[2] +
-           0.5 * d.k_phi * s[6] * s[6] + stored;
+           0.5 * d.k_phi * s[5] * s[5] + stored;
   };
   State k1, k2, k3, k4, tmp;
   double D1, D2, D3, D4, dissipated = 0;
@@ -86,21 +91,23 @@ Trace run_disk(const TangentialModel& law, const Disk& d, double v0, double w0, 
     const double speed = std::hypot(y[0], y[1]);
     if (tr.t_slide < 0 && v0 > 0 && speed < 0.01 * v0) tr.t_slide = t;
     if (tr.t_spin < 0 && w0 > 0 && std::abs(y[2]) < 0.01 * w0) tr.t_spin = t;
-    for (int i = 0; i < 7; ++i) tmp[i] = y[i] + 0.5 * dt * k1[i];
+    if (speed > 0.05 * v0 && std::abs(y[2]) > 0.05 * w0) tr.ratio = speed / (d.a * std::abs(y[2]));
+    for (int i = 0; i < 6; ++i) tmp[i] = y[i] + 0.5 * dt * k1[i];
     rhs(tmp, k2, &D2, nullptr);
-    for (int i = 0; i < 7; ++i) tmp[i] = y[i] + 0.5 * dt * k2[i];
+    for (int i = 0; i < 6; ++i) tmp[i] = y[i] + 0.5 * dt * k2[i];
     rhs(tmp, k3, &D3, nullptr);
-    for (int i = 0; i < 7; ++i) tmp[i] = y[i] + dt * k3[i];
+    for (int i = 0; i < 6; ++i) tmp[i] = y[i] + dt * k3[i];
     rhs(tmp, k4, &D4, nullptr);
-    for (int i = 0; i < 7; ++i) y[i] += dt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+    for (int i = 0; i < 6; ++i) y[i] += dt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
     dissipated += dt / 6 * (D1 + 2 * D2 + 2 * D3 + D4);
   }
   return tr;
 }
 
-// Stiff bristles and no viscous term: the law itself, close to rigid Coulomb.
+// Stiff bristles and small dampers (their relaxation time 1 µs): the law
+// itself, close to rigid Coulomb.
 std::shared_ptr<TangentialModel> stiff_law() {
-  return model({{"stiffness", 1e5}, {"damping", 0}, {"return_rate", 1e4}});
+  return model({{"stiffness", 1e5}, {"damping", 0}, {"min_relaxation", 1e-6}});
 }
 
 TEST(ElastoPlasticDisk, PureSlidingDeceleratesAtTheCoulombRate) {
@@ -154,13 +161,14 @@ TEST(ElastoPlasticDisk, FrictionPairNeverLeavesTheLimitSurface) {
 
 TEST(ElastoPlasticDisk, EnergyIsStoredOrDissipatedNeverCreated) {
   const Disk d;
-  const Trace tr = run_disk(*model({{"stiffness", 1e5}, {"damping", 0.01}}), d, 0.1, 20, 0.05);
+  const Trace tr = run_disk(*model({{"stiffness", 1e5}, {"damping", 0.01}, {"min_relaxation", 1e-7}}),
+                            d, 0.1, 20, 0.05);
   EXPECT_LT(tr.energy_error, 1e-8);
 }
 
 TEST(ElastoPlastic, PassesThePluginTestKit) {
   EXPECT_TRUE(testing::check_tangential_model(*model()));
-  EXPECT_TRUE(testing::check_tangential_model(*model({{"breakaway", 0.0}, {"damping", 0}})));
+  EXPECT_TRUE(testing::check_tangential_model(*model({{"rolling_arm", 0.2}, {"damping", 0}})));
 }
 
 // A bristle whose "damping" pushes along the slip: it creates energy, and
@@ -176,6 +184,7 @@ class PushingBristle final : public TangentialModel {
     zd[0] = c.slip_velocity(0);
     zd[1] = c.slip_velocity(1);
     Result r;
+    r.moment = c.strain_moment;  // carries the strain's elastic moment (no damper: nothing to book)
     r.force = 1000 * Eigen::Vector2d(z[0], z[1]) - 0.5 * c.slip_velocity;
     r.energy = 500 * (z[0] * z[0] + z[1] * z[1]);
     r.dissipation = honest_ ? -0.5 * c.slip_velocity.squaredNorm() : 0.0;

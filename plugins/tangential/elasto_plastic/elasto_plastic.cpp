@@ -8,8 +8,8 @@ namespace torsim::plugins {
 ElastoPlastic::ElastoPlastic(const ParamSet& p)
     : k_(p.real("stiffness")),
       b_(p.real("damping")),
-      breakaway_(p.real("breakaway")),
-      kappa_(p.real("return_rate")),
+      tau_(p.real("min_relaxation")),
+      rho_(p.real("rolling_arm")),
       preload_(p.choice("preload") == "rolling"),
       mindlin_(p.choice("stiffness_law") == "mindlin") {}
 
@@ -21,12 +21,14 @@ std::vector<ParamSpec> ElastoPlastic::params() {
   return {real_param("stiffness", "N/m", 2000, 1e-3, 1e12,
                      "tangential (shear) stiffness k_t of the fingertip's bristles"),
           real_param("damping", "N*s/m", 0.2, 0, 1e9,
-                     "viscous shear damping b_t on the sliding velocity (parallel to the patch)"),
-          real_param("breakaway", "1", 0.8, 0, 0.999,
-                     "fraction eta_ba of the limit surface below which the bristles only stick"),
-          real_param("return_rate", "1/s", 1e3, 0, 1e9,
-                     "rate kappa at which a friction pair outside a shrinking limit surface "
-                     "returns to it"),
+                     "shear damping b_t of the bristles, in series with the slider (on the "
+                     "bristles' rate)"),
+          real_param("min_relaxation", "s", 1e-4, 1e-9, 1,
+                     "dampers are raised to at least this times their element's stiffness "
+                     "(a slider needs a damper in series)"),
+          real_param("rolling_arm", "1", 1.0, 0, 1e12,
+                     "the in-plane moment's bound over f a: how far the centre of pressure may "
+                     "move, over the patch radius (1: to the patch's edge; more lifts the bound)"),
           choice_param("preload", "rolling", {"rolling", "none"},
                        "initial bristle deflection: the rolling force at t = 0 / k_t, or zero"),
           choice_param("stiffness_law", "given", {"given", "mindlin"},
@@ -38,44 +40,116 @@ void ElastoPlastic::do_initial_state(const ContactState& c, StateOut z) const {
   const double k = stiffness(c);
   z[0] = preload_ ? c.initial_force(0) / k : 0.0;
   z[1] = preload_ ? c.initial_force(1) / k : 0.0;
-  z[2] = 0;
 }
+
+void ElastoPlastic::do_state_edges(const ContactState& c, StateOut edge) const {
+  edge[0] = edge[1] = c.mu * std::max(c.normal_force, 0.0) / stiffness(c);
+}
+
+namespace {
+
+/// The root λ ≥ 0 of Σ_j a_j / (1 + b_j λ)² = 1 where Σ a_j > 1 (a_j ≥ 0,
+/// b_j > 0 where a_j > 0): the left side decreases and is convex in λ, so
+/// Newton's method from a point below the root rises to it monotonically.
+double slide_rate(const double (&a)[3], const double (&b)[3]) {
+  double sum = 0, b_max = 0;
+  for (int j = 0; j < 3; ++j) {
+    sum += a[j];
+    if (a[j] > 0) b_max = std::max(b_max, b[j]);
+  }
+  double lambda = (std::sqrt(sum) - 1) / b_max;  // the root with every b_j at b_max: below it
+  for (int it = 0; it < 100; ++it) {
+    double phi = -1, dphi = 0;
+    for (int j = 0; j < 3; ++j) {
+      const double q = 1 / (1 + b[j] * lambda);
+      phi += a[j] * q * q;
+      dphi -= 2 * a[j] * b[j] * q * q * q;
+    }
+    const double step = -phi / dphi;
+    lambda += step;
+    if (!(step > 1e-15 * lambda)) break;  // converged (or the rounding of φ's sign)
+  }
+  return lambda;
+}
+
+}  // namespace
 
 TangentialModel::Result ElastoPlastic::do_evaluate(const ContactState& c, StateIn z,
                                                    StateOut zdot) const {
-  // Limits of the friction pair; a vanishing patch or force (at contact loss)
-  // is kept just positive so that the pair is returned to the surface by κ.
-  const double k_ = stiffness(c);  // (shadows the parameter: Mindlin's, if asked for)
-  const double f = std::max(c.normal_force, 1e-12);
-  const double nF = 1.0 / (c.mu * f);
-  const double nM = 1.0 / std::max(c.patch_c * c.mu * f * c.patch_radius, 1e-15);
-  const double Fy = k_ * z[0], Fz = k_ * z[1], Ms = c.strain_moment;
-  const double ey = Fy * nF, ez = Fz * nF, es = Ms * nM;  // η = N W
-  const double r2 = ey * ey + ez * ez + es * es, r = std::sqrt(r2);
+  const double k = stiffness(c);
+  const double bt = std::max(b_, tau_ * k);
+  // (a strain of no stiffness still has a damper: its moment is relieved at a finite rate)
+  const double bp = std::max({c.strain_damping, tau_ * c.strain_stiffness, tau_ * 1e-12});
+  const double bq = std::max({c.tilt_damping, tau_ * c.tilt_stiffness, tau_ * 1e-12});
+  // Limits. Where one vanishes (no normal force, no patch: contact is being
+  // lost) its component carries nothing: W_j = 0, all its trial relieved.
+  const double f = std::max(c.normal_force, 0.0);
+  const double limit[3] = {c.mu * f, c.mu * f, c.patch_c * c.mu * f * c.patch_radius};
+  const double R = rho_ * f * c.patch_radius;
+  const Vec3& n = c.normal;
   const Eigen::Vector2d& v = c.slip_velocity;
-  const double kp = c.strain_stiffness;
 
-  double alpha = 0;  // Dupont's elasto-plastic transition
-  if (r >= 1) {
-    alpha = 1;
-  } else if (r > breakaway_) {
-    alpha = 0.5 * (1 + std::sin(3.14159265358979323846 * (r - 0.5 * (1 + breakaway_)) /
-                                (1 - breakaway_)));
+  // The friction slider: (F_Y, F_Z, W_n). The trial wrench sticks (no slip).
+  const double En[3] = {k * z[0], k * z[1], n.dot(c.strain_moment)};
+  const double u[3] = {v(0), v(1), c.spin};
+  const double B[3] = {bt, bt, bp};
+  double W[3], slip[3] = {0, 0, 0}, N[3], trial2 = 0;
+  bool free_[3];
+  for (int j = 0; j < 3; ++j) {
+    W[j] = En[j] + B[j] * u[j];
+    free_[j] = !(limit[j] > 0);
+    N[j] = free_[j] ? 0.0 : 1 / limit[j];
+    trial2 += (N[j] * W[j]) * (N[j] * W[j]);
   }
-  const double den = k_ * (ey * ey + ez * ez) * nF * nF + kp * es * es * nM * nM;  // ηᵀNKNη
-  double rate = 0;                                                                // λ̇ of (2)
-  if (den > 0) {
-    const double loading = k_ * nF * (ey * v(0) + ez * v(1)) + kp * nM * es * c.spin;  // ηᵀNKu
-    rate = (alpha * std::max(loading, 0.0) + kappa_ * std::max(r - 1, 0.0) * r) / den;
-  }
-  zdot[0] = v(0) - rate * ey * nF;  // (1)
-  zdot[1] = v(1) - rate * ez * nF;
   Result out;
-  out.spin_slip = rate * es * nM;
-  zdot[2] = out.spin_slip;
-  out.force = Eigen::Vector2d(Fy + b_ * v(0), Fz + b_ * v(1));
-  out.energy = 0.5 * k_ * (z[0] * z[0] + z[1] * z[1]);
-  out.dissipation = rate * r2 + b_ * v.squaredNorm();
+  for (int j = 0; j < 3; ++j)
+    if (free_[j] && W[j] != 0) {  // a vanished limit: the component slips its whole trial
+      slip[j] = W[j] / B[j];
+      W[j] = 0;
+      out.sliding = true;
+    }
+  if (trial2 > 1) {  // slides: W_j = W*_j / (1 + B_j N_j² λ), slip_j = λ N_j² W_j
+    double a[3], b[3];
+    for (int j = 0; j < 3; ++j) {
+      a[j] = (N[j] * W[j]) * (N[j] * W[j]);
+      b[j] = B[j] * N[j] * N[j];
+    }
+    const double lambda = slide_rate(a, b);
+    for (int j = 0; j < 3; ++j) {
+      if (free_[j]) continue;
+      W[j] /= 1 + b[j] * lambda;
+      slip[j] = lambda * N[j] * N[j] * W[j];
+    }
+    out.sliding = true;
+  }
+  // The rolling slider: the in-plane moment, brought back radially to R.
+  const Vec3 Et = c.strain_moment - n.dot(c.strain_moment) * n;
+  const Vec3 wt = c.rotation_rate - c.spin * n;
+  // (a strain of the spin alone, of no tilt moment, stiffness or damping, carries no tilt)
+  const bool tilts = c.tilt_stiffness > 0 || c.tilt_damping > 0 || Et.squaredNorm() > 0;
+  const double bw = tilts ? bq : 0.0;
+  Vec3 Wt = Et + bw * wt, sigma_t = Vec3::Zero();
+  const double wt_norm = Wt.norm();
+  if (wt_norm > R) {
+    const Vec3 back = R > 0 ? Vec3((R / wt_norm) * Wt) : Vec3::Zero();
+    sigma_t = (Wt - back) / bq;
+    Wt = back;
+    out.tilting = true;
+  }
+  zdot[0] = v(0) - slip[0];
+  zdot[1] = v(1) - slip[1];
+  out.force = Eigen::Vector2d(W[0], W[1]);
+  out.moment = W[2] * n + Wt;
+  out.slip_rotation = slip[2] * n + sigma_t;
+  out.energy = 0.5 * k * (z[0] * z[0] + z[1] * z[1]);
+  out.slide_speed = std::hypot(slip[0], slip[1]);
+  out.damper_force = Eigen::Vector2d(bt * zdot[0], bt * zdot[1]);
+  const double spin_rate = c.spin - slip[2];           // the strain's rates, after the slips
+  const Vec3 tilt_rate = wt - sigma_t;
+  out.damper_moment = bp * spin_rate * n + bw * tilt_rate;
+  out.dissipation = W[0] * slip[0] + W[1] * slip[1] + W[2] * slip[2] + Wt.dot(sigma_t) +
+                    bt * (zdot[0] * zdot[0] + zdot[1] * zdot[1]) + bp * spin_rate * spin_rate +
+                    bw * tilt_rate.squaredNorm();
   return out;
 }
 

@@ -1,40 +1,47 @@
-// Tangential model `elasto-plastic`: a soft fingertip's patch that sticks,
-// creeps and slides, coupling sliding and spinning through the soft-finger
-// limit surface (docs/model.md §8).
+// Tangential model `elasto-plastic`: a soft fingertip's patch that sticks and
+// slides, as elastic elements with dampers in series with sliders
+// (docs/model.md §8).
 //
 // States per contact: the bristle (shear) deflection z = (z_Y, z_Z) [m] along
-// the Pfaffian rows, and the patch's accumulated spin slip φ [rad].
-// Inputs: v = A_i v (relative sliding velocity, ContactState::slip_velocity),
-// s = r_Xᵀ(ω − J_ωi q̇_i), the torsion model's elastic spin moment M_s and
-// stiffness k_φ (the strain is in series with the patch, torsion_model.hpp),
-// μ, c and the patch radius a from contact.friction.
+// the Pfaffian rows. The torsion model's strain is the patch's rotational
+// elastic element (in series: TorsionModel::patch_strain and relieve).
+// Inputs: v = A_i v (ContactState::slip_velocity), ω_rel = ω − J_ωi q̇_i, the
+// strain's elastic moment M_e, stiffness k_φ and damping b_φ, μ, c, the patch
+// radius a and the normal force f.
 //
-//   friction pair    W = (F_e, M_s),  F_e = k_t z                     [N, N·m]
-//   limit surface    η = N W,  N = diag(1/μf, 1/μf, 1/(c μ f a)),  |η| ≤ 1
-//   flow (associated, normal to the ellipse in W):
-//     ż = v − λ̇ N η_F,   σ = φ̇ = λ̇ N η_M                              (1)
-//     λ̇ = [α(|η|) ⟨ηᵀ N K u⟩₊ + κ ⟨|η| − 1⟩₊ |η|] / (ηᵀ N K N η)      (2)
-//   with u = (v, s), K = diag(k_t, k_t, k_φ) and the Dupont et al. (2002)
-//   elasto-plastic transition α = 0 for |η| ≤ η_ba (pure stick: no drift under
-//   small oscillating loads), ½(1 + sin(π(|η| − (1 + η_ba)/2)/(1 − η_ba)))
-//   up to |η| = 1, and 1 on the surface, where (2) is the consistency
-//   condition d|η|/dt = 0 of rate-independent plasticity: the pair slides
-//   along the surface and never leaves it while f, a are constant. When the
-//   surface shrinks (f falling) κ returns the pair to it: d|η|/dt = −κ(|η| − 1).
-//   force on the bodies   F_t = F_e + b_t v   (−A_iᵀ F_t, as λ_i for rolling)
-//   energy   k_t |z|²/2;   dissipation  λ̇ |η|² + b_t |v|²  (λ̇ |η|² = F_e·ẇ + M_s σ ≥ 0)
-// The viscous b_t is the tip's shear damping, in parallel with the patch
-// like the torsion model's b_ω: it is not part of the friction pair.
-// As k_t → ∞ and μ → ∞ the model tends to `rolling` (tested).
-// The sliding and spinning share one friction budget: a disk that slides and
-// spins at once stops both at the same instant (Farkas et al., PRL 90,
-// 248302, 2003; tested on a free disk).
-// References: Dupont, Hayward, Armstrong & Altpeter, IEEE TAC 47 (2002);
-// Howe & Cutkosky (1996), Goyal, Ruina & Papadopoulos (1991) for the limit surface.
+// Each elastic element has its damper in parallel, and the pair in series
+// with a slider (a Kelvin–Voigt element and a Coulomb slider, LuGre's σ₁ż
+// pattern): what the patch carries is the pair's wrench
+//   F = k_t z + b_t ż,          ż = v − ż_p          (force, along the rows)
+//   W = M_e + b_φ (ω_rel − σ)                       (moment, inertial frame)
+// with the slips ż_p (the slider's sliding velocity) and σ (the object turning
+// relative to the patch). The sliders:
+//   friction  (F, W_n = r_Xᵀ W) on the limit surface g(F, W_n) ≤ 1:
+//             the ellipse (|F|/μf)² + (W_n/(cμfa))² ≤ 1 (Howe & Cutkosky;
+//             Goyal, Ruina & Papadopoulos), associated flow
+//             (ż_p, σ_n) = λ (∂g/∂F, ∂g/∂W_n), λ ≥ 0;
+//   rolling   the in-plane part W_t ≤ R = ρ f a (the centre of pressure inside
+//             the patch: ρ = rolling_arm ≤ 1), σ_t parallel to W_t.
+// Apart, because the in-plane moment is carried by the normal pressure moving
+// its centre, not by friction: its bound holds at any μ (docs/model.md §8).
+// The sliders are rate-independent and the dampers make each slip an
+// algebraic function of the state: where the trial wrench (no slip) lies
+// outside its surface, λ is the root of g(F(λ), W_n(λ)) = 1 (one scalar
+// equation, its left side decreasing in λ: Newton from 0), and W_t is the
+// trial one brought back radially to R. So the carried wrench is on or inside
+// its surfaces at every instant, whatever f, a and the frame do; the
+// dampers pass nothing beyond them, and while the patch slides steadily
+// (ż = 0) nothing at all. Dampers below min_relaxation · stiffness are raised
+// to it (a slider in series with a spring alone has no such root).
+//   energy  k_t |z|²/2 (the strain's is the torsion model's)
+//   dissipation  F·ż_p + W·σ + b_t |ż|² + b_φ |ω_rel − σ|² ≥ 0
+// As k_t → ∞ and μ → ∞ the model tends to `rolling` (tested). A disk that
+// slides and spins at once stops both at the same instant (Farkas et al.,
+// PRL 90, 248302, 2003; tested on a free disk).
 //
-// Parameters: stiffness k_t [N/m], damping b_t [N·s/m], breakaway η_ba [1],
-// return_rate κ [1/s], preload (rolling: z(0) = λ_i(0)/k_t, so the object
-// does not sag at the start; none: z(0) = 0).
+// Parameters: stiffness k_t [N/m] (or stiffness_law: mindlin, from the normal
+// law), damping b_t [N·s/m], min_relaxation [s], rolling_arm ρ [1], preload
+// (rolling: z(0) = λ_i(0)/k_t, so the object does not sag at the start).
 #pragma once
 
 #include <vector>
@@ -50,14 +57,15 @@ class ElastoPlastic final : public TangentialModel {
   static std::vector<ParamSpec> params();
 
  private:
-  int do_state_size() const override { return 3; }
+  int do_state_size() const override { return 2; }
   void do_initial_state(const ContactState& c, StateOut z) const override;
   Result do_evaluate(const ContactState& c, StateIn z, StateOut zdot) const override;
-
+  /// The bristle's deflection at the edge of the limit surface, μ f / k_t.
+  void do_state_edges(const ContactState& c, StateOut edge) const override;
   /// k_t at contact c: the parameter, or Mindlin's from the patch's elastic constants.
   double stiffness(const ContactState& c) const;
 
-  double k_, b_, breakaway_, kappa_;
+  double k_, b_, tau_, rho_;
   bool preload_, mindlin_;
 };
 

@@ -35,18 +35,26 @@ double StrainTorsion::stiffness(const ContactState& c) const {
   return area_scaled_ ? k_omega_ * ContactState::area(c.radius, dr_k) : k_omega_;
 }
 
-TorsionModel::SpinStrain StrainTorsion::do_spin_strain(const ContactState& c, StateIn z) const {
+TorsionModel::PatchStrain StrainTorsion::do_patch_strain(const ContactState& c, StateIn z) const {
   const double k = stiffness(c);
-  const double s_n = coupling_ == Coupling::SpinOnly ? z[0] : c.normal.dot(Vec3(z[0], z[1], z[2]));
-  return {k * s_n, k};
+  PatchStrain p;
+  p.moment = coupling_ == Coupling::SpinOnly ? Vec3(k * z[0] * c.normal) : Vec3(k * Vec3(z[0], z[1], z[2]));
+  p.stiffness = k;
+  p.damping = b_omega_ * ContactState::area(c.radius, c.penetration);
+  if (coupling_ != Coupling::SpinOnly) {  // the 3-vector strain resists tilting too
+    p.tilt_stiffness = p.stiffness;
+    p.tilt_damping = p.damping;
+  }
+  return p;
 }
 
-void StrainTorsion::do_relieve(const ContactState& c, StateIn, double sigma, StateOut zdot) const {
+void StrainTorsion::do_relieve(const ContactState& c, StateIn, const Vec3& sigma,
+                               StateOut zdot) const {
   if (coupling_ == Coupling::SpinOnly) {
-    zdot[0] -= sigma;
+    zdot[0] -= c.normal.dot(sigma);  // only the spin is strained
     return;
   }
-  for (int a = 0; a < 3; ++a) zdot[static_cast<std::size_t>(a)] -= sigma * c.normal(a);
+  for (int a = 0; a < 3; ++a) zdot[static_cast<std::size_t>(a)] -= sigma(a);
 }
 
 TorsionModel::Result StrainTorsion::do_evaluate(const ContactState& c, StateIn z,

@@ -30,12 +30,13 @@
 //                    at Δr(t) (Table I: 30)
 //
 // With a slipping patch (a compliant tangential model, docs/model.md §8) the strain
-// is in series with the patch: a patch slip at rate σ about r_X relieves it,
-//   ṡ_i = ω − J_ωi q̇_i − σ r_X   (spin-only: φ̇_i = r_Xᵀ(ω − J_ωi q̇_i) − σ),
-// and the patch carries the strain's elastic moment M_s = k_ω r_Xᵀ s_i
-// (spin-only: k_ω φ_i), of stiffness k_ω. The damping b_ω acts on the whole
-// relative rotation, in parallel with the patch. With `rolling` nothing slips
-// (σ = 0) and the model is the paper's.
+// is in series with the patch: a patch slip at rate σ (a 3-vector) relieves it,
+//   ṡ_i = ω − J_ωi q̇_i − σ   (spin-only: φ̇_i = r_Xᵀ(ω − J_ωi q̇_i − σ)),
+// the strain's elastic moment M_e = k_ω s_i (spin-only: k_ω φ_i r_X), of
+// stiffness k_ω, and its damper b_ω, on the strain's rate, are what the patch
+// carries, and the patch transmits them to the bodies (the torques below are
+// the rolling contact's). With `rolling` nothing slips (σ = 0) and the model
+// is the paper's.
 #pragma once
 
 #include <vector>
@@ -58,8 +59,9 @@ class StrainTorsion : public TorsionModel {
   void do_initial_state(const ContactState&, StateOut z) const override;
   Result do_evaluate(const ContactState& c, StateIn z, StateOut zdot) const override;
   SlipCoupling do_slip_coupling() const override { return SlipCoupling::Strain; }
-  SpinStrain do_spin_strain(const ContactState& c, StateIn z) const override;
-  void do_relieve(const ContactState& c, StateIn z, double sigma, StateOut zdot) const override;
+  PatchStrain do_patch_strain(const ContactState& c, StateIn z) const override;
+  void do_relieve(const ContactState& c, StateIn z, const Vec3& sigma,
+                  StateOut zdot) const override;
   /// k of K = k/2 ‖s‖² at this contact [N·m/rad].
   double stiffness(const ContactState& c) const;
 

@@ -81,6 +81,16 @@ struct StateLayout {
   int size_of(PluginKind k) const { return model_size[static_cast<std::size_t>(index_of(k))]; }
 };
 
+/// What a slipping patch does at one instant (all zero for `rolling`).
+struct PatchReport {
+  bool sliding = false;  ///< the friction pair (F, W·r_X) on its limit surface
+  bool tilting = false;  ///< the in-plane moment at its bound
+  double slide_speed = 0;  ///< the slider's sliding speed [m/s]
+  double tilt_slip = 0;    ///< |σ_t|, the in-plane (rolling) slip rate [rad/s]
+  Eigen::Vector2d damper_force = Eigen::Vector2d::Zero();  ///< the viscous share of F [N]
+  Vec3 damper_moment = Vec3::Zero();                         ///< the viscous share of W [N·m]
+};
+
 /// Everything recorded at one output time.
 struct Sample {
   std::array<Vec3, 2> q, qd, u, tip;
@@ -102,6 +112,7 @@ struct Sample {
   /// contact plane's axes, the moment the patch can carry only by moving its
   /// centre of pressure [N·m]
   std::array<Eigen::Vector2d, 2> tilt_moment;
+  std::array<PatchReport, 2> patch;  ///< a slipping patch's state (PatchReport)
 };
 
 /// The friction demand of one contact (see the header comment).

@@ -35,10 +35,18 @@ struct ContactState {
   /// material points at the contact, along the Pfaffian rows (Y, Z) [m/s]
   Eigen::Vector2d slip_velocity = Eigen::Vector2d::Zero();
   double spin = 0;  ///< r_Xᵀ(ω − J_ωi q̇_i), the relative spin about the normal [rad/s]
-  /// The moment about r_X that the torsion model's elastic strain carries
-  /// through the patch, M_s = −∂E/∂φ for a patch slip φ [N·m] (TorsionModel::spin_strain)
-  double strain_moment = 0;
-  double strain_stiffness = 0;  ///< ∂M_s/∂(rotation of the object about r_X) ≥ 0 [N·m/rad]
+  /// ω − J_ωi q̇_i: the object's rotation rate relative to the fingertip [rad/s]
+  Vec3 rotation_rate = Vec3::Zero();
+  /// The elastic moment the torsion model's strain puts on the patch,
+  /// M_e = −∂E/∂θ for a rotation θ of the patch relative to the object [N·m]
+  /// (TorsionModel::patch_strain; its r_X part is the spin moment)
+  Vec3 strain_moment = Vec3::Zero();
+  /// The strain's stiffness and viscous coefficient about the normal and
+  /// about an axis in the contact plane (TorsionModel::PatchStrain): its
+  /// moment on the patch is M_e + b (ω − J_ωi q̇_i − σ) in each direction, for
+  /// a slip rate σ [N·m/rad, N·m·s/rad]
+  double strain_stiffness = 0, strain_damping = 0;
+  double tilt_stiffness = 0, tilt_damping = 0;
   /// The patch's elastic constants at the operating point t = 0 (fixed for
   /// the run, docs/model.md §8): the normal law's stiffness k_n = ∂f/∂Δr at
   /// Δr_0, the patch radius a_0 there, Poisson's ratio ν (contact.friction.

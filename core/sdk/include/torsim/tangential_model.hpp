@@ -5,20 +5,25 @@
 //   - a constraint (`rolling`, the paper's Eqs. (4)–(5)): the core keeps
 //     A_i v = 0 and solves for the constraint force λ_i; do_constraint()
 //     returns true and do_evaluate() is never called;
-//   - a compliant law: the contact carries a tangential force F_t (2
-//     components along the Pfaffian rows, the bodies feel −A_iᵀ F_t, so F_t
-//     is λ_i's counterpart) from the relative sliding velocity
-//     v_slip = A_i v (ContactState::slip_velocity), and may let the patch slip
-//     about the normal at a rate σ (Result::spin_slip): the core then relieves
-//     the torsion model's strain by σ (TorsionModel::relieve), i.e. the strain
-//     and the patch act in series, and the strain's elastic moment M_s
-//     (ContactState::strain_moment) is what the patch carries about r_X.
+//   - a compliant patch: the contact carries a tangential force F (2
+//     components along the Pfaffian rows, the bodies feel −A_iᵀ F, so F is
+//     λ_i's counterpart) from the relative sliding velocity v = A_i v
+//     (ContactState::slip_velocity), and transmits the torsion model's strain
+//     to the bodies: the moment W it carries (the object feels −W, the finger
+//     J_ωiᵀ W) from the strain's elastic moment M_e, its viscous coefficient b
+//     and the relative rotation rate ω_rel = ω − J_ωi q̇_i (ContactState::
+//     strain_moment, strain_damping, rotation_rate). Where the patch slips it
+//     turns relative to the object at a rate σ (Result::slip_rotation): the
+//     core relieves the strain by σ (TorsionModel::relieve), the strain and
+//     the patch acting in series.
 //
 // A compliant implementation must provide:
-//   - do_evaluate(): F_t [N], σ [rad/s], its stored energy [J] and its
-//     dissipation [W], which must include the slip's share M_s σ, so that
-//       F_t·v_slip + M_s σ = dE/dt + D,   D ≥ 0            (passivity)
-//     (checked by the test kit, torsim/testing/model_checks.hpp);
+//   - do_evaluate(): F [N], W and σ (3-vectors, inertial frame), its stored
+//     energy E [J] and its dissipation D [W], so that
+//       F·v + W·ω_rel − M_e·(ω_rel − σ) = dE/dt + D,   D ≥ 0     (passivity)
+//     (the power the bodies give the patch, less what goes into the strain;
+//     checked by the test kit, torsim/testing/model_checks.hpp). A patch that
+//     never slips in rotation carries the strain whole: Result::carry_strain;
 //   - do_state_size()/do_initial_state(): its states per contact (the core
 //     integrates them; do_evaluate() writes their derivatives). The initial
 //     state sees ContactState::initial_force, the rolling force that holds
@@ -39,10 +44,25 @@ class TORSIM_API TangentialModel : public ContactModel {
  public:
   static constexpr PluginKind kKind = PluginKind::Tangential;
   struct Result {
-    Eigen::Vector2d force = Eigen::Vector2d::Zero();  ///< F_t along the rows (Y, Z) [N]
-    double spin_slip = 0;    ///< σ, rate of the object turning relative to the patch about r_X [rad/s]
-    double energy = 0;       ///< stored energy [J]
-    double dissipation = 0;  ///< power dissipated [W], ≥ 0, including M_s σ
+    Eigen::Vector2d force = Eigen::Vector2d::Zero();  ///< F along the rows (Y, Z) [N]
+    Vec3 moment = Vec3::Zero();          ///< W, the moment the patch carries [N·m]
+    Vec3 slip_rotation = Vec3::Zero();   ///< σ, the object turning relative to the patch [rad/s]
+    double energy = 0;                   ///< stored energy [J]
+    double dissipation = 0;              ///< power dissipated [W], ≥ 0
+    // What the run reports of the patch (not used by the dynamics):
+    bool sliding = false;   ///< the friction pair (F, W·r_X) is on its limit surface
+    bool tilting = false;   ///< the in-plane moment is at its bound (the patch rolls)
+    double slide_speed = 0;  ///< the slider's sliding speed (v less the bristles' rate) [m/s]
+    Eigen::Vector2d damper_force = Eigen::Vector2d::Zero();  ///< the viscous share of F [N]
+    Vec3 damper_moment = Vec3::Zero();                         ///< the viscous share of W [N·m]
+
+    /// A patch that does not slip in rotation: W = M_e + b ω_rel (b about the
+    /// normal and in the plane), σ = 0.
+    static Vec3 carry_strain(const ContactState& c) {
+      const double spin = c.normal.dot(c.rotation_rate);
+      return c.strain_moment + c.strain_damping * spin * c.normal +
+             c.tilt_damping * (c.rotation_rate - spin * c.normal);
+    }
   };
 
   /// True for the rolling constraint A_i v = 0 (the core solves λ).

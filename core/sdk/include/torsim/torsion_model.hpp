@@ -16,13 +16,17 @@
 //     hands the model its own slice; do_evaluate() writes their derivatives.
 //   - optionally, for a strain that a slipping patch relieves (a tangential
 //     model that is not `rolling`, tangential_model.hpp): do_slip_coupling()
-//     returning Strain, do_spin_strain() (the moment its strain carries
-//     about r_X and its stiffness) and do_relieve() (how a patch slip at
-//     rate σ about r_X changes its states). The patch and the strain are
-//     then in series: E(z) loses M_s σ, which the tangential model books as
-//     dissipation (checked by the test kit). A model that is itself a
-//     friction law of the patch says PatchLaw and cannot be combined with a
-//     slipping tangential model; one with no spin interaction says None.
+//     returning Strain, do_patch_strain() (the elastic moment its strain puts
+//     on the patch, a 3-vector, its stiffness and its viscous coefficient)
+//     and do_relieve() (how a patch slip at rate σ, a 3-vector: the object
+//     turning relative to the patch, changes its states). The patch and the
+//     strain are then in series: the patch transmits the strain's moment to
+//     the bodies (the torques evaluate() returns are not used then: its
+//     energy, its state derivatives and its normal force are), and E(z)
+//     loses M_e·σ, which the tangential model books as dissipation (checked
+//     by the test kit). A model that is itself a friction law of the patch
+//     says PatchLaw and cannot be combined with a slipping tangential model;
+//     one with no strain says None.
 //   - optionally do_claims() and do_state_edges() (contact_model.hpp).
 // How to check one: torsim/testing/model_checks.hpp.
 #pragma once
@@ -54,17 +58,25 @@ class TORSIM_API TorsionModel : public ContactModel {
 
   /// How the model meets a slipping patch (see the header comment).
   enum class SlipCoupling { PatchLaw, Strain, None };
-  struct SpinStrain {
-    double moment = 0;     ///< M_s = −∂E/∂φ [N·m]
-    double stiffness = 0;  ///< ∂M_s/∂θ_n ≥ 0 for a rotation θ_n of the object about r_X [N·m/rad]
+  /// The strain as the patch sees it: its elastic moment, and its stiffness
+  /// and viscous coefficient about the normal and about an axis in the
+  /// contact plane (a strain of the spin alone has none in the plane).
+  struct PatchStrain {
+    Vec3 moment = Vec3::Zero();  ///< M_e = −∂E/∂θ [N·m]
+    double stiffness = 0;        ///< ∂(M_e·r_X)/∂θ_n ≥ 0 [N·m/rad]
+    double damping = 0;          ///< its viscous coefficient about r_X ≥ 0 [N·m·s/rad]
+    double tilt_stiffness = 0;   ///< the same about an in-plane axis [N·m/rad]
+    double tilt_damping = 0;     ///< [N·m·s/rad]
   };
 
   SlipCoupling slip_coupling() const { return do_slip_coupling(); }
-  /// The elastic moment about r_X the strain carries. Must not allocate.
-  SpinStrain spin_strain(const ContactState& c, StateIn z) const { return do_spin_strain(c, z); }
-  /// Adds the effect of a patch slip at rate sigma [rad/s] about r_X (the
-  /// object turning relative to the patch) to zdot. Must not allocate.
-  void relieve(const ContactState& c, StateIn z, double sigma, StateOut zdot) const {
+  /// The elastic moment the strain puts on the patch. Must not allocate.
+  PatchStrain patch_strain(const ContactState& c, StateIn z) const {
+    return do_patch_strain(c, z);
+  }
+  /// Adds the effect of a patch slip at rate sigma [rad/s] (the object
+  /// turning relative to the patch, inertial frame) to zdot. Must not allocate.
+  void relieve(const ContactState& c, StateIn z, const Vec3& sigma, StateOut zdot) const {
     do_relieve(c, z, sigma, zdot);
   }
 
@@ -77,8 +89,8 @@ class TORSIM_API TorsionModel : public ContactModel {
   PluginKind do_kind() const final { return kKind; }
   virtual Result do_evaluate(const ContactState& c, StateIn z, StateOut zdot) const = 0;
   virtual SlipCoupling do_slip_coupling() const { return SlipCoupling::PatchLaw; }
-  virtual SpinStrain do_spin_strain(const ContactState&, StateIn) const { return {}; }
-  virtual void do_relieve(const ContactState&, StateIn, double, StateOut) const {}
+  virtual PatchStrain do_patch_strain(const ContactState&, StateIn) const { return {}; }
+  virtual void do_relieve(const ContactState&, StateIn, const Vec3&, StateOut) const {}
 };
 
 }  // namespace torsim

@@ -457,24 +457,33 @@ inline ::testing::AssertionResult check_torsion_model(const TorsionModel& m,
                o.tolerance * scale + dEdt.roundoff + 1e-14, where);
     }
     if (slip) {
-      // No relative rotation: only the relief moves the state.
+      // No relative rotation: only the relief moves the state. A slip about
+      // the normal (every strain has that component) and one in a random
+      // direction: the strain's energy falls by M_e·σ, its normal moment at
+      // its stiffness.
       ContactState cs = c;
       cs.omega_object = cs.omega_tip;
-      std::vector<double> dz(n, 0.0);
-      m.relieve(cs, p.z, 1.0, dz);
-      const TorsionModel::SpinStrain ss = m.spin_strain(cs, p.z);
       const double h = 1e-6;
-      const detail::Rate dE =
-          detail::central(m.evaluate(cs, detail::advanced(p.z, dz, h), scratch).energy,
-                          m.evaluate(cs, detail::advanced(p.z, dz, -h), scratch).energy, h);
-      const double dM = (m.spin_strain(cs, detail::advanced(p.z, dz, h)).moment -
-                         m.spin_strain(cs, detail::advanced(p.z, dz, -h)).moment) /
-                        (2 * h);
-      const double tol = o.tolerance * (std::abs(ss.moment) + std::abs(ss.stiffness) + 1e-12);
-      rep.near("slip_relief", "dE/dphi (expected -M_s)", -ss.moment, dE.value, tol + dE.roundoff,
-               where);
-      rep.near("slip_relief", "dM_s/dphi (expected -k_phi)", -ss.stiffness, dM, tol, where);
-      rep.at_least("slip_relief", "k_phi", 0.0, ss.stiffness, 0.0, where);
+      const TorsionModel::PatchStrain ps = m.patch_strain(cs, p.z);
+      for (const Vec3& sigma : {Vec3(cs.normal), Vec3(Vec3(0.3, -0.8, 0.52).normalized())}) {
+        std::vector<double> dz(n, 0.0);
+        m.relieve(cs, p.z, sigma, dz);
+        const detail::Rate dE =
+            detail::central(m.evaluate(cs, detail::advanced(p.z, dz, h), scratch).energy,
+                            m.evaluate(cs, detail::advanced(p.z, dz, -h), scratch).energy, h);
+        const double tol = o.tolerance * (ps.moment.norm() + std::abs(ps.stiffness) + 1e-12);
+        rep.near("slip_relief", "dE/dt (expected -M_e . sigma)", -ps.moment.dot(sigma), dE.value,
+                 tol + dE.roundoff, where);
+        if (sigma == cs.normal) {
+          const double dM = (cs.normal.dot(m.patch_strain(cs, detail::advanced(p.z, dz, h)).moment) -
+                             cs.normal.dot(m.patch_strain(cs, detail::advanced(p.z, dz, -h)).moment)) /
+                            (2 * h);
+          rep.near("slip_relief", "d(M_e . r_X)/dphi (expected -k_phi)", -ps.stiffness, dM, tol,
+                   where);
+        }
+      }
+      rep.at_least("slip_relief", "k_phi", 0.0, ps.stiffness, 0.0, where);
+      rep.at_least("slip_relief", "b_phi", 0.0, ps.damping, 0.0, where);
     }
   }
   return rep.result();
@@ -601,8 +610,14 @@ inline ::testing::AssertionResult check_tangential_model(const TangentialModel& 
       c.slip_velocity = 0.1 * Eigen::Vector2d(u(g), u(g)) * (k % 3 == 0 ? 1e-3 : 1.0);
       c.spin = o.max_spin * 0.1 * u(g) * (k % 7 == 0 ? 10.0 : 1.0);
       const double M_max = c.patch_c * mu * c.normal_force * c.patch_radius;
-      c.strain_moment = 1.5 * M_max * u(g);
+      c.strain_moment = 1.5 * M_max * Vec3(u(g), u(g), u(g));
       c.strain_stiffness = (k % 4 == 0) ? 0.0 : 0.01 + p(g);
+      c.strain_damping = (k % 3 == 0) ? 0.0 : 1e-3 * p(g);
+      c.tilt_stiffness = (k % 5 == 1) ? 0.0 : c.strain_stiffness;
+      c.tilt_damping = (k % 5 == 1) ? 0.0 : c.strain_damping;
+      if (k % 5 == 1) c.strain_moment = c.strain_moment.dot(c.normal) * c.normal;  // spin alone
+      c.rotation_rate = o.max_spin * 0.1 * Vec3(u(g), u(g), u(g)) * (k % 7 == 0 ? 10.0 : 1.0);
+      c.spin = c.normal.dot(c.rotation_rate);
       no_edges(edge);
       m.state_edges(c, edge);
       std::vector<double> z(n), zd(n, nan), scratch(n, nan);
@@ -614,14 +629,18 @@ inline ::testing::AssertionResult check_tangential_model(const TangentialModel& 
         at.precision(6);
         at << "paper t = " << recs[rk].t << " s contact, mu = " << mu << ", f = " << c.normal_force
            << " N, dr = " << c.penetration << " m, v_slip = (" << c.slip_velocity.transpose()
-           << ") m/s, spin = " << c.spin << " rad/s, M_s = " << c.strain_moment << " N m, "
+           << ") m/s, omega_rel = (" << c.rotation_rate.transpose() << ") rad/s, M_e = ("
+           << c.strain_moment.transpose() << ") N m, "
            << detail::describe_state(z) << " (sample " << k << ", seed " << o.seed << ")";
         return at.str();
       };
       if (fin) {
         bool ok = rep.finite("finite_outputs", "force[0]", r.force[0], where);
         ok &= rep.finite("finite_outputs", "force[1]", r.force[1], where);
-        ok &= rep.finite("finite_outputs", "spin_slip", r.spin_slip, where);
+        for (int j = 0; j < 3; ++j) {
+          ok &= rep.finite("finite_outputs", detail::indexed("moment", j), r.moment(j), where);
+          ok &= rep.finite("finite_outputs", detail::indexed("slip_rotation", j), r.slip_rotation(j), where);
+        }
         ok &= rep.finite("finite_outputs", "energy", r.energy, where);
         ok &= rep.finite("finite_outputs", "dissipation", r.dissipation, where);
         if (!ok) continue;
@@ -632,10 +651,13 @@ inline ::testing::AssertionResult check_tangential_model(const TangentialModel& 
           ok &= rep.finite("state_derivative", "zdot[" + std::to_string(j) + "]", zd[j], where);
         if (!ok) continue;
       }
-      const double power = r.force.dot(c.slip_velocity) + c.strain_moment * r.spin_slip;
+      // What the bodies give the patch, less what goes into the strain.
+      const double to_strain = c.strain_moment.dot(c.rotation_rate - r.slip_rotation);
+      const double power =
+          r.force.dot(c.slip_velocity) + r.moment.dot(c.rotation_rate) - to_strain;
       const double scale = std::abs(r.force.dot(c.slip_velocity)) +
-                           std::abs(c.strain_moment * r.spin_slip) + std::abs(r.dissipation) +
-                           1e-15;
+                           std::abs(r.moment.dot(c.rotation_rate)) + std::abs(to_strain) +
+                           std::abs(r.dissipation) + 1e-15;
       if (passive)
         rep.at_least("passivity", "dissipation", 0.0, r.dissipation, 1e-12 * scale, where);
       if (conservative) {
