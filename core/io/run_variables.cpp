@@ -380,6 +380,23 @@ std::vector<RunAttribute> run_attributes(const RunResult& r, const RunMetadata& 
   for (const Constant& k : kConstants)
     for (int i = 0; i < kFingers; ++i)
       a.push_back({k.name[i], RunAttribute::Type::Real, {}, k.of(r.elastic[static_cast<std::size_t>(i)]), 0});
+  // What each slipping patch did over the run (PatchTotals).
+  struct Total {
+    const char* name[2];
+    double (*of)(const PatchTotals&);
+  };
+  static const Total kTotals[] = {
+      {{"sliding_time_1", "sliding_time_2"}, [](const PatchTotals& p) { return p.sliding_time; }},
+      {{"tilting_time_1", "tilting_time_2"}, [](const PatchTotals& p) { return p.tilting_time; }},
+      {{"slide_distance_1", "slide_distance_2"}, [](const PatchTotals& p) { return p.slide_distance; }},
+      {{"spin_slip_angle_1", "spin_slip_angle_2"}, [](const PatchTotals& p) { return p.spin_slip_angle; }},
+      {{"tilt_slip_angle_1", "tilt_slip_angle_2"}, [](const PatchTotals& p) { return p.tilt_slip_angle; }}};
+  for (const Total& k : kTotals)
+    for (int i = 0; i < kFingers; ++i)
+      a.push_back({k.name[i], RunAttribute::Type::Real, {}, k.of(r.patch[static_cast<std::size_t>(i)]), 0});
+  for (int i = 0; i < kFingers; ++i)
+    a.push_back({i == 0 ? "slips_1" : "slips_2", RunAttribute::Type::Integer, {}, 0,
+                 r.patch[static_cast<std::size_t>(i)].slips});
   for (const RunNumber& n : run_numbers(r)) {
     if (n.count)
       a.push_back({n.name, RunAttribute::Type::Integer, {}, 0, static_cast<long>(n.value)});

@@ -169,6 +169,13 @@ const std::vector<StudyNumber>& study_metrics() {
        "max rolling demand |M_t|/(f a) (above 1 the in-plane moment exceeds what the patch carries)",
        true, true},
       {"mu_needed_max", "1", "max friction coefficient either contact needs", false, true},
+      // what the slipping patch did (PatchTotals; zero for rolling)
+      {"sliding_time", "s", "time the friction pair was on its limit surface", true, true},
+      {"tilting_time", "s", "time the in-plane moment was at its bound", true, true},
+      {"slide_distance", "m", "distance the patch's slider slid", true, true},
+      {"spin_slip_angle", "rad", "angle the patch slipped about the normal", true, true},
+      {"tilt_slip_angle", "rad", "angle the patch slipped about in-plane axes (rolled)", true, true},
+      {"slips", "1", "stick-to-slide transitions of the friction pair", true, true},
       // the torsional joints' motion
       {"turns", "1", "max turns of the torsional joints from their start (mean of both)", false, true},
       {"strain_per_rev", "J", "slope of the total strain potential against the turns", false, true},
@@ -285,6 +292,16 @@ std::map<std::string, double> metrics(const RunResult& r) {
     m["rolling_ratio_max" + f] = roll;
   }
   m["mu_needed_max"] = std::max(m["mu_needed_max_1"], m["mu_needed_max_2"]);
+  for (int i = 0; i < kFingers; ++i) {
+    const std::string f = "_" + std::to_string(i + 1);
+    const PatchTotals& p = r.patch[static_cast<std::size_t>(i)];
+    m["sliding_time" + f] = p.sliding_time;
+    m["tilting_time" + f] = p.tilting_time;
+    m["slide_distance" + f] = p.slide_distance;
+    m["spin_slip_angle" + f] = p.spin_slip_angle;
+    m["tilt_slip_angle" + f] = p.tilt_slip_angle;
+    m["slips" + f] = static_cast<double>(p.slips);
+  }
   // Turns of the torsional joints (mean of both) and the strain per turn.
   std::vector<double> turns, strain, n1, n2;
   double tmax = 0;

@@ -392,6 +392,29 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   if (sink == nullptr) r.samples.reserve(static_cast<std::size_t>(n_out + 1));
   Sample streamed;  // with a sink: each sample in turn
   SettledSetpoint schedule(sim);
+  // The patches' totals, sample by sample (the last sample's report kept).
+  std::array<PatchReport, 2> last_patch{};
+  std::array<double, 2> last_spin_slip{};
+  double last_t = 0;
+  auto tally = [&](double tt, const Sample& s) {
+    const double h = tt - last_t;
+    for (int i = 0; i < kFingers; ++i) {
+      const PatchReport &a = last_patch[static_cast<std::size_t>(i)], &b = s.patch[static_cast<std::size_t>(i)];
+      PatchTotals& p = r.patch[static_cast<std::size_t>(i)];
+      if (r.time.size() > 1) {
+        p.sliding_time += 0.5 * h * (double(a.sliding) + double(b.sliding));
+        p.tilting_time += 0.5 * h * (double(a.tilting) + double(b.tilting));
+        p.slide_distance += 0.5 * h * (a.slide_speed + b.slide_speed);
+        p.spin_slip_angle += 0.5 * h * (std::abs(last_spin_slip[static_cast<std::size_t>(i)]) +
+                                        std::abs(s.spin_slip[static_cast<std::size_t>(i)]));
+        p.tilt_slip_angle += 0.5 * h * (a.tilt_slip + b.tilt_slip);
+        if (!a.sliding && b.sliding) ++p.slips;
+      }
+      last_spin_slip[static_cast<std::size_t>(i)] = s.spin_slip[static_cast<std::size_t>(i)];
+    }
+    last_patch = s.patch;
+    last_t = tt;
+  };
   auto record = [&](double tt, const Eigen::VectorXd& state) {
     // The schedule's at each sample even outside a ramp: the segment after a
     // ramp starts at e.t + e.ramp, where (t − e.t) / e.ramp can round just
@@ -402,6 +425,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
     Sample& s = sink != nullptr ? streamed : r.samples.emplace_back();
     hand.sample(problem.setpoint, state, s);
     if (r.time.size() == 1) r.initial_energy = s.energy;
+    tally(tt, s);
     if (sink != nullptr) sink->add(tt, s);
     r.max_constraint_residual = std::max(r.max_constraint_residual, s.constraint_residual);
     r.max_audit_residual =

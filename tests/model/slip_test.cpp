@@ -197,8 +197,9 @@ TEST(ElastoPlasticHand, StaysWithinItsSurfacesAtEverySampleAndTheAuditCloses) {
     EXPECT_LE(s, 1 + 1e-6);
     EXPECT_LE(roll, 1 + 1e-6);
     EXPECT_GT(std::max(s, roll), 0.999) << "the patch must have reached a bound";
-    if (std::string(c.config) == "configs/paper-consistent.yaml")
+    if (std::string(c.config) == "configs/paper-consistent.yaml") {
       EXPECT_LT(r.max_audit_residual, 1e-10 * r.initial_energy);
+    }
   }
   for (const char* mu : {"0.3", "1", "10"}) {  // the consistent strain with ramps: the grasp holds
     const RunResult r = run("configs/paper-ramps.yaml",
@@ -235,6 +236,47 @@ TEST(ElastoPlasticHand, TheBoundedPatchDepartsFromRollingWhereTheTiltDemandExcee
   EXPECT_GT(tilting / (2.0 * r.samples.size()), 0.1) << "the patch tilts much of the time";
   EXPECT_LT(strain, 0.8 * strain_ref) << "the strain it cannot carry is relieved";
   EXPECT_GT((r.final_sample.x - ref.final_sample.x).norm() / 0.01, 1e-2);
+}
+
+TEST(PatchTotals, AreTheSamplesSlipIntegratedOverTheRunAndZeroForRolling) {
+  // μ = 0.5: the patch slips at the attitude step. The sliding time lies
+  // between the output intervals that slide at both ends and those that slide
+  // at either; each stick → slide transition between samples is one slip; the
+  // slide distance and slip angles are the samples' rates integrated.
+  const RunResult r = run("configs/paper.yaml", {"contact.tangential.plugin=elasto-plastic",
+                                                 "contact.friction.mu=0.5", "t_end=4"});
+  for (int i = 0; i < 2; ++i) {
+    SCOPED_TRACE("finger " + std::to_string(i + 1));
+    double both = 0, either = 0, distance = 0, spin = 0, tilt = 0;
+    long starts = 0;
+    for (std::size_t k = 1; k < r.samples.size(); ++k) {
+      const PatchReport &a = r.samples[k - 1].patch[i], &b = r.samples[k].patch[i];
+      const double h = r.time[k] - r.time[k - 1];
+      if (a.sliding && b.sliding) both += h;
+      if (a.sliding || b.sliding) either += h;
+      if (!a.sliding && b.sliding) ++starts;
+      distance += 0.5 * h * (a.slide_speed + b.slide_speed);
+      spin += 0.5 * h * (std::abs(r.samples[k - 1].spin_slip[i]) + std::abs(r.samples[k].spin_slip[i]));
+      tilt += 0.5 * h * (a.tilt_slip + b.tilt_slip);
+    }
+    const PatchTotals& p = r.patch[i];
+    EXPECT_GT(p.sliding_time, 0.0);
+    EXPECT_GE(p.sliding_time, both - 1e-12);
+    EXPECT_LE(p.sliding_time, either + 1e-12);
+    EXPECT_EQ(p.slips, starts);
+    EXPECT_GE(p.slips, 1);
+    EXPECT_NEAR(p.slide_distance, distance, 1e-12 + 1e-12 * distance);
+    EXPECT_NEAR(p.spin_slip_angle, spin, 1e-12 + 1e-12 * spin);
+    EXPECT_NEAR(p.tilt_slip_angle, tilt, 1e-12 + 1e-12 * tilt);
+    EXPECT_LE(p.sliding_time, r.time.back());
+  }
+  for (const PatchTotals& p : rolling_paper().patch) {
+    EXPECT_EQ(p.sliding_time, 0.0);
+    EXPECT_EQ(p.tilting_time, 0.0);
+    EXPECT_EQ(p.slide_distance, 0.0);
+    EXPECT_EQ(p.spin_slip_angle, 0.0);
+    EXPECT_EQ(p.slips, 0);
+  }
 }
 
 TEST(ElastoPlasticHand, WithMuOneHalfTheContactSlipsAtTheAttitudeStep) {

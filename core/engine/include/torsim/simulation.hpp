@@ -67,6 +67,18 @@ TORSIM_API Setpoint setpoint_at(const Simulation& sim, double t);
 TORSIM_API Setpoint setpoint_at(const Simulation& sim, double t, std::size_t n_active);
 
 
+/// What a run's slipping patch did at one contact over the run, from its
+/// output samples (the trapezoid rule; a slip shorter than the grid's step
+/// may fall between samples). All zero for `rolling`.
+struct PatchTotals {
+  double sliding_time = 0;     ///< time the friction pair was on its surface [s]
+  double tilting_time = 0;     ///< time the in-plane moment was at its bound [s]
+  double slide_distance = 0;   ///< ∫ the slider's sliding speed [m]
+  double spin_slip_angle = 0;  ///< ∫ |σ_n| [rad]
+  double tilt_slip_angle = 0;  ///< ∫ |σ_t| [rad]
+  long slips = 0;              ///< stick → slide transitions between samples
+};
+
 struct RunResult {
   std::vector<double> time;
   std::vector<Sample> samples;  ///< every output sample (none when RunOptions::sink takes them)
@@ -82,6 +94,7 @@ struct RunResult {
   Eigen::VectorXd final_state;
   HandParams hand;  ///< the hand the run used (friction_demand() of its samples)
   std::array<ContactState::Elastic, 2> elastic;  ///< each patch's elastic constants at t = 0
+  std::array<PatchTotals, 2> patch;               ///< each patch over the run
 };
 
 /// Takes a run's output samples as they are taken (RunOptions::sink), e.g.
