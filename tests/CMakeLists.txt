@@ -96,6 +96,9 @@ torsim_add_test(lumped_quadratic_test plugins/lumped_quadratic_test.cpp)
 torsim_add_test(strain_torsion_test plugins/strain_torsion_test.cpp)
 torsim_add_test(paper_controller_test plugins/paper_controller_test.cpp)
 torsim_add_test(elasto_plastic_test plugins/elasto_plastic_test.cpp)
+torsim_add_test(limit_surface_test plugins/limit_surface_test.cpp
+                ${PROJECT_SOURCE_DIR}/plugins/tangential/elasto_plastic/limit_surface.cpp)
+target_include_directories(limit_surface_test PRIVATE ${PROJECT_SOURCE_DIR}/plugins/tangential/elasto_plastic)
 torsim_add_test(slip_test model/slip_test.cpp)
 
 add_test(NAME sdk.out_of_tree_plugin

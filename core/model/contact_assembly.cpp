@@ -18,6 +18,7 @@ void assemble_contact(ContactState& c, const HandParams& p, const ContactGeometr
   c.J_omega = fk.Jw;
   c.mu = p.friction_mu;
   c.patch_c = p.friction_c;
+  c.patch_exponent = p.patch == HandParams::Patch::Hertz ? 0.5 : 0.0;
   c.patch_radius = p.patch_radius(c.penetration);
 }
 

@@ -201,6 +201,27 @@ TEST(ElastoPlasticHand, StaysWithinItsSurfacesAtEverySampleAndTheAuditCloses) {
       EXPECT_LT(r.max_audit_residual, 1e-10 * r.initial_energy);
     }
   }
+  for (const Case& c : {Case{"configs/paper-ramps.yaml", "0.3"}, Case{"configs/paper.yaml", "2"},
+                        Case{"configs/paper-consistent.yaml", "1"}}) {  // the exact surface, uniform and Hertz
+    for (const char* patch : {"hertz", "uniform"}) {
+      SCOPED_TRACE(std::string(c.config) + ", mu = " + c.mu + ", exact surface, " + patch);
+      const RunResult r = run(c.config, {"contact.tangential.plugin=elasto-plastic",
+                                         "contact.tangential.params.limit_surface=exact",
+                                         std::string("contact.friction.patch=") + patch,
+                                         std::string("contact.friction.mu=") + c.mu});
+      ASSERT_TRUE(r.status == RunStatus::Ok || r.status == RunStatus::ContactLost) << r.status_message;
+      const auto [s, roll] = worst_demand(r);
+      EXPECT_LE(s, 1 + 1e-6);  // the ellipse's measure: the exact surface lies inside it
+      EXPECT_LE(roll, 1 + 1e-6);
+      double sliding = 0;
+      for (const Sample& x : r.samples)
+        for (int i = 0; i < 2; ++i) sliding += x.patch[i].sliding;
+      EXPECT_GT(sliding, 0) << "the pair must have reached its surface";
+      if (std::string(c.config) == "configs/paper-consistent.yaml") {
+        EXPECT_LT(r.max_audit_residual, 1e-10 * r.initial_energy);
+      }
+    }
+  }
   for (const char* mu : {"0.3", "1", "10"}) {  // the consistent strain with ramps: the grasp holds
     const RunResult r = run("configs/paper-ramps.yaml",
                             {"contact.torsion.plugin=paper-consistent",

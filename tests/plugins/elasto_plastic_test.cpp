@@ -19,15 +19,18 @@
 namespace torsim {
 namespace {
 
-std::shared_ptr<TangentialModel> model(const std::map<std::string, double>& reals = {}) {
+std::shared_ptr<TangentialModel> model(const std::map<std::string, double>& reals = {},
+                                       const std::string& surface = "ellipse") {
   ParamSet p =
       default_params(test::registry().find(PluginKind::Tangential, "elasto-plastic").params);
   for (const auto& [k, v] : reals) p.set(k, v);
+  p.set("limit_surface", surface);
   return test::registry().create_as<TangentialModel>(PluginKind::Tangential, "elasto-plastic", p);
 }
 
 struct Disk {
   double m = 0.01, a = 0.005, f = 0.1, mu = 0.5, c = 2.0 / 3.0;  // uniform pressure (Farkas)
+  double kappa = 0;                                              // its exponent
   double k_phi = 1;                                              // spin spring [N m/rad]
   double b_phi = 1e-6;                                           // its damper [N m s/rad]
   double J() const { return 0.5 * m * a * a; }
@@ -43,13 +46,16 @@ struct Trace {
   double max_eta = 0;                ///< worst |η| of the carried friction pair
   double energy_error = 0;           ///< max |E + D − E0| / E0
   double ratio = 0;                  ///< |v|/(a ω) when |v| and a|ω| last both exceeded 5 % of their start
+  double ratio_1 = 0;                ///< the same at 1 %
 };
 
-Trace run_disk(const TangentialModel& law, const Disk& d, double v0, double w0, double t_end) {
+Trace run_disk(const TangentialModel& law, const Disk& d, double v0, double w0, double t_end,
+               double dt = 1e-7) {  // 1e-7 resolves the bristles' loading, F_max/(k_t v0) = 5 µs
   ContactState c;
   c.normal_force = d.f;
   c.mu = d.mu;
   c.patch_c = d.c;
+  c.patch_exponent = d.kappa;
   c.patch_radius = d.a;
   c.strain_stiffness = d.k_phi;  // a spin spring: no tilt stiffness
   c.strain_damping = d.b_phi;
@@ -80,7 +86,6 @@ Trace run_disk(const TangentialModel& law, const Disk& d, double v0, double w0, 
   };
   State k1, k2, k3, k4, tmp;
   double D1, D2, D3, D4, dissipated = 0;
-  const double dt = 1e-7;  // resolves the bristles' loading, F_max/(k_t v0) = 5 µs
   Trace tr;
   const double E0 = energy(y, 0);
   for (double t = 0; t < t_end; t += dt) {
@@ -92,6 +97,7 @@ Trace run_disk(const TangentialModel& law, const Disk& d, double v0, double w0, 
     if (tr.t_slide < 0 && v0 > 0 && speed < 0.01 * v0) tr.t_slide = t;
     if (tr.t_spin < 0 && w0 > 0 && std::abs(y[2]) < 0.01 * w0) tr.t_spin = t;
     if (speed > 0.05 * v0 && std::abs(y[2]) > 0.05 * w0) tr.ratio = speed / (d.a * std::abs(y[2]));
+    if (speed > 0.01 * v0 && std::abs(y[2]) > 0.01 * w0) tr.ratio_1 = speed / (d.a * std::abs(y[2]));
     for (int i = 0; i < 6; ++i) tmp[i] = y[i] + 0.5 * dt * k1[i];
     rhs(tmp, k2, &D2, nullptr);
     for (int i = 0; i < 6; ++i) tmp[i] = y[i] + 0.5 * dt * k2[i];
@@ -106,8 +112,20 @@ Trace run_disk(const TangentialModel& law, const Disk& d, double v0, double w0, 
 
 // Stiff bristles and small dampers (their relaxation time 1 µs): the law
 // itself, close to rigid Coulomb.
-std::shared_ptr<TangentialModel> stiff_law() {
-  return model({{"stiffness", 1e5}, {"damping", 0}, {"min_relaxation", 1e-6}});
+std::shared_ptr<TangentialModel> stiff_law(const std::string& surface = "ellipse") {
+  return model({{"stiffness", 1e5}, {"damping", 0}, {"min_relaxation", 1e-6}}, surface);
+}
+
+// Stiffer still, for the slip ratio near the stop: the springs follow the
+// slider down to |v| ≈ μ f/√(k_t m) and |ω| ≈ M_max/√(k_φ J), 0.25 % of the
+// start here (with k_φ = 100 N·m/rad).
+std::shared_ptr<TangentialModel> rigid_law(const std::string& surface) {
+  return model({{"stiffness", 1e7}, {"damping", 0}, {"min_relaxation", 1e-6}}, surface);
+}
+Disk rigid_disk_springs() {
+  Disk d;
+  d.k_phi = 100;
+  return d;
 }
 
 TEST(ElastoPlasticDisk, PureSlidingDeceleratesAtTheCoulombRate) {
@@ -164,6 +182,99 @@ TEST(ElastoPlasticDisk, EnergyIsStoredOrDissipatedNeverCreated) {
   const Trace tr = run_disk(*model({{"stiffness", 1e5}, {"damping", 0.01}, {"min_relaxation", 1e-7}}),
                             d, 0.1, 20, 0.05);
   EXPECT_LT(tr.energy_error, 1e-8);
+}
+
+// The exact uniform-pressure surface on the free disk (Farkas, Bartels, Unger
+// & Wolf, PRL 90, 248302, 2003): sliding and spinning stop together, at the
+// times an independent integration of the patch integral gives, and the slip
+// ratio v/(aω) tends to 0.653. The patch integral there is its definition by
+// quadrature (not the plugin's table), the disk rigid.
+std::array<double, 2> uniform_patch_integrals(double eps) {
+  const int nr = 100, nth = 200;
+  double F = 0, M = 0, W = 0;
+  for (int i = 0; i < nr; ++i) {
+    const double r = (i + 0.5) / nr;
+    for (int j = 0; j < nth; ++j) {
+      const double th = (j + 0.5) * 2 * 3.14159265358979323846 / nth;
+      const double x = r * std::cos(th), y = r * std::sin(th);
+      const double ux = eps - y, uy = x, un = std::hypot(ux, uy);
+      W += r;
+      if (un == 0) continue;
+      F += r * ux / un;
+      M += r * (x * uy - y * ux) / un;
+    }
+  }
+  return {F / W, M / W};
+}
+
+struct Stops {
+  double t_slide = -1, t_spin = -1;  ///< first times v < 1 % v0 and ω < 1 % ω0
+  double ratio_1 = 0;                ///< v/(aω) at the first of them
+};
+
+/// The rigid disk under the patch integral: m v̇ = −μ f F̂(ε), J ω̇ = −μ f a M̂(ε),
+/// ε = v/(aω) (RK4).
+Stops rigid_disk(const Disk& d, double v0, double w0) {
+  double v = v0, w = w0, t = 0;
+  const double dt = 5e-5;
+  auto rhs = [&](double vv, double ww, double& dv, double& dw) {
+    const auto I = uniform_patch_integrals(ww > 0 ? vv / (d.a * ww) : 1e300);
+    dv = vv > 0 ? -d.mu * d.f * I[0] / d.m : 0;
+    dw = ww > 0 ? -d.mu * d.f * d.a * I[1] / d.J() : 0;
+  };
+  Stops s;
+  while (s.t_slide < 0 || s.t_spin < 0) {
+    double k1v, k1w, k2v, k2w, k3v, k3w, k4v, k4w;
+    rhs(v, w, k1v, k1w);
+    rhs(v + 0.5 * dt * k1v, w + 0.5 * dt * k1w, k2v, k2w);
+    rhs(v + 0.5 * dt * k2v, w + 0.5 * dt * k2w, k3v, k3w);
+    rhs(v + dt * k3v, w + dt * k3w, k4v, k4w);
+    const double vn = v + dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v),
+                 wn = w + dt / 6 * (k1w + 2 * k2w + 2 * k3w + k4w);
+    if (s.ratio_1 == 0 && (vn < 0.01 * v0 || wn < 0.01 * w0)) s.ratio_1 = v / (d.a * w);
+    if (s.t_slide < 0 && vn < 0.01 * v0) s.t_slide = t + dt * (v - 0.01 * v0) / (v - vn);
+    if (s.t_spin < 0 && wn < 0.01 * w0) s.t_spin = t + dt * (w - 0.01 * w0) / (w - wn);
+    v = std::max(vn, 0.0);
+    w = std::max(wn, 0.0);
+    t += dt;
+  }
+  return s;
+}
+
+TEST(ElastoPlasticDisk, OnTheExactSurfaceSlidingAndSpinningStopWhenThePatchIntegralSays) {
+  const Disk d = rigid_disk_springs();
+  for (const auto& [v0, w0] : {std::pair{0.1, 20.0}, std::pair{0.1, 60.0}, std::pair{0.3, 20.0}}) {
+    SCOPED_TRACE("v0 = " + std::to_string(v0) + ", w0 = " + std::to_string(w0));
+    const Stops ref = rigid_disk(d, v0, w0);
+    const Trace tr = run_disk(*rigid_law("exact"), d, v0, w0, 1.03 * std::max(ref.t_slide, ref.t_spin), 5e-7);
+    ASSERT_GT(tr.t_slide, 0);
+    ASSERT_GT(tr.t_spin, 0);
+    EXPECT_NEAR(tr.t_slide / ref.t_slide, 1, 0.005);
+    EXPECT_NEAR(tr.t_spin / ref.t_spin, 1, 0.005);
+    // together: within 1.2 % at the 1 % thresholds (the rigid disk's own gap)
+    EXPECT_LT(std::abs(tr.t_slide - tr.t_spin), 0.012 * std::max(tr.t_slide, tr.t_spin));
+    EXPECT_NEAR(tr.ratio_1 / ref.ratio_1, 1, 0.01) << "the slip ratio's path, at 1 % of the start";
+    EXPECT_LE(tr.max_eta, 1 + 1e-6);  // inside the ellipse, which contains the exact surface
+  }
+}
+
+TEST(ElastoPlasticDisk, TheExactUniformSurfacesSlipRatioTendsToFarkassValue) {
+  // ε* = 0.653, where F̂(ε) = 2 ε M̂(ε) (limit_surface_test: the surface's
+  // fixed point of a homogeneous disk, J = m a²/2).
+  // The disk started at ε* stays there; started either side it moves towards it.
+  const Disk d = rigid_disk_springs();
+  static_assert(sizeof(Disk) > 0);
+  const Trace at = run_disk(*rigid_law("exact"), d, 0.653 * d.a * 20, 20, 0.03, 5e-7);
+  EXPECT_NEAR(at.ratio_1, 0.653, 0.01 * 0.653);
+  for (const double eps0 : {0.3, 1.5}) {
+    const Trace tr = run_disk(*rigid_law("exact"), d, eps0 * d.a * 20, 20, 0.06, 5e-7);
+    EXPECT_LT(std::abs(tr.ratio_1 - 0.653), 0.5 * std::abs(eps0 - 0.653)) << "from " << eps0;
+  }
+  // The ellipse has no such point unless c² = 1/2: with c = 2/3 it drives the
+  // ratio towards 0 (0.653 → 0.39 by 1 % of the start) and stops the disk up
+  // to 7 % before the patch integral does (docs/model.md §8.4).
+  const Trace el = run_disk(*rigid_law("ellipse"), d, 0.653 * d.a * 20, 20, 0.03, 5e-7);
+  EXPECT_LT(el.ratio_1, 0.7 * 0.653);
 }
 
 TEST(ElastoPlastic, PassesThePluginTestKit) {

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+
+#include "limit_surface.hpp"
 
 namespace torsim::plugins {
 
@@ -11,7 +14,13 @@ ElastoPlastic::ElastoPlastic(const ParamSet& p)
       tau_(p.real("min_relaxation")),
       rho_(p.real("rolling_arm")),
       preload_(p.choice("preload") == "rolling"),
-      mindlin_(p.choice("stiffness_law") == "mindlin") {}
+      mindlin_(p.choice("stiffness_law") == "mindlin"),
+      exact_(p.choice("limit_surface") == "exact") {
+  if (exact_) {  // tabulated once per process, before any run needs them
+    PatchLimitSurface::of(0.0);
+    PatchLimitSurface::of(0.5);
+  }
+}
 
 double ElastoPlastic::stiffness(const ContactState& c) const {
   return mindlin_ ? c.elastic.mindlin() : k_;
@@ -33,7 +42,10 @@ std::vector<ParamSpec> ElastoPlastic::params() {
                        "initial bristle deflection: the rolling force at t = 0 / k_t, or zero"),
           choice_param("stiffness_law", "given", {"given", "mindlin"},
                        "k_t: the stiffness parameter, or Mindlin's 8 G a / (2 - nu) from the "
-                       "normal law's stiffness at t = 0 (contact.friction.poisson)")};
+                       "normal law's stiffness at t = 0 (contact.friction.poisson)"),
+          choice_param("limit_surface", "ellipse", {"ellipse", "exact"},
+                       "the friction pair's limit surface: the ellipse of c, or the exact "
+                       "integrals of Coulomb friction over the patch for its pressure")};
 }
 
 void ElastoPlastic::do_initial_state(const ContactState& c, StateOut z) const {
@@ -108,7 +120,30 @@ TangentialModel::Result ElastoPlastic::do_evaluate(const ContactState& c, StateI
       W[j] = 0;
       out.sliding = true;
     }
-  if (trial2 > 1) {  // slides: W_j = W*_j / (1 + B_j N_j² λ), slip_j = λ N_j² W_j
+  if (exact_ && !free_[0] && !free_[2]) {  // the patch's own surface (limit_surface.hpp)
+    const PatchLimitSurface& S = PatchLimitSurface::of(c.patch_exponent);
+    if (std::abs(S.c() - c.patch_c) > 1e-9)
+      throw std::invalid_argument("the contact's patch_c " + std::to_string(c.patch_c) +
+                                  " is not that of its pressure exponent " +
+                                  std::to_string(c.patch_exponent));
+    const double F_star = std::hypot(W[0], W[1]), M_star = std::abs(W[2]);
+    const double mf = limit[0], mfa = limit[0] * c.patch_radius;  // the units μ f, μ f a
+    const PatchLimitSurface::Return ret =
+        S.project(F_star / mf, M_star / mfa, c.patch_radius * c.patch_radius * bt / bp);
+    if (ret.outside) {
+      const double F = ret.F * mf, M = ret.M * mfa;
+      const double scale = F_star > 0 ? F / F_star : 0.0;
+      for (int j = 0; j < 2; ++j) {
+        const double carried = W[j] * scale;
+        slip[j] = (W[j] - carried) / B[j];
+        W[j] = carried;
+      }
+      const double carried = std::copysign(M, W[2]);
+      slip[2] = (W[2] - carried) / B[2];
+      W[2] = carried;
+      out.sliding = true;
+    }
+  } else if (trial2 > 1) {  // slides: W_j = W*_j / (1 + B_j N_j² λ), slip_j = λ N_j² W_j
     double a[3], b[3];
     for (int j = 0; j < 3; ++j) {
       a[j] = (N[j] * W[j]) * (N[j] * W[j]);

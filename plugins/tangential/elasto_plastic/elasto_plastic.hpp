@@ -17,9 +17,12 @@
 // with the slips ż_p (the slider's sliding velocity) and σ (the object turning
 // relative to the patch). The sliders:
 //   friction  (F, W_n = r_Xᵀ W) on the limit surface g(F, W_n) ≤ 1:
-//             the ellipse (|F|/μf)² + (W_n/(cμfa))² ≤ 1 (Howe & Cutkosky;
-//             Goyal, Ruina & Papadopoulos), associated flow
-//             (ż_p, σ_n) = λ (∂g/∂F, ∂g/∂W_n), λ ≥ 0;
+//             limit_surface: ellipse, (|F|/μf)² + (W_n/(cμfa))² ≤ 1 (Howe &
+//             Cutkosky; Goyal, Ruina & Papadopoulos), or exact, the patch's
+//             own integrals for its pressure (limit_surface.hpp), about 6 %
+//             inside the ellipse between the pure motions; associated flow
+//             (ż_p, σ_n) = λ (∂g/∂F, ∂g/∂W_n), λ ≥ 0 (on the exact surface:
+//             Coulomb's law at every point of the patch);
 //   rolling   the in-plane part W_t ≤ R = ρ f a (the centre of pressure inside
 //             the patch: ρ = rolling_arm ≤ 1), σ_t parallel to W_t.
 // Apart, because the in-plane moment is carried by the normal pressure moving
@@ -66,7 +69,7 @@ class ElastoPlastic final : public TangentialModel {
   double stiffness(const ContactState& c) const;
 
   double k_, b_, tau_, rho_;
-  bool preload_, mindlin_;
+  bool preload_, mindlin_, exact_;
 };
 
 }  // namespace torsim::plugins

@@ -30,6 +30,9 @@ struct ContactState {
   /// c of the soft-finger limit surface (|F_t|/μf)² + (|M|/(c μ f a))² ≤ 1:
   /// 3π/16 for a Hertzian pressure over the patch, 2/3 for a uniform one [1]
   double patch_c = 3 * 3.14159265358979323846 / 16;
+  /// κ of the patch's pressure p ∝ (1 − ρ²/a²)^κ, which gives c: 1/2 for
+  /// Hertz's, 0 for a uniform one (an exact limit surface integrates it) [1]
+  double patch_exponent = 0.5;
   double patch_radius = 0;  ///< a, the friction patch's radius (HandParams::patch_radius) [m]
   /// A_i v: the relative sliding velocity of the object's and the fingertip's
   /// material points at the contact, along the Pfaffian rows (Y, Z) [m/s]

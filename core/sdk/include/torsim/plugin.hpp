@@ -43,8 +43,9 @@
 /// reads it from here). 5: model claims and state edges (claims.hpp).
 /// 6: OdeProblem::kinematic_pairs() (a virtual an integrator built against 6
 /// calls, which a torsim of 5 does not have). 7: PluginObject::kind() (the
-/// kinds declared once, plugin_kinds.hpp).
-#define TORSIM_SDK_API_VERSION 7
+/// kinds declared once, plugin_kinds.hpp). 8: ContactState's patch,
+/// moments and elastic constants (the bounded patch, docs/model.md §8).
+#define TORSIM_SDK_API_VERSION 8
 #ifndef TORSIM_PLUGIN_API_VERSION
 /// The SDK API version a plugin is compiled against (overridden only by
 /// torsim's own test of a mismatched plugin).

@@ -606,6 +606,7 @@ inline ::testing::AssertionResult check_tangential_model(const TangentialModel& 
       c.normal_force = (k % 5 == 0) ? 0.05 + p(g) : c.normal_force * std::pow(10.0, -1 + 1.5 * p(g));
       c.mu = mu;
       c.patch_c = (k % 2) ? 2.0 / 3.0 : 3 * 3.14159265358979323846 / 16;
+      c.patch_exponent = (k % 2) ? 0.0 : 0.5;
       c.patch_radius = ContactState::contact_radius(c.radius, c.penetration);
       c.slip_velocity = 0.1 * Eigen::Vector2d(u(g), u(g)) * (k % 3 == 0 ? 1e-3 : 1.0);
       c.spin = o.max_spin * 0.1 * u(g) * (k % 7 == 0 ? 10.0 : 1.0);
