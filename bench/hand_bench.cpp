@@ -11,6 +11,7 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <thread>
 
@@ -32,11 +33,11 @@ const Registry& registry() {
   return r;
 }
 
-Simulation paper(const std::vector<std::string>& sets = {}) {
+Simulation paper(const std::vector<std::string>& sets = {}, const char* config = "paper.yaml") {
   std::vector<Override> o;
   for (const std::string& s : sets) o.push_back(parse_override(s));
   return build_simulation(
-      load_config(std::string(TORSIM_SOURCE_DIR) + "/configs/paper.yaml", o, registry()),
+      load_config(std::string(TORSIM_SOURCE_DIR) + "/configs/" + config, o, registry()),
       registry());
 }
 
@@ -303,12 +304,25 @@ BENCHMARK(BM_Rk4Step);
 const std::vector<std::string> kSlip = {"contact.tangential.plugin=elasto-plastic",
                                         "contact.friction.mu=2"};
 
-enum class Variant { Paper, Stiff, Slip };
+// Ramps, SlipRamps: paper-ramps.yaml, rolling and slipping (μ = 1), whole
+// 10 s runs both (with the paper's steps the bounded patch loses the cube at
+// 3.05 s at any μ, so Slip is a shorter run).
+enum class Variant { Paper, Stiff, Slip, Ramps, SlipRamps, SlipRampsExact };
 
 std::vector<std::string> variant_overrides(Variant v) {
   if (v == Variant::Stiff) return {kStiff};
   if (v == Variant::Slip) return kSlip;
+  if (v == Variant::SlipRamps)
+    return {"contact.tangential.plugin=elasto-plastic", "contact.friction.mu=1"};
+  if (v == Variant::SlipRampsExact)
+    return {"contact.tangential.plugin=elasto-plastic", "contact.friction.mu=1",
+            "contact.tangential.params.limit_surface=exact"};
   return {};
+}
+const char* variant_config(Variant v) {
+  return v == Variant::Ramps || v == Variant::SlipRamps || v == Variant::SlipRampsExact
+             ? "paper-ramps.yaml"
+             : "paper.yaml";
 }
 
 const Eigen::VectorXd& reference(Variant v) {
@@ -316,12 +330,13 @@ const Eigen::VectorXd& reference(Variant v) {
     std::vector<std::string> o = {
         "integrator={plugin: dopri5, params: {rtol: 1e-12, atol: 1e-14}}"};
     for (const std::string& e : variant_overrides(w)) o.push_back(e);
-    Simulation sim = paper(o);
+    Simulation sim = paper(o, variant_config(w));
     return Eigen::VectorXd(run_simulation(sim).final_state.head<StateLayout::base>());
   };
-  static const Eigen::VectorXd ref = make(Variant::Paper), ref_stiff = make(Variant::Stiff),
-                               ref_slip = make(Variant::Slip);
-  return v == Variant::Stiff ? ref_stiff : v == Variant::Slip ? ref_slip : ref;
+  static std::map<Variant, Eigen::VectorXd> refs;  // each on first use
+  auto it = refs.find(v);
+  if (it == refs.end()) it = refs.emplace(v, make(v)).first;
+  return it->second;
 }
 
 /// The 10 s paper run (output every 1 ms) with one integrator; `stiff` sets k_ω = 1e4.
@@ -332,7 +347,7 @@ void run_paper(benchmark::State& st, const std::string& integrator, Variant vari
   RunResult r;
   for (auto _ : st) {
     st.PauseTiming();
-    Simulation sim = paper(o);
+    Simulation sim = paper(o, variant_config(variant));
     st.ResumeTiming();
     r = run_simulation(sim);
   }
@@ -353,6 +368,25 @@ void BM_StiffPaperRun(benchmark::State& st, const std::string& integrator) {
 void BM_SlipPaperRun(benchmark::State& st, const std::string& integrator) {
   run_paper(st, integrator, Variant::Slip);
 }
+void BM_RampsRun(benchmark::State& st, const std::string& integrator) {
+  run_paper(st, integrator, Variant::Ramps);
+}
+void BM_SlipRampsRun(benchmark::State& st, const std::string& integrator) {
+  run_paper(st, integrator, Variant::SlipRamps);
+}
+void BM_SlipRampsExactRun(benchmark::State& st, const std::string& integrator) {
+  run_paper(st, integrator, Variant::SlipRampsExact);
+}
+// Issue 34's budget: a whole slipping run at most twice the rolling one.
+BENCHMARK_CAPTURE(BM_RampsRun, radau5_rtol_1em6,
+                  std::string("{plugin: radau5, params: {rtol: 1e-6, atol: 1e-9}}"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SlipRampsRun, radau5_rtol_1em6,
+                  std::string("{plugin: radau5, params: {rtol: 1e-6, atol: 1e-9}}"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SlipRampsExactRun, radau5_rtol_1em6,
+                  std::string("{plugin: radau5, params: {rtol: 1e-6, atol: 1e-9}}"))
+    ->Unit(benchmark::kMillisecond);
 // Names are identifiers (clang-format would space out "1e-6").
 BENCHMARK_CAPTURE(BM_PaperRun, dopri5_rtol_1em6,
                   std::string("{plugin: dopri5, params: {rtol: 1e-6, atol: 1e-8}}"))
