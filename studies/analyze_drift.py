@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Drift of the torsional strain (studies/drift.yaml): heatmaps and curves,
-checked against the first-order predictions of docs/model.md §7.
+checked against the first-order predictions of docs/model.md §7 (the rolling
+contact), and what the slipping, bounded patch keeps of it (docs/model.md §8).
 
 usage: /usr/bin/python3 studies/analyze_drift.py results/drift.h5 [-o OUTDIR]
 """
@@ -22,16 +23,37 @@ def summary(path):
     df["dbeta"] = (df.beta_2 - df.beta_1).round(3)
     df["schedule"] = ["one-way" if s.count("t:") == 1 else "oscillating" for s in df["task.schedule"]]
     df["model"] = df["contact.torsion.plugin"]
+    df["contact"] = df["contact.tangential.plugin"] if "contact.tangential.plugin" in df else "rolling"
     df["k_omega"] = df["contact.torsion.params.k_omega"]
     df["strain_final"] = df.strain_final_1 + df.strain_final_2
     df["strain_max"] = df.strain_max_1 + df.strain_max_2
     return ds, df
 
 
+def compare_contacts(df):
+    """Final strain energy with the rolling contact and the bounded slipping patch."""
+    if "elasto-plastic" not in set(df.contact):
+        return
+    print("final sum K_omega [mJ], rolling -> slipping patch (mu = 1), and the patch's slip totals")
+    keys = ["model", "schedule", "k_omega", "dbeta"]
+    roll = df[df.contact == "rolling"].set_index(keys)
+    slip = df[df.contact == "elasto-plastic"].set_index(keys)
+    for k in sorted(roll.index):
+        if k[3] not in (0.0, 0.2):
+            continue
+        r, s = roll.loc[k], slip.loc[k]
+        print(f"  {k[0]:9} {k[1]:11} k_omega {k[2]:6g} dbeta {k[3]:.2f}: "
+              f"{r.strain_final * 1e3:9.4f} -> {s.strain_final * 1e3:8.4f} ({100 * s.strain_final / r.strain_final:5.1f} %)"
+              f"  status {int(s.status)}, sliding {s.sliding_time_1 + s.sliding_time_2:5.2f} s,"
+              f" tilting {s.tilting_time_1 + s.tilting_time_2:5.2f} s, slips {int(s.slips_1 + s.slips_2)}")
+
+
 def main():
     a = arguments(__doc__)
-    ds, df = summary(a.study)
-    print(f"{len(df)} runs, status: {df.status.value_counts().to_dict()} (0 = ok)")
+    ds, all_runs = summary(a.study)
+    print(f"{len(all_runs)} runs, status: {all_runs.status.value_counts().to_dict()} (0 = ok)")
+    compare_contacts(all_runs)
+    df = all_runs[all_runs.contact == "rolling"]  # the §7 checks and figures: the paper's contact
 
     # Heatmaps: final strain energy against asymmetry and k_omega, one-way turning.
     models = sorted(df.model.unique())
