@@ -2,7 +2,7 @@
 """Two builds side by side: the measurement a speed mechanism must pass to stay
 (docs/benchmarks.md: it earns >= 5 % on one of these, or it goes).
 
-    ab.py OLD_BUILD NEW_BUILD [--rounds N] [--what paper,study] [--study-runs N]
+    ab.py OLD_BUILD NEW_BUILD [--rounds N] [--what paper,slip,study] [--study-runs N]
 
 OLD_BUILD and NEW_BUILD are build folders (each with bin/torsim and, for
 `paper`, bin/torsim_bench: `cmake --build B --target torsim_bench`). Rounds
@@ -10,6 +10,8 @@ alternate old, new, old, new, ... so that the machine's drift falls on both:
 
   paper  BM_PaperRun/radau5_rtol_1em6 (the paper run in process, radau5 at
          rtol 1e-6, samples kept): the median of 5 repetitions a round;
+  slip   BM_SlipRampsRun/radau5_rtol_1em6 (a whole slipping run: paper-ramps,
+         elasto-plastic, mu = 1), the same way;
   study  the 1,000-run study of bench/study_bench_1000.sh (paper-ramps, 10 s
          runs, 10 ms grid, radau5 1e-6, default output) on 2 workers: its wall
          time (--study-runs makes it smaller for a quick look).
@@ -27,9 +29,9 @@ import time
 SRC = pathlib.Path(__file__).resolve().parent.parent
 
 
-def paper(build):
+def paper(build, name="BM_PaperRun/radau5_rtol_1em6"):
     out = subprocess.run(
-        [str(pathlib.Path(build) / "bin/torsim_bench"), "--benchmark_filter=^BM_PaperRun/radau5_rtol_1em6$",
+        [str(pathlib.Path(build) / "bin/torsim_bench"), f"--benchmark_filter=^{name}$",
          "--benchmark_repetitions=5", "--benchmark_format=json", "--benchmark_report_aggregates_only=true"],
         check=True, capture_output=True, text=True).stdout
     for b in json.loads(out)["benchmarks"]:
@@ -71,7 +73,9 @@ def main():
         for r in range(a.rounds):
             for label, build in (("old", a.old), ("new", a.new)) if r % 2 == 0 else (("new", a.new), ("old", a.old)):
                 for w in what:
-                    v = paper(build) if w == "paper" else study(build, work, a.study_runs)
+                    v = (paper(build) if w == "paper" else
+                         paper(build, "BM_SlipRampsRun/radau5_rtol_1em6") if w == "slip" else
+                         study(build, work, a.study_runs))
                     res[(w, label)].append(v)
                     print(f"round {r + 1} {w:5s} {label}: {v:9.2f} ms", flush=True)
     for w in what:
