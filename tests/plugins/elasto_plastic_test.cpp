@@ -12,6 +12,7 @@
 #include <array>
 #include <cmath>
 
+#include "support/patch_integrals.hpp"
 #include "support/support.hpp"
 #include "torsim/tangential_model.hpp"
 #include "torsim/testing/model_checks.hpp"
@@ -190,21 +191,7 @@ TEST(ElastoPlasticDisk, EnergyIsStoredOrDissipatedNeverCreated) {
 // ratio v/(aω) tends to 0.653. The patch integral there is its definition by
 // quadrature (not the plugin's table), the disk rigid.
 std::array<double, 2> uniform_patch_integrals(double eps) {
-  const int nr = 100, nth = 200;
-  double F = 0, M = 0, W = 0;
-  for (int i = 0; i < nr; ++i) {
-    const double r = (i + 0.5) / nr;
-    for (int j = 0; j < nth; ++j) {
-      const double th = (j + 0.5) * 2 * 3.14159265358979323846 / nth;
-      const double x = r * std::cos(th), y = r * std::sin(th);
-      const double ux = eps - y, uy = x, un = std::hypot(ux, uy);
-      W += r;
-      if (un == 0) continue;
-      F += r * ux / un;
-      M += r * (x * uy - y * ux) / un;
-    }
-  }
-  return {F / W, M / W};
+  return test::patch_integrals(0, eps, 100, 200);
 }
 
 struct Stops {

@@ -5,6 +5,7 @@
 // exact between nodes, it lies inside the ellipse by the documented margin,
 // and its return lands on it along the normal the dampers weight.
 #include "limit_surface.hpp"
+#include "support/patch_integrals.hpp"
 
 #include <gtest/gtest.h>
 
@@ -17,24 +18,9 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-/// F̂, M̂ by the definition, an independent quadrature: polar coordinates
-/// about the patch's centre, r = sin t (the Hertzian √(1 − r²) = cos t smooth),
-/// midpoint rule in t and θ; the slip u = (ε − y, x) of the twist (ε, 1).
+/// F̂, M̂ by the definition (tests/support/patch_integrals.hpp).
 std::array<double, 2> by_definition(double kappa, double eps, int nt = 600, int nth = 1200) {
-  double F = 0, M = 0, W = 0;
-  for (int i = 0; i < nt; ++i) {
-    const double t = (i + 0.5) * (kPi / 2) / nt, r = std::sin(t);
-    const double w = std::pow(std::cos(t), 2 * kappa) * r * std::cos(t);  // p r dr/dt
-    for (int j = 0; j < nth; ++j) {
-      const double th = (j + 0.5) * 2 * kPi / nth, x = r * std::cos(th), y = r * std::sin(th);
-      const double ux = eps - y, uy = x, un = std::hypot(ux, uy);
-      W += w;
-      if (un == 0) continue;
-      F += w * ux / un;
-      M += w * (x * uy - y * ux) / un;
-    }
-  }
-  return {F / W, M / W};
+  return test::patch_integrals(kappa, eps, nt, nth);
 }
 
 TEST(PatchLimitSurface, ItsEndsAreThePureMotions) {
