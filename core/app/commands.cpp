@@ -11,12 +11,14 @@
 #include <unistd.h>
 
 #include <boost/program_options.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <set>
 #include <sstream>
 
 #include "run_record.hpp"
@@ -119,8 +121,10 @@ int cmd_study(const std::vector<std::string>& args) {
   o.jobs = jobs;
   o.resume = vm.count("resume") > 0;
   if (!vm.count("quiet")) o.progress = app::study_progress_printer(isatty(STDERR_FILENO));
-  if (std::sscanf(shard.c_str(), "%ld/%ld", &o.shard_k, &o.shard_n) != 2 || o.shard_n < 1 ||
-      o.shard_k < 1 || o.shard_k > o.shard_n) {
+  int used = 0;
+  if (std::sscanf(shard.c_str(), "%ld/%ld%n", &o.shard_k, &o.shard_n, &used) != 2 ||
+      used != static_cast<int>(shard.size()) || o.shard_n < 1 || o.shard_k < 1 ||
+      o.shard_k > o.shard_n) {
     std::cerr << "torsim study: --shard expects K/N with 1 <= K <= N, got '" << shard << "'\n";
     return 2;
   }
@@ -225,6 +229,25 @@ int cmd_status(const std::vector<std::string>& args) {
                 s.not_ok, s.failed, s.missing(), state.c_str());
   }
   std::printf("  %ld of %ld runs done, %ld missing\n", runs - missing, runs, missing);
+  if (std::none_of(st.begin(), st.end(), [](const ShardState& s) { return s.finished || s.in_progress; })) {
+    // Nothing of this split: say if the folder holds another split of the study.
+    const std::string name = std::filesystem::path(study).stem().string();
+    std::set<long> splits;
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+      const std::string f = e.path().filename().string();
+      long k = 0, n = 0;
+      int used = 0;
+      if (f == name + ".h5" || f == name + ".h5.parts") splits.insert(1);
+      else if (f.rfind(name + "-shard", 0) == 0 &&
+               std::sscanf(f.c_str() + name.size() + 6, "%ldof%ld.h5%n", &k, &n, &used) == 2 && used > 0)
+        splits.insert(n);
+    }
+    splits.erase(shards);
+    for (long n : splits)
+      std::printf("  (%s/ holds files of a %ld-shard split of this study: torsim status %s --shards %ld)\n",
+                  dir.c_str(), n, study.c_str(), n);
+  }
   return missing == 0 ? 0 : 3;
 }
 

@@ -1,9 +1,14 @@
 #include "torsim/config.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -185,18 +190,7 @@ YAML::Node parse(const std::string& text, const std::string& name,
   return root;
 }
 
-std::string read_file(const std::string& file) {
-  std::error_code ec;
-  const std::uintmax_t size = std::filesystem::file_size(file, ec);
-  if (!ec && size > kMaxInputBytes)
-    throw ConfigError(file + ": " + std::to_string(size) + " bytes, more than the " +
-                      std::to_string(kMaxInputBytes) + " a config file may have");
-  std::ifstream in(file);
-  if (!in) throw ConfigError(file + ": cannot open the config file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string read_file(const std::string& file) { return read_input_file(file, "config"); }
 
 std::vector<std::string> plugin_dirs(const YAML::Node& root, const std::string& file) {
   std::vector<std::string> dirs;
@@ -975,6 +969,46 @@ std::string config_reference_markdown() {
     for (const Field<ScheduleEntry>& f : k.key.entry) row(path + "[]." + f.key, f);
   }
   return out;
+}
+
+std::string read_input_file(const std::string& file, const char* what) {
+  const int fd = ::open(file.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0)
+    throw ConfigError(file + ": cannot open the " + what + " file (" + std::strerror(errno) + ")");
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0)
+    throw ConfigError(file + ": cannot read the " + what + " file (" + std::strerror(errno) + ")");
+  if (!S_ISREG(st.st_mode)) {
+    const char* kind = S_ISDIR(st.st_mode)    ? "a folder"
+                       : S_ISFIFO(st.st_mode) ? "a FIFO"
+                       : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device"
+                       : S_ISSOCK(st.st_mode) ? "a socket"
+                                              : "not a regular file";
+    throw ConfigError(file + ": " + kind + ", not a " + what + " file (torsim reads " + what +
+                      " files from regular files only)");
+  }
+  auto too_big = [&](std::uintmax_t n) {
+    return ConfigError(file + ": " + std::to_string(n) + " bytes, more than the " +
+                       std::to_string(kMaxInputBytes) + " a " + what + " file may have");
+  };
+  if (static_cast<std::uintmax_t>(st.st_size) > kMaxInputBytes) throw too_big(static_cast<std::uintmax_t>(st.st_size));
+  std::string text;
+  char buf[65536];
+  while (true) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw ConfigError(file + ": cannot read the " + what + " file (" + std::strerror(errno) + ")");
+    }
+    if (n == 0) break;
+    text.append(buf, static_cast<std::size_t>(n));
+    if (text.size() > kMaxInputBytes) throw too_big(text.size());  // it grew while read
+  }
+  return text;
 }
 
 std::string to_yaml(const RunConfig& c) {

@@ -199,18 +199,9 @@ std::vector<StudyKeyExample> study_key_examples() {
 }
 
 StudySpec load_study(const std::string& file) {
-  std::error_code ec;
-  const std::uintmax_t size = fs::file_size(file, ec);
-  if (!ec && size > kMaxInputBytes)
-    throw ConfigError(file + ": " + std::to_string(size) + " bytes, more than the " +
-                      std::to_string(kMaxInputBytes) + " a study file may have");
-  std::ifstream in(file);
-  if (!in) throw ConfigError(file + ": cannot open the study file");
-  std::stringstream ss;
-  ss << in.rdbuf();
   StudySpec s;
   s.file = file;
-  s.text = ss.str();
+  s.text = read_input_file(file, "study");
   YAML::Node root;
   try {
     root = YAML::Load(s.text);
@@ -224,6 +215,11 @@ StudySpec load_study(const std::string& file) {
   fs::path base(b.Scalar());
   if (base.is_relative()) base = fs::path(file).parent_path() / base;
   s.base = base.lexically_normal().string();
+  try {  // a base that cannot be read is the study's error, at its line
+    (void)read_input_file(s.base, "config");
+  } catch (const ConfigError& e) {
+    m.fail(b, std::string("base: ") + e.what());
+  }
   if (const YAML::Node* set = m.take("set")) {
     MapReader r(*set, "set", file);
     for (auto it = set->begin(); it != set->end(); ++it) {
@@ -891,6 +887,10 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
 std::vector<ShardState> study_state(const StudySpec& spec, const std::string& dir, long shards) {
   const std::vector<StudyRun> all = expand_study(spec);
   const std::string name = fs::path(spec.file).stem().string();
+  if (shards > static_cast<long>(all.size()))
+    throw ConfigError("--shards " + std::to_string(shards) + ": " + spec.file + " has " +
+                      std::to_string(all.size()) + " runs, so at most " +
+                      std::to_string(all.size()) + " shards");
   std::vector<ShardState> out;
   for (long k = 1; k <= shards; ++k) {
     ShardState st;

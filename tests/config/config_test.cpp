@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +14,7 @@
 
 #include "support/support.hpp"
 #include "torsim/error.hpp"
+#include "torsim/study.hpp"
 
 namespace torsim {
 namespace {
@@ -404,6 +408,62 @@ TEST(Config, ABaseNameTooLongForTheFileSystemIsAConfigError) {
     expect_contains(e.what(), "long_base.yaml:1:");
     expect_contains(e.what(), "base: no config file");
   }
+}
+
+// Input files are read bounded and without blocking (issue 35): a device
+// such as /dev/zero would be read until memory runs out, a FIFO would block
+// for ever; each is refused with what it is, before a byte is read, as a
+// config, a study and a study's base.
+TEST(InputFiles, ANonRegularFileIsRefusedBeforeAnythingIsRead) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("torsim-input-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string fifo = (dir / "config.yaml").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  struct Case {
+    std::string path, what;
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const Case& c : {Case{"/dev/zero", "a device"}, Case{fifo, "a FIFO"},
+                        Case{dir.string(), "a folder"}}) {
+    SCOPED_TRACE(c.path);
+    try {
+      load_config(c.path, {}, test::registry());
+      ADD_FAILURE() << "accepted as a config";
+    } catch (const ConfigError& e) {
+      expect_contains(e.what(), c.path + ": " + c.what + ", not a config file");
+    }
+    try {
+      load_study(c.path);
+      ADD_FAILURE() << "accepted as a study";
+    } catch (const ConfigError& e) {
+      expect_contains(e.what(), c.path + ": " + c.what + ", not a study file");
+    }
+    const std::string study = (dir / "study.yaml").string();
+    std::ofstream(study) << "base: " << c.path << "\naxes:\n  - {key: t_end, values: [1]}\n";
+    try {
+      load_study(study);
+      ADD_FAILURE() << "accepted as a study's base";
+    } catch (const ConfigError& e) {  // the study's error, at the line naming the base
+      expect_contains(e.what(), study + ":1:7: base: " + c.path + ": " + c.what);
+    }
+  }
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5)) << "nothing blocks";
+  std::filesystem::remove_all(dir);
+}
+
+TEST(InputFiles, AFileOverTheLimitIsRefusedWithItsSize) {
+  const std::filesystem::path file =
+      std::filesystem::temp_directory_path() / ("torsim-big-" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(file) << std::string(kMaxInputBytes + 1, '#');
+  try {
+    load_config(file.string(), {}, test::registry());
+    ADD_FAILURE() << "accepted";
+  } catch (const ConfigError& e) {
+    expect_contains(e.what(), std::to_string(kMaxInputBytes + 1) + " bytes, more than the " +
+                                  std::to_string(kMaxInputBytes) + " a config file may have");
+  }
+  std::filesystem::remove(file);
 }
 
 }  // namespace

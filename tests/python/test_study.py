@@ -63,6 +63,23 @@ def main():
         subprocess.run([torsim, "merge", f"{work}/s2.h5", f"{work}/s1.h5", "-o", f"{work}/m.h5"],
                        check=True, stdout=subprocess.DEVNULL)
         assert_same(f"{work}/all.h5", f"{work}/m.h5")
+        for bad in ("1/2x", "1/", "0/2", "3/2", "1/2/3"):  # refused whole, not read as far as it parses
+            r = subprocess.run([torsim, "study", smoke, "-o", f"{work}/bad.h5", "--shard", bad],
+                               capture_output=True, text=True)
+            assert r.returncode == 2 and f"--shard expects K/N" in r.stderr, (bad, r.returncode, r.stderr)
+            assert not os.path.exists(f"{work}/bad.h5"), bad
+        # status: a split asked for that is not there names the one that is; a
+        # shard count beyond the runs is refused at once (it used to loop).
+        os.makedirs(f"{work}/st")
+        study(torsim, smoke, f"{work}/st/smoke-shard1of2.h5", "--shard", "1/2")
+        r = subprocess.run([torsim, "status", smoke, "--dir", f"{work}/st", "--shards", "3"],
+                           capture_output=True, text=True)
+        assert r.returncode == 3 and "holds files of a 2-shard split" in r.stdout, r.stdout
+        t0 = time.monotonic()
+        r = subprocess.run([torsim, "status", smoke, "--dir", f"{work}/st", "--shards", "100000000000"],
+                           capture_output=True, text=True, timeout=30)
+        assert r.returncode != 0 and "has 8 runs, so at most 8 shards" in r.stderr, r.stderr
+        assert time.monotonic() - t0 < 10
     elif mode == "resume":
         spec = f"{work}/long.yaml"
         write(spec, f"base: {src}/configs/paper-ramps.yaml\nset: {{t_end: 1.5, output.dt: 0.01}}\n"

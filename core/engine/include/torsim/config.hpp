@@ -101,6 +101,12 @@ struct RunConfig {
 /// The largest config or study file torsim reads [bytes]: a bigger one is
 /// refused before it is parsed (YAML of that size is no hand-written config).
 inline constexpr std::uintmax_t kMaxInputBytes = 4u << 20;
+/// Reads a config or study file (`what` names it in messages: "config",
+/// "study"): a regular file of at most kMaxInputBytes, opened without
+/// blocking. A FIFO, device, socket or folder is refused before anything is
+/// read (/dev/zero would be read until memory runs out, a FIFO would block
+/// for ever), as is a file that is or grows larger than the limit.
+TORSIM_API std::string read_input_file(const std::string& file, const char* what);
 /// The most output samples a run may ask for (t_end / output.dt).
 inline constexpr double kMaxSamples = 1e8;
 
