@@ -154,7 +154,7 @@ add_test(NAME python.plugins_json
 torsim_add_test(model_library_test plugins/model_library_test.cpp)
 
 torsim_add_test(study_test study/study_test.cpp)
-foreach(mode jobs resume interrupt terminate shards merge_checks set output cache failing opens)
+foreach(mode jobs resume interrupt terminate shards merge_checks set output cache failing opens identity)
   add_test(NAME python.study_${mode}
     COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_study.py ${mode}
             $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})

@@ -238,6 +238,7 @@ std::vector<RunAttribute> study_attributes(const StudyInfo& info, const std::str
   real("output_compression", info.compression);
   text("study_yaml", info.text);
   text("study_file", info.file);
+  text("study_key", info.key);
   text("git_commit", git_commit());
   text("plugins", plugins);
   text("swept", swept);
@@ -767,6 +768,23 @@ std::vector<std::string> file_statuses(const std::string& path) {
   }
 }
 
+StudyIdentity read_identity(const std::string& path) {
+  H5::Exception::dontPrint();
+  try {
+    if (!H5::H5File::isHdf5(path)) throw Error(path + " is not an HDF5 file, so not a study file");
+    H5::H5File f(path, H5F_ACC_RDONLY);
+    H5::Group root = f.openGroup("/");
+    std::map<std::string, double> nums;
+    std::map<std::string, std::string> strs;
+    h5::root_attrs(f, nums, strs);
+    if (strs["schema"] != "torsim-study/1")
+      throw Error(path + " is not a study file (schema '" + strs["schema"] + "', not torsim-study/1)");
+    return {strs["study_key"], strs["shard"], strs["study_file"], strs["git_commit"]};
+  } catch (const H5::Exception& e) {
+    throw Error("cannot read " + path + ": HDF5: " + e.getDetailMsg());
+  }
+}
+
 void merge_studies(const std::vector<std::string>& inputs, const std::string& output,
                    bool partial, const std::atomic<bool>* stop) {
   H5::Exception::dontPrint();
@@ -812,9 +830,14 @@ void merge_studies(const std::vector<std::string>& inputs, const std::string& ou
         info.compression =
             nums.count("output_compression") ? static_cast<int>(nums["output_compression"]) : 0;
         info.history = h5::string_attr(root, "history");
+        info.key = strs["study_key"];
       } else if (text != info.text) {
         throw Error(inputs[n] + " comes from another study than " + inputs[0] +
                     " (study_yaml differs)");
+      } else if (strs["study_key"] != info.key) {
+        throw Error(inputs[n] + " comes from another study than " + inputs[0] +
+                    " (study_key " + strs["study_key"] + " against " + info.key +
+                    ": the same study file over another base config or --set)");
       } else if (built != commit) {
         throw Error(inputs[n] + " was written by torsim " + built + ", " + inputs[0] +
                     " by torsim " + commit + ": rerun the shards with one build");

@@ -38,6 +38,7 @@ struct StudyInfo {
   bool single = true;    ///< time series stored as float32
   int compression = 1;   ///< deflate level of the time series (with shuffle), 0: none
   std::string history;   ///< the CF history line
+  std::string key;       ///< the study's identity (study_key())
 };
 
 /// One run as the study stores it.
@@ -132,5 +133,14 @@ void merge_studies(const std::vector<std::string>& inputs, const std::string& ou
                    bool partial, const std::atomic<bool>* stop = nullptr);
 /// The status of every row of a study file ("missing" for rows no run wrote).
 std::vector<std::string> file_statuses(const std::string& path);
+
+/// Which study a study file belongs to (its root attributes): the study's
+/// key (study_key()), the shard "K/N", the study file and the build. Throws
+/// an Error naming the file when it is no torsim-study/1 file (an HDF5 file
+/// of another kind, or not HDF5 at all).
+struct StudyIdentity {
+  std::string key, shard, file, build;
+};
+StudyIdentity read_identity(const std::string& path);
 
 }  // namespace torsim::study_detail

@@ -429,6 +429,39 @@ std::string run_key(const StudySpec& s, const StudyRun& r) {
   return buf;
 }
 
+/// The study's identity: FNV-1a over the study file's text with the --set
+/// lines, the base config at the end of its base: chain and the set: entries
+/// of the files between, and the number of runs. The same for every shard of
+/// one study; another study file, base or --set gives another.
+std::string study_key(const std::string& text, const ConfigFile& base, long runs) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const std::string& t) {
+    for (unsigned char c : t) h = (h ^ c) * 1099511628211ull;
+    h = (h ^ 0xff) * 1099511628211ull;
+  };
+  mix(text);
+  mix(base.root_text);
+  for (const Override& o : base.overrides) {
+    mix(o.path);
+    mix(o.value);
+  }
+  mix(std::to_string(runs));
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+/// The identity a part set records (FILE.parts/study.key) and checks on --resume.
+void check_parts_identity(const std::string& parts, const std::string& key, const std::string& study) {
+  const std::string file = parts + "/study.key";
+  std::ifstream in(file);
+  std::string theirs;
+  if (in && std::getline(in, theirs) && theirs != key)
+    throw Error(parts + " belongs to another study (study_key " + theirs + "; " + study +
+                " is " + key + "): remove " + parts + " or write this study elsewhere (-o)");
+  if (!in) std::ofstream(file) << key << "\n";
+}
+
 struct Finished {
   std::size_t slot = 0;  ///< row in this study (shard) file
   study_detail::Record record;
@@ -541,8 +574,24 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
   const std::vector<std::string> keep = out.series ? out.variables.value_or(standard_variables())
                                                    : std::vector<std::string>{};
 
+  std::string text = spec.text;
+  if (!opt.sets.empty()) {
+    text += "\n# torsim study --set (applied to every run):\n";
+    for (const Override& o : opt.sets) text += "#   " + o.path + "=" + o.value + "\n";
+  }
+  const std::string key = study_key(text, resolve_config_file(spec.base), study_runs);
+  const std::string shard = std::to_string(opt.shard_k) + "/" + std::to_string(opt.shard_n);
   const std::string parts = opt.output + ".parts";
   if (opt.resume && !fs::exists(parts) && fs::exists(opt.output)) {
+    // Finished: nothing to resume if it is this study's (this shard's) file.
+    const study_detail::StudyIdentity id = study_detail::read_identity(opt.output);
+    if (id.key != key || id.shard != shard)
+      throw Error(opt.output + " belongs to another study (" +
+                  (id.key.empty() ? std::string("no study_key: written by an older torsim")
+                                  : id.file + ", shard " + id.shard + ", study_key " + id.key) +
+                  "), not to " + spec.file + " shard " + shard + " (study_key " + key +
+                  "): --resume continues only the study that wrote it; remove it or write "
+                  "elsewhere (-o)");
     if (opt.retry_failed)
       throw Error(opt.output + " is a finished study (no " + parts +
                   "): --retry-failed reruns the failed runs of an unfinished one; run the "
@@ -555,6 +604,7 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
   if (fs::exists(parts) && !opt.resume)
     throw Error(parts + " exists (an unfinished study): finish it with --resume, or remove it");
   fs::create_directories(parts);
+  check_parts_identity(parts, key, spec.file + " shard " + shard);
 
   std::vector<std::size_t> todo;
   for (std::size_t k = 0; k < mine.size(); ++k) {
@@ -586,13 +636,9 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
     indices.push_back(mine[k].index);
     if (configs[k].t_end > configs[longest].t_end) longest = k;
   }
-  std::string text = spec.text;
-  if (!opt.sets.empty()) {
-    text += "\n# torsim study --set (applied to every run):\n";
-    for (const Override& o : opt.sets) text += "#   " + o.path + "=" + o.value + "\n";
-  }
   study_detail::StudyInfo info;
   info.text = text;
+  info.key = key;
   info.file = spec.file;
   info.shard_k = opt.shard_k;
   info.shard_n = opt.shard_n;

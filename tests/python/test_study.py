@@ -2,7 +2,7 @@
 """Study runner tests against the torsim binary, checked with h5py/xarray.
 
 usage: test_study.py MODE TORSIM SOURCE_DIR WORK_DIR
-MODE: jobs | resume | interrupt | terminate | shards | merge_checks | set | output | cache | failing | opens
+MODE: jobs | resume | interrupt | terminate | shards | merge_checks | set | output | cache | failing | opens | identity
 """
 import os
 import shutil
@@ -330,6 +330,44 @@ def main():
         subprocess.run([sys.executable, os.path.join(src, "studies", "analyze_smoke.py"), out, "-o", work],
                        check=True, stdout=subprocess.DEVNULL)
         assert os.path.getsize(os.path.join(work, "smoke.png")) > 10000
+    elif mode == "identity":
+        # --resume continues only the study that wrote -o (issue 35): another
+        # study's file, a run file, a text file, another --set or another base,
+        # and a part set of another study are refused with both named, and
+        # nothing is changed.
+        def refused(spec, out, needle, *extra):
+            before = open(out, "rb").read() if os.path.isfile(out) else None
+            r = subprocess.run([torsim, "study", spec, "-o", out, "--resume", "-q", *extra],
+                               capture_output=True, text=True)
+            assert r.returncode != 0 and needle in r.stderr, (spec, out, r.returncode, r.stderr)
+            if before is not None:
+                assert open(out, "rb").read() == before, out + " was changed"
+            return r.stderr
+
+        models = os.path.join(src, "studies", "models.yaml")
+        study(torsim, smoke, f"{work}/x.h5")
+        e = refused(models, f"{work}/x.h5", "belongs to another study")
+        assert "smoke.yaml" in e and "models.yaml" in e, e
+        refused(smoke, f"{work}/x.h5", "belongs to another study", "--set", "output.dt=0.02")
+        subprocess.run([torsim, "run", os.path.join(src, "configs", "paper.yaml"), "-o", f"{work}/r.h5",
+                        "-q", "--set", "t_end=0.05"], check=True, stdout=subprocess.DEVNULL)
+        refused(smoke, f"{work}/r.h5", "is not a study file")
+        write(f"{work}/t.h5", "not a study\n")
+        refused(smoke, f"{work}/t.h5", "not an HDF5 file")
+        # the same study file over another base
+        shutil.copytree(os.path.join(src, "configs"), f"{work}/configs")
+        write(f"{work}/s.yaml", open(smoke).read().replace("../configs/", "configs/"))
+        study(torsim, f"{work}/s.yaml", f"{work}/s.h5")
+        subprocess.run([torsim, "study", f"{work}/s.yaml", "-o", f"{work}/s.h5", "--resume", "-q"],
+                       check=True, stdout=subprocess.DEVNULL)  # its own: nothing to resume
+        root = f"{work}/configs/paper.yaml"  # the end of the base chain (paper-ramps -> paper)
+        write(root, open(root).read().replace("grasp_force: 0.5", "grasp_force: 0.6"))
+        refused(f"{work}/s.yaml", f"{work}/s.h5", "belongs to another study")
+        # a part set of another study
+        os.makedirs(f"{work}/p.h5.parts")
+        write(f"{work}/p.h5.parts/study.key", "0123456789abcdef\n")
+        refused(smoke, f"{work}/p.h5", "belongs to another study (study_key 0123456789abcdef")
+        assert sorted(os.listdir(f"{work}/p.h5.parts")) == ["study.key"]
     else:
         raise SystemExit("unknown mode " + mode)
     print(mode + ": ok")
