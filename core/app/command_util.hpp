@@ -67,9 +67,18 @@ void name_the_plugin_on_a_crash() {
 
 std::atomic<bool> g_run_stop{false};
 std::atomic<int> g_run_signal{0};
+/// SIGINT/SIGTERM for `torsim run` and `torsim merge`: the first asks the
+/// command to stop at its next step (or input); a second one stops it at once,
+/// whatever it is doing (a plugin that hangs): the unfinished OUT.tmp is
+/// removed and the exit status is 128 + the signal.
 extern "C" void on_run_signal(int sig) {
+  if (g_run_stop.exchange(true)) {
+    if (g_partial_file[0] != '\0') unlink(g_partial_file);
+    static const char msg[] = "torsim: stopped at once by a second signal (nothing written)\n";
+    (void)!write(STDERR_FILENO, msg, sizeof msg - 1);
+    _exit(128 + sig);
+  }
   g_run_signal = sig;
-  g_run_stop = true;
 }
 
 /// The CF `history` line: when, and the command.

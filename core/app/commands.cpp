@@ -147,6 +147,7 @@ int cmd_study(const std::vector<std::string>& args) {
     app::StopOnSignals signals;
     o.stop = signals.flag();
     o.stop_signal = signals.signal();
+    o.abandon = signals.abandon();
     r = run_study(spec, o, reg);
   }
   if (r.finished_before) {
@@ -268,7 +269,9 @@ int cmd_merge(const std::vector<std::string>& args) {
     return 2;
   }
   output_target(out);
-  // Ctrl-C or SIGTERM: stop between inputs; OUT.tmp is removed, OUT untouched.
+  std::snprintf(g_partial_file, sizeof g_partial_file, "%s.tmp", out.c_str());
+  // Ctrl-C or SIGTERM: stop between inputs; OUT.tmp is removed, OUT untouched
+  // (a second signal: at once).
   std::signal(SIGINT, on_run_signal);
   std::signal(SIGTERM, on_run_signal);
   try {

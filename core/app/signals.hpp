@@ -1,8 +1,9 @@
 // Ctrl-C and SIGTERM for a front end (the CLI, the Python module): while a
 // StopOnSignals lives, SIGINT and SIGTERM set its flag (a study stops after
-// the runs in progress: StudyOptions::stop); the handlers before it come back
-// as they were, flags included (an embedding interpreter's, e.g. Python's,
-// which must not become SA_RESTART).
+// the runs in progress: StudyOptions::stop), and a second one its abandon
+// flag (the runs in flight are given up: StudyOptions::abandon); the
+// handlers before it come back as they were, flags included (an embedding
+// interpreter's, e.g. Python's, which must not become SA_RESTART).
 #pragma once
 
 #include <atomic>
@@ -14,6 +15,7 @@ class StopOnSignals {
  public:
   StopOnSignals() {
     stop_ = false;
+    abandon_ = false;
     signal_ = 0;
     struct sigaction a {};
     a.sa_handler = &StopOnSignals::on_signal;
@@ -30,14 +32,15 @@ class StopOnSignals {
   StopOnSignals& operator=(const StopOnSignals&) = delete;
 
   std::atomic<bool>* flag() { return &stop_; }
+  const std::atomic<bool>* abandon() const { return &abandon_; }
   const std::atomic<int>* signal() const { return &signal_; }
 
  private:
   static void on_signal(int sig) {
     signal_ = sig;
-    stop_ = true;
+    if (stop_.exchange(true)) abandon_ = true;  // the second signal
   }
-  static inline std::atomic<bool> stop_{false};
+  static inline std::atomic<bool> stop_{false}, abandon_{false};
   static inline std::atomic<int> signal_{0};
   struct sigaction old_int_ {}, old_term_ {};
 };

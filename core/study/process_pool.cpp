@@ -122,6 +122,7 @@ struct ProcessPool::Impl {
   double memory_mb, timeout_s;
   std::size_t tasks;
   const std::atomic<bool>* stop;
+  const std::atomic<bool>* abandon;
   std::vector<Child> children;
   char* page = nullptr;  ///< jobs × kSlot bytes shared with the children
   pid_t parent = getpid();
@@ -248,8 +249,8 @@ struct ProcessPool::Impl {
 };
 
 ProcessPool::ProcessPool(int jobs, double memory_mb, double timeout_s, std::size_t tasks,
-                         const std::atomic<bool>* stop)
-    : impl_(new Impl{std::max(1, jobs), memory_mb, timeout_s, tasks, stop, {}}) {
+                         const std::atomic<bool>* stop, const std::atomic<bool>* abandon)
+    : impl_(new Impl{std::max(1, jobs), memory_mb, timeout_s, tasks, stop, abandon, {}}) {
   impl_->children.resize(static_cast<std::size_t>(impl_->jobs));
   void* p = mmap(nullptr, impl_->children.size() * kSlot, PROT_READ | PROT_WRITE,
                  MAP_SHARED | MAP_ANONYMOUS, -1, 0);
@@ -319,6 +320,14 @@ void ProcessPool::run(const Work& work, const Done& done, const Failed& failed) 
     }
     const int n = poll(fds.data(), fds.size(), wait_ms);
     if (n < 0 && errno != EINTR) throw Error(std::string("poll: ") + strerror(errno));
+    if (m.abandon && m.abandon->load()) {  // a second signal: give the runs in flight up
+      for (Child& c : m.children)
+        if (c.pid > 0) {
+          m.reap(c, true);
+          c.task = -1;
+        }
+      break;
+    }
     for (std::size_t i = 0; n > 0 && i < fds.size(); ++i) {
       if (fds[i].revents == 0) continue;
       const std::size_t j = who[i];

@@ -47,9 +47,12 @@ struct Fault {
 
 class ProcessPool {
  public:
-  /// memory_mb ≤ 0 or timeout_s ≤ 0: no such limit. `stop`: no new task once set.
+  /// memory_mb ≤ 0 or timeout_s ≤ 0: no such limit. `stop`: no new task once
+  /// set. `abandon`: once set, the tasks in flight are given up (their
+  /// children killed, neither done nor failed) and run() returns within
+  /// ~200 ms, whatever the children are doing.
   ProcessPool(int jobs, double memory_mb, double timeout_s, std::size_t tasks,
-              const std::atomic<bool>* stop);
+              const std::atomic<bool>* stop, const std::atomic<bool>* abandon = nullptr);
   ~ProcessPool();  ///< kills and reaps every child still alive
   ProcessPool(const ProcessPool&) = delete;
   ProcessPool& operator=(const ProcessPool&) = delete;

@@ -872,7 +872,7 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
     if (!worker_error.empty()) throw Error(worker_error);
   } else {
     // Worker processes: a crash, a hang or a memory blow-up costs its run only.
-    study_detail::ProcessPool pool(jobs, memory_mb, timeout, todo.size(), &stopping);
+    study_detail::ProcessPool pool(jobs, memory_mb, timeout, todo.size(), &stopping, opt.abandon);
     pool.run(
         [&](std::size_t t, std::string& warning) {
           Finished f;

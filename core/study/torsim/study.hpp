@@ -128,6 +128,11 @@ struct StudyOptions {
   /// says which signal it was (StudyReport::signal).
   std::atomic<bool>* stop = nullptr;
   const std::atomic<int>* stop_signal = nullptr;
+  /// Once set (a second SIGINT/SIGTERM), the runs in flight are given up —
+  /// their workers killed, whatever a plugin is doing — and the study stops
+  /// within ~0.2 s, keeping what is done (worker processes only: a thread
+  /// cannot be stopped from outside).
+  const std::atomic<bool>* abandon = nullptr;
 };
 
 struct StudyReport {
