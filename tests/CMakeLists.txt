@@ -144,6 +144,12 @@ add_test(NAME python.second_signal
           ${TORSIM_CRASHING_PLUGIN_DIR})
 set_tests_properties(python.second_signal PROPERTIES TIMEOUT 120)
 
+add_test(NAME python.limits
+  COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_limits.py
+          $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}
+          ${TORSIM_CRASHING_PLUGIN_DIR} "${TORSIM_SANITIZE}")
+set_tests_properties(python.limits PROPERTIES TIMEOUT 300)
+
 add_test(NAME python.bad_library
   COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_bad_library.py
           $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}

@@ -67,7 +67,8 @@ int cmd_study(const std::vector<std::string>& args) {
       "study's limits.run_seconds, 3600; 0: none)")(
       "run-memory", po::value(&run_memory),
       "MB of address space a run may use, past which it is recorded as out_of_memory (default: "
-      "the study's limits.run_memory_mb, or RAM / jobs)")(
+      "the study's limits.run_memory_mb, or what the process may use — cgroup, RLIMIT_AS, RAM — "
+      "over the workers started)")(
       "shard", po::value(&shard), "run only shard K of N (runs with index % N == K-1)")(
       "cache", po::value(&cache_dir),
       "reuse runs computed before (same resolved config, plugins, torsim) from DIR, and keep "
@@ -104,8 +105,16 @@ int cmd_study(const std::vector<std::string>& args) {
               << isolation << "'\n";
     return 2;
   }
-  if ((vm.count("run-timeout") && run_timeout < 0) || (vm.count("run-memory") && run_memory < 0)) {
-    std::cerr << "torsim study: --run-timeout and --run-memory take a value ≥ 0 (0: no limit)\n";
+  // The ranges of limits.run_seconds and limits.run_memory_mb (NaN and inf fail both tests).
+  if ((vm.count("run-timeout") && !(run_timeout >= 0 && run_timeout <= 1e9)) ||
+      (vm.count("run-memory") && !(run_memory >= 0 && run_memory <= 1e12))) {
+    std::cerr << "torsim study: --run-timeout takes 0 (no limit) to 1e9 s and --run-memory 0 "
+                 "(the default share) to 1e12 MB\n";
+    return 2;
+  }
+  if (vm.count("jobs") && jobs > kMaxJobs) {
+    std::cerr << "torsim study: --jobs " << jobs << " is more than the " << kMaxJobs
+              << " workers a study starts at most\n";
     return 2;
   }
   if (vm.count("retry-failed") && !vm.count("resume")) {

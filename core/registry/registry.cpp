@@ -493,6 +493,9 @@ std::shared_ptr<PluginObject> Registry::create(PluginKind kind, const std::strin
   PluginObject* raw = nullptr;
   try {
     raw = lib->handshake->manifests[k].create(params);
+  } catch (const std::bad_alloc&) {  // out of memory, not a plugin's error: the study says so
+    throw OutOfMemoryError(std::string(to_string(kind)) + " plugin '" + name + "' (" + info.file +
+                           ") ran out of memory while it was constructed");
   } catch (const std::exception& e) {
     throw PluginError(std::string(to_string(kind)) + " plugin '" + name + "' (" + info.file +
                       ") failed to construct: " + e.what());

@@ -1,11 +1,13 @@
 #include "torsim/study.hpp"
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <condition_variable>
 #include <csignal>
 #include <cstdio>
@@ -112,8 +114,9 @@ const std::vector<StudyKey>& study_keys() {
        "or out_of_memory and the study goes on)"},
       {"limits", "run_seconds", T::Real, 0, 1e9, "", 3600, "3600", "s", "600", "",
        "a run's wall time (0: none)"},
-      {"limits", "run_memory_mb", T::Real, 0, 1e12, "", 0, "0: RAM / jobs", "MB", "2000", "",
-       "a run's address space (0: the machine's RAM divided by the workers)"},
+      {"limits", "run_memory_mb", T::Real, 0, 1e12, "", 0, "0: available / workers", "MB", "2000", "",
+       "a run's address space (0: what the process may use — its memory cgroup's limit, "
+       "RLIMIT_AS, RAM, the least — divided by the workers started)"},
       {"axes[]", "key", T::Text, -INFINITY, INFINITY, "", 0, "required", "", "contact.torsion.params.k_omega", "",
        "the config key path the axis sets (any key of docs/config.md, list elements by index)"},
       {"axes[]", "values", T::Values, -INFINITY, INFINITY, "", 0, "", "", "[10, 100, 1000]", "",
@@ -476,10 +479,47 @@ bool failed_status(const std::string& s) {
   return st && status_class(*st) == StatusClass::Fault;
 }
 
-double physical_memory_mb() {
+/// The memory this process may use [MB]: the least of its memory cgroup's
+/// limit (v2 memory.max of its cgroup, or v1 memory.limit_in_bytes), its
+/// RLIMIT_AS and the physical RAM — under Slurm's --mem or a container the
+/// cgroup, not the machine, bounds what the workers together may take.
+double available_memory_mb() {
+  double mb = 0;
+  auto least = [&](double v) {
+    if (v > 0 && std::isfinite(v)) mb = mb > 0 ? std::min(mb, v) : v;
+  };
   const long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGESIZE);
-  return pages > 0 && size > 0 ? static_cast<double>(pages) * static_cast<double>(size) / 1048576.0
-                               : 0.0;
+  if (pages > 0 && size > 0) least(static_cast<double>(pages) * static_cast<double>(size) / 1048576.0);
+  struct rlimit rl {};
+  if (getrlimit(RLIMIT_AS, &rl) == 0 && rl.rlim_cur != RLIM_INFINITY)
+    least(static_cast<double>(rl.rlim_cur) / 1048576.0);
+  auto read_bytes = [](const std::string& file) -> double {
+    std::ifstream in(file);
+    std::string v;
+    if (!(in >> v) || v == "max") return 0;
+    char* end = nullptr;
+    const double b = std::strtod(v.c_str(), &end);
+    return end && *end == '\0' && b < 9e18 ? b / 1048576.0 : 0;  // v1's "unlimited" is ~9.2e18
+  };
+  std::ifstream cg("/proc/self/cgroup");
+  for (std::string line; std::getline(cg, line);) {
+    const auto a = line.find(':'), b = line.find(':', a + 1);
+    if (a == std::string::npos || b == std::string::npos) continue;
+    const std::string controllers = line.substr(a + 1, b - a - 1), path = line.substr(b + 1);
+    if (controllers.empty())  // v2: the limit of this cgroup and of each above it
+      for (fs::path p = fs::path("/sys/fs/cgroup") / fs::path(path).relative_path();;
+           p = p.parent_path()) {
+        least(read_bytes((p / "memory.max").string()));
+        if (p == "/sys/fs/cgroup" || p == p.parent_path()) break;
+      }
+    else if ((',' + controllers + ',').find(",memory,") != std::string::npos)  // v1, likewise
+      for (fs::path p = fs::path("/sys/fs/cgroup/memory") / fs::path(path).relative_path();;
+           p = p.parent_path()) {
+        least(read_bytes((p / "memory.limit_in_bytes").string()));
+        if (p == "/sys/fs/cgroup/memory" || p == p.parent_path()) break;
+      }
+  }
+  return mb;
 }
 
 std::string part_path(const std::string& dir, long index) {
@@ -669,8 +709,17 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
   // Per-run limits (worker processes only): the study's, unless the command line says.
   const double timeout = opt.run_timeout >= 0 ? opt.run_timeout : spec.run_seconds;
   double memory_mb = opt.run_memory_mb >= 0 ? opt.run_memory_mb : spec.run_memory_mb;
-  if (memory_mb == 0 && opt.isolation == StudyOptions::Isolation::Process)
-    memory_mb = std::floor(physical_memory_mb() / jobs);  // the workers together fit in memory
+  if (memory_mb == 0 && opt.isolation == StudyOptions::Isolation::Process) {
+    // The workers actually started, together, within what this process may use.
+    const int started = std::max<int>(1, std::min<int>(jobs, static_cast<int>(todo.size())));
+    memory_mb = std::floor(available_memory_mb() / started);
+    if (memory_mb > 0 && memory_mb < kMinRunMemoryMb)
+      throw ConfigError("--jobs " + std::to_string(jobs) + " leaves " + num(memory_mb) +
+                        " MB of memory per run (of " + num(available_memory_mb()) +
+                        " MB this process may use), less than the " + num(kMinRunMemoryMb) +
+                        " MB a run needs to start: fewer jobs, or --run-memory / "
+                        "limits.run_memory_mb");
+  }
 
   const std::size_t grid_len = mine.empty() ? 0 : output_sample_count(configs[longest]);
 
@@ -750,8 +799,10 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
         config_yaml = to_yaml(sim.config);
       } catch (const std::exception& e) {
         result = RunResult{};
-        result.status = dynamic_cast<const std::bad_alloc*>(&e) ? RunStatus::OutOfMemory
-                                                                : RunStatus::Failed;
+        result.status = dynamic_cast<const std::bad_alloc*>(&e) ||
+                                dynamic_cast<const OutOfMemoryError*>(&e)
+                            ? RunStatus::OutOfMemory
+                            : RunStatus::Failed;
         result.status_message = e.what();
         config_yaml = to_yaml(configs[k]);
       }

@@ -44,6 +44,12 @@ struct StudyAxis {
   bool log = false;                 ///< sample in log space
 };
 
+/// The least memory a run gets by default [MB]: the default per-run limit is
+/// what the process may use (cgroup, RLIMIT_AS, RAM) over the workers started;
+/// a share below this is an error (the worker could not load its plugins).
+inline constexpr double kMinRunMemoryMb = 256;
+/// The most worker processes (or threads) a study starts (--jobs).
+inline constexpr int kMaxJobs = 4096;
 /// The most runs one study may have (counted before it is expanded).
 inline constexpr double kMaxStudyRuns = 1e6;
 
