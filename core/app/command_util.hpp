@@ -56,11 +56,17 @@ extern "C" void on_fatal_signal(int sig) {
 }
 
 void name_the_plugin_on_a_crash() {
+  // On an alternate stack: a plugin that overflows the stack is named too.
+  static char alt[64 * 1024];
+  stack_t ss{};
+  ss.ss_sp = alt;
+  ss.ss_size = sizeof alt;
+  sigaltstack(&ss, nullptr);
   for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) {
     struct sigaction a {};
     a.sa_handler = on_fatal_signal;
     sigemptyset(&a.sa_mask);
-    a.sa_flags = SA_NODEFER;
+    a.sa_flags = SA_NODEFER | SA_ONSTACK;
     sigaction(sig, &a, nullptr);
   }
 }

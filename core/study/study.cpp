@@ -212,6 +212,12 @@ StudySpec load_study(const std::string& file) {
     throw ConfigError(file + ":" + std::to_string(e.mark.line + 1) +
                       ": YAML syntax error: " + e.msg);
   }
+  if (!root.IsMap())
+    throw ConfigError(file + ": " +
+                      (root.IsNull() ? std::string("the study file is empty")
+                                     : "a study file is a YAML mapping, not a " +
+                                           std::string(root.IsSequence() ? "list" : "scalar")) +
+                      " (base:, axes: and optionally set:, combine:, ...: docs/study.md)");
   MapReader m(root, "", file);
   const YAML::Node& b = m.require("base");
   if (!b.IsScalar()) m.fail(b, "base: expected a config file name");
@@ -306,6 +312,10 @@ StudySpec load_study(const std::string& file) {
       a.fail(axes[i], "combine: sample takes axes with a range");
     if (s.combine != "sample" && ax.values.empty())
       a.fail(axes[i], "a range axis needs combine: sample");
+    for (const StudyAxis& o : s.axes)  // one key, one axis: the later would silently win
+      if (o.key == ax.key)
+        a.fail(key, "key: " + ax.key + " is swept by an earlier axis too: one axis per key "
+                    "(combine: zip pairs the values of several)");
     s.axes.push_back(ax);
   }
   if (s.combine == "zip")

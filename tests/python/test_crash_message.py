@@ -25,3 +25,12 @@ assert "fatal signal SIGSEGV while running torsion plugin 'segfault-evaluate'" i
 assert not os.path.exists(os.path.join(work, "run.h5"))
 assert os.listdir(work) == [], ("left behind", os.listdir(work))
 print("a crashing plugin is named by torsim run (a study contains it: test_crash_containment.py)")
+# A plugin that overflows the stack: the handler runs on its own stack, names it, leaves nothing.
+r = subprocess.run([torsim, "run", os.path.join(src, "configs/paper-ramps.yaml"), "-q",
+                    "-o", os.path.join(work, "run.h5"), "--set",
+                    "contact.torsion={plugin: faulty, params: {fault: stack_overflow}}",
+                    "--set", f"plugin_path=[{plugins}]"], capture_output=True, text=True)
+assert r.returncode in (139, -11), (r.returncode, r.stderr)
+assert "fatal signal SIGSEGV while running torsion plugin 'faulty'" in r.stderr, r.stderr
+assert os.listdir(work) == [], ("left behind", os.listdir(work))
+print("a plugin that overflows the stack is named too, nothing left behind")

@@ -127,6 +127,29 @@ TEST(StudySpec, ARealValuedIntegerKeyIsAnErrorNamingTheKeyAndLine) {
   EXPECT_NE(error_of(axes + "samples: 4\nrepeats: 1e7\n").find("out of range"), std::string::npos);
 }
 
+TEST(StudySpec, OneAxisPerKeyAndAStudyIsAMapping) {
+  // Two axes on one key: the later would silently win over the earlier.
+  const std::string m = error_of("axes:\n  - {key: t_end, values: [1]}\n  - {key: t_end, values: [2]}\n");
+  test::expect_contains(m, ":4:11: axes.1: key: t_end is swept by an earlier axis too");
+  // An axis inside another's block is meaningful (a plugin and its parameter): kept.
+  const StudySpec ok = spec_of("axes:\n  - {key: contact.torsion, values: [{plugin: paper}]}\n"
+                               "  - {key: contact.torsion.params.k_omega, values: [2]}\n");
+  EXPECT_EQ(ok.axes.size(), 2u);
+  // An empty file or a list is said to be so, not blamed on --set.
+  const std::string file = ::testing::TempDir() + "/study_test_empty.yaml";
+  for (const auto& [text, expected] : {std::pair{"", "the study file is empty"},
+                                       std::pair{"- a\n", "a study file is a YAML mapping, not a list"}}) {
+    std::ofstream(file) << text;
+    try {
+      load_study(file);
+      ADD_FAILURE() << "accepted";
+    } catch (const ConfigError& e) {
+      test::expect_contains(e.what(), file + ": " + expected);
+      EXPECT_EQ(std::string(e.what()).find("--set"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(StudySpec, StrictValidation) {
   EXPECT_NE(
       error_of("axes:\n  - {key: a, values: [1]}\ncombin: grid\n").find("combin: unknown key"),

@@ -79,7 +79,7 @@ class Faulty final : public TorsionModel {
  public:
   explicit Faulty(const ParamSet& p) : fault_(p.choice("fault")) {}
   static std::vector<ParamSpec> params() {
-    return {choice_param("fault", "none", {"none", "segfault", "hang", "allocate", "nan"},
+    return {choice_param("fault", "none", {"none", "segfault", "hang", "allocate", "nan", "stack_overflow"},
                          "what goes wrong once the fingertip spins")};
   }
 
@@ -97,6 +97,11 @@ class Faulty final : public TorsionModel {
       r.object_torque = Vec3(std::numeric_limits<double>::quiet_NaN(), 0, 0);
       return r;
     }
+    if (fault_ == "stack_overflow") {
+      Result r;
+      r.energy = deeper(0);
+      return r;
+    }
     if (fault_ == "hang") {
       static volatile bool forever = true;
       while (forever) {
@@ -107,6 +112,15 @@ class Faulty final : public TorsionModel {
       hog.emplace_back(new char[64 << 20]);
       std::memset(hog.back().get(), 1, 4096);
     }
+  }
+  /// Recursion without end, each frame 4 KiB the compiler cannot drop: the
+  /// stack overflows (SIGSEGV on the guard page).
+  [[gnu::noinline]] static double deeper(long n) {
+    static volatile bool bottom = false;  // never set: only for the compiler
+    if (bottom) return 0;
+    volatile char frame[4096];
+    frame[n % 4096] = static_cast<char>(n);
+    return deeper(n + 1) + frame[(n * 7) % 4096];
   }
   std::string fault_;
 };
