@@ -150,6 +150,11 @@ add_test(NAME python.limits
           ${TORSIM_CRASHING_PLUGIN_DIR} "${TORSIM_SANITIZE}")
 set_tests_properties(python.limits PROPERTIES TIMEOUT 300)
 
+add_test(NAME python.study_plugin_path
+  COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_study_plugin_path.py
+          $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}
+          ${TORSIM_CRASHING_PLUGIN_DIR})
+
 add_test(NAME python.bad_library
   COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_bad_library.py
           $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}

@@ -138,7 +138,7 @@ int cmd_study(const std::vector<std::string>& args) {
     return 2;
   }
   const StudySpec spec = load_study(study);
-  const Registry reg(config_plugin_path(spec.base, {}));
+  const Registry reg(study_plugin_path(spec, o.sets));
   if (out.empty())
     out = "results/" + std::filesystem::path(study).stem().string() +
           (o.shard_n > 1 ? "-shard" + std::to_string(o.shard_k) + "of" + std::to_string(o.shard_n)

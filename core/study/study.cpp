@@ -201,6 +201,25 @@ std::vector<StudyKeyExample> study_key_examples() {
   return v;
 }
 
+std::vector<std::string> study_plugin_path(const StudySpec& spec, const std::vector<Override>& sets) {
+  std::vector<Override> fixed = spec.set;
+  fixed.insert(fixed.end(), sets.begin(), sets.end());
+  std::vector<std::string> dirs;
+  auto add = [&](const std::vector<Override>& o) {
+    for (std::string& d : config_plugin_path(spec.base, o))
+      if (std::find(dirs.begin(), dirs.end(), d) == dirs.end()) dirs.push_back(std::move(d));
+  };
+  add(fixed);
+  for (const StudyAxis& a : spec.axes)
+    if (a.key == "plugin_path")
+      for (const std::string& v : a.values) {
+        std::vector<Override> o = fixed;
+        o.push_back({a.key, v, spec.file + " (axis plugin_path)"});
+        add(o);
+      }
+  return dirs;
+}
+
 StudySpec load_study(const std::string& file) {
   StudySpec s;
   s.file = file;

@@ -387,7 +387,7 @@ py::dict study(const std::string& spec_file, const std::string& output, int jobs
   if (o.isolation == StudyOptions::Isolation::Thread && (run_timeout >= 0 || run_memory >= 0))
     throw Error("run_timeout and run_memory need isolation='process' (a thread cannot be stopped)");
   const StudySpec spec = load_study(spec_file);
-  std::shared_ptr<const Registry> reg = registry_for(config_plugin_path(spec.base, {}));
+  std::shared_ptr<const Registry> reg = registry_for(study_plugin_path(spec, overrides_of(sets)));
   output_target(output);
   const std::filesystem::path parent = std::filesystem::path(output).parent_path();
   if (!parent.empty()) std::filesystem::create_directories(parent);

@@ -79,6 +79,11 @@ struct StudyRun {
 };
 
 TORSIM_API StudySpec load_study(const std::string& file);
+/// The plugin folders a study's runs may use: its base's plugin_path as the
+/// study's set: and `sets` (torsim study --set) leave it, and every value an
+/// axis on plugin_path gives it (the union, in that order, each once).
+TORSIM_API std::vector<std::string> study_plugin_path(const StudySpec& spec,
+                                                      const std::vector<Override>& sets);
 /// docs/study.md's reference: every key of a study spec (type, unit, default,
 /// an example, meaning), from the table load_study() reads them by.
 TORSIM_API std::string study_reference_markdown();
