@@ -672,7 +672,22 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
   }
   if (fs::exists(parts) && !opt.resume)
     throw Error(parts + " exists (an unfinished study): finish it with --resume, or remove it");
+  const bool made_parts = !fs::exists(parts);
   fs::create_directories(parts);
+  // A study that fails before it finished a run (a --cache it cannot open,
+  // say) takes the part set it made with it: it would block the next attempt.
+  struct PartsGuard {
+    std::string dir;
+    bool made;
+    int exceptions = std::uncaught_exceptions();
+    ~PartsGuard() {
+      if (!made || std::uncaught_exceptions() <= exceptions) return;
+      std::error_code ec;
+      for (const auto& e : fs::directory_iterator(dir, ec))
+        if (e.path().extension() == ".part") return;  // a finished run: kept for --resume
+      fs::remove_all(dir, ec);
+    }
+  } parts_guard{parts, made_parts};
   check_parts_identity(parts, key, spec.file + " shard " + shard);
 
   std::vector<std::size_t> todo;

@@ -231,6 +231,14 @@ def main():
         # --cache: a run computed before is reused, bit for bit; a damaged entry is recomputed;
         # two studies can share a cache at once; an unusable folder is an error up front.
         cache = f"{work}/cache"
+        # A cache that cannot be opened is an error that leaves nothing behind: the next
+        # attempt (without it) runs (an empty FILE.parts used to block it).
+        write(f"{work}/notadir", "")
+        r = subprocess.run([torsim, "study", smoke, "-o", f"{work}/c0.h5", "-q", "--cache",
+                            f"{work}/notadir/x"], capture_output=True, text=True)
+        assert r.returncode != 0 and "cannot create the cache folder" in r.stderr, r.stderr
+        assert not os.path.exists(f"{work}/c0.h5.parts"), os.listdir(work)
+        study(torsim, smoke, f"{work}/c0.h5")
 
         def cached(out, *extra):
             r = subprocess.run([torsim, "study", smoke, "-o", out, "-q", "--cache", cache, *extra],
