@@ -739,6 +739,12 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
                  std::to_string(opt.shard_k) + "/" + std::to_string(opt.shard_n));
   rep.hdf5_seconds += thread_cpu_seconds() - h0;
 
+  auto count_status = [&](const std::string& status) {
+    if (status != "ok") ++rep.failed;
+    if (status == to_string(RunStatus::Crashed)) ++rep.crashed;
+    if (status == to_string(RunStatus::Timeout)) ++rep.timed_out;
+    if (status == to_string(RunStatus::OutOfMemory)) ++rep.out_of_memory;
+  };
   // The runs an earlier attempt finished: their rows from their parts, before
   // any new run (a damaged part stops the study here, with nothing changed).
   for (std::size_t k = 0; k < mine.size(); ++k) {
@@ -747,6 +753,7 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
     h0 = thread_cpu_seconds();
     writer->add(k, rec);
     rep.hdf5_seconds += thread_cpu_seconds() - h0;
+    count_status(rec.strings["status"]);  // the file's runs, resumed ones included
   }
 
   const int jobs = workers(opt.jobs);
@@ -901,11 +908,7 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
     if (f.cached) ++rep.cached;
     ++finished;
     ++rep.run;
-    const std::string& status = f.record.strings["status"];
-    if (status != "ok") ++rep.failed;
-    if (status == to_string(RunStatus::Crashed)) ++rep.crashed;
-    if (status == to_string(RunStatus::Timeout)) ++rep.timed_out;
-    if (status == to_string(RunStatus::OutOfMemory)) ++rep.out_of_memory;
+    count_status(f.record.strings["status"]);
     report(false);
   };
   std::string cache_warning;

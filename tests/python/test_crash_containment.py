@@ -121,6 +121,7 @@ copy = os.path.join(work, "retry2.h5")
 shutil.copytree(parts, copy + ".parts")
 r, _ = study(crash, out, "--resume")
 assert f"({4 - len(kept)} run now, {len(kept)} resumed)" in r.stdout, (kept, r.stdout)
+assert "1 not ok" in r.stdout, r.stdout  # the resumed crashed run counts (it said 0)
 assert rows(out)[0] == ["ok", "crashed", "ok", "ok"]
 r, _ = study(crash, copy, "--resume", "--retry-failed")
 assert f"({4 - len(kept) + 1} run now, {len(kept) - 1} resumed)" in r.stdout, (kept, r.stdout)

@@ -147,6 +147,8 @@ struct StudyOptions {
 };
 
 struct StudyReport {
+  /// total runs of this file; run now; skipped (resumed from parts); failed:
+  /// the file's runs that are not ok, resumed ones included
   long total = 0, run = 0, skipped = 0, failed = 0;
   long crashed = 0, timed_out = 0, out_of_memory = 0;  ///< of `failed`: contained faults
   long retried = 0;         ///< of `run`, failed runs of an earlier attempt run again
