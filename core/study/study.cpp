@@ -642,6 +642,12 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
   const RunConfig::Output out = configs.empty() ? RunConfig::Output{} : configs[0].output;
   const std::vector<std::string> keep = out.series ? out.variables.value_or(standard_variables())
                                                    : std::vector<std::string>{};
+  // A run's record keeps the study's variables only (a run that crashed too).
+  auto drop_unrecorded = [&keep](study_detail::Record& rec) {
+    std::erase_if(rec.vars, [&](const RunVariable& v) {
+      return std::find(keep.begin(), keep.end(), v.name) == keep.end();
+    });
+  };
 
   std::string text = spec.text;
   if (!opt.sets.empty()) {
@@ -867,9 +873,7 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
       f.record = study_detail::make_record(
           r.index, result, std::move(extra),
           {{"config_yaml", config_yaml}, {"plugins", plugins_json(loaded_plugins(configs[k], registry))}});
-      std::erase_if(f.record.vars, [&](const RunVariable& v) {
-        return std::find(keep.begin(), keep.end(), v.name) == keep.end();
-      });
+      drop_unrecorded(f.record);
       if (cache && !out_of_memory) {
         f.record.strings["cache_key"] = cache_keys[k];
         try {
@@ -1004,6 +1008,7 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
                {"plugins", plugins_json(loaded_plugins(configs[k], registry))},
                {"fault_plugin", fault.plugin}});
           f.record.strings["status"] = to_string(fault.status);
+          drop_unrecorded(f.record);  // (its series are none, but not the study's variables)
           seal(f);
           store(f);
         });

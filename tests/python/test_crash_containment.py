@@ -78,6 +78,11 @@ for fault, status, sig, args, words in cases:
         assert plug[1] == "torsion plugin 'faulty'", (fault, plug)
     assert "contained faults" in r.stdout, r.stdout
     assert not os.path.exists(out + ".parts")
+    if fault == "segfault":  # a crashed run adds no series the study does not record
+        study(spec("clean", "none"), os.path.join(work, "clean.h5"))
+        with h5py.File(out) as a, h5py.File(os.path.join(work, "clean.h5")) as b:
+            extra = sorted(set(a.keys()) - set(b.keys()))
+            assert extra == ["fault_plugin", "signal"], extra
     # The study is done: --resume has nothing to run.
     r, seconds = study(spec(fault, fault), out, "--resume", *args)
     assert "is complete, nothing to resume" in r.stdout, r.stdout
