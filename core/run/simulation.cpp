@@ -175,6 +175,12 @@ Simulation build_simulation(const RunConfig& config_given, const Registry& regis
     } catch (const Error& e) {
       throw Error(config.source + ": task.grasp_force: " + e.what());
     }
+    if (config.initial_penetration && !(dr0 > -p.tip_radius && dr0 < p.tip_radius)) {
+      std::ostringstream m;
+      m << config.source << ": scenario.initial_penetration: " << dr0
+        << " m is not within the fingertip radius (|dr| < r = " << p.tip_radius << " m)";
+      throw Error(m.str());
+    }
     const double reach = p.half_width() + p.tip_radius - dr0;
     for (int i = 0; i < kFingers; ++i) {
       const double side = i == 0 ? -1.0 : 1.0;
@@ -210,8 +216,10 @@ Simulation build_simulation(const RunConfig& config_given, const Registry& regis
         const Eigen::Vector2d q12 = finger_ik(p, p.base[i], tip, config.joints[i](1));
         q[i] = Vec3(q12(0), q12(1), config.joints[i](2));
       } catch (const Error& e) {
-        throw Error(config.source + ": scenario.object_position: finger " + std::to_string(i + 1) +
-                    " cannot reach its face: " + e.what());
+        throw Error(config.source + ": scenario.object_position" +
+                    (config.initial_penetration ? std::string(" (with scenario.initial_penetration)")
+                                                : std::string()) +
+                    ": finger " + std::to_string(i + 1) + " cannot reach its face: " + e.what());
       }
     }
   }

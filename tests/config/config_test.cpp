@@ -361,6 +361,14 @@ TEST(ConfigBase, AnUnreachablePlacementNamesTheFileAndTheKey) {
   } catch (const Error& e) {
     expect_contains(e.what(), "configs/paper.yaml: scenario.object_position: finger 1 cannot reach");
   }
+  // A penetration no fingertip has is blamed on itself, not on the object's position.
+  try {
+    test::simulation("configs/paper.yaml", {"scenario.initial_penetration=0.5"});
+    ADD_FAILURE() << "a penetration of 0.5 m was accepted";
+  } catch (const Error& e) {
+    expect_contains(e.what(), "configs/paper.yaml: scenario.initial_penetration: 0.5 m is not within "
+                              "the fingertip radius");
+  }
 }
 
 }  // namespace
