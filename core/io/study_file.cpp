@@ -781,7 +781,8 @@ StudyIdentity read_identity(const std::string& path) {
       throw Error(path + " is not a study file (schema '" + strs["schema"] + "', not torsim-study/1)");
     return {strs["study_key"], strs["shard"], strs["study_file"], strs["git_commit"]};
   } catch (const H5::Exception& e) {
-    throw Error("cannot read " + path + ": HDF5: " + e.getDetailMsg());
+    throw Error("cannot read the study file " + path + " (damaged or truncated?): HDF5: " +
+                e.getDetailMsg());
   }
 }
 
@@ -800,6 +801,7 @@ void merge_studies(const std::vector<std::string>& inputs, const std::string& ou
     std::string commit;
     long shard_n = 0;
     for (std::size_t n = 0; n < inputs.size(); ++n) {
+      (void)read_identity(inputs[n]);  // an input that is no study file, or damaged, is named
       H5::H5File f(inputs[n], H5F_ACC_RDONLY);
       H5::Group root = f.openGroup("/");
       if (h5::string_attr(root, "schema") != "torsim-study/1")

@@ -156,6 +156,15 @@ def main():
         assert r.returncode != 0, r
         assert "missing: 1, 4, 7" in r.stderr and "shard 2/3: 3 runs" in r.stderr, r.stderr
         assert not os.path.exists(f"{work}/m.h5") and not os.path.exists(f"{work}/m.h5.tmp")
+        # An input that is no study file, or is damaged, is named (not only the output).
+        write(f"{work}/junk.h5", "junk\n")
+        with open(f"{work}/s2.h5", "rb") as f, open(f"{work}/cut.h5", "wb") as g:
+            g.write(f.read(20000))
+        for bad, words in (("junk.h5", "is not an HDF5 file"), ("cut.h5", "damaged or truncated")):
+            r = subprocess.run([torsim, "merge", f"{work}/s1.h5", f"{work}/{bad}", f"{work}/s3.h5",
+                                "-o", f"{work}/m.h5"], capture_output=True, text=True)
+            assert r.returncode != 0 and f"{work}/{bad}" in r.stderr and words in r.stderr, r.stderr
+            assert not os.path.exists(f"{work}/m.h5") and not os.path.exists(f"{work}/m.h5.tmp")
         subprocess.run([torsim, "merge", f"{work}/s1.h5", f"{work}/s3.h5", "-o", f"{work}/p.h5",
                         "--partial"], check=True, stdout=subprocess.DEVNULL)
         with h5py.File(f"{work}/p.h5") as f:
