@@ -41,6 +41,28 @@ while [ $# -gt 0 ]; do
   esac
 done
 die() { echo "slurm-submit.sh: $*" >&2; exit 1; }
+# Slurm's time formats (M, M:S, H:M:S, D-H, D-H:M, D-H:M:S) in seconds, or "" if none.
+seconds_of() {
+  local t=$1 d=0 rest
+  if [[ "$t" =~ ^([0-9]+)-(.+)$ ]]; then
+    d=${BASH_REMATCH[1]}; rest=${BASH_REMATCH[2]}
+    if [[ "$rest" =~ ^([0-9]+)$ ]]; then echo $(( (d * 24 + 10#${BASH_REMATCH[1]}) * 3600 )); return; fi
+    if [[ "$rest" =~ ^([0-9]+):([0-9]+)$ ]]; then
+      echo $(( d * 86400 + 10#${BASH_REMATCH[1]} * 3600 + 10#${BASH_REMATCH[2]} * 60 )); return; fi
+    if [[ "$rest" =~ ^([0-9]+):([0-9]+):([0-9]+)$ ]]; then
+      echo $(( d * 86400 + 10#${BASH_REMATCH[1]} * 3600 + 10#${BASH_REMATCH[2]} * 60 + 10#${BASH_REMATCH[3]} )); return; fi
+    return
+  fi
+  if [[ "$t" =~ ^([0-9]+)$ ]]; then echo $(( 10#${BASH_REMATCH[1]} * 60 )); return; fi
+  if [[ "$t" =~ ^([0-9]+):([0-9]+)$ ]]; then echo $(( 10#${BASH_REMATCH[1]} * 60 + 10#${BASH_REMATCH[2]} )); return; fi
+  if [[ "$t" =~ ^([0-9]+):([0-9]+):([0-9]+)$ ]]; then
+    echo $(( 10#${BASH_REMATCH[1]} * 3600 + 10#${BASH_REMATCH[2]} * 60 + 10#${BASH_REMATCH[3]} )); return; fi
+}
+limit_s=$(seconds_of "$limit")
+[ -n "$limit_s" ] || die "--time '$limit': expected Slurm's M, M:S, H:M:S, D-H, D-H:M or D-H:M:S"
+# The tasks are told to stop 60 s before the limit (--signal=B:TERM@60): a limit of 60 s or
+# less would stop them at once.
+[ "$limit_s" -gt 60 ] || die "--time '$limit' is $limit_s s: more than 60 s are needed (the stop signal comes 60 s before the limit)"
 [ -f "$study" ] || die "no study file '$study'"
 [[ "$shards" =~ ^[1-9][0-9]*$ ]] || die "--shards N is required (a positive integer)"
 [ -n "$torsim" ] || torsim=$(command -v torsim || true)
@@ -70,14 +92,17 @@ for k in $(seq 1 "$shards"); do
   todo+=("$k")
 done
 array=$(IFS=,; echo "${todo[*]:-}")
-run() { if [ $dry = 1 ]; then echo "$*"; else "$@"; fi; }
+# A dry run prints each sbatch command (to stdout) and stands a placeholder in for its job id.
+exec 3>&1
+run() { if [ $dry = 1 ]; then echo "$*" >&3; echo "JOBID"; else "$@"; fi; }
+what() { if [ $dry = 1 ]; then echo "would be submitted (dry run) as"; else echo "submitted as"; fi; }
 common=(--export=ALL,TORSIM="$torsim",TORSIM_STUDY="$study",TORSIM_OUT="$out",TORSIM_SHARDS="$shards")
 dep=()
 if [ -n "$array" ]; then
   job=$(run sbatch --parsable --job-name="torsim-$name" --array="$array" --cpus-per-task="$cpus" \
         --time="$limit" --signal=B:TERM@60 --output="$out/logs/%x-%A_%a.out" \
         "${common[@]}" "${extra[@]}" "$here/slurm-task.sh")
-  echo "slurm-submit.sh: shards ${array} of $shards submitted as job ${job%%;*}"
+  echo "slurm-submit.sh: shards ${array} of $shards $(what) job ${job%%;*}"
   dep=(--dependency=afterok:"${job%%;*}" --kill-on-invalid-dep=yes)
 else
   echo "slurm-submit.sh: every shard of $shards is done"
@@ -85,4 +110,4 @@ fi
 merge=$(run sbatch --parsable --job-name="torsim-$name-merge" --cpus-per-task=1 --time=00:30:00 \
         --output="$out/logs/%x-%j.out" "${dep[@]}" "${common[@]}" "${extra[@]}" \
         "$here/slurm-merge.sh")
-echo "slurm-submit.sh: merge into $final submitted as job ${merge%%;*}"
+echo "slurm-submit.sh: merge into $final $(what) job ${merge%%;*}"

@@ -178,6 +178,10 @@ foreach(mode jobs resume interrupt terminate shards merge_checks set output cach
   set_tests_properties(python.study_${mode} PROPERTIES TIMEOUT 600)
 endforeach()
 
+add_test(NAME slurm.submit_checks
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/submit_checks.sh $<TARGET_FILE:torsim>
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+
 # A real single-node Slurm cluster started and stopped by the test (label slurm;
 # skipped, with the reason, where slurm-wlm/munge are missing or cannot start).
 add_test(NAME slurm.submit_cancel_resume_merge
