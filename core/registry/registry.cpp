@@ -66,18 +66,41 @@ std::string check_elf(const std::string& path) {
 
 namespace {
 
-/// "device inode size mtime_ns path" of a file, "" if it cannot be read.
-std::string file_identity(const std::string& path) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) return {};
-  return std::to_string(st.st_dev) + " " + std::to_string(st.st_ino) + " " +
-         std::to_string(st.st_size) + " " +
-         std::to_string(static_cast<long long>(st.st_mtim.tv_sec) * 1000000000LL +
-                        st.st_mtim.tv_nsec) +
-         " " + path;
+/// A digest of a file's bytes (FNV-1a over 8-byte words: ~1 ms for all of
+/// torsim's plugins), "" if it cannot be read.
+std::string content_digest(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return {};
+  std::uint64_t h = 1469598103934665603ull;
+  char buf[1 << 16];
+  while (in) {
+    in.read(buf, sizeof buf);
+    const std::size_t n = static_cast<std::size_t>(in.gcount());
+    std::size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+      std::uint64_t w;
+      std::memcpy(&w, buf + i, 8);
+      h = (h ^ w) * 1099511628211ull;
+    }
+    for (; i < n; ++i) h = (h ^ static_cast<unsigned char>(buf[i])) * 1099511628211ull;
+  }
+  char out[32];
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  return out;
 }
 
-/// The path at the end of a file identity ("device inode size mtime path").
+/// "device inode size digest path" of a regular file, "" if it cannot be
+/// read: a library rewritten in place (its size and mtime kept) is another.
+std::string file_identity(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return {};
+  const std::string digest = content_digest(path);
+  if (digest.empty()) return {};
+  return std::to_string(st.st_dev) + " " + std::to_string(st.st_ino) + " " +
+         std::to_string(st.st_size) + " " + digest + " " + path;
+}
+
+/// The path at the end of a file identity ("device inode size digest path").
 std::string identity_path(const std::string& id) {
   std::size_t at = 0;
   for (int field = 0; field < 4 && at != std::string::npos; ++field) at = id.find(' ', at + 1);
@@ -101,7 +124,9 @@ std::string cache_file(const std::string& stem) {
   return (dir / "torsim" / (stem + "-" + tag)).string();
 }
 
-std::string probe_cache_file() { return cache_file("probed-v1"); }
+std::string probe_cache_file() { return cache_file("probed-v2"); }
+/// Libraries the probe failed, unchanged since: "identity<TAB>why" per line.
+std::string probe_failures_file() { return cache_file("probe-failed-v2"); }
 
 std::vector<std::string> read_lines(const std::string& file) {
   std::vector<std::string> lines;
@@ -169,16 +194,37 @@ Registry::Registry(const std::vector<std::string>& extra_dirs) {
   // as a failure, and this process never loads it.
   // Libraries the probe passed before, unchanged since (same device, inode,
   // size and modification time), are not probed again: the cache file says so.
-  const std::string cache = probe_cache_file();
+  // Those it failed, unchanged since, fail again without a probe (a library
+  // that hangs at load would otherwise cost kProbeSeconds on every command).
+  const std::string cache = probe_cache_file(), failed_cache = probe_failures_file();
   std::vector<std::string> ids(files.size()), known = read_lines(cache), to_probe;
+  std::vector<std::string> failed_lines = read_lines(failed_cache);
+  std::vector<PluginFailure> crashed, remembered;
   for (std::size_t i = 0; i < files.size(); ++i) {
     ids[i] = file_identity(files[i]);
-    if (ids[i].empty() || std::find(known.begin(), known.end(), ids[i]) == known.end())
+    if (!ids[i].empty() && std::find(known.begin(), known.end(), ids[i]) != known.end()) continue;
+    const auto was = std::find_if(failed_lines.begin(), failed_lines.end(), [&](const std::string& l) {
+      return !ids[i].empty() && l.rfind(ids[i] + "\t", 0) == 0;
+    });
+    if (was != failed_lines.end())
+      remembered.push_back({files[i], was->substr(ids[i].size() + 1) + " (remembered: the file is unchanged since)"});
+    else
       to_probe.push_back(files[i]);
   }
   std::vector<bool> bad(files.size(), false);
-  const std::vector<PluginFailure> crashed = to_probe.empty() ? std::vector<PluginFailure>{}
-                                                              : probe(to_probe);
+  if (!to_probe.empty()) crashed = probe(to_probe);
+  if (!crashed.empty() && !failed_cache.empty()) {
+    std::vector<std::string> lines;  // the entries still true of their files, and the new ones
+    for (const std::string& l : failed_lines) {
+      const std::string id = l.substr(0, l.find('\t'));
+      if (const std::string path = identity_path(id); !path.empty() && file_identity(path) == id)
+        lines.push_back(l);
+    }
+    for (const PluginFailure& f : crashed)
+      if (const std::string id = file_identity(f.file); !id.empty()) lines.push_back(id + "\t" + f.reason);
+    write_lines(failed_cache, lines);
+  }
+  crashed.insert(crashed.end(), remembered.begin(), remembered.end());
   if (!to_probe.empty() && !cache.empty()) {
     std::vector<std::string> passed;  // the entries still true of their files, and the new ones
     for (const std::string& line : known)
@@ -215,8 +261,18 @@ void Registry::scan(const std::string& dir, std::vector<std::string>& out) {
   std::vector<std::string> files;
   for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
     const std::string fname = e.path().filename().string();
-    if (fname.rfind("torsim-plugin-", 0) == 0 && e.path().extension() == ".so")
-      files.push_back(e.path().string());
+    if (fname.rfind("torsim-plugin-", 0) != 0 || e.path().extension() != ".so") continue;
+    std::error_code st_ec;
+    if (!fs::is_regular_file(e.path(), st_ec)) {  // a FIFO would block the loader for ever
+      const std::string path = e.path().string();
+      if (std::find(seen_.begin(), seen_.end(), path) == seen_.end()) {
+        seen_.push_back(path);
+        failures_.push_back({path, "not a regular file (a FIFO, device or folder named like a "
+                                   "plugin): torsim does not load it"});
+      }
+      continue;
+    }
+    files.push_back(e.path().string());
   }
   std::sort(files.begin(), files.end());
   for (const std::string& f : files) {

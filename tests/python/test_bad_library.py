@@ -88,7 +88,7 @@ shutil.copy(good, target)
 env2 = {**os.environ, "TORSIM_PLUGIN_PATH": swap, "XDG_CACHE_HOME": cache}
 r = subprocess.run([torsim, "plugins"], capture_output=True, text=True, env=env2, timeout=60)
 assert r.returncode == 0 and "FAILED" not in r.stdout, (r.returncode, r.stdout, r.stderr)
-probe_cache = [f for f in os.listdir(os.path.join(cache, "torsim")) if f.startswith("probed-v1")]
+probe_cache = [f for f in os.listdir(os.path.join(cache, "torsim")) if f.startswith("probed-v2")]
 assert len(probe_cache) == 1, os.listdir(os.path.join(cache, "torsim"))
 entries = open(os.path.join(cache, "torsim", probe_cache[0])).read()
 assert target in entries, entries
@@ -98,3 +98,38 @@ r = subprocess.run([torsim, "plugins"], capture_output=True, text=True, env=env2
 assert r.returncode == 0, ("a replaced library was loaded without a probe", r.returncode, r.stderr)
 assert f"FAILED {target}" in r.stdout and "crashed while loading (SIGSEGV" in r.stdout, r.stdout
 print("probe cache: an unchanged library is not probed again; one replaced in place is")
+
+# A failure is remembered while the file is unchanged: no probe, the same verdict, said so.
+r = subprocess.run([torsim, "plugins"], capture_output=True, text=True, env=env2, timeout=60)
+assert f"FAILED {target}" in r.stdout and "remembered" in r.stdout, r.stdout
+print("probe cache: a failure is remembered for an unchanged file")
+
+# Rewritten in place with its size and modification time kept: the content decides.
+os.remove(target)
+shutil.copy(good, target)
+st = os.stat(target)
+r = subprocess.run([torsim, "plugins"], capture_output=True, text=True, env=env2, timeout=60)
+assert r.returncode == 0 and "FAILED" not in r.stdout, r.stdout  # probed, passed, cached
+with open(damaged, "rb") as f:
+    bad_bytes = f.read()
+assert len(bad_bytes) == st.st_size
+with open(target, "r+b") as f:  # same inode, same size
+    f.write(bad_bytes)
+os.utime(target, ns=(st.st_atime_ns, st.st_mtime_ns))
+assert os.stat(target).st_mtime_ns == st.st_mtime_ns and os.stat(target).st_size == st.st_size
+r = subprocess.run([torsim, "plugins"], capture_output=True, text=True, env=env2, timeout=60)
+assert r.returncode == 0, ("a library rewritten in place was loaded without a probe", r.returncode, r.stderr)
+assert f"FAILED {target}" in r.stdout, r.stdout
+print("probe cache: a library rewritten in place, size and mtime kept, is probed again")
+
+# A FIFO named like a plugin: listed as what it is, at once (the loader would block on it).
+fifo_dir = os.path.join(work, "fifo")
+os.makedirs(fifo_dir)
+os.mkfifo(os.path.join(fifo_dir, "torsim-plugin-torsion-fifo.so"))
+import time
+t0 = time.monotonic()
+r = subprocess.run([torsim, "plugins"], capture_output=True, text=True, timeout=60,
+                   env={**os.environ, "TORSIM_PLUGIN_PATH": fifo_dir, "XDG_CACHE_HOME": cache})
+assert time.monotonic() - t0 < 5, time.monotonic() - t0
+assert "torsim-plugin-torsion-fifo.so" in r.stdout and "not a regular file" in r.stdout, r.stdout
+print("a FIFO named like a plugin: listed as not a regular file, at once")
