@@ -711,7 +711,15 @@ StudyWriter::StudyWriter(const std::string& output, const StudyInfo& info,
         h5::write_label_scale(*w.file, d.name, std::vector<std::string>(d.labels.begin(), d.labels.end()), d.long_name);
     }
   } catch (const H5::Exception& e) {
-    throw Error("cannot write the study file " + w.tmp + ": HDF5: " + e.getDetailMsg() + h5::space_hint(w.tmp));
+    const std::string why = "cannot write the study file " + w.tmp + ": HDF5: " +
+                            e.getDetailMsg() + h5::space_hint(w.tmp);
+    try {  // nothing half-made is left (the destructor does not run for a constructor that throws)
+      if (w.file) w.file->close();
+    } catch (const H5::Exception&) {
+      (void)w.file.release();  // (a close that failed must not be tried again by ~H5File)
+    }
+    std::remove(w.tmp.c_str());
+    throw Error(why);
   }
 }
 

@@ -42,6 +42,22 @@ try:
     assert r.stderr.strip().count("\n") == 0 and r.stderr.startswith("torsim run: error:"), r.stderr
     assert not os.path.exists(os.path.join(mnt, "r.h5"))
     assert not os.path.exists(os.path.join(mnt, "r.h5.tmp"))
+    # A merge onto the full disk: its message, and no OUT.tmp left (an empty one was).
+    subprocess.run([torsim, "study", smoke, "-o", os.path.join(work, "whole.h5"), "-q"], check=True,
+                   stdout=subprocess.DEVNULL)
+    fd = os.open(os.path.join(mnt, "filler2"), os.O_WRONLY | os.O_CREAT)  # the rest of the disk
+    try:
+        while os.write(fd, b"\0" * 4096) > 0:
+            pass
+    except OSError:
+        pass
+    os.close(fd)
+    r = subprocess.run([torsim, "merge", os.path.join(work, "whole.h5"), "-o", os.path.join(mnt, "m.h5")],
+                       capture_output=True, text=True)
+    assert r.returncode == 1, (r.returncode, r.stderr)
+    assert not os.path.exists(os.path.join(mnt, "m.h5")), os.listdir(mnt)
+    assert not os.path.exists(os.path.join(mnt, "m.h5.tmp")), os.listdir(mnt)
+    os.remove(os.path.join(mnt, "filler2"))
     os.remove(os.path.join(mnt, "filler"))
     subprocess.run([torsim, "study", smoke, "-o", out, "-q", "--resume", *big], check=True,
                    stdout=subprocess.DEVNULL)
