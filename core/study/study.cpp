@@ -220,6 +220,18 @@ std::vector<std::string> study_plugin_path(const StudySpec& spec, const std::vec
   return dirs;
 }
 
+/// The runs a study expands to, counted without expanding it.
+static double run_count(const StudySpec& s) {
+  double runs = static_cast<double>(s.repeats);
+  if (s.combine == "grid")
+    for (const StudyAxis& a : s.axes) runs *= static_cast<double>(a.values.size());
+  else if (s.combine == "zip")
+    runs *= static_cast<double>(s.axes.empty() ? 0 : s.axes[0].values.size());
+  else
+    runs *= static_cast<double>(s.samples);
+  return runs;
+}
+
 StudySpec load_study(const std::string& file) {
   StudySpec s;
   s.file = file;
@@ -346,13 +358,7 @@ StudySpec load_study(const std::string& file) {
   if (s.combine == "sample" && s.samples < 1)
     throw ConfigError(file + ": combine: sample needs samples ≥ 1");
   // Counted before anything is expanded: a study too large is refused with its size.
-  double runs = static_cast<double>(s.repeats);
-  if (s.combine == "grid")
-    for (const StudyAxis& a : s.axes) runs *= static_cast<double>(a.values.size());
-  else if (s.combine == "zip")
-    runs *= static_cast<double>(s.axes[0].values.size());
-  else
-    runs *= static_cast<double>(s.samples);
+  const double runs = run_count(s);
   if (runs > kMaxStudyRuns) {
     std::ostringstream msg;
     msg << file << ": the study has " << runs << " runs, more than " << kMaxStudyRuns
@@ -608,6 +614,16 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
   // error stops the study the same way.
   std::atomic<bool> own_stop{false};
   std::atomic<bool>& stopping = opt.stop ? *opt.stop : own_stop;
+  // Before it is expanded: a shard the process could not hold is refused with its size.
+  if (const double avail = available_memory_mb(); avail > 0) {
+    const double n = std::ceil(run_count(spec) / static_cast<double>(opt.shard_n));
+    const double need = n * kStudyBytesPerRun / 1048576.0;
+    if (need > 0.5 * avail)
+      throw ConfigError(spec.file + ": " + num(n) + " runs" + (opt.shard_n > 1 ? " in this shard" : "") +
+                        " would hold ~" + num(std::round(need)) + " MB before any runs, more than "
+                        "half of the " + num(std::round(avail)) +
+                        " MB this process may use: split it (--shard K/N) or sweep fewer points");
+  }
   std::vector<StudyRun> all = expand_study(spec);
   for (const Override& o : opt.sets)
     for (const StudyAxis& a : spec.axes)

@@ -3,7 +3,8 @@
 (issue 35): the least of its memory cgroup's limit, RLIMIT_AS and RAM, over
 the workers actually started — under Slurm's --mem or a container a leaking
 run is recorded out_of_memory by the study, not OOM-killed as "crashed". A
-share too small to start a run is an error, and out-of-range --run-memory,
+share too small to start a run is an error, as is a study too large to hold;
+out-of-range --run-memory,
 --run-timeout and --jobs are refused.
 
 usage: test_limits.py TORSIM SOURCE_DIR WORK_DIR FAULTY_PLUGIN_DIR [SANITIZERS]"""
@@ -74,6 +75,21 @@ r = subprocess.run([torsim, "study", smoke, "-o", f"{work}/small.h5", "-q", "--j
 assert r.returncode != 0 and "leaves 200 MB of memory per run" in r.stderr, (r.returncode, r.stderr)
 assert not os.path.exists(f"{work}/small.h5")
 print("RLIMIT_AS 1600 MB, 8 workers: refused (200 MB a run)")
+
+# A study too large for the memory: refused at once, before it is expanded (1e6 runs held
+# 4 GB after 30 s with no run done); a shard of it that fits runs.
+huge = os.path.join(work, "huge.yaml")
+with open(huge, "w") as f:
+    f.write(f"base: {src}/configs/paper.yaml\nset: {{t_end: 0}}\naxes:\n"
+            "  - {key: contact.torsion.params.k_omega, linspace: [1, 100, 300]}\n"
+            "  - {key: task.grasp_force, linspace: [0.4, 0.6, 300]}\n")
+import time
+t0 = time.monotonic()
+r = subprocess.run([torsim, "study", huge, "-o", f"{work}/huge.h5", "-q"], capture_output=True, text=True,
+                   env=env, preexec_fn=limit_as(3000), timeout=60)
+assert r.returncode != 0 and "90000 runs would hold ~2109 MB before any runs" in r.stderr, r.stderr
+assert time.monotonic() - t0 < 5 and not os.path.exists(f"{work}/huge.h5.parts")
+print("90,000 runs under RLIMIT_AS 3000 MB: refused at once with the size")
 
 # A memory cgroup (v1 or v2) limit, where this machine lets the test make one.
 cg = None

@@ -48,6 +48,11 @@ struct StudyAxis {
 /// what the process may use (cgroup, RLIMIT_AS, RAM) over the workers started;
 /// a share below this is an error (the worker could not load its plugins).
 inline constexpr double kMinRunMemoryMb = 256;
+/// What a study holds per run of its shard before any runs [bytes]: the
+/// parsed config, its overrides and the row's bookkeeping (measured: 20 KiB;
+/// 90,000 runs peak at 1.85 GB). A shard that would need more than half the
+/// memory the process may use is refused before it is expanded into configs.
+inline constexpr double kStudyBytesPerRun = 24 * 1024;
 /// The most worker processes (or threads) a study starts (--jobs).
 inline constexpr int kMaxJobs = 4096;
 /// The most runs one study may have (counted before it is expanded).
