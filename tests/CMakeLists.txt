@@ -126,34 +126,20 @@ add_test(NAME python.output_targets
   COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_output_targets.py
           $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 
-add_test(NAME python.crash_message
-  COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_crash_message.py
-          $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}
-          ${TORSIM_CRASHING_PLUGIN_DIR} "${TORSIM_SANITIZE}")
-set_tests_properties(python.crash_message PROPERTIES SKIP_RETURN_CODE 77)
-
-add_test(NAME python.crash_containment
-  COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_crash_containment.py
-          $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}
-          ${TORSIM_CRASHING_PLUGIN_DIR} "${TORSIM_SANITIZE}")
-set_tests_properties(python.crash_containment PROPERTIES TIMEOUT 300)
-
-add_test(NAME python.second_signal
-  COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_second_signal.py
-          $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}
-          ${TORSIM_CRASHING_PLUGIN_DIR})
-set_tests_properties(python.second_signal PROPERTIES TIMEOUT 120)
-
-add_test(NAME python.limits
-  COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_limits.py
-          $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}
-          ${TORSIM_CRASHING_PLUGIN_DIR} "${TORSIM_SANITIZE}")
-set_tests_properties(python.limits PROPERTIES TIMEOUT 300)
-
-add_test(NAME python.study_plugin_path
-  COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_study_plugin_path.py
-          $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}
-          ${TORSIM_CRASHING_PLUGIN_DIR})
+# The scripts that drive torsim with the fault plugins (faulty, segfault-evaluate):
+# tests/python/test_<script>.py TORSIM SOURCE_DIR WORK_DIR FAULTY_PLUGIN_DIR SANITIZERS.
+function(torsim_fault_test NAME SCRIPT TIMEOUT)
+  add_test(NAME python.${NAME}
+    COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${SCRIPT}.py
+            $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}
+            ${TORSIM_CRASHING_PLUGIN_DIR} "${TORSIM_SANITIZE}")
+  set_tests_properties(python.${NAME} PROPERTIES TIMEOUT ${TIMEOUT} SKIP_RETURN_CODE 77)
+endfunction()
+torsim_fault_test(crash_message crash_message 120)
+torsim_fault_test(crash_containment crash_containment 300)
+torsim_fault_test(second_signal second_signal 120)
+torsim_fault_test(limits limits 300)
+torsim_fault_test(study_plugin_path study_plugin_path 120)
 
 add_test(NAME python.bad_library
   COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_bad_library.py
