@@ -44,12 +44,15 @@ def alive(pid):
         return False
 
 
-def twice(cmd, first_after, sig=signal.SIGTERM):
-    """Starts cmd, signals it after first_after s, checks it still runs 1 s
-    later (a hung plugin), signals again and returns (rc, seconds after the
-    second signal, its output, the children it had)."""
+def twice(cmd, ready, sig=signal.SIGTERM):
+    """Starts cmd, signals it once ready() (then 1 s more: the plugin hangs),
+    checks it still runs 1 s later, signals again and returns (rc, seconds
+    after the second signal, its output, the children it had)."""
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
-    time.sleep(first_after)
+    deadline = time.monotonic() + 120  # (a sanitizer build is slow)
+    while not ready() and time.monotonic() < deadline and p.poll() is None:
+        time.sleep(0.05)
+    time.sleep(1.0)
     kids = children(p.pid)
     p.send_signal(sig)
     time.sleep(1.0)
@@ -60,14 +63,15 @@ def twice(cmd, first_after, sig=signal.SIGTERM):
     return p.returncode, time.monotonic() - t0, out + err, kids
 
 
-# torsim run: the plugin hangs once the fingertip spins (the torsion ramp at 5 s).
+# torsim run: the plugin hangs once the fingertip spins (a torsion ramp from 0.05 s).
+spin = "  task.schedule: [{t: 0.05, torsion: [1.0, -1.0], ramp: 0.1}]\n"
 cfg = os.path.join(work, "hang.yaml")
 with open(cfg, "w") as f:
-    f.write(f"base: {src}/configs/paper-ramps.yaml\nset:\n"
+    f.write(f"base: {src}/configs/paper-ramps.yaml\nset:\n" + spin +
             "  contact.torsion: {plugin: faulty, params: {fault: hang}}\n")
 out = os.path.join(work, "hang.h5")
 for sig in (signal.SIGTERM, signal.SIGINT):
-    rc, dt, text, _ = twice([torsim, "run", cfg, "-o", out], 1.5, sig)
+    rc, dt, text, _ = twice([torsim, "run", cfg, "-o", out], lambda: True, sig)
     assert rc == 128 + sig, (rc, text)
     assert dt < 2, dt
     assert "stopped at once by a second signal" in text, text
@@ -78,11 +82,13 @@ for sig in (signal.SIGTERM, signal.SIGINT):
 spec = os.path.join(work, "hang-study.yaml")
 values = ", ".join("{plugin: faulty, params: {fault: %s}}" % f for f in ["none", "none", "hang", "hang"])
 with open(spec, "w") as f:
-    f.write(f"base: {src}/configs/paper-ramps.yaml\nset:\n  t_end: 6\n"
+    f.write(f"base: {src}/configs/paper-ramps.yaml\nset:\n  t_end: 0.5\n" + spin +
             f"limits: {{run_seconds: 3600}}\n"
             f"axes:\n  - {{key: contact.torsion, values: [{values}]}}\n")
 sout = os.path.join(work, "hang-study.h5")
-rc, dt, text, kids = twice([torsim, "study", spec, "-o", sout, "--jobs", "2"], 2.0)
+parts_dir = sout + ".parts"
+done_two = lambda: os.path.isdir(parts_dir) and len([p for p in os.listdir(parts_dir) if p.endswith(".part")]) >= 2
+rc, dt, text, kids = twice([torsim, "study", spec, "-o", sout, "--jobs", "2"], done_two)
 assert rc == 128 + signal.SIGTERM, (rc, text)
 assert dt < 2, dt
 assert kids, "the study had no workers?"
