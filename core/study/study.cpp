@@ -615,7 +615,10 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
   std::atomic<bool> own_stop{false};
   std::atomic<bool>& stopping = opt.stop ? *opt.stop : own_stop;
   // Before it is expanded: a shard the process could not hold is refused with its size.
-  if (const double avail = available_memory_mb(); avail > 0) {
+  // What the process may use, read once (the cgroup files): the study's size and the
+  // default per-run limit both follow it.
+  const double avail = available_memory_mb();
+  if (avail > 0) {
     const double n = std::ceil(run_count(spec) / static_cast<double>(opt.shard_n));
     const double need = n * kStudyBytesPerRun / 1048576.0;
     if (need > 0.5 * avail)
@@ -785,10 +788,10 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
   if (memory_mb == 0 && opt.isolation == StudyOptions::Isolation::Process) {
     // The workers actually started, together, within what this process may use.
     const int started = std::max<int>(1, std::min<int>(jobs, static_cast<int>(todo.size())));
-    memory_mb = std::floor(available_memory_mb() / started);
+    memory_mb = std::floor(avail / started);
     if (memory_mb > 0 && memory_mb < kMinRunMemoryMb)
       throw ConfigError("--jobs " + std::to_string(jobs) + " leaves " + num(memory_mb) +
-                        " MB of memory per run (of " + num(available_memory_mb()) +
+                        " MB of memory per run (of " + num(avail) +
                         " MB this process may use), less than the " + num(kMinRunMemoryMb) +
                         " MB a run needs to start: fewer jobs, or --run-memory / "
                         "limits.run_memory_mb");
