@@ -106,7 +106,7 @@ add_library(torsim_commands MODULE app/commands.cpp)
 set_target_properties(torsim_commands PROPERTIES PREFIX lib OUTPUT_NAME torsim_commands)
 target_link_libraries(torsim_commands PRIVATE torsim_engine_private Boost::program_options
                       nlohmann_json::nlohmann_json torsim_warnings)
-add_executable(torsim app/main.cpp app/run_command.cpp)
+add_executable(torsim app/main.cpp app/run_command.cpp app/run_process.cpp)
 target_include_directories(torsim PRIVATE ${torsim_private_dirs})
 target_link_libraries(torsim PRIVATE torsim_core Boost::program_options nlohmann_json::nlohmann_json
                       ${CMAKE_DL_LIBS} torsim_warnings)

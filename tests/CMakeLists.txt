@@ -140,6 +140,7 @@ torsim_fault_test(crash_containment crash_containment 300)
 torsim_fault_test(second_signal second_signal 120)
 torsim_fault_test(limits limits 300)
 torsim_fault_test(plugin_path_in_studies study_plugin_path 120)  # (not python.study_*: the TSan stage runs those without the fault plugins)
+torsim_fault_test(contained_run contained_run 300)  # (not python.run_*, for the same reason)
 
 add_test(NAME python.bad_library
   COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_bad_library.py

@@ -197,10 +197,13 @@ int cmd_study(const std::vector<std::string>& args) {
 int cmd_status(const std::vector<std::string>& args) {
   po::options_description opts("torsim status STUDY [options]");
   std::string study, dir = "results";
+  std::vector<std::string> sets;
   long shards = 1;
   opts.add_options()("help,h", "show this help")(
       "shards", po::value(&shards), "the number of shards it was split into (default 1)")(
       "dir", po::value(&dir), "where its files are (default: results)")(
+      "set", po::value(&sets)->composing(),
+      "the --set the study was run with (they are part of its identity)")(
       "metrics", "list the per-run numbers a study file records (units, long name) and exit");
   const po::variables_map vm = parse(args, opts, "study", 1, &study);
   if (vm.count("metrics")) {  // the study file's declarations (study_file.cpp, run_numbers())
@@ -222,7 +225,9 @@ int cmd_status(const std::vector<std::string>& args) {
     return 2;
   }
   const StudySpec spec = load_study(study);
-  const std::vector<ShardState> st = study_state(spec, dir, shards);
+  std::vector<Override> overrides;
+  for (const std::string& s : sets) overrides.push_back(parse_override(s));
+  const std::vector<ShardState> st = study_state(spec, dir, shards, overrides);
   long runs = 0, missing = 0;
   std::printf("torsim status %s in %s/\n", study.c_str(), dir.c_str());
   std::printf("  %-7s %6s %6s %7s %7s %8s  %s\n", "shard", "runs", "ok", "not ok", "failed",
@@ -231,7 +236,8 @@ int cmd_status(const std::vector<std::string>& args) {
     runs += s.runs;
     missing += s.missing();
     const std::string where = std::filesystem::path(s.file).filename().string();
-    const std::string state = s.finished      ? "done (" + where + ")"
+    const std::string state = !s.other_study.empty() ? "ANOTHER STUDY'S: " + s.other_study
+                              : s.finished               ? "done (" + where + ")"
                               : s.in_progress ? "interrupted (" + where + ".parts): resume it"
                                               : "not started";
     std::printf("  %-7s %6ld %6ld %7ld %7ld %8ld  %s\n",
@@ -239,7 +245,12 @@ int cmd_status(const std::vector<std::string>& args) {
                 s.not_ok, s.failed, s.missing(), state.c_str());
   }
   std::printf("  %ld of %ld runs done, %ld missing\n", runs - missing, runs, missing);
-  if (std::none_of(st.begin(), st.end(), [](const ShardState& s) { return s.finished || s.in_progress; })) {
+  if (std::any_of(st.begin(), st.end(), [](const ShardState& s) { return !s.other_study.empty(); }))
+    std::printf("  files of another study count as missing: `torsim study --resume` refuses them; "
+                "remove them, or look in another --dir (or give the --set it was run with)\n");
+  if (std::none_of(st.begin(), st.end(), [](const ShardState& s) {
+        return s.finished || s.in_progress || !s.other_study.empty();
+      })) {
     // Nothing of this split: say if the folder holds another split of the study.
     const std::string name = std::filesystem::path(study).stem().string();
     std::set<long> splits;

@@ -17,6 +17,7 @@
 #include "memory.hpp"
 #include "plugins_json.hpp"
 #include "run_command.hpp"
+#include "run_process.hpp"
 
 namespace po = boost::program_options;
 using namespace torsim;
@@ -106,7 +107,10 @@ int main(int argc, char** argv) {
   if (cmd == "run") app::one_arena();  // its file's module is loaded by a second thread
   if (module_command) return file_command(cmd, argc - 2, argv + 2);
   const std::vector<std::string> args(argv + 2, argv + argc);
-  if (cmd == "run") return app::guarded(cmd, [&] { return app::run_command(args, main_entered); });
+  if (cmd == "run")  // in a process of its own, watched by this one (run_process.hpp)
+    return app::guarded(cmd, [&] {
+      return app::in_run_process([&] { return app::run_command(args, main_entered); });
+    });
   return app::guarded(cmd, [&] {
     if (cmd == "--help" || cmd == "-h" || cmd == "help") {
       std::cout << kUsage;

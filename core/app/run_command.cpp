@@ -26,6 +26,7 @@
 #include "torsim/thread_clock.hpp"
 #include "cli.hpp"
 #include "command_util.hpp"
+#include "run_process.hpp"
 
 namespace torsim::app {
 namespace {
@@ -118,11 +119,21 @@ int run_command(const std::vector<std::string>& args,
 
   Simulation sim = build_simulation(cfg, reg);
   phases.mark("plugins loaded, hand built");
+  {
+    std::string names;
+    for (const LoadedPlugin& p : loaded_plugins(cfg, reg))
+      names += (names.empty() ? "" : ", ") + p.kind + " '" + p.name + "'";
+    run_process_loaded(names);
+  }
   // The samples go to OUT.tmp as the run computes (renamed onto OUT at the
   // end; removed if the run is interrupted, or by the crash handler).
   DeferredRunFile stream =
       run_file(out, target, cfg.output, sim.hand->params(), output_sample_count(sim.config));
   std::snprintf(g_partial_file, sizeof g_partial_file, "%s", stream.temporary().c_str());
+  run_process_streams_to(stream.temporary());
+  if (stream.replaced_stale())
+    std::fprintf(stderr, "torsim run: note: replaced %s, left by a run that was killed\n",
+                 stream.temporary().c_str());
   name_the_plugin_on_a_crash();
   // Ctrl-C or SIGTERM: the run stops at its next step and nothing is written
   // (a file being written when it comes is finished first).
@@ -162,6 +173,7 @@ int run_command(const std::vector<std::string>& args,
   phases.mark("metadata");
   stream.file().finish(r, meta);
   g_partial_file[0] = '\0';
+  run_process_streams_to("");
   phases.mark("file written");
 
   const Sample& last = r.final_sample;

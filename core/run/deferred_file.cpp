@@ -8,6 +8,7 @@
 // (taken_) under mutex_. Slots [taken_, published_) belong to the writer,
 // the others to the run's thread.
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -23,9 +24,26 @@ namespace torsim {
 DeferredRunFile::DeferredRunFile(std::string temporary, std::size_t hold,
                                  std::function<Opener()> load)
     : temporary_(std::move(temporary)), hold_(std::max<std::size_t>(hold, 1)) {
-  const int fd = ::open(temporary_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-  if (fd < 0) throw Error("cannot write " + temporary_ + ": " + std::strerror(errno));
-  ::close(fd);
+  lock_fd_ = ::open(temporary_.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0666);
+  if (lock_fd_ < 0) throw Error("cannot write " + temporary_ + ": " + std::strerror(errno));
+  struct flock whole {};
+  whole.l_type = F_WRLCK;
+  whole.l_whence = SEEK_SET;  // l_start = l_len = 0: the whole file
+  if (::fcntl(lock_fd_, F_OFD_SETLK, &whole) != 0) {
+    const int e = errno;
+    ::close(lock_fd_);
+    if (e == EAGAIN || e == EACCES)
+      throw Error(temporary_ + " is being written by another run (a live process holds its lock): "
+                  "wait for it to finish, or write elsewhere (-o)");
+    throw Error("cannot lock " + temporary_ + ": " + std::strerror(e));
+  }
+  struct stat st {};
+  replaced_stale_ = ::fstat(lock_fd_, &st) == 0 && st.st_size > 0;
+  if (::ftruncate(lock_fd_, 0) != 0) {
+    const int e = errno;
+    ::close(lock_fd_);
+    throw Error("cannot write " + temporary_ + ": " + std::strerror(e));
+  }
   ring_.reserve(hold_);
   slots_ = ring_.data();
   started_ = std::chrono::steady_clock::now();
@@ -61,6 +79,7 @@ DeferredRunFile::DeferredRunFile(std::string temporary, std::size_t hold,
 DeferredRunFile::~DeferredRunFile() {
   if (!stopped_) stop(true);
   if (!file_) std::remove(temporary_.c_str());  // else the file's own (gone once finished)
+  ::close(lock_fd_);  // the lock with it
 }
 
 void DeferredRunFile::write() {

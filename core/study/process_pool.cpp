@@ -62,6 +62,13 @@ extern "C" void child_on_fatal(int sig) {
 
 extern "C" void child_on_where(int) { note_plugin(); }
 
+/// exit() in a worker (its own loop leaves by _exit): a plugin's, named, and
+/// out before the static objects are destroyed.
+extern "C" void child_on_exit(int status, void*) {
+  note_plugin();
+  _exit(status);
+}
+
 bool write_all(int fd, const void* data, std::size_t n) {
   const char* p = static_cast<const char*>(data);
   while (n > 0) {
@@ -154,6 +161,7 @@ struct ProcessPool::Impl {
     sigemptyset(&w.sa_mask);
     w.sa_flags = SA_RESTART;
     sigaction(SIGUSR1, &w, nullptr);
+    on_exit(child_on_exit, nullptr);
 #if !TORSIM_SANITIZED
     if (memory_mb > 0) {
       const auto bytes = static_cast<rlim_t>(memory_mb * 1048576.0);
@@ -242,7 +250,9 @@ struct ProcessPool::Impl {
         f.message += " (by the kernel's out-of-memory killer, or another process)";
     } else {
       f.message = "the run's worker process exited (status " +
-                  std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")" + where;
+                  std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) +
+                  ") before its run was done: a plugin called exit() or _Exit()" +
+                  (f.plugin.empty() ? "" : " (" + f.plugin + " was running)");
     }
     return f;
   }

@@ -489,6 +489,24 @@ std::string study_key(const std::string& text, const ConfigFile& base, long runs
   return buf;
 }
 
+/// The study's text as its file records it: the spec, then the --set lines.
+std::string study_text(const StudySpec& spec, const std::vector<Override>& sets) {
+  std::string text = spec.text;
+  if (!sets.empty()) {
+    text += "\n# torsim study --set (applied to every run):\n";
+    for (const Override& o : sets) text += "#   " + o.path + "=" + o.value + "\n";
+  }
+  return text;
+}
+
+/// What a part set's FILE.parts/study.key holds ("" when none).
+std::string parts_key(const std::string& parts) {
+  std::ifstream in(parts + "/study.key");
+  std::string key;
+  if (in) std::getline(in, key);
+  return key;
+}
+
 /// The identity a part set records (FILE.parts/study.key) and checks on --resume.
 void check_parts_identity(const std::string& parts, const std::string& key, const std::string& study) {
   const std::string file = parts + "/study.key";
@@ -668,11 +686,7 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
     });
   };
 
-  std::string text = spec.text;
-  if (!opt.sets.empty()) {
-    text += "\n# torsim study --set (applied to every run):\n";
-    for (const Override& o : opt.sets) text += "#   " + o.path + "=" + o.value + "\n";
-  }
+  const std::string text = study_text(spec, opt.sets);
   const std::string key = study_key(text, resolve_config_file(spec.base), study_runs);
   const std::string shard = std::to_string(opt.shard_k) + "/" + std::to_string(opt.shard_n);
   const std::string parts = opt.output + ".parts";
@@ -1052,8 +1066,11 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
   return rep;
 }
 
-std::vector<ShardState> study_state(const StudySpec& spec, const std::string& dir, long shards) {
+std::vector<ShardState> study_state(const StudySpec& spec, const std::string& dir, long shards,
+                                    const std::vector<Override>& sets) {
   const std::vector<StudyRun> all = expand_study(spec);
+  const std::string key =
+      study_key(study_text(spec, sets), resolve_config_file(spec.base), static_cast<long>(all.size()));
   const std::string name = fs::path(spec.file).stem().string();
   if (shards > static_cast<long>(all.size()))
     throw ConfigError("--shards " + std::to_string(shards) + ": " + spec.file + " has " +
@@ -1081,12 +1098,31 @@ std::vector<ShardState> study_state(const StudySpec& spec, const std::string& di
       }
     };
     const std::string parts = st.file + ".parts";
+    const std::string shard = std::to_string(k) + "/" + std::to_string(shards);
+    auto foreign = [&](const std::string& theirs, const std::string& their_shard) {
+      if (theirs == key && their_shard == shard) return false;
+      st.other_study = (theirs.empty() ? std::string("no study_key") : "study_key " + theirs) +
+                       (their_shard.empty() || their_shard == shard ? "" : ", shard " + their_shard) +
+                       "; " + spec.file + (sets.empty() ? "" : " with these --set") + " is " + key;
+      return true;
+    };
     if (fs::is_directory(parts)) {
+      if (foreign(parts_key(parts), shard)) {
+        st.other_study = parts + " belongs to another study (" + st.other_study + ")";
+        out.push_back(st);
+        continue;
+      }
       st.in_progress = true;
       for (const auto& e : fs::directory_iterator(parts))
         if (e.path().extension() == ".part")
           count(study_detail::read_part(e.path().string()).strings["status"]);
     } else if (fs::exists(st.file)) {
+      const study_detail::StudyIdentity id = study_detail::read_identity(st.file);
+      if (foreign(id.key, id.shard)) {
+        st.other_study = st.file + " belongs to another study (" + st.other_study + ")";
+        out.push_back(st);
+        continue;
+      }
       st.finished = true;
       for (const std::string& status : study_detail::file_statuses(st.file)) count(status);
     }

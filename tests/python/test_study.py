@@ -385,6 +385,26 @@ def main():
         write(f"{work}/p.h5.parts/study.key", "0123456789abcdef\n")
         refused(smoke, f"{work}/p.h5", "belongs to another study (study_key 0123456789abcdef")
         assert sorted(os.listdir(f"{work}/p.h5.parts")) == ["study.key"]
+        # torsim status checks the same identity: another study's file or
+        # parts under the study's name are not counted as its runs.
+        def status(spec, folder, *extra):
+            return subprocess.run([torsim, "status", spec, "--dir", folder, *extra],
+                                  capture_output=True, text=True)
+        os.makedirs(f"{work}/st_id")
+        shutil.copy(f"{work}/x.h5", f"{work}/st_id/models.h5")  # smoke's file named as models'
+        r = status(models, f"{work}/st_id")
+        assert r.returncode == 3 and "ANOTHER STUDY'S" in r.stdout and "belongs to another study" \
+            in r.stdout and "0 of" in r.stdout, r.stdout
+        shutil.copy(f"{work}/x.h5", f"{work}/st_id/smoke.h5")
+        r = status(smoke, f"{work}/st_id")
+        assert r.returncode == 0 and "done (smoke.h5)" in r.stdout, r.stdout
+        r = status(smoke, f"{work}/st_id", "--set", "output.dt=0.02")  # x.h5 was run without it
+        assert r.returncode == 3 and "ANOTHER STUDY'S" in r.stdout, r.stdout
+        os.remove(f"{work}/st_id/smoke.h5")
+        shutil.copytree(f"{work}/p.h5.parts", f"{work}/st_id/smoke.h5.parts")
+        r = status(smoke, f"{work}/st_id")
+        assert r.returncode == 3 and "smoke.h5.parts belongs to another study (study_key " \
+            "0123456789abcdef" in r.stdout, r.stdout
     else:
         raise SystemExit("unknown mode " + mode)
     print(mode + ": ok")

@@ -180,12 +180,17 @@ struct ShardState {
   long ok = 0, not_ok = 0, failed = 0;  ///< done: status ok; contact_lost/diverged; failed
   bool finished = false;   ///< the file is complete
   bool in_progress = false;  ///< FILE.parts holds finished runs of an interrupted attempt
+  /// Set when the shard's file or parts belong to another study (another
+  /// study_key or shard): which, and why; its runs then count as missing.
+  std::string other_study;
   long missing() const { return runs - ok - not_ok - failed; }
 };
 /// Reads the shard files and their parts under `dir` (names as torsim study
-/// and studies/slurm-submit.sh give them). Throws Error for a damaged file.
+/// and studies/slurm-submit.sh give them), checking that each belongs to
+/// this study run with `sets` (its study_key, as `torsim study` records it).
+/// Throws Error for a damaged file.
 TORSIM_API std::vector<ShardState> study_state(const StudySpec& spec, const std::string& dir,
-                                               long shards);
+                                               long shards, const std::vector<Override>& sets = {});
 
 /// Joins study files (e.g. shards) into one, runs in index order. Refuses
 /// inputs of different studies or torsim builds, a run present twice, and,

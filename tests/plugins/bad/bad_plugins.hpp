@@ -2,6 +2,7 @@
 // torsim_add_plugin into tests' own folder, never installed).
 #pragma once
 
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <memory>
@@ -74,12 +75,13 @@ namespace torsim::test_plugins {
 /// No torque until the fingertip spins; then, as `fault` says: none (no
 /// torque, a well-behaved run), segfault (a null load), hang (a loop that
 /// never returns), allocate (memory without bound, until it fails), nan (a
-/// NaN object torque: a model evaluated outside its domain).
+/// NaN object torque: a model evaluated outside its domain), stack_overflow,
+/// exit (std::exit(0)), exit_now (std::_Exit(0)).
 class Faulty final : public TorsionModel {
  public:
   explicit Faulty(const ParamSet& p) : fault_(p.choice("fault")) {}
   static std::vector<ParamSpec> params() {
-    return {choice_param("fault", "none", {"none", "segfault", "hang", "allocate", "nan", "stack_overflow"},
+    return {choice_param("fault", "none", {"none", "segfault", "hang", "allocate", "nan", "stack_overflow", "exit", "exit_now"},
                          "what goes wrong once the fingertip spins")};
   }
 
@@ -102,6 +104,8 @@ class Faulty final : public TorsionModel {
       r.energy = deeper(0);
       return r;
     }
+    if (fault_ == "exit") std::exit(0);      // the process ends, its atexit handlers run
+    if (fault_ == "exit_now") std::_Exit(0);  // the process ends, nothing runs
     if (fault_ == "hang") {
       static volatile bool forever = true;
       while (forever) {

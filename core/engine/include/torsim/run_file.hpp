@@ -78,6 +78,11 @@ class RunFileSink : public SampleSink {
 /// cannot be written is refused before the run; until the file is opened,
 /// destroying this removes it (afterwards the file does, unless finished).
 /// Destroyed before file(), the samples not yet written are dropped.
+/// While this lives it holds a lock on `temporary` (an open file
+/// description lock, fcntl F_OFD_SETLK, apart from HDF5's own flock): a
+/// second run writing the same file is refused, and a PATH.tmp that nobody
+/// holds is what a killed run left (kill -9, a machine that went down): it is
+/// replaced, and replaced_stale() says so.
 class TORSIM_API DeferredRunFile final : public SampleSink {
  public:
   using Opener = std::function<std::unique_ptr<RunFileSink>()>;
@@ -86,7 +91,8 @@ class TORSIM_API DeferredRunFile final : public SampleSink {
   /// CPU: BM_HandOverSample); the ring (16,384 slots in `torsim run`) holds
   /// 8 batches.
   static constexpr std::size_t kBatch = 2048;
-  /// Throws Error naming `temporary` when it cannot be created; `hold` ≥ 1.
+  /// Throws Error naming `temporary` when it cannot be created or another
+  /// process holds it; `hold` ≥ 1.
   DeferredRunFile(std::string temporary, std::size_t hold, std::function<Opener()> load);
   ~DeferredRunFile() override;  ///< waits for `load`, then for the writer to stop
   DeferredRunFile(const DeferredRunFile&) = delete;
@@ -99,6 +105,8 @@ class TORSIM_API DeferredRunFile final : public SampleSink {
   /// missing, the file refused).
   RunFileSink& file();
   const std::string& temporary() const { return temporary_; }
+  /// Whether `temporary` was there, unlocked and not empty (a killed run's).
+  bool replaced_stale() const { return replaced_stale_; }
   /// After file(): the samples that came before the file was opened, and
   /// the CPU time the writer spent giving the file its samples [ms]. How
   /// long `load` took [ms] (0 until it has returned).
@@ -120,6 +128,8 @@ class TORSIM_API DeferredRunFile final : public SampleSink {
   Slot* next_slot();
 
   std::string temporary_;
+  int lock_fd_ = -1;  ///< `temporary`, open and locked while this lives
+  bool replaced_stale_ = false;
   std::size_t hold_;
   std::vector<Slot> ring_;  ///< reserved to `hold`, grown one slot at a time, then reused in turn
   Slot* slots_ = nullptr;   ///< ring_.data(): the writer reads through it, never ring_ itself
