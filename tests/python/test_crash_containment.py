@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """A fault costs one run: a study whose second run's plugin segfaults, hangs
 or allocates without bound records that run (crashed / timeout /
-out_of_memory, with its signal and the plugin that was running) and finishes
+out_of_memory, with its signal and the plugin that was running; out_of_memory
+too for 1 TiB asked for while the run is set up) and finishes
 the other three; --resume then has nothing to do. Worker processes give the
 same numbers as worker threads, bit for bit; --resume --retry-failed runs the
 failed run again and nothing else.
@@ -64,6 +65,11 @@ cases = [("segfault", "crashed", 11, [], "killed by SIGSEGV while torsion plugin
 if not sanitized:  # a sanitizer's address space cannot be limited (documented)
     cases.append(("allocate", "out_of_memory", None, ["--run-memory", "3000"],
                   "exceeded its memory limit of 3000 MB"))
+    # 1 TiB asked for while the run is set up (the plugin's constructor)
+    cases.append(("allocate_at_setup", "out_of_memory", None, ["--run-memory", "3000"],
+                  "torsion plugin 'faulty' (" + os.path.join(plugins, "torsim-plugin-torsion-faulty.so")
+                  + ") ran out of memory while it was constructed: the run exceeded its memory "
+                  "limit of 3000 MB"))
 else:
     print(f"note: the memory-limit case is not run under sanitizers ({sanitized})")
 

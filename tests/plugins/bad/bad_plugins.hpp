@@ -76,12 +76,15 @@ namespace torsim::test_plugins {
 /// torque, a well-behaved run), segfault (a null load), hang (a loop that
 /// never returns), allocate (memory without bound, until it fails), nan (a
 /// NaN object torque: a model evaluated outside its domain), stack_overflow,
-/// exit (std::exit(0)), exit_now (std::_Exit(0)).
+/// exit (std::exit(0)), exit_now (std::_Exit(0)); allocate_at_setup asks for
+/// 1 TiB when the model is built (std::bad_alloc there).
 class Faulty final : public TorsionModel {
  public:
-  explicit Faulty(const ParamSet& p) : fault_(p.choice("fault")) {}
+  explicit Faulty(const ParamSet& p) : fault_(p.choice("fault")) {
+    if (fault_ == "allocate_at_setup") setup_.reset(new char[std::size_t(1) << 40]);  // 1 TiB
+  }
   static std::vector<ParamSpec> params() {
-    return {choice_param("fault", "none", {"none", "segfault", "hang", "allocate", "nan", "stack_overflow", "exit", "exit_now"},
+    return {choice_param("fault", "none", {"none", "segfault", "hang", "allocate", "nan", "stack_overflow", "exit", "exit_now", "allocate_at_setup"},
                          "what goes wrong once the fingertip spins")};
   }
 
@@ -127,6 +130,7 @@ class Faulty final : public TorsionModel {
     return deeper(n + 1) + frame[(n * 7) % 4096];
   }
   std::string fault_;
+  std::unique_ptr<char[]> setup_;
 };
 
 }  // namespace torsim::test_plugins
