@@ -190,3 +190,13 @@ torsim_add_test(plugin_kinds_test sdk/plugin_kinds_test.cpp)
 string(REPLACE ";" "\\;" _torsim_kinds_define "${TORSIM_PLUGIN_KINDS}")
 target_compile_definitions(plugin_kinds_test PRIVATE "TORSIM_CMAKE_PLUGIN_KINDS=\"${_torsim_kinds_define}\"")
 target_compile_options(plugin_kinds_test PRIVATE -Werror=switch)
+
+# The soak (issue 35): 5,000 runs with ~1 % each of segfaults, hangs and
+# leaks, the study's parent SIGKILLed and resumed 3 times; not in the README's
+# test command (.ci/run runs it as a stage): cmake --build build --target soak
+add_custom_target(soak
+  COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/soak/soak.py $<TARGET_FILE:torsim>
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR} ${TORSIM_CRASHING_PLUGIN_DIR}
+  DEPENDS torsim torsim_plugins torsim-plugin-torsion-faulty
+  USES_TERMINAL
+  COMMENT "Soak: 5,000 study runs with faults and SIGKILLs of the parent")

@@ -300,6 +300,9 @@ void ProcessPool::run(const Work& work, const Done& done, const Failed& failed) 
       while (c.task < 0 && !stopping() && next < m.tasks) {
         if (c.pid < 0) m.spawn(j, work);
         const std::uint64_t t = next;
+        // Cleared before the task is sent: a child that crashes at once
+        // writes its plugin's name here before this process runs again.
+        std::memset(m.slot(j), 0, kSlot);
         if (!write_all(c.to, &t, sizeof t)) {  // it died while idle: a new one takes the task
           m.reap(c, true);
           continue;
@@ -307,7 +310,6 @@ void ProcessPool::run(const Work& work, const Done& done, const Failed& failed) 
         c.task = static_cast<long>(next++);
         c.start = Clock::now();
         c.asked = false;
-        std::memset(m.slot(j), 0, kSlot);
       }
     }
     std::vector<pollfd> fds;
