@@ -369,7 +369,7 @@ StudySpec load_study(const std::string& file) {
   return s;
 }
 
-std::vector<StudyRun> expand_study(const StudySpec& s) {
+std::vector<StudyRun> expand_study(const StudySpec& s, long shard_k, long shard_n) {
   std::vector<std::vector<std::string>> points;
   const std::size_t na = s.axes.size();
   if (s.combine == "grid") {
@@ -430,6 +430,7 @@ std::vector<StudyRun> expand_study(const StudySpec& s) {
   long index = 0;
   for (std::size_t pt = 0; pt < points.size(); ++pt) {
     for (long rep = 0; rep < s.repeats; ++rep, ++index) {
+      if (index % shard_n != shard_k - 1) continue;
       StudyRun r;
       r.index = index;
       r.point = static_cast<long>(pt);
@@ -645,19 +646,14 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
                         "half of the " + num(std::round(avail)) +
                         " MB this process may use: split it (--shard K/N) or sweep fewer points");
   }
-  std::vector<StudyRun> all = expand_study(spec);
+  std::vector<StudyRun> mine = expand_study(spec, opt.shard_k, opt.shard_n);
   for (const Override& o : opt.sets)
     for (const StudyAxis& a : spec.axes)
       if (o.path == a.key || o.path.rfind(a.key + ".", 0) == 0 || a.key.rfind(o.path + ".", 0) == 0)
         throw ConfigError("--set " + o.path + ": the study sweeps " + a.key +
                           "; set it in the study file instead");
-  const long study_runs = static_cast<long>(all.size());
-  std::vector<StudyRun> mine;
-  for (StudyRun& r : all)
-    if (r.index % opt.shard_n == opt.shard_k - 1) {
-      r.overrides.insert(r.overrides.end(), opt.sets.begin(), opt.sets.end());
-      mine.push_back(std::move(r));
-    }
+  const long study_runs = std::lround(run_count(spec));
+  for (StudyRun& r : mine) r.overrides.insert(r.overrides.end(), opt.sets.begin(), opt.sets.end());
   rep.total = static_cast<long>(mine.size());
 
   // Every run's config must load before anything runs: a typo is an error now.
@@ -1068,14 +1064,12 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
 
 std::vector<ShardState> study_state(const StudySpec& spec, const std::string& dir, long shards,
                                     const std::vector<Override>& sets) {
-  const std::vector<StudyRun> all = expand_study(spec);
-  const std::string key =
-      study_key(study_text(spec, sets), resolve_config_file(spec.base), static_cast<long>(all.size()));
+  const long all = std::lround(run_count(spec));
+  const std::string key = study_key(study_text(spec, sets), resolve_config_file(spec.base), all);
   const std::string name = fs::path(spec.file).stem().string();
-  if (shards > static_cast<long>(all.size()))
+  if (shards > all)
     throw ConfigError("--shards " + std::to_string(shards) + ": " + spec.file + " has " +
-                      std::to_string(all.size()) + " runs, so at most " +
-                      std::to_string(all.size()) + " shards");
+                      std::to_string(all) + " runs, so at most " + std::to_string(all) + " shards");
   std::vector<ShardState> out;
   for (long k = 1; k <= shards; ++k) {
     ShardState st;
@@ -1085,8 +1079,7 @@ std::vector<ShardState> study_state(const StudySpec& spec, const std::string& di
                                             : name + "-shard" + std::to_string(k) + "of" +
                                                   std::to_string(shards) + ".h5"))
                   .string();
-    for (const StudyRun& r : all)
-      if (r.index % shards == k - 1) ++st.runs;
+    st.runs = (all - k + shards) / shards;  // the indices i < all with i % shards == k − 1
     auto count = [&](const std::string& status) {
       const std::optional<RunStatus> s = run_status_named(status);
       if (!s) return;

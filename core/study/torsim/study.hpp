@@ -98,8 +98,11 @@ struct StudyKeyExample {
   std::string section, key, value, needs;
 };
 TORSIM_API std::vector<StudyKeyExample> study_key_examples();
-/// Every run of the study, in index order.
-TORSIM_API std::vector<StudyRun> expand_study(const StudySpec& spec);
+/// Every run of the study, in index order; with `shard_n` > 1, only those of
+/// shard `shard_k` (index % shard_n == shard_k − 1): a shard of a large study
+/// never holds the others' runs.
+TORSIM_API std::vector<StudyRun> expand_study(const StudySpec& spec, long shard_k = 1,
+                                              long shard_n = 1);
 /// The seed of run `index` of a study with seed `seed` (splitmix64).
 TORSIM_API std::uint64_t derive_seed(std::uint64_t seed, long index);
 
