@@ -148,7 +148,8 @@ py::object param_value(const ParamValue& v) {
 /// The controller interface implemented by a Python callable:
 /// `fn(fingers, setpoint, object) -> ControllerResult | array (2, 3)`.
 /// A Python exception it raises stops the run and is raised again, as it
-/// was, by torsim.run; a non-finite output stops it with a PluginError.
+/// was (type, message, traceback), by torsim.run, at any call, the first
+/// included; a non-finite output is status `failed`, as from any plugin.
 class PythonController final : public Controller {
  public:
   PythonController(py::object fn, bool object_sensing, std::string name)
@@ -189,17 +190,8 @@ class PythonController final : public Controller {
       throw PluginError("the Python controller " + name_ + " returned a value torsim cannot read (" +
                         e.what() + ")");
     }
-    for (int i = 0; i < 2; ++i)
-      for (int j = 0; j < 3; ++j)
-        if (!std::isfinite(r.u[i](j)))
-          throw PluginError("the Python controller " + name_ + " returned u[" + std::to_string(i) +
-                            "][" + std::to_string(j) + "] = " + std::to_string(r.u[i](j)));
-    for (const auto& [what, v] : {std::pair<const char*, double>{"potential", r.potential},
-                                  {"dissipation", r.dissipation},
-                                  {"potential_rate", r.potential_rate}})
-      if (!std::isfinite(v))
-        throw PluginError("the Python controller " + name_ + " returned " + what + " = " +
-                          std::to_string(v));
+    // A non-finite output is the engine's to find, as for any plugin: the run
+    // stops with status failed naming it (at t = 0 too).
     return r;
   }
   bool do_uses_object_sensing() const override { return object_sensing_; }
@@ -301,7 +293,14 @@ py::dict run(const std::optional<std::string>& path, const std::optional<std::st
   RunResult r;
   RunOptions ro;
   ro.stop = &stop;
-  compute_interruptibly([&] { r = run_simulation(*sim, ro); }, stop, py_ctrl != nullptr);
+  try {
+    compute_interruptibly([&] { r = run_simulation(*sim, ro); }, stop, py_ctrl != nullptr);
+  } catch (...) {
+    // The controller's first call (the initial sample) is not inside the
+    // integration: its exception comes out here, raised as it was.
+    if (py_ctrl && py_ctrl->error()) throw py::error_already_set(*py_ctrl->error());
+    throw;
+  }
   if (py_ctrl && py_ctrl->error()) throw py::error_already_set(*py_ctrl->error());
 
   RunMetadata meta;

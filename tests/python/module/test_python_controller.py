@@ -79,13 +79,30 @@ def test_an_exception_in_the_controller_is_raised_as_it_was():
     assert any(f.name == "bad" for f in e.traceback), "the traceback reaches the controller"
 
 
+def test_an_exception_at_the_first_call_is_raised_as_it_was():
+    # The first call (the initial sample, t = 0) is outside the integration:
+    # its exception too keeps its type, message and traceback (issue 36).
+    def typo(fingers, sp, obj):
+        return fingers.no_such_attribute
+
+    with pytest.raises(AttributeError, match="no_such_attribute") as e:
+        torsim.run(PAPER, set={"t_end": 0.1}, controller=typo)
+    assert any(f.name == "typo" for f in e.traceback), "the traceback reaches the controller"
+
+
 def test_a_bad_return_value_is_a_PluginError_naming_the_controller():
-    # at t = 0 (the first sample) the run cannot start: an exception, as in the CLI
+    # a value that is not torques at all: the run cannot start
     with pytest.raises(torsim.PluginError, match="returned neither"):
         torsim.run(PAPER, set={"t_end": 0.1}, controller=lambda f, s, o: [1.0, 2.0])
-    with pytest.raises(torsim.PluginError, match=r"nan_torques returned u\[0\]\[0\] = nan"):
-        torsim.run(PAPER, set={"t_end": 0.1}, controller=nan_torques)
-    # later, the run stops with status failed and the message, as a plugin's would
+
+
+def test_a_non_finite_output_is_status_failed_wherever_it_appears():
+    # at t = 0 (the first sample), as a plugin's NaN in the CLI: status failed, named
+    ds = torsim.run(PAPER, set={"t_end": 0.1}, controller=nan_torques)
+    assert ds.attrs["status"] == "failed" and ds.attrs["status_time"] == 0
+    assert "controller plugin 'python:nan_torques' returned u (finger 1's joint torques) = nan" \
+        in ds.attrs["status_message"], ds.attrs["status_message"]
+    # later, the same
     law, calls = PaperController(), []
 
     def nan_later(fingers, sp, obj):
@@ -95,8 +112,8 @@ def test_a_bad_return_value_is_a_PluginError_naming_the_controller():
 
     ds = torsim.run(PAPER, set={"t_end": 0.5}, controller=nan_later)
     assert ds.attrs["status"] == "failed"
-    assert "Python controller" in ds.attrs["status_message"]
-    assert "nan_later returned u[0][0] = nan" in ds.attrs["status_message"]
+    assert "nan_later' returned u (finger 1's joint torques) = nan" \
+        in ds.attrs["status_message"], ds.attrs["status_message"]
     assert 0 < ds.attrs["status_time"] < 0.5
 
 
