@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -42,10 +43,10 @@ constexpr std::size_t kHold = 16384;
 /// DeferredRunFile's thread: started after the plugins are loaded (the
 /// dynamic loader takes one dlopen at a time, so the plugins first).
 /// `target`: output_target(out), where RunFileStream writes too.
-DeferredRunFile run_file(const std::string& out, const std::string& target,
-                         const RunConfig::Output& output, const HandParams& hand,
-                         std::size_t expected) {
-  return DeferredRunFile(target + ".tmp", std::min(expected, kHold), [=] {
+void run_file(std::optional<DeferredRunFile>& into, const std::string& out,
+              const std::string& target, const RunConfig::Output& output, const HandParams& hand,
+              std::size_t expected) {
+  into.emplace(target + ".tmp", std::min(expected, kHold), [=] {
     using Open = RunFileSink* (*)(const std::string&, const RunConfig::Output&, const HandParams&,
                                   std::size_t);
     std::string error;
@@ -127,10 +128,18 @@ int run_command(const std::vector<std::string>& args,
   }
   // The samples go to OUT.tmp as the run computes (renamed onto OUT at the
   // end; removed if the run is interrupted, or by the crash handler).
-  DeferredRunFile stream =
-      run_file(out, target, cfg.output, sim.hand->params(), output_sample_count(sim.config));
+  // Named to the watching process before it exists: a kill -9 as it is made
+  // leaves nothing either (not named if this run may not write it).
+  run_process_streams_to(target + ".tmp");
+  std::optional<DeferredRunFile> made;
+  try {
+    run_file(made, out, target, cfg.output, sim.hand->params(), output_sample_count(sim.config));
+  } catch (...) {
+    run_process_streams_to("");
+    throw;
+  }
+  DeferredRunFile& stream = *made;
   std::snprintf(g_partial_file, sizeof g_partial_file, "%s", stream.temporary().c_str());
-  run_process_streams_to(stream.temporary());
   if (stream.replaced_stale())
     std::fprintf(stderr, "torsim run: note: replaced %s, left by a run that was killed\n",
                  stream.temporary().c_str());

@@ -841,18 +841,22 @@ namespace {
 std::pair<std::string, std::string> resolve_base_text(const std::string& text,
                                                       const std::string& file,
                                                       std::vector<Override>& overrides,
-                                                      std::vector<std::string> chain);
+                                                      std::vector<std::string> chain,
+                                                      std::vector<std::string>* files = nullptr);
 std::pair<std::string, std::string> resolve_base(const std::string& file,
                                                  std::vector<Override>& overrides,
-                                                 std::vector<std::string> chain = {}) {
-  return resolve_base_text(read_file(file), file, overrides, std::move(chain));
+                                                 std::vector<std::string> chain = {},
+                                                 std::vector<std::string>* files = nullptr) {
+  return resolve_base_text(read_file(file), file, overrides, std::move(chain), files);
 }
 
 /// `text` as the contents of `file` (a relative base: is relative to its folder).
 std::pair<std::string, std::string> resolve_base_text(const std::string& text,
                                                       const std::string& file,
                                                       std::vector<Override>& overrides,
-                                                      std::vector<std::string> chain) {
+                                                      std::vector<std::string> chain,
+                                                      std::vector<std::string>* files) {
+  if (files != nullptr) files->push_back(file);
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -895,7 +899,7 @@ std::pair<std::string, std::string> resolve_base_text(const std::string& text,
     throw ConfigError(where(file, b) + ": base: the configs derive from each other in a cycle (" +
                       cycle + std::filesystem::path(canon).filename().string() + ")");
   }
-  auto r = resolve_base(next, overrides, chain);
+  auto r = resolve_base(next, overrides, chain, files);
   overrides.insert(overrides.end(), mine.begin(), mine.end());
   return r;
 }
@@ -905,9 +909,18 @@ std::pair<std::string, std::string> resolve_base_text(const std::string& text,
 ConfigFile resolve_config_file(const std::string& file) {
   ConfigFile f;
   f.file = file;
-  std::tie(f.root_text, f.root_file) = resolve_base(file, f.overrides);
+  std::tie(f.root_text, f.root_file) = resolve_base(file, f.overrides, {}, &f.chain);
   return f;
 }
+
+namespace {
+/// A --set without an origin is named by the file the user gave.
+void name_the_sets(std::vector<Override>& all, std::size_t from, const std::string& file) {
+  for (std::size_t k = from; k < all.size(); ++k)
+    if (all[k].origin.empty())
+      all[k].origin = file + " (--set " + all[k].path + "=" + all[k].value + ")";
+}
+}  // namespace
 
 RunConfig load_config(const ConfigFile& file, const std::vector<Override>& overrides,
                       const Registry& registry) {
@@ -915,9 +928,21 @@ RunConfig load_config(const ConfigFile& file, const std::vector<Override>& overr
   all.reserve(file.overrides.size() + overrides.size());
   all.insert(all.end(), file.overrides.begin(), file.overrides.end());
   all.insert(all.end(), overrides.begin(), overrides.end());
-  RunConfig c = load_config_text(file.root_text, file.root_file, all, registry);
-  c.source = file.file;
-  return c;
+  name_the_sets(all, file.overrides.size(), file.file);
+  try {
+    RunConfig c = load_config_text(file.root_text, file.root_file, all, registry);
+    c.source = file.file;
+    return c;
+  } catch (const ConfigError& e) {
+    // An error located in a base the user did not name: say which file they
+    // gave and the chain to the base that holds the line.
+    const std::string what = e.what();
+    if (file.chain.size() < 2 || what.rfind(file.root_file + ":", 0) != 0) throw;
+    std::string chain;
+    for (std::size_t k = 1; k < file.chain.size(); ++k)
+      chain += (k > 1 ? " -> " : "") + file.chain[k];
+    throw ConfigError(file.file + " (base: " + chain + "): " + what);
+  }
 }
 
 RunConfig load_config(const std::string& file, const std::vector<Override>& overrides,
@@ -929,7 +954,9 @@ RunConfig load_config_yaml(const std::string& text, const std::string& name,
                            const std::vector<Override>& overrides, const Registry& registry) {
   std::vector<Override> all;
   const auto [root_text, root_file] = resolve_base_text(text, name, all, {});
+  const std::size_t own = all.size();
   all.insert(all.end(), overrides.begin(), overrides.end());
+  name_the_sets(all, own, name);
   RunConfig c = load_config_text(root_text, root_file, all, registry);
   c.source = name;
   return c;

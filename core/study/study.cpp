@@ -653,7 +653,10 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
         throw ConfigError("--set " + o.path + ": the study sweeps " + a.key +
                           "; set it in the study file instead");
   const long study_runs = std::lround(run_count(spec));
-  for (StudyRun& r : mine) r.overrides.insert(r.overrides.end(), opt.sets.begin(), opt.sets.end());
+  std::vector<Override> sets = opt.sets;  // named by the study file the user gave
+  for (Override& o : sets)
+    if (o.origin.empty()) o.origin = spec.file + " (--set " + o.path + "=" + o.value + ")";
+  for (StudyRun& r : mine) r.overrides.insert(r.overrides.end(), sets.begin(), sets.end());
   rep.total = static_cast<long>(mine.size());
 
   // Every run's config must load before anything runs: a typo is an error now.

@@ -220,6 +220,32 @@ TEST(Config, ADerivedConfigIsItsBaseWithItsSetEntries) {
             "literal");
 }
 
+// Messages name the file the user gave (issue 36): a --set by it, and a line
+// of a base it derives from with the chain to that base.
+TEST(Config, MessagesOfADerivedConfigNameTheFileGivenAndItsChain) {
+  const std::string given = test::source_path("configs/spin-only.yaml");
+  const std::string ramps = test::source_path("configs/paper-ramps.yaml");
+  const std::string root = test::source_path("configs/paper.yaml");
+  auto error = [&](const std::string& set) {
+    try {
+      load_config(given, {parse_override(set)}, test::registry());
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    ADD_FAILURE() << "no error for --set " << set;
+    return std::string();
+  };
+  const std::string bad_set = error("task.grasp_forc=1");
+  EXPECT_EQ(bad_set.rfind(given + " (--set task.grasp_forc=1): task.grasp_forc: unknown key", 0), 0u)
+      << bad_set;
+  const std::string in_base = error("contact.normal.plugin=kelvin-voigt");
+  EXPECT_EQ(in_base.rfind(given + " (base: " + ramps + " -> " + root + "): " + root + ":", 0), 0u)
+      << in_base;
+  EXPECT_NE(in_base.find("changed by " + given + " (--set contact.normal.plugin=kelvin-voigt)"),
+            std::string::npos)
+      << in_base;
+}
+
 TEST(Config, AnErrorInADerivedConfigsSetNamesThatFileAndLine) {
   const std::string dir = ::testing::TempDir();
   const std::string file = dir + "/derived.yaml";

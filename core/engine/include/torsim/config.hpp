@@ -129,6 +129,7 @@ struct ConfigFile {
   std::string root_text;           ///< the text of the config at the end of the base: chain
   std::string root_file;           ///< its file (messages, relative plugin_path)
   std::vector<Override> overrides; ///< the derived files' set: entries, outermost last
+  std::vector<std::string> chain;  ///< `file`, then each base: in turn, `root_file` last
 };
 TORSIM_API ConfigFile resolve_config_file(const std::string& file);
 /// load_config(file, overrides, registry) for a file resolved before: the same
