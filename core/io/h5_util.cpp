@@ -113,11 +113,22 @@ void write_number_attr(H5::H5Object& o, const std::string& name, double value) {
   a.write(H5::PredType::NATIVE_DOUBLE, &value);
 }
 
+void write_integer_attr(H5::H5Object& o, const std::string& name, long long value) {
+  H5::Attribute a = o.createAttribute(name, H5::PredType::STD_I64LE, H5::DataSpace(H5S_SCALAR));
+  a.write(H5::PredType::NATIVE_LLONG, &value);
+}
+
 void write_scale(H5::H5File& f, const std::string& name, const std::vector<double>& values,
-                 const std::string& units, const std::string& long_name) {
+                 const std::string& units, const std::string& long_name, bool integer) {
   const hsize_t n = values.size();
-  H5::DataSet ds = f.createDataSet(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, &n));
-  if (n) ds.write(values.data(), H5::PredType::NATIVE_DOUBLE);
+  H5::DataSet ds = f.createDataSet(name, integer ? H5::PredType::STD_I64LE : H5::PredType::NATIVE_DOUBLE,
+                                   H5::DataSpace(1, &n));
+  if (n && integer) {
+    const std::vector<long long> v(values.begin(), values.end());
+    ds.write(v.data(), H5::PredType::NATIVE_LLONG);
+  } else if (n) {
+    ds.write(values.data(), H5::PredType::NATIVE_DOUBLE);
+  }
   write_string_attr(ds, "units", units);
   write_string_attr(ds, "long_name", long_name);
   H5DSset_scale(ds.getId(), name.c_str());

@@ -37,10 +37,11 @@ void root_attrs(H5::H5File& f, std::map<std::string, double>& numbers,
 /// Writes a string attribute (UTF-8, variable length).
 void write_string_attr(H5::H5Object& o, const std::string& name, const std::string& value);
 void write_number_attr(H5::H5Object& o, const std::string& name, double value);
+void write_integer_attr(H5::H5Object& o, const std::string& name, long long value);
 
-/// A dimension coordinate, numeric or labelled.
+/// A dimension coordinate, numeric (int64 when `integer`: an index) or labelled.
 void write_scale(H5::H5File& f, const std::string& name, const std::vector<double>& values,
-                 const std::string& units, const std::string& long_name);
+                 const std::string& units, const std::string& long_name, bool integer = false);
 void write_label_scale(H5::H5File& f, const std::string& name,
                        const std::vector<std::string>& labels, const std::string& long_name);
 /// A float64 variable attached to existing scales (chunked + deflate when `compress`).

@@ -37,6 +37,8 @@ struct Dimension {
   std::vector<const char*> labels;  ///< label coordinates (xyz, quat, dir)
   const char* units;                ///< nullptr for label coordinates
   const char* long_name;
+  /// An index (finger, joint): written as int64, not float64.
+  bool integer() const { return size != 0 && units != nullptr; }
 };
 TORSIM_API const std::vector<Dimension>& run_dimensions();
 /// The size of dimension `name` in a run of n_time samples.
@@ -60,6 +62,7 @@ struct RunCoordinate {
   std::vector<const char*> labels;  ///< label coordinates (xyz, quat, dir)
   const char* units;                ///< nullptr for label coordinates
   const char* long_name;
+  bool integer = false;             ///< an index (finger, joint): int64
 };
 /// The coordinates of torsim-run/1 in file order.
 TORSIM_API std::vector<RunCoordinate> run_coordinates(const RunResult& r);

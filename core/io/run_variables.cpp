@@ -334,7 +334,7 @@ std::string run_file_reference_markdown() {
 std::vector<RunCoordinate> run_coordinates(const RunResult& r) {
   std::vector<RunCoordinate> out;
   for (const Dimension& d : run_dimensions())
-    out.push_back({d.name, d.size ? d.values : r.time, d.labels, d.units, d.long_name});
+    out.push_back({d.name, d.size ? d.values : r.time, d.labels, d.units, d.long_name, d.integer()});
   return out;
 }
 

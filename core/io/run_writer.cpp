@@ -66,11 +66,17 @@ class Writer {
   }
 
   void coord_numeric(const char* name, const std::vector<double>& v, const char* units,
-                     const char* long_name) {
+                     const char* long_name, bool integer) {
     const hsize_t n = v.size();
     H5::DataSpace sp(1, &n);
-    H5::DataSet ds = file_.createDataSet(name, H5::PredType::NATIVE_DOUBLE, sp);
-    if (n) ds.write(v.data(), H5::PredType::NATIVE_DOUBLE);
+    H5::DataSet ds =
+        file_.createDataSet(name, integer ? H5::PredType::STD_I64LE : H5::PredType::NATIVE_DOUBLE, sp);
+    if (n && integer) {
+      const std::vector<long long> iv(v.begin(), v.end());
+      ds.write(iv.data(), H5::PredType::NATIVE_LLONG);
+    } else if (n) {
+      ds.write(v.data(), H5::PredType::NATIVE_DOUBLE);
+    }
     attr(ds, "units", units);
     attr(ds, "long_name", long_name);
     H5DSset_scale(ds.getId(), name);
@@ -299,7 +305,7 @@ bool kept(const RunConfig::Output& output, const char* name) {
 void write_coordinates(Writer& w, const RunResult& r) {
   for (const RunCoordinate& c : run_coordinates(r)) {
     if (c.units)
-      w.coord_numeric(c.name, c.values, c.units, c.long_name);
+      w.coord_numeric(c.name, c.values, c.units, c.long_name, c.integer);
     else
       w.coord_labels(c.name, c.labels, c.long_name);
   }

@@ -206,7 +206,10 @@ std::string study_numbers_markdown() {
   std::string out = "| root attribute | type |\n|---|---|\n";
   for (const RunAttribute& a : study_attributes(StudyInfo{}, "", ""))
     out += "| `" + std::string(a.name) + "` | " +
-           (a.type == RunAttribute::Type::Text ? "text" : "float64") + " |\n";
+           (a.type == RunAttribute::Type::Text      ? "text"
+            : a.type == RunAttribute::Type::Integer ? "int64"
+                                                    : "float64") +
+           " |\n";
   out += "\n| per-run number | units | long_name |\n|---|---|---|\n";
   for (const StudyNumber& n : study_metrics())
     out += "| `" + std::string(n.name) + (n.per_finger ? "_1`, `" + std::string(n.name) + "_2" : "") +
@@ -223,6 +226,9 @@ std::vector<RunAttribute> study_attributes(const StudyInfo& info, const std::str
     a.push_back({name, RunAttribute::Type::Text, std::move(v), 0, 0});
   };
   auto real = [&](const char* name, double v) { a.push_back({name, RunAttribute::Type::Real, {}, v, 0}); };
+  auto integer = [&](const char* name, long v) {
+    a.push_back({name, RunAttribute::Type::Integer, {}, 0, v});
+  };
   std::string swept, kinds;
   for (const AxisInfo& x : info.axes) {
     swept += (swept.empty() ? "" : "\n") + x.key;
@@ -235,7 +241,7 @@ std::vector<RunAttribute> study_attributes(const StudyInfo& info, const std::str
   text("history", info.history);
   text("references", paper_reference());
   text("output_precision", info.single ? "single" : "double");
-  real("output_compression", info.compression);
+  integer("output_compression", info.compression);
   text("study_yaml", info.text);
   text("study_file", info.file);
   text("study_key", info.key);
@@ -244,8 +250,8 @@ std::vector<RunAttribute> study_attributes(const StudyInfo& info, const std::str
   text("swept", swept);
   text("swept_kinds", kinds);
   text("shard", shard);
-  real("total_runs", static_cast<double>(info.total));
-  real("study_runs", static_cast<double>(info.study_runs));
+  integer("total_runs", info.total);
+  integer("study_runs", info.study_runs);
   return a;
 }
 
@@ -665,6 +671,8 @@ struct StudyWriter::Impl {
     for (const RunAttribute& a : study_attributes(info, shard, plugins)) {
       if (a.type == RunAttribute::Type::Text)
         h5::write_string_attr(root, a.name, a.text);
+      else if (a.type == RunAttribute::Type::Integer)
+        h5::write_integer_attr(root, a.name, a.integer);
       else
         h5::write_number_attr(root, a.name, a.real);
     }
@@ -701,12 +709,12 @@ StudyWriter::StudyWriter(const std::string& output, const StudyInfo& info,
   try {
     w.file = std::make_unique<H5::H5File>(w.tmp, H5F_ACC_TRUNC);
     std::vector<double> run_idx(w.runs.begin(), w.runs.end());
-    h5::write_scale(*w.file, "run", run_idx, "1", "run index in the study");
+    h5::write_scale(*w.file, "run", run_idx, "1", "run index in the study", true);
     for (const Dimension& d : run_dimensions()) {
       if (!d.size)
         h5::write_scale(*w.file, d.name, w.time, d.units, d.long_name);
       else if (d.units)
-        h5::write_scale(*w.file, d.name, d.values, d.units, d.long_name);
+        h5::write_scale(*w.file, d.name, d.values, d.units, d.long_name, d.integer());
       else
         h5::write_label_scale(*w.file, d.name, std::vector<std::string>(d.labels.begin(), d.labels.end()), d.long_name);
     }

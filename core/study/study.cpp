@@ -233,9 +233,15 @@ static double run_count(const StudySpec& s) {
 }
 
 StudySpec load_study(const std::string& file) {
+  return load_study_text(read_input_file(file, "study"), file,
+                         fs::path(file).parent_path().string());
+}
+
+StudySpec load_study_text(const std::string& text, const std::string& file,
+                          const std::string& folder) {
   StudySpec s;
   s.file = file;
-  s.text = read_input_file(file, "study");
+  s.text = text;
   YAML::Node root;
   try {
     root = YAML::Load(s.text);
@@ -253,7 +259,7 @@ StudySpec load_study(const std::string& file) {
   const YAML::Node& b = m.require("base");
   if (!b.IsScalar()) m.fail(b, "base: expected a config file name");
   fs::path base(b.Scalar());
-  if (base.is_relative()) base = fs::path(file).parent_path() / base;
+  if (base.is_relative()) base = fs::path(folder) / base;
   s.base = base.lexically_normal().string();
   try {  // a base that cannot be read is the study's error, at its line
     (void)read_input_file(s.base, "config");

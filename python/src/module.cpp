@@ -321,7 +321,13 @@ py::dict run(const std::optional<std::string>& path, const std::optional<std::st
       attrs["units"] = c.units;
       attrs["long_name"] = c.long_name;
       const std::size_t n = c.values.size();
-      coords.append(py::make_tuple(c.name, owning_array(std::move(c.values), {n}), attrs));
+      if (c.integer) {  // an index (finger, joint): integers, as the file holds them
+        py::array_t<std::int64_t> idx(static_cast<py::ssize_t>(n));
+        for (std::size_t k = 0; k < n; ++k) idx.mutable_at(k) = static_cast<std::int64_t>(c.values[k]);
+        coords.append(py::make_tuple(c.name, idx, attrs));
+      } else {
+        coords.append(py::make_tuple(c.name, owning_array(std::move(c.values), {n}), attrs));
+      }
     } else {
       attrs["long_name"] = c.long_name;
       py::list labels;
@@ -368,7 +374,10 @@ py::dict run(const std::optional<std::string>& path, const std::optional<std::st
 
 // ----------------------------------------------------------------- a study
 
-py::dict study(const std::string& spec_file, const std::string& output, int jobs,
+/// `spec_file`: the study file, or with `spec_text` the name of that text
+/// (its relative base: from the working directory).
+py::dict study(const std::string& spec_file, const std::optional<std::string>& spec_text,
+               const std::string& output, int jobs,
                const std::vector<std::string>& sets, bool resume, long shard_k, long shard_n,
                const std::string& isolation, const std::string& cache, double run_timeout,
                double run_memory, bool retry_failed, bool progress, bool quiet,
@@ -385,7 +394,7 @@ py::dict study(const std::string& spec_file, const std::string& output, int jobs
     throw Error("isolation expects 'process' or 'thread', got '" + isolation + "'");
   if (o.isolation == StudyOptions::Isolation::Thread && (run_timeout >= 0 || run_memory >= 0))
     throw Error("run_timeout and run_memory need isolation='process' (a thread cannot be stopped)");
-  const StudySpec spec = load_study(spec_file);
+  const StudySpec spec = spec_text ? load_study_text(*spec_text, spec_file, ".") : load_study(spec_file);
   std::shared_ptr<const Registry> reg = registry_for(study_plugin_path(spec, overrides_of(sets)));
   output_target(output);
   const std::filesystem::path parent = std::filesystem::path(output).parent_path();

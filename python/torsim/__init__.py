@@ -138,7 +138,9 @@ def study(spec, jobs=None, set=None, output=None, resume=False, shard=None,
           retry_failed=False, progress=None, quiet=True):
     """Runs (or resumes) a parameter study and returns its torsim-study/1 file as a Dataset.
 
-    spec        the study file (YAML, e.g. studies/smoke.yaml)
+    spec        the study file (YAML, e.g. studies/smoke.yaml), YAML text or a
+                mapping (a relative ``base:`` of text or a mapping is relative
+                to the working directory)
     jobs        parallel workers (None: all cores)
     set         overrides of every run's config (not a swept key)
     output      the study file; None: a temporary file, loaded into memory and removed
@@ -155,7 +157,8 @@ def study(spec, jobs=None, set=None, output=None, resume=False, shard=None,
     study after the runs in progress and raises KeyboardInterrupt; what is
     done is kept and ``resume=True`` finishes it.
     """
-    spec = _os.fspath(spec)
+    path, text, name = _source(spec)
+    spec = path if path is not None else "<study>"
     if output is None and resume:
         raise Error("resume=True needs the output file of the interrupted study")
     k, n = 1, 1
@@ -170,10 +173,11 @@ def study(spec, jobs=None, set=None, output=None, resume=False, shard=None,
     out = output
     if out is None:
         tmp = _tempfile.mkdtemp(prefix="torsim-study-")
-        out = _os.path.join(tmp, _os.path.splitext(_os.path.basename(spec))[0] + ".h5")
+        stem = _os.path.splitext(_os.path.basename(spec))[0] if path is not None else "study"
+        out = _os.path.join(tmp, stem + ".h5")
     out = _os.fspath(out)
     try:
-        rep = _torsim.study(spec, out, 0 if jobs is None else int(jobs), _sets(set), bool(resume),
+        rep = _torsim.study(spec, text, out, 0 if jobs is None else int(jobs), _sets(set), bool(resume),
                             k, n, isolation, "" if cache is None else _os.fspath(cache),
                             -1.0 if run_timeout is None else float(run_timeout),
                             -1.0 if run_memory is None else float(run_memory),

@@ -84,6 +84,10 @@ struct StudyRun {
 };
 
 TORSIM_API StudySpec load_study(const std::string& file);
+/// A study given as `text` (Python's torsim.study with YAML text or a dict),
+/// named `file` in messages, a relative base: taken from `folder`.
+TORSIM_API StudySpec load_study_text(const std::string& text, const std::string& file,
+                                     const std::string& folder);
 /// The plugin folders a study's runs may use: its base's plugin_path as the
 /// study's set: and `sets` (torsim study --set) leave it, and every value an
 /// axis on plugin_path gives it (the union, in that order, each once).

@@ -42,6 +42,48 @@ def test_study_equals_the_cli_study_file(work):
     assert ds.sizes["run"] == 8 and list(ds["status"].values) == [0] * 8
 
 
+def test_a_study_given_as_text_or_a_mapping_is_the_same_study(work, monkeypatch):
+    # torsim.study takes a path, YAML text or a mapping, as torsim.run does (issue 36);
+    # a relative base: of text or a mapping is taken from the working directory.
+    monkeypatch.chdir(os.path.dirname(SMOKE))
+    text = open(SMOKE).read()
+    spec = {"base": "../configs/paper-ramps.yaml", "set": {"t_end": 0.2, "output.dt": 0.01},
+            "axes": [{"key": "contact.torsion.params.k_omega", "values": [10, 100]}]}
+    import yaml
+    a = torsim.study(SMOKE)
+    b = torsim.study(text)
+    for n in a.data_vars:
+        if n in TIMING_VARS:
+            continue
+        x, y = a[n].values, b[n].values
+        assert (x.tolist() == y.tolist()) if x.dtype.kind == "O" else x.tobytes() == y.tobytes(), n
+    c = torsim.study(spec)
+    d = torsim.study(yaml.safe_dump(spec))
+    assert c.sizes["run"] == 2 and c["strain_potential"].values.tobytes() == \
+        d["strain_potential"].values.tobytes()
+    with pytest.raises(torsim.ConfigError, match=r"<study>: axes.0 \(t_endd=1\): t_endd: unknown key"):
+        torsim.study({"base": "../configs/paper.yaml", "axes": [{"key": "t_endd", "values": [1]}]})
+
+
+def test_indices_are_integers(work):
+    # coordinates that count (run, finger, joint) and the counts among the
+    # attributes are integers in the file, so in h5py and xarray (issue 36)
+    ds = torsim.study(SMOKE, output=work / "s.h5")
+    for name in ("run", "finger", "joint"):
+        assert ds[name].dtype == np.int64, (name, ds[name].dtype)
+    assert list(ds["finger"].values) == [1, 2] and list(ds["run"].values) == list(range(8))
+    for name in ("study_runs", "total_runs", "output_compression"):
+        assert isinstance(ds.attrs[name], np.integer), (name, type(ds.attrs[name]))
+    ds.close()
+    with h5py.File(work / "s.h5") as f:
+        assert f["run"].dtype == np.int64 and f.attrs["study_runs"] == 8
+    r = torsim.run(SMOKE.replace("studies/smoke.yaml", "configs/paper.yaml"), set={"t_end": 0.01},
+                   output=work / "r.h5")
+    assert r["finger"].dtype == np.int64 and r["joint"].dtype == np.int64
+    with h5py.File(work / "r.h5") as f:
+        assert f["finger"].dtype == np.int64 and list(f["joint"][()]) == [1, 2, 3]
+
+
 def test_output_shards_and_set_are_the_clis(work):
     for k in (1, 2):
         cli("study", SMOKE, "-o", str(work / f"cli{k}.h5"), "-q", "--shard", f"{k}/2",
