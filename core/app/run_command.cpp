@@ -206,6 +206,15 @@ int run_command(const std::vector<std::string>& args,
   if (r.stats.jacobians > 0 || r.stats.factorizations > 0)
     std::printf(", %ld Jacobians, %ld factorizations", r.stats.jacobians, r.stats.factorizations);
   std::printf("\n");
+  // A slow run of an explicit integrator (no Jacobians) held back by
+  // stability: many rejected or tiny steps. A hint, never a switch.
+  const double mean_dt = r.stats.steps > 0 ? sim_time / static_cast<double>(r.stats.steps) : 0;
+  if (r.wall_seconds > 1 && r.stats.jacobians == 0 && r.stats.steps > 0 &&
+      (r.stats.rejected >= r.stats.steps / 10 || mean_dt < 1e-5))
+    std::printf("  hint                 this run looks stiff for %s (%ld steps, %ld rejected, mean "
+                "step %.2g s): an implicit integrator suits it, e.g. --set 'integrator={plugin: "
+                "radau5, params: {rtol: 1.0e-6, atol: 1.0e-9}}' (README: which integrator)\n",
+                cfg.integrator.name.c_str(), r.stats.steps, r.stats.rejected, mean_dt);
   if (vm.count("timings")) {
     phases.print();
     std::printf("  threads              the run's %.2f ms CPU; the file's: its module loaded in %.2f ms "
