@@ -48,11 +48,11 @@ controller:
     c_1: 0.001                   # C_i = diag(0.1, 0.1, 2.0) x 1e-2 [N m s/rad]
     c_2: 0.001
     c_3: 0.02
-integrator:
-  plugin: dopri5
+integrator:          # the fast default (README: which integrator); the
+  plugin: radau5     # reference-quality dopri5 at 1e-8: paper-reference.yaml
   params:
-    rtol: 1.0e-8
-    atol: 1.0e-10
+    rtol: 1.0e-6
+    atol: 1.0e-9
 t_end: 10.0          # [s]
 output:
   dt: 0.001          # output grid [s]

@@ -35,7 +35,6 @@ struct Shared {
 static_assert(std::atomic<int>::is_always_lock_free);
 
 Shared* g_shared = nullptr;
-pid_t g_child = -1;
 
 void copy(char* to, std::size_t n, const char* from) {
   std::size_t i = 0;
@@ -57,12 +56,6 @@ extern "C" void on_early_exit(int status, void*) {
   if (g_shared->done.load() != 0) return;
   copy(g_shared->plugin, sizeof g_shared->plugin, running_plugin());
   _exit(status);
-}
-
-/// The watching process: SIGINT/SIGTERM sent by a process (kill, Slurm) go
-/// on to the run's; a terminal's (si_code > 0, SI_KERNEL) reached it already.
-extern "C" void pass_on(int sig, siginfo_t* info, void*) {
-  if (info->si_code <= 0 && info->si_pid != g_child && g_child > 0) kill(g_child, sig);
 }
 
 bool fatal(int sig) {
@@ -100,11 +93,21 @@ int in_run_process(const std::function<int()>& command) {
     throw Error(std::string("cannot start the run's process: mmap: ") + std::strerror(errno));
   g_shared = new (page) Shared;
   std::fflush(nullptr);
+  // The watching process takes its signals synchronously (sigwaitinfo):
+  // blocked from before the fork, so none is missed; the run's process
+  // unblocks them at once.
+  sigset_t watched, before;
+  sigemptyset(&watched);
+  for (int s : {SIGINT, SIGTERM, SIGCHLD}) sigaddset(&watched, s);
+  sigprocmask(SIG_BLOCK, &watched, &before);
   const pid_t parent = getpid();
   const pid_t child = fork();
-  if (child < 0)
+  if (child < 0) {
+    sigprocmask(SIG_SETMASK, &before, nullptr);
     throw Error(std::string("cannot start the run's process: fork: ") + std::strerror(errno));
+  }
   if (child == 0) {
+    sigprocmask(SIG_SETMASK, &before, nullptr);
     struct sigaction gone {};
     gone.sa_handler = on_parent_gone;
     sigemptyset(&gone.sa_mask);
@@ -123,21 +126,23 @@ int in_run_process(const std::function<int()>& command) {
     return code;
   }
 
-  g_child = child;
-  struct sigaction a {};
-  a.sa_sigaction = pass_on;
-  a.sa_flags = SA_SIGINFO | SA_RESTART;
-  sigemptyset(&a.sa_mask);
-  sigaction(SIGINT, &a, nullptr);
-  sigaction(SIGTERM, &a, nullptr);
+  // SIGINT/SIGTERM sent by a process (kill, Slurm) go on to the run's; a
+  // terminal's (si_code > 0: SI_KERNEL) reached it already. SIGCHLD: is it over?
   int status = 0;
-  while (waitpid(child, &status, 0) < 0) {
-    if (errno != EINTR) {
+  for (;;) {
+    const pid_t r = waitpid(child, &status, WNOHANG);
+    if (r == child) break;
+    if (r < 0 && errno != EINTR) {
       std::fprintf(stderr, "torsim run: error: lost the run's process (waitpid: %s)\n",
                    std::strerror(errno));
       return 1;
     }
+    siginfo_t info{};
+    const int sig = sigwaitinfo(&watched, &info);
+    if ((sig == SIGINT || sig == SIGTERM) && info.si_code <= 0 && info.si_pid != child)
+      kill(child, sig);
   }
+  sigprocmask(SIG_SETMASK, &before, nullptr);
   if (WIFEXITED(status) && g_shared->done.load() == 1) return WEXITSTATUS(status);
 
   if (WIFEXITED(status)) {

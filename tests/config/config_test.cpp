@@ -201,7 +201,7 @@ TEST(Config, ResolvedYamlRoundTrips) {
   const RunConfig d = load_config_text(y, "resolved.yaml", {}, test::registry());
   EXPECT_EQ(to_yaml(d), y);
   EXPECT_DOUBLE_EQ(d.torsion.params.real("k_omega"), 123);
-  EXPECT_DOUBLE_EQ(d.integrator.params.real("dt_max"), 1e-2);  // a default, now explicit
+  EXPECT_DOUBLE_EQ(d.integrator.params.real("dt_max"), 0.5);  // radau5's default, now explicit
 }
 
 }  // namespace

@@ -32,7 +32,7 @@ TEST(FileFormat, TheStudyFilesTablesAreTheDeclaredOnes) {
 }
 
 TEST(FileFormat, EveryVariableUsesDeclaredDimensionsAndTheStatusCodesAreTheRunsOwn) {
-  Simulation sim = test::simulation("configs/paper.yaml", {"t_end=0.01"});
+  Simulation sim = test::simulation("configs/paper-reference.yaml", {"t_end=0.01"});
   const RunResult r = run_simulation(sim);
   // The sizes each dimension means, independently of the table: the output
   // times, the two fingers, three joints and axes, a quaternion, the (Y, Z)

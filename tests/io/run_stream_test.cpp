@@ -40,7 +40,7 @@ void both(const std::vector<std::string>& overrides, const std::string& a, const
   o.stop = &stop;
   if (stop_at > 0) o.progress = [&](double t, double) { stop = t >= stop_at; };
   {
-    Simulation sim = test::simulation("configs/paper.yaml", overrides);
+    Simulation sim = test::simulation("configs/paper-reference.yaml", overrides);
     meta.output = sim.config.output;
     RunFileStream s(a, sim.config.output, sim.hand->params(), output_times(sim.config).size());
     RunOptions so = o;
@@ -50,7 +50,7 @@ void both(const std::vector<std::string>& overrides, const std::string& a, const
     s.finish(r, meta);
   }
   stop = false;
-  Simulation sim = test::simulation("configs/paper.yaml", overrides);
+  Simulation sim = test::simulation("configs/paper-reference.yaml", overrides);
   const RunResult r = run_simulation(sim, o);
   write_run_file(b, r, meta);
 }
@@ -131,7 +131,7 @@ TEST(RunFileStream, HonoursSinglePrecisionCompressionAndTheVariableList) {
 
 TEST(RunFileStream, AnUnfinishedStreamLeavesNoFile) {
   const std::string a = temp_path("g.h5");
-  Simulation sim = test::simulation("configs/paper.yaml", {"t_end=0.2", "output.dt=1e-4"});
+  Simulation sim = test::simulation("configs/paper-reference.yaml", {"t_end=0.2", "output.dt=1e-4"});
   {
     RunFileStream s(a, sim.config.output, sim.hand->params(), output_times(sim.config).size());
     RunOptions o;
@@ -144,7 +144,7 @@ TEST(RunFileStream, AnUnfinishedStreamLeavesNoFile) {
 }
 
 TEST(RunFileStream, AnUnwritablePathIsAnErrorNamingIt) {
-  Simulation sim = test::simulation("configs/paper.yaml", {"t_end=0.01"});
+  Simulation sim = test::simulation("configs/paper-reference.yaml", {"t_end=0.01"});
   const std::string bad = temp_path("no/such/folder/x.h5");
   try {
     RunFileStream s(bad, sim.config.output, sim.hand->params(), 11);
@@ -160,7 +160,7 @@ TEST(RunFileStream, AnUnwritablePathIsAnErrorNamingIt) {
 /// never during the run, so after it). Returns the samples it held.
 std::size_t deferred(const std::vector<std::string>& overrides, const std::string& path,
                      std::size_t hold, double release_at, RunMetadata& meta) {
-  Simulation sim = test::simulation("configs/paper.yaml", overrides);
+  Simulation sim = test::simulation("configs/paper-reference.yaml", overrides);
   meta.output = sim.config.output;
   const std::size_t expected = output_times(sim.config).size();
   std::atomic<bool> released{release_at == 0};
@@ -185,7 +185,7 @@ std::size_t deferred(const std::vector<std::string>& overrides, const std::strin
 /// The same run written after it from its samples.
 void written_after(const std::vector<std::string>& overrides, const std::string& path,
                    const RunMetadata& meta) {
-  Simulation sim = test::simulation("configs/paper.yaml", overrides);
+  Simulation sim = test::simulation("configs/paper-reference.yaml", overrides);
   write_run_file(path, run_simulation(sim, RunOptions{}), meta);
 }
 
@@ -221,7 +221,7 @@ TEST(DeferredRunFile, SamplesThroughItsRingWriteTheSameFile) {
   // A run's 1,001 samples through a ring of 100 (ten times round) write the
   // file the samples give when written at once.
   const std::vector<std::string> run = {"t_end=0.1", "output.dt=1e-4"};
-  Simulation sim = test::simulation("configs/paper.yaml", run);
+  Simulation sim = test::simulation("configs/paper-reference.yaml", run);
   const RunResult ref = run_simulation(sim, RunOptions{});
   ASSERT_EQ(ref.samples.size(), 1001u);
   const std::string a = temp_path("deferred_ring.h5"), b = temp_path("deferred_ring_ref.h5");
@@ -242,9 +242,9 @@ TEST(DeferredRunFile, TheRunsFinalSampleWithASinkIsItsLastSampleBitForBit) {
   // The run gives its samples to the sink; RunResult::final_sample is the
   // last of them, the same as the run's without a sink.
   const std::vector<std::string> run = {"t_end=0.2", "output.dt=1e-3"};
-  Simulation plain = test::simulation("configs/paper.yaml", run);
+  Simulation plain = test::simulation("configs/paper-reference.yaml", run);
   const RunResult ref = run_simulation(plain, RunOptions{});
-  Simulation sim = test::simulation("configs/paper.yaml", run);
+  Simulation sim = test::simulation("configs/paper-reference.yaml", run);
   const std::string a = temp_path("deferred_final.h5");
   DeferredRunFile file(a + ".tmp", 64, [&] {
     return DeferredRunFile::Opener([&] {
@@ -282,11 +282,11 @@ TEST(DeferredRunFile, AtItsLimitTheRunWaitsForTheLoad) {
   };
   auto t0 = std::chrono::steady_clock::now();
   {
-    Simulation timed = test::simulation("configs/paper.yaml", run);
+    Simulation timed = test::simulation("configs/paper-reference.yaml", run);
     run_simulation(timed, RunOptions{});
   }
   const double load_s = 3 * since(t0);
-  Simulation sim = test::simulation("configs/paper.yaml", run);
+  Simulation sim = test::simulation("configs/paper-reference.yaml", run);
   const std::string a = temp_path("deferred_limit.h5"), ref = temp_path("deferred_limit_ref.h5");
   RunMetadata meta;
   meta.output = sim.config.output;
@@ -309,7 +309,7 @@ TEST(DeferredRunFile, AtItsLimitTheRunWaitsForTheLoad) {
 }
 
 TEST(DeferredRunFile, ALoadThatFailsIsReportedByFileAndLeavesNoFile) {
-  Simulation sim = test::simulation("configs/paper.yaml", {"t_end=0.05"});
+  Simulation sim = test::simulation("configs/paper-reference.yaml", {"t_end=0.05"});
   const std::string a = temp_path("deferred_fail.h5");
   {
     DeferredRunFile file(a + ".tmp", 100, []() -> DeferredRunFile::Opener {
@@ -393,7 +393,7 @@ TEST(DeferredRunFile, AFileThatFailsTakesNoMoreSamplesAndDoesNotHoldUpTheRun) {
   // The file fails at its 500th sample; the ring (64 samples) would fill and
   // the run wait for ever if the writer stopped taking them. The run ends,
   // nothing after the failure reaches the file, and file() reports it.
-  Simulation sim = test::simulation("configs/paper.yaml", {"t_end=0.5", "output.dt=1e-4"});
+  Simulation sim = test::simulation("configs/paper-reference.yaml", {"t_end=0.5", "output.dt=1e-4"});
   RecordingSink* sink = nullptr;
   DeferredRunFile file(temp_path("deferred_failing.h5") + ".tmp", 64, [&] {
     return DeferredRunFile::Opener([&] {

@@ -33,7 +33,7 @@ Eigen::VectorXd advance(const Eigen::VectorXd& y, const Vec12& v, double h) {
 class ContactGeometryTest : public ::testing::TestWithParam<unsigned> {
  protected:
   void SetUp() override {
-    sim_ = test::simulation("configs/paper.yaml");
+    sim_ = test::simulation("configs/paper-reference.yaml");
     y_ = test::moving_state(sim_, GetParam());
   }
   std::array<ContactGeometry, 2> geometry(const Eigen::VectorXd& y) const {

@@ -76,7 +76,7 @@ TEST(EnergyAudit, ConsistentTorsionClosesTheBalanceUnderPassiveControl) {
   // E(t) + dissipated(t) = E(0) exactly for the energy-consistent model.
   auto o = kPassive;
   o.push_back("contact.torsion.plugin=paper-consistent");
-  Simulation sim = test::simulation("configs/paper.yaml", o);
+  Simulation sim = test::simulation("configs/paper-reference.yaml", o);
   const RunResult r = run_from(sim, consistent_moving_state(sim, 3, 0.2));
   ASSERT_EQ(r.status, RunStatus::Ok) << r.status_message;
   // The run must actually exchange and dissipate energy for the check to mean anything.
@@ -89,7 +89,7 @@ TEST(EnergyAudit, ConsistentTorsionWithAreaFollowingStiffnessClosesTheBalance) {
   auto o = kPassive;
   o.push_back("contact.torsion.plugin=paper-consistent");
   o.push_back("contact.torsion.params.area=follow");
-  Simulation sim = test::simulation("configs/paper.yaml", o);
+  Simulation sim = test::simulation("configs/paper-reference.yaml", o);
   const RunResult r = run_from(sim, consistent_moving_state(sim, 4, 0.2));
   ASSERT_EQ(r.status, RunStatus::Ok) << r.status_message;
   EXPECT_LT(r.max_audit_residual, 1e-6 * r.initial_energy);
@@ -102,7 +102,7 @@ TEST(EnergyAudit, DetectsTheWorkOfThePapersNonGradientTorsionTerm) {
   int k = 0;
   for (const char* model : {"paper-consistent", "paper"}) {
     Simulation sim = test::simulation(
-        "configs/paper.yaml", {std::string("contact.torsion.plugin=") + model, "t_end=6.0",
+        "configs/paper-reference.yaml", {std::string("contact.torsion.plugin=") + model, "t_end=6.0",
                                "integrator.params.rtol=1e-10", "integrator.params.atol=1e-12"});
     const RunResult r = run_simulation(sim);
     ASSERT_EQ(r.status, RunStatus::Ok) << r.status_message;
@@ -114,7 +114,7 @@ TEST(EnergyAudit, DetectsTheWorkOfThePapersNonGradientTorsionTerm) {
 
 TEST(Constraints, StabilizationDrivesAViolationToZeroAtRateGamma) {
   // d/dt(A v) = −γ A v: a velocity error decays as exp(−γ t).
-  Simulation sim = test::simulation("configs/paper.yaml", {"task.schedule=[]"});
+  Simulation sim = test::simulation("configs/paper-reference.yaml", {"task.schedule=[]"});
   Eigen::VectorXd y = consistent_moving_state(sim, 5, 0.1);
   Eigen::Matrix<double, 4, 12> A;
   Eigen::Vector4d b;
@@ -134,7 +134,7 @@ TEST(RightHandSide, TheDeclaredKinematicPairsAreExactIdentitiesOfTheDerivative) 
   // What radau5 and rodas eliminate from their Newton systems must hold bit
   // for bit: y'_p = y_v at any state, rolling or slipping; and nothing else
   // is declared (no velocity paired twice, none a quadrature).
-  for (const char* config : {"configs/paper.yaml", "configs/paper-slip.yaml"}) {
+  for (const char* config : {"configs/paper-reference.yaml", "configs/paper-slip.yaml"}) {
     Simulation sim = test::simulation(config);
     for (unsigned seed : {1u, 2u, 3u}) {
       const Eigen::VectorXd y = test::moving_state(sim, seed);
@@ -153,7 +153,7 @@ TEST(RightHandSide, TheDeclaredKinematicPairsAreExactIdentitiesOfTheDerivative) 
 
 TEST(RightHandSide, DoesNotAllocate) {
   // The rolling constraint and the slipping patch; the derivative and a sample.
-  for (const char* config : {"configs/paper.yaml", "configs/paper-slip.yaml"}) {
+  for (const char* config : {"configs/paper-reference.yaml", "configs/paper-slip.yaml"}) {
     Simulation sim = test::simulation(config);
     const Eigen::VectorXd y = test::moving_state(sim, 2);
     Eigen::VectorXd dy(sim.hand->size());
@@ -236,7 +236,7 @@ TEST(OutputSampling, DoesNotAllocatePerSample) {
   // radau5 reports the grid from its interpolant, so its steps do not depend
   // on the grid: ten times the samples, the same allocations (the output
   // times are reserved once). Rolling, and the slipping patch.
-  for (const char* config : {"configs/paper.yaml", "configs/paper-slip.yaml"}) {
+  for (const char* config : {"configs/paper-reference.yaml", "configs/paper-slip.yaml"}) {
     long coarse = 0, fine = 0;
     const long a = run_allocations(config, "1e-3", coarse);
     const long b = run_allocations(config, "1e-4", fine);
@@ -261,7 +261,7 @@ std::string temp_file(const std::string& stem) {
 TEST(OutputSampling, TheFileStreamAllocatesOnlyPerBlock) {
   // RunFileStream::add fills its block, sized once; only writing a full
   // block to the file (every kBlock samples) calls into HDF5.
-  Simulation sim = test::simulation("configs/paper.yaml");
+  Simulation sim = test::simulation("configs/paper-reference.yaml");
   const Sample s = moving_sample(sim);
   const std::string path = temp_file("torsim_alloc");
   RunFileStream stream(path, sim.config.output, sim.hand->params(), 3 * RunFileStream::kBlock);
@@ -275,7 +275,7 @@ TEST(OutputSampling, TheFileStreamAllocatesOnlyPerBlock) {
 TEST(OutputSampling, ADeferredFileHoldsItsSamplesWithoutAllocating) {
   // torsim run's file while its module loads: the samples are held in memory
   // reserved once (DeferredRunFile's hold), so holding allocates nothing.
-  Simulation sim = test::simulation("configs/paper.yaml");
+  Simulation sim = test::simulation("configs/paper-reference.yaml");
   const Sample s = moving_sample(sim);
   const std::string path = temp_file("torsim_alloc_deferred");
   std::atomic<bool> released{false};

@@ -21,7 +21,7 @@ std::size_t at(const RunResult& r, double t) {
 
 const RunResult& rolling_paper() {
   static const RunResult r = [] {
-    Simulation s = test::simulation("configs/paper.yaml");
+    Simulation s = test::simulation("configs/paper-reference.yaml");
     return run_simulation(s);
   }();
   return r;
@@ -58,7 +58,7 @@ TEST(FrictionDemand, TheTiltMomentIsTheTorsionTorquesPartInTheContactPlane) {
   // tilt_moment + spin_moment r_X is the torsion model's whole torque on the
   // object: here from a state with every velocity non-zero, against the
   // torsion model called directly on what the hand gives it.
-  Simulation sim = test::simulation("configs/paper.yaml");
+  Simulation sim = test::simulation("configs/paper-reference.yaml");
   const Eigen::VectorXd y = test::moving_state(sim, 3);
   Sample s;
   sim.hand->sample(sim.initial_setpoint, y, s);
@@ -81,7 +81,7 @@ TEST(PatchElasticity, TheConstantsFollowTheNormalLawAtTheOperatingPoint) {
   // = 2 k_n (1 - nu)/(2 - nu); Lubkin 16 G a^3/3; and the run file has them.
   for (const char* patch : {"hertz", "uniform"}) {
     SCOPED_TRACE(patch);
-    const RunResult r = run("configs/paper.yaml", {"t_end=0", std::string("contact.friction.patch=") + patch,
+    const RunResult r = run("configs/paper-reference.yaml", {"t_end=0", std::string("contact.friction.patch=") + patch,
                                                    "contact.friction.poisson=0.4"});
     const double kf = 2e5, dr0 = std::sqrt(0.5 / kf), rt = 0.015, nu = 0.4;
     const double a = std::string(patch) == "hertz" ? std::sqrt(rt * dr0) : std::sqrt(2 * rt * dr0 - dr0 * dr0);
@@ -119,8 +119,8 @@ TEST(FrictionDemand, ThePapersOwnAttitudeStepNeedsAFrictionCoefficientNearSeven)
 }
 
 TEST(FrictionDemand, OnlyReportsTheRollingModelDoesNotDependOnMu) {
-  const RunResult a = run("configs/paper.yaml", {"t_end=3.2", "contact.friction.mu=0.5"});
-  const RunResult b = run("configs/paper.yaml", {"t_end=3.2", "contact.friction.mu=2"});
+  const RunResult a = run("configs/paper-reference.yaml", {"t_end=3.2", "contact.friction.mu=0.5"});
+  const RunResult b = run("configs/paper-reference.yaml", {"t_end=3.2", "contact.friction.mu=2"});
   ASSERT_EQ(a.final_state.size(), b.final_state.size());
   EXPECT_EQ(a.final_state, b.final_state);  // bit for bit
   const Sample& s = a.samples[at(a, 3.01)];
@@ -186,8 +186,8 @@ TEST(ElastoPlasticHand, StaysWithinItsSurfacesAtEverySampleAndTheAuditCloses) {
     const char* config;
     const char* mu;
   };
-  for (const Case& c : {Case{"configs/paper-ramps.yaml", "0.3"}, Case{"configs/paper.yaml", "0.5"},
-                        Case{"configs/paper.yaml", "2"}, Case{"configs/paper-consistent.yaml", "1"},
+  for (const Case& c : {Case{"configs/paper-ramps.yaml", "0.3"}, Case{"configs/paper-reference.yaml", "0.5"},
+                        Case{"configs/paper-reference.yaml", "2"}, Case{"configs/paper-consistent.yaml", "1"},
                         Case{"configs/paper-slip.yaml", "1"}}) {
     SCOPED_TRACE(std::string(c.config) + ", mu = " + c.mu);
     const RunResult r = run(c.config, {"contact.tangential.plugin=elasto-plastic",
@@ -201,7 +201,7 @@ TEST(ElastoPlasticHand, StaysWithinItsSurfacesAtEverySampleAndTheAuditCloses) {
       EXPECT_LT(r.max_audit_residual, 1e-10 * r.initial_energy);
     }
   }
-  for (const Case& c : {Case{"configs/paper-ramps.yaml", "0.3"}, Case{"configs/paper.yaml", "2"},
+  for (const Case& c : {Case{"configs/paper-ramps.yaml", "0.3"}, Case{"configs/paper-reference.yaml", "2"},
                         Case{"configs/paper-consistent.yaml", "1"}}) {  // the exact surface, uniform and Hertz
     for (const char* patch : {"hertz", "uniform"}) {
       SCOPED_TRACE(std::string(c.config) + ", mu = " + c.mu + ", exact surface, " + patch);
@@ -224,7 +224,7 @@ TEST(ElastoPlasticHand, StaysWithinItsSurfacesAtEverySampleAndTheAuditCloses) {
   }
   for (const char* mu : {"0.3", "1", "10"}) {  // the consistent strain with ramps: the grasp holds
     const RunResult r = run("configs/paper-ramps.yaml",
-                            {"contact.torsion.plugin=paper-consistent",
+                            {test::kReferenceIntegrator, "contact.torsion.plugin=paper-consistent",
                              "contact.tangential.plugin=elasto-plastic",
                              std::string("contact.friction.mu=") + mu});
     ASSERT_EQ(r.status, RunStatus::Ok) << r.status_message;
@@ -264,7 +264,7 @@ TEST(PatchTotals, AreTheSamplesSlipIntegratedOverTheRunAndZeroForRolling) {
   // between the output intervals that slide at both ends and those that slide
   // at either; each stick → slide transition between samples is one slip; the
   // slide distance and slip angles are the samples' rates integrated.
-  const RunResult r = run("configs/paper.yaml", {"contact.tangential.plugin=elasto-plastic",
+  const RunResult r = run("configs/paper-reference.yaml", {"contact.tangential.plugin=elasto-plastic",
                                                  "contact.friction.mu=0.5", "t_end=4"});
   for (int i = 0; i < 2; ++i) {
     SCOPED_TRACE("finger " + std::to_string(i + 1));
@@ -301,7 +301,7 @@ TEST(PatchTotals, AreTheSamplesSlipIntegratedOverTheRunAndZeroForRolling) {
 }
 
 TEST(ElastoPlasticHand, WithMuOneHalfTheContactSlipsAtTheAttitudeStep) {
-  const RunResult r = run("configs/paper.yaml", {"contact.tangential.plugin=elasto-plastic",
+  const RunResult r = run("configs/paper-reference.yaml", {"contact.tangential.plugin=elasto-plastic",
                                                  "contact.friction.mu=0.5", "t_end=4"});
   double first_limit = -1, slip = 0;
   for (std::size_t k = 0; k < r.samples.size(); ++k) {
@@ -319,7 +319,7 @@ TEST(ElastoPlasticHand, WithMuOneHalfTheContactSlipsAtTheAttitudeStep) {
 
 std::string error_of(const std::vector<std::string>& sets) {
   try {
-    test::load("configs/paper.yaml", sets);
+    test::load("configs/paper-reference.yaml", sets);
   } catch (const Error& e) {
     return e.what();
   }
@@ -390,14 +390,14 @@ TEST(FrictionConfig, ErrorsInAFileNameTheLine) {
 }
 
 TEST(FrictionConfig, TheResolvedConfigRecordsTheFrictionBudget) {
-  const RunConfig c = test::load("configs/paper.yaml", {"contact.friction={mu: 0.7, patch: uniform}"});
+  const RunConfig c = test::load("configs/paper-reference.yaml", {"contact.friction={mu: 0.7, patch: uniform}"});
   EXPECT_DOUBLE_EQ(c.hand.friction_mu, 0.7);
   EXPECT_DOUBLE_EQ(c.hand.friction_c, 2.0 / 3.0);
   const std::string y = to_yaml(c);
   expect_contains(y, "friction:");
   expect_contains(y, "patch: uniform");
   expect_contains(y, "tangential:");
-  EXPECT_DOUBLE_EQ(test::load("configs/paper.yaml").hand.friction_mu, 1.0);
+  EXPECT_DOUBLE_EQ(test::load("configs/paper-reference.yaml").hand.friction_mu, 1.0);
 }
 
 }  // namespace

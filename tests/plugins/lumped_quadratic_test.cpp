@@ -30,7 +30,7 @@ TEST(LumpedQuadratic, IsEquationEightWithTheAreaDependentViscosity) {
 }
 
 TEST(LumpedQuadratic, EquilibriumPenetrationAtTheGraspForceIsSqrtOfFdOverKf) {
-  const Simulation sim = test::simulation("configs/paper.yaml");
+  const Simulation sim = test::simulation("configs/paper-reference.yaml");
   std::array<ContactGeometry, 2> g;
   sim.hand->contacts(sim.y0, g);
   for (int i = 0; i < 2; ++i) EXPECT_NEAR(g[i].penetration, std::sqrt(0.5 / 2.0e5), 1e-12);

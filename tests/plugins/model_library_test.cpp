@@ -29,7 +29,7 @@ TEST_P(NormalLaw, PassesThePluginTestKit) {
 TEST_P(NormalLaw, MatchedDefaultsGiveThePapersEquilibriumPenetration) {
   // Each law's defaults are matched to the paper at f_d: same Δr_0 = √(f_d/k_f).
   const Simulation sim =
-      test::simulation("configs/paper.yaml", {"contact.normal={plugin: " + GetParam() + "}"});
+      test::simulation("configs/paper-reference.yaml", {"contact.normal={plugin: " + GetParam() + "}"});
   std::array<ContactGeometry, 2> g;
   sim.hand->contacts(sim.y0, g);
   for (int i = 0; i < 2; ++i) EXPECT_NEAR(g[i].penetration, std::sqrt(0.5 / 2.0e5), 1e-9);
@@ -203,7 +203,7 @@ class PaperScenarioWith : public ::testing::TestWithParam<Combination> {};
 
 TEST_P(PaperScenarioWith, RunsToTheEndAndClosesTheEnergyAuditWhereConservative) {
   const Combination& c = GetParam();
-  std::vector<std::string> o = {c.section + "={plugin: " + c.plugin + "}"};
+  std::vector<std::string> o = {c.section + "={plugin: " + c.plugin + "}", test::kReferenceIntegrator};
   if (c.section != "contact.torsion") o.push_back("contact.torsion.plugin=paper-consistent");
   Simulation sim = test::simulation(c.config, o);
   const RunResult r = run_simulation(sim);
@@ -226,7 +226,7 @@ void PrintTo(const Combination& c, std::ostream* os) {
 }
 
 std::string name_of(const ::testing::TestParamInfo<Combination>& i) {
-  std::string n = i.param.plugin + (i.param.config == "configs/paper.yaml" ? "_steps" : "_ramps");
+  std::string n = i.param.plugin + (i.param.config == "configs/paper-reference.yaml" ? "_steps" : "_ramps");
   for (char& ch : n)
     if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
   return n;
@@ -235,16 +235,16 @@ std::string name_of(const ::testing::TestParamInfo<Combination>& i) {
 INSTANTIATE_TEST_SUITE_P(
     EveryModel, PaperScenarioWith,
     ::testing::Values(
-        Combination{"configs/paper.yaml", "contact.torsion", "paper-consistent", true},
+        Combination{"configs/paper-reference.yaml", "contact.torsion", "paper-consistent", true},
         Combination{"configs/paper-ramps.yaml", "contact.torsion", "spin-only", true},
         Combination{"configs/paper-ramps.yaml", "contact.torsion", "viscous", true},
         Combination{"configs/paper-ramps.yaml", "contact.torsion", "coulomb-patch", true},
         Combination{"configs/paper-ramps.yaml", "contact.torsion", "lugre-spin", true},
         Combination{"configs/paper-ramps.yaml", "contact.torsion", "none", true},
-        Combination{"configs/paper.yaml", "contact.normal", "hertz", true},
-        Combination{"configs/paper.yaml", "contact.normal", "hunt-crossley", true},
-        Combination{"configs/paper.yaml", "contact.normal", "kelvin-voigt", true},
-        Combination{"configs/paper.yaml", "controller", "paper-no-torsion", true},
+        Combination{"configs/paper-reference.yaml", "contact.normal", "hertz", true},
+        Combination{"configs/paper-reference.yaml", "contact.normal", "hunt-crossley", true},
+        Combination{"configs/paper-reference.yaml", "contact.normal", "kelvin-voigt", true},
+        Combination{"configs/paper-reference.yaml", "controller", "paper-no-torsion", true},
         Combination{"configs/paper-ramps.yaml", "controller", "oracle", false}),
     name_of);
 
@@ -252,7 +252,7 @@ TEST(FreeRollingModels, LoseTheCubeOnTheAttitudeStepAndKeepItWithRamps) {
   // The MuJoCo observation of the issue, on this model: with no resistance to
   // rolling, the 0.1 rad step of θ_d throws the cube out shortly after 3 s.
   for (const char* m : {"spin-only", "none"}) {
-    Simulation sim = test::simulation("configs/paper.yaml",
+    Simulation sim = test::simulation("configs/paper-reference.yaml",
                                       {std::string("contact.torsion={plugin: ") + m + "}"});
     const RunResult r = run_simulation(sim);
     EXPECT_EQ(r.status, RunStatus::ContactLost) << m;

@@ -3,8 +3,9 @@ run wrote before tangential models existed is unchanged (SHA-256 of its
 float64 data against tests/data/paper_rolling_sha256.json) since the last
 change meant to change it, which the file's "source" names (since issue 33:
 the kinematics' sin and cos from glibc again). With a
-FINGERPRINTS file, the same for the run it names: configs/paper.yaml with
-the file's "args" (tests/data/paper_radau5_sha256.json: the stiff fast
+FINGERPRINTS file, the same for the run it names: its "config" (default
+configs/paper.yaml; paper_rolling_sha256.json: configs/paper-reference.yaml,
+the dopri5 run that was paper.yaml's before issue 36) with the file's "args" (tests/data/paper_radau5_sha256.json: the stiff fast
 path, radau5 at rtol 1e-3, every variable of its file).
 
 A fingerprint file may name the compiler whose arithmetic it holds
@@ -35,7 +36,8 @@ if "compiler_id" in ref and compiler != ref["compiler_id"]:
     print(f"SKIP: {fingerprints} is {ref['compiler_id']}'s arithmetic, this build is {compiler}'s")
     sys.exit(77)
 out = pathlib.Path(work) / ("unchanged_" + pathlib.Path(fingerprints).stem + ".h5")
-subprocess.run([torsim, "run", str(pathlib.Path(src) / "configs/paper.yaml"), "-o", str(out), "-q"] +
+config = ref.get("config", "configs/paper.yaml")
+subprocess.run([torsim, "run", str(pathlib.Path(src) / config), "-o", str(out), "-q"] +
                ref.get("args", []), check=True)
 bad = []
 with h5py.File(out, "r") as f:

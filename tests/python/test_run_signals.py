@@ -17,7 +17,7 @@ for sig, code in ((signal.SIGTERM, 143), (signal.SIGINT, 130)):
         if os.path.exists(p):
             os.remove(p)
     # a long run (100 s simulated), stopped early
-    p = subprocess.Popen([torsim, "run", os.path.join(src, "configs/paper.yaml"), "-o", out, "-q",
+    p = subprocess.Popen([torsim, "run", os.path.join(src, "configs/paper-reference.yaml"), "-o", out, "-q",
                           "--set", "t_end=100"], stderr=subprocess.PIPE, text=True)
     time.sleep(0.5)
     p.send_signal(sig)

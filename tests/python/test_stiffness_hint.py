@@ -11,7 +11,7 @@ import sys
 torsim, src, work = sys.argv[1:4]
 work = os.path.join(work, "stiffness_hint")
 os.makedirs(work, exist_ok=True)
-paper = os.path.join(src, "configs/paper.yaml")
+paper = os.path.join(src, "configs/paper-reference.yaml")  # dopri5 (the default is radau5)
 stiff = ["--set", "contact.torsion.params.k_omega=1e9", "--set", "t_end=1.5"]
 
 

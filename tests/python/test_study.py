@@ -82,7 +82,8 @@ def main():
         assert time.monotonic() - t0 < 10
     elif mode == "resume":
         spec = f"{work}/long.yaml"
-        write(spec, f"base: {src}/configs/paper-ramps.yaml\nset: {{t_end: 1.5, output.dt: 0.01}}\n"
+        write(spec, f"base: {src}/configs/paper-ramps.yaml\nset: {{t_end: 1.5, output.dt: 0.01, "
+                    f"integrator: {{plugin: dopri5, params: {{rtol: 1.0e-8, atol: 1.0e-10}}}}}}\n"
                     "axes:\n  - {key: contact.torsion.params.k_omega, logspace: [1, 3, 12]}\n")
         study(torsim, spec, f"{work}/ref.h5", "--jobs", "2")
         # --resume of a finished study says so and runs nothing
@@ -119,7 +120,8 @@ def main():
         # is done is kept, exit 130 (143), nothing half-written; --resume finishes.
         sig, code = (signal.SIGINT, 130) if mode == "interrupt" else (signal.SIGTERM, 143)
         spec = f"{work}/long.yaml"
-        write(spec, f"base: {src}/configs/paper-ramps.yaml\nset: {{t_end: 5.0, output.dt: 0.01}}\n"
+        write(spec, f"base: {src}/configs/paper-ramps.yaml\nset: {{t_end: 5.0, output.dt: 0.01, "
+                    f"integrator: {{plugin: dopri5, params: {{rtol: 1.0e-8, atol: 1.0e-10}}}}}}\n"
                     "axes:\n  - {key: contact.torsion.params.k_omega, logspace: [1, 3, 16]}\n")
         out = f"{work}/int.h5"
         p = subprocess.Popen([torsim, "study", spec, "-o", out, "--jobs", "1"],
@@ -295,7 +297,8 @@ def main():
               "the new runs, shared by two studies, bad folder refused")
     elif mode == "failing":
         spec = f"{work}/failing.yaml"
-        write(spec, f"base: {src}/configs/paper-ramps.yaml\nset: {{t_end: 1.5, output.dt: 0.01}}\n"
+        write(spec, f"base: {src}/configs/paper-ramps.yaml\nset: {{t_end: 1.5, output.dt: 0.01, "
+                    f"integrator: {{plugin: dopri5, params: {{rtol: 1.0e-8, atol: 1.0e-10}}}}}}\n"
                     "axes:\n  - {key: task.grasp_force, values: [0.5, 0.0]}\n"
                     "  - {key: scenario.approach_angle, values: [[0.474, 0.474], [0.1, 0.474]]}\n")
         study(torsim, spec, f"{work}/f.h5")

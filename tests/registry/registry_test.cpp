@@ -101,7 +101,7 @@ TEST(Registry, AFactoryThatThrowsGivesAnErrorNamingThePlugin) {
 TEST(Registry, AModelThatThrowsWhileRunningStopsTheRunNamingThePlugin) {
   const Registry r({TORSIM_BAD_PLUGIN_DIR});
   std::vector<Override> o = {parse_override("contact.torsion={plugin: throwing-evaluate}")};
-  Simulation sim = build_simulation(load_config(test::source_path("configs/paper.yaml"), o, r), r);
+  Simulation sim = build_simulation(load_config(test::source_path("configs/paper-reference.yaml"), o, r), r);
   const RunResult res = run_simulation(sim);
   EXPECT_EQ(res.status, RunStatus::Failed);
   expect_contains(res.status_message,
@@ -154,7 +154,7 @@ TEST(Registry, APluginRefusedForItsSdkIsReportedAsSuchWhenAConfigNamesIt) {
   const Registry r({TORSIM_BAD_PLUGIN_DIR});
   std::vector<Override> o = {parse_override("contact.torsion={plugin: future-api}")};
   try {
-    load_config(test::source_path("configs/paper.yaml"), o, r);
+    load_config(test::source_path("configs/paper-reference.yaml"), o, r);
     FAIL();
   } catch (const ConfigError& e) {
     expect_contains(e.what(), "torsion plugin 'future-api' is in ");

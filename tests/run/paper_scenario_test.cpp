@@ -20,7 +20,7 @@ struct PaperRun {
 
 const PaperRun& paper() {
   static PaperRun p = [] {
-    PaperRun run{test::simulation("configs/paper.yaml"), {}};
+    PaperRun run{test::simulation("configs/paper-reference.yaml"), {}};
     run.r = run_simulation(run.sim);
     return run;
   }();
@@ -92,7 +92,7 @@ TEST(PaperScenario, LiteralStiffnessRunsAndLocksTheFingertips) {
 }
 
 TEST(ContactLoss, ReleasingTheGraspLetsTheCubeFallAndIsRecorded) {
-  Simulation sim = test::simulation("configs/paper.yaml",
+  Simulation sim = test::simulation("configs/paper-reference.yaml",
                                     {"task.schedule=[{t: 0.2, grasp_force: 0.0}]", "t_end=3.0"});
   const RunResult r = run_simulation(sim);
   EXPECT_EQ(r.status, RunStatus::ContactLost);
@@ -107,7 +107,7 @@ TEST(ContactLoss, ReleasingTheGraspLetsTheCubeFallAndIsRecorded) {
 
 TEST(Divergence, AnUnstableStepIsRecordedAsDivergedWithTimeAndReason) {
   // RK4 at dt = 2e-3, ten times its stability limit on this model.
-  Simulation sim = test::simulation("configs/paper.yaml",
+  Simulation sim = test::simulation("configs/paper-reference.yaml",
                                     {"integrator={plugin: rk4, params: {dt: 2e-3}}", "t_end=1.0"});
   const RunResult r = run_simulation(sim);
   EXPECT_EQ(r.status, RunStatus::Diverged) << r.status_message;
@@ -119,12 +119,12 @@ TEST(Divergence, AnUnstableStepIsRecordedAsDivergedWithTimeAndReason) {
 
 TEST(Divergence, AStepSizeBelowDtMinAndTheStepBudgetAreRecordedAsDiverged) {
   Simulation a = test::simulation(
-      "configs/paper.yaml",
+      "configs/paper-reference.yaml",
       {"integrator={plugin: dopri5, params: {dt_initial: 1e-3, dt_min: 1e-3}}", "t_end=1.0"});
   const RunResult ra = run_simulation(a);
   EXPECT_EQ(ra.status, RunStatus::Diverged);
   EXPECT_NE(ra.status_message.find("fell below dt_min"), std::string::npos) << ra.status_message;
-  Simulation b = test::simulation("configs/paper.yaml", {"max_steps=100", "t_end=1.0"});
+  Simulation b = test::simulation("configs/paper-reference.yaml", {"max_steps=100", "t_end=1.0"});
   const RunResult rb = run_simulation(b);
   EXPECT_EQ(rb.status, RunStatus::Diverged);
   EXPECT_NE(rb.status_message.find("max_steps = 100"), std::string::npos) << rb.status_message;

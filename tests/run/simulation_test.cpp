@@ -12,7 +12,7 @@ namespace torsim {
 namespace {
 
 TEST(OutputGrid, AZeroLengthRunRecordsTheInitialStateOnlyAndEndsOk) {
-  Simulation sim = test::simulation("configs/paper.yaml", {"t_end=0"});
+  Simulation sim = test::simulation("configs/paper-reference.yaml", {"t_end=0"});
   const RunResult r = run_simulation(sim);
   EXPECT_EQ(r.status, RunStatus::Ok) << r.status_message;
   EXPECT_EQ(r.status_time, 0.0);
@@ -35,7 +35,7 @@ TEST(OutputGrid, AZeroLengthRunRecordsTheInitialStateOnlyAndEndsOk) {
 }
 
 TEST(OutputGrid, EndsAtTEndWhenTEndIsNotAMultipleOfDt) {
-  Simulation sim = test::simulation("configs/paper.yaml", {"t_end=0.05", "output.dt=0.02"});
+  Simulation sim = test::simulation("configs/paper-reference.yaml", {"t_end=0.05", "output.dt=0.02"});
   const RunResult r = run_simulation(sim);
   EXPECT_EQ(r.status, RunStatus::Ok) << r.status_message;
   EXPECT_EQ(r.time, (std::vector<double>{0.0, 0.02, 0.04, 0.05}));
@@ -45,7 +45,7 @@ TEST(OutputGrid, EndsAtTEndWhenTEndIsNotAMultipleOfDt) {
 }
 
 TEST(OutputGrid, ARunShorterThanOneIntervalEndsWithItsSampleAtTEnd) {
-  Simulation sim = test::simulation("configs/paper.yaml", {"t_end=0.01", "output.dt=1"});
+  Simulation sim = test::simulation("configs/paper-reference.yaml", {"t_end=0.01", "output.dt=1"});
   const RunResult r = run_simulation(sim);
   EXPECT_EQ(r.status, RunStatus::Ok) << r.status_message;
   EXPECT_EQ(r.time, (std::vector<double>{0.0, 0.01}));
@@ -75,7 +75,7 @@ TEST(OutputGrid, EverySampleRecordsTheScheduleSetpointAtItsTime) {
   // Steps (paper.yaml: a sample at a step's time is taken after it) and
   // ramps (paper-ramps.yaml: the setpoint and its rate follow t), on the
   // grid and across the breakpoints, bit for bit.
-  for (const char* config : {"configs/paper.yaml", "configs/paper-ramps.yaml"}) {
+  for (const char* config : {"configs/paper-reference.yaml", "configs/paper-ramps.yaml"}) {
     Simulation sim = test::simulation(
         config, {"output.dt=0.01", "integrator={plugin: radau5, params: {rtol: 1.0e-3}}"});
     const RunResult r = run_simulation(sim);

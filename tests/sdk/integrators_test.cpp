@@ -30,7 +30,7 @@ Eigen::VectorXd final_state(const std::vector<std::string>& integrator, double t
   std::vector<std::string> o = {"task.schedule=[]", "t_end=" + std::to_string(t_end),
                                 "output.dt=" + std::to_string(t_end)};
   o.insert(o.end(), integrator.begin(), integrator.end());
-  Simulation sim = test::simulation("configs/paper.yaml", o);
+  Simulation sim = test::simulation("configs/paper-reference.yaml", o);
   Eigen::VectorXd y = consistent_moving_state(sim, 7);
   y(sim.hand->layout().dissipated) = 0;
   sim.y0 = y;
@@ -202,7 +202,7 @@ TEST(DenseOutput, ImplicitMethodsInterpolateBetweenLongStepsToTheirTolerance) {
 /// The paper run with overrides and one integrator ("integrator=..." text).
 RunResult paper_run(std::vector<std::string> overrides, const std::string& integ) {
   overrides.push_back(integ);
-  Simulation sim = test::simulation("configs/paper.yaml", overrides);
+  Simulation sim = test::simulation("configs/paper-reference.yaml", overrides);
   return run_simulation(sim);
 }
 
@@ -269,7 +269,7 @@ TEST(StiffIntegrator, AtLargeKOmegaTheImplicitMethodsNeedFarFewerEvaluationsThan
   auto run = [&](const std::string& integ) {
     auto o = base;
     o.push_back(integ);
-    Simulation sim = test::simulation("configs/paper.yaml", o);
+    Simulation sim = test::simulation("configs/paper-reference.yaml", o);
     sim.y0 = consistent_moving_state(sim, 3);
     return run_simulation(sim);
   };

@@ -46,7 +46,7 @@ TEST(PluginKinds, CMakeReadsTheSameKindsFromTheTable) {
 
 TEST(PluginKinds, EachIsChosenByItsConfigKeyAndHasItsDefaultPlugin) {
   const std::string reference = config_reference_markdown();
-  const RunConfig c = test::load("configs/paper.yaml");
+  const RunConfig c = test::load("configs/paper-reference.yaml");
   for (const PluginKindInfo& k : kPluginKinds) {
     SCOPED_TRACE(k.name);
     const std::string row = "| `" + config_key(k.kind) + "` | {plugin, params} |";
@@ -59,7 +59,7 @@ TEST(PluginKinds, EachIsChosenByItsConfigKeyAndHasItsDefaultPlugin) {
 }
 
 TEST(PluginKinds, ARunRecordsOnePluginOfEachKindWithItsFile) {
-  const RunConfig c = test::load("configs/paper.yaml");
+  const RunConfig c = test::load("configs/paper-reference.yaml");
   const std::vector<LoadedPlugin> loaded = loaded_plugins(c, test::registry());
   ASSERT_EQ(loaded.size(), static_cast<std::size_t>(kPluginKindCount));
   for (int i = 0; i < kPluginKindCount; ++i) {

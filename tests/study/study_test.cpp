@@ -21,7 +21,7 @@ StudySpec spec_of(const std::string& yaml) {
   const std::string file = ::testing::TempDir() + "/study_test_" +
                            ::testing::UnitTest::GetInstance()->current_test_info()->name() +
                            ".yaml";
-  std::ofstream(file) << "base: " << test::source_path("configs/paper.yaml") << "\n" << yaml;
+  std::ofstream(file) << "base: " << test::source_path("configs/paper-reference.yaml") << "\n" << yaml;
   return load_study(file);
 }
 

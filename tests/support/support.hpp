@@ -18,6 +18,13 @@ const Registry& registry();
 /// Path of a file in the source tree, e.g. source_path("configs/paper.yaml").
 std::string source_path(const std::string& rel);
 
+/// The reference-quality integrator (configs/paper-reference.yaml's, the
+/// configs' default before issue 36): an override for the tests whose
+/// tolerances are an integrator's error (no slip at 1e-9, an audit at 1e-10)
+/// on a config that runs the fast default (radau5 at rtol 1e-6).
+inline const std::string kReferenceIntegrator =
+    "integrator={plugin: dopri5, params: {rtol: 1.0e-8, atol: 1.0e-10}}";
+
 /// Loads a shipped config with "key=value" overrides.
 RunConfig load(const std::string& rel, const std::vector<std::string>& overrides = {});
 Simulation simulation(const std::string& rel, const std::vector<std::string>& overrides = {});

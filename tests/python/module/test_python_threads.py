@@ -9,8 +9,9 @@ import time
 import torsim
 from conftest import PAPER
 
-# A run long enough to measure (dopri5 at the paper's tolerance): ~0.2 s.
-LONG = {"t_end": 10}
+# A run long enough to measure (dopri5 at rtol 1e-8, paper-reference.yaml's
+# integrator: the configs' radau5 takes ~40 ms, less than a Dataset's making): ~0.2 s.
+LONG = {"t_end": 10, "integrator": {"plugin": "dopri5", "params": {"rtol": 1.0e-8, "atol": 1.0e-10}}}
 
 
 def test_python_keeps_running_while_a_run_computes():

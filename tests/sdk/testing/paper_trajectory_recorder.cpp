@@ -8,7 +8,7 @@
 namespace torsim::test {
 
 std::vector<ContactRow> record_paper_contacts(int stride) {
-  Simulation sim = simulation("configs/paper.yaml");
+  Simulation sim = simulation("configs/paper-reference.yaml");
   const RunResult r = run_simulation(sim);
   if (r.status != RunStatus::Ok) throw std::runtime_error("paper run failed: " + r.status_message);
   const StateLayout& L = sim.hand->layout();

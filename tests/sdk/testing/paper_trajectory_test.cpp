@@ -31,7 +31,7 @@ TEST(PaperTrajectory, TheRecordedTableIsTheCurrentEnginesRun) {
 
 TEST(PaperTrajectory, ARecordsMotionIsWhatTheEngineGivesTheModels) {
   // The first record (t = 0) of each finger against the engine's contact states at y0.
-  Simulation sim = test::simulation("configs/paper.yaml");
+  Simulation sim = test::simulation("configs/paper-reference.yaml");
   std::array<ContactState, 2> c;
   sim.hand->contact_states(sim.initial_setpoint, sim.y0, c);
   const auto& recs = testing::paper_trajectory();
