@@ -22,10 +22,11 @@ namespace {
 /// the "obvious" non-negative terms, which do not balance the power.
 class TextbookDahl final : public TorsionModel {
  public:
-  TextbookDahl(double sigma1, bool honest, bool declares_edge)
-      : sigma1_(sigma1), honest_(honest), edge_(declares_edge) {}
+  TextbookDahl(double sigma1, bool honest, bool declares_edge, ModelClaims claims = {})
+      : sigma1_(sigma1), honest_(honest), edge_(declares_edge), claims_(claims) {}
 
  private:
+  ModelClaims do_claims() const override { return claims_; }
   static constexpr double kSigma0 = 0.0141, kSigma2 = 0.0, kMu = 1.0;
   static double limit(const ContactState& c) {
     return std::max(3 * M_PI / 16 * kMu * ContactState::contact_radius(c.radius, c.penetration) *
@@ -51,6 +52,7 @@ class TextbookDahl final : public TorsionModel {
   }
   double sigma1_;
   bool honest_, edge_;
+  ModelClaims claims_;
 };
 
 /// σ1 = the paper's b_ω at its contact area, 30 π (2 r Δr − Δr²).
@@ -79,6 +81,42 @@ TEST(TorsionKit, RejectsTheTextbookDahlLawAtEverySeedAndNamesPassivity) {
     // With the default options (random states too) as well.
     EXPECT_FALSE(testing::check_torsion_model(dahl));
   }
+}
+
+// A model that claims less than it must (not passive; a false D and not
+// conservative) skips the checks that would reject it, and passes; with the
+// checks required (KitOptions::require) it fails, naming them (issue 36).
+TEST(TorsionKit, AnUnderClaimingDahlLawFailsTheChecksItIsRequiredToPass) {
+  const TextbookDahl not_passive(kSigma1, /*honest=*/true, true, ModelClaims{false, true});
+  const TextbookDahl false_d(kSigma1, /*honest=*/false, true, ModelClaims{true, false});
+  testing::KitOptions lax;
+  lax.print = false;
+  const ::testing::AssertionResult a = testing::check_torsion_model(not_passive, lax);
+  ASSERT_TRUE(a) << "claiming less, it skips passivity";
+  EXPECT_NE(message(a).find("skipped: passivity (not claimed)"), std::string::npos) << a.message();
+  EXPECT_TRUE(testing::check_torsion_model(false_d, lax));
+  testing::KitOptions strict;
+  strict.require = {"passivity", "energy_balance"};
+  const ::testing::AssertionResult b = testing::check_torsion_model(not_passive, strict);
+  ASSERT_FALSE(b);
+  EXPECT_NE(message(b).find("passivity: "), std::string::npos) << b.message();
+  EXPECT_NE(message(b).find("dissipation = -"), std::string::npos) << b.message();
+  EXPECT_NE(message(b).find("required though not claimed (KitOptions::require): passivity"),
+            std::string::npos)
+      << b.message();
+  const ::testing::AssertionResult c = testing::check_torsion_model(false_d, strict);
+  ASSERT_FALSE(c);
+  EXPECT_NE(message(c).find("energy_balance: "), std::string::npos) << c.message();
+  // A model that claims what it does passes the required checks, and says so.
+  const TextbookDahl honest(0.0, true, true);
+  ::testing::internal::CaptureStdout();
+  const ::testing::AssertionResult d = testing::check_torsion_model(honest, strict);
+  const std::string printed = ::testing::internal::GetCapturedStdout();
+  EXPECT_TRUE(d) << d.message();
+  EXPECT_NE(printed.find("[ kit      ] torsion model: passed; checks run: "), std::string::npos)
+      << printed;
+  EXPECT_NE(printed.find("passivity ("), std::string::npos) << printed;
+  EXPECT_NE(printed.find("energy_balance ("), std::string::npos) << printed;
 }
 
 TEST(TorsionKit, RejectsTheTextbookDahlLawThatBooksOnlyTheObviousDissipation) {

@@ -12,7 +12,10 @@
 //   return rep.result();   // a ::testing::AssertionResult
 //
 // KitOptions::only runs the named checks alone (and runs them even where
-// the model's claims would skip them); TORSIM_KIT_SEED in the environment
+// the model's claims would skip them); KitOptions::require runs the named
+// checks whatever the claims say, beside the others (hold a model to
+// passivity that claims `.passive = false`); on success the kit prints what
+// it checked and skipped (KitOptions::print); TORSIM_KIT_SEED in the environment
 // replaces the default seed, and every failure prints the seed it used.
 #pragma once
 
@@ -20,6 +23,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <sstream>
@@ -37,6 +41,11 @@ inline unsigned kit_seed() {
 struct KitOptions {
   unsigned seed = kit_seed();     ///< random states and perturbations
   std::vector<std::string> only;  ///< run only these checks (even where claims skip them)
+  /// Checks that must run whatever the model claims (e.g. {"passivity",
+  /// "energy_balance"}): a model that claims less (`.passive = false`) is
+  /// still held to them, so an under-claiming model fails instead of passing.
+  std::vector<std::string> require;
+  bool print = true;  ///< on success, print what was checked and skipped (stdout)
   int random_states = 400;        ///< random states besides the trajectory and the edges
   int trajectory_stride = 1;      ///< use every n-th record of the recorded trajectory
   double tolerance = 1e-6;        ///< relative tolerance of the balances
@@ -65,8 +74,11 @@ class Report {
   bool wants(const std::string& check, bool applicable = true, const std::string& why = "") {
     const bool named =
         std::find(o_.only.begin(), o_.only.end(), check) != o_.only.end();
-    if (!o_.only.empty() && !named) return false;
-    if (!applicable && !named) {
+    const bool required =
+        std::find(o_.require.begin(), o_.require.end(), check) != o_.require.end();
+    if (!o_.only.empty() && !named && !required) return false;
+    if (required && !applicable) required_over_claims_.push_back(check);
+    if (!applicable && !named && !required) {
       skipped_.emplace_back(check, why);
       return false;
     }
@@ -128,7 +140,10 @@ class Report {
   unsigned seed() const { return o_.seed; }
 
   ::testing::AssertionResult result() const {
-    if (findings_.empty()) return ::testing::AssertionSuccess() << summary();
+    if (findings_.empty()) {
+      if (o_.print) std::printf("[ kit      ] %s: passed;%s\n", subject_.c_str(), summary().c_str() + 1);
+      return ::testing::AssertionSuccess() << summary();
+    }
     std::ostringstream m;
     m.precision(6);
     int failed_checks = 0;
@@ -172,6 +187,10 @@ class Report {
       m << "; skipped:";
       for (const auto& [c, why] : skipped_) m << " " << c << " (" << why << ")";
     }
+    if (!required_over_claims_.empty()) {
+      m << "; required though not claimed (KitOptions::require):";
+      for (const std::string& c : required_over_claims_) m << " " << c;
+    }
     return m.str();
   }
 
@@ -180,6 +199,7 @@ class Report {
   std::vector<std::string> order_;
   std::map<std::string, int> counts_, failed_;
   std::vector<std::pair<std::string, std::string>> skipped_;
+  std::vector<std::string> required_over_claims_;
   std::vector<Finding> findings_;
 };
 
