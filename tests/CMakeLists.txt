@@ -33,7 +33,8 @@ torsim_add_test(simulation_test run/simulation_test.cpp)
 torsim_add_test(registry_test registry/registry_test.cpp)
 target_compile_definitions(registry_test PRIVATE TORSIM_BAD_PLUGIN_DIR="${TORSIM_BAD_PLUGIN_DIR}"
                            TORSIM_MISNAMED_PLUGIN_DIR="${TORSIM_MISNAMED_PLUGIN_DIR}"
-                           TORSIM_DUPLICATE_PLUGIN_DIR="${TORSIM_DUPLICATE_PLUGIN_DIR}")
+                           TORSIM_DUPLICATE_PLUGIN_DIR="${TORSIM_DUPLICATE_PLUGIN_DIR}"
+                           TORSIM_CXX23_PLUGIN_DIR="${TORSIM_CXX23_PLUGIN_DIR}")
 add_dependencies(registry_test torsim_bad_plugins)
 torsim_add_test(non_finite_test model/non_finite_test.cpp)
 target_compile_definitions(non_finite_test PRIVATE TORSIM_CRASHING_PLUGIN_DIR="${TORSIM_CRASHING_PLUGIN_DIR}")

@@ -202,7 +202,14 @@ std::vector<std::string> plugin_dirs(const YAML::Node& root, const std::string& 
   for (const YAML::Node& d : n) {
     if (!d.IsScalar()) throw ConfigError(where(file, d) + ": plugin_path: expected a folder name");
     std::filesystem::path p(d.Scalar());
-    dirs.push_back((p.is_absolute() ? p : base / p).lexically_normal().string());
+    const std::string dir = (p.is_absolute() ? p : base / p).lexically_normal().string();
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dir, ec))
+      throw ConfigError(where(file, d) + ": plugin_path: no folder " + dir +
+                        (p.is_absolute() ? std::string()
+                                         : " (a relative folder is taken from the root config's "
+                                           "folder, " + (base.empty() ? std::string(".") : base.string()) + ")"));
+    dirs.push_back(dir);
   }
   return dirs;
 }

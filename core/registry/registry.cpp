@@ -372,6 +372,34 @@ bool valid_plugin_name(const std::string& n) {
 }
 }  // namespace
 
+namespace {
+/// What to do about a handshake that does not match: the part of the ABI tag
+/// ("gcc-X.Y/libstdc++-N/cxx-YYYYMM") that differs says which.
+std::string abi_advice(std::uint32_t api, const std::string& theirs) {
+  if (api != kApiVersion)
+    return "Rebuild the plugin against this SDK (find_package(torsim) of this install).";
+  auto part = [](const std::string& tag, const char* key) {
+    const std::size_t at = tag.find(key);
+    if (at == std::string::npos) return std::string();
+    const std::size_t end = tag.find('/', at);
+    return tag.substr(at + std::strlen(key), end == std::string::npos ? std::string::npos : end - at - std::strlen(key));
+  };
+  const std::string ours = TORSIM_ABI_TAG;
+  std::string advice;
+  if (part(theirs, "cxx-") != part(ours, "cxx-"))
+    advice += "It was compiled as C++ " + part(theirs, "cxx-") + " (__cplusplus), torsim as " +
+              part(ours, "cxx-") +
+              " (C++20): build it with -std=c++20 (CMAKE_CXX_STANDARD 20; linking torsim::sdk asks "
+              "for it, a higher CMAKE_CXX_STANDARD overrides that). ";
+  if (part(theirs, "gcc-") != part(ours, "gcc-") || part(theirs, "libstdc++-") != part(ours, "libstdc++-"))
+    advice += "It was compiled by another compiler or standard library (" + theirs + "): build it with "
+              "the compiler torsim was built with (" + ours + "). ";
+  if (advice.empty()) advice = "Rebuild the plugin against this SDK. ";
+  advice.pop_back();
+  return advice;
+}
+}  // namespace
+
 std::string Registry::Library::open() {
   if (const std::string bad = check_elf(path); !bad.empty())
     return "cannot load the shared object: " + bad;
@@ -397,7 +425,7 @@ std::string Registry::Library::open() {
     m << "built against another torsim SDK: plugin has API version " << h->api_version << ", ABI '"
       << abi << "', manifest size " << h->manifest_size << "; this torsim has API version "
       << kApiVersion << ", ABI '" << TORSIM_ABI_TAG << "', manifest size " << sizeof(PluginManifest)
-      << ". Rebuild the plugin against this SDK.";
+      << ". " << abi_advice(h->api_version, abi);
     return m.str();
   }
   if (h->manifests == nullptr || h->manifest_count == 0 || h->manifest_count > 1000)
@@ -405,6 +433,7 @@ std::string Registry::Library::open() {
   handshake = h;
   return {};
 }
+
 
 std::shared_ptr<Registry::Library> Registry::claim(const std::string& file) {
   std::error_code ec;
@@ -520,6 +549,9 @@ const PluginInfo& Registry::find(PluginKind kind, const std::string& name) const
       std::string m = std::string(to_string(kind)) + " plugin '" + name +
                       "' is provided by more than one file: " + p.file;
       for (const std::string& c : p.conflicts) m += " and " + c;
+      m += ". Keep one: remove the other file, or take its folder off TORSIM_PLUGIN_PATH / "
+           "plugin_path (a plugin installed into torsim and also on the path from its build "
+           "folder, most likely; `torsim plugins` lists the folders searched)";
       throw PluginError(m);
     }
     return p;
@@ -537,6 +569,20 @@ const PluginInfo& Registry::find(PluginKind kind, const std::string& name) const
   m += " (searched:";
   for (const std::string& d : search_path_) m += " " + d;
   m += ")";
+  // Refused files may hold it under another file name: their manifests were
+  // never read, so say which files were refused and why.
+  if (!failures_.empty()) {
+    m += "; torsim refused " + std::to_string(failures_.size()) +
+         (failures_.size() == 1 ? " library" : " libraries") + " on that path, which may provide it:";
+    std::size_t shown = 0;
+    for (const PluginFailure& f : failures_) {
+      if (shown++ == 3) {
+        m += " ... (torsim plugins lists them all)";
+        break;
+      }
+      m += " " + f.file + " (" + f.reason.substr(0, 160) + (f.reason.size() > 160 ? "..." : "") + ")";
+    }
+  }
   throw PluginError(m);
 }
 

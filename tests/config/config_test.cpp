@@ -246,6 +246,28 @@ TEST(Config, MessagesOfADerivedConfigNameTheFileGivenAndItsChain) {
       << in_base;
 }
 
+// A plugin_path folder that does not exist is an error at its line, with the
+// folder it resolved to (issue 36): not a silently empty search.
+TEST(Config, APluginPathFolderThatDoesNotExistIsAnError) {
+  const std::string dir =
+      (std::filesystem::path(::testing::TempDir()) / "plugin_path_cfg").lexically_normal().string();
+  std::filesystem::create_directories(dir + "/there");
+  const std::string file = dir + "/c.yaml";
+  std::ofstream(file) << "base: " << test::source_path("configs/paper.yaml")
+                      << "\nset:\n  t_end: 1\n";
+  std::ofstream(dir + "/root.yaml") << "t_end: 1\nplugin_path: [there, nowhere]\n";
+  try {
+    config_plugin_path(dir + "/root.yaml", {});
+    FAIL();
+  } catch (const ConfigError& e) {
+    expect_contains(e.what(), dir + "/root.yaml:2:22: plugin_path: no folder " + dir +
+                                  "/nowhere (a relative folder is taken from the root config's "
+                                  "folder, " + dir + ")");
+  }
+  EXPECT_EQ(config_plugin_path(file, {parse_override("plugin_path=[" + dir + "/there]")}),
+            std::vector<std::string>{dir + "/there"});
+}
+
 TEST(Config, AnErrorInADerivedConfigsSetNamesThatFileAndLine) {
   const std::string dir = ::testing::TempDir();
   const std::string file = dir + "/derived.yaml";

@@ -165,6 +165,47 @@ TEST(Registry, APluginRefusedForItsSdkIsReportedAsSuchWhenAConfigNamesIt) {
   }
 }
 
+// A plugin built as C++23 is refused with what to do: build it as C++20
+// (issue 36); asked for by its name, the refusal is the message.
+TEST(Registry, APluginBuiltAsCxx23IsToldToBuildAsCxx20) {
+  const Registry r({TORSIM_CXX23_PLUGIN_DIR});
+  ASSERT_EQ(r.failures().size(), 1u);
+  const std::string why = r.failures()[0].reason;
+  expect_contains(why, "It was compiled as C++ 202100L (__cplusplus), torsim as 202002L (C++20): "
+                       "build it with -std=c++20");
+  EXPECT_EQ(why.find("Rebuild the plugin against this SDK"), std::string::npos) << why;
+  try {
+    r.find(PluginKind::Torsion, "cxx23");
+    FAIL();
+  } catch (const PluginError& e) {
+    expect_contains(e.what(), "but torsim refused that file");
+  }
+}
+
+// Discovery messages say what to do (issue 36): a name that no loaded file
+// provides lists the files that were refused (a manifest name differing from
+// its file name is then findable); two files providing a name say to keep one.
+TEST(Registry, DiscoveryMessagesSayWhatToDo) {
+  const Registry r({TORSIM_CXX23_PLUGIN_DIR});
+  try {
+    r.find(PluginKind::Torsion, "named-otherwise");
+    FAIL();
+  } catch (const PluginError& e) {
+    expect_contains(e.what(), "unknown torsion plugin 'named-otherwise'");
+    expect_contains(e.what(), "torsim refused 1 library on that path, which may provide it: ");
+    expect_contains(e.what(), "torsim-plugin-torsion-cxx23.so (built against another torsim SDK");
+  }
+  const Registry dup({TORSIM_DUPLICATE_PLUGIN_DIR});
+  try {
+    dup.find(PluginKind::Torsion, "paper");
+    FAIL();
+  } catch (const PluginError& e) {
+    expect_contains(e.what(), "is provided by more than one file");
+    expect_contains(e.what(), "Keep one: remove the other file, or take its folder off "
+                              "TORSIM_PLUGIN_PATH / plugin_path");
+  }
+}
+
 TEST(Registry, FindsPluginsOnTorsimPluginPathThroughSymlinksOnce) {
   const fs::path d = temp_dir("path");
   fs::create_directory_symlink(TORSIM_BAD_PLUGIN_DIR, d / "link");

@@ -41,3 +41,10 @@ add_custom_target(torsim_bad_plugins DEPENDS torsim-plugin-torsion-future-api
   torsim-plugin-torsion-noentry torsim-impostor-paper ${misnamed_targets}
   torsim-plugin-torsion-segfault-evaluate torsim-plugin-torsion-faulty
   torsim-plugin-torsion-crash-at-load)
+# A plugin compiled as C++23 (torsim is C++20), in a folder of its own: refused,
+# the message says to build it as C++20.
+torsim_add_plugin(cxx23 KIND torsion SOURCES cxx23.cpp
+                  OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/cxx23 NO_INSTALL)
+set_target_properties(torsim-plugin-torsion-cxx23 PROPERTIES CXX_STANDARD 23)
+add_dependencies(torsim_bad_plugins torsim-plugin-torsion-cxx23)
+set(TORSIM_CXX23_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/cxx23 PARENT_SCOPE)
