@@ -122,3 +122,6 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/torsimConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/torsimConfig.cmake ${PROJECT_BINARY_DIR}/torsimConfigVersion.cmake
   cmake/TorsimPlugin.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/torsim)
+
+# The Debian package: cmake --build build --target package (cmake/Package.cmake).
+include(cmake/Package.cmake)

@@ -17,6 +17,7 @@ PKGS=(
   python3-dev pybind11-dev python3-pybind11 python3-pytest
   libjs-three chromium
   slurm-wlm munge netcdf-bin
+  lintian
 )
 if [ "${1:-}" = --sanitizers ]; then PKGS+=(clang libclang-rt-14-dev); fi
 

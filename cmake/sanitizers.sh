@@ -31,8 +31,8 @@ stamp() { echo "== $(date +%H:%M:%S) $*"; }
 # run here in the short cases (hand_system, slip, elasto-plastic disk, the
 # integrator kit, the study tests of short runs); the Release suite runs them
 # all. Also left out: the Release fingerprint (tied to g++ -O2), the Slurm
-# cluster and the out-of-tree SDK build (a plain build of its own).
-not_sanitized='^(python\.rolling_unchanged|slurm\.|sdk\.|python\.study_(interrupt|terminate|resume)|python\.run_file_opens|PaperScenario\.|EveryModel/|EnergyAudit\.|FrictionDemand\.|StiffIntegrator\.|ElastoPlasticHand\.(Converges|EnergyAudit)|LugreSpin\.StrainStays|DenseOutput\.|FreeRollingModels\.|IntegratorAccuracy\.Implicit)'
+# cluster, the out-of-tree SDK build and the Debian package (plain builds of their own).
+not_sanitized='^(python\.rolling_unchanged|slurm\.|sdk\.|package\.|python\.study_(interrupt|terminate|resume)|python\.run_file_opens|PaperScenario\.|EveryModel/|EnergyAudit\.|FrictionDemand\.|StiffIntegrator\.|ElastoPlasticHand\.(Converges|EnergyAudit)|LugreSpin\.StrainStays|DenseOutput\.|FreeRollingModels\.|IntegratorAccuracy\.Implicit)'
 for stage in "${stages[@]}"; do
   case "$stage" in
     asan)

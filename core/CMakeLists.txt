@@ -104,6 +104,7 @@ target_link_libraries(torsim_engine_private INTERFACE torsim_core torsim_files)
 # loaded.
 add_library(torsim_commands MODULE app/commands.cpp)
 set_target_properties(torsim_commands PROPERTIES PREFIX lib OUTPUT_NAME torsim_commands)
+target_link_options(torsim_commands PRIVATE -Wl,-soname,libtorsim_commands.so)  # a module, named
 target_link_libraries(torsim_commands PRIVATE torsim_engine_private Boost::program_options
                       nlohmann_json::nlohmann_json torsim_warnings)
 add_executable(torsim app/main.cpp app/run_command.cpp app/run_process.cpp)

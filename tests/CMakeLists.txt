@@ -123,6 +123,11 @@ add_test(NAME python.run_signals
           $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(python.run_signals PROPERTIES TIMEOUT 120)
 
+# The Debian package made, unpacked and used (tests/package/run.sh).
+add_test(NAME package.unpacked_and_used
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/run.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(package.unpacked_and_used PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+
 add_test(NAME python.stiffness_hint
   COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_stiffness_hint.py
           $<TARGET_FILE:torsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
