@@ -6,7 +6,10 @@
 # Builds a torsim plugin: a shared object named torsim-plugin-<kind>-<name>.so
 # with hidden visibility (only the Boost.DLL entry point is exported),
 # linked against torsim::sdk, placed where torsim finds it and installed to
-# <libdir>/torsim/plugins. The in-tree plugins use this very function.
+# <libdir>/torsim/plugins: out of tree, that of the torsim found (whose
+# prefix is the project's default install prefix, torsimConfig.cmake), so
+# `cmake --install build` makes the plugin part of that torsim. The in-tree
+# plugins use this very function.
 function(torsim_add_plugin NAME)
   cmake_parse_arguments(ARG "NO_INSTALL" "KIND;OUTPUT_DIRECTORY" "SOURCES" ${ARGN})
   if(NOT ARG_KIND IN_LIST TORSIM_PLUGIN_KINDS)
@@ -63,6 +66,8 @@ function(_torsim_plugin_target target)
   if(DEFINED TORSIM_PLUGIN_INSTALL_DIR)  # torsim's own build: one target builds all its plugins
     set_property(GLOBAL APPEND PROPERTY TORSIM_IN_TREE_PLUGINS ${target})
     set(dest ${TORSIM_PLUGIN_INSTALL_DIR})
+  elseif(DEFINED TORSIM_PLUGIN_INSTALL_RELDIR)  # out of tree: where the installed torsim looks
+    set(dest ${TORSIM_PLUGIN_INSTALL_RELDIR})
   else()
     include(GNUInstallDirs)
     set(dest ${CMAKE_INSTALL_LIBDIR}/torsim/plugins)

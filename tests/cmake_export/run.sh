@@ -62,4 +62,13 @@ assert "template" in files["torsion"], files
 print("the installed Python package runs the installed and the out-of-tree plugins: ok")
 PY
 fi
-echo "out-of-tree plugin built and run against the installed SDK: ok"
+# A plugin project installs into the torsim it was built against (its default
+# prefix): found there with no TORSIM_PLUGIN_PATH (issue 36).
+unset TORSIM_PLUGIN_PATH
+cmake --install "$work/consumer" >/dev/null
+test -f "$work/prefix/lib/torsim/plugins/torsim-plugin-torsion-template-spin.so" ||
+  { echo "cmake --install of the plugin project did not install into torsim's prefix"; exit 1; }
+"$work/prefix/bin/torsim" plugins --kind torsion | grep -q "template-spin"
+"$work/prefix/bin/torsim" run "$work/prefix/share/torsim/configs/paper-ramps.yaml" -q \
+    -o "$work/installed-template.h5" --set 'contact.torsion={plugin: template-spin}' --set t_end=1
+echo "out-of-tree plugin built and run against the installed SDK, then installed into it: ok"
