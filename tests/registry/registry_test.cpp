@@ -117,6 +117,9 @@ TEST(Registry, TwoFilesWithTheSameNameAreAConflictNamingBoth) {
     expect_contains(e.what(), "provided by more than one file");
     expect_contains(e.what(), "plugins/torsim-plugin-torsion-strain.so");
     expect_contains(e.what(), "duplicate/torsim-plugin-torsion-paper.so");
+    // and what to do (issue 36)
+    expect_contains(e.what(), "Keep one: remove the other file, or take its folder off "
+                              "TORSIM_PLUGIN_PATH / plugin_path");
   }
 }
 
@@ -182,10 +185,9 @@ TEST(Registry, APluginBuiltAsCxx23IsToldToBuildAsCxx20) {
   }
 }
 
-// Discovery messages say what to do (issue 36): a name that no loaded file
-// provides lists the files that were refused (a manifest name differing from
-// its file name is then findable); two files providing a name say to keep one.
-TEST(Registry, DiscoveryMessagesSayWhatToDo) {
+// A name that no loaded file provides lists the files that were refused (a
+// manifest name differing from its file name is then findable; issue 36).
+TEST(Registry, AnUnknownNameListsTheRefusedLibraries) {
   const Registry r({TORSIM_CXX23_PLUGIN_DIR});
   try {
     r.find(PluginKind::Torsion, "named-otherwise");
@@ -194,15 +196,6 @@ TEST(Registry, DiscoveryMessagesSayWhatToDo) {
     expect_contains(e.what(), "unknown torsion plugin 'named-otherwise'");
     expect_contains(e.what(), "torsim refused 1 library on that path, which may provide it: ");
     expect_contains(e.what(), "torsim-plugin-torsion-cxx23.so (built against another torsim SDK");
-  }
-  const Registry dup({TORSIM_DUPLICATE_PLUGIN_DIR});
-  try {
-    dup.find(PluginKind::Torsion, "paper");
-    FAIL();
-  } catch (const PluginError& e) {
-    expect_contains(e.what(), "is provided by more than one file");
-    expect_contains(e.what(), "Keep one: remove the other file, or take its folder off "
-                              "TORSIM_PLUGIN_PATH / plugin_path");
   }
 }
 
