@@ -174,8 +174,9 @@ TEST(Registry, APluginBuiltAsCxx23IsToldToBuildAsCxx20) {
   const Registry r({TORSIM_CXX23_PLUGIN_DIR});
   ASSERT_EQ(r.failures().size(), 1u);
   const std::string why = r.failures()[0].reason;
-  expect_contains(why, "It was compiled as C++ 202100L (__cplusplus), torsim as 202002L (C++20): "
-                       "build it with -std=c++20");
+  // __cplusplus of C++23 is 202100L under g++ 12, 202101L under clang 14
+  expect_contains(why, "It was compiled as C++ 2021");
+  expect_contains(why, "(__cplusplus), torsim as 202002L (C++20): build it with -std=c++20");
   EXPECT_EQ(why.find("Rebuild the plugin against this SDK"), std::string::npos) << why;
   try {
     r.find(PluginKind::Torsion, "cxx23");
