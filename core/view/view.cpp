@@ -97,6 +97,22 @@ class Source {
     status_message_ = h5::read_strings(file_, "status_message").at(row_);
     status_time_ = read_1d("status_time").at(row_);
     config_yaml_ = h5::read_strings(file_, "config_yaml").at(row_);
+    // The swept keys' values of this run (the study's `swept` attribute names
+    // them, one per line; each is a variable along `run`, numeric or text).
+    if (root.attrExists("swept")) {
+      std::stringstream keys(h5::string_attr(root, "swept"));
+      for (std::string key; std::getline(keys, key);) {
+        if (key.empty() || !exists(key)) continue;
+        H5::DataSet ds = file_.openDataSet(key);
+        if (ds.getTypeClass() == H5T_STRING) {
+          swept_.emplace_back(key, h5::read_strings(file_, key).at(row_));
+        } else {
+          char b[32];
+          std::snprintf(b, sizeof b, "%.6g", h5::read_array(file_, key).data.at(row_));
+          swept_.emplace_back(key, b);
+        }
+      }
+    }
   }
 
   bool exists(const std::string& name) { return file_.nameExists(name); }
@@ -139,6 +155,7 @@ class Source {
   double status_time() const { return status_time_; }
   const std::string& config_yaml() const { return config_yaml_; }
   const std::string& plugins() const { return plugins_; }
+  const std::vector<std::pair<std::string, std::string>>& swept() const { return swept_; }
 
  private:
   std::vector<double> read_1d(const std::string& name) {
@@ -165,6 +182,7 @@ class Source {
   hsize_t row_ = 0;
   double status_time_ = NAN;
   std::vector<double> time_;
+  std::vector<std::pair<std::string, std::string>> swept_;  ///< (key, value) of a study run
 };
 
 // ------------------------------------------------------------------ JSON
@@ -257,6 +275,16 @@ std::string hand_json(const std::string& config_yaml, const std::string& file) {
   }
 }
 
+/// The run's output step (output.dt), NaN when the config does not say.
+double output_dt(const std::string& config_yaml) {
+  try {
+    const YAML::Node c = YAML::Load(config_yaml);
+    if (c["output"] && c["output"]["dt"]) return c["output"]["dt"].as<double>();
+  } catch (const YAML::Exception&) {
+  }
+  return NAN;
+}
+
 std::string read_text_file(const std::string& path, const char* what) {
   std::ifstream in(path, std::ios::binary);
   if (!in)
@@ -315,10 +343,6 @@ ViewReport write_view_page(const ViewOptions& o) {
     }
     if (fr.back() != t.size() - 1) fr.push_back(t.size() - 1);  // where it ended
     frames = static_cast<long>(fr.size());
-    std::vector<std::size_t> pl;
-    const std::size_t stride = (t.size() + kViewPlotPoints - 1) / kViewPlotPoints;
-    for (std::size_t i = 0; i < t.size(); i += std::max<std::size_t>(stride, 1)) pl.push_back(i);
-    if (pl.back() != t.size() - 1) pl.push_back(t.size() - 1);
     Series time_s;
     time_s.data = t;
     time_s.width = 1;
@@ -349,6 +373,39 @@ ViewReport write_view_page(const ViewOptions& o) {
       for (std::size_t i = 0; i < t.size(); ++i) att_err.data.push_back(vatt.data[i] - satt.data[i]);
     }
 
+    // The plots' samples: kViewPlotBuckets buckets of consecutive samples,
+    // each giving its first sample and, for every component of every plotted
+    // series, the samples of its minimum and maximum, so that a spike is
+    // drawn at its height however short it is.
+    std::vector<std::size_t> pl;
+    {
+      const std::size_t stride = std::max<std::size_t>(
+          1, (t.size() + kViewPlotBuckets - 1) / static_cast<std::size_t>(kViewPlotBuckets));
+      const Series* plotted[] = {&force, &strain, &util, &pos_err, &att_err};
+      for (std::size_t b0 = 0; b0 < t.size(); b0 += stride) {
+        const std::size_t b1 = std::min(t.size(), b0 + stride);
+        const std::size_t first = pl.size();
+        pl.push_back(b0);
+        for (const Series* s : plotted) {
+          if (!s->present) continue;
+          for (std::size_t k = 0; k < s->width; ++k) {
+            std::size_t lo = b0, hi = b0;
+            for (std::size_t i = b0; i < b1; ++i) {
+              const double v = s->data[i * s->width + k];
+              if (!std::isfinite(v)) continue;
+              if (!std::isfinite(s->data[lo * s->width + k]) || v < s->data[lo * s->width + k]) lo = i;
+              if (!std::isfinite(s->data[hi * s->width + k]) || v > s->data[hi * s->width + k]) hi = i;
+            }
+            pl.push_back(lo);
+            pl.push_back(hi);
+          }
+        }
+        std::sort(pl.begin() + static_cast<std::ptrdiff_t>(first), pl.end());
+        pl.erase(std::unique(pl.begin() + static_cast<std::ptrdiff_t>(first), pl.end()), pl.end());
+      }
+      if (pl.back() != t.size() - 1) pl.push_back(t.size() - 1);
+    }
+
     data.reserve(64 * 1024);
     data += "{\"meta\":{\"file\":";
     text(data, fs::path(o.input).filename().string());
@@ -364,6 +421,16 @@ ViewReport write_view_page(const ViewOptions& o) {
     text(data, src.status_message());
     data += ",\"plugins\":";
     text(data, src.plugins());
+    data += ",\"swept\":[";
+    for (std::size_t k = 0; k < src.swept().size(); ++k) {
+      data += k ? ",[" : "[";
+      text(data, src.swept()[k].first);
+      data += ',';
+      text(data, src.swept()[k].second);
+      data += ']';
+    }
+    data += "],\"output_dt\":";
+    number(data, output_dt(src.config_yaml()));
     data += ",\"config_yaml\":";
     text(data, src.config_yaml());
     data += ",\"source\":";

@@ -1,13 +1,17 @@
 // The replay of a torsim run (the page `torsim view` writes). TORSIM holds
-// the run: meta (status, plugins, config), hand (proportions from the run's
-// config), frames (the samples nearest to k / fps) and plots (at most 2000
-// points per series). Frames are flat arrays: q 6 per frame (finger-major),
-// x 3, quat 4 (w x y z), locus 4 (finger, Y Z), force/strain/utilization 2.
+// the run: meta (status, plugins, config, a study run's swept values), hand
+// (proportions from the run's config), frames (the samples nearest to
+// k / fps) and plots (600 buckets, each its first sample and every series'
+// minimum and maximum). Frames are flat
+// arrays: q 6 per frame (finger-major), x 3, quat 4 (w x y z), locus 4
+// (finger, Y Z), force/strain/utilization 2.
 //
-// Test hooks in the URL's hash: #t=2.5 shows that time, paused, and logs
-// "TORSIM_PROBE {json}" (the frame, the cube's centre projected to canvas
-// pixels, the errors seen); #bench=N renders N frames and logs their times;
-// #play=S plays S seconds of wall time and logs the frame rate achieved.
+// URL parameters, in the hash (docs/viewer.md): #t=2.5 shows that time,
+// paused; #camera=AZ,EL,DIST places the camera at azimuth AZ and elevation EL
+// [deg] and DIST [m] from the point it looks at; #play=S plays S seconds;
+// #bench=N renders N frames. Each logs "TORSIM_PROBE {json}" (the test hooks'
+// window.torsimView.probe()). Without WebGL the 3-D scene is replaced by a
+// message and everything else (time bar, gauges, plots, contact points) works.
 (function () {
   'use strict';
   const errors = [];
@@ -17,13 +21,31 @@
   const N = F.t.length;
   const W = H.object_size / 2, R = H.tip_radius;
   const [L1, L2, L3] = H.link_lengths;
-  const WIDTH = 720, HEIGHT = 540;
+  let WIDTH = 720, HEIGHT = 540;
 
   // ---------------------------------------------------------------- scene
   const canvas = document.getElementById('scene');
-  const renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
-  renderer.setPixelRatio(1);
-  renderer.setSize(WIDTH, HEIGHT, false);
+  // WebGL first asked for on a canvas of our own, so that a browser without
+  // it gets a message instead of three.js's exception and a blank page.
+  let renderer = null, noGL = null;
+  {
+    const probeCanvas = document.createElement('canvas');
+    let gl = null;
+    try { gl = window.WebGLRenderingContext && (probeCanvas.getContext('webgl2') || probeCanvas.getContext('webgl')); } catch (e) { gl = null; }
+    if (!gl) {
+      noGL = 'this browser gives the page no WebGL context (WebGL is disabled, or there is no ' +
+             'GPU and no software renderer)';
+    } else {
+      try {
+        renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+        renderer.setPixelRatio(1);
+      } catch (e) {
+        noGL = 'three.js could not start WebGL: ' + (e && e.message ? e.message : e);
+        renderer = null;
+      }
+    }
+  }
+  const render = () => { if (renderer) renderer.render(scene, camera); };
   const scene = new THREE.Scene();
   scene.background = new THREE.Color(0xf4f4f2);
   scene.add(new THREE.AmbientLight(0xffffff, 0.55));
@@ -169,7 +191,7 @@
       arrows[i].setDirection(dir);
       arrows[i].setLength(len, Math.min(0.006, 0.4 * len), Math.min(0.004, 0.3 * len));
     }
-    renderer.render(scene, camera);
+    render();
     panel(k);
     cursor(F.t[k]);
     drawFaces(k);
@@ -178,30 +200,47 @@
   // ---------------------------------------------------------------- panel
   const scrub = document.getElementById('scrub');
   const fmt = (v, d = 3) => (v === null || v === undefined || !isFinite(v) ? '–' : Number(v).toFixed(d));
+  const esc = (s) => String(s).replace(/[&<>]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;' }[c]));
   const status = document.getElementById('status');
   const meta = D.meta;
   const ok = meta.status === 'ok';
+  const stopAt = ok ? null : meta.status_time;
+  const tEnd = stopAt !== null && isFinite(stopAt) ? Math.max(stopAt, F.t[N - 1]) : F.t[N - 1];
   status.className = ok ? 'ok' : 'bad';
   status.textContent = ok
     ? `status ok: ${fmt(F.t[N - 1], 3)} s simulated`
     : `status ${meta.status} at t = ${fmt(meta.status_time, 4)} s: ${meta.status_message}`;
+  if (!ok && stopAt !== null && isFinite(stopAt) && stopAt > F.t[N - 1] + 1e-9)
+    status.textContent += ` (its last sample is at ${fmt(F.t[N - 1], 4)} s, the last point of ` +
+      `the output grid before it${isFinite(meta.output_dt) ? `, output.dt = ${meta.output_dt} s` : ''})`;
+
+  // The header: the file, the run of a study and its swept values.
+  document.getElementById('head').innerHTML =
+    `<b>${esc(meta.file)}</b>${meta.run === null ? '' : ` — run ${meta.run} of the study`}` +
+    ` (${esc(meta.schema)})`;
+  document.getElementById('swept').innerHTML = (meta.swept || []).length
+    ? 'swept: ' + meta.swept.map(([k, v]) => `<code>${esc(k)}</code> = <b>${esc(v)}</b>`).join(', ')
+    : '';
 
   const maxOf = (a) => (a ? a.reduce((m, v) => (v !== null && v > m ? v : m), 0) : 0);
   const fMax = maxOf(F.force) || 1, kMax = maxOf(F.strain) || 1;
   const gauges = document.getElementById('gauges');
-  gauges.innerHTML = '<tr><th></th><th>q<sub>i3</sub> [deg]</th><th>f<sub>i</sub> [N]</th>' +
+  // Fixed columns and fixed decimals: the table never re-wraps while playing.
+  gauges.innerHTML = '<colgroup><col style="width:62px"><col style="width:62px"><col style="width:104px">' +
+    '<col style="width:104px"><col style="width:48px"></colgroup>' +
+    '<tr><th></th><th>q<sub>i3</sub> [deg]</th><th>f<sub>i</sub> [N]</th>' +
     '<th>K<sub>ωi</sub> [mJ]</th><th>util.</th></tr>' +
     [0, 1].map((i) => `<tr><td style="color:#${fingerColors[i].toString(16)}">finger ${i + 1}</td>` +
-      `<td id="g_q${i}"></td><td><span class="bar" id="b_f${i}"></span> <span id="g_f${i}"></span></td>` +
-      `<td><span class="bar" id="b_k${i}"></span> <span id="g_k${i}"></span></td><td id="g_u${i}"></td></tr>`).join('');
+      `<td id="g_q${i}"></td><td><span class="barbox"><span class="bar" id="b_f${i}"></span></span> <span id="g_f${i}"></span></td>` +
+      `<td><span class="barbox"><span class="bar" id="b_k${i}"></span></span> <span id="g_k${i}"></span></td><td id="g_u${i}"></td></tr>`).join('');
   function panel(k) {
     for (let i = 0; i < 2; ++i) {
       document.getElementById('g_q' + i).textContent = fmt(F.q[6 * k + 3 * i + 2] * 180 / Math.PI, 2);
       const fN = F.force ? F.force[2 * k + i] : null, K = F.strain ? F.strain[2 * k + i] : null;
       document.getElementById('g_f' + i).textContent = fmt(fN, 3);
-      document.getElementById('b_f' + i).style.width = (60 * Math.max(0, fN || 0) / fMax) + 'px';
+      document.getElementById('b_f' + i).style.width = (40 * Math.min(1, Math.max(0, fN || 0) / fMax)) + 'px';
       document.getElementById('g_k' + i).textContent = fmt(K === null ? null : K * 1e3, 3);
-      document.getElementById('b_k' + i).style.width = (60 * Math.max(0, K || 0) / kMax) + 'px';
+      document.getElementById('b_k' + i).style.width = (40 * Math.min(1, Math.max(0, K || 0) / kMax)) + 'px';
       document.getElementById('g_u' + i).textContent = F.utilization ? fmt(F.utilization[2 * k + i], 3) : 'n/a';
     }
     document.getElementById('time').textContent = `t = ${fmt(F.t[k], 3)} s  (${k + 1}/${N})`;
@@ -209,79 +248,164 @@
   }
 
   // ---------------------------------------------------------------- plots
+  // Each plot: a title with its one unit, a legend, ticks on both axes, and
+  // a y range that one spike cannot squash: when the extreme lies far beyond
+  // the 1st–99th percentile band the axis is clipped there, the clipped
+  // samples are marked at the edge and the note under the plot says so.
   const plotsDiv = document.getElementById('plots');
-  const stopAt = ok ? null : meta.status_time;
   const series2 = (a, i) => (a ? P.t.map((_, k) => a[2 * k + i]) : null);
+  const fingerLegend = [['finger 1', 0], ['finger 2', 1]];
   const plots = [
-    { title: 'grasping force f_i [N]', lines: [series2(P.normal_force, 0), series2(P.normal_force, 1)] },
-    { title: 'strain potential K_ωi [mJ]', scale: 1e3,
+    { title: 'grasping force f<sub>i</sub>', unit: 'N', legend: fingerLegend,
+      lines: [series2(P.normal_force, 0), series2(P.normal_force, 1)] },
+    { title: 'strain potential K<sub>ωi</sub>', unit: 'mJ', scale: 1e3, legend: fingerLegend,
       lines: [series2(P.strain_potential, 0), series2(P.strain_potential, 1)] },
-    { title: 'friction utilization (slip at 1)', one: true,
+    { title: 'friction utilization s (slip at s = 1)', unit: '', one: true, legend: fingerLegend,
       lines: [series2(P.friction_utilization, 0), series2(P.friction_utilization, 1)] },
-    { title: 'object error |x̃ − x_d| [mm], θ̃ − θ_d [mrad]',
-      lines: [P.position_error && P.position_error.map((v) => v * 1e3),
-              P.attitude_error && P.attitude_error.map((v) => v * 1e3)] },
+    { title: 'object position error |x̃ − x<sub>d</sub>|', unit: 'mm', scale: 1e3,
+      legend: [['|x̃ − x_d|', 2]], lines: [null, null, P.position_error] },
+    { title: 'object attitude error θ̃ − θ<sub>d</sub>', unit: 'mrad', scale: 1e3,
+      legend: [['θ̃ − θ_d', 2]], lines: [null, null, P.attitude_error] },
   ];
-  const t0 = P.t[0], t1 = Math.max(P.t[P.t.length - 1], t0 + 1e-9);
-  for (const p of plots) {
-    const title = document.createElement('div');
-    title.textContent = p.title;
-    const c = document.createElement('canvas');
-    c.width = 350; c.height = 84; c.className = 'plot';
-    const box = document.createElement('div');
-    box.style.position = 'relative';
-    const line = document.createElement('div');  // the cursor: moved, not redrawn
-    line.style.cssText = 'position:absolute;top:3px;width:1px;height:70px;background:#000;left:0';
-    box.append(c, line);
-    plotsDiv.append(title, box);
-    p.canvas = c;
-    p.cursor = line;
-    p.present = p.lines.some((l) => l);
-    const vals = [];
-    for (const l of p.lines) if (l) for (const v of l) if (v !== null && isFinite(v)) vals.push(v * (p.scale || 1));
-    p.lo = vals.length ? Math.min(0, vals.reduce((m, v) => Math.min(m, v), Infinity)) : 0;
-    p.hi = vals.length ? vals.reduce((m, v) => Math.max(m, v), -Infinity) : 1;
-    if (p.one) p.hi = Math.max(p.hi, 1.05);
-    if (!(p.hi > p.lo)) p.hi = p.lo + 1;
+  const lineColors = ['#' + fingerColors[0].toString(16), '#' + fingerColors[1].toString(16), '#333333'];
+  const t0 = P.t[0], t1 = Math.max(tEnd, t0 + 1e-9);
+  const PLOT_H = 92, ML = 44, MR = 8, MT = 6, MB = 16;
+  const tickFmt = (v, step) => {
+    const d = Math.max(0, Math.min(6, -Math.floor(Math.log10(step) + 1e-9)));
+    return Math.abs(v) < step * 1e-6 ? '0' : v.toFixed(d);
+  };
+  function niceTicks(lo, hi, count) {
+    const raw = (hi - lo) / count, mag = Math.pow(10, Math.floor(Math.log10(raw)));
+    const step = [1, 2, 2.5, 5, 10].map((m) => m * mag).find((s) => s >= raw) || 10 * mag;
+    const out = [];
+    for (let v = Math.ceil(lo / step - 1e-9) * step; v <= hi + step * 1e-9; v += step) out.push(v);
+    return { step, ticks: out };
   }
+  for (const p of plots) {
+    const box = document.createElement('div');
+    box.className = 'plotbox';
+    const head = document.createElement('div');
+    head.className = 'plothead';
+    head.innerHTML = `${p.title}${p.unit ? ` [${p.unit}]` : ''}<span class="legend">` +
+      p.legend.map(([name, c]) => `<span style="color:${lineColors[c]}">━ ${esc(name)}</span>`).join('') +
+      '</span>';
+    const c = document.createElement('canvas');
+    c.height = PLOT_H; c.className = 'plot';
+    const line = document.createElement('div');  // the cursor: moved, not redrawn
+    line.style.cssText = `position:absolute;top:${17 + MT}px;width:1px;height:${PLOT_H - MT - MB}px;background:#000;left:0`;
+    const note = document.createElement('div');
+    note.className = 'plotnote';
+    note.textContent = '\u00a0';
+    box.append(head, c, line, note);
+    plotsDiv.append(box);
+    Object.assign(p, { box, canvas: c, cursor: line, note, present: p.lines.some((l) => l) });
+    const vals = [];
+    let maxV = -Infinity, maxT = 0, minV = Infinity, minT = 0;
+    for (const l of p.lines) {
+      if (!l) continue;
+      l.forEach((v, k) => {
+        if (v === null || !isFinite(v)) return;
+        const w = v * (p.scale || 1);
+        vals.push(w);
+        if (w > maxV) { maxV = w; maxT = P.t[k]; }
+        if (w < minV) { minV = w; minT = P.t[k]; }
+      });
+    }
+    vals.sort((a, b) => a - b);
+    const q = (f) => vals[Math.min(vals.length - 1, Math.max(0, Math.round(f * (vals.length - 1))))];
+    let lo = vals.length ? Math.min(0, minV) : 0, hi = vals.length ? maxV : 1;
+    p.clip = [];
+    if (vals.length > 20) {
+      const a = q(0.01), b = q(0.99), band = Math.max(b - a, Math.abs(b), Math.abs(a), 1e-12);
+      if (maxV > b + 3 * band) {
+        hi = b + 0.3 * band;
+        p.clip.push(`max ${maxV.toPrecision(3)} at ${maxT.toFixed(3)} s`);
+      }
+      if (minV < Math.min(0, a) - 3 * band) {
+        lo = Math.min(0, a) - 0.3 * band;
+        p.clip.push(`min ${minV.toPrecision(3)} at ${minT.toFixed(3)} s`);
+      }
+    }
+    if (p.one) hi = Math.max(hi, 1.1);
+    if (!(hi > lo)) hi = lo + 1;
+    const yt = niceTicks(lo, hi, 3);
+    p.lo = Math.min(lo, yt.ticks[0]);
+    p.hi = p.clip.length && maxV > hi ? hi : Math.max(hi, yt.ticks[yt.ticks.length - 1]);
+    p.yticks = yt.ticks.filter((v) => v >= p.lo - 1e-12 && v <= p.hi + 1e-12);
+    p.ystep = yt.step;
+    if (p.clip.length) {
+      note.textContent = `▲ axis clipped to [${p.lo.toPrecision(3)}, ${p.hi.toPrecision(3)}]` +
+        `${p.unit ? ' ' + p.unit : ''}: ` + p.clip.join(', ');
+    }
+  }
+  const xt = niceTicks(t0, t1, 5);
+  const plotX = (w, t) => ML + (w - ML - MR) * (t - t0) / (t1 - t0);
   function drawPlot(p) {
     const g = p.canvas.getContext('2d'), w = p.canvas.width, h = p.canvas.height;
     g.clearRect(0, 0, w, h);
+    g.font = '10px sans-serif';
     if (!p.present) {
       g.fillStyle = '#888';
-      g.fillText('not recorded in this file', 10, h / 2);
+      g.fillText('not recorded in this file', ML + 10, h / 2);
       return;
     }
-    const X = (t) => 34 + (w - 40) * (t - t0) / (t1 - t0);
-    const Y = (v) => h - 12 - (h - 20) * (v - p.lo) / (p.hi - p.lo);
-    g.strokeStyle = '#ccc'; g.beginPath(); g.moveTo(34, Y(0)); g.lineTo(w - 6, Y(0)); g.stroke();
-    g.fillStyle = '#666'; g.font = '10px sans-serif';
-    g.fillText(p.hi.toPrecision(3), 2, 12); g.fillText(p.lo.toPrecision(3), 2, h - 12);
-    g.fillText(`${t0.toFixed(1)} s`, 34, h - 1); g.fillText(`${t1.toFixed(1)} s`, w - 40, h - 1);
-    if (p.one) { g.setLineDash([3, 3]); g.strokeStyle = '#c33'; g.beginPath(); g.moveTo(34, Y(1)); g.lineTo(w - 6, Y(1)); g.stroke(); g.setLineDash([]); }
+    const X = (t) => plotX(w, t);
+    const Y = (v) => h - MB - (h - MT - MB) * (v - p.lo) / (p.hi - p.lo);
+    // axes, grid and ticks
+    g.strokeStyle = '#eee'; g.fillStyle = '#555'; g.lineWidth = 1;
+    g.textAlign = 'right'; g.textBaseline = 'middle';
+    for (const v of p.yticks) {
+      const y = Math.round(Y(v)) + 0.5;
+      g.beginPath(); g.moveTo(ML, y); g.lineTo(w - MR, y); g.stroke();
+      g.fillText(tickFmt(v, p.ystep), ML - 4, y);
+    }
+    g.textAlign = 'center'; g.textBaseline = 'top';
+    for (const t of xt.ticks) {
+      const x = Math.round(X(t)) + 0.5;
+      g.beginPath(); g.moveTo(x, MT); g.lineTo(x, h - MB); g.stroke();
+      g.fillText(tickFmt(t, xt.step), x, h - MB + 3);
+    }
+    g.textAlign = 'left';
+    g.fillText('t [s]', 2, h - MB + 3);
+    g.strokeStyle = '#999';
+    g.beginPath(); g.moveTo(ML + 0.5, MT); g.lineTo(ML + 0.5, h - MB + 0.5); g.lineTo(w - MR, h - MB + 0.5); g.stroke();
+    if (p.lo < 0 && p.hi > 0) { g.strokeStyle = '#bbb'; g.beginPath(); g.moveTo(ML, Y(0)); g.lineTo(w - MR, Y(0)); g.stroke(); }
+    if (p.one) {
+      g.setLineDash([3, 3]); g.strokeStyle = '#c33';
+      g.beginPath(); g.moveTo(ML, Y(1)); g.lineTo(w - MR, Y(1)); g.stroke(); g.setLineDash([]);
+    }
+    g.save();
+    g.beginPath(); g.rect(ML, MT - 1, w - ML - MR, h - MT - MB + 2); g.clip();
+    const marks = [];
     p.lines.forEach((l, i) => {
       if (!l) return;
-      g.strokeStyle = '#' + fingerColors[i].toString(16);
+      g.strokeStyle = lineColors[i];
       g.beginPath();
       let pen = false;
       for (let k = 0; k < l.length; ++k) {
         const v = l[k];
         if (v === null || !isFinite(v)) { pen = false; continue; }
-        const px = X(P.t[k]), py = Y(v * (p.scale || 1));
+        let u = v * (p.scale || 1);
+        if (u > p.hi) { marks.push([X(P.t[k]), MT, i, 1]); u = p.hi; }
+        if (u < p.lo) { marks.push([X(P.t[k]), h - MB, i, -1]); u = p.lo; }
+        const px = X(P.t[k]), py = Y(u);
         if (pen) g.lineTo(px, py); else g.moveTo(px, py);
         pen = true;
       }
       g.stroke();
     });
+    g.restore();
+    for (const [x, y, i, up] of marks) {
+      g.fillStyle = lineColors[i];
+      g.beginPath(); g.moveTo(x, y - 1 * up); g.lineTo(x - 3, y + 5 * up); g.lineTo(x + 3, y + 5 * up); g.fill();
+    }
     if (stopAt !== null && isFinite(stopAt)) {
-      g.strokeStyle = '#d00'; g.beginPath(); g.moveTo(X(stopAt), 4); g.lineTo(X(stopAt), h - 10); g.stroke();
+      g.strokeStyle = '#d00'; g.beginPath(); g.moveTo(X(stopAt), MT); g.lineTo(X(stopAt), h - MB); g.stroke();
     }
   }
-  plots.forEach(drawPlot);
   function cursor(t) {
     for (const p of plots) {
-      const x = 34 + (p.canvas.width - 40) * (t - t0) / (t1 - t0);
-      p.cursor.style.transform = `translateX(${x + 1}px)`;
+      p.cursor.style.transform = `translateX(${plotX(p.canvas.width, t) + 1}px)`;
       p.cursor.style.display = p.present ? '' : 'none';
     }
   }
@@ -292,6 +416,7 @@
   const faces = document.createElement('canvas');
   faces.width = 350; faces.height = 170; faces.className = 'plot';
   const facesTitle = document.createElement('div');
+  facesTitle.className = 'plothead';
   facesTitle.textContent = 'contact points on the faces (Y, Z in the object frame)';
   const facesBox = document.createElement('div');
   facesBox.style.position = 'relative';
@@ -306,7 +431,7 @@
     d.style.cssText = `position:absolute;left:0;top:0;width:7px;height:7px;border-radius:4px;` +
                       `background:#${fingerColors[i].toString(16)}`;
     const label = document.createElement('div');
-    label.style.cssText = `position:absolute;left:${faceX(i) + 4}px;top:${FY + FS - 14}px;font-size:10px;color:#444`;
+    label.style.cssText = `position:absolute;left:${faceX(i) + 4}px;top:${FY + FS - 14}px;font-size:10px;color:#444;white-space:nowrap`;
     facesBox.append(d, label);
     return { d, label };
   });
@@ -347,24 +472,59 @@
   }
 
   // The scrubber's marks: where the run stopped.
-  const marks = document.getElementById('marks').getContext('2d');
-  if (stopAt !== null && isFinite(stopAt)) {
-    const x = 240 + (720 - 410) * (stopAt - F.t[0]) / Math.max(F.t[N - 1] - F.t[0], 1e-9);
-    marks.fillStyle = '#d00'; marks.font = '11px sans-serif';
-    marks.fillText(`▲ ${meta.status} at ${fmt(stopAt, 3)} s`, Math.min(x, 560), 12);
+  const marksCanvas = document.getElementById('marks');
+  function drawMarks() {
+    const w = marksCanvas.clientWidth || 720;
+    marksCanvas.width = w;
+    const m = marksCanvas.getContext('2d');
+    m.clearRect(0, 0, w, 16);
+    if (stopAt === null || !isFinite(stopAt)) return;
+    const r = scrub.getBoundingClientRect(), r0 = marksCanvas.getBoundingClientRect();
+    const x = r.left - r0.left + 8 + (r.width - 16) * (stopAt - F.t[0]) / Math.max(F.t[N - 1] - F.t[0], 1e-9);
+    m.fillStyle = '#d00'; m.font = '11px sans-serif';
+    const label = `▲ ${meta.status} at ${fmt(stopAt, 3)} s`;
+    m.fillText(label, Math.max(0, Math.min(x - 5, w - m.measureText(label).width)), 12);
   }
 
   // ---------------------------------------------------------------- info
   let plugins = [];
   try { plugins = JSON.parse(meta.plugins || '[]'); } catch (e) { errors.push('plugins: ' + e); }
-  const esc = (s) => String(s).replace(/[&<>]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;' }[c]));
   document.getElementById('info').innerHTML =
-    `<b>${esc(meta.file)}</b>${meta.run === null ? '' : ` run ${meta.run}`} (${esc(meta.schema)}), ` +
     `${N} frames; written by ${esc(meta.source)}<br>` +
     'plugins: ' + plugins.map((p) => `${esc(p.kind)} <b>${esc(p.name)}</b> ${esc(p.version)}`).join(', ') +
     `<br>hand: links ${H.link_lengths.map((v) => (v * 1e3).toFixed(0)).join(', ')} mm, ` +
     `fingertip radius ${(R * 1e3).toFixed(1)} mm, cube ${(2 * W * 1e3).toFixed(0)} mm` +
     `<details><summary>resolved config</summary><pre>${esc(meta.config_yaml)}</pre></details>`;
+
+  // ---------------------------------------------------------------- layout
+  // The scene fills the width of #main at 4:3, kept within the window's
+  // height; the plots fill the side panel. Redrawn on a resize only.
+  const stage = document.getElementById('stage'), nogl = document.getElementById('nogl');
+  if (noGL) {
+    canvas.style.display = 'none';
+    nogl.style.display = 'block';
+    nogl.innerHTML = `<b>The 3-D view needs WebGL</b>: ${esc(noGL)}.<br><br>` +
+      'Everything else on this page works without it: the time bar, the gauges, the plots and ' +
+      'the contact points on the faces.<br><br>To see the hand in 3-D, open the page in a browser ' +
+      'with WebGL (for headless Chromium: <code>--use-angle=swiftshader --enable-unsafe-swiftshader</code>), ' +
+      'or make a video of it with <code>torsim view FILE --video FILE.mp4</code>.';
+  }
+  function layout() {
+    const w = Math.max(240, Math.floor(document.getElementById('main').clientWidth));
+    const top = stage.getBoundingClientRect().top + window.scrollY;
+    const h = Math.max(220, Math.min(Math.round(w * 0.75), Math.floor(window.innerHeight - top - 44)));
+    WIDTH = w; HEIGHT = h;
+    if (renderer) renderer.setSize(w, h, true);
+    canvas.style.width = w + 'px'; canvas.style.height = h + 'px';
+    nogl.style.width = w + 'px'; nogl.style.minHeight = h + 'px';
+    camera.aspect = w / h;
+    camera.updateProjectionMatrix();
+    const pw = Math.max(200, Math.floor(plotsDiv.clientWidth) - 2);
+    for (const p of plots) { p.canvas.width = pw; drawPlot(p); }
+    drawMarks();
+  }
+  layout();
+  window.addEventListener('resize', () => { layout(); show(frame); });
 
   // ---------------------------------------------------------------- playback
   scrub.max = String(N - 1);
@@ -396,33 +556,78 @@
   };
   scrub.oninput = () => { frame = Number(scrub.value); simTime = F.t[frame]; show(frame); };
   window.addEventListener('keydown', (e) => { if (e.code === 'Space') { e.preventDefault(); playBtn.onclick(); } });
-  controls.addEventListener('change', () => renderer.render(scene, camera));
+  controls.addEventListener('change', render);
+
+  // ---------------------------------------------------------------- camera
+  // The camera about the point it looks at (controls.target): azimuth from
+  // +x towards +y and elevation above the x-y plane [deg], distance [m].
+  function cameraView() {
+    const d = camera.position.clone().sub(controls.target), r = d.length();
+    return { azimuth: Math.atan2(d.y, d.x) * 180 / Math.PI,
+             elevation: Math.asin(Math.max(-1, Math.min(1, d.z / r))) * 180 / Math.PI, distance: r };
+  }
+  function setCamera(az, el, dist) {
+    const a = az * Math.PI / 180, e = el * Math.PI / 180;
+    camera.position.set(controls.target.x + dist * Math.cos(e) * Math.cos(a),
+                        controls.target.y + dist * Math.cos(e) * Math.sin(a),
+                        controls.target.z + dist * Math.sin(e));
+    controls.update();
+  }
 
   // ---------------------------------------------------------------- test hooks
   // window.torsimView: seek(t) shows that time and returns a probe (the frame,
-  // the cube's centre projected to canvas pixels, the errors seen); bench(n)
-  // renders n frames and returns their times; play(seconds) plays in real time
-  // and resolves to the frame rate achieved. #t=2.5 in the URL shows 2.5 s.
+  // the cube's centre projected to page pixels, the scene's rectangle, the
+  // camera, the errors seen); layout() the rectangles of the panel's parts;
+  // plots() each plot's axis, ticks, legend and clipping; bench(n) renders n
+  // frames and returns their times; play(seconds) plays in real time and
+  // resolves to the frame rate achieved.
+  const rectOf = (el) => { const r = el.getBoundingClientRect(); return [r.left, r.top, r.width, r.height]; };
   function probe(k) {
     const c = cube.position.clone().project(camera);
+    const sr = canvas.getBoundingClientRect();
     return {
-      t: F.t[k], frame: k, frames: N,
-      cube_px: [(c.x + 1) / 2 * WIDTH, (1 - c.y) / 2 * HEIGHT],
+      t: F.t[k], frame: k, frames: N, webgl: renderer !== null, no_webgl_reason: noGL,
+      scene_rect: rectOf(noGL ? nogl : canvas),
+      cube_px: noGL ? null : [sr.left + (c.x + 1) / 2 * WIDTH, sr.top + (1 - c.y) / 2 * HEIGHT],
       object_position: [F.x[3 * k], F.x[3 * k + 1], F.x[3 * k + 2]],
       cube_px_size: 2 * W / (camera.position.distanceTo(cube.position) *
                              Math.tan(camera.fov * Math.PI / 360)) * HEIGHT / 2,
-      status: meta.status, status_time: meta.status_time, t_last: F.t[N - 1],
-      status_text: status.textContent, errors: errors.slice(),
+      camera: cameraView(),
+      status: meta.status, status_time: meta.status_time, t_last: F.t[N - 1], t_end_shown: tEnd,
+      status_text: status.textContent, header: document.getElementById('head').textContent,
+      swept_text: document.getElementById('swept').textContent, errors: errors.slice(),
     };
   }
   window.torsimView = {
     seek(t) { setPlaying(false); frame = frameAt(t); simTime = F.t[frame]; show(frame); return probe(frame); },
+    probe() { return probe(frame); },
+    camera(az, el, dist) { setCamera(az, el, dist); show(frame); return probe(frame); },
+    layout() {
+      const out = { window: [window.innerWidth, window.innerHeight],
+                    scroll_width: document.documentElement.scrollWidth,
+                    scene: rectOf(noGL ? nogl : canvas), gauges: rectOf(gauges), status: rectOf(status),
+                    time: rectOf(document.getElementById('time')), faces: rectOf(faces) };
+      plots.forEach((p, i) => { out['plot' + i] = rectOf(p.canvas); });
+      return out;
+    },
+    plots() {
+      return plots.map((p) => {
+        const g = p.canvas.getContext('2d'), w = p.canvas.width, h = p.canvas.height;
+        const px = g.getImageData(0, 0, w, h).data;
+        let ink = 0;
+        for (let j = 3; j < px.length; j += 4) if (px[j] > 0) ++ink;
+        return { title: p.box.querySelector('.plothead').textContent, unit: p.unit,
+                 lo: p.lo, hi: p.hi, yticks: p.yticks, xticks: xt.ticks, clipped: p.clip,
+                 note: p.note.textContent, legend: p.legend.map(([n]) => n), present: p.present,
+                 width: w, ink };
+      });
+    },
     bench(n) {
       const ms = [];
       for (let j = 0; j < n; ++j) {
         const a = performance.now();
         show(j % N);
-        renderer.getContext().finish();
+        if (renderer) renderer.getContext().finish();
         ms.push(performance.now() - a);
       }
       ms.sort((a, b) => a - b);
@@ -450,6 +655,15 @@
     },
   };
   const hash = new URLSearchParams(location.hash.slice(1));
+  if (hash.has('camera')) {
+    const v = hash.get('camera').split(',').map(Number);
+    if (v.length === 3 && v.every(isFinite) && v[2] > 0) setCamera(v[0], v[1], v[2]);
+    else errors.push(`#camera=${hash.get('camera')}: give AZ,EL,DIST (degrees, degrees, metres > 0)`);
+  }
   if (hash.has('t')) window.torsimView.seek(Number(hash.get('t')));
   else show(0);
+  const log = (o) => console.log('TORSIM_PROBE ' + JSON.stringify(o));
+  if (hash.has('bench')) log(window.torsimView.bench(Number(hash.get('bench')) || 100));
+  else if (hash.has('play')) window.torsimView.play(Number(hash.get('play')) || 3).then(log);
+  else log(probe(frame));
 })();

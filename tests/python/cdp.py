@@ -18,7 +18,11 @@ CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 
 
 class Browser:
-    def __init__(self, width=1100, height=900):
+    def __init__(self, width=1100, height=900, webgl=True):
+        # webgl=False: a browser that gives pages no WebGL at all (as a
+        # headless one without a software renderer does)
+        gl = (["--use-angle=swiftshader", "--enable-unsafe-swiftshader"] if webgl
+              else ["--disable-webgl", "--disable-webgl2", "--disable-3d-apis"])
         self.profile = tempfile.mkdtemp(prefix="torsim-chromium-")
         to_child_r, self._w = os.pipe()
         self._r, from_child_w = os.pipe()
@@ -31,8 +35,8 @@ class Browser:
             os.closerange(5, os.sysconf("SC_OPEN_MAX") if os.sysconf("SC_OPEN_MAX") < 65536 else 65536)
 
         self.proc = subprocess.Popen(
-            [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--use-angle=swiftshader",
-             "--enable-unsafe-swiftshader", "--remote-debugging-pipe", "--no-first-run",
+            [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", *gl,
+             "--remote-debugging-pipe", "--no-first-run",
              "--disable-extensions", "--disable-background-networking",
              f"--user-data-dir={self.profile}", f"--window-size={width},{height}",
              "about:blank"],

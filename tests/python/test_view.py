@@ -1,8 +1,12 @@
 #!/usr/bin/env python3
 """torsim view: the page of a run renders in headless Chromium (Debian's
 chromium, started and stopped by this test) without a JavaScript error, shows
-the cube where the file says it is, and plays in real time; a study run and a
-run that lost contact render too; bad input gets clear errors.
+the cube where the file says it is, and plays in real time; a study run (with
+its swept values) and a run that lost contact render too; the plots have
+ticks, a legend, one unit each and a range one spike cannot squash; nothing
+moves between frames; the layout follows the window; the camera can be set
+from the URL; without WebGL the page says so and keeps its plots; bad input
+gets clear errors.
 
 usage: test_view.py TORSIM SOURCE_DIR WORK_DIR
 """
@@ -43,23 +47,26 @@ def view(*args):
     return int(frames.split()[0]), float(mb.split()[0]), float(seconds.split()[0])
 
 
-def cube_pixels(png):
-    """The cube's pixels (its orange, lit or in shade) and their centroid."""
-    img = matplotlib.image.imread(io.BytesIO(png))[:540, :720, :3] * 255
+def cube_pixels(png, rect):
+    """The cube's pixels (its orange, lit or in shade) in the scene's
+    rectangle [left, top, width, height] of the page, and their centroid in
+    page pixels."""
+    x0, y0, w, h = (int(round(v)) for v in rect)
+    img = matplotlib.image.imread(io.BytesIO(png))[y0:y0 + h, x0:x0 + w, :3] * 255
     r, g, b = img[..., 0], img[..., 1], img[..., 2]
     mask = (r > 120) & (r - b > 90) & (g > 0.35 * r) & (g < 0.8 * r)
     ys, xs = np.nonzero(mask)
-    return img, len(xs), (np.array([xs.mean(), ys.mean()]) if len(xs) else None)
+    return img, len(xs), (np.array([xs.mean() + x0, ys.mean() + y0]) if len(xs) else None)
 
 
-def check_page(page, times, expect_status):
+def check_page(page, times, expect_status, fragment=""):
     """Renders `page` at `times`; returns the probes, after checking each frame."""
     probes = []
     with Browser() as b:
-        b.open("file://" + page)
+        b.open("file://" + page + fragment)
         for t in times:
             p = b.evaluate(f"torsimView.seek({t})")
-            img, n, centre = cube_pixels(b.screenshot())
+            img, n, centre = cube_pixels(b.screenshot(), p["scene_rect"])
             assert p["errors"] == [] and b.console_errors() == [], (p["errors"], b.console_errors())
             assert p["status"] == expect_status, p
             # not blank: many colours, and the cube is drawn where the page projects it
@@ -127,7 +134,9 @@ p = run("run", paper, "-q", "-o", lost, "--set", "t_end=2", "--set",
 assert p.returncode == 3
 view(lost)
 (c,) = check_page(os.path.join(work, "lost.html"), [0.1], "contact_lost")
-assert 0.2 < c["status_time"] < 2 and abs(c["t_last"] - c["status_time"]) < 0.01, c
+# the replay runs to the run's last sample, the last point of the output
+# grid (output.dt = 1 ms) before the status time
+assert 0.2 < c["status_time"] < 2 and 0 <= c["status_time"] - c["t_last"] <= 0.001 + 1e-9, c
 assert "contact_lost at t =" in c["status_text"], c["status_text"]
 
 # 4. One run of a study.
@@ -138,9 +147,89 @@ view(study, "--run", "5", "-o", os.path.join(work, "run5.html"))
 with h5py.File(study) as f:
     k = int(np.argmin(np.abs(f["time"][()] - d["t"])))
     assert np.allclose(d["object_position"], f["object_position"][5, k], rtol=1e-5, atol=1e-8)
-print("a contact-lost run and a study run render")
+    swept = [k for k in f.attrs["swept"].split("\n") if k]
+    for key in swept:
+        v = f[key][5]
+        shown = v.decode() if isinstance(v, bytes) else f"{v:.6g}"
+        assert f"{key} = {shown}" in d["swept_text"], (key, shown, d["swept_text"])
+assert "run 5 of the study" in d["header"], d["header"]
+print(f"a contact-lost run and a study run render; the study run's header: {d['swept_text']}")
 
-# 5. Bad input: clear errors, nothing written.
+# 5. The plots: ticks on both axes, a legend, one unit per plot, and a
+# range that the spikes of the paper run (utilization 46.6 at the θ step)
+# do not squash: clipped, and the note says where the maximum was.
+with Browser() as br:
+    br.open("file://" + page)
+    plots = br.evaluate("torsimView.plots()")
+    assert br.console_errors() == [], br.console_errors()
+with h5py.File(h5) as f:
+    util_max = float(np.nanmax(f["friction_utilization"][()]))
+    util_p99 = float(np.nanpercentile(f["friction_utilization"][()], 99))
+for p in plots:
+    assert p["present"] and len(p["yticks"]) >= 2 and len(p["xticks"]) >= 3, p
+    assert p["legend"] and p["ink"] > 1000, p
+    assert p["title"].count("[") <= 1, f"more than one unit on one axis: {p['title']}"
+units = [p["unit"] for p in plots]
+assert units == ["N", "mJ", "", "mm", "mrad"], units
+util = plots[2]
+assert util_max > 40 and util["hi"] < 0.5 * util_max and util["hi"] >= util_p99, (util, util_max)
+assert f"max {util_max:.3g}" in util["note"] and "clipped" in util["note"], util["note"]
+assert plots[0]["clipped"] == [] and plots[0]["note"].strip() == "", plots[0]
+print(f"plots: ticks, legends, units {units}; utilization axis clipped at {util['hi']:.3g} "
+      f"(its 99th percentile {util_p99:.3g}, max {util_max:.3g}): '{util['note']}'")
+
+# 6. No layout jump: every part of the page stays where it was, frame after
+# frame and while playing; the width follows the window.
+with Browser() as br:
+    br.open("file://" + page)
+    rects = []
+    for t in (0, 0.4, 3.0, 3.02, 5.5, 7.05, 9.99):
+        br.evaluate(f"torsimView.seek({t})")
+        rects.append(br.evaluate("torsimView.layout()"))
+    br.evaluate("torsimView.play(0.5)")
+    rects.append(br.evaluate("torsimView.layout()"))
+    assert br.console_errors() == [], br.console_errors()
+moved = {k: [r[k] for r in rects] for k in rects[0] if any(r[k] != rects[0][k] for r in rects)}
+assert not moved, f"parts of the page moved between frames: {moved}"
+widths = {}
+for w in (900, 1400, 1900):
+    with Browser(width=w) as br:
+        br.open("file://" + page)
+        lay = br.evaluate("torsimView.layout()")
+        img, n, _ = cube_pixels(br.screenshot(), lay["scene"])
+        assert br.console_errors() == [], br.console_errors()
+    assert lay["scroll_width"] <= w, f"a window {w} px wide scrolls sideways: {lay}"
+    assert n > 500, f"no cube drawn at a window {w} px wide"
+    widths[w] = lay["scene"][2]
+assert widths[900] < widths[1400] < widths[1900], widths
+assert widths[1900] > 0.7 * 1900 - 400, widths
+print(f"layout: nothing moved over {len(rects)} frames; scene width {widths} px for windows of "
+      f"{list(widths)} px")
+
+# 7. The camera from the URL: where it says, and the cube drawn where that
+# camera projects it.
+(e,) = check_page(page, [5.0], "ok", fragment="#camera=30,20,0.35")
+cam = e["camera"]
+assert abs(cam["azimuth"] - 30) < 1e-6 and abs(cam["elevation"] - 20) < 1e-6 and \
+    abs(cam["distance"] - 0.35) < 1e-9, cam
+print(f"camera from the URL: {cam}")
+
+# 8. Without WebGL: a message in place of the scene, and the plots, gauges
+# and faces drawn as ever, with no error.
+with Browser(webgl=False) as br:
+    br.open("file://" + page + "#t=4")
+    p = br.evaluate("torsimView.probe()")
+    plots = br.evaluate("torsimView.plots()")
+    text = br.evaluate("document.getElementById('nogl').innerText")
+    shot = matplotlib.image.imread(io.BytesIO(br.screenshot()))
+    assert br.console_errors() == [] and p["errors"] == [], (br.console_errors(), p["errors"])
+assert p["webgl"] is False and "WebGL" in text and "torsim view FILE --video" in text, (p, text)
+assert p["t"] == 4 and all(q["ink"] > 1000 for q in plots), plots
+x0, y0, w, h = (int(v) for v in p["scene_rect"])
+assert w > 300 and h > 200, p["scene_rect"]
+print(f"without WebGL: '{text.splitlines()[0]}', and {len(plots)} plots drawn")
+
+# 9. Bad input: clear errors, nothing written.
 def fails(args, words):
     p = run("view", *args, check=False)
     assert p.returncode != 0, (args, p.stdout)

@@ -9,8 +9,9 @@
 // plots (f_i, K_omega_i, friction utilization, the object's error) with a
 // cursor. A run that stopped early shows where and why.
 //
-// The animation frames are the samples nearest to k / fps; the plots keep at
-// most kViewPlotPoints points per series. three.js is Debian's libjs-three,
+// The animation frames are the samples nearest to k / fps; the plots keep
+// kViewPlotBuckets buckets of samples, each its first sample and the samples
+// of every plotted series' minimum and maximum (a spike keeps its height). three.js is Debian's libjs-three,
 // read from kThreeDir (or $TORSIM_THREE_DIR) when the page is written.
 #pragma once
 
@@ -20,7 +21,7 @@
 
 namespace torsim {
 
-inline constexpr int kViewPlotPoints = 2000;
+inline constexpr int kViewPlotBuckets = 600;
 
 struct ViewOptions {
   std::string input;   ///< a run file or a study file
