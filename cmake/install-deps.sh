@@ -15,7 +15,7 @@ PKGS=(
   python3 python3-h5py python3-numpy python3-matplotlib python3-xarray
   python3-h5netcdf python3-pandas
   python3-dev pybind11-dev python3-pybind11 python3-pytest
-  libjs-three chromium
+  libjs-three chromium ffmpeg
   slurm-wlm munge netcdf-bin
   lintian
 )

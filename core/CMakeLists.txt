@@ -80,6 +80,7 @@ torsim_library(torsim_files files io
   study/run_cache.cpp
   study/process_pool.cpp
   view/view.cpp
+  view/video.cpp
   ${view_cpp})
 target_include_directories(torsim_files PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/study> $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/view>)

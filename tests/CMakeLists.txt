@@ -51,6 +51,11 @@ add_test(NAME python.view
   COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_view.py $<TARGET_FILE:torsim>
           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(python.view PROPERTIES TIMEOUT 300)
+# torsim view --video: filmed in headless Chromium, encoded by ffmpeg, checked with ffprobe.
+add_test(NAME python.view_video
+  COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_video.py $<TARGET_FILE:torsim>
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(python.view_video PROPERTIES TIMEOUT 300)
 
 # The Python module's tests (pytest from Debian's python3-pytest), one ctest
 # entry per file so that they run in parallel.

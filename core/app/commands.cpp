@@ -35,6 +35,7 @@
 #include "progress.hpp"
 #include "signals.hpp"
 #include "torsim/study.hpp"
+#include "torsim/video.hpp"
 #include "torsim/view.hpp"
 
 namespace po = boost::program_options;
@@ -307,29 +308,56 @@ int cmd_merge(const std::vector<std::string>& args) {
 
 int cmd_view(const std::vector<std::string>& args) {
   po::options_description opts("torsim view FILE [options]");
-  std::string input;
+  std::string input, size = "1280x720";
   ViewOptions o;
+  VideoOptions v;
   opts.add_options()("help,h", "show this help")(
       "output,o", po::value(&o.output), "the page to write (default: FILE with .html)")(
       "run", po::value(&o.run), "for a study file: the run to show (its run index)")(
-      "fps", po::value(&o.fps), "animation frames per simulated second (default 30)");
+      "fps", po::value(&o.fps), "animation frames per simulated second (default 30)")(
+      "video", po::value(&v.video),
+      "also film the replay into this .mp4 (headless Chromium and ffmpeg; real time)")(
+      "frames", po::value(&v.frames_dir), "also keep the filmed frames in this folder (PNG)")(
+      "size", po::value(&size), "the filmed window's WIDTHxHEIGHT in pixels (default 1280x720)");
   const po::variables_map vm = parse(args, opts, "file", 1, &input);
   if (vm.count("help")) {
     std::cout << opts
               << "\nWrites one HTML page replaying FILE (a torsim run file, or one run of a "
                  "study file) in 3-D:\nthe fingers, the twisting fingertips, the cube, the "
                  "contact traces, forces and strain,\nwith a time scrubber and plots. It opens "
-                 "offline in any browser (three.js is inlined).\n";
+                 "offline in any browser (three.js is inlined).\nWith --video or --frames the "
+                 "page is also filmed, one frame per 1/fps simulated seconds.\n";
     return 0;
   }
   if (input.empty()) {
     std::cerr << "torsim view: a run or study FILE is required (see torsim view --help)\n";
     return 2;
   }
+  if (vm.count("size")) {
+    const std::size_t x = size.find('x');
+    char* end = nullptr;
+    const long w = x == std::string::npos ? 0 : std::strtol(size.c_str(), &end, 10);
+    const bool ok_w = x != std::string::npos && end == size.c_str() + x;
+    const long h = ok_w ? std::strtol(size.c_str() + x + 1, &end, 10) : 0;
+    if (!ok_w || *end != '\0' || w <= 0 || h <= 0)
+      throw Error("--size must be WIDTHxHEIGHT in pixels (e.g. 1920x1080), got '" + size + "'");
+    v.width = static_cast<int>(std::min(w, 100000L));
+    v.height = static_cast<int>(std::min(h, 100000L));
+  }
   o.input = input;
   const ViewReport r = write_view_page(o);
   std::printf("torsim view %s -> %s (%ld frames, %.2f MB, %.3f s)\n", input.c_str(),
               r.output.c_str(), r.frames, static_cast<double>(r.bytes) / 1e6, r.seconds);
+  if (!v.video.empty() || !v.frames_dir.empty()) {
+    v.page = r.output;
+    v.fps = o.fps;
+    const VideoReport f = render_video(v);
+    std::printf("torsim view: filmed %ld frames at %dx%d, %.3f s at %g frames/s", f.frames,
+                v.width, v.height, f.duration, v.fps);
+    if (!v.video.empty()) std::printf(" -> %s", v.video.c_str());
+    if (!v.frames_dir.empty()) std::printf(" (frames in %s)", v.frames_dir.c_str());
+    std::printf(" in %.1f s\n", f.seconds);
+  }
   return 0;
 }
 

@@ -601,6 +601,8 @@
   window.torsimView = {
     seek(t) { setPlaying(false); frame = frameAt(t); simTime = F.t[frame]; show(frame); return probe(frame); },
     probe() { return probe(frame); },
+    // torsim view --video: the span to film, and whether there is a 3-D view.
+    video() { return { webgl: renderer !== null, t0: F.t[0], t1: F.t[N - 1], frames: N }; },
     camera(az, el, dist) { setCamera(az, el, dist); show(frame); return probe(frame); },
     layout() {
       const out = { window: [window.innerWidth, window.innerHeight],

@@ -44,6 +44,7 @@
 #include "progress.hpp"
 #include "signals.hpp"
 #include "torsim/study.hpp"
+#include "torsim/video.hpp"
 #include "torsim/view.hpp"
 
 namespace py = pybind11;
@@ -560,6 +561,26 @@ PYBIND11_MODULE(_torsim, m) {
     d["output"] = r.output;
     d["frames"] = r.frames;
     d["bytes"] = r.bytes;
+    d["seconds"] = r.seconds;
+    return d;
+  });
+  m.def("film", [](const std::string& page, const std::string& video, const std::string& frames,
+                   int width, int height, double fps) {
+    VideoOptions o;
+    o.page = page;
+    o.video = video;
+    o.frames_dir = frames;
+    o.width = width;
+    o.height = height;
+    o.fps = fps;
+    VideoReport r;
+    {
+      py::gil_scoped_release nogil;
+      r = render_video(o);
+    }
+    py::dict d;
+    d["frames"] = r.frames;
+    d["duration"] = r.duration;
     d["seconds"] = r.seconds;
     return d;
   });

@@ -233,12 +233,18 @@ def standard_variables():
     return _torsim.standard_variables()
 
 
-def view(file, output=None, run=None, fps=30):
+def view(file, output=None, run=None, fps=30, video=None, frames=None, size=(1280, 720)):
     """Writes the self-contained HTML replay of a run file (or of run `run` of a
     study file), as `torsim view` does; returns the page's path. Default output:
-    the file with .html."""
+    the file with .html. With `video` (a .mp4) or `frames` (a folder), the
+    page is also filmed in headless Chromium, one frame per 1/fps simulated
+    seconds, at `size` (width, height) pixels, as `torsim view --video`."""
     r = _torsim.view(_os.fspath(file), "" if output is None else _os.fspath(output),
                      -1 if run is None else int(run), float(fps))
+    if video is not None or frames is not None:
+        w, h = size
+        _torsim.film(r["output"], "" if video is None else _os.fspath(video),
+                     "" if frames is None else _os.fspath(frames), int(w), int(h), float(fps))
     return r["output"]
 
 

@@ -233,3 +233,19 @@ def test_peak_memory_holds_one_copy_of_the_series():
     assert grown < samples + series + 0.5 * series, (grown, series, samples)
     print(f"peak grew {grown / 1e6:.1f} MB: samples {samples / 1e6:.1f} MB + series "
           f"{series / 1e6:.1f} MB")
+
+
+def test_view_films_as_the_cli_does(work):
+    # torsim.view(..., frames=, video=) is `torsim view --frames/--video`: the
+    # same frame count (t = 0 .. last sample at 30/s) and a .mp4 refused otherwise.
+    out = str(work / "lost.h5")
+    torsim.run(PAPER, output=out, set={"t_end": 0.2, "task.schedule": [{"t": 0.05, "grasp_force": 0}]})
+    t_last = float(h5py.File(out)["time"][-1])
+    frames = work / "frames"
+    page = torsim.view(out, frames=frames, size=(320, 240))
+    assert page == str(work / "lost.html")
+    n = int(np.floor(t_last * 30 + 1e-9)) + 1
+    n += 1 if (n - 1) / 30 < t_last - 1e-9 else 0
+    assert len([f for f in os.listdir(frames) if f.endswith(".png")]) == n
+    with pytest.raises(torsim.Error, match="give a .mp4 file"):
+        torsim.view(out, video=work / "lost.avi")
