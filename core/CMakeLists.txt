@@ -108,7 +108,27 @@ set_target_properties(torsim_commands PROPERTIES PREFIX lib OUTPUT_NAME torsim_c
 target_link_options(torsim_commands PRIVATE -Wl,-soname,libtorsim_commands.so)  # a module, named
 target_link_libraries(torsim_commands PRIVATE torsim_engine_private Boost::program_options
                       nlohmann_json::nlohmann_json torsim_warnings)
-add_executable(torsim app/main.cpp app/run_command.cpp app/run_process.cpp)
+# torsim new-plugin's templates (app/scaffold/*.in), embedded in the CLI.
+set(scaffold_cpp ${PROJECT_BINARY_DIR}/generated/scaffold_templates.cpp)
+set(scaffold_names kScaffoldCMakeLists kScaffoldRegister kScaffoldConfig kScaffoldReadme)
+set(scaffold_files CMakeLists.txt.in register.cpp.in config.yaml.in README.md.in)
+foreach(kind normal torsion tangential controller integrator)
+  list(APPEND scaffold_names kScaffold_${kind}_hpp kScaffold_${kind}_cpp kScaffold_${kind}_test)
+  list(APPEND scaffold_files ${kind}.hpp.in ${kind}.cpp.in ${kind}_test.cpp.in)
+endforeach()
+list(TRANSFORM scaffold_files PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/app/scaffold/)
+string(REPLACE ";" "\\;" scaffold_names_arg "${scaffold_names}")
+string(REPLACE ";" "\\;" scaffold_files_arg "${scaffold_files}")
+add_custom_command(OUTPUT ${scaffold_cpp}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${scaffold_cpp} "-DNAMES=${scaffold_names_arg}"
+          "-DFILES=${scaffold_files_arg}" -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
+  DEPENDS ${scaffold_files} ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
+  COMMENT "Embedding torsim new-plugin's templates")
+add_executable(torsim app/main.cpp app/run_command.cpp app/run_process.cpp app/new_plugin.cpp
+               ${scaffold_cpp})
+set_property(SOURCE app/new_plugin.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+  TORSIM_INSTALL_DATADIR="${CMAKE_INSTALL_DATADIR}" TORSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  TORSIM_VERSION_MAJOR_MINOR="${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}")
 target_include_directories(torsim PRIVATE ${torsim_private_dirs})
 target_link_libraries(torsim PRIVATE torsim_core Boost::program_options nlohmann_json::nlohmann_json
                       ${CMAKE_DL_LIBS} torsim_warnings)

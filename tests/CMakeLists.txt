@@ -111,6 +111,10 @@ add_test(NAME sdk.out_of_tree_plugin
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cmake_export/run.sh ${PROJECT_BINARY_DIR}
           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(sdk.out_of_tree_plugin PROPERTIES TIMEOUT 600)
+add_test(NAME sdk.new_plugin
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cmake_export/new_plugin.sh ${PROJECT_BINARY_DIR}
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(sdk.new_plugin PROPERTIES TIMEOUT 600)
 
 add_test(NAME python.rolling_unchanged
   COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_rolling_unchanged.py

@@ -15,6 +15,7 @@
 #include "torsim/run_writer.hpp"  // git_commit() (torsim::core)
 #include "cli.hpp"
 #include "memory.hpp"
+#include "new_plugin.hpp"
 #include "plugins_json.hpp"
 #include "run_command.hpp"
 #include "run_process.hpp"
@@ -36,7 +37,10 @@ const char* kUsage =
     "                                                run a parameter study into one HDF5 file\n"
     "  merge FILE... -o OUT [--partial]              join study shards into one study file\n"
     "  status STUDY [--shards N] [--dir DIR]         what is done, failed, missing, per shard\n"
-    "  view FILE [-o PAGE.html] [--run K] [--fps N]  a self-contained 3-D replay of a run (HTML)\n"
+    "  view FILE [-o PAGE.html] [--run K] [--fps N] [--video FILE.mp4]\n"
+    "                                                a self-contained 3-D replay of a run (HTML, video)\n"
+    "  new-plugin KIND NAME [DIR]                    write a one-plugin project (sources, CMake,\n"
+    "                                                a kit test, a config) that builds as written\n"
     "\n"
     "torsim <command> --help shows the options of a command.\n";
 
@@ -121,6 +125,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (cmd == "plugins") return cmd_plugins(args);
+    if (cmd == "new-plugin") return app::new_plugin_command(args);
     std::cerr << "torsim: unknown command '" << cmd << "'\n\n" << kUsage;
     return 2;
   });
