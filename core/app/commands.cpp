@@ -308,12 +308,14 @@ int cmd_merge(const std::vector<std::string>& args) {
 
 int cmd_view(const std::vector<std::string>& args) {
   po::options_description opts("torsim view FILE [options]");
-  std::string input, size = "1280x720";
+  std::string input, size = "1280x720", runs;
   ViewOptions o;
   VideoOptions v;
   opts.add_options()("help,h", "show this help")(
       "output,o", po::value(&o.output), "the page to write (default: FILE with .html)")(
-      "run", po::value(&o.run), "for a study file: the run to show (its run index)")(
+      "run", po::value(&runs),
+      "for a study file: the run to show (its run index), or several in one page: K,K,A-B "
+      "or all (at most 100; the page picks one with #run=K)")(
       "fps", po::value(&o.fps), "animation frames per simulated second (default 30)")(
       "video", po::value(&v.video),
       "also film the replay into this .mp4 (headless Chromium and ffmpeg; real time)")(
@@ -344,6 +346,33 @@ int cmd_view(const std::vector<std::string>& args) {
     v.width = static_cast<int>(std::min(w, 100000L));
     v.height = static_cast<int>(std::min(h, 100000L));
   }
+  if (!runs.empty()) {
+    if (runs == "all") {
+      o.all_runs = true;
+    } else {
+      std::stringstream list(runs);
+      for (std::string item; std::getline(list, item, ',');) {
+        const std::size_t dash = item.find('-', 1);
+        char* end = nullptr;
+        const long a = std::strtol(item.c_str(), &end, 10);
+        bool ok = !item.empty() && end != item.c_str() && a >= 0;
+        long b = a;
+        if (ok && dash != std::string::npos && end == item.c_str() + dash) {
+          b = std::strtol(item.c_str() + dash + 1, &end, 10);
+          ok = b >= a && b - a < 100000;
+        }
+        if (!ok || *end != '\0')
+          throw Error("--run must be a run index K, a list K,K,A-B or all, got '" + runs + "'");
+        for (long k = a; k <= b; ++k) o.runs.push_back(k);
+      }
+      if (o.runs.size() == 1) {
+        o.run = o.runs[0];
+        o.runs.clear();
+      }
+    }
+  }
+  if ((o.all_runs || !o.runs.empty()) && (!v.video.empty() || !v.frames_dir.empty()))
+    throw Error("--video and --frames film one run: give --run K");
   o.input = input;
   const ViewReport r = write_view_page(o);
   std::printf("torsim view %s -> %s (%ld frames, %.2f MB, %.3f s)\n", input.c_str(),

@@ -302,28 +302,11 @@ void replace(std::string& page, const std::string& mark, const std::string& with
   page.replace(at, mark.size(), with);
 }
 
-}  // namespace
-
-ViewReport write_view_page(const ViewOptions& o) {
-  const auto t0 = std::chrono::steady_clock::now();
-  if (!(o.fps > 0 && o.fps <= 1000)) {
-    std::ostringstream m;
-    m << "--fps must be in (0, 1000] frames per simulated second, got " << o.fps;
-    throw Error(m.str());
-  }
-  std::string output = o.output;
-  if (output.empty()) output = fs::path(o.input).replace_extension(".html").string();
-  std::error_code dir_ec;
-  if (fs::is_directory(output, dir_ec))
-    throw Error(output + " is a folder: give the page's file name (e.g. " +
-                (fs::path(output) / fs::path(o.input).filename().replace_extension(".html")).string() +
-                ")");
-  const std::string target = output_target(output);  // a device or pipe is refused
-
+/// One run's data for the page: meta, hand, frames and plots (JSON).
+std::string run_json(const ViewOptions& o, long run, long& frames) {
   std::string data;
-  long frames = 0;
   try {
-    Source src(o.input, o.run);
+    Source src(o.input, run);
     for (const char* need : {"q", "object_position", "object_quaternion"})
       if (!src.exists(need))
         throw Error(o.input + " does not record '" + need +
@@ -469,6 +452,73 @@ ViewReport write_view_page(const ViewOptions& o) {
   } catch (const H5::Exception& e) {
     throw Error(o.input + ": cannot read it as a torsim file: HDF5: " + e.getDetailMsg());
   }
+  return data;
+}
+
+/// The `run` coordinates of a study file (empty for a run file).
+std::vector<long> study_runs(const std::string& path) {
+  H5::Exception::dontPrint();
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec) || !H5::H5File::isHdf5(path.c_str())) return {};
+  try {
+    H5::H5File f(path, H5F_ACC_RDONLY);
+    if (h5::string_attr(f.openGroup("/"), "schema") != "torsim-study/1" || !f.nameExists("run"))
+      return {};
+    std::vector<long> out;
+    for (double v : h5::read_array(f, "run").data) out.push_back(static_cast<long>(v));
+    return out;
+  } catch (const H5::Exception&) {
+    return {};
+  }
+}
+
+}  // namespace
+
+ViewReport write_view_page(const ViewOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!(o.fps > 0 && o.fps <= 1000)) {
+    std::ostringstream m;
+    m << "--fps must be in (0, 1000] frames per simulated second, got " << o.fps;
+    throw Error(m.str());
+  }
+  std::string output = o.output;
+  if (output.empty()) output = fs::path(o.input).replace_extension(".html").string();
+  std::error_code dir_ec;
+  if (fs::is_directory(output, dir_ec))
+    throw Error(output + " is a folder: give the page's file name (e.g. " +
+                (fs::path(output) / fs::path(o.input).filename().replace_extension(".html")).string() +
+                ")");
+  const std::string target = output_target(output);  // a device or pipe is refused
+
+  // The runs the page holds: one (a run file, or --run K), or several of a
+  // study (--run K,K,A-B or all), chosen in the page by its #run=K.
+  std::vector<long> runs = o.runs;
+  if (runs.empty()) runs.push_back(o.run);
+  if (o.all_runs) {
+    runs = study_runs(o.input);
+    if (runs.empty()) runs.push_back(0);  // let the run's own check say what the file is
+  }
+  if (runs.size() > static_cast<std::size_t>(kViewMaxRuns))
+    throw Error(o.input + ": " + std::to_string(runs.size()) + " runs asked for one page (at most " +
+                std::to_string(kViewMaxRuns) + ", ~0.1-0.3 MB each): give a subset, e.g. --run 0-" +
+                std::to_string(kViewMaxRuns - 1));
+  std::string data = "{\"order\":[";
+  long frames = 0;
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    if (k) data += ',';
+    data += std::to_string(runs[k]);
+  }
+  data += "],\"runs\":{";
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    long n = 0;
+    if (k) data += ',';
+    data += '"';
+    data += std::to_string(runs[k]);
+    data += "\":";
+    data += run_json(o, runs[k], n);
+    frames += n;
+  }
+  data += "}}";
 
   const char* env = std::getenv("TORSIM_THREE_DIR");
   const std::string dir = env && *env ? env : TORSIM_THREE_DIR;

@@ -17,7 +17,11 @@
   const errors = [];
   window.addEventListener('error', (e) => errors.push(String(e.message)));
 
-  const D = TORSIM, F = D.frames, H = D.hand, P = D.plots;
+  // The page holds one run or several of a study (TORSIM.order); #run=K picks one.
+  const urlRun = new URLSearchParams(location.hash.slice(1)).get('run');
+  const runKey = urlRun !== null && TORSIM.runs[urlRun] ? urlRun : String(TORSIM.order[0]);
+  const missingRun = urlRun !== null && !TORSIM.runs[urlRun] ? urlRun : null;
+  const D = TORSIM.runs[runKey], F = D.frames, H = D.hand, P = D.plots;
   const N = F.t.length;
   const W = H.object_size / 2, R = H.tip_radius;
   const [L1, L2, L3] = H.link_lengths;
@@ -215,9 +219,32 @@
       `the output grid before it${isFinite(meta.output_dt) ? `, output.dt = ${meta.output_dt} s` : ''})`;
 
   // The header: the file, the run of a study and its swept values.
-  document.getElementById('head').innerHTML =
+  const headEl = document.getElementById('head');
+  headEl.innerHTML =
     `<b>${esc(meta.file)}</b>${meta.run === null ? '' : ` — run ${meta.run} of the study`}` +
-    ` (${esc(meta.schema)})`;
+    ` (${esc(meta.schema)})` +
+    (TORSIM.order.length > 1
+      ? ` <select id="runsel" title="the run shown (#run=K)">` +
+        TORSIM.order.map((r) => `<option value="${r}"${String(r) === runKey ? ' selected' : ''}>run ${r}</option>`).join('') +
+        '</select>'
+      : '') +
+    (missingRun !== null
+      ? ` <span style="color:#b00">#run=${esc(missingRun)} is not in this page (its runs: ${TORSIM.order.join(', ')})</span>`
+      : '');
+  const runSel = document.getElementById('runsel');
+  if (runSel) {
+    runSel.onchange = () => {
+      const h = new URLSearchParams(location.hash.slice(1));
+      h.set('run', runSel.value);
+      h.delete('t');
+      location.hash = h.toString();
+    };
+  }
+  // another run: the page starts again with it
+  window.addEventListener('hashchange', () => {
+    const r = new URLSearchParams(location.hash.slice(1)).get('run');
+    if (r !== null && r !== runKey) location.reload();
+  });
   document.getElementById('swept').innerHTML = (meta.swept || []).length
     ? 'swept: ' + meta.swept.map(([k, v]) => `<code>${esc(k)}</code> = <b>${esc(v)}</b>`).join(', ')
     : '';
@@ -594,6 +621,7 @@
                              Math.tan(camera.fov * Math.PI / 360)) * HEIGHT / 2,
       camera: cameraView(),
       status: meta.status, status_time: meta.status_time, t_last: F.t[N - 1], t_end_shown: tEnd,
+      run: meta.run, runs: TORSIM.order, missing_run: missingRun,
       status_text: status.textContent, header: document.getElementById('head').textContent,
       swept_text: document.getElementById('swept').textContent, errors: errors.slice(),
     };

@@ -546,12 +546,15 @@ PYBIND11_MODULE(_torsim, m) {
     typed(d["integrator"], l.config.integrator);
     return d;
   });
-  m.def("view", [](const std::string& input, const std::string& output, long run, double fps) {
+  m.def("view", [](const std::string& input, const std::string& output, long run, double fps,
+                   const std::vector<long>& runs, bool all_runs) {
     ViewOptions o;
     o.input = input;
     o.output = output;
     o.run = run;
     o.fps = fps;
+    o.runs = runs;
+    o.all_runs = all_runs;
     ViewReport r;
     {
       py::gil_scoped_release nogil;

@@ -13,6 +13,7 @@ docs/python.md.
 """
 import datetime as _dt
 import json as _json
+import numbers as _numbers
 import os as _os
 import shutil as _shutil
 import sys as _sys
@@ -236,11 +237,24 @@ def standard_variables():
 def view(file, output=None, run=None, fps=30, video=None, frames=None, size=(1280, 720)):
     """Writes the self-contained HTML replay of a run file (or of run `run` of a
     study file), as `torsim view` does; returns the page's path. Default output:
-    the file with .html. With `video` (a .mp4) or `frames` (a folder), the
-    page is also filmed in headless Chromium, one frame per 1/fps simulated
-    seconds, at `size` (width, height) pixels, as `torsim view --video`."""
-    r = _torsim.view(_os.fspath(file), "" if output is None else _os.fspath(output),
-                     -1 if run is None else int(run), float(fps))
+    the file with .html. `run` may also be a list of runs or "all" (at most
+    100): one page holding them, the run shown picked by its #run=K. With
+    `video` (a .mp4) or `frames` (a folder), the page of one run is also filmed
+    in headless Chromium, one frame per 1/fps simulated seconds, at `size`
+    (width, height) pixels, as `torsim view --video`."""
+    runs, all_runs, one = [], False, -1
+    if isinstance(run, str):
+        if run != "all":
+            raise ValueError(f"run must be a run index, a list of them or 'all', got {run!r}")
+        all_runs = True
+    elif run is not None and not isinstance(run, (int, _numbers.Integral)):
+        runs = [int(k) for k in run]
+    elif run is not None:
+        one = int(run)
+    if (all_runs or runs) and (video is not None or frames is not None):
+        raise Error("video= and frames= film one run: give run=K")
+    r = _torsim.view(_os.fspath(file), "" if output is None else _os.fspath(output), one,
+                     float(fps), runs, all_runs)
     if video is not None or frames is not None:
         w, h = size
         _torsim.film(r["output"], "" if video is None else _os.fspath(video),

@@ -153,6 +153,26 @@ with h5py.File(study) as f:
         shown = v.decode() if isinstance(v, bytes) else f"{v:.6g}"
         assert f"{key} = {shown}" in d["swept_text"], (key, shown, d["swept_text"])
 assert "run 5 of the study" in d["header"], d["header"]
+# Several runs in one page, #run=K picks one (and the page's selector).
+multi = os.path.join(work, "runs2-5.html")
+frames_multi, _, _ = view(study, "--run", "2-3,5", "-o", multi)
+(m4,) = check_page(multi, [0.9], "ok", fragment="#run=5")
+assert m4["run"] == 5 and m4["runs"] == [2, 3, 5] and m4["missing_run"] is None, m4
+with h5py.File(study) as f:
+    k = int(np.argmin(np.abs(f["time"][()] - m4["t"])))
+    assert np.allclose(m4["object_position"], f["object_position"][5, k], rtol=1e-5, atol=1e-8)
+with Browser() as br:
+    br.open("file://" + multi + "#run=7")
+    p = br.evaluate("torsimView.probe()")
+    assert p["run"] == 2 and p["missing_run"] == "7" and "is not in this page" in p["header"], p
+    br.evaluate("(() => { const s = document.getElementById('runsel'); s.value = '3';"
+                " s.dispatchEvent(new Event('change')); })()")
+    br.wait_event("Page.loadEventFired")
+    p = br.evaluate("torsimView.probe()")
+    assert p["run"] == 3 and p["missing_run"] is None, p
+    assert br.console_errors() == [], br.console_errors()
+print(f"one page of runs 2, 3, 5 ({frames_multi} frames): #run=5 shows run 5, the selector reloads "
+      f"with run 3, #run=7 says it is not in the page")
 print(f"a contact-lost run and a study run render; the study run's header: {d['swept_text']}")
 
 # 5. The plots: ticks on both axes, a legend, one unit per plot, and a
@@ -246,6 +266,9 @@ msgs = [
     fails([os.path.join(work, "missing.h5")], "missing.h5: no such file"),
     fails([study], "is a study file (8 runs): give the run to show with --run K"),
     fails([study, "--run", "99"], "no run 99 in this study file (its runs are 0 to 7)"),
+    fails([study, "--run", "1,x"], "--run must be a run index K, a list K,K,A-B or all, got '1,x'"),
+    fails([study, "--run", "0-200"], "201 runs asked for one page (at most 100"),
+    fails([study, "--run", "all", "--video", os.path.join(work, "all.mp4")], "film one run"),
     fails([h5, "--run", "1"], "is a run file (torsim-run/1): --run K is for a study file"),
     fails([h5, "-o", work], "is a folder: give the page's file name (e.g. "),
     fails([h5, "-o", "/proc/version"], "cannot write /proc/version (creating /proc/version.tmp"),

@@ -16,17 +16,21 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "torsim/export.hpp"
 
 namespace torsim {
 
 inline constexpr int kViewPlotBuckets = 600;
+inline constexpr int kViewMaxRuns = 100;  ///< runs of a study in one page
 
 struct ViewOptions {
   std::string input;   ///< a run file or a study file
   std::string output;  ///< the page (default: the input with .html)
   long run = -1;       ///< for a study file: the run index (its `run` coordinate)
+  std::vector<long> runs;  ///< several runs of a study in one page (then `run` is unused)
+  bool all_runs = false;   ///< every run of the study (at most kViewMaxRuns)
   double fps = 30;     ///< animation frames per simulated second
 };
 
