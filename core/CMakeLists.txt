@@ -53,6 +53,7 @@ torsim_library(torsim_core core engine/include
   model/friction_demand.cpp
   model/contact_geometry.cpp
   run/simulation.cpp
+  run/stepper.cpp
   run/deferred_file.cpp
   config/config.cpp
   registry/registry.cpp

@@ -391,11 +391,14 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
     return false;
   };
 
-  Eigen::VectorXd y = sim.y0;
-  double t = 0;
-  problem.n_active = active_at(0);
-  problem.ramping = ramping_at(0, problem.n_active);
-  problem.setpoint = setpoint_at(sim, 0, problem.n_active);
+  const RunResume* const resume = options.resume;
+  Eigen::VectorXd y = resume != nullptr ? resume->y : sim.y0;
+  double t = resume != nullptr ? resume->t : 0;
+  if (resume != nullptr)  // the breakpoints reached before (a step at t is in force)
+    breaks.erase(breaks.begin(), std::upper_bound(breaks.begin(), breaks.end(), t));
+  problem.n_active = active_at(t);
+  problem.ramping = ramping_at(t, problem.n_active);
+  problem.setpoint = setpoint_at(sim, t, problem.n_active);
   SampleSink* const sink = options.sink;
   if (sink == nullptr) r.samples.reserve(static_cast<std::size_t>(n_out + 1));
   Sample streamed;  // with a sink: each sample in turn
@@ -403,13 +406,14 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   // The patches' totals, sample by sample (the last sample's report kept).
   std::array<PatchReport, 2> last_patch{};
   std::array<double, 2> last_spin_slip{};
-  double last_t = 0;
+  double last_t = t;
+  bool tallied = false;  // a sample before this one (to integrate from)
   auto tally = [&](double tt, const Sample& s) {
     const double h = tt - last_t;
     for (int i = 0; i < kFingers; ++i) {
       const PatchReport &a = last_patch[static_cast<std::size_t>(i)], &b = s.patch[static_cast<std::size_t>(i)];
       PatchTotals& p = r.patch[static_cast<std::size_t>(i)];
-      if (r.time.size() > 1) {
+      if (tallied) {
         p.sliding_time += 0.5 * h * (double(a.sliding) + double(b.sliding));
         p.tilting_time += 0.5 * h * (double(a.tilting) + double(b.tilting));
         p.slide_distance += 0.5 * h * (a.slide_speed + b.slide_speed);
@@ -422,6 +426,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
     }
     last_patch = s.patch;
     last_t = tt;
+    tallied = true;
   };
   auto record = [&](double tt, const Eigen::VectorXd& state) {
     // The schedule's at each sample even outside a ramp: the segment after a
@@ -432,16 +437,23 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
     r.time.push_back(tt);
     Sample& s = sink != nullptr ? streamed : r.samples.emplace_back();
     hand.sample(problem.setpoint, state, s);
-    if (r.time.size() == 1) r.initial_energy = s.energy;
+    if (r.time.size() == 1 && resume == nullptr) r.initial_energy = s.energy;
     tally(tt, s);
-    if (sink != nullptr) sink->add(tt, s);
+    if (sink != nullptr) {
+      sink->state(state);
+      sink->add(tt, s);
+    }
     r.max_constraint_residual = std::max(r.max_constraint_residual, s.constraint_residual);
     r.max_audit_residual =
         std::max(r.max_audit_residual,
                  std::abs(s.energy + s.dissipated - r.initial_energy - s.setpoint_work));
     if (options.progress) options.progress(tt, c.t_end);
   };
-  record(0, y);
+  if (resume == nullptr) {
+    record(0, y);
+  } else {  // its sample was taken: the tally and the audit go on from it
+    r.initial_energy = resume->initial_energy;
+  }
 
   // The output grid t_k = min(k dt, t_end), k = 1..n_out, reported by the
   // integrator up to the end of the current segment: strictly before a
@@ -469,6 +481,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   grid.sink = record;
   grid.n_out = n_out;
   grid.config = &c;
+  if (resume != nullptr) grid.k = resume->next_output;
 
   auto finish = [&](Integrator::Outcome o) {
     if (o == Integrator::Outcome::Stopped) {
@@ -522,7 +535,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   if (r.status == RunStatus::Ok) r.status_time = t;
   r.stats = integ.stats();
   r.final_state = y;
-  r.final_sample = sink != nullptr ? streamed : r.samples.back();
+  r.final_sample = sink != nullptr ? streamed : (r.samples.empty() ? Sample{} : r.samples.back());
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;
 }

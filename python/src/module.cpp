@@ -40,6 +40,8 @@
 #include "torsim/registry.hpp"
 #include "torsim/run_writer.hpp"
 #include "torsim/simulation.hpp"
+#include "torsim/stepper.hpp"
+#include "run_variables.hpp"
 #include "plugins_json.hpp"
 #include "progress.hpp"
 #include "signals.hpp"
@@ -265,55 +267,9 @@ py::array owning_array(std::vector<double>&& data, const std::vector<std::size_t
   return py::array_t<double>(sh, held->data(), owner);
 }
 
-py::dict run(const std::optional<std::string>& path, const std::optional<std::string>& text,
-             const std::string& name, const std::vector<std::string>& sets,
-             const std::optional<std::string>& output, py::object controller,
-             bool object_sensing, const std::string& controller_name, const std::string& history) {
-  Loaded l = load(path, text, name, sets);
-  const RunConfig& cfg = l.config;
-  if (!cfg.output.series)
-    throw ConfigError(name + ": output.series: false records per-run summaries only, which is "
-                             "for studies (torsim.study); a run holds the time series");
-  std::string out;
-  if (output) {
-    out = *output;
-    output_target(out);  // a folder or device is refused before the run
-    const std::filesystem::path parent = std::filesystem::path(out).parent_path();
-    if (!parent.empty()) std::filesystem::create_directories(parent);
-  }
-  std::shared_ptr<PythonController> py_ctrl;
-  std::optional<Simulation> sim;
-  const std::string ctrl_label = "python:" + controller_name;
-  if (!controller.is_none()) {
-    py_ctrl = std::make_shared<PythonController>(controller, object_sensing, controller_name);
-    sim.emplace(build_simulation(cfg, *l.registry, ControllerOverride{py_ctrl, ctrl_label}));
-  } else {
-    sim.emplace(build_simulation(cfg, *l.registry));
-  }
-  std::atomic<bool> stop{false};
-  RunResult r;
-  RunOptions ro;
-  ro.stop = &stop;
-  try {
-    compute_interruptibly([&] { r = run_simulation(*sim, ro); }, stop, py_ctrl != nullptr);
-  } catch (...) {
-    // The controller's first call (the initial sample) is not inside the
-    // integration: its exception comes out here, raised as it was.
-    if (py_ctrl && py_ctrl->error()) throw py::error_already_set(*py_ctrl->error());
-    throw;
-  }
-  if (py_ctrl && py_ctrl->error()) throw py::error_already_set(*py_ctrl->error());
-
-  RunMetadata meta;
-  meta.config_yaml = to_yaml(sim->config);
-  meta.plugins = loaded_plugins(cfg, *l.registry, py_ctrl ? ctrl_label : "");
-  meta.output = cfg.output;
-  meta.history = history;
-  if (output) {
-    py::gil_scoped_release nogil;
-    write_run_file(out, r, meta);
-  }
-
+/// A run as torsim/__init__.py's _dataset() takes it: the file's coordinates,
+/// variables and attributes (the variables moved out of r.samples).
+py::dict run_dict(RunResult& r, const RunMetadata& meta, const RunConfig& cfg) {
   py::dict result;
   py::list coords;
   for (RunCoordinate& c : run_coordinates(r)) {
@@ -372,6 +328,324 @@ py::dict run(const std::optional<std::string>& path, const std::optional<std::st
   result["attrs"] = attrs;
   return result;
 }
+
+py::dict run(const std::optional<std::string>& path, const std::optional<std::string>& text,
+             const std::string& name, const std::vector<std::string>& sets,
+             const std::optional<std::string>& output, py::object controller,
+             bool object_sensing, const std::string& controller_name, const std::string& history) {
+  Loaded l = load(path, text, name, sets);
+  const RunConfig& cfg = l.config;
+  if (!cfg.output.series)
+    throw ConfigError(name + ": output.series: false records per-run summaries only, which is "
+                             "for studies (torsim.study); a run holds the time series");
+  std::string out;
+  if (output) {
+    out = *output;
+    output_target(out);  // a folder or device is refused before the run
+    const std::filesystem::path parent = std::filesystem::path(out).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent);
+  }
+  std::shared_ptr<PythonController> py_ctrl;
+  std::optional<Simulation> sim;
+  const std::string ctrl_label = "python:" + controller_name;
+  if (!controller.is_none()) {
+    py_ctrl = std::make_shared<PythonController>(controller, object_sensing, controller_name);
+    sim.emplace(build_simulation(cfg, *l.registry, ControllerOverride{py_ctrl, ctrl_label}));
+  } else {
+    sim.emplace(build_simulation(cfg, *l.registry));
+  }
+  std::atomic<bool> stop{false};
+  RunResult r;
+  RunOptions ro;
+  ro.stop = &stop;
+  try {
+    compute_interruptibly([&] { r = run_simulation(*sim, ro); }, stop, py_ctrl != nullptr);
+  } catch (...) {
+    // The controller's first call (the initial sample) is not inside the
+    // integration: its exception comes out here, raised as it was.
+    if (py_ctrl && py_ctrl->error()) throw py::error_already_set(*py_ctrl->error());
+    throw;
+  }
+  if (py_ctrl && py_ctrl->error()) throw py::error_already_set(*py_ctrl->error());
+
+  RunMetadata meta;
+  meta.config_yaml = to_yaml(sim->config);
+  meta.plugins = loaded_plugins(cfg, *l.registry, py_ctrl ? ctrl_label : "");
+  meta.output = cfg.output;
+  meta.history = history;
+  if (output) {
+    py::gil_scoped_release nogil;
+    write_run_file(out, r, meta);
+  }
+
+  return run_dict(r, meta, cfg);
+}
+
+
+// ------------------------------------------------------------ stepping
+
+/// torsim.Simulation's C++ side: a Stepper with the Python controller (if
+/// any), the state and the current sample by name.
+class PyStepper {
+ public:
+  PyStepper(const std::optional<std::string>& path, const std::optional<std::string>& text,
+            const std::string& name, const std::vector<std::string>& sets, py::object controller,
+            bool object_sensing, const std::string& controller_name)
+      : name_(name) {
+    Loaded l = load(path, text, name, sets);
+    registry_ = l.registry;
+    std::optional<ControllerOverride> ctl;
+    if (!controller.is_none()) {
+      py_ctrl_ = std::make_shared<PythonController>(controller, object_sensing, controller_name);
+      ctl_label_ = "python:" + controller_name;
+      ctl = ControllerOverride{py_ctrl_, ctl_label_};
+    }
+    config_ = l.config;
+    guarded([&] { stepper_ = std::make_unique<Stepper>(l.config, registry_, ctl); });
+  }
+  ~PyStepper() {
+    py::gil_scoped_release nogil;  // the run thread may call the Python controller
+    stepper_.reset();
+  }
+
+  void reset() {
+    guarded([&] { stepper_->reset(); });
+  }
+  long advance_to(double t) {
+    if (!std::isfinite(t)) throw Error("advance_to: t must be a finite time [s]");
+    if (stepper_->finished())
+      throw Error(std::string("the run has ended at t = ") + std::to_string(stepper_->status_time()) +
+                  " s (status " + to_string(stepper_->status()) + "): reset() to start again");
+    std::optional<py::error_already_set> interrupt;
+    long n = 0;
+    guarded([&] {
+      n = stepper_->advance_to(t, [&] {
+        py::gil_scoped_acquire gil;
+        if (!interrupt && PyErr_CheckSignals() != 0) interrupt.emplace();
+        return interrupt.has_value();
+      });
+    });
+    if (interrupt) throw std::move(*interrupt);
+    return n;
+  }
+  double time() const { return stepper_->time(); }
+  bool finished() const { return stepper_->finished(); }
+  std::string status() const { return to_string(stepper_->status()); }
+  double status_time() const { return stepper_->status_time(); }
+  std::string status_message() const { return stepper_->status_message(); }
+  double end_time() const { return stepper_->config().t_end; }
+  double output_dt() const { return stepper_->config().output_dt; }
+
+  /// The current sample: every run-file variable at time().
+  py::dict sample() const {
+    const Sample& s = stepper_->sample();
+    detail::Derived d;
+    detail::derive(s, stepper_->simulation().hand->params(), d);
+    d.initial_energy = stepper_->initial_energy();
+    static const std::map<std::string, std::size_t> sizes = {
+        {"finger", 2}, {"joint", 3}, {"xyz", 3}, {"quat", 4}, {"dir", 2}};
+    py::dict out;
+    for (const detail::VariableSpec& v : detail::variable_specs()) {
+      std::vector<py::ssize_t> shape;
+      std::size_t n = 1;
+      for (std::size_t k = 1; k < v.dims.size(); ++k) {
+        shape.push_back(static_cast<py::ssize_t>(sizes.at(v.dims[k])));
+        n *= sizes.at(v.dims[k]);
+      }
+      py::array_t<double> a(shape);
+      v.fill(s, d, a.mutable_data());
+      (void)n;
+      out[v.name] = shape.empty() ? py::object(py::float_(*a.data())) : py::object(a);
+    }
+    return out;
+  }
+
+  /// The state by name (copies).
+  py::dict state() const {
+    const Eigen::VectorXd& y = stepper_->state();
+    py::dict out;
+    for (const Field& f : fields()) {
+      py::array_t<double> a(f.shape);
+      std::copy(y.data() + f.offset, y.data() + f.offset + f.size, a.mutable_data());
+      out[f.name.c_str()] = f.shape.empty() ? py::object(py::float_(y(f.offset))) : py::object(a);
+    }
+    return out;
+  }
+  /// Sets the named fields (the others kept); each checked by name.
+  void set_state(const py::dict& values) {
+    Eigen::VectorXd y = stepper_->state();
+    const std::vector<Field> fs = fields();
+    bool work_given = false;
+    for (auto item : values) {
+      const std::string key = py::str(item.first);
+      auto f = std::find_if(fs.begin(), fs.end(), [&](const Field& x) { return x.name == key; });
+      if (f == fs.end()) {
+        std::string names;
+        for (const Field& x : fs) names += (names.empty() ? "" : ", ") + x.name;
+        throw Error("set_state: no state field '" + key + "' (the fields: " + names + ")");
+      }
+      py::array_t<double, py::array::c_style | py::array::forcecast> a;
+      try {
+        a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(item.second);
+      } catch (const py::error_already_set&) {
+      }
+      if (!a) throw Error("set_state: " + key + " must be numbers");
+      std::vector<py::ssize_t> shape(a.shape(), a.shape() + a.ndim());
+      if (shape != f->shape) {
+        auto text = [](const std::vector<py::ssize_t>& sh) {
+          std::string t = "(";
+          for (std::size_t k = 0; k < sh.size(); ++k) t += (k ? ", " : "") + std::to_string(sh[k]);
+          return t + (sh.size() == 1 ? ",)" : ")");
+        };
+        throw Error("set_state: " + key + " must have shape " + text(f->shape) + ", got " +
+                    text(shape));
+      }
+      for (py::ssize_t k = 0; k < a.size(); ++k) {
+        if (!std::isfinite(a.data()[k]))
+          throw Error("set_state: " + key + " has a non-finite entry (" + std::to_string(k) + ")");
+        y(f->offset + k) = a.data()[k];
+      }
+      if (key == "setpoint_work") work_given = true;
+    }
+    const double n = y.segment<4>(StateLayout::quat).norm();
+    if (std::abs(n - 1) > 1e-9)
+      throw Error("set_state: object_quaternion must have norm 1, got " + std::to_string(n));
+    guarded([&] { stepper_->set_state(y, work_given); });
+  }
+
+  py::dict setpoint() const {
+    const Setpoint sp = stepper_->setpoint();
+    py::dict d;
+    d["position"] = py::cast(Eigen::Vector3d(sp.position));
+    d["attitude"] = sp.attitude;
+    d["torsion"] = py::make_tuple(sp.torsion[0], sp.torsion[1]);
+    d["grasp_force"] = sp.grasp_force;
+    return d;
+  }
+  void set_setpoint(py::object position, py::object attitude, py::object torsion,
+                    py::object grasp_force, double ramp, const std::string& shape) {
+    ScheduleEntry e;
+    auto number = [](py::handle v, const char* what) {
+      double x = 0;
+      try {
+        x = v.cast<double>();
+      } catch (const py::cast_error&) {
+        throw Error(std::string("set_setpoint: ") + what + " must be a number");
+      }
+      if (!std::isfinite(x)) throw Error(std::string("set_setpoint: ") + what + " must be finite");
+      return x;
+    };
+    auto vector = [&](py::handle v, std::size_t n, const char* what) {
+      std::vector<double> out;
+      try {
+        for (py::handle x : v) out.push_back(number(x, what));
+      } catch (const py::error_already_set&) {
+        out.clear();
+      }
+      if (out.size() != n)
+        throw Error(std::string("set_setpoint: ") + what + " must be " + std::to_string(n) +
+                    " numbers");
+      return out;
+    };
+    if (!position.is_none()) {
+      const std::vector<double> p = vector(position, 3, "position");
+      e.position_offset = Vec3(p[0], p[1], p[2]) - stepper_->simulation().initial_setpoint.position;
+    }
+    if (!attitude.is_none()) e.attitude = number(attitude, "attitude");
+    if (!torsion.is_none()) {
+      const std::vector<double> q = vector(torsion, 2, "torsion");
+      e.torsion = std::array<double, 2>{q[0], q[1]};
+    }
+    if (!grasp_force.is_none()) {
+      e.grasp_force = number(grasp_force, "grasp_force");
+      if (*e.grasp_force < 0) throw Error("set_setpoint: grasp_force must be >= 0 [N]");
+    }
+    if (!(ramp >= 0 && ramp <= 1e6)) throw Error("set_setpoint: ramp must be in [0, 1e6] s");
+    e.ramp = ramp;
+    if (shape == "min-jerk")
+      e.shape = RampShape::MinJerk;
+    else if (shape != "linear")
+      throw Error("set_setpoint: shape must be 'linear' or 'min-jerk', got '" + shape + "'");
+    guarded([&] { stepper_->set_setpoint(e); });
+  }
+  void set_controller(py::object controller, bool object_sensing, const std::string& controller_name,
+                      const std::optional<std::string>& plugin_yaml) {
+    std::optional<ControllerOverride> ctl;
+    std::optional<PluginChoice> choice;
+    std::shared_ptr<PythonController> py_ctrl;
+    std::string label;
+    if (!controller.is_none()) {
+      py_ctrl = std::make_shared<PythonController>(controller, object_sensing, controller_name);
+      label = "python:" + controller_name;
+      ctl = ControllerOverride{py_ctrl, label};
+    } else if (plugin_yaml) {
+      // the block validated as the config's own would be: loaded with it
+      const RunConfig c = load_config_yaml(to_yaml(stepper_->config()), name_,
+                                           {parse_override("controller=" + *plugin_yaml)},
+                                           *registry_);
+      choice = c.controller;
+    }
+    guarded([&] { stepper_->set_controller(ctl, choice); });
+    py_ctrl_ = py_ctrl;
+    ctl_label_ = label;
+  }
+
+  /// The samples so far as a run file's content (torsim.run's form).
+  py::dict result() const {
+    RunResult r = stepper_->result();
+    RunMetadata meta;
+    meta.config_yaml = to_yaml(stepper_->config());
+    meta.plugins = loaded_plugins(stepper_->config(), *registry_, ctl_label_);
+    meta.output = stepper_->config().output;
+    return run_dict(r, meta, stepper_->config());
+  }
+
+ private:
+  struct Field {
+    std::string name;
+    int offset;
+    int size;
+    std::vector<py::ssize_t> shape;
+  };
+  std::vector<Field> fields() const {
+    const StateLayout& l = stepper_->simulation().hand->layout();
+    std::vector<Field> f = {{"q", StateLayout::q, 6, {2, 3}},
+                            {"object_position", StateLayout::x, 3, {3}},
+                            {"object_quaternion", StateLayout::quat, 4, {4}},
+                            {"qdot", StateLayout::qd, 6, {2, 3}},
+                            {"object_velocity", StateLayout::xd, 3, {3}},
+                            {"object_omega", StateLayout::w, 3, {3}}};
+    for (const PluginKindInfo& k : kPluginKinds) {
+      const int n = l.size_of(k.kind);
+      if (n == 0) continue;
+      // each contact's states are contiguous, contact 2's right after contact 1's
+      f.push_back({std::string(k.name) + "_state", l.at(k.kind, 0), 2 * n, {2, n}});
+    }
+    f.push_back({"dissipated", l.dissipated, 1, {}});
+    f.push_back({"setpoint_work", l.work, 1, {}});
+    return f;
+  }
+  /// Runs `work` with the GIL released (the run thread may call the Python
+  /// controller); a Python exception the controller raised comes out as it was.
+  template <class F>
+  void guarded(F&& work) {
+    try {
+      py::gil_scoped_release nogil;
+      work();
+    } catch (...) {
+      if (py_ctrl_ && py_ctrl_->error()) throw py::error_already_set(*py_ctrl_->error());
+      throw;
+    }
+    if (py_ctrl_ && py_ctrl_->error()) throw py::error_already_set(*py_ctrl_->error());
+  }
+
+  std::string name_;
+  std::shared_ptr<const Registry> registry_;
+  std::shared_ptr<PythonController> py_ctrl_;
+  std::string ctl_label_;
+  RunConfig config_;
+  std::unique_ptr<Stepper> stepper_;
+};
 
 // ----------------------------------------------------------------- a study
 
@@ -526,6 +800,26 @@ PYBIND11_MODULE(_torsim, m) {
         py::arg("output"), py::arg("controller"), py::arg("object_sensing"),
         py::arg("controller_name"), py::arg("history"));
   m.def("study", &study);
+  py::class_<PyStepper>(m, "Stepper")
+      .def(py::init<const std::optional<std::string>&, const std::optional<std::string>&,
+                    const std::string&, const std::vector<std::string>&, py::object, bool,
+                    const std::string&>())
+      .def("reset", &PyStepper::reset)
+      .def("advance_to", &PyStepper::advance_to)
+      .def_property_readonly("time", &PyStepper::time)
+      .def_property_readonly("finished", &PyStepper::finished)
+      .def_property_readonly("status", &PyStepper::status)
+      .def_property_readonly("status_time", &PyStepper::status_time)
+      .def_property_readonly("status_message", &PyStepper::status_message)
+      .def_property_readonly("end_time", &PyStepper::end_time)
+      .def_property_readonly("output_dt", &PyStepper::output_dt)
+      .def("sample", &PyStepper::sample)
+      .def("state", &PyStepper::state)
+      .def("set_state", &PyStepper::set_state)
+      .def("setpoint", &PyStepper::setpoint)
+      .def("set_setpoint", &PyStepper::set_setpoint)
+      .def("set_controller", &PyStepper::set_controller)
+      .def("result", &PyStepper::result);
   m.def("plugins_json", &registry_json, py::arg("kind") = py::none());
   m.def("load_config", [](const std::optional<std::string>& path,
                           const std::optional<std::string>& text, const std::string& name,

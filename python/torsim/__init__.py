@@ -30,7 +30,7 @@ from ._torsim import (ConfigError, ControllerResult, Error, FingerSense, ObjectS
 __version__ = _torsim.version
 git_commit = _torsim.git_commit
 
-__all__ = ["run", "study", "view", "plugins", "plugin_kinds", "plugin_failures", "load_config", "open", "Error",
+__all__ = ["run", "Simulation", "study", "view", "plugins", "plugin_kinds", "plugin_failures", "load_config", "open", "Error",
            "ConfigError", "PluginError", "OutOfMemoryError", "FingerSense", "Setpoint",
            "ObjectSense", "ControllerResult", "run_variables", "standard_variables",
            "__version__"]
@@ -132,6 +132,142 @@ def run(config, set=None, output=None, controller=None):
     raw = _torsim.run(path, text, name, sets, None if output is None else _os.fspath(output),
                       ctrl, sensing, ctrl_name, hist)
     return _dataset(raw)
+
+
+class Simulation:
+    """A run you advance in steps, read and change between them.
+
+    sim = torsim.Simulation("configs/paper.yaml", set={"t_end": 4})
+    while not sim.finished:
+        s = sim.step(0.01)               # advance 10 ms (on the output grid)
+        if s["strain_potential"].max() > 2e-3:
+            sim.set_setpoint(torsion=[0, 0], ramp=0.2)
+    ds = sim.dataset()                   # the samples so far, as torsim.run's Dataset
+
+    config, set, controller  as for torsim.run (a Python controller, or the
+                             config's plugin)
+
+    Time advances on the output grid (output.dt): advance_to(t) stops at the
+    last output time <= t, step(dt) is advance_to(time + dt). Stepping along
+    the output grid is the whole run bit for bit (the run is computed by the
+    same code on a thread that pauses after the asked time; the GIL is
+    released while it computes; Ctrl-C stops at the next output time). A
+    change between steps continues the run from the current sample:
+    set_setpoint() is a step (or a ramp) of the schedule at the current time,
+    set_controller() replaces the controller, set_state() the state; each
+    books the jump of the energy as setpoint work, so the energy audit stays
+    closed (set_state(setpoint_work=...) sets the work integral instead).
+    """
+
+    def __init__(self, config, set=None, controller=None):
+        path, text, name = _source(config)
+        ctrl, sensing, ctrl_name = _controller(controller)
+        self._c = _torsim.Stepper(path, text, name, _sets(set), ctrl, sensing, ctrl_name)
+
+    # ---- time
+    @property
+    def time(self):
+        """The current output time [s]."""
+        return self._c.time
+
+    @property
+    def end_time(self):
+        """The config's t_end [s]."""
+        return self._c.end_time
+
+    @property
+    def finished(self):
+        """True once the run ended: t_end reached, or stopped early (see status)."""
+        return self._c.finished
+
+    @property
+    def status(self):
+        """ok while it runs and at t_end; contact_lost, diverged, failed when it stopped."""
+        return self._c.status
+
+    @property
+    def status_message(self):
+        return self._c.status_message
+
+    @property
+    def status_time(self):
+        return self._c.status_time
+
+    def reset(self):
+        """Back to t = 0 with the config's schedule (setpoint changes dropped)."""
+        self._c.reset()
+
+    def advance_to(self, t):
+        """Advances to the last output time <= t (t_end at most); returns the sample there."""
+        self._c.advance_to(float(t))
+        return self.sample
+
+    def step(self, dt):
+        """advance_to(time + dt); dt below output.dt still moves one output step."""
+        dt = float(dt)
+        if not dt > 0:
+            raise ValueError(f"step: dt must be > 0 s, got {dt}")
+        target = self.time + max(dt, self._c.output_dt)
+        self._c.advance_to(target + 1e-9 * max(1.0, abs(target)))
+        return self.sample
+
+    # ---- what it holds
+    @property
+    def sample(self):
+        """Every run-file variable at the current time: {name: float or ndarray}."""
+        return self._c.sample()
+
+    @property
+    def state(self):
+        """The state by name (copies): q (2, 3), object_position (3,), object_quaternion
+        (4,), qdot (2, 3), object_velocity (3,), object_omega (3,), each contact model's
+        state (normal_state, torsion_state, tangential_state: (2, n), when it has one),
+        dissipated, setpoint_work."""
+        return self._c.state()
+
+    def set_state(self, values=None, **fields):
+        """Sets the named state fields (the others kept), e.g. set_state(qdot=np.zeros((2, 3)));
+        a field unknown, of the wrong shape or non-finite is an error naming it."""
+        values = dict(values or {}, **fields)
+        self._c.set_state(values)
+
+    @property
+    def setpoint(self):
+        """The setpoint in force: position (3,), attitude, torsion (2), grasp_force."""
+        return self._c.setpoint()
+
+    def set_setpoint(self, position=None, attitude=None, torsion=None, grasp_force=None,
+                     ramp=0.0, shape="linear"):
+        """From now on these values (the others kept): a step, or a ramp of `ramp` s
+        ('linear' or 'min-jerk'); later entries of the config's schedule still apply."""
+        self._c.set_setpoint(position, attitude, torsion, grasp_force, float(ramp), str(shape))
+
+    def set_controller(self, controller):
+        """A Python controller (as torsim.run's controller=), a plugin block
+        {"plugin": name, "params": {...}}, or None for the config's own."""
+        if isinstance(controller, _Mapping):
+            # JSON is YAML: the block goes through the config's strict loader
+            self._c.set_controller(None, False, "", _json.dumps(dict(controller), default=_plain))
+            return
+        ctrl, sensing, ctrl_name = _controller(controller)
+        self._c.set_controller(ctrl, sensing, ctrl_name, None)
+
+    def dataset(self):
+        """The samples so far as an xarray.Dataset, as torsim.run returns a run."""
+        return _dataset(self._c.result())
+
+
+def _controller(controller):
+    if controller is None:
+        return None, False, ""
+    ctrl = getattr(controller, "evaluate", controller)
+    if not callable(ctrl):
+        raise TypeError("controller: expected a callable f(fingers, setpoint, object) or an "
+                        "object with an evaluate(fingers, setpoint, object) method")
+    sensing = getattr(controller, "uses_object_sensing", False)
+    sensing = bool(sensing() if callable(sensing) else sensing)
+    name = getattr(controller, "__qualname__", type(controller).__qualname__)
+    return ctrl, sensing, name
 
 
 def study(spec, jobs=None, set=None, output=None, resume=False, shard=None,

@@ -106,6 +106,18 @@ class SampleSink {
  public:
   virtual ~SampleSink() = default;
   virtual void add(double t, const Sample& s) = 0;
+  /// The state the next add() samples, just before it (default: unused).
+  virtual void state(const Eigen::VectorXd& y) { (void)y; }
+};
+
+/// Where a run continues from (torsim::Stepper): the state at the output
+/// time t, whose sample was taken already, the index of the next output
+/// time, and E(0) of the run (for the audit).
+struct RunResume {
+  double t = 0;
+  Eigen::VectorXd y;
+  long next_output = 1;
+  double initial_energy = 0;
 };
 
 struct RunOptions {
@@ -116,6 +128,8 @@ struct RunOptions {
   const std::atomic<bool>* stop = nullptr;
   /// Where the samples go (not kept in RunResult::samples); nullptr: kept.
   SampleSink* sink = nullptr;
+  /// Continue from a sample instead of starting at t = 0 (nullptr: start).
+  const RunResume* resume = nullptr;
 };
 
 /// The output times of a run: 0, then min(k output.dt, t_end) for k = 1, 2, ...
