@@ -48,10 +48,10 @@ for stage in "${stages[@]}"; do
     tsan)
       stamp "TSan build (core, plugins, torsim)"
       cmake -S . -B build-tsan "${common[@]}" -DTORSIM_SANITIZE=thread -DTORSIM_PYTHON=OFF >/dev/null
-      cmake --build build-tsan -j"$jobs" --target torsim torsim_plugins study_test run_stream_test
-      stamp "TSan: the study tests with worker threads, torsim run with its file module loading and its file written on a second thread, DeferredRunFile, a study's configs parsed in parallel"
+      cmake --build build-tsan -j"$jobs" --target torsim torsim_plugins study_test run_stream_test stepper_test
+      stamp "TSan: the study tests with worker threads, torsim run with its file module loading and its file written on a second thread, DeferredRunFile, a study's configs parsed in parallel, the Stepper's run thread"
       TORSIM_STUDY_ISOLATION=thread TSAN_OPTIONS=halt_on_error=1 \
-        ctest --test-dir build-tsan --output-on-failure -j"$jobs" -R '^python\.(study_|run_)|^StudyConfigs\.|^DeferredRunFile\.'
+        ctest --test-dir build-tsan --output-on-failure -j"$jobs" -R '^python\.(study_|run_)|^StudyConfigs\.|^DeferredRunFile\.|^Stepper\.'
       ;;
     *) echo "usage: $0 [asan] [tsan]" >&2; exit 2 ;;
   esac
