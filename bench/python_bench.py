@@ -88,6 +88,31 @@ print("Python controller (torsim.controllers.PaperController), 2 s of the paper 
 print(f"  {calls[0]} calls, run {st.median(cpp) * 1e3:.0f} ms with the C++ plugin, "
       f"{st.median(py) * 1e3:.0f} ms with Python: {per_call * 1e6:.1f} us more per call")
 
+# torsim.Simulation: what a step call costs beside the run's own work, one
+# output step (1 ms) per call over the whole paper run.
+whole, stepped, stepped_nosample = [], [], []
+for _ in range(3):
+    t0 = time.perf_counter()
+    torsim.run(paper)
+    whole.append(time.perf_counter() - t0)
+    sim = torsim.Simulation(paper)
+    t0 = time.perf_counter()
+    while not sim.finished:
+        sim.step(1e-3)          # returns the sample dict
+    stepped.append(time.perf_counter() - t0)
+    sim = torsim.Simulation(paper)
+    c = sim._c
+    t0 = time.perf_counter()
+    while not c.finished:
+        c.advance_to(c.time + 1e-3 + 1e-12)   # the step alone, no sample built
+    stepped_nosample.append(time.perf_counter() - t0)
+n = 10000
+print("torsim.Simulation, the paper run in 10,000 steps of 1 ms:")
+print(f"  whole run {st.median(whole) * 1e3:.0f} ms; stepped {st.median(stepped) * 1e3:.0f} ms: "
+      f"{(st.median(stepped) - st.median(whole)) / n * 1e6:.1f} us per step() call "
+      f"({(st.median(stepped_nosample) - st.median(whole)) / n * 1e6:.1f} us of it the step "
+      f"itself, the rest the sample's arrays)")
+
 # Peak memory: the Dataset holds the run's buffers, no second copy of the series.
 script = textwrap.dedent(f"""
     import torsim
