@@ -13,7 +13,7 @@ PKGS=(
   libhdf5-dev zlib1g-dev nlohmann-json3-dev
   libgtest-dev googletest libbenchmark-dev
   python3 python3-h5py python3-numpy python3-matplotlib python3-xarray
-  python3-h5netcdf python3-pandas
+  python3-h5netcdf python3-pandas python3-scipy
   python3-dev pybind11-dev python3-pybind11 python3-pytest
   libjs-three chromium ffmpeg
   slurm-wlm munge netcdf-bin

@@ -78,6 +78,7 @@ torsim_library(torsim_files files io
   io/h5_util.cpp
   io/study_file.cpp
   study/study.cpp
+  study/sobol.cpp
   study/run_cache.cpp
   study/process_pool.cpp
   view/view.cpp

@@ -30,7 +30,7 @@ target_link_libraries(torsim_python PRIVATE torsim_engine_private yaml-cpp nlohm
 target_include_directories(torsim_python PRIVATE ${PROJECT_SOURCE_DIR}/core/app)
 
 # The pure-Python part, copied next to the extension at build time.
-set(_py_sources __init__.py controllers.py)
+set(_py_sources __init__.py controllers.py sensitivity.py)
 foreach(f IN LISTS _py_sources)
   add_custom_command(OUTPUT ${_pkg}/${f}
     COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/torsim/${f} ${_pkg}/${f}

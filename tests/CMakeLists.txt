@@ -62,7 +62,7 @@ set_tests_properties(python.view_video PROPERTIES TIMEOUT 300)
 # entry per file so that they run in parallel.
 if(TORSIM_PYTHON)
   file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/pytest)  # pytest makes --basetemp, not its parent
-  foreach(t run threads controller study docs simulation)
+  foreach(t run threads controller study docs simulation sensitivity)
     add_test(NAME python.module_${t}
       COMMAND ${DEBIAN_PYTHON} -m pytest -q -p no:cacheprovider
               --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest/${t}

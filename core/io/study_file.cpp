@@ -185,6 +185,10 @@ const std::vector<StudyNumber>& study_metrics() {
       {"signal", "1", "the signal that ended the run's worker (0: none)", false, false},
       {"point", "1", "index of the study point", false, false},
       {"repeat", "1", "index of the repeat at the point", false, false},
+      {"sobol_matrix", "1",
+       "combine: sobol: the run's Saltelli matrix: 0 A, 1 B, 2 + i AB_i (A with axis i from B)",
+       false, false},
+      {"sobol_row", "1", "combine: sobol: the run's row j of the matrices", false, false},
       {"seed", "1", "the run's seed (derived from the study seed and the run index)", false, false}};
   return m;
 }

@@ -1,4 +1,5 @@
 #include "torsim/study.hpp"
+#include "sobol.hpp"
 
 #include <sys/resource.h>
 #include <unistd.h>
@@ -98,11 +99,15 @@ const std::vector<StudyKey>& study_keys() {
        "overrides for every run: config key paths and YAML values, applied in order before the axes"},
       {"", "axes", T::Axes, -INFINITY, INFINITY, "", 0, "required", "", "", "",
        "the swept keys, each a mapping of the axis keys below; at least one"},
-      {"", "combine", T::Word, -INFINITY, INFINITY, "grid|zip|sample", 0, "grid", "", "zip", "",
+      {"", "combine", T::Word, -INFINITY, INFINITY, "grid|zip|sample|sobol", 0, "grid", "", "zip", "",
        "grid: every combination of the axes' values (the last axis fastest); zip: the k-th value "
-       "of every axis together (equal lengths); sample: `samples` points drawn in the axes' ranges"},
+       "of every axis together (equal lengths); sample: `samples` points drawn in the axes' "
+       "ranges; sobol: Saltelli's scheme for Sobol indices over the axes' ranges, N = `samples` "
+       "rows of scrambled Sobol points, each row's runs A, B, then AB_i (A with axis i from B): "
+       "N (d + 2) runs for d axes (torsim.sensitivity)"},
       {"", "samples", T::Integer, 0, 10000000, "", 0, "0", "", "4", "",
-       "combine: sample: the number of points (>= 1 there)"},
+       "combine: sample: the number of points (>= 1 there); combine: sobol: the rows N (>= 2; a "
+       "power of 2 keeps the Sobol points balanced)"},
       {"", "sampling", T::Word, -INFINITY, INFINITY, "uniform|latin-hypercube", 0, "latin-hypercube", "",
        "uniform", "", "combine: sample: independent uniform draws, or a Latin hypercube"},
       {"", "repeats", T::Integer, 1, 1000000, "", 1, "1", "", "2", "",
@@ -227,6 +232,8 @@ static double run_count(const StudySpec& s) {
     for (const StudyAxis& a : s.axes) runs *= static_cast<double>(a.values.size());
   else if (s.combine == "zip")
     runs *= static_cast<double>(s.axes.empty() ? 0 : s.axes[0].values.size());
+  else if (s.combine == "sobol")
+    runs *= static_cast<double>(s.samples) * static_cast<double>(s.axes.size() + 2);
   else
     runs *= static_cast<double>(s.samples);
   return runs;
@@ -345,10 +352,11 @@ StudySpec load_study_text(const std::string& text, const std::string& file,
     if (ax.log && ax.lo <= 0 && a.has("range")) a.fail_key("range", "log sampling needs low > 0");
     a.finish();
     if (given != 1) a.fail(axes[i], "give exactly one of values, linspace, logspace, range");
-    if (s.combine == "sample" && ax.values.size() > 0)
-      a.fail(axes[i], "combine: sample takes axes with a range");
-    if (s.combine != "sample" && ax.values.empty())
-      a.fail(axes[i], "a range axis needs combine: sample");
+    const bool ranged = s.combine == "sample" || s.combine == "sobol";
+    if (ranged && ax.values.size() > 0)
+      a.fail(axes[i], "combine: " + s.combine + " takes axes with a range");
+    if (!ranged && ax.values.empty())
+      a.fail(axes[i], "a range axis needs combine: sample or sobol");
     for (const StudyAxis& o : s.axes)  // one key, one axis: the later would silently win
       if (o.key == ax.key)
         a.fail(key, "key: " + ax.key + " is swept by an earlier axis too: one axis per key "
@@ -363,6 +371,13 @@ StudySpec load_study_text(const std::string& text, const std::string& file,
                           std::to_string(s.axes[0].values.size()) + ")");
   if (s.combine == "sample" && s.samples < 1)
     throw ConfigError(file + ": combine: sample needs samples ≥ 1");
+  if (s.combine == "sobol") {
+    if (s.samples < 2) throw ConfigError(file + ": combine: sobol needs samples ≥ 2 (the rows N)");
+    if (2 * s.axes.size() > static_cast<std::size_t>(kSobolMaxDims))
+      throw ConfigError(file + ": combine: sobol takes at most " +
+                        std::to_string(kSobolMaxDims / 2) + " axes, got " +
+                        std::to_string(s.axes.size()));
+  }
   // Counted before anything is expanded: a study too large is refused with its size.
   const double runs = run_count(s);
   if (runs > kMaxStudyRuns) {
@@ -377,8 +392,31 @@ StudySpec load_study_text(const std::string& text, const std::string& file,
 
 std::vector<StudyRun> expand_study(const StudySpec& s, long shard_k, long shard_n) {
   std::vector<std::vector<std::string>> points;
+  std::vector<std::array<long, 2>> sobol;  // (matrix, row) of each point (combine: sobol)
   const std::size_t na = s.axes.size();
-  if (s.combine == "grid") {
+  auto scaled = [&](const StudyAxis& ax, double t) {
+    return ax.log ? std::exp(std::log(ax.lo) + t * (std::log(ax.hi) - std::log(ax.lo)))
+                  : ax.lo + t * (ax.hi - ax.lo);
+  };
+  if (s.combine == "sobol") {
+    // Saltelli (2010): A and B from one scrambled Sobol sequence of 2d
+    // dimensions (A its first d coordinates, B the next d); row j's runs are
+    // A_j, B_j, then AB_i,j = A_j with coordinate i from B_j.
+    const int d = static_cast<int>(na);
+    const std::vector<double> u = sobol_points(2 * d, s.samples, true, s.seed);
+    for (long j = 0; j < s.samples; ++j) {
+      const double* row = u.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(2 * d);
+      for (long m = 0; m < d + 2; ++m) {
+        std::vector<std::string> p;
+        for (int i = 0; i < d; ++i) {
+          const bool from_b = m == 1 || m == 2 + i;
+          p.push_back(num(scaled(s.axes[static_cast<std::size_t>(i)], row[from_b ? d + i : i])));
+        }
+        points.push_back(std::move(p));
+        sobol.push_back({m, j});
+      }
+    }
+  } else if (s.combine == "grid") {
     std::vector<std::size_t> idx(na, 0);
     bool more = true;
     while (more) {
@@ -423,11 +461,7 @@ std::vector<StudyRun> expand_study(const StudySpec& s, long shard_k, long shard_
       std::vector<std::string> p;
       for (std::size_t a = 0; a < na; ++a) {
         const StudyAxis& ax = s.axes[a];
-        const double t = unit[a][static_cast<std::size_t>(k)];
-        const double v = ax.log
-                             ? std::exp(std::log(ax.lo) + t * (std::log(ax.hi) - std::log(ax.lo)))
-                             : ax.lo + t * (ax.hi - ax.lo);
-        p.push_back(num(v));
+        p.push_back(num(scaled(ax, unit[a][static_cast<std::size_t>(k)])));
       }
       points.push_back(p);
     }
@@ -441,6 +475,10 @@ std::vector<StudyRun> expand_study(const StudySpec& s, long shard_k, long shard_
       r.index = index;
       r.point = static_cast<long>(pt);
       r.repeat = rep;
+      if (!sobol.empty()) {
+        r.sobol_matrix = sobol[pt][0];
+        r.sobol_row = sobol[pt][1];
+      }
       r.values = points[pt];
       r.seed = derive_seed(s.seed, index);
       r.overrides = s.set;
@@ -848,6 +886,10 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
     const StudyRun& r = mine[f.slot];
     f.record.numbers["point"] = static_cast<double>(r.point);
     f.record.numbers["repeat"] = static_cast<double>(r.repeat);
+    if (r.sobol_matrix >= 0) {
+      f.record.numbers["sobol_matrix"] = static_cast<double>(r.sobol_matrix);
+      f.record.numbers["sobol_row"] = static_cast<double>(r.sobol_row);
+    }
     f.record.numbers["seed"] = static_cast<double>(r.seed);
     f.record.strings["run_key"] = run_key(spec, r);
     for (std::size_t a = 0; a < spec.axes.size(); ++a) {

@@ -46,6 +46,7 @@
 #include "progress.hpp"
 #include "signals.hpp"
 #include "torsim/study.hpp"
+#include "sobol.hpp"
 #include "torsim/video.hpp"
 #include "torsim/view.hpp"
 
@@ -800,6 +801,56 @@ PYBIND11_MODULE(_torsim, m) {
         py::arg("output"), py::arg("controller"), py::arg("object_sensing"),
         py::arg("controller_name"), py::arg("history"));
   m.def("study", &study);
+  m.def("sobol_points", [](int dims, long n, bool scramble, std::uint64_t seed) {
+    std::vector<double> u = sobol_points(dims, n, scramble, seed);
+    return owning_array(std::move(u), {static_cast<std::size_t>(n), static_cast<std::size_t>(dims)});
+  });
+  // The runs a study expands to, without running them (what torsim.study would run).
+  m.def("expand_study", [](const std::string& spec_file, const std::optional<std::string>& spec_text) {
+    const StudySpec spec =
+        spec_text ? load_study_text(*spec_text, spec_file, ".") : load_study(spec_file);
+    std::vector<StudyRun> runs;
+    {
+      py::gil_scoped_release nogil;
+      runs = expand_study(spec, 1, 1);
+    }
+    py::dict d;
+    py::list keys, numeric;
+    for (const StudyAxis& a : spec.axes) {
+      keys.append(a.key);
+      numeric.append(a.numeric);
+    }
+    const std::size_t n = runs.size();
+    py::array_t<std::int64_t> index(static_cast<py::ssize_t>(n)), point(static_cast<py::ssize_t>(n)),
+        matrix(static_cast<py::ssize_t>(n)), row(static_cast<py::ssize_t>(n));
+    py::list values;
+    for (std::size_t k = 0; k < n; ++k) {
+      index.mutable_at(k) = runs[k].index;
+      point.mutable_at(k) = runs[k].point;
+      matrix.mutable_at(k) = runs[k].sobol_matrix;
+      row.mutable_at(k) = runs[k].sobol_row;
+    }
+    for (std::size_t a = 0; a < spec.axes.size(); ++a) {
+      if (spec.axes[a].numeric) {
+        py::array_t<double> v(static_cast<py::ssize_t>(n));
+        for (std::size_t k = 0; k < n; ++k) v.mutable_at(k) = std::stod(runs[k].values[a]);
+        values.append(v);
+      } else {
+        py::list v;
+        for (std::size_t k = 0; k < n; ++k) v.append(runs[k].values[a]);
+        values.append(v);
+      }
+    }
+    d["keys"] = keys;
+    d["numeric"] = numeric;
+    d["run"] = index;
+    d["point"] = point;
+    d["sobol_matrix"] = matrix;
+    d["sobol_row"] = row;
+    d["values"] = values;
+    d["combine"] = spec.combine;
+    return d;
+  });
   py::class_<PyStepper>(m, "Stepper")
       .def(py::init<const std::optional<std::string>&, const std::optional<std::string>&,
                     const std::string&, const std::vector<std::string>&, py::object, bool,

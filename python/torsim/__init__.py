@@ -30,7 +30,7 @@ from ._torsim import (ConfigError, ControllerResult, Error, FingerSense, ObjectS
 __version__ = _torsim.version
 git_commit = _torsim.git_commit
 
-__all__ = ["run", "Simulation", "study", "view", "plugins", "plugin_kinds", "plugin_failures", "load_config", "open", "Error",
+__all__ = ["run", "Simulation", "study", "expand_study", "sensitivity", "view", "plugins", "plugin_kinds", "plugin_failures", "load_config", "open", "Error",
            "ConfigError", "PluginError", "OutOfMemoryError", "FingerSense", "Setpoint",
            "ObjectSense", "ControllerResult", "run_variables", "standard_variables",
            "__version__"]
@@ -257,6 +257,9 @@ class Simulation:
         return _dataset(self._c.result())
 
 
+from torsim.sensitivity import sensitivity  # noqa: E402
+
+
 def _controller(controller):
     if controller is None:
         return None, False, ""
@@ -268,6 +271,24 @@ def _controller(controller):
     sensing = bool(sensing() if callable(sensing) else sensing)
     name = getattr(controller, "__qualname__", type(controller).__qualname__)
     return ctrl, sensing, name
+
+
+def expand_study(spec):
+    """The runs a study would run, without running them: an xarray.Dataset
+    along `run` with each swept key's value, `point` and, for combine: sobol,
+    `sobol_matrix` and `sobol_row`."""
+    path, text, name = _source(spec)
+    raw = _torsim.expand_study(path if path is not None else "<study>", text)
+    data = {"point": ("run", raw["point"])}
+    if raw["combine"] == "sobol":
+        data["sobol_matrix"] = ("run", raw["sobol_matrix"])
+        data["sobol_row"] = ("run", raw["sobol_row"])
+    for key, v in zip(raw["keys"], raw["values"]):
+        data[key] = ("run", _np.asarray(v))
+    ds = _xr.Dataset(data, coords={"run": raw["run"]})
+    ds.attrs["swept"] = "\n".join(raw["keys"])
+    ds.attrs["combine"] = raw["combine"]
+    return ds
 
 
 def study(spec, jobs=None, set=None, output=None, resume=False, shard=None,

@@ -78,6 +78,8 @@ struct StudySpec {
 struct StudyRun {
   long index = 0;  ///< global run index
   long point = 0, repeat = 0;
+  /// combine: sobol: the run's Saltelli matrix (0 A, 1 B, 2 + i AB_i) and row.
+  long sobol_matrix = -1, sobol_row = -1;
   std::vector<std::string> values;  ///< one per axis (YAML text)
   std::uint64_t seed = 0;
   std::vector<Override> overrides;  ///< set + axis values + seed
