@@ -20,8 +20,8 @@ combine: sobol
 samples: 256
 seed: 38
 axes:
-  - {key: scenario.approach_angle.0, range: [0.1, 0.7]}
-  - {key: scenario.approach_angle.1, range: [0.1, 0.7]}
+  - {key: scenario.approach_angle.0, range: [0.3, 0.7]}
+  - {key: scenario.approach_angle.1, range: [0.3, 0.7]}
   - {key: contact.torsion.params.k_omega, range: [10, 1000], log: true}
   - {key: contact.torsion.params.b_omega, range: [3, 300], log: true}
   - {key: task.grasp_force, range: [0.3, 1.0]}
