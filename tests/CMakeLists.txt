@@ -31,6 +31,7 @@ target_include_directories(shifted_lu_test PRIVATE ${PROJECT_SOURCE_DIR}/integra
 torsim_add_test(paper_scenario_test run/paper_scenario_test.cpp)
 torsim_add_test(simulation_test run/simulation_test.cpp)
 torsim_add_test(stepper_test run/stepper_test.cpp)
+torsim_add_test(convergence_test run/convergence_test.cpp)
 torsim_add_test(registry_test registry/registry_test.cpp)
 target_compile_definitions(registry_test PRIVATE TORSIM_BAD_PLUGIN_DIR="${TORSIM_BAD_PLUGIN_DIR}"
                            TORSIM_MISNAMED_PLUGIN_DIR="${TORSIM_MISNAMED_PLUGIN_DIR}"

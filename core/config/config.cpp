@@ -713,6 +713,13 @@ const std::vector<SchemaKey>& config_schema() {
     // task
     add("task", M::real("grasp_force", "N", 0, 1e4, TORSIM_AT(c.grasp_force), "f_d"));
     add("task", schedule_key());
+    // convergence: the bands the run's settling times are measured against
+    add("convergence", M::real("position_tolerance", "m", 0, 1, TORSIM_AT(c.convergence.position),
+                               "x~ has settled while its distance from x_d stays within this"));
+    add("convergence", M::real("attitude_tolerance", "rad", 0, 10, TORSIM_AT(c.convergence.attitude),
+                               "theta~ has settled while its error from theta_d stays within this (absolute)"));
+    add("convergence", M::real("torsion_tolerance", "rad", 0, 10, TORSIM_AT(c.convergence.torsion),
+                               "q_i3 has settled while its error from q_i3d stays within this (absolute)"));
     // contact
     plugins("contact");  // contact.normal, contact.torsion, ... (plugin_kinds.hpp)
     add("contact",

@@ -194,6 +194,8 @@ const std::vector<VariableSpec>& variable_specs() {
          "contact point on the object face in the object frame (Y_i, Z_i, Eq. 2)",
          per_finger_dir<&Sample::locus>},
         {"energy", t, "J", "total energy E (kinetic + potentials)", scalar<&Sample::energy>},
+        {"energy_rate", t, "W", "dE/dt = dW/dt - D: the setpoints' power less the dissipation",
+         scalar<&Sample::energy_rate>},
         {"dissipated", t, "J", "energy dissipated since t = 0", scalar<&Sample::dissipated>},
         {"setpoint_work", t, "J", "work done by setpoint changes since t = 0",
          scalar<&Sample::setpoint_work>},
@@ -248,6 +250,8 @@ std::vector<RunVariable> run_variables(const RunResult& r) {
 
 std::vector<RunNumber> run_numbers(const RunResult& r) {
   auto n = [](long v) { return static_cast<double>(v); };
+  auto flag = [](bool b) { return b ? 1.0 : 0.0; };
+  const ConvergenceRecord& c = r.convergence;
   return {{"status_time", r.status_time, false, "s", "time the run stopped (t_end when ok)"},
           {"integrator_steps", n(r.stats.steps), true, "1", "accepted integrator steps"},
           {"integrator_rejected", n(r.stats.rejected), true, "1", "rejected integrator steps"},
@@ -262,7 +266,35 @@ std::vector<RunNumber> run_numbers(const RunResult& r) {
           {"max_constraint_residual", r.max_constraint_residual, false, "m/s",
            "max |A v| over the samples"},
           {"max_audit_residual", r.max_audit_residual, false, "J",
-           "max |E + D - E0 - W| over the samples (the energy audit)"}};
+           "max |E + D - E0 - W| over the samples (the energy audit)"},
+          // convergence (ConvergenceRecord): x~, theta~, q_13, q_23 on their setpoints
+          {"settling_time_position", c.settling_time[0], false, "s",
+           "time the error of x~ (its distance from x_d) took to settle within convergence.position_tolerance after x_d last "
+           "changed (NaN: not settled at the end)"},
+          {"settling_time_attitude", c.settling_time[1], false, "s",
+           "time the error of theta~ took to settle within convergence.attitude_tolerance after "
+           "theta_d last changed (NaN: not settled)"},
+          {"settling_time_torsion_1", c.settling_time[2], false, "s",
+           "time the error of q_13 took to settle within convergence.torsion_tolerance (NaN: not settled)"},
+          {"settling_time_torsion_2", c.settling_time[3], false, "s",
+           "time the error of q_23 took to settle within convergence.torsion_tolerance (NaN: not settled)"},
+          {"converged_position", flag(c.converged[0]), true, "1",
+           "1 if the error of x~ ends within convergence.position_tolerance"},
+          {"converged_attitude", flag(c.converged[1]), true, "1",
+           "1 if the error of theta~ ends within convergence.attitude_tolerance"},
+          {"converged_torsion_1", flag(c.converged[2]), true, "1",
+           "1 if the error of q_13 ends within convergence.torsion_tolerance"},
+          {"converged_torsion_2", flag(c.converged[3]), true, "1",
+           "1 if the error of q_23 ends within convergence.torsion_tolerance"},
+          {"final_error_position", c.final_error[0], false, "m", "the distance of x~ from x_d at the last sample"},
+          {"final_error_attitude", c.final_error[1], false, "rad", "the error of theta~ from theta_d at the last sample (absolute)"},
+          {"final_error_torsion_1", c.final_error[2], false, "rad", "the error of q_13 from q_13d at the last sample (absolute)"},
+          {"final_error_torsion_2", c.final_error[3], false, "rad", "the error of q_23 from q_23d at the last sample (absolute)"},
+          {"energy_decreasing", flag(c.energy_decreasing), true, "1",
+           "1 if E (kinetic + potentials, the strain included) never rose by more than 1e-8 E(0) "
+           "between samples while every setpoint held"},
+          {"energy_increase_max", c.energy_increase_max, false, "J",
+           "the largest rise of E between samples while every setpoint held"}};
 }
 
 const std::vector<Dimension>& run_dimensions() {

@@ -218,8 +218,11 @@ std::string study_numbers_markdown() {
   for (const StudyNumber& n : study_metrics())
     out += "| `" + std::string(n.name) + (n.per_finger ? "_1`, `" + std::string(n.name) + "_2" : "") +
            "` | " + n.units + " | " + n.long_name + " |\n";
-  for (const RunNumber& n : run_numbers(RunResult{}))
-    out += "| `" + std::string(n.name) + "` | " + n.units + " | " + n.long_name + " |\n";
+  for (const RunNumber& n : run_numbers(RunResult{})) {
+    std::string ln = n.long_name;  // a '|' inside a table cell is escaped
+    for (std::size_t at = 0; (at = ln.find('|', at)) != std::string::npos; at += 2) ln.replace(at, 1, "\\|");
+    out += "| `" + std::string(n.name) + "` | " + n.units + " | " + ln + " |\n";
+  }
   return out;
 }
 

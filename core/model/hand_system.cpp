@@ -176,6 +176,7 @@ void HandSystem::derivative(const Setpoint& sp, const Eigen::VectorXd& y, Eigen:
 
 void HandSystem::sample(const Setpoint& sp, const Eigen::VectorXd& y, Sample& s) {
   evaluate(sp, y, scratch_, &s);
+  s.energy_rate = scratch_(layout_.work) - scratch_(layout_.dissipated);
 }
 
 void HandSystem::contact_states(const Setpoint& sp, const Eigen::VectorXd& y,

@@ -345,6 +345,58 @@ class SettledSetpoint {
 };
 }  // namespace
 
+void ConvergenceTracker::add(double t, const Sample& s) {
+  const std::array<double, ConvergenceRecord::kQuantities> err = {
+      (s.virtual_position - s.setpoint.position).norm(),
+      std::abs(s.virtual_attitude - s.setpoint.attitude),
+      std::abs(s.q[0](2) - s.setpoint.torsion[0]), std::abs(s.q[1](2) - s.setpoint.torsion[1])};
+  const std::array<double, ConvergenceRecord::kQuantities> tol = {tol_.position, tol_.attitude,
+                                                                   tol_.torsion, tol_.torsion};
+  const Setpoint& sp = s.setpoint;
+  const std::array<bool, ConvergenceRecord::kQuantities> moved = {
+      first_ || sp.position != last_sp_.position, first_ || sp.attitude != last_sp_.attitude,
+      first_ || sp.torsion[0] != last_sp_.torsion[0], first_ || sp.torsion[1] != last_sp_.torsion[1]};
+  const bool held = !first_ && !moved[0] && !moved[1] && !moved[2] && !moved[3] &&
+                    sp.grasp_force == last_sp_.grasp_force;
+  if (first_) e0_ = s.energy;
+  if (held) {
+    const double rise = s.energy - last_energy_;
+    rise_ = std::max(rise_, rise);
+    if (rise > 1e-8 * std::abs(e0_)) decreasing_ = false;
+  }
+  for (int k = 0; k < ConvergenceRecord::kQuantities; ++k) {
+    const std::size_t i = static_cast<std::size_t>(k);
+    if (moved[i]) {  // measured again from this change
+      changed_[i] = t;
+      ever_out_[i] = false;
+      settled_[i] = t;
+    }
+    const bool out = !(err[i] <= tol[i]);
+    if (out) ever_out_[i] = true;
+    if (!out && outside_[i]) settled_[i] = t;  // back inside: settled here, unless it leaves again
+    outside_[i] = out;
+    error_[i] = err[i];
+  }
+  last_sp_ = sp;
+  last_energy_ = s.energy;
+  first_ = false;
+}
+
+ConvergenceRecord ConvergenceTracker::finish() const {
+  ConvergenceRecord r;
+  for (int k = 0; k < ConvergenceRecord::kQuantities; ++k) {
+    const std::size_t i = static_cast<std::size_t>(k);
+    r.final_error[i] = first_ ? std::numeric_limits<double>::quiet_NaN() : error_[i];
+    r.converged[i] = !first_ && !outside_[i];
+    r.settling_time[i] = !r.converged[i] ? std::numeric_limits<double>::quiet_NaN()
+                         : ever_out_[i]  ? settled_[i] - changed_[i]
+                                         : 0.0;
+  }
+  r.energy_decreasing = decreasing_;
+  r.energy_increase_max = rise_;
+  return r;
+}
+
 std::vector<double> output_times(const RunConfig& c) {
   const long n = output_count(c);
   std::vector<double> t;
@@ -428,6 +480,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
     last_t = tt;
     tallied = true;
   };
+  ConvergenceTracker convergence(c.convergence);
   auto record = [&](double tt, const Eigen::VectorXd& state) {
     // The schedule's at each sample even outside a ramp: the segment after a
     // ramp starts at e.t + e.ramp, where (t − e.t) / e.ramp can round just
@@ -439,6 +492,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
     hand.sample(problem.setpoint, state, s);
     if (r.time.size() == 1 && resume == nullptr) r.initial_energy = s.energy;
     tally(tt, s);
+    convergence.add(tt, s);
     if (sink != nullptr) {
       sink->state(state);
       sink->add(tt, s);
@@ -534,6 +588,7 @@ RunResult run_simulation(Simulation& sim, const RunOptions& options) {
   }
   if (r.status == RunStatus::Ok) r.status_time = t;
   r.stats = integ.stats();
+  r.convergence = convergence.finish();
   r.final_state = y;
   r.final_sample = sink != nullptr ? streamed : (r.samples.empty() ? Sample{} : r.samples.back());
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

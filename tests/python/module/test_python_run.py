@@ -12,7 +12,7 @@ import pytest
 import xarray as xr
 
 import torsim
-from conftest import PAPER, TIMING_ATTRS, assert_same_dataset, cli, cli_error
+from conftest import PAPER, SRC, TIMING_ATTRS, assert_same_dataset, cli, cli_error, same_value
 
 
 def test_run_equals_the_cli_file(work):
@@ -33,7 +33,7 @@ def test_output_writes_the_cli_file(work):
         assert list(a.attrs) == list(b.attrs)
         for k in a.attrs:
             if k not in TIMING_ATTRS:
-                assert type(a.attrs[k]) is type(b.attrs[k]) and a.attrs[k] == b.attrs[k], k
+                assert same_value(a.attrs[k], b.attrs[k]), k  # NaN (not settled) equals NaN
         assert list(a) == list(b)
         for n in a:
             assert a[n].dtype == b[n].dtype and a[n][()].tobytes() == b[n][()].tobytes(), n
@@ -249,3 +249,38 @@ def test_view_films_as_the_cli_does(work):
     assert len([f for f in os.listdir(frames) if f.endswith(".png")]) == n
     with pytest.raises(torsim.Error, match="give a .mp4 file"):
         torsim.view(out, video=work / "lost.avi")
+
+
+def test_the_convergence_record_is_the_series_recomputed():
+    # settling_time_* and converged_* of the paper run, recomputed from the
+    # file's own series (x~, theta~, q_i3 against their setpoints) with the
+    # config's tolerances: the first sample after which the error stays in
+    # its band, from the setpoint's last change
+    ds = torsim.run(PAPER)
+    t = ds.time.values
+    tol = {"position": 5e-4, "attitude": 5e-3, "torsion": 0.05}
+    err = {"position": np.linalg.norm(ds.virtual_position.values - ds.setpoint_position.values, axis=1),
+           "attitude": np.abs(ds.virtual_attitude.values - ds.setpoint_attitude.values)}
+    sp = {"position": ds.setpoint_position.values, "attitude": ds.setpoint_attitude.values}
+    for i in (1, 2):
+        err[f"torsion_{i}"] = np.abs(ds.q.sel(finger=i, joint=3).values - ds.setpoint_torsion.sel(finger=i).values)
+        sp[f"torsion_{i}"] = ds.setpoint_torsion.sel(finger=i).values
+    for name, e in err.items():
+        band = tol[name.split("_")[0]]
+        s = sp[name].reshape(len(t), -1)
+        changed = np.nonzero(np.any(s[1:] != s[:-1], axis=1))[0]
+        t_change = t[changed[-1] + 1] if len(changed) else 0.0
+        after = t >= t_change
+        out = np.nonzero(after & ~(e <= band))[0]
+        settled = t[out[-1] + 1] - t_change if len(out) else 0.0
+        assert ds.attrs[f"converged_{name}"] == 1, name
+        assert ds.attrs[f"settling_time_{name}"] == settled, (name, ds.attrs[f"settling_time_{name}"], settled)
+        assert ds.attrs[f"final_error_{name}"] == e[-1]
+    assert ds.attrs["settling_time_position"] > 3    # x~ after the 1 s step: slow in y
+    # the law as printed adds energy while the setpoints hold; paper-consistent does not
+    assert ds.attrs["energy_decreasing"] == 0 and ds.attrs["energy_increase_max"] > 1e-7
+    c = torsim.run(str(SRC / "configs" / "paper-consistent.yaml"), set={"t_end": 4})
+    assert c.attrs["energy_decreasing"] == 1 and c.attrs["energy_increase_max"] == 0
+    # tolerances from the config
+    tight = torsim.run(PAPER, set={"t_end": 4, "convergence.position_tolerance": 1e-6})
+    assert tight.attrs["converged_position"] == 0 and np.isnan(tight.attrs["settling_time_position"])

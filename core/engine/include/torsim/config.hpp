@@ -83,6 +83,12 @@ struct RunConfig {
   PluginChoice& plugin(PluginKind k);
   const PluginChoice& plugin(PluginKind k) const;
   std::string friction_patch = "hertz";  ///< contact.friction.patch: hertz (c = 3π/16) | uniform (2/3)
+  /// What counts as converged (the run's settling times, docs/model.md).
+  struct Convergence {
+    double position = 5e-4;  ///< |x̃ − x_d| [m]
+    double attitude = 5e-3;  ///< |θ̃ − θ_d| [rad]
+    double torsion = 0.05;   ///< |q_i3 − q_i3d| [rad]
+  } convergence;
   double t_end = 10;
   double output_dt = 1e-3;
   /// What a file records (output.*). Unset fields take the writer's default:

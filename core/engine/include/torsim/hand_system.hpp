@@ -102,6 +102,8 @@ struct Sample {
   std::array<Eigen::Vector2d, 2> locus;  ///< contact point on the face, (Y_i, Z_i) of Eq. (2) [m]
   Eigen::Vector4d lambda;                ///< (λ_Y1, λ_Z1, λ_Y2, λ_Z2) [N]
   double kinetic = 0, potential = 0, energy = 0, dissipated = 0, setpoint_work = 0;
+  /// dE/dt = dW/dt − D: the setpoints' power less the dissipation [W]
+  double energy_rate = 0;
   double constraint_residual = 0;  ///< ‖A v‖ [m/s]
   Setpoint setpoint;
   // What the contact carries and how its patch slips; friction_demand() derives the rest.

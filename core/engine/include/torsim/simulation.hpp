@@ -79,6 +79,45 @@ struct PatchTotals {
   long slips = 0;              ///< stick → slide transitions between samples
 };
 
+/// How a run's controlled quantities settled on their setpoints, and whether
+/// the closed-loop energy E (kinetic + the controller's potentials + the
+/// contact potentials, the strain included: the function the paper's
+/// stability argument uses) decreased while the setpoints held. From the
+/// output samples; the tolerances are the config's convergence.*.
+struct ConvergenceRecord {
+  /// x̃ (|x̃ − x_d|), θ̃ (|θ̃ − θ_d|), q_13, q_23 (|q_i3 − q_i3d|), in that order.
+  static constexpr int kQuantities = 4;
+  /// From the last change of the quantity's setpoint (the end of a ramp, a
+  /// step's sample, t = 0) to the first sample after which its error stayed
+  /// within the tolerance (0 if it never left it); NaN when the error is
+  /// outside at the last sample (not converged) [s].
+  std::array<double, kQuantities> settling_time{};
+  std::array<bool, kQuantities> converged{};
+  std::array<double, kQuantities> final_error{};
+  /// E never rose by more than 1e-8 E(0) (integration noise) from one sample
+  /// to the next while every setpoint held; the largest rise there [J].
+  bool energy_decreasing = true;
+  double energy_increase_max = 0;
+};
+
+/// Folds the output samples into a ConvergenceRecord (run_simulation does).
+class TORSIM_API ConvergenceTracker {
+ public:
+  explicit ConvergenceTracker(const RunConfig::Convergence& tolerances) : tol_(tolerances) {}
+  void add(double t, const Sample& s);
+  ConvergenceRecord finish() const;
+
+ private:
+  RunConfig::Convergence tol_;
+  bool first_ = true;
+  Setpoint last_sp_;
+  double last_energy_ = 0, e0_ = 0;
+  std::array<double, ConvergenceRecord::kQuantities> changed_{}, settled_{}, error_{};
+  std::array<bool, ConvergenceRecord::kQuantities> outside_{}, ever_out_{};
+  bool decreasing_ = true;
+  double rise_ = 0;
+};
+
 struct RunResult {
   std::vector<double> time;
   std::vector<Sample> samples;  ///< every output sample (none when RunOptions::sink takes them)
@@ -95,6 +134,7 @@ struct RunResult {
   HandParams hand;  ///< the hand the run used (friction_demand() of its samples)
   std::array<ContactState::Elastic, 2> elastic;  ///< each patch's elastic constants at t = 0
   std::array<PatchTotals, 2> patch;               ///< each patch over the run
+  ConvergenceRecord convergence;                  ///< settling and the energy's decrease
 };
 
 /// Takes a run's output samples as they are taken (RunOptions::sink), e.g.
