@@ -79,6 +79,7 @@ torsim_library(torsim_files files io
   io/study_file.cpp
   study/study.cpp
   study/sobol.cpp
+  study/refine.cpp
   study/run_cache.cpp
   study/process_pool.cpp
   view/view.cpp

@@ -63,13 +63,13 @@ set_tests_properties(python.view_video PROPERTIES TIMEOUT 300)
 # entry per file so that they run in parallel.
 if(TORSIM_PYTHON)
   file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/pytest)  # pytest makes --basetemp, not its parent
-  foreach(t run threads controller study docs simulation sensitivity)
+  foreach(t run threads controller study docs simulation sensitivity refine)
     add_test(NAME python.module_${t}
       COMMAND ${DEBIAN_PYTHON} -m pytest -q -p no:cacheprovider
               --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest/${t}
               ${CMAKE_CURRENT_SOURCE_DIR}/python/module/test_python_${t}.py)
     set_tests_properties(python.module_${t} PROPERTIES TIMEOUT 600 ENVIRONMENT
-      "PYTHONPATH=${TORSIM_PYTHONPATH};TORSIM=$<TARGET_FILE:torsim>;TORSIM_SOURCE_DIR=${PROJECT_SOURCE_DIR};TORSIM_BAD_PLUGIN_DIR=${TORSIM_BAD_PLUGIN_DIR};TORSIM_CRASHING_PLUGIN_DIR=${TORSIM_CRASHING_PLUGIN_DIR}")
+      "PYTHONPATH=${TORSIM_PYTHONPATH};TORSIM=$<TARGET_FILE:torsim>;TORSIM_SOURCE_DIR=${PROJECT_SOURCE_DIR};TORSIM_BAD_PLUGIN_DIR=${TORSIM_BAD_PLUGIN_DIR};TORSIM_CRASHING_PLUGIN_DIR=${TORSIM_CRASHING_PLUGIN_DIR};TORSIM_REGION_PLUGIN_DIR=${TORSIM_REGION_PLUGIN_DIR}")
   endforeach()
   # Its tests time threads against each other on the machine's two cores (the
   # caller's Python ticking while a run computes, two runs overlapping): with

@@ -21,6 +21,7 @@
 #include <optional>
 #include <queue>
 #include <random>
+#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -99,12 +100,13 @@ const std::vector<StudyKey>& study_keys() {
        "overrides for every run: config key paths and YAML values, applied in order before the axes"},
       {"", "axes", T::Axes, -INFINITY, INFINITY, "", 0, "required", "", "", "",
        "the swept keys, each a mapping of the axis keys below; at least one"},
-      {"", "combine", T::Word, -INFINITY, INFINITY, "grid|zip|sample|sobol", 0, "grid", "", "zip", "",
+      {"", "combine", T::Word, -INFINITY, INFINITY, "grid|zip|sample|sobol|refine", 0, "grid", "", "zip", "",
        "grid: every combination of the axes' values (the last axis fastest); zip: the k-th value "
        "of every axis together (equal lengths); sample: `samples` points drawn in the axes' "
        "ranges; sobol: Saltelli's scheme for Sobol indices over the axes' ranges, N = `samples` "
        "rows of scrambled Sobol points, each row's runs A, B, then AB_i (A with axis i from B): "
-       "N (d + 2) runs for d axes (torsim.sensitivity)"},
+       "N (d + 2) runs for d axes (torsim.sensitivity); refine: a boundary found round by round "
+       "over 2 or 3 range axes (refine: below)"},
       {"", "samples", T::Integer, 0, 10000000, "", 0, "0", "", "4", "",
        "combine: sample: the number of points (>= 1 there); combine: sobol: the rows N (>= 2; a "
        "power of 2 keeps the Sobol points balanced)"},
@@ -114,6 +116,17 @@ const std::vector<StudyKey>& study_keys() {
        "runs per point, each with its own seed (derived from the study seed and the run index)"},
       {"", "seed", T::Integer, 0, 9007199254740992.0, "", 1, "1", "", "7", "",
        "the study seed: the sample points and every run's seed derive from it"},
+      {"", "refine", T::Section, -INFINITY, INFINITY, "", 0, "{}", "", "", "",
+       "combine: refine: what decides a run's class, and the rounds"},
+      {"refine", "classify", T::Text, -INFINITY, INFINITY, "", 0, "status", "", "mu_needed_max > 1",
+       "combine: refine",
+       "status (a run not ok is the class searched for) or METRIC > X or METRIC < X (a per-run "
+       "number against a threshold; NaN counts as not)"},
+      {"refine", "initial", T::Integer, 2, 1000, "", 5, "5", "", "9", "combine: refine",
+       "points per axis of round 0's grid"},
+      {"refine", "levels", T::Integer, 0, 12, "", 3, "3", "", "4", "combine: refine",
+       "rounds after round 0, each halving the cells whose corners disagree: the resolution is "
+       "(high - low) / ((initial - 1) 2^levels) per axis"},
       {"", "limits", T::Section, -INFINITY, INFINITY, "", 0, "{}", "", "", "",
        "per-run limits, enforced on the worker processes (a run past them is recorded as timeout "
        "or out_of_memory and the study goes on)"},
@@ -234,6 +247,9 @@ static double run_count(const StudySpec& s) {
     runs *= static_cast<double>(s.axes.empty() ? 0 : s.axes[0].values.size());
   else if (s.combine == "sobol")
     runs *= static_cast<double>(s.samples) * static_cast<double>(s.axes.size() + 2);
+  else if (s.combine == "refine")  // at most the finest grid
+    runs *= std::pow(static_cast<double>((s.refine.initial - 1) << s.refine.levels) + 1,
+                     static_cast<double>(s.axes.size()));
   else
     runs *= static_cast<double>(s.samples);
   return runs;
@@ -285,6 +301,26 @@ StudySpec load_study_text(const std::string& text, const std::string& file,
   s.sampling = read_word(m, "", "sampling");
   s.repeats = read_integer(m, "", "repeats");
   s.seed = static_cast<std::uint64_t>(read_integer(m, "", "seed"));
+  {
+    MapReader r = m.map("refine");
+    s.refine.classify = read_word(r, "refine", "classify");
+    s.refine.initial = read_integer(r, "refine", "initial");
+    s.refine.levels = read_integer(r, "refine", "levels");
+    const std::string& c = s.refine.classify;
+    if (c != "status") {
+      static const std::regex rule(R"(\s*([A-Za-z_][A-Za-z_0-9]*)\s*([<>])\s*(\S+)\s*)");
+      std::smatch mt;
+      char* end = nullptr;
+      const double x = std::regex_match(c, mt, rule) ? std::strtod(mt[3].str().c_str(), &end) : NAN;
+      if (mt.empty() || end == nullptr || *end != '\0' || !std::isfinite(x))
+        r.fail_key("classify", "expected status, or METRIC > X or METRIC < X (e.g. mu_needed_max > 1), "
+                               "got '" + c + "'");
+      s.refine.metric = mt[1].str();
+      s.refine.above = mt[2].str() == ">";
+      s.refine.threshold = x;
+    }
+    r.finish();
+  }
   {
     MapReader l = m.map("limits");
     s.run_seconds = read_real(l, "limits", "run_seconds");
@@ -352,11 +388,11 @@ StudySpec load_study_text(const std::string& text, const std::string& file,
     if (ax.log && ax.lo <= 0 && a.has("range")) a.fail_key("range", "log sampling needs low > 0");
     a.finish();
     if (given != 1) a.fail(axes[i], "give exactly one of values, linspace, logspace, range");
-    const bool ranged = s.combine == "sample" || s.combine == "sobol";
+    const bool ranged = s.combine == "sample" || s.combine == "sobol" || s.combine == "refine";
     if (ranged && ax.values.size() > 0)
       a.fail(axes[i], "combine: " + s.combine + " takes axes with a range");
     if (!ranged && ax.values.empty())
-      a.fail(axes[i], "a range axis needs combine: sample or sobol");
+      a.fail(axes[i], "a range axis needs combine: sample, sobol or refine");
     for (const StudyAxis& o : s.axes)  // one key, one axis: the later would silently win
       if (o.key == ax.key)
         a.fail(key, "key: " + ax.key + " is swept by an earlier axis too: one axis per key "
@@ -371,6 +407,11 @@ StudySpec load_study_text(const std::string& text, const std::string& file,
                           std::to_string(s.axes[0].values.size()) + ")");
   if (s.combine == "sample" && s.samples < 1)
     throw ConfigError(file + ": combine: sample needs samples ≥ 1");
+  if (s.combine == "refine" && s.repeats != 1)
+    throw ConfigError(file + ": combine: refine classifies each point once: repeats must be 1");
+  if (s.combine == "refine" && (s.axes.size() < 2 || s.axes.size() > 3))
+    throw ConfigError(file + ": combine: refine takes 2 or 3 axes, got " +
+                      std::to_string(s.axes.size()));
   if (s.combine == "sobol") {
     if (s.samples < 2) throw ConfigError(file + ": combine: sobol needs samples ≥ 2 (the rows N)");
     if (2 * s.axes.size() > static_cast<std::size_t>(kSobolMaxDims))
@@ -670,6 +711,7 @@ std::vector<RunConfig> load_run_configs(const StudySpec& spec, const std::vector
 }  // namespace
 
 StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Registry& registry) {
+  if (spec.combine == "refine") return run_refine_study(spec, opt, registry);
   const auto wall0 = std::chrono::steady_clock::now();
   StudyReport rep;
   // The front end's stop flag (Ctrl-C, or SIGTERM: Slurm's cancel and time

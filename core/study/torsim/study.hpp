@@ -73,6 +73,16 @@ struct StudySpec {
   double run_seconds = 3600;  ///< limits.run_seconds [s], 0: none
   double run_memory_mb = 0;   ///< limits.run_memory_mb [MB] of address space, 0: RAM / jobs
   std::string text;  ///< the study YAML as given
+  /// combine: refine (`refine:`): what a run's class is, the coarse grid's
+  /// points per axis and the rounds of refinement.
+  struct Refine {
+    std::string classify = "status";  ///< "status" (a run not ok) or "METRIC > X" / "METRIC < X"
+    std::string metric;               ///< the metric of "METRIC op X" ("" for status)
+    bool above = true;                ///< op: > (true) or < (false)
+    double threshold = 0;
+    long initial = 5;  ///< points per axis of round 0's grid
+    long levels = 3;   ///< rounds after it; each halves the spacing
+  } refine;
 };
 
 struct StudyRun {
@@ -86,6 +96,7 @@ struct StudyRun {
 };
 
 TORSIM_API StudySpec load_study(const std::string& file);
+
 /// A study given as `text` (Python's torsim.study with YAML text or a dict),
 /// named `file` in messages, a relative base: taken from `folder`.
 TORSIM_API StudySpec load_study_text(const std::string& text, const std::string& file,
@@ -180,6 +191,14 @@ struct StudyReport {
 /// config that does not load; a run that fails is recorded and the study goes on.
 TORSIM_API StudyReport run_study(const StudySpec& spec, const StudyOptions& options,
                                  const Registry& registry);
+/// combine: refine (refine.cpp): round 0 the coarse grid, each later round
+/// the cells whose corners' classes disagree, halved; every round an
+/// ordinary study (its own file in OUTPUT.refine/, the runs cached there),
+/// then OUTPUT: the union of the rounds' runs (from the cache) with each
+/// run's round and class and the boundary (the finest disagreeing cells'
+/// centres) and its resolution.
+TORSIM_API StudyReport run_refine_study(const StudySpec& spec, const StudyOptions& options,
+                                        const Registry& registry);
 
 /// The state on disk of one shard of a study (torsim status).
 struct ShardState {

@@ -48,3 +48,8 @@ torsim_add_plugin(cxx23 KIND torsion SOURCES cxx23.cpp
 set_target_properties(torsim-plugin-torsion-cxx23 PROPERTIES CXX_STANDARD 23)
 add_dependencies(torsim_bad_plugins torsim-plugin-torsion-cxx23)
 set(TORSIM_CXX23_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/cxx23 PARENT_SCOPE)
+# combine: refine's classifier with a known answer, in a folder of its own.
+torsim_add_plugin(region KIND torsion SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../region/region.cpp
+                  OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/region NO_INSTALL)
+add_dependencies(torsim_bad_plugins torsim-plugin-torsion-region)
+set(TORSIM_REGION_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/region PARENT_SCOPE)

@@ -1,0 +1,129 @@
+"""combine: refine on classifiers with a known answer (the tests' `region`
+plugin: a run inside a circle, a wedge or a sphere fails): the boundary found
+lies within one finest cell of the true one everywhere and covers it, with at
+most 25 % of the runs of the uniform grid at that resolution; a refinement
+killed and resumed gives the file an uninterrupted one gives; what it cannot
+do (shards) is a clear error."""
+import os
+import signal
+import subprocess
+import time
+
+import numpy as np
+import pytest
+
+import torsim
+from conftest import PAPER, TORSIM
+
+REGION = os.environ["TORSIM_REGION_PLUGIN_DIR"]
+KEYS = ["contact.torsion.params.x", "contact.torsion.params.y", "contact.torsion.params.z"]
+
+
+def spec(shape, d, initial=5, levels=4, radius=0.5):
+    return {"base": PAPER,
+            "set": {"plugin_path": [REGION],
+                    "contact.torsion": {"plugin": "region", "params": {"shape": shape, "radius": radius}},
+                    "t_end": 0.001, "output.series": False},
+            "combine": "refine", "refine": {"classify": "status", "initial": initial, "levels": levels},
+            "axes": [{"key": k, "range": [-1, 1]} for k in KEYS[:d]]}
+
+
+def check(ds, true_boundary, distance):
+    """Every boundary cell within one finest cell of the true boundary, every
+    point of the true boundary within one finest cell of a boundary cell."""
+    side = ds.refine_resolution.values
+    assert np.allclose(side, side[0])
+    side = side[0]
+    b = ds.boundary_point.values
+    assert len(b) > 0
+    assert np.abs(distance(b)).max() <= side, np.abs(distance(b)).max()
+    gaps = [np.min(np.linalg.norm(b - p, axis=1)) for p in true_boundary]
+    assert max(gaps) <= side, max(gaps)
+    grid = ds.attrs["refine_grid_runs"]
+    assert ds.sizes["run"] <= 0.25 * grid, (ds.sizes["run"], grid)
+    # the classes are the truth at every run
+    x = np.stack([ds[k].values for k in KEYS[:b.shape[1]]], axis=1)
+    return x, side
+
+
+def test_a_circles_boundary_within_one_cell_with_a_tenth_of_the_grids_runs():
+    ds = torsim.study(spec("circle", 2), jobs=2)
+    ang = np.linspace(0, 2 * np.pi, 720)
+    x, side = check(ds, np.stack([0.5 * np.cos(ang), 0.5 * np.sin(ang)], axis=1),
+                    lambda b: np.hypot(b[:, 0], b[:, 1]) - 0.5)
+    assert np.array_equal(ds.refine_class.values, (np.hypot(x[:, 0], x[:, 1]) < 0.5).astype(float))
+    assert np.array_equal(ds.refine_class.values, (ds.status.values != 0).astype(float))
+    assert side == pytest.approx(2 / 64) and ds.attrs["refine_rounds"] == 5
+    assert set(np.unique(ds.refine_round.values)) == {0, 1, 2, 3, 4}
+
+
+def test_a_wedges_two_edges_and_its_apex():
+    # y > |x| - 0.2: a right angle whose apex (0, -0.2) the coarse grid
+    # (spacing 0.25) brackets; a feature finer than the coarse grid could
+    # fall between its corners (the method's limit)
+    ds = torsim.study(spec("wedge", 2, initial=9, levels=3), jobs=2)
+    t = np.linspace(0, 1, 400)[:, None]
+    apex = np.array([0.0, -0.2])
+    true = np.concatenate([apex + t * (np.array([1.0, 0.8]) - apex),
+                           apex + t * (np.array([-1.0, 0.8]) - apex)])
+
+    def dist(b):
+        return b[:, 1] - (np.abs(b[:, 0]) - 0.2)  # vertical distance >= the true one
+
+    x, side = check(ds, true, dist)
+    assert side == pytest.approx(2 / 64)
+    assert np.array_equal(ds.refine_class.values, (x[:, 1] > np.abs(x[:, 0]) - 0.2).astype(float))
+
+
+def test_a_spheres_surface_in_3d():
+    ds = torsim.study(spec("sphere", 3, initial=5, levels=3, radius=0.6), jobs=2)  # 16 % of 33^3
+    rng = np.random.default_rng(1)
+    u = rng.normal(size=(600, 3))
+    surf = 0.6 * u / np.linalg.norm(u, axis=1)[:, None]
+    check(ds, surf, lambda b: np.linalg.norm(b, axis=1) - 0.6)
+
+
+def test_a_refinement_killed_and_resumed_gives_the_uninterrupted_file(tmp_path):
+    import yaml  # noqa: PLC0415 (Debian's python3-yaml, a dependency of python3-xarray's stack)
+    text = yaml.safe_dump(spec("circle", 2, levels=5))
+    (tmp_path / "c.yaml").write_text(text)
+    whole = torsim.study(text, jobs=2, output=tmp_path / "whole.h5")
+    out = tmp_path / "killed.h5"
+    p = subprocess.Popen([TORSIM, "study", str(tmp_path / "c.yaml"), "-q", "-o", str(out), "--jobs", "2"],
+                         start_new_session=True)
+    deadline = time.time() + 30
+    while not (tmp_path / "killed.h5.refine" / "round-2.h5.parts").exists() and p.poll() is None:
+        assert time.time() < deadline
+        time.sleep(0.01)
+    os.killpg(p.pid, signal.SIGKILL)
+    p.wait()
+    assert not out.exists()
+    p = subprocess.run([TORSIM, "study", str(tmp_path / "c.yaml"), "-q", "-o", str(out)],
+                       capture_output=True, text=True)
+    assert p.returncode != 0 and "--resume" in p.stderr, p.stderr
+    subprocess.run([TORSIM, "study", str(tmp_path / "c.yaml"), "-q", "-o", str(out), "--resume"], check=True)
+    assert not (tmp_path / "killed.h5.refine").exists()
+    again = torsim.open(out)
+    timing = {"run_seconds", "wall_time", "signal"}
+    for n in whole.variables:
+        if n in timing:
+            continue
+        a, b = whole[n].values, again[n].values
+        same = np.array_equal(a, b, equal_nan=True) if a.dtype.kind == "f" else np.array_equal(a, b)
+        assert a.shape == b.shape and same, n
+    assert np.array_equal(whole.boundary_point.values, again.boundary_point.values)
+
+
+def test_refine_specs_that_cannot_be_are_errors(tmp_path):
+    s = spec("circle", 2)
+    with pytest.raises(torsim.Error, match="runs round by round"):
+        torsim.study(s, shard=(1, 2))
+    bad = dict(s, axes=s["axes"][:1])
+    with pytest.raises(torsim.ConfigError, match="combine: refine takes 2 or 3 axes"):
+        torsim.study(bad)
+    bad = dict(s, refine={"classify": "mu_needed_max >> 1"})
+    with pytest.raises(torsim.ConfigError, match="expected status, or METRIC > X"):
+        torsim.study(bad)
+    bad = dict(s, refine={"classify": "no_such_metric > 1", "initial": 3, "levels": 1})
+    with pytest.raises(torsim.Error, match="no per-run number 'no_such_metric'"):
+        torsim.study(bad, output=tmp_path / "x.h5")
