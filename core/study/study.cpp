@@ -439,7 +439,26 @@ std::vector<StudyRun> expand_study(const StudySpec& s, long shard_k, long shard_
     return ax.log ? std::exp(std::log(ax.lo) + t * (std::log(ax.hi) - std::log(ax.lo)))
                   : ax.lo + t * (ax.hi - ax.lo);
   };
-  if (s.combine == "sobol") {
+  if (s.combine == "refine") {
+    // Round 0's coarse grid (what the refinement starts from; its later
+    // rounds depend on the results: run_refine_study).
+    const long n = s.refine.initial;
+    std::vector<long> idx(na, 0);
+    for (bool more = true; more;) {
+      std::vector<std::string> p;
+      for (std::size_t a = 0; a < na; ++a)
+        p.push_back(num(scaled(s.axes[a], static_cast<double>(idx[a]) / static_cast<double>(n - 1))));
+      points.push_back(std::move(p));
+      more = false;
+      for (std::size_t a = na; a-- > 0;) {
+        if (++idx[a] < n) {
+          more = true;
+          break;
+        }
+        idx[a] = 0;
+      }
+    }
+  } else if (s.combine == "sobol") {
     // Saltelli (2010): A and B from one scrambled Sobol sequence of 2d
     // dimensions (A its first d coordinates, B the next d); row j's runs are
     // A_j, B_j, then AB_i,j = A_j with coordinate i from B_j.

@@ -216,7 +216,10 @@ TEST(StudySchema, EveryDeclaredKeyIsReadAndItsExampleLoads) {
               (k.key == "key" ? ", values: [1]" : ", " + k.key + ": " + k.value) +
               (k.key == "log" ? ", range: [0.3, 0.7]" : "") + "}\n";
     } else {
-      yaml += "axes:\n  - {key: task.grasp_force, values: [0.4, 0.5]}\n";
+      yaml += k.needs.find("combine: refine") != std::string::npos
+                  ? "axes:\n  - {key: task.grasp_force, range: [0.4, 0.5]}\n"
+                    "  - {key: t_end, range: [0.1, 0.2]}\n"
+                  : "axes:\n  - {key: task.grasp_force, values: [0.4, 0.5]}\n";
       if (k.key == "base") continue;  // spec_of() writes the base
       if (k.section.empty())
         yaml += k.key + ": " + k.value + "\n";

@@ -191,7 +191,7 @@ struct StudyReport {
 /// config that does not load; a run that fails is recorded and the study goes on.
 TORSIM_API StudyReport run_study(const StudySpec& spec, const StudyOptions& options,
                                  const Registry& registry);
-/// combine: refine (refine.cpp): round 0 the coarse grid, each later round
+/// combine: refine (refine.cpp; expand_study gives its round 0): round 0 the coarse grid, each later round
 /// the cells whose corners' classes disagree, halved; every round an
 /// ordinary study (its own file in OUTPUT.refine/, the runs cached there),
 /// then OUTPUT: the union of the rounds' runs (from the cache) with each
