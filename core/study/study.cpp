@@ -310,9 +310,11 @@ StudySpec load_study_text(const std::string& text, const std::string& file,
     if (c != "status") {
       static const std::regex rule(R"(\s*([A-Za-z_][A-Za-z_0-9]*)\s*([<>])\s*(\S+)\s*)");
       std::smatch mt;
+      const bool matched = std::regex_match(c, mt, rule);
+      const std::string number = matched ? mt[3].str() : std::string();  // strtod's end points in here
       char* end = nullptr;
-      const double x = std::regex_match(c, mt, rule) ? std::strtod(mt[3].str().c_str(), &end) : NAN;
-      if (mt.empty() || end == nullptr || *end != '\0' || !std::isfinite(x))
+      const double x = matched ? std::strtod(number.c_str(), &end) : NAN;
+      if (!matched || end == nullptr || *end != '\0' || !std::isfinite(x))
         r.fail_key("classify", "expected status, or METRIC > X or METRIC < X (e.g. mu_needed_max > 1), "
                                "got '" + c + "'");
       s.refine.metric = mt[1].str();
