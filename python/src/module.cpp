@@ -401,7 +401,6 @@ class PyStepper {
       ctl_label_ = "python:" + controller_name;
       ctl = ControllerOverride{py_ctrl_, ctl_label_};
     }
-    config_ = l.config;
     guarded([&] { stepper_ = std::make_unique<Stepper>(l.config, registry_, ctl); });
   }
   ~PyStepper() {
@@ -443,19 +442,17 @@ class PyStepper {
     detail::Derived d;
     detail::derive(s, stepper_->simulation().hand->params(), d);
     d.initial_energy = stepper_->initial_energy();
-    static const std::map<std::string, std::size_t> sizes = {
-        {"finger", 2}, {"joint", 3}, {"xyz", 3}, {"quat", 4}, {"dir", 2}};
+    auto size_of = [](const std::string& dim) {  // the file's own dimension table
+      for (const Dimension& x : run_dimensions())
+        if (dim == x.name) return static_cast<py::ssize_t>(x.size);
+      throw Error("no run dimension '" + dim + "'");
+    };
     py::dict out;
     for (const detail::VariableSpec& v : detail::variable_specs()) {
       std::vector<py::ssize_t> shape;
-      std::size_t n = 1;
-      for (std::size_t k = 1; k < v.dims.size(); ++k) {
-        shape.push_back(static_cast<py::ssize_t>(sizes.at(v.dims[k])));
-        n *= sizes.at(v.dims[k]);
-      }
+      for (std::size_t k = 1; k < v.dims.size(); ++k) shape.push_back(size_of(v.dims[k]));
       py::array_t<double> a(shape);
       v.fill(s, d, a.mutable_data());
-      (void)n;
       out[v.name] = shape.empty() ? py::object(py::float_(*a.data())) : py::object(a);
     }
     return out;
@@ -644,7 +641,6 @@ class PyStepper {
   std::shared_ptr<const Registry> registry_;
   std::shared_ptr<PythonController> py_ctrl_;
   std::string ctl_label_;
-  RunConfig config_;
   std::unique_ptr<Stepper> stepper_;
 };
 
