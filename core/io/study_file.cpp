@@ -13,6 +13,7 @@
 #include <limits>
 #include <set>
 #include <sstream>
+#include <string_view>
 
 #include "h5_util.hpp"
 #include "torsim/error.hpp"
@@ -77,9 +78,9 @@ std::string ranges(const std::vector<long>& v) {
   return out;
 }
 
-// ---- Part files: "TSIMPART" v1, then length-prefixed fields ----
+// ---- Part files: "TSIMPRT2" (or v1, without chunks), then length-prefixed fields ----
 
-constexpr char kPartMagic[8] = {'T', 'S', 'I', 'M', 'P', 'R', 'T', '1'};
+constexpr char kPartMagic[8] = {'T', 'S', 'I', 'M', 'P', 'R', 'T', '2'};
 
 class Out {
  public:
@@ -96,7 +97,13 @@ class Out {
 
 class In {
  public:
-  In(std::string data, std::string path) : d_(std::move(data)), path_(std::move(path)) {}
+  /// Reads `data`, which outlives this reader (`name` in messages).
+  In(std::string_view data, std::string name) : d_(data), path_(std::move(name)) {}
+  /// Reads a copy of its own.
+  In(std::string&& data, std::string name)
+      : own_(std::move(data)), d_(own_), path_(std::move(name)) {}
+  In(const In&) = delete;
+  In& operator=(const In&) = delete;
   template <class T>
   T pod() {
     need(sizeof(T));
@@ -105,10 +112,12 @@ class In {
     at_ += sizeof v;
     return v;
   }
-  std::string str() {
+  std::string str() { return std::string(view()); }
+  /// The next string, in place (valid as long as the data).
+  std::string_view view() {
     const auto n = static_cast<std::size_t>(pod<std::uint64_t>());
     need(n);
-    std::string s = d_.substr(at_, n);
+    const std::string_view s = d_.substr(at_, n);
     at_ += n;
     return s;
   }
@@ -119,15 +128,21 @@ class In {
     at_ += n * sizeof(double);
   }
   bool done() const { return at_ == d_.size(); }
+  std::size_t size() const { return d_.size(); }
   [[noreturn]] void damaged() const {
     throw Error("study part " + path_ + " is damaged: remove it and resume to rerun that run");
+  }
+  [[noreturn]] void damaged(const std::string& why) const {
+    throw Error("study part " + path_ + " " + why);
   }
 
  private:
   void need(std::size_t n) const {
     if (n > d_.size() - at_) damaged();
   }
-  std::string d_, path_;
+  std::string own_;
+  std::string_view d_;
+  std::string path_;
   std::size_t at_ = 0;
 };
 
@@ -137,14 +152,6 @@ std::string read_file(const std::string& path) {
   std::ostringstream ss;
   ss << f.rdbuf();
   return ss.str();
-}
-
-/// The header fields of a part up to the key (for part_key without the rest).
-In open_part(const std::string& path) {
-  In in(read_file(path), path);
-  for (char c : kPartMagic)
-    if (in.pod<char>() != c) in.damaged();
-  return in;
 }
 
 }  // namespace
@@ -232,7 +239,6 @@ std::vector<RunAttribute> study_attributes(const StudyInfo& info, const std::str
   auto text = [&](const char* name, std::string v) {
     a.push_back({name, RunAttribute::Type::Text, std::move(v), 0, 0});
   };
-  auto real = [&](const char* name, double v) { a.push_back({name, RunAttribute::Type::Real, {}, v, 0}); };
   auto integer = [&](const char* name, long v) {
     a.push_back({name, RunAttribute::Type::Integer, {}, 0, v});
   };
@@ -405,14 +411,21 @@ std::string part_bytes(const Record& r) {
     }
     o.str(v.units);
     o.str(v.long_name);
-    o.pod<std::uint64_t>(v.data.size());
-    o.buf.append(reinterpret_cast<const char*>(v.data.data()), v.data.size() * sizeof(double));
+    // A variable with its chunk is stored as the chunk only (what the study
+    // file receives); its values are not needed again.
+    const bool chunked = r.chunks.count(v.name) > 0;
+    o.pod<std::uint8_t>(chunked ? 1 : 0);
+    if (chunked) {
+      o.str(r.chunks.at(v.name));
+    } else {
+      o.pod<std::uint64_t>(v.data.size());
+      o.buf.append(reinterpret_cast<const char*>(v.data.data()), v.data.size() * sizeof(double));
+    }
   }
   return std::move(o.buf);
 }
 
-void write_part(const std::string& path, const Record& r) {
-  const std::string bytes = part_bytes(r);
+void write_part(const std::string& path, const std::string& bytes) {
   const std::string tmp = path + ".tmp";
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
@@ -428,12 +441,26 @@ void write_part(const std::string& path, const Record& r) {
   if (ec) throw Error("cannot rename " + tmp + " to " + path + ": " + ec.message());
 }
 
-Record read_part(const std::string& path) { return parse_part(read_file(path), path); }
+void write_part(const std::string& path, const Record& r) { write_part(path, part_bytes(r)); }
 
-Record parse_part(const std::string& bytes, const std::string& name) {
-  In in(bytes, name);
-  for (char c : kPartMagic)
-    if (in.pod<char>() != c) in.damaged();
+namespace {
+
+/// The magic of a part (damaged otherwise; format 1, of torsim before the
+/// chunks were saved in it, named as such).
+int part_version(In& in) {
+  char magic[sizeof kPartMagic];
+  for (char& c : magic) c = in.pod<char>();
+  if (std::memcmp(magic, kPartMagic, sizeof magic - 1) != 0) in.damaged();
+  const char v = magic[sizeof magic - 1];
+  if (v == '1')
+    in.damaged("was written by an earlier torsim (part format 1): finish the study with that "
+               "torsim, or remove the part and resume to rerun that run");
+  if (v != kPartMagic[sizeof kPartMagic - 1]) in.damaged();
+  return v - '0';
+}
+
+Record parse_part(In& in) {
+  part_version(in);
   // Exactly what part_bytes() writes, or damaged: keys in increasing order
   // (no key twice), the header's run_key that of the strings.
   Record r;
@@ -458,52 +485,83 @@ Record parse_part(const std::string& bytes, const std::string& name) {
     for (auto d = in.pod<std::uint64_t>(); d > 0; --d) {
       v.dims.push_back(in.str());
       v.shape.push_back(static_cast<std::size_t>(in.pod<std::uint64_t>()));
-      if (v.shape.back() != 0 && total > bytes.size() / v.shape.back()) in.damaged();  // > the file
+      if (v.shape.back() != 0 && total > in.size() / v.shape.back()) in.damaged();  // > the file
       total *= v.shape.back();
     }
     v.units = in.str();
     v.long_name = in.str();
-    const auto count = static_cast<std::size_t>(in.pod<std::uint64_t>());
-    if (count != total) in.damaged();
-    in.doubles(v.data, count);
+    const auto chunked = in.pod<std::uint8_t>();
+    if (chunked > 1) in.damaged();
+    if (chunked) {
+      if (r.chunks.count(v.name)) in.damaged();
+      r.chunks.emplace(v.name, in.str());
+    } else {
+      const auto count = static_cast<std::size_t>(in.pod<std::uint64_t>());
+      if (count != total) in.damaged();
+      in.doubles(v.data, count);
+    }
     r.vars.push_back(std::move(v));
   }
+  return r;
+}
+
+}  // namespace
+
+Record read_part(const std::string& path) {
+  In in(read_file(path), path);
+  Record r = parse_part(in);
   if (!in.done()) in.damaged();
   return r;
 }
 
-std::string wire_bytes(const Record& r, double seconds, bool cached, bool cache_damaged) {
+Record parse_part(const std::string& bytes, const std::string& name) {
+  In in(std::string_view(bytes), name);
+  Record r = parse_part(in);
+  if (!in.done()) in.damaged();
+  return r;
+}
+
+std::string wire_bytes(const std::string& part, double seconds, bool cached,
+                       bool cache_damaged) {
   Out o;
-  o.str(part_bytes(r));
+  o.buf.reserve(part.size() + 9);
+  o.buf.append(part);
   o.pod(seconds);
   o.pod<std::uint8_t>((cached ? 1 : 0) | (cache_damaged ? 2 : 0));
-  o.pod<std::uint64_t>(r.chunks.size());
-  for (const auto& [name, chunk] : r.chunks) {
-    o.str(name);
-    o.str(chunk);
-  }
   return std::move(o.buf);
 }
 
 Record parse_wire(const std::string& bytes, double& seconds, bool& cached,
                   bool& cache_damaged) {
-  In in(bytes, "(a worker's reply)");
-  Record r = parse_part(in.str(), "(a worker's reply)");
-  seconds = in.pod<double>();
-  const auto flags = in.pod<std::uint8_t>();
+  constexpr std::size_t tail = sizeof(double) + 1;
+  In whole(std::string_view(bytes), "(a worker's reply)");
+  if (bytes.size() < tail) whole.damaged();
+  In in(std::string_view(bytes).substr(0, bytes.size() - tail), "(a worker's reply)");
+  Record r = parse_part(in);
+  if (!in.done()) in.damaged();
+  std::memcpy(&seconds, bytes.data() + bytes.size() - tail, sizeof seconds);
+  const auto flags = static_cast<std::uint8_t>(bytes.back());
+  if (flags > 3) whole.damaged();
   cached = (flags & 1) != 0;
   cache_damaged = (flags & 2) != 0;
-  for (auto n = in.pod<std::uint64_t>(); n > 0; --n) {
-    std::string name = in.str();
-    r.chunks[name] = in.str();
-  }
-  if (!in.done()) in.damaged();
   return r;
 }
 
 std::string part_key(const std::string& path) {
+  std::string bytes;
   try {
-    In in = open_part(path);
+    bytes = read_file(path);
+  } catch (const Error&) {
+    return "";
+  }
+  // An earlier torsim's part is an error saying so; a damaged one has no key.
+  const bool earlier = bytes.size() >= sizeof kPartMagic &&
+                       std::memcmp(bytes.data(), kPartMagic, sizeof kPartMagic - 1) == 0 &&
+                       bytes[sizeof kPartMagic - 1] == '1';
+  In in(std::move(bytes), path);
+  if (earlier) part_version(in);
+  try {
+    part_version(in);
     return in.str();
   } catch (const Error&) {
     return "";

@@ -97,18 +97,24 @@ std::map<std::string, double> metrics(const RunResult& r);
 Record make_record(long index, const RunResult& r, std::map<std::string, double> extra,
                    std::map<std::string, std::string> strings);
 
-/// Saves / loads a part (native byte order; Error if damaged).
+/// Saves / loads a part (native byte order; Error if damaged). A variable
+/// with a chunk is saved as its chunk alone (read back into `chunks`, its
+/// `data` empty); one without, as its values.
 void write_part(const std::string& path, const Record& r);
+void write_part(const std::string& path, const std::string& part_bytes);
 Record read_part(const std::string& path);
 /// The same in memory: a part's bytes, and a record read from them (`name` in messages).
 std::string part_bytes(const Record& r);
 Record parse_part(const std::string& bytes, const std::string& name);
-/// A worker process's reply: the record (as a part), its chunks, its wall
-/// time, whether it came from the run cache, whether its cache entry was damaged.
-std::string wire_bytes(const Record& r, double seconds, bool cached, bool cache_damaged);
+/// A worker process's reply: the record (its part's bytes, chunks
+/// included), its wall time, whether it came from the run cache, whether its
+/// cache entry was damaged.
+std::string wire_bytes(const std::string& part, double seconds, bool cached,
+                       bool cache_damaged);
 Record parse_wire(const std::string& bytes, double& seconds, bool& cached,
                   bool& cache_damaged);
-/// The run_key of a part ("" if the file is unreadable).
+/// The run_key of a part ("" if the file is unreadable or damaged; Error
+/// if it is an earlier torsim's format).
 std::string part_key(const std::string& path);
 
 /// Writes a study file row by row. Rows are the runs in index order; add()

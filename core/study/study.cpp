@@ -631,6 +631,7 @@ struct Finished {
   double seconds = 0;
   bool cached = false;
   bool cache_damaged = false;  ///< the cache held a damaged entry for it (recomputed)
+  std::string part;            ///< its part's bytes, as saved (a worker process sends them)
 };
 
 /// A run that did not compute: failed, or a fault the worker processes contained.
@@ -961,10 +962,13 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
       else
         f.record.strings["axis:" + spec.axes[a].key] = r.values[a];
     }
-    for (const RunVariable& v : f.record.vars)
+    for (RunVariable& v : f.record.vars) {
       f.record.chunks[v.name] =
           study_detail::encode_chunk(v, grid_len, info.single, info.compression);
-    study_detail::write_part(part_path(parts, r.index), f.record);
+      v.data = {};  // the chunk is what the file receives
+    }
+    f.part = study_detail::part_bytes(f.record);
+    study_detail::write_part(part_path(parts, r.index), f.part);
   };
 
   // One run: from the cache or computed; its record with the chunks encoded
@@ -1122,7 +1126,7 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
         [&](std::size_t t, std::string& warning) {
           Finished f;
           compute(todo[t], f, warning);
-          return study_detail::wire_bytes(f.record, f.seconds, f.cached, f.cache_damaged);
+          return study_detail::wire_bytes(f.part, f.seconds, f.cached, f.cache_damaged);
         },
         [&](std::size_t t, const std::string& bytes, const std::string& warning) {
           Finished f;

@@ -144,6 +144,19 @@ def main():
         assert r.returncode != 0 and "damaged" in r.stderr and parts[0] in r.stderr, r.stderr
         assert sorted(os.listdir(out + ".parts")) == parts
         os.remove(victim)
+        # A part of an earlier torsim's format (1: values, not chunks) is named as such.
+        old = os.path.join(out + ".parts", parts[1])
+        with open(old, "rb") as f:
+            saved = f.read()
+        assert saved[:8] == b"TSIMPRT2", saved[:8]
+        with open(old, "wb") as f:
+            f.write(b"TSIMPRT1" + saved[8:])
+        r = subprocess.run([torsim, "study", spec, "-o", out, "-q", "--resume"],
+                           capture_output=True, text=True)
+        assert r.returncode != 0 and "earlier torsim (part format 1)" in r.stderr \
+            and parts[1] in r.stderr, r.stderr
+        with open(old, "wb") as f:
+            f.write(saved)
         study(torsim, spec, out, "--resume")
         study(torsim, spec, f"{work}/ref.h5")
         assert_same(f"{work}/ref.h5", out)
