@@ -46,15 +46,28 @@ if len(keys) == 2:
     if not any(log) and max(spans) < 3 * min(spans):
         ax.set_aspect("equal")
 else:
-    ax = fig.add_subplot(111, projection="3d")
-    ax.scatter(b[:, 0], b[:, 1], b[:, 2], s=3, c=b[:, 2], cmap="viridis")
-    ax.set_xlabel(keys[0])
-    ax.set_ylabel(keys[1])
-    ax.set_zlabel(keys[2])
-ax.set_title(f"{study}: {ds.sizes['run']} runs in {ds.attrs['refine_rounds']} rounds "
-             f"({100 * ds.sizes['run'] / ds.attrs['refine_grid_runs']:.0f} % of the grid)\n"
-             f"boundary resolution " + ", ".join(f"{r:.3g}" for r in res), fontsize=8)
-ax.legend(fontsize=7, loc="best")
-fig.tight_layout()
-fig.savefig(out, dpi=130)
+    # Three axes: the boundary's cells seen along each axis in turn, coloured
+    # by the axis looked along (a log colour scale on a log axis).
+    from matplotlib.colors import LogNorm, Normalize  # noqa: PLC0415
+    fig.set_size_inches(13, 4.4)
+    log = [ds[k].values.min() > 0 and ds[k].values.max() / ds[k].values.min() > 10 for k in keys]
+    for p, (i, j, c) in enumerate(((0, 1, 2), (0, 2, 1), (1, 2, 0))):
+        ax = fig.add_subplot(1, 3, p + 1)
+        norm = (LogNorm if log[c] else Normalize)(x[:, c].min(), x[:, c].max())
+        sc = ax.scatter(b[:, i], b[:, j], s=5, c=b[:, c], cmap="viridis", norm=norm, lw=0)
+        fig.colorbar(sc, ax=ax, label=keys[c])
+        ax.set_xlabel(keys[i])
+        ax.set_ylabel(keys[j])
+        if log[i]:
+            ax.set_xscale("log")
+        if log[j]:
+            ax.set_yscale("log")
+        ax.set_title(f"the boundary's cells along {keys[c]}", fontsize=8)
+    fig.suptitle(f"{study}: {ds.sizes['run']} runs in {ds.attrs['refine_rounds']} rounds "
+                 f"({100 * ds.sizes['run'] / ds.attrs['refine_grid_runs']:.0f} % of the grid), "
+                 f"boundary resolution " + ", ".join(f"{r:.3g}" for r in res), fontsize=9)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    print(f"{out}: {ds.sizes['run']} runs, {len(b)} boundary cells")
+    sys.exit(0)
 print(f"{out}: {ds.sizes['run']} runs, {len(b)} boundary cells")

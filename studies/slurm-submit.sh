@@ -14,19 +14,27 @@
 #                    node has C
 #   --time T         time limit per task (default 02:00:00); 60 s before it Slurm sends
 #                    SIGTERM and the task stops cleanly (its finished runs are kept)
+#   --driver-time T  combine: refine only: the time limit of the refinement's driver job
+#                    (default 1-00:00:00)
 #   --dry-run        print the sbatch commands instead of submitting
-# Anything after `--` goes to both sbatch calls (e.g. --partition, --account).
+# Anything after `--` goes to every sbatch call (e.g. --partition, --account).
 #
 # Run the same command again to resume: finished shards are skipped, an
 # interrupted shard resumes from its parts (DIR/NAME-shardKofN.h5.parts), and
 # a new merge job is queued. `torsim status STUDY.yaml --shards N --dir DIR`
 # tells what is done, failed and missing per shard.
+#
+# A combine: refine study runs round by round: one driver job (1 CPU,
+# studies/slurm-refine.sh) runs the refinement, and each round's runs as an
+# array of N shard tasks (studies/slurm-round.sh), which share the run cache
+# DIR/NAME.cache; the driver takes the rounds from it and writes DIR/NAME.h5.
+# Run the same command again to resume it (the cache keeps every finished run).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-usage() { sed -n '2,25p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 2; }
+usage() { sed -n '2,33p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 2; }
 [ $# -ge 1 ] || usage
 study=$1; shift
-shards="" out=results torsim=${TORSIM:-} cpus="" limit=02:00:00 dry=0 extra=()
+shards="" out=results torsim=${TORSIM:-} cpus="" limit=02:00:00 driver_limit=1-00:00:00 dry=0 extra=()
 while [ $# -gt 0 ]; do
   case $1 in
     --shards) shards=$2; shift 2 ;;
@@ -34,6 +42,7 @@ while [ $# -gt 0 ]; do
     --torsim) torsim=$2; shift 2 ;;
     --cpus) cpus=$2; shift 2 ;;
     --time) limit=$2; shift 2 ;;
+    --driver-time) driver_limit=$2; shift 2 ;;
     --dry-run) dry=1; shift ;;
     --) shift; extra=("$@"); break ;;
     -h|--help) usage ;;
@@ -84,6 +93,27 @@ out=$(cd "$out" && pwd)
 name=$(basename "$study" .yaml)
 final="$out/$name.h5"
 
+# A dry run prints each sbatch command (to stdout) and stands a placeholder in for its job id.
+exec 3>&1
+run() { if [ $dry = 1 ]; then echo "$*" >&3; echo "JOBID"; else "$@"; fi; }
+what() { if [ $dry = 1 ]; then echo "would be submitted (dry run) as"; else echo "submitted as"; fi; }
+common=(--export=ALL,TORSIM="$torsim",TORSIM_STUDY="$study",TORSIM_OUT="$out",TORSIM_SHARDS="$shards")
+
+plan=$("$torsim" study "$study" --plan) || die "cannot read the study $study"
+if [[ "$plan" == "combine: refine"* ]]; then
+  # The refinement's driver: one job that submits each round as an array (and waits for it).
+  [ -n "$(seconds_of "$driver_limit")" ] || die "--driver-time '$driver_limit': expected a Slurm time"
+  [ -f "$final" ] && [ ! -d "$final.refine" ] && { echo "slurm-submit.sh: $final is complete"; exit 0; }
+  # What the driver's rounds need, in its environment (--export=ALL; a value may hold commas).
+  export TORSIM_SCRIPTS=$here TORSIM_CPUS=$cpus TORSIM_TIME=$limit TORSIM_SBATCH_EXTRA=""
+  [ ${#extra[@]} -eq 0 ] || TORSIM_SBATCH_EXTRA=$(printf '%q ' "${extra[@]}")
+  driver=$(run sbatch --parsable --job-name="torsim-$name-refine" --cpus-per-task=1 \
+           --time="$driver_limit" --signal=B:TERM@60 --output="$out/logs/%x-%j.out" \
+           "${common[@]}" "${extra[@]}" "$here/slurm-refine.sh")
+  echo "slurm-submit.sh: the refinement of $name ($plan) into $final, its rounds as arrays of $shards shards, $(what) job ${driver%%;*}"
+  exit 0
+fi
+
 # Shards already finished (their file exists, no parts left) are not resubmitted.
 todo=()
 for k in $(seq 1 "$shards"); do
@@ -92,11 +122,6 @@ for k in $(seq 1 "$shards"); do
   todo+=("$k")
 done
 array=$(IFS=,; echo "${todo[*]:-}")
-# A dry run prints each sbatch command (to stdout) and stands a placeholder in for its job id.
-exec 3>&1
-run() { if [ $dry = 1 ]; then echo "$*" >&3; echo "JOBID"; else "$@"; fi; }
-what() { if [ $dry = 1 ]; then echo "would be submitted (dry run) as"; else echo "submitted as"; fi; }
-common=(--export=ALL,TORSIM="$torsim",TORSIM_STUDY="$study",TORSIM_OUT="$out",TORSIM_SHARDS="$shards")
 dep=()
 if [ -n "$array" ]; then
   job=$(run sbatch --parsable --job-name="torsim-$name" --array="$array" --cpus-per-task="$cpus" \

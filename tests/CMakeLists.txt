@@ -195,7 +195,7 @@ add_test(NAME slurm.submit_checks
 # skipped, with the reason, where slurm-wlm/munge are missing or cannot start).
 add_test(NAME slurm.submit_cancel_resume_merge
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh $<TARGET_FILE:torsim>
-          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR} ${TORSIM_REGION_PLUGIN_DIR})
 set_tests_properties(slurm.submit_cancel_resume_merge PROPERTIES TIMEOUT 600 LABELS slurm
                      SKIP_RETURN_CODE 77 RUN_SERIAL ON)
 

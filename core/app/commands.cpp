@@ -45,7 +45,8 @@ using namespace torsim::app;
 namespace {
 int cmd_study(const std::vector<std::string>& args) {
   po::options_description opts("torsim study STUDY [options]");
-  std::string study, out, shard = "1/1", cache_dir;
+  std::string study, out, shard = "1/1", cache_dir, round_command;
+  long refine_round = -1;
   // TORSIM_STUDY_ISOLATION sets the default (e.g. thread, to debug a study in one process).
   const char* iso_env = std::getenv("TORSIM_STUDY_ISOLATION");
   std::string isolation = iso_env && *iso_env ? iso_env : "process";
@@ -74,6 +75,14 @@ int cmd_study(const std::vector<std::string>& args) {
       "cache", po::value(&cache_dir),
       "reuse runs computed before (same resolved config, plugins, torsim) from DIR, and keep "
       "new ones there")(
+      "refine-round", po::value(&refine_round),
+      "combine: refine: run shard K/N (--shard) of round R's runs into the output, the rounds "
+      "before replayed from --cache (a task of a sharded refinement: studies/slurm-task.sh)")(
+      "round-command", po::value(&round_command),
+      "combine: refine: before each round R run the shell command `CMD R`, which puts round R's "
+      "runs into the cache (--cache; e.g. --refine-round tasks on a cluster); the round is then "
+      "read from it")(
+      "plan", "print what the study runs (its combine, its number of runs) and exit")(
       "quiet,q", "no progress output");
   const po::variables_map vm = parse(args, opts, "study", 1, &study);
   if (vm.count("help")) {
@@ -139,6 +148,27 @@ int cmd_study(const std::vector<std::string>& args) {
     return 2;
   }
   const StudySpec spec = load_study(study);
+  if (vm.count("plan")) {
+    const double n = run_count(spec);
+    if (spec.combine == "refine")
+      std::printf("combine: refine, in rounds, at most %.0f runs in all (round 0: %.0f)\n", n,
+                  std::pow(static_cast<double>(spec.refine.initial),
+                           static_cast<double>(spec.axes.size())));
+    else
+      std::printf("combine: %s, %.0f runs\n", spec.combine.c_str(), n);
+    return 0;
+  }
+  if (vm.count("refine-round") && (refine_round < 0 || spec.combine != "refine")) {
+    std::cerr << "torsim study: --refine-round takes a round (0, 1, ...) of a combine: refine "
+                 "study\n";
+    return 2;
+  }
+  if (vm.count("round-command") && (round_command.empty() || spec.combine != "refine")) {
+    std::cerr << "torsim study: --round-command takes a command, for a combine: refine study\n";
+    return 2;
+  }
+  o.refine_round = refine_round;
+  o.round_command = round_command;
   const Registry reg(study_plugin_path(spec, o.sets));
   if (out.empty())
     out = "results/" + std::filesystem::path(study).stem().string() +
@@ -192,6 +222,13 @@ int cmd_study(const std::vector<std::string>& args) {
       "wall)\n",
       r.wall_seconds, r.run_seconds, r.hdf5_seconds,
       r.wall_seconds > 0 ? 100 * r.hdf5_seconds / r.wall_seconds : 0.0);
+  for (std::size_t k = 0; k < r.rounds.size(); ++k)
+    std::printf("  round %-2zu             %ld runs (%ld from the cache), wall %.2f s, runs %.2f s\n",
+                k, r.rounds[k].runs, r.rounds[k].cached, r.rounds[k].wall_seconds,
+                r.rounds[k].run_seconds);
+  if (!o.round_command.empty())
+    std::printf("  round commands       left %ld runs out of the cache (computed here)\n",
+                r.computed_here);
   return 0;
 }
 

@@ -19,6 +19,8 @@
 #include <array>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <sys/wait.h>
 #include <set>
 #include <cmath>
 #include <filesystem>
@@ -78,31 +80,54 @@ std::vector<int> classes_of(const std::string& file, const StudySpec::Refine& r,
 
 StudyReport run_refine_study(const StudySpec& spec, const StudyOptions& opt, const Registry& registry) {
   const auto wall0 = std::chrono::steady_clock::now();
-  if (opt.shard_n > 1)
+  const bool task = opt.refine_round >= 0;  // one shard of one round
+  if (opt.shard_n > 1 && !task)
     throw Error(spec.file + ": combine: refine runs round by round, each round needing the "
-                "last one's results: run it unsharded (its rounds use this machine's workers, "
-                "--jobs)");
+                "last one's results: run it unsharded, or shard its rounds with --round-command "
+                "(studies/slurm-submit.sh does, as Slurm arrays)");
+  if (task && opt.cache.empty())
+    throw Error("--refine-round needs --cache: the rounds' runs are shared through the run cache");
+  if (task && !opt.round_command.empty())
+    throw Error("--refine-round runs one round's shard; --round-command drives the rounds: not both");
+  if (!opt.round_command.empty() && !opt.sets.empty())
+    throw Error("--round-command: the rounds' tasks read the study file only: write the --set "
+                "values into it");
   const std::size_t d = spec.axes.size();
   const long L = (spec.refine.initial - 1) << spec.refine.levels;
   const long s0 = 1L << spec.refine.levels;
-  const std::string dir = opt.output + ".refine";
+  // A task replays the rounds before its own in a folder of its own.
+  const std::string dir = opt.output + (task ? ".replay" : ".refine");
   std::error_code ec;
   StudyReport total;
-  if (fs::exists(opt.output) && !fs::exists(dir)) {
-    if (opt.resume) {  // finished before
-      total.finished_before = true;
-      return total;
+  if (task) {
+    fs::remove_all(dir, ec);
+  } else {
+    if (fs::exists(opt.output) && !fs::exists(dir)) {
+      if (opt.resume) {  // finished before
+        total.finished_before = true;
+        return total;
+      }
+      throw Error(opt.output + " exists: remove it, or --resume a refinement that did not finish");
     }
-    throw Error(opt.output + " exists: remove it, or --resume a refinement that did not finish");
+    if (fs::exists(dir) && !opt.resume)
+      throw Error(dir + " exists (an unfinished refinement): finish it with --resume, or remove it");
   }
-  if (fs::exists(dir) && !opt.resume)
-    throw Error(dir + " exists (an unfinished refinement): finish it with --resume, or remove it");
   fs::create_directories(dir);
+  struct Replay {  // a task's replay folder goes, whatever happens
+    const std::string& dir;
+    bool task;
+    ~Replay() {
+      std::error_code e;
+      if (task) fs::remove_all(dir, e);
+    }
+  } replay{dir, task};
   const std::string cache = opt.cache.empty() ? dir + "/cache" : opt.cache;
 
   std::map<Coord, Point> points;
   std::vector<Coord> order;  // every point in the order it was run
+  bool task_done = false;    // a task ran its round
   auto run_round = [&](long round, const std::vector<Coord>& todo) {
+    const auto r0 = std::chrono::steady_clock::now();
     StudySpec rs = spec;
     rs.combine = "zip";
     rs.repeats = 1;
@@ -116,9 +141,49 @@ StudyReport run_refine_study(const StudySpec& spec, const StudyOptions& opt, con
     ro.output = dir + "/round-" + std::to_string(round) + ".h5";
     ro.cache = cache;
     ro.resume = false;
-    fs::remove(ro.output, ec);
-    fs::remove_all(ro.output + ".parts", ec);
-    const StudyReport rep = run_study(rs, ro, registry);
+    ro.round_command.clear();
+    ro.refine_round = -1;
+    ro.shard_k = ro.shard_n = 1;
+    if (task && round == opt.refine_round) {  // this task's share of its round
+      ro.output = opt.output;
+      ro.resume = opt.resume;
+      ro.shard_k = opt.shard_k;
+      ro.shard_n = opt.shard_n;
+    } else {
+      ro.cache_only = task;  // the rounds before: from the cache, every run
+    }
+    if (ro.output != opt.output) {  // the refinement's own round file (a task's is the user's)
+      fs::remove(ro.output, ec);
+      fs::remove_all(ro.output + ".parts", ec);
+    }
+    if (!opt.round_command.empty()) {
+      // The round computed elsewhere: its command, then its runs from the cache.
+      const std::string cmd = opt.round_command + " " + std::to_string(round);
+      setenv("TORSIM_REFINE_ROUND", std::to_string(round).c_str(), 1);
+      setenv("TORSIM_REFINE_CACHE", fs::absolute(cache).string().c_str(), 1);
+      std::fflush(nullptr);
+      const int st = std::system(cmd.c_str());
+      if (opt.stop && opt.stop->load()) {
+        total.interrupted = true;
+        total.signal = opt.stop_signal ? opt.stop_signal->load() : 0;
+        return false;
+      }
+      if (st != 0)
+        throw Error("combine: refine: round " + std::to_string(round) + "'s command (" + cmd +
+                    ") " +
+                    (st < 0 || !WIFEXITED(st) ? std::string("did not finish")
+                                              : "exited with " + std::to_string(WEXITSTATUS(st))) +
+                    "; the runs it finished are in the cache " + cache + ": --resume goes on");
+    }
+    StudyReport rep;
+    try {
+      rep = run_study(rs, ro, registry);
+    } catch (const Error& e) {
+      if (!ro.cache_only) throw;
+      throw Error("--refine-round " + std::to_string(opt.refine_round) + ": round " +
+                  std::to_string(round) + " is not all in the cache (its shards first): " +
+                  e.what());
+    }
     total.run += rep.run;
     total.cached += rep.cached;
     total.failed += rep.failed;
@@ -127,6 +192,15 @@ StudyReport run_refine_study(const StudySpec& spec, const StudyOptions& opt, con
     total.out_of_memory += rep.out_of_memory;
     total.run_seconds += rep.run_seconds;
     total.hdf5_seconds += rep.hdf5_seconds;
+    if (!opt.round_command.empty()) total.computed_here += rep.run - rep.cached;
+    if (ro.output == opt.output) {  // a task: its shard is its file
+      total.total = rep.total;
+      total.skipped = rep.skipped;
+      total.interrupted = rep.interrupted;
+      total.signal = rep.signal;
+      task_done = true;
+      return false;
+    }
     if (rep.interrupted) {
       total.interrupted = true;
       total.signal = rep.signal;
@@ -138,6 +212,12 @@ StudyReport run_refine_study(const StudySpec& spec, const StudyOptions& opt, con
       order.push_back(todo[i]);
     }
     fs::remove(ro.output, ec);
+    RefineRound rr;
+    rr.runs = static_cast<long>(todo.size());
+    rr.cached = rep.cached;
+    rr.run_seconds = rep.run_seconds;
+    rr.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
+    total.rounds.push_back(rr);
     return true;
   };
   // The corners of the cell with min corner c and side s.
@@ -179,6 +259,7 @@ StudyReport run_refine_study(const StudySpec& spec, const StudyOptions& opt, con
   }
   long side = s0, rounds = 1;
   bool stopped = !run_round(0, todo);
+  long last_run = 0;  // the last round that ran runs
   for (long r = 1; !stopped && r <= spec.refine.levels; ++r) {
     std::vector<Coord> next;
     const long half = side / 2;
@@ -195,7 +276,19 @@ StudyReport run_refine_study(const StudySpec& spec, const StudyOptions& opt, con
     active = std::move(next);
     side = half;
     ++rounds;
-    if (!fresh.empty()) stopped = !run_round(r, fresh);
+    if (!fresh.empty()) {
+      last_run = r;
+      stopped = !run_round(r, fresh);
+    }
+  }
+  if (task) {
+    if (!task_done)
+      throw Error("--refine-round " + std::to_string(opt.refine_round) + ": the refinement " +
+                  (opt.refine_round > last_run
+                       ? "runs its last runs in round " + std::to_string(last_run)
+                       : "runs no new runs in round " + std::to_string(opt.refine_round)));
+    total.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    return total;
   }
   if (stopped) {  // the cache keeps what finished: --resume goes on from it
     total.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -263,6 +356,26 @@ StudyReport run_refine_study(const StudySpec& spec, const StudyOptions& opt, con
     }
     b.long_name = "the boundary: the centres of the finest cells whose corners' classes disagree";
     res.long_name = "the boundary's resolution: the finest cells' side (a factor on a log axis)";
+    // Each round: its runs, its wall time and the runs' own (its overhead beside them).
+    std::vector<double> ridx;
+    h5::Array rruns, rwall, rrun;
+    rruns.dims = rwall.dims = rrun.dims = {"round"};
+    rruns.shape = rwall.shape = rrun.shape = {total.rounds.size()};
+    for (std::size_t k = 0; k < total.rounds.size(); ++k) {
+      ridx.push_back(static_cast<double>(k));
+      rruns.data.push_back(static_cast<double>(total.rounds[k].runs));
+      rwall.data.push_back(total.rounds[k].wall_seconds);
+      rrun.data.push_back(total.rounds[k].run_seconds);
+    }
+    h5::write_scale(f, "round", ridx, "1", "a round of the refinement (0: the coarse grid)", true);
+    rruns.units = "1";
+    rwall.units = rrun.units = "s";
+    rruns.long_name = "the round's runs (new points)";
+    rwall.long_name = "the round's wall time (its runs, the workers, the file, classifying)";
+    rrun.long_name = "the sum of the round's runs' wall times (0 for runs from the cache)";
+    h5::write_variable(f, "round_runs", rruns, false);
+    h5::write_variable(f, "round_wall_seconds", rwall, false);
+    h5::write_variable(f, "round_run_seconds", rrun, false);
     h5::write_variable(f, "boundary_point", b, false);
     h5::write_variable(f, "refine_resolution", res, false);
     H5::Group root = f.openGroup("/");

@@ -238,8 +238,7 @@ std::vector<std::string> study_plugin_path(const StudySpec& spec, const std::vec
   return dirs;
 }
 
-/// The runs a study expands to, counted without expanding it.
-static double run_count(const StudySpec& s) {
+double run_count(const StudySpec& s) {
   double runs = static_cast<double>(s.repeats);
   if (s.combine == "grid")
     for (const StudyAxis& a : s.axes) runs *= static_cast<double>(a.values.size());
@@ -993,6 +992,12 @@ StudyReport run_study(const StudySpec& spec, const StudyOptions& opt, const Regi
         f.record.strings["config_yaml"] = to_yaml(configs[k]);
       }
       f.cached = true;
+    } else if (cache && opt.cache_only) {
+      std::string at;
+      for (std::size_t a = 0; a < spec.axes.size(); ++a)
+        at += (a ? ", " : "") + spec.axes[a].key + " = " + r.values[a];
+      throw Error("run " + std::to_string(r.index) + " (" + at + ") is not in the cache " +
+                  opt.cache);
     } else {
       const auto t0 = std::chrono::steady_clock::now();
       RunResult result;

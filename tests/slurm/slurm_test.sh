@@ -2,11 +2,14 @@
 # A real single-node Slurm cluster (Debian's slurm-wlm and munge), started and
 # stopped by this test: studies/smoke.yaml submitted as the README says, one
 # task cancelled, the study resumed as documented, the dependent merge run,
-# and the merged file compared bit for bit with a local `torsim study`.
-#   slurm_test.sh TORSIM SOURCE_DIR WORK_DIR
+# and the merged file compared bit for bit with a local `torsim study`; then a
+# combine: refine study (the tests' region plugin) submitted the same way, its
+# rounds run as arrays of shards by its driver job, the file compared with a
+# local refinement's.
+#   slurm_test.sh TORSIM SOURCE_DIR WORK_DIR REGION_PLUGIN_DIR
 # Exit 77 (ctest: skipped, with the reason printed) where Slurm cannot start.
 set -euo pipefail
-torsim=$1 src=$2 D=$3/slurm
+torsim=$1 src=$2 D=$3/slurm region=$4
 skip() { echo "SKIP: $*"; exit 77; }
 for b in munged slurmctld slurmd sbatch squeue scancel sinfo runuser; do
   command -v "$b" >/dev/null || skip "$b is not installed (cmake/install-deps.sh installs slurm-wlm and munge)"
@@ -159,3 +162,52 @@ with h5py.File(sys.argv[1]) as a, h5py.File(sys.argv[2]) as b:
 print("merged file of the Slurm shards equals the local study bit for bit")
 PY
 echo "slurm: submit, cancel, resume, dependent merge: ok"
+
+# combine: refine: a driver job (1 CPU) and each round an array of 2 one-CPU
+# shards sharing the run cache; the driver computes no run itself.
+cat > "$D/disk.yaml" <<YAML
+base: $src/configs/paper-reference.yaml
+set:
+  plugin_path: [$region]
+  contact.torsion: {plugin: region, params: {shape: circle, radius: 0.5}}
+  t_end: 0.001
+  output.series: false
+combine: refine
+refine: {classify: status, initial: 5, levels: 2}
+axes:
+  - {key: contact.torsion.params.x, range: [-1, 1]}
+  - {key: contact.torsion.params.y, range: [-1, 1]}
+YAML
+rout=$D/refine
+"$src/studies/slurm-submit.sh" "$D/disk.yaml" --shards 2 --out "$rout" --cpus 1 | tee "$D/submit3.txt"
+grep -q "the refinement of disk (combine: refine" "$D/submit3.txt" || { echo "FAIL: no driver job"; exit 1; }
+wait_queue 240
+[ -f "$rout/disk.h5" ] || { echo "FAIL: no refinement file"; ls -R "$rout"; cat "$rout"/logs/*; exit 1; }
+grep -q "left 0 runs out of the cache" "$rout"/logs/torsim-disk-refine-*.out \
+  || { echo "FAIL: the driver computed runs"; cat "$rout"/logs/torsim-disk-refine-*.out; exit 1; }
+n_tasks=$(ls "$rout"/logs/torsim-disk-round*_*.out | wc -l)
+[ "$n_tasks" = 6 ] || { echo "FAIL: $n_tasks round tasks, not 3 rounds x 2"; ls "$rout/logs"; exit 1; }
+[ ! -e "$rout/disk.rounds" ] && [ ! -e "$rout/disk.h5.refine" ] || { echo "FAIL: left over"; ls "$rout"; exit 1; }
+"$torsim" study "$D/disk.yaml" -o "$D/disk-local.h5" -q >/dev/null
+/usr/bin/python3 - "$D/disk-local.h5" "$rout/disk.h5" <<'PY'
+import sys
+import h5py
+import numpy as np
+skip = {"wall_time", "run_seconds", "round_wall_seconds", "round_run_seconds"}  # timing
+with h5py.File(sys.argv[1]) as a, h5py.File(sys.argv[2]) as b:
+    assert sorted(a) == sorted(b), (sorted(a), sorted(b))
+    for n in a:
+        if n in skip:
+            continue
+        x, y = a[n][()], b[n][()]
+        assert x.shape == y.shape, n
+        if x.dtype.kind == "f":
+            assert x.tobytes() == y.tobytes(), n + " differs bitwise"
+        else:
+            assert np.array_equal(x, y), n
+    assert a.attrs["refine_rounds"] == b.attrs["refine_rounds"] == 3
+    runs = b["run"].size
+print(f"refinement on Slurm: {runs} runs in 3 rounds of 2 shards, "
+      "the local refinement's file bit for bit")
+PY
+echo "slurm: combine: refine, rounds as arrays: ok"

@@ -2,7 +2,8 @@
 # slurm-submit.sh checks its arguments before it submits anything (issue 35):
 # a --time of 60 s or less (the tasks' stop signal comes 60 s before the limit)
 # or in no Slurm format is refused; --dry-run prints each sbatch command and a
-# placeholder job id, and calls no sbatch. sinfo and sbatch are stand-ins here
+# placeholder job id, and calls no sbatch; a combine: refine study is one
+# driver job. sinfo and sbatch are stand-ins here
 # (sbatch fails if called): no cluster is needed.
 # usage: submit_checks.sh TORSIM SOURCE_DIR WORK_DIR
 set -euo pipefail
@@ -30,4 +31,13 @@ grep -q "^sbatch --parsable --job-name=torsim-smoke-merge .*--dependency=afterok
 grep -q "shards 1,2 of 2 would be submitted (dry run) as job JOBID$" "$work/o.txt" || fail "$(cat "$work/o.txt")"
 grep -q "would be submitted (dry run) as job JOBID$" "$work/o.txt" || fail "$(cat "$work/o.txt")"
 ! grep -q "sbatch called" "$work/e.txt" || fail "a dry run called sbatch"
-echo "slurm-submit.sh: --time and --dry-run checked"
+# combine: refine: one driver job (slurm-refine.sh), no array and no merge.
+"$src/studies/slurm-submit.sh" "$src/studies/grasp_loss.yaml" --shards 3 --out "$work/out" \
+  --torsim "$torsim" --dry-run > "$work/o.txt" 2> "$work/e.txt" || fail "refine: $(cat "$work/e.txt")"
+grep -q "^sbatch --parsable --job-name=torsim-grasp_loss-refine --cpus-per-task=1 .*slurm-refine.sh$" \
+  "$work/o.txt" || fail "refine: no driver job: $(cat "$work/o.txt")"
+! grep -q -- "--array\|merge" "$work/o.txt" || fail "refine: an array or a merge: $(cat "$work/o.txt")"
+grep -q "its rounds as arrays of 3 shards, would be submitted (dry run) as job JOBID$" "$work/o.txt" \
+  || fail "refine: $(cat "$work/o.txt")"
+! grep -q "sbatch called" "$work/e.txt" || fail "a dry run called sbatch"
+echo "slurm-submit.sh: --time, --dry-run and a refinement's driver checked"

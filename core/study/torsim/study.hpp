@@ -120,6 +120,9 @@ TORSIM_API std::vector<StudyKeyExample> study_key_examples();
 /// never holds the others' runs.
 TORSIM_API std::vector<StudyRun> expand_study(const StudySpec& spec, long shard_k = 1,
                                               long shard_n = 1);
+/// The runs a study expands to, counted without expanding it (combine:
+/// refine: at most, its finest grid).
+TORSIM_API double run_count(const StudySpec& spec);
 /// The seed of run `index` of a study with seed `seed` (splitmix64).
 TORSIM_API std::uint64_t derive_seed(std::uint64_t seed, long index);
 
@@ -169,6 +172,26 @@ struct StudyOptions {
   /// within ~0.2 s, keeping what is done (worker processes only: a thread
   /// cannot be stopped from outside).
   const std::atomic<bool>* abandon = nullptr;
+  /// A run the cache does not hold is an error naming it, not computed (a
+  /// refinement's task replaying the rounds before its own).
+  bool cache_only = false;
+  /// combine: refine, its rounds computed elsewhere (e.g. as Slurm arrays):
+  /// before each round R this shell command runs with R appended (and
+  /// TORSIM_REFINE_ROUND, TORSIM_REFINE_CACHE in its environment); it must put
+  /// round R's runs into the cache (`--refine-round R --shard K/N --cache`
+  /// tasks); the round is then taken from the cache, a run it lacks computed
+  /// here (and counted: StudyReport::computed_here).
+  std::string round_command;
+  /// combine: refine, one task of a sharded round: with shard K/N and a cache,
+  /// replay rounds 0 … R−1 from the cache (cache_only) and run shard K/N of
+  /// round R's runs into `output` (an ordinary study file of those runs). −1: not a task.
+  long refine_round = -1;
+};
+
+/// One round of a refinement: its runs, its wall time and the runs' own.
+struct RefineRound {
+  long runs = 0, cached = 0;
+  double wall_seconds = 0, run_seconds = 0;
 };
 
 struct StudyReport {
@@ -185,6 +208,9 @@ struct StudyReport {
   double wall_seconds = 0;
   double hdf5_seconds = 0;  ///< CPU time of the writer thread in HDF5 (parts + study file)
   double run_seconds = 0;   ///< sum of the runs' wall times
+  /// combine: refine: each round (its overhead: wall − run_seconds / workers)
+  std::vector<RefineRound> rounds;
+  long computed_here = 0;  ///< with round_command: runs the rounds' commands left out of the cache
 };
 
 /// Runs (or resumes) a study. Throws ConfigError for a bad spec or a run

@@ -3,7 +3,8 @@ plugin: a run inside a circle, a wedge or a sphere fails): the boundary found
 lies within one finest cell of the true one everywhere and covers it, with at
 most 25 % of the runs of the uniform grid at that resolution; a refinement
 killed and resumed gives the file an uninterrupted one gives; what it cannot
-do (shards) is a clear error."""
+do is a clear error; its rounds run as shards by a command (a cluster's
+arrays) give the unsharded file."""
 import os
 import signal
 import subprocess
@@ -104,14 +105,81 @@ def test_a_refinement_killed_and_resumed_gives_the_uninterrupted_file(tmp_path):
     subprocess.run([TORSIM, "study", str(tmp_path / "c.yaml"), "-q", "-o", str(out), "--resume"], check=True)
     assert not (tmp_path / "killed.h5.refine").exists()
     again = torsim.open(out)
-    timing = {"run_seconds", "wall_time", "signal"}
+    assert_same_but_timing(whole, again)
+
+
+TIMING = {"run_seconds", "wall_time", "signal", "round_wall_seconds", "round_run_seconds"}
+
+
+def assert_same_but_timing(whole, again):
+    assert set(whole.variables) == set(again.variables)
     for n in whole.variables:
-        if n in timing:
+        if n in TIMING:
             continue
         a, b = whole[n].values, again[n].values
         same = np.array_equal(a, b, equal_nan=True) if a.dtype.kind == "f" else np.array_equal(a, b)
         assert a.shape == b.shape and same, n
     assert np.array_equal(whole.boundary_point.values, again.boundary_point.values)
+    for k in ("refine_rounds", "refine_grid_runs", "study_key"):
+        assert whole.attrs[k] == again.attrs[k], k
+
+
+def test_a_refinement_whose_rounds_run_as_shards_gives_the_unsharded_file(tmp_path):
+    # Each round run by a command (as studies/slurm-submit.sh's Slurm arrays do):
+    # two --refine-round tasks, one shard each, sharing the run cache; the
+    # refinement then takes every run from the cache and computes none itself.
+    import yaml  # noqa: PLC0415
+    text = yaml.safe_dump(spec("circle", 2, levels=4))
+    study_file = tmp_path / "c.yaml"
+    study_file.write_text(text)
+    whole = torsim.study(text, jobs=2, output=tmp_path / "whole.h5")
+    cache = tmp_path / "cache"
+    script = tmp_path / "round.sh"
+    script.write_text(
+        "#!/bin/sh\nset -e\n"
+        f'for k in 1 2; do "{TORSIM}" study "{study_file}" --refine-round "$1" --shard $k/2 '
+        f'--cache "$TORSIM_REFINE_CACHE" -q --jobs 1 -o "{tmp_path}/round$1-$k.h5" & done\n'
+        "wait %1 && wait %2\n"
+        f'echo "$1 $TORSIM_REFINE_ROUND" >> "{tmp_path}/rounds.txt"\n')
+    script.chmod(0o755)
+    out = tmp_path / "sharded.h5"
+    p = subprocess.run([TORSIM, "study", str(study_file), "-o", str(out), "--cache", str(cache),
+                        "--round-command", str(script)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert "left 0 runs out of the cache" in p.stdout, p.stdout
+    sharded = torsim.open(out)
+    assert_same_but_timing(whole, sharded)
+    rounds = (tmp_path / "rounds.txt").read_text().split("\n")[:-1]
+    assert rounds == [f"{r} {r}" for r in range(whole.attrs["refine_rounds"])], rounds
+    # each round's shards together ran exactly that round's runs
+    for r in range(whole.attrs["refine_rounds"]):
+        n = [torsim.open(tmp_path / f"round{r}-{k}.h5").sizes["run"] for k in (1, 2)]
+        assert sum(n) == (whole.refine_round.values == r).sum() and abs(n[0] - n[1]) <= 1, (r, n)
+    # the per-round record: the runs of each round, its wall time beside the runs'
+    assert np.array_equal(sharded.round_runs.values, np.bincount(whole.refine_round.values.astype(int)))
+    assert (sharded.round_wall_seconds.values > 0).all()
+    # a task of a round the refinement never runs, or one before its rounds are cached
+    bad = subprocess.run([TORSIM, "study", str(study_file), "--refine-round", "9", "--shard", "1/2",
+                          "--cache", str(cache), "-q", "-o", str(tmp_path / "r9.h5")],
+                         capture_output=True, text=True)
+    last = whole.attrs["refine_rounds"] - 1
+    assert bad.returncode != 0 and f"runs its last runs in round {last}" in bad.stderr, bad.stderr
+    bad = subprocess.run([TORSIM, "study", str(study_file), "--refine-round", "2", "--shard", "1/2",
+                          "--cache", str(tmp_path / "empty"), "-q", "-o", str(tmp_path / "r2.h5")],
+                         capture_output=True, text=True)
+    assert bad.returncode != 0 and "round 0 is not all in the cache" in bad.stderr, bad.stderr
+    bad = subprocess.run([TORSIM, "study", str(study_file), "--refine-round", "0", "--shard", "1/2",
+                          "-q", "-o", str(tmp_path / "r0.h5")], capture_output=True, text=True)
+    assert bad.returncode != 0 and "--refine-round needs --cache" in bad.stderr, bad.stderr
+    # a round command that fails stops the refinement, its cache kept for --resume
+    failing = tmp_path / "fail.sh"
+    failing.write_text("#!/bin/sh\nexit 3\n")
+    failing.chmod(0o755)
+    bad = subprocess.run([TORSIM, "study", str(study_file), "-o", str(tmp_path / "f.h5"),
+                          "--round-command", str(failing)], capture_output=True, text=True)
+    assert bad.returncode != 0 and "round 0's command" in bad.stderr and "exited with 3" in bad.stderr, \
+        bad.stderr
+    assert not (tmp_path / "f.h5").exists() and (tmp_path / "f.h5.refine").exists()
 
 
 def test_refine_specs_that_cannot_be_are_errors(tmp_path):

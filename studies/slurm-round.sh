@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# One round of a refinement on Slurm: `slurm-round.sh R`, the round command
+# the driver (slurm-refine.sh) gives torsim. Submits round R's runs as an
+# array of TORSIM_SHARDS tasks (slurm-task.sh with TORSIM_REFINE_ROUND=R, all
+# sharing the run cache TORSIM_REFINE_CACHE) and waits for it; exits as the
+# array did. An array of the same round still queued (a driver resumed while
+# it ran) is waited for first; tasks whose shard is done exit at once.
+set -euo pipefail
+: "${TORSIM_STUDY:?} ${TORSIM_OUT:?} ${TORSIM_SHARDS:?} ${TORSIM_SCRIPTS:?} ${TORSIM_REFINE_CACHE:?}"
+r=${1:?round}
+name=$(basename "$TORSIM_STUDY" .yaml)
+job="torsim-$name-round$r"
+while [ -n "$(squeue -h -n "$job" -o %A 2>/dev/null)" ]; do sleep 5; done
+mkdir -p "$TORSIM_OUT/$name.rounds"
+eval "extra=(${TORSIM_SBATCH_EXTRA:-})"
+export TORSIM_REFINE_ROUND=$r
+echo "torsim refine: round $r as an array of $TORSIM_SHARDS shards"
+sbatch --wait --parsable --job-name="$job" --array=1-"$TORSIM_SHARDS" \
+  --cpus-per-task="${TORSIM_CPUS:-1}" --time="${TORSIM_TIME:-02:00:00}" --signal=B:TERM@60 \
+  --output="$TORSIM_OUT/logs/%x-%A_%a.out" --export=ALL "${extra[@]}" \
+  "$TORSIM_SCRIPTS/slurm-task.sh" >/dev/null
