@@ -265,6 +265,50 @@ int cmd_status(const std::vector<std::string>& args) {
   const StudySpec spec = load_study(study);
   std::vector<Override> overrides;
   for (const std::string& s : sets) overrides.push_back(parse_override(s));
+  if (spec.combine == "refine") {
+    // A refinement's runs are not known before it runs: its state is its file,
+    // its folder of rounds (local) or its cluster layout (studies/slurm-submit.sh),
+    // and the runs its cache holds.
+    namespace fs = std::filesystem;
+    const std::string name = fs::path(study).stem().string();
+    const fs::path file = fs::path(dir) / (name + ".h5");
+    std::printf("torsim status %s in %s/ (combine: refine: its runs are decided round by round)\n",
+                study.c_str(), dir.c_str());
+    auto runs_in = [](const fs::path& cache) {
+      long n = 0;
+      std::error_code ec;
+      for (auto it = fs::recursive_directory_iterator(cache, ec);
+           !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
+        if (it->path().extension() == ".run") ++n;
+      return n;
+    };
+    const fs::path local = file.string() + ".refine", cluster = fs::path(dir) / (name + ".cache");
+    if (fs::exists(file) && !fs::exists(local)) {
+      // (its study_yaml is the study's text, then the refinement's note on its rounds)
+      const study_detail::StudyIdentity id = study_detail::read_identity(file.string());
+      if (id.yaml.rfind(spec.text, 0) != 0) {
+        std::printf("  %s is ANOTHER STUDY'S (%s): remove it, or look in another --dir\n",
+                    file.string().c_str(), id.file.c_str());
+        return 3;
+      }
+      const std::vector<std::string> st = study_detail::file_statuses(file.string());
+      const long ok = std::count(st.begin(), st.end(), std::string("ok"));
+      std::printf("  done: %s, %zu runs (%ld ok, %zu not ok)\n", file.string().c_str(), st.size(),
+                  ok, st.size() - static_cast<std::size_t>(ok));
+      return 0;
+    }
+    if (fs::exists(local))
+      std::printf("  in progress (%s): %ld runs finished in its cache; `torsim study %s -o %s "
+                  "--resume` goes on\n",
+                  local.string().c_str(), runs_in(local / "cache"), study.c_str(),
+                  file.string().c_str());
+    if (fs::exists(cluster))
+      std::printf("  runs finished in the shared cache %s: %ld (slurm-submit.sh again resumes a "
+                  "stopped driver)\n",
+                  cluster.string().c_str(), runs_in(cluster));
+    if (!fs::exists(local) && !fs::exists(cluster)) std::printf("  not started\n");
+    return 3;
+  }
   const std::vector<ShardState> st = study_state(spec, dir, shards, overrides);
   long runs = 0, missing = 0;
   std::printf("torsim status %s in %s/\n", study.c_str(), dir.c_str());

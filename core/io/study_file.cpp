@@ -860,7 +860,8 @@ StudyIdentity read_identity(const std::string& path) {
     h5::root_attrs(f, nums, strs);
     if (strs["schema"] != "torsim-study/1")
       throw Error(path + " is not a study file (schema '" + strs["schema"] + "', not torsim-study/1)");
-    return {strs["study_key"], strs["shard"], strs["study_file"], strs["git_commit"]};
+    return {strs["study_key"], strs["shard"], strs["study_file"], strs["git_commit"],
+            strs["study_yaml"]};
   } catch (const H5::Exception& e) {
     throw Error("cannot read the study file " + path + " (damaged or truncated?): HDF5: " +
                 e.getDetailMsg());

@@ -146,6 +146,7 @@ std::vector<std::string> file_statuses(const std::string& path);
 /// of another kind, or not HDF5 at all).
 struct StudyIdentity {
   std::string key, shard, file, build;
+  std::string yaml;  ///< the study_yaml it was written from
 };
 StudyIdentity read_identity(const std::string& path);
 

@@ -195,3 +195,36 @@ def test_refine_specs_that_cannot_be_are_errors(tmp_path):
     bad = dict(s, refine={"classify": "no_such_metric > 1", "initial": 3, "levels": 1})
     with pytest.raises(torsim.Error, match="no per-run number 'no_such_metric'"):
         torsim.study(bad, output=tmp_path / "x.h5")
+
+
+def test_status_of_a_refinement_says_done_in_progress_or_another_studys(tmp_path):
+    # torsim status reads a refinement's own state: its file, its folder of
+    # rounds and the runs its cache holds (not a grid's table of missing runs).
+    import yaml  # noqa: PLC0415
+    study_file = tmp_path / "c.yaml"
+    study_file.write_text(yaml.safe_dump(spec("circle", 2, levels=1)))
+
+    def status():
+        return subprocess.run([TORSIM, "status", str(study_file), "--dir", str(tmp_path)],
+                              capture_output=True, text=True)
+    p = status()
+    assert p.returncode == 3 and "not started" in p.stdout, p.stdout
+    failing = tmp_path / "fail.sh"
+    failing.write_text("#!/bin/sh\nexit 3\n")
+    failing.chmod(0o755)
+    bad = subprocess.run([TORSIM, "study", str(study_file), "-o", str(tmp_path / "c.h5"), "-q",
+                          "--round-command", str(failing)], capture_output=True, text=True)
+    assert bad.returncode != 0
+    p = status()
+    assert p.returncode == 3 and "in progress" in p.stdout and "--resume" in p.stdout, p.stdout
+    subprocess.run([TORSIM, "study", str(study_file), "-o", str(tmp_path / "c.h5"), "-q",
+                    "--resume"], check=True, capture_output=True)
+    p = status()
+    n = torsim.open(tmp_path / "c.h5").sizes["run"]
+    assert p.returncode == 0 and f"done: {tmp_path / 'c.h5'}, {n} runs" in p.stdout, p.stdout
+    other = tmp_path / "o.yaml"
+    other.write_text(yaml.safe_dump(spec("wedge", 2, levels=1)))
+    (tmp_path / "o.h5").write_bytes((tmp_path / "c.h5").read_bytes())
+    p = subprocess.run([TORSIM, "status", str(other), "--dir", str(tmp_path)],
+                       capture_output=True, text=True)
+    assert p.returncode == 3 and "ANOTHER STUDY'S" in p.stdout, p.stdout
