@@ -142,15 +142,18 @@ wait_queue 120
 "$torsim" status "$src/studies/smoke.yaml" --shards 4 --dir "$out" >/dev/null
 
 "$torsim" study "$src/studies/smoke.yaml" -o "$D/local.h5" -q >/dev/null
-/usr/bin/python3 - "$D/local.h5" "$out/smoke.h5" <<'PY'
+# Two study files equal bit for bit but for the timing variables; KEY=VALUE
+# pairs are root attributes the second must have.
+same_study() {
+  /usr/bin/python3 - "$@" <<'PY'
 import sys
 import h5py
 import numpy as np
-skip = {"wall_time", "run_seconds"}  # timing, not results
+timing = {"wall_time", "run_seconds", "round_wall_seconds", "round_run_seconds"}
 with h5py.File(sys.argv[1]) as a, h5py.File(sys.argv[2]) as b:
     assert sorted(a) == sorted(b), (sorted(a), sorted(b))
     for n in a:
-        if n in skip:
+        if n in timing:
             continue
         x, y = a[n][()], b[n][()]
         assert x.shape == y.shape, n
@@ -158,9 +161,14 @@ with h5py.File(sys.argv[1]) as a, h5py.File(sys.argv[2]) as b:
             assert x.tobytes() == y.tobytes(), n + " differs bitwise"
         else:
             assert np.array_equal(x, y), n
-    assert b.attrs["total_runs"] == 8 and b.attrs["study_runs"] == 8
-print("merged file of the Slurm shards equals the local study bit for bit")
+    for kv in sys.argv[3:]:
+        k, v = kv.split("=")
+        assert str(b.attrs[k]) == v, (k, b.attrs[k], v)
+    print(f"{sys.argv[2]}: {b['run'].size} runs, {sys.argv[1]}'s bit for bit")
 PY
+}
+same_study "$D/local.h5" "$out/smoke.h5" total_runs=8 study_runs=8
+echo "merged file of the Slurm shards equals the local study bit for bit"
 echo "slurm: submit, cancel, resume, dependent merge: ok"
 
 # combine: refine: a driver job (1 CPU) and each round an array of 2 one-CPU
@@ -189,25 +197,6 @@ n_tasks=$(ls "$rout"/logs/torsim-disk-round*_*.out | wc -l)
 [ "$n_tasks" = 6 ] || { echo "FAIL: $n_tasks round tasks, not 3 rounds x 2"; ls "$rout/logs"; exit 1; }
 [ ! -e "$rout/disk.rounds" ] && [ ! -e "$rout/disk.h5.refine" ] || { echo "FAIL: left over"; ls "$rout"; exit 1; }
 "$torsim" study "$D/disk.yaml" -o "$D/disk-local.h5" -q >/dev/null
-/usr/bin/python3 - "$D/disk-local.h5" "$rout/disk.h5" <<'PY'
-import sys
-import h5py
-import numpy as np
-skip = {"wall_time", "run_seconds", "round_wall_seconds", "round_run_seconds"}  # timing
-with h5py.File(sys.argv[1]) as a, h5py.File(sys.argv[2]) as b:
-    assert sorted(a) == sorted(b), (sorted(a), sorted(b))
-    for n in a:
-        if n in skip:
-            continue
-        x, y = a[n][()], b[n][()]
-        assert x.shape == y.shape, n
-        if x.dtype.kind == "f":
-            assert x.tobytes() == y.tobytes(), n + " differs bitwise"
-        else:
-            assert np.array_equal(x, y), n
-    assert a.attrs["refine_rounds"] == b.attrs["refine_rounds"] == 3
-    runs = b["run"].size
-print(f"refinement on Slurm: {runs} runs in 3 rounds of 2 shards, "
-      "the local refinement's file bit for bit")
-PY
+same_study "$D/disk-local.h5" "$rout/disk.h5" refine_rounds=3
+echo "refinement on Slurm: 3 rounds of 2 shards, the local refinement's file bit for bit"
 echo "slurm: combine: refine, rounds as arrays: ok"
