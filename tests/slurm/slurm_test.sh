@@ -4,8 +4,8 @@
 # task cancelled, the study resumed as documented, the dependent merge run,
 # and the merged file compared bit for bit with a local `torsim study`; then a
 # combine: refine study (the tests' region plugin) submitted the same way, its
-# rounds run as arrays of shards by its driver job, the file compared with a
-# local refinement's.
+# rounds run as arrays of shards by its driver job, the driver cancelled and
+# resumed, the file compared with a local refinement's.
 #   slurm_test.sh TORSIM SOURCE_DIR WORK_DIR REGION_PLUGIN_DIR
 # Exit 77 (ctest: skipped, with the reason printed) where Slurm cannot start.
 set -euo pipefail
@@ -189,12 +189,25 @@ YAML
 rout=$D/refine
 "$src/studies/slurm-submit.sh" "$D/disk.yaml" --shards 2 --out "$rout" --cpus 1 | tee "$D/submit3.txt"
 grep -q "the refinement of disk (combine: refine" "$D/submit3.txt" || { echo "FAIL: no driver job"; exit 1; }
+# The driver cancelled while round 1's array runs; the same command resumes it.
+for i in $(seq 240); do
+  [ -n "$(squeue -h -n torsim-disk-round1 -o %A)" ] && break
+  sleep 0.5
+done
+[ -n "$(squeue -h -n torsim-disk-round1 -o %A)" ] || { echo "FAIL: no round 1"; squeue; cat "$rout"/logs/*; exit 1; }
+scancel --name=torsim-disk-refine
 wait_queue 240
+[ ! -f "$rout/disk.h5" ] || { echo "FAIL: the cancelled driver finished"; exit 1; }
+"$src/studies/slurm-submit.sh" "$D/disk.yaml" --shards 2 --out "$rout" --cpus 1 > "$D/submit4.txt"
+wait_queue 240
+grep -q "round 1: its 2 shards are done" "$rout"/logs/torsim-disk-refine-*.out \
+  || { echo "FAIL: the resumed driver ran round 1 again"; cat "$rout"/logs/torsim-disk-refine-*.out; exit 1; }
 [ -f "$rout/disk.h5" ] || { echo "FAIL: no refinement file"; ls -R "$rout"; cat "$rout"/logs/*; exit 1; }
 grep -q "left 0 runs out of the cache" "$rout"/logs/torsim-disk-refine-*.out \
   || { echo "FAIL: the driver computed runs"; cat "$rout"/logs/torsim-disk-refine-*.out; exit 1; }
 n_tasks=$(ls "$rout"/logs/torsim-disk-round*_*.out | wc -l)
 [ "$n_tasks" = 6 ] || { echo "FAIL: $n_tasks round tasks, not 3 rounds x 2"; ls "$rout/logs"; exit 1; }
+"$torsim" status "$D/disk.yaml" --dir "$rout" | grep -q "done: $rout/disk.h5" || { echo "FAIL: status"; exit 1; }
 [ ! -e "$rout/disk.rounds" ] && [ ! -e "$rout/disk.h5.refine" ] || { echo "FAIL: left over"; ls "$rout"; exit 1; }
 "$torsim" study "$D/disk.yaml" -o "$D/disk-local.h5" -q >/dev/null
 same_study "$D/disk-local.h5" "$rout/disk.h5" refine_rounds=3
