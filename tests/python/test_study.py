@@ -135,17 +135,10 @@ def main():
         parts = sorted(os.listdir(out + ".parts"))
         done = len(parts)
         assert 0 < done < 16, done
-        # A damaged part stops the resume with a message naming it; the other parts survive.
-        victim = os.path.join(out + ".parts", parts[0])
-        with open(victim, "r+b") as f:
-            f.truncate(os.path.getsize(victim) // 2)
-        r = subprocess.run([torsim, "study", spec, "-o", out, "-q", "--resume"],
-                           capture_output=True, text=True)
-        assert r.returncode != 0 and "damaged" in r.stderr and parts[0] in r.stderr, r.stderr
-        assert sorted(os.listdir(out + ".parts")) == parts
-        os.remove(victim)
+        runs = [q for q in parts if q.endswith(".part")]  # (study.key is there too)
+        assert runs, parts
         # A part of an earlier torsim's format (1: values, not chunks) is named as such.
-        old = os.path.join(out + ".parts", parts[1])
+        old = os.path.join(out + ".parts", runs[0])
         with open(old, "rb") as f:
             saved = f.read()
         assert saved[:8] == b"TSIMPRT2", saved[:8]
@@ -154,9 +147,18 @@ def main():
         r = subprocess.run([torsim, "study", spec, "-o", out, "-q", "--resume"],
                            capture_output=True, text=True)
         assert r.returncode != 0 and "earlier torsim (part format 1)" in r.stderr \
-            and parts[1] in r.stderr, r.stderr
+            and runs[0] in r.stderr, r.stderr
         with open(old, "wb") as f:
             f.write(saved)
+        # A damaged part stops the resume with a message naming it; the other parts survive.
+        victim = os.path.join(out + ".parts", runs[0])
+        with open(victim, "r+b") as f:
+            f.truncate(os.path.getsize(victim) // 2)
+        r = subprocess.run([torsim, "study", spec, "-o", out, "-q", "--resume"],
+                           capture_output=True, text=True)
+        assert r.returncode != 0 and "damaged" in r.stderr and runs[0] in r.stderr, r.stderr
+        assert sorted(os.listdir(out + ".parts")) == parts
+        os.remove(victim)
         study(torsim, spec, out, "--resume")
         study(torsim, spec, f"{work}/ref.h5")
         assert_same(f"{work}/ref.h5", out)
