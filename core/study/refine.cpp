@@ -279,6 +279,8 @@ StudyReport run_refine_study(const StudySpec& spec, const StudyOptions& opt, con
     if (!fresh.empty()) {
       last_run = r;
       stopped = !run_round(r, fresh);
+    } else {
+      total.rounds.push_back(RefineRound{});  // a round of no new points: `round` k is round k
     }
   }
   if (task) {

@@ -156,6 +156,7 @@ def test_a_refinement_whose_rounds_run_as_shards_gives_the_unsharded_file(tmp_pa
         n = [torsim.open(tmp_path / f"round{r}-{k}.h5").sizes["run"] for k in (1, 2)]
         assert sum(n) == (whole.refine_round.values == r).sum() and abs(n[0] - n[1]) <= 1, (r, n)
     # the per-round record: the runs of each round, its wall time beside the runs'
+    assert sharded.sizes["round"] == whole.attrs["refine_rounds"]
     assert np.array_equal(sharded.round_runs.values, np.bincount(whole.refine_round.values.astype(int)))
     assert (sharded.round_wall_seconds.values > 0).all()
     # a task of a round the refinement never runs, or one before its rounds are cached
