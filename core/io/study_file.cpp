@@ -78,7 +78,8 @@ std::string ranges(const std::vector<long>& v) {
   return out;
 }
 
-// ---- Part files: "TSIMPRT2" (or v1, without chunks), then length-prefixed fields ----
+// ---- Part files: "TSIMPRT2", then length-prefixed fields (format 1, of earlier
+// torsim, held values where this one holds chunks: refused by name) ----
 
 constexpr char kPartMagic[8] = {'T', 'S', 'I', 'M', 'P', 'R', 'T', '2'};
 
@@ -478,9 +479,11 @@ Record parse_part(In& in) {
     r.strings.emplace_hint(r.strings.end(), std::move(k), in.str());
   }
   if (key != (r.strings.count("run_key") ? r.strings.at("run_key") : std::string())) in.damaged();
+  std::set<std::string> names;  // each variable once (its chunk is found by name)
   for (auto n = in.pod<std::uint64_t>(); n > 0; --n) {
     RunVariable v;
     v.name = in.str();
+    if (!names.insert(v.name).second) in.damaged();
     std::size_t total = 1;
     for (auto d = in.pod<std::uint64_t>(); d > 0; --d) {
       v.dims.push_back(in.str());
@@ -493,7 +496,6 @@ Record parse_part(In& in) {
     const auto chunked = in.pod<std::uint8_t>();
     if (chunked > 1) in.damaged();
     if (chunked) {
-      if (r.chunks.count(v.name)) in.damaged();
       r.chunks.emplace(v.name, in.str());
     } else {
       const auto count = static_cast<std::size_t>(in.pod<std::uint64_t>());
