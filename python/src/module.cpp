@@ -653,7 +653,7 @@ py::dict study(const std::string& spec_file, const std::optional<std::string>& s
                const std::vector<std::string>& sets, bool resume, long shard_k, long shard_n,
                const std::string& isolation, const std::string& cache, double run_timeout,
                double run_memory, bool retry_failed, bool progress, bool quiet,
-               const std::string& history) {
+               const std::string& history, const std::string& round_command, long refine_round) {
   if (jobs < 0) throw Error("jobs must be at least 1 (or None for all cores), got " + std::to_string(jobs));
   if (shard_n < 1 || shard_k < 1 || shard_k > shard_n)
     throw Error("shard expects (K, N) with 1 <= K <= N, got (" + std::to_string(shard_k) + ", " +
@@ -681,6 +681,11 @@ py::dict study(const std::string& spec_file, const std::optional<std::string>& s
   o.run_timeout = run_timeout;
   o.run_memory_mb = run_memory;
   o.retry_failed = retry_failed;
+  if ((!round_command.empty() || refine_round >= 0) && spec.combine != "refine")
+    throw Error("round_command and refine_round are for a combine: refine study, not combine: " +
+                spec.combine);
+  o.round_command = round_command;
+  o.refine_round = refine_round;
   if (!quiet) o.progress = app::study_progress_printer(progress);
   o.history = history;
   StudyReport rep;
@@ -707,6 +712,7 @@ py::dict study(const std::string& spec_file, const std::optional<std::string>& s
   d["finished_before"] = rep.finished_before;
   d["signal"] = rep.signal;
   d["wall_seconds"] = rep.wall_seconds;
+  d["computed_here"] = rep.computed_here;
   return d;
 }
 

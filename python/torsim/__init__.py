@@ -293,7 +293,8 @@ def expand_study(spec):
 
 def study(spec, jobs=None, set=None, output=None, resume=False, shard=None,
           isolation="process", cache=None, run_timeout=None, run_memory=None,
-          retry_failed=False, progress=None, quiet=True):
+          retry_failed=False, progress=None, quiet=True, round_command=None,
+          refine_round=None):
     """Runs (or resumes) a parameter study and returns its torsim-study/1 file as a Dataset.
 
     spec        the study file (YAML, e.g. studies/smoke.yaml), YAML text or a
@@ -309,6 +310,11 @@ def study(spec, jobs=None, set=None, output=None, resume=False, shard=None,
     run_timeout, run_memory  per-run limits [s], [MB] (isolation="process")
     retry_failed  with resume: run failed, crashed, timed-out runs again
     progress    the CLI's progress bar on stderr (None: when stderr is a terminal)
+    round_command  combine: refine: a shell command run as ``CMD R`` before each
+                round R, which puts the round's runs into ``cache`` (e.g. sharded
+                ``refine_round`` tasks on a cluster); the round is then read from it
+    refine_round   combine: refine: run only ``shard`` of round R's runs (the
+                rounds before replayed from ``cache``): one task of a sharded round
 
     With ``output`` the Dataset is opened from the file (lazily, as xarray
     does); without, it is read into memory. Ctrl-C (or SIGTERM) stops the
@@ -325,6 +331,8 @@ def study(spec, jobs=None, set=None, output=None, resume=False, shard=None,
             k, n = (int(x) for x in (shard.split("/") if isinstance(shard, str) else shard))
         except (ValueError, TypeError):
             raise Error(f"shard expects (K, N) or 'K/N', got {shard!r}") from None
+    if refine_round is not None and (not isinstance(refine_round, int) or refine_round < 0):
+        raise Error(f"refine_round expects a round 0, 1, ..., got {refine_round!r}")
     if progress is None:
         progress = not quiet and _sys.stderr.isatty()
     tmp = None
@@ -341,7 +349,9 @@ def study(spec, jobs=None, set=None, output=None, resume=False, shard=None,
                             -1.0 if run_memory is None else float(run_memory),
                             bool(retry_failed), bool(progress), bool(quiet),
                             _history("study", spec, jobs=jobs, set=set, output=output,
-                                     shard=shard))
+                                     shard=shard),
+                            "" if round_command is None else str(round_command),
+                            -1 if refine_round is None else int(refine_round))
         if rep["interrupted"]:
             sig = {2: "SIGINT", 15: "SIGTERM"}.get(rep["signal"], "a signal")
             done = rep["run"] + rep["skipped"]

@@ -159,6 +159,18 @@ def test_a_refinement_whose_rounds_run_as_shards_gives_the_unsharded_file(tmp_pa
     assert sharded.sizes["round"] == whole.attrs["refine_rounds"]
     assert np.array_equal(sharded.round_runs.values, np.bincount(whole.refine_round.values.astype(int)))
     assert (sharded.round_wall_seconds.values > 0).all()
+    # the same from Python: torsim.study(round_command=...), and a task there
+    pyscript = tmp_path / "pyround.sh"
+    pyscript.write_text(script.read_text().replace(f"{tmp_path}/round", f"{tmp_path}/py-round")
+                        .replace("rounds.txt", "py-rounds.txt"))
+    pyscript.chmod(0o755)
+    again = torsim.study(str(study_file), output=tmp_path / "py.h5", cache=tmp_path / "pycache",
+                         round_command=str(pyscript))
+    assert_same_but_timing(whole, again)
+    with pytest.raises(torsim.Error, match="runs its last runs in round"):
+        torsim.study(str(study_file), shard=(1, 2), refine_round=9, cache=cache)
+    with pytest.raises(torsim.Error, match="refine_round expects a round"):
+        torsim.study(str(study_file), refine_round=-1, cache=cache)
     # a task of a round the refinement never runs, or one before its rounds are cached
     bad = subprocess.run([TORSIM, "study", str(study_file), "--refine-round", "9", "--shard", "1/2",
                           "--cache", str(cache), "-q", "-o", str(tmp_path / "r9.h5")],
