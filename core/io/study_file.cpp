@@ -113,12 +113,10 @@ class In {
     at_ += sizeof v;
     return v;
   }
-  std::string str() { return std::string(view()); }
-  /// The next string, in place (valid as long as the data).
-  std::string_view view() {
+  std::string str() {
     const auto n = static_cast<std::size_t>(pod<std::uint64_t>());
     need(n);
-    const std::string_view s = d_.substr(at_, n);
+    std::string s(d_.substr(at_, n));
     at_ += n;
     return s;
   }
@@ -442,7 +440,6 @@ void write_part(const std::string& path, const std::string& bytes) {
   if (ec) throw Error("cannot rename " + tmp + " to " + path + ": " + ec.message());
 }
 
-void write_part(const std::string& path, const Record& r) { write_part(path, part_bytes(r)); }
 
 namespace {
 

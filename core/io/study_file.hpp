@@ -97,10 +97,10 @@ std::map<std::string, double> metrics(const RunResult& r);
 Record make_record(long index, const RunResult& r, std::map<std::string, double> extra,
                    std::map<std::string, std::string> strings);
 
-/// Saves / loads a part (native byte order; Error if damaged). A variable
+/// Saves (part_bytes() of a record) / loads a part (native byte order; Error
+/// if damaged). A variable
 /// with a chunk is saved as its chunk alone (read back into `chunks`, its
 /// `data` empty); one without, as its values.
-void write_part(const std::string& path, const Record& r);
 void write_part(const std::string& path, const std::string& part_bytes);
 Record read_part(const std::string& path);
 /// The same in memory: a part's bytes, and a record read from them (`name` in messages).

@@ -27,6 +27,11 @@ int main(int argc, char** argv) {
   for (const torsim::RunResult* r : {&ok, static_cast<const torsim::RunResult*>(&failed)}) {
     sd::Record rec = sd::make_record(n, *r, sd::metrics(*r),
                                      {{"config_yaml", torsim::to_yaml(c)}, {"run_key", "seed"}});
+    // as a study seals it: each variable's finished chunk, not its values
+    for (torsim::RunVariable& v : rec.vars) {
+      rec.chunks[v.name] = sd::encode_chunk(v, ok.samples.size(), true, 1);
+      v.data = {};
+    }
     std::ofstream(std::string(argv[1]) + "/seed" + std::to_string(n++) + ".part",
                   std::ios::binary)
         << sd::part_bytes(rec);
