@@ -205,6 +205,7 @@ int run_command(const std::vector<std::string>& args,
               cfg.integrator.name.c_str(), r.stats.steps, r.stats.rejected, r.stats.evaluations);
   if (r.stats.jacobians > 0 || r.stats.factorizations > 0)
     std::printf(", %ld Jacobians, %ld factorizations", r.stats.jacobians, r.stats.factorizations);
+  if (r.stats.events > 0) std::printf(", %ld switches located", r.stats.events);
   std::printf("\n");
   // A slow run of an explicit integrator (no Jacobians) held back by
   // stability: many rejected or tiny steps. A hint, never a switch.

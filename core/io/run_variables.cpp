@@ -260,6 +260,8 @@ std::vector<RunNumber> run_numbers(const RunResult& r) {
           {"integrator_jacobians", n(r.stats.jacobians), true, "1", "Jacobians formed"},
           {"integrator_factorizations", n(r.stats.factorizations), true, "1",
            "Newton matrices factorized"},
+          {"integrator_events", n(r.stats.events), true, "1",
+           "steps ended at a switch of a piecewise law (a slider starting or stopping to slip)"},
           {"integrator_min_dt", r.stats.min_dt, false, "s", "smallest accepted step"},
           {"integrator_max_dt", r.stats.max_dt, false, "s", "largest accepted step"},
           {"wall_time", r.wall_seconds, false, "s", "wall time of the run's integration"},

@@ -74,6 +74,13 @@ HandSystem::HandSystem(const HandParams& p, const PluginSet& plugins)
   if (!normal_ || !torsion_ || !tangential_ || !controller_)
     throw Error("a hand needs a normal, a torsion and a tangential model and a controller");
   rolling_ = tangential_->constraint();
+  if (!rolling_) {
+    switches_per_contact_ = tangential_->switches();
+    if (switches_per_contact_ < 0 || switches_per_contact_ > kMaxSwitches)
+      throw PluginError(plugins_.label(PluginKind::Tangential) + " declares " +
+                        std::to_string(switches_per_contact_) +
+                        " switching functions (0 to " + std::to_string(kMaxSwitches) + ")");
+  }
   layout_ = StateLayout::of(plugins_);
   scratch_.resize(layout_.size);
   for (int i = 0; i < kFingers; ++i) {  // what the models see that no evaluation changes
@@ -183,6 +190,28 @@ void HandSystem::contact_states(const Setpoint& sp, const Eigen::VectorXd& y,
                                 std::array<ContactState, 2>& c) {
   evaluate(sp, y, scratch_, nullptr);
   c = contact_;
+}
+
+void HandSystem::switching(const Setpoint& sp, const Eigen::VectorXd& y, double* g) {
+  evaluate(sp, y, scratch_, nullptr);
+  last_switching(g);
+}
+
+void HandSystem::last_switching(double* g) const {
+  const int m = switches_per_contact_;
+  for (int i = 0; i < kFingers; ++i)
+    for (int k = 0; k < m; ++k) g[i * m + k] = switching_[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)];
+}
+
+void HandSystem::hold(std::span<const signed char> branch) {
+  const int m = switches_per_contact_;
+  for (int i = 0; i < kFingers; ++i) {
+    auto& held = contact_[static_cast<std::size_t>(i)].held;
+    held.fill(0);
+    if (!branch.empty())
+      for (int k = 0; k < m; ++k)
+        held[static_cast<std::size_t>(k)] = branch[static_cast<std::size_t>(i * m + k)];
+  }
 }
 
 double HandSystem::energy(const Setpoint& sp, const Eigen::VectorXd& y) {

@@ -54,6 +54,7 @@ struct FiniteCheck {
       c, L.states(PluginKind::Tangential, i, y), L.states(PluginKind::Tangential, i, d));
   enter(running, PluginKind::Torsion);
   torsion_->relieve(c, zt, gr.slip_rotation, L.states(PluginKind::Torsion, i, d));
+  switching_[static_cast<std::size_t>(i)] = gr.switching;
   return gr;
 }
 

@@ -39,9 +39,13 @@ double equilibrium_penetration(const NormalModel& m, double r, double f) {
 class HandProblem final : public OdeProblem {
  public:
   static constexpr double kBlowUp = 1e6;
-  explicit HandProblem(Simulation& sim) : sim_(sim), hand_(*sim.hand) {}
+  explicit HandProblem(Simulation& sim) : sim_(sim), hand_(*sim.hand) { hand_.hold({}); }
   void derivative(double t, const Eigen::VectorXd& y, Eigen::VectorXd& dy) override {
     if (ramping) setpoint = setpoint_at(sim_, t, n_active);
+    if (cached(t, y)) {  // switching() evaluated the hand here already
+      dy = cache_dy_;
+      return;
+    }
     hand_.derivative(setpoint, y, dy);
     if (std::isnan(non_finite_time) && hand_.non_finite().found()) non_finite_time = t;
   }
@@ -110,6 +114,31 @@ class HandProblem final : public OdeProblem {
     }
     return Verdict::Continue;
   }
+  int switches() const override { return hand_.switches(); }
+  /// g from an evaluation of the hand, whose derivative is kept for the
+  /// integrator's evaluation at the same point that follows an accepted step.
+  void switching(double t, const Eigen::VectorXd& y, double* g) override {
+    cache_valid_ = false;
+    cache_dy_.resize(y.size());  // allocates on the first call only
+    derivative(t, y, cache_dy_);
+    hand_.last_switching(g);
+    cache_t_ = t;
+    cache_y_ = y;
+    cache_sp_ = setpoint;
+    cache_valid_ = true;
+  }
+  void hold(std::span<const signed char> branch) override {
+    hand_.hold(branch);
+    cache_valid_ = false;  // another branch: another f
+  }
+  /// The derivative at (t, y) is the one switching() kept (the same holds).
+  bool cached(double t, const Eigen::VectorXd& y) const {
+    const Setpoint &a = setpoint, &b = cache_sp_;
+    return cache_valid_ && t == cache_t_ && y == cache_y_ && a.position == b.position &&
+           a.attitude == b.attitude && a.torsion == b.torsion && a.grasp_force == b.grasp_force &&
+           a.position_rate == b.position_rate && a.attitude_rate == b.attitude_rate &&
+           a.torsion_rate == b.torsion_rate && a.grasp_force_rate == b.grasp_force_rate;
+  }
   bool time_dependent() const override { return ramping; }
   int quadratures() const override { return 2; }  // dissipated energy, setpoint work (last two)
   std::span<const KinematicPair> kinematic_pairs() const override {
@@ -132,6 +161,10 @@ class HandProblem final : public OdeProblem {
  private:
   Simulation& sim_;
   HandSystem& hand_;
+  bool cache_valid_ = false;
+  double cache_t_ = 0;
+  Eigen::VectorXd cache_y_, cache_dy_;
+  Setpoint cache_sp_;
 };
 
 }  // namespace

@@ -90,6 +90,50 @@ void Radau5::resize(const OdeProblem& p, Eigen::Index n) {
   f_valid_ = jac_valid_ = have_poly_ = false;
 }
 
+void Radau5::hold_branches(OdeProblem& p, double t, const Eigen::VectorXd& y) {
+  p.switching(t, y, g0_.data());
+  for (int k = 0; k < nsw_; ++k) branch_[static_cast<std::size_t>(k)] = g0_(k) > 0 ? 1 : -1;
+  p.hold(branch_);
+}
+
+double Radau5::locate_switch(OdeProblem& p, double t, double h) {
+  // Illinois: the secant root of the earliest-crossing function between a
+  // point where none is crossed (lo) and one where some is (hi); an end kept
+  // twice in a row has its values halved.
+  double lo = 0, hi = 1, scale_lo = 1, scale_hi = 1;
+  gs_ = g0_;  // g at lo
+  int kept = 0;  // +1: hi was kept last, −1: lo
+  const double tol = 1e-9;
+  for (int it = 0; it < 100 && hi - lo > tol; ++it) {
+    double s = hi;
+    for (int k = 0; k < nsw_; ++k) {
+      if (!crossed(k, g1_(k))) continue;
+      const double a = scale_lo * gs_(k), b = scale_hi * g1_(k);
+      const double sk = lo + (hi - lo) * (a / (a - b));
+      if (sk < s) s = sk;
+    }
+    if (!(s > lo && s < hi)) s = 0.5 * (lo + hi);
+    interpolate(s, tmp_);
+    p.switching(t + s * h, tmp_, F_[0].data());  // F_ is free between steps
+    bool any = false;
+    for (int k = 0; k < nsw_; ++k) any = any || crossed(k, F_[0](k));
+    if (any) {
+      hi = s;
+      g1_ = F_[0].head(nsw_);
+      if (kept == -1) scale_lo *= 0.5;
+      kept = -1;
+      scale_hi = 1;
+    } else {
+      lo = s;
+      gs_ = F_[0].head(nsw_);
+      if (kept == 1) scale_hi *= 0.5;
+      kept = 1;
+      scale_lo = 1;
+    }
+  }
+  return hi;
+}
+
 void Radau5::jacobian(OdeProblem& p, double t, const Eigen::VectorXd& y) {
   auto eval = [&](double tt, const Eigen::VectorXd& yy, Eigen::VectorXd& f) {
     evaluate(p, tt, yy, f);
@@ -208,7 +252,16 @@ bool Radau5::newton(OdeProblem& p, double t, const Eigen::VectorXd& y, double h,
 Integrator::Outcome Radau5::run(OdeProblem& p, double& t, Eigen::VectorXd& y, double t_end,
                                 OutputGrid* out) {
   resize(p, y.size());
+  if (nsw_ != p.switches()) {
+    nsw_ = p.switches();
+    branch_.assign(static_cast<std::size_t>(nsw_), 0);
+    for (Eigen::VectorXd* v : {&g0_, &g1_, &gs_}) v->setZero(nsw_);
+    f_valid_ = false;
+  }
+  if (nsw_ > static_cast<int>(n_))
+    return fail("radau5: more switching functions than state components");
   if (!f_valid_ || t != t_f_ || y != fy_) {
+    if (nsw_ > 0) hold_branches(p, t, y);
     evaluate(p, t, y, f0_);
     f_valid_ = true;
     jac_valid_ = have_poly_ = false;
@@ -261,10 +314,23 @@ Integrator::Outcome Radau5::run(OdeProblem& p, double& t, Eigen::VectorXd& y, do
     const double quot = std::clamp(std::pow(err, 0.25) / fac, 0.125, 5.0);
     double h_new = h / quot;
     if (err < 1) {
-      note_step(h);
-      const double t1 = last ? t_end : t + h;
+      double t1 = last ? t_end : t + h;
       ynew_ = y + Z_[2];
       yold_ = y;
+      bool event = false;
+      if (nsw_ > 0) {  // a switch inside the step: cut it there
+        p.switching(t1, ynew_, g1_.data());
+        for (int k = 0; k < nsw_; ++k) event = event || crossed(k, g1_(k));
+        if (event) {
+          const double s = locate_switch(p, t, h);
+          if (s < 1) {
+            interpolate(s, ynew_);
+            t1 = t + s * h;
+            last = false;
+          }
+        }
+      }
+      note_step(event ? t1 - t : h);
       y = ynew_;
       if (p.after_step(t1, y) == OdeProblem::Verdict::Stop) {
         t = t1;
@@ -282,13 +348,28 @@ Integrator::Outcome Radau5::run(OdeProblem& p, double& t, Eigen::VectorXd& y, do
           out->report(tmp_);
         }
       }
+      if (event) {  // the laws that switched take their other branch
+        note_event();
+        for (int k = 0; k < nsw_; ++k)
+          if (crossed(k, g1_(k))) branch_[static_cast<std::size_t>(k)] *= -1;
+        // A switch that keeps coming back within a hair of the last one (a
+        // state grazing its surface): let the laws follow the state for a step.
+        short_events_ = t1 - t < 1e-6 * h ? short_events_ + 1 : 0;
+        if (short_events_ >= 3) std::fill(branch_.begin(), branch_.end(), 0);
+        p.hold(branch_);
+      } else if (short_events_ >= 3) {
+        short_events_ = 0;
+        hold_branches(p, t1, y);
+      }
+      if (nsw_ > 0) g0_ = g1_;
       evaluate(p, t1, y, f0_);
       t = t1;
       t_f_ = t;
       fy_ = y;
       std::swap(Zold_, Z_);
       h_old_ = h;
-      have_poly_ = true;
+      have_poly_ = !event;
+      if (event) jac_valid_ = false;  // J of the other branch
       first_ = false;
       fresh_jac_ = false;
       scal_ = atol_ + rtol_ * y.array().abs();
@@ -299,8 +380,17 @@ Integrator::Outcome Radau5::run(OdeProblem& p, double& t, Eigen::VectorXd& y, do
       const bool keep_jac = theta_ <= jac_theta_;
       if (!keep_jac) jac_valid_ = false;
       // Keep the step (and the factorizations) when it would grow by < 20 %.
+      if (after_event_) {  // the first step a switch's transient allowed
+        h_event_ = h;
+        after_event_ = false;
+      }
       dt_ = keep_jac && qt >= keep_lo_ && qt <= keep_hi_ ? h : h_new;
       if (last) dt_ = std::max(dt_, h);
+      // After a switch, the new branch's transient (a slider's damper taking
+      // up its slip) wants short steps: start from the first step the last
+      // switch's transient accepted rather than from a cascade of rejections.
+      if (event && h_event_ > 0) dt_ = std::min(dt_, h_event_);
+      if (event) after_event_ = true;
     } else {
       note_rejection();
       rejected = true;

@@ -38,6 +38,15 @@
 // global error rather than the local one). h ← h / clamp(err^¼ / fac, 1/8, 5),
 // fac = 0.9 (2 k_max + 1) / (k + 2 k_max), k the Newton iterations taken.
 //
+// Switches (a piecewise-smooth problem, OdeProblem::switches()): every law
+// is held on the branch the step starts on (so the stages, the Jacobian and
+// the error estimate see a smooth f), and an accepted step across which a
+// switching function changed sign is cut at its earliest root, located on
+// the collocation polynomial by the Illinois method to 1e-9 h; the state
+// there is the dense output's, the law that switched takes its other
+// branch and the Jacobian is formed again. Without switches nothing of this
+// runs (the paper's rolling contact).
+//
 // Dense output: the collocation polynomial through (0, y), (c_i, y + Z_i),
 // accurate to O(h⁴) between steps (the steps themselves to O(h⁶)).
 // Parameters: rtol [1], atol [state units], dt_initial, dt_max (default 0.5),
@@ -106,6 +115,17 @@ class Radau5 final : public Integrator {
   void poly(const std::array<Eigen::VectorXd, 3>& Z, double s, Eigen::VectorXd& out) const;
   /// The dense output at t + s h: yold_ + poly(Z_, s).
   void interpolate(double s, Eigen::VectorXd& out) const;
+  /// Holds every law on the branch its switching function gives at (t, y).
+  void hold_branches(OdeProblem& p, double t, const Eigen::VectorXd& y);
+  /// True where g is beyond law k's held branch (never for a law not held).
+  bool crossed(int k, double g) const {
+    const signed char b = branch_[static_cast<std::size_t>(k)];
+    return b > 0 ? g < 0 : b < 0 && g > 0;
+  }
+  /// The earliest root in (0, 1] of the switching functions crossed at the
+  /// end of the step of size h from t (yold_, Z_ its polynomial): the s just
+  /// beyond it, with g there in g1_.
+  double locate_switch(OdeProblem& p, double t, double h);
 
   const RadauTableau& tab_;
   double rtol_, atol_, dt_max_, dt_min_, dt_, jac_theta_;
@@ -124,6 +144,13 @@ class Radau5 final : public Integrator {
   bool fresh_jac_ = false;
   double t_f_ = 0, lu_h_ = 0, h_old_ = 0, theta_ = 0, faccon_ = 1;
   int newt_ = 0;
+  // Switches: their count, the held branches and g at the step's two ends.
+  int nsw_ = 0;
+  std::vector<signed char> branch_;
+  Eigen::VectorXd g0_, g1_, gs_;
+  int short_events_ = 0;
+  double h_event_ = 0;       ///< the first step accepted after the last switch
+  bool after_event_ = false;  ///< after a switch: the step it cut, to grow back to freely  ///< events in a row that advanced by almost nothing
 };
 
 }  // namespace torsim::integrators

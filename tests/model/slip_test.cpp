@@ -232,6 +232,33 @@ TEST(ElastoPlasticHand, StaysWithinItsSurfacesAtEverySampleAndTheAuditCloses) {
   }
 }
 
+TEST(ElastoPlasticHand, Radau5EndsItsStepsAtTheSlidersSwitchesAndReachesTheReference) {
+  // The sliders' laws are continuous but not smooth where they switch;
+  // radau5 holds each on a branch for a step and ends the step at the switch
+  // (integrator.hpp), so that no step straddles a kink: every stick→slip
+  // transition the samples show is a located switch, and the run meets its
+  // tolerance against a tight explicit reference that steps across them.
+  const std::vector<std::string> slip = {"contact.tangential.plugin=elasto-plastic",
+                                         "contact.friction.mu=1"};
+  auto with = [&](const std::string& integ) {
+    auto o = slip;
+    o.push_back(integ);
+    return run("configs/paper-ramps.yaml", o);
+  };
+  const RunResult ref = with("integrator={plugin: dopri5, params: {rtol: 1e-10, atol: 1e-12}}");
+  const RunResult r = with("integrator={plugin: radau5, params: {rtol: 1e-6, atol: 1e-9}}");
+  ASSERT_EQ(r.status, RunStatus::Ok) << r.status_message;
+  ASSERT_EQ(ref.status, RunStatus::Ok) << ref.status_message;
+  EXPECT_EQ(ref.stats.events, 0);  // dopri5 locates nothing
+  long transitions = 0;
+  for (int i = 0; i < 2; ++i) transitions += r.patch[static_cast<std::size_t>(i)].slips;
+  EXPECT_GT(transitions, 0);
+  EXPECT_GE(r.stats.events, 2 * transitions) << "each slip starts and ends at a switch";
+  const Eigen::VectorXd d = r.final_state - ref.final_state;
+  EXPECT_LT(d.head<StateLayout::base>().lpNorm<Eigen::Infinity>(),
+            1e-6 * ref.final_state.head<StateLayout::base>().lpNorm<Eigen::Infinity>());
+}
+
 TEST(ElastoPlasticHand, TheBoundedPatchDepartsFromRollingWhereTheTiltDemandExceedsIt) {
   // paper-consistent with ramps: the rolling contact needs a rolling ratio
   // above 1 most of the time. With μ = 1000 (no friction bound) the patch

@@ -264,6 +264,96 @@ TEST(ElastoPlasticDisk, TheExactUniformSurfacesSlipRatioTendsToFarkassValue) {
   EXPECT_LT(el.ratio_1, 0.7 * 0.653);
 }
 
+// A contact whose friction pair and in-plane moment both grow with s: the
+// bristles z = s z₁, the strain's moment s M₁ (spin and tilt parts).
+struct Scaled {
+  ContactState c;
+  std::array<double, 2> z1{1.2e-5, -0.7e-5};
+  Vec3 M1{2e-5, 1.5e-5, -1e-5};
+  ContactState at(double s) const {
+    ContactState x = c;
+    x.strain_moment = s * M1;
+    return x;
+  }
+  std::array<double, 2> z(double s) const { return {s * z1[0], s * z1[1]}; }
+};
+Scaled scaled_contact() {
+  Scaled k;
+  k.c.normal_force = 0.1;
+  k.c.mu = 0.5;
+  k.c.patch_radius = 0.005;
+  k.c.strain_stiffness = k.c.tilt_stiffness = 0.01;
+  k.c.strain_damping = k.c.tilt_damping = 1e-6;
+  k.c.slip_velocity = Eigen::Vector2d(1e-3, -2e-3);
+  k.c.rotation_rate = Vec3(0.05, 0.02, -0.03);
+  k.c.spin = k.c.normal.dot(k.c.rotation_rate);
+  return k;
+}
+
+TEST(ElastoPlastic, EachLawsTwoBranchesMeetOnItsSwitchingSurface) {
+  // The branches an integrator holds for a step are continuous across the
+  // surface where the law switches (f is continuous, only not smooth there),
+  // and the branch held beyond it is the one continued: the stick branch
+  // carries the trial wrench, outside the limit surface.
+  const auto law = model();
+  ASSERT_EQ(law->switches(), 2);  // the friction pair, the rolling slider
+  const Scaled k = scaled_contact();
+  for (int j = 0; j < 2; ++j) {
+    auto g = [&](double s) {
+      std::array<double, 2> zd{};
+      return law->evaluate(k.at(s), k.z(s), zd).switching[static_cast<std::size_t>(j)];
+    };
+    double lo = 1e-3, hi = 1e3;
+    ASSERT_LT(g(lo), 0) << "law " << j;
+    ASSERT_GT(g(hi), 0) << "law " << j;
+    for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; ++it) (g(0.5 * (lo + hi)) > 0 ? hi : lo) = 0.5 * (lo + hi);
+    auto held = [&](double s, signed char b, std::array<double, 2>& zd) {
+      ContactState c = k.at(s);
+      std::array<double, 2> z0{};
+      const TangentialModel::Result own = law->evaluate(c, k.z(s), z0);
+      for (int i = 0; i < 2; ++i) c.held[static_cast<std::size_t>(i)] = own.switching[static_cast<std::size_t>(i)] > 0 ? 1 : -1;
+      c.held[static_cast<std::size_t>(j)] = b;
+      return law->evaluate(c, k.z(s), zd);
+    };
+    std::array<double, 2> zp{}, zm{};
+    const TangentialModel::Result p = held(hi, 1, zp), m = held(hi, -1, zm);
+    const double F = p.force.norm(), M = p.moment.norm();
+    EXPECT_NEAR((p.force - m.force).norm() / F, 0, 1e-9) << "law " << j;
+    EXPECT_NEAR((p.moment - m.moment).norm() / M, 0, 1e-9) << "law " << j;
+    EXPECT_NEAR((p.slip_rotation - m.slip_rotation).norm(), 0, 1e-9 * k.c.rotation_rate.norm()) << "law " << j;
+    EXPECT_NEAR(zp[0] - zm[0], 0, 1e-9 * k.c.slip_velocity.norm()) << "law " << j;
+    EXPECT_NEAR(zp[1] - zm[1], 0, 1e-9 * k.c.slip_velocity.norm()) << "law " << j;
+    // 10 % beyond the surface, the stick branch continued carries the trial
+    // wrench: its friction pair or its in-plane moment outside its bound.
+    std::array<double, 2> zs{}, zf{};
+    const TangentialModel::Result stick = held(1.1 * hi, -1, zs), free = held(1.1 * hi, 0, zf);
+    const ContactState c = k.at(1.1 * hi);
+    const double f = c.normal_force, a = c.patch_radius;
+    auto ratio = [&](const TangentialModel::Result& r) {
+      if (j == 1) {
+        const Vec3 Wt = r.moment - c.normal.dot(r.moment) * c.normal;
+        return Wt.norm() / (f * a);  // rolling_arm 1
+      }
+      return std::hypot(r.force.norm() / (c.mu * f), c.normal.dot(r.moment) / (c.patch_c * c.mu * f * a));
+    };
+    EXPECT_GT(ratio(stick), 1.01) << "law " << j;
+    EXPECT_NEAR(ratio(free), 1, 1e-9) << "law " << j;  // unheld: brought back to the surface
+    // 10 % inside, the slip branch continued still holds the wrench on the
+    // surface (a slip rate of the other sign), where unheld it sticks inside.
+    const ContactState ci = k.at(hi / 1.1);
+    std::array<double, 2> zi{}, zu{};
+    const TangentialModel::Result slip = held(hi / 1.1, 1, zi), stuck = held(hi / 1.1, 0, zu);
+    auto ratio_in = [&](const TangentialModel::Result& r) {
+      const double fi = ci.normal_force, ai = ci.patch_radius;
+      if (j == 1) return (r.moment - ci.normal.dot(r.moment) * ci.normal).norm() / (fi * ai);
+      return std::hypot(r.force.norm() / (ci.mu * fi),
+                        ci.normal.dot(r.moment) / (ci.patch_c * ci.mu * fi * ai));
+    };
+    EXPECT_NEAR(ratio_in(slip), 1, 1e-9) << "law " << j;
+    EXPECT_LT(ratio_in(stuck), 0.99) << "law " << j;
+  }
+}
+
 TEST(ElastoPlastic, PassesThePluginTestKit) {
   EXPECT_TRUE(testing::check_tangential_model(*model()));
   EXPECT_TRUE(testing::check_tangential_model(*model({{"rolling_arm", 0.2}, {"damping", 0}})));

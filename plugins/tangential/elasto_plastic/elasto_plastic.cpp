@@ -84,6 +84,32 @@ double slide_rate(const double (&a)[3], const double (&b)[3]) {
   return lambda;
 }
 
+/// The same root where Σ a_j < 1 (a sliding branch held inside its surface):
+/// λ ∈ (−1/b_max, 0), where the left side falls from +∞ to Σ a_j − 1 < 0.
+/// Newton's method kept inside the bracket (bisection when it leaves it).
+double slide_rate_inside(const double (&a)[3], const double (&b)[3]) {
+  double b_max = 0;
+  for (int j = 0; j < 3; ++j)
+    if (a[j] > 0) b_max = std::max(b_max, b[j]);
+  double lo = -1 / b_max, hi = 0, lambda = 0;
+  for (int it = 0; it < 200; ++it) {
+    double phi = -1, dphi = 0;
+    for (int j = 0; j < 3; ++j) {
+      const double q = 1 / (1 + b[j] * lambda);
+      phi += a[j] * q * q;
+      dphi -= 2 * a[j] * b[j] * q * q * q;
+    }
+    if (phi == 0) return lambda;
+    (phi > 0 ? lo : hi) = lambda;
+    double next = lambda - phi / dphi;
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (std::abs(next - lambda) <= 1e-15 * std::abs(lambda) || hi - lo <= 1e-15 * std::abs(lo))
+      return next;
+    lambda = next;
+  }
+  return lambda;
+}
+
 }  // namespace
 
 TangentialModel::Result ElastoPlastic::do_evaluate(const ContactState& c, StateIn z,
@@ -143,13 +169,19 @@ TangentialModel::Result ElastoPlastic::do_evaluate(const ContactState& c, StateI
       W[2] = carried;
       out.sliding = true;
     }
-  } else if (trial2 > 1) {  // slides: W_j = W*_j / (1 + B_j N_j² λ), slip_j = λ N_j² W_j
+  }
+  // The friction slider's branch: held (ContactState::held), else its state's.
+  const int held_f = exact_ ? 0 : c.held[0];
+  const bool slides = held_f != 0 ? held_f > 0 && trial2 > 0 : trial2 > 1;
+  if (!exact_) out.switching[0] = std::sqrt(trial2) - 1;
+  if (!(exact_ && !free_[0] && !free_[2]) && slides) {
+    // slides: W_j = W*_j / (1 + B_j N_j² λ), slip_j = λ N_j² W_j
     double a[3], b[3];
     for (int j = 0; j < 3; ++j) {
       a[j] = (N[j] * W[j]) * (N[j] * W[j]);
       b[j] = B[j] * N[j] * N[j];
     }
-    const double lambda = slide_rate(a, b);
+    const double lambda = trial2 > 1 ? slide_rate(a, b) : slide_rate_inside(a, b);
     for (int j = 0; j < 3; ++j) {
       if (free_[j]) continue;
       W[j] /= 1 + b[j] * lambda;
@@ -165,7 +197,10 @@ TangentialModel::Result ElastoPlastic::do_evaluate(const ContactState& c, StateI
   const double bw = tilts ? bq : 0.0;
   Vec3 Wt = Et + bw * wt, sigma_t = Vec3::Zero();
   const double wt_norm = Wt.norm();
-  if (wt_norm > R) {
+  const int tilt_law = exact_ ? 0 : 1, held_t = c.held[static_cast<std::size_t>(tilt_law)];
+  out.switching[static_cast<std::size_t>(tilt_law)] =
+      R > 0 ? wt_norm / R - 1 : (wt_norm > 0 ? 1.0 : -1.0);
+  if (held_t != 0 ? held_t > 0 && wt_norm > 0 : wt_norm > R) {
     const Vec3 back = R > 0 ? Vec3((R / wt_norm) * Wt) : Vec3::Zero();
     sigma_t = (Wt - back) / bq;
     Wt = back;

@@ -190,6 +190,18 @@ class TORSIM_API HandSystem final {
   /// Total energy E (kinetic + gravity + contact + controller potentials) [J].
   double energy(const Setpoint& sp, const Eigen::VectorXd& y);
 
+  /// The switching functions of the tangential model's piecewise laws, both
+  /// contacts (OdeProblem::switches(): contact i's law k is i · m + k for the
+  /// model's m = TangentialModel::switches()); 0 for the rolling constraint.
+  int switches() const { return kFingers * switches_per_contact_; }
+  /// g at y (an evaluation of the hand, on the branches held).
+  void switching(const Setpoint& sp, const Eigen::VectorXd& y, double* g);
+  /// g of the last evaluation (derivative(), sample(), switching()).
+  void last_switching(double* g) const;
+  /// Holds the laws on these branches (OdeProblem::hold); an empty span
+  /// releases them all (each law on its state's branch, as at the start).
+  void hold(std::span<const signed char> branch);
+
   /// Pfaffian matrix A (4×12) and Ȧv at y (for tests and diagnostics).
   void constraints(const Eigen::VectorXd& y, Eigen::Matrix<double, 4, 12>& A,
                    Eigen::Vector4d& bias) const;
@@ -254,6 +266,8 @@ class TORSIM_API HandSystem final {
   std::shared_ptr<const TangentialModel> tangential_;
   std::shared_ptr<const Controller> controller_;
   bool rolling_ = true;
+  int switches_per_contact_ = 0;
+  std::array<std::array<double, kMaxSwitches>, 2> switching_{};  ///< the last evaluation's g
   StateLayout layout_;
   std::array<Mat3, 2> Jw0_{Mat3::Zero(), Mat3::Zero()};
   std::array<double, 2> dr0_{0, 0};

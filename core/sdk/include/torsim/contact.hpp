@@ -3,11 +3,15 @@
 // the state; a model never reads the global state vector.
 #pragma once
 
+#include <array>
 #include <cmath>
 
 #include "torsim/types.hpp"
 
 namespace torsim {
+
+/// The most switching functions a contact model may have (TangentialModel::switches()).
+inline constexpr int kMaxSwitches = 4;
 
 struct ContactState {
   int finger = 0;                    ///< 0 for finger 1 (−X face), 1 for finger 2 (+X face)
@@ -67,6 +71,11 @@ struct ContactState {
       return 16 * shear_modulus * patch_radius * patch_radius * patch_radius / 3;
     }
   } elastic;
+  /// The branch each of the tangential model's piecewise laws is held on
+  /// for this evaluation: +1 its active one (a slider slipping), −1 its
+  /// other, 0 the one its state gives (TangentialModel::switches(); set by an
+  /// integrator that locates switches, OdeProblem::hold) [1]
+  std::array<signed char, kMaxSwitches> held{};
   /// Tangential force at the start (initial_state only): the rolling
   /// constraint force λ_i that holds the object at t = 0 [N]
   Eigen::Vector2d initial_force = Eigen::Vector2d::Zero();

@@ -10,6 +10,11 @@
 // right-hand side (so the base counts them), note_step()/note_rejection() for
 // its statistics, and must honour after_step()'s verdict. An adaptive one
 // also overrides do_restart() to forget its history after a discontinuity.
+// One that locates switches (a problem whose right-hand side is piecewise
+// smooth: OdeProblem::switches()) holds each law on one branch for a whole
+// step, ends the step where a switching function changes sign and calls
+// note_event(); one that does not simply never holds a branch (the problem
+// then evaluates each law on the branch its state is in, as without switches).
 // One with dense output overrides do_advance_dense() to report the output
 // times that fall inside its steps from its interpolant, so that the output
 // grid does not cap its step size; without it, the base steps to each output
@@ -52,6 +57,24 @@ class TORSIM_API OdeProblem {
   /// implicit method may eliminate the positions from its Newton systems,
   /// since σΔp − Δv = r_p gives Δp (integrators/shifted_lu.hpp). Default: none.
   virtual std::span<const KinematicPair> kinematic_pairs() const { return {}; }
+
+  // Piecewise-smooth right-hand sides (a slider that sticks or slips). f has
+  // `switches()` switching functions g_k(t, y), continuous in y; law k takes
+  // its active branch where g_k > 0 and its other where g_k < 0, and f is
+  // smooth on either side but not across g_k = 0. An integrator that locates
+  // switches holds every law on a branch for a step (hold(): the branch the
+  // step starts on), so that the step's stages see a smooth f (each branch
+  // continued beyond its surface), and ends the step where a g_k changes
+  // sign: a step never straddles a kink. Holding the branch g's sign gives
+  // must not change f at all (f with held branches equals f without, where
+  // each held branch is its state's).
+  /// How many switching functions f has. Default: 0 (f smooth).
+  virtual int switches() const { return 0; }
+  /// g_k(t, y) for k < switches() into g.
+  virtual void switching(double /*t*/, const Eigen::VectorXd& /*y*/, double* /*g*/) {}
+  /// Holds law k on its active branch (branch[k] = +1), its other (−1), or
+  /// on the branch its state is in at each evaluation (0: as without holds).
+  virtual void hold(std::span<const signed char> /*branch*/) {}
 };
 
 /// The output times a run records, in increasing order. An integrator with
@@ -74,6 +97,7 @@ class TORSIM_API Integrator : public PluginObject {
     long evaluations = 0;     ///< right-hand-side evaluations
     long jacobians = 0;       ///< Jacobians formed (implicit methods)
     long factorizations = 0;  ///< LU factorizations of the iteration matrices
+    long events = 0;          ///< steps ended at a switch (OdeProblem::switches())
     double min_dt = 0, max_dt = 0;
   };
   enum class Outcome { Reached, Stopped, Failed };
@@ -99,6 +123,7 @@ class TORSIM_API Integrator : public PluginObject {
   void note_rejection() { ++stats_.rejected; }
   void note_jacobian() { ++stats_.jacobians; }
   void note_factorization() { ++stats_.factorizations; }
+  void note_event() { ++stats_.events; }
   Outcome fail(std::string why) {
     failure_ = std::move(why);
     return Outcome::Failed;

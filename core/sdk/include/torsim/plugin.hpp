@@ -45,7 +45,9 @@
 /// calls, which a torsim of 5 does not have). 7: PluginObject::kind() (the
 /// kinds declared once, plugin_kinds.hpp). 8: ContactState's patch,
 /// moments and elastic constants (the bounded patch, docs/model.md §8).
-#define TORSIM_SDK_API_VERSION 8
+/// 9: switching functions and held branches (OdeProblem::switches(),
+/// ContactState::held, TangentialModel::switches()).
+#define TORSIM_SDK_API_VERSION 9
 #ifndef TORSIM_PLUGIN_API_VERSION
 /// The SDK API version a plugin is compiled against (overridden only by
 /// torsim's own test of a mismatched plugin).

@@ -55,6 +55,8 @@ class TORSIM_API TangentialModel : public ContactModel {
     double slide_speed = 0;  ///< the slider's sliding speed (v less the bristles' rate) [m/s]
     Eigen::Vector2d damper_force = Eigen::Vector2d::Zero();  ///< the viscous share of F [N]
     Vec3 damper_moment = Vec3::Zero();                         ///< the viscous share of W [N·m]
+    /// g_k, the switching function of law k < switches(): > 0 on its active branch [1]
+    std::array<double, kMaxSwitches> switching{};
 
     /// A patch that does not slip in rotation: W = M_e + b ω_rel (b about the
     /// normal and in the plane), σ = 0.
@@ -67,6 +69,8 @@ class TORSIM_API TangentialModel : public ContactModel {
 
   /// True for the rolling constraint A_i v = 0 (the core solves λ).
   bool constraint() const { return do_constraint(); }
+  /// How many switching functions (piecewise laws) the model has per contact.
+  int switches() const { return do_switches(); }
   /// Must not allocate: it is called in the right-hand side.
   Result evaluate(const ContactState& c, StateIn z, StateOut zdot) const {
     return do_evaluate(c, z, zdot);
@@ -75,6 +79,7 @@ class TORSIM_API TangentialModel : public ContactModel {
  private:
   PluginKind do_kind() const final { return kKind; }
   virtual bool do_constraint() const { return false; }
+  virtual int do_switches() const { return 0; }
   virtual Result do_evaluate(const ContactState& c, StateIn z, StateOut zdot) const = 0;
 };
 

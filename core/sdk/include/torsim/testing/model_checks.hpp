@@ -42,7 +42,11 @@
 //   static_force      (normal, stateless) ∂E/∂Δr = f at Δṙ = 0;
 //   slip_relief       (torsion, SlipCoupling::Strain) a patch slip δφ changes
 //                     E by −M_s δφ and M_s by −k_φ δφ, and k_φ ≥ 0;
-//   trajectory_replay the model's states stay finite along the trajectory.
+//   trajectory_replay the model's states stay finite along the trajectory;
+//   held_branches     (tangential, switches() > 0) every switching function
+//                     finite, and each law held on the branch its switching
+//                     function gives: every output and state derivative
+//                     exactly the unheld evaluation's.
 // Claims (torsim/claims.hpp) are the model's: a model that does not claim
 // passivity or energy consistency skips that check (the report lists what
 // was skipped and why), unless the check is named in KitOptions::only.
@@ -581,7 +585,7 @@ inline ::testing::AssertionResult check_controller(const Controller& ctl, const 
 /// over the paper's contacts with sliding velocities, spins, friction
 /// coefficients, strain moments inside and outside the limit surface and
 /// states up to twice their edges: finite_outputs, state_derivative,
-/// passivity, energy_balance.
+/// passivity, energy_balance, held_branches.
 inline ::testing::AssertionResult check_tangential_model(const TangentialModel& m,
                                                          const KitOptions& o = {}) {
   Report rep("tangential model", o);
@@ -592,6 +596,8 @@ inline ::testing::AssertionResult check_tangential_model(const TangentialModel& 
   const auto [passive, conservative] = detail::claimed_checks(rep, m);
   const bool fin = rep.wants("finite_outputs");
   const bool der = rep.wants("state_derivative");
+  const int nsw = m.switches();
+  const bool held = rep.wants("held_branches", nsw > 0, "the model has no switching functions");
   std::mt19937 g(o.seed);
   std::uniform_real_distribution<double> u(-1, 1), p(0, 1);
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -651,6 +657,30 @@ inline ::testing::AssertionResult check_tangential_model(const TangentialModel& 
         for (std::size_t j = 0; j < n; ++j)
           ok &= rep.finite("state_derivative", "zdot[" + std::to_string(j) + "]", zd[j], where);
         if (!ok) continue;
+      }
+      if (held) {  // held on its own branches, the model gives what it gives unheld
+        bool ok = true;
+        ContactState ch = c;
+        for (int j = 0; j < nsw; ++j) {
+          const double gj = r.switching[static_cast<std::size_t>(j)];
+          ok &= rep.finite("held_branches", detail::indexed("switching", j), gj, where);
+          ch.held[static_cast<std::size_t>(j)] = gj > 0 ? 1 : -1;
+        }
+        if (ok) {
+          std::vector<double> zdh(n, nan);
+          const TangentialModel::Result rh = m.evaluate(ch, z, zdh);
+          auto same = [&](const std::string& what, double a, double b) {
+            rep.near("held_branches", what + " held", a, b, 0.0, where);
+          };
+          for (int j = 0; j < 2; ++j) same(detail::indexed("force", j), r.force[j], rh.force[j]);
+          for (int j = 0; j < 3; ++j) {
+            same(detail::indexed("moment", j), r.moment(j), rh.moment(j));
+            same(detail::indexed("slip_rotation", j), r.slip_rotation(j), rh.slip_rotation(j));
+          }
+          same("energy", r.energy, rh.energy);
+          same("dissipation", r.dissipation, rh.dissipation);
+          for (std::size_t j = 0; j < n; ++j) same("zdot[" + std::to_string(j) + "]", zd[j], zdh[j]);
+        }
       }
       // What the bodies give the patch, less what goes into the strain.
       const double to_strain = c.strain_moment.dot(c.rotation_rate - r.slip_rotation);
