@@ -46,6 +46,25 @@ def test_stepping_at_the_output_times_is_the_whole_run_bit_for_bit():
             assert np.array_equal(ds[n].values, d2[n].values, equal_nan=True), n
 
 
+def test_a_slipping_run_stepped_through_its_located_switches_is_the_whole_run_bit_for_bit():
+    # radau5 ends steps at the sliders' switches and holds their branches
+    # (integrator.hpp): stepping, and stepping again after reset(), is the run.
+    ramps = str(SRC / "configs" / "paper-ramps.yaml")
+    slip = {"contact.tangential.plugin": "elasto-plastic", "contact.friction.mu": 1, "t_end": 4,
+            "integrator": {"plugin": "radau5", "params": {"rtol": 1e-6, "atol": 1e-9}}}
+    ds = torsim.run(ramps, set=slip)
+    assert ds.attrs["integrator_events"] > 10
+    sim = torsim.Simulation(ramps, set=slip)
+    for again in (False, True):
+        if again:
+            sim.reset()
+        samples = [sim.sample]
+        for t in ds.time.values[1:]:
+            samples.append(sim.advance_to(t))
+        assert sim.finished and sim.status == "ok"
+        assert_identical(samples, ds)
+
+
 def test_steps_of_10_ms_give_the_runs_samples_at_those_times():
     ds = torsim.run(PAPER, set={"t_end": 2})
     sim = torsim.Simulation(PAPER, set={"t_end": 2})
