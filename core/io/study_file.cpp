@@ -168,7 +168,7 @@ const std::vector<StudyNumber>& study_metrics() {
        true, true},
       // the friction demand against contact.friction: per finger
       {"utilization_max", "1", "max friction utilization s", true, true},
-      {"time_above_limit", "s", "time with s > 1 (the contact slips, or would)", true, true},
+      {"time_above_limit", "s", "time with s >= 1 - 1e-9 (the contact slips, or would)", true, true},
       {"mu_needed_max", "1", "max friction coefficient the contact needs", true, true},
       {"slip_speed_max", "m/s", "max sliding speed |A_i v|", true, true},
       {"rolling_ratio_max", "1",
@@ -300,7 +300,9 @@ std::map<std::string, double> metrics(const RunResult& r) {
       mu = std::max(mu, d.mu_needed);
       roll = std::max(roll, d.rolling_ratio);
       slip = std::max(slip, S[k].slip_velocity[i].norm());
-      const double over = d.utilization > 1 ? 1 : 0;
+      // At the limit (s = 1 to its rounding: a slipping patch on its surface)
+      // counts: the contact slips there.
+      const double over = d.utilization >= 1 - 1e-9 ? 1 : 0;
       if (k > 0) above += (r.time[k] - r.time[k - 1]) * 0.5 * (over + last);
       last = over;
     }

@@ -10,6 +10,7 @@
 
 #include "support/support.hpp"
 #include "torsim/error.hpp"
+#include "study_file.hpp"
 
 namespace torsim {
 namespace {
@@ -284,6 +285,22 @@ TEST(ElastoPlasticHand, TheBoundedPatchDepartsFromRollingWhereTheTiltDemandExcee
   EXPECT_GT(tilting / (2.0 * r.samples.size()), 0.1) << "the patch tilts much of the time";
   EXPECT_LT(strain, 0.8 * strain_ref) << "the strain it cannot carry is relieved";
   EXPECT_GT((r.final_sample.x - ref.final_sample.x).norm() / 0.01, 1e-2);
+}
+
+TEST(PatchTotals, ASlippingPatchIsAboveItsLimitExactlyWhileItSlides) {
+  // The study metric time_above_limit_i (s at 1 or above) is, for the
+  // slipping patch, the time its friction pair is on its surface: the carried
+  // pair sits at s = 1 to its rounding, which must count.
+  const RunResult r = run("configs/paper-ramps.yaml", {"contact.tangential.plugin=elasto-plastic",
+                                                      "contact.friction.mu=0.3"});
+  ASSERT_EQ(r.status, RunStatus::Ok) << r.status_message;
+  const std::map<std::string, double> m = study_detail::metrics(r);
+  for (int i = 0; i < 2; ++i) {
+    const double sliding = r.patch[static_cast<std::size_t>(i)].sliding_time;
+    EXPECT_GT(sliding, 0.1) << "finger " << i + 1;
+    EXPECT_NEAR(m.at("time_above_limit_" + std::to_string(i + 1)), sliding, 1e-12)
+        << "finger " << i + 1;
+  }
 }
 
 TEST(PatchTotals, AreTheSamplesSlipIntegratedOverTheRunAndZeroForRolling) {
