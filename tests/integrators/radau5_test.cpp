@@ -127,5 +127,40 @@ TEST(Radau5Switches, AStepEndsAtTheKinkAndTheSolutionKeepsItsAccuracy) {
   }
 }
 
+/// y' = +1 below y = 1 and −1 above it (a discontinuous f, against the
+/// contract: each branch drives the state back across the surface at once).
+/// Holding would switch without end; the integrator must let the law follow
+/// the state (branch 0) and step on, the state kept at the surface.
+class Chatter final : public OdeProblem {
+ public:
+  void derivative(double, const Eigen::VectorXd& y, Eigen::VectorXd& d) override {
+    const bool above = held_ != 0 ? held_ > 0 : y(0) > 1;
+    d(0) = above ? -1.0 : 1.0;
+  }
+  Verdict after_step(double, Eigen::VectorXd&) override { return Verdict::Continue; }
+  bool time_dependent() const override { return false; }
+  int switches() const override { return 1; }
+  void switching(double, const Eigen::VectorXd& y, double* g) override { g[0] = y(0) - 1; }
+  void hold(std::span<const signed char> b) override { held_ = b.empty() ? 0 : b[0]; }
+
+ private:
+  signed char held_ = 0;
+};
+
+TEST(Radau5Switches, ASwitchThatComesBackAtOnceDoesNotStallTheIntegration) {
+  ParamSet p = default_params(Radau5::params());
+  p.set("rtol", 1e-6);
+  p.set("atol", 1e-6);
+  p.set("dt_min", 1e-14);
+  Radau5 integ(p);
+  Chatter c;
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(1);
+  double t = 0;
+  ASSERT_EQ(integ.advance(c, t, y, 3.0), Integrator::Outcome::Reached) << integ.failure();
+  EXPECT_NEAR(y(0), 1.0, 1e-4);  // at the surface, where both branches push it
+  EXPECT_LT(integ.stats().events, 1000);
+  EXPECT_LT(integ.stats().steps + integ.stats().rejected, 100000);
+}
+
 }  // namespace
 }  // namespace torsim::integrators
