@@ -60,6 +60,20 @@ void ElastoPlastic::do_state_edges(const ContactState& c, StateOut edge) const {
 
 namespace {
 
+/// φ(λ) = Σ_j a_j / (1 + b_j λ)² − 1 and φ'(λ), the sliding equation.
+struct Phi {
+  double value, slope;
+};
+inline Phi slide_equation(const double (&a)[3], const double (&b)[3], double lambda) {
+  Phi p{-1, 0};
+  for (int j = 0; j < 3; ++j) {
+    const double q = 1 / (1 + b[j] * lambda);
+    p.value += a[j] * q * q;
+    p.slope -= 2 * a[j] * b[j] * q * q * q;
+  }
+  return p;
+}
+
 /// The root λ ≥ 0 of Σ_j a_j / (1 + b_j λ)² = 1 where Σ a_j > 1 (a_j ≥ 0,
 /// b_j > 0 where a_j > 0): the left side decreases and is convex in λ, so
 /// Newton's method from a point below the root rises to it monotonically.
@@ -71,13 +85,8 @@ double slide_rate(const double (&a)[3], const double (&b)[3]) {
   }
   double lambda = (std::sqrt(sum) - 1) / b_max;  // the root with every b_j at b_max: below it
   for (int it = 0; it < 100; ++it) {
-    double phi = -1, dphi = 0;
-    for (int j = 0; j < 3; ++j) {
-      const double q = 1 / (1 + b[j] * lambda);
-      phi += a[j] * q * q;
-      dphi -= 2 * a[j] * b[j] * q * q * q;
-    }
-    const double step = -phi / dphi;
+    const Phi phi = slide_equation(a, b, lambda);
+    const double step = -phi.value / phi.slope;
     lambda += step;
     if (!(step > 1e-15 * lambda)) break;  // converged (or the rounding of φ's sign)
   }
@@ -93,15 +102,10 @@ double slide_rate_inside(const double (&a)[3], const double (&b)[3]) {
     if (a[j] > 0) b_max = std::max(b_max, b[j]);
   double lo = -1 / b_max, hi = 0, lambda = 0;
   for (int it = 0; it < 200; ++it) {
-    double phi = -1, dphi = 0;
-    for (int j = 0; j < 3; ++j) {
-      const double q = 1 / (1 + b[j] * lambda);
-      phi += a[j] * q * q;
-      dphi -= 2 * a[j] * b[j] * q * q * q;
-    }
-    if (phi == 0) return lambda;
-    (phi > 0 ? lo : hi) = lambda;
-    double next = lambda - phi / dphi;
+    const Phi phi = slide_equation(a, b, lambda);
+    if (phi.value == 0) return lambda;
+    (phi.value > 0 ? lo : hi) = lambda;
+    double next = lambda - phi.value / phi.slope;
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
     if (std::abs(next - lambda) <= 1e-15 * std::abs(lambda) || hi - lo <= 1e-15 * std::abs(lo))
       return next;
