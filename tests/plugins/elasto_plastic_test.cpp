@@ -290,73 +290,82 @@ Scaled scaled_contact() {
   return k;
 }
 
+/// How far the carried friction pair (F/μf, M/μfa) lies outside the exact
+/// surface of pressure exponent κ, by the independent quadrature: M less the
+/// surface's M̂ at the slip ratio where F̂ = F (0 on it).
+double off_exact_surface(double F, double M, double kappa) {
+  double lo = 0, hi = 1e3;  // F̂ rises with the slip ratio ε = v/(aω)
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (test::patch_integrals(kappa, mid, 300, 300)[0] < F ? lo : hi) = mid;
+  }
+  return M - test::patch_integrals(kappa, 0.5 * (lo + hi), 300, 300)[1];
+}
+
 TEST(ElastoPlastic, EachLawsTwoBranchesMeetOnItsSwitchingSurface) {
   // The branches an integrator holds for a step are continuous across the
   // surface where the law switches (f is continuous, only not smooth there),
-  // and the branch held beyond it is the one continued: the stick branch
-  // carries the trial wrench, outside the limit surface.
-  const auto law = model();
-  ASSERT_EQ(law->switches(), 2);  // the friction pair, the rolling slider
-  const Scaled k = scaled_contact();
-  for (int j = 0; j < 2; ++j) {
-    auto g = [&](double s) {
-      std::array<double, 2> zd{};
-      return law->evaluate(k.at(s), k.z(s), zd).switching[static_cast<std::size_t>(j)];
-    };
-    double lo = 1e-3, hi = 1e3;
-    ASSERT_LT(g(lo), 0) << "law " << j;
-    ASSERT_GT(g(hi), 0) << "law " << j;
-    for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; ++it) (g(0.5 * (lo + hi)) > 0 ? hi : lo) = 0.5 * (lo + hi);
-    auto held = [&](double s, signed char b, std::array<double, 2>& zd) {
-      ContactState c = k.at(s);
-      std::array<double, 2> z0{};
-      const TangentialModel::Result own = law->evaluate(c, k.z(s), z0);
-      for (int i = 0; i < 2; ++i) c.held[static_cast<std::size_t>(i)] = own.switching[static_cast<std::size_t>(i)] > 0 ? 1 : -1;
-      c.held[static_cast<std::size_t>(j)] = b;
-      return law->evaluate(c, k.z(s), zd);
-    };
-    std::array<double, 2> zp{}, zm{};
-    const TangentialModel::Result p = held(hi, 1, zp), m = held(hi, -1, zm);
-    const double F = p.force.norm(), M = p.moment.norm();
-    EXPECT_NEAR((p.force - m.force).norm() / F, 0, 1e-9) << "law " << j;
-    EXPECT_NEAR((p.moment - m.moment).norm() / M, 0, 1e-9) << "law " << j;
-    EXPECT_NEAR((p.slip_rotation - m.slip_rotation).norm(), 0, 1e-9 * k.c.rotation_rate.norm()) << "law " << j;
-    EXPECT_NEAR(zp[0] - zm[0], 0, 1e-9 * k.c.slip_velocity.norm()) << "law " << j;
-    EXPECT_NEAR(zp[1] - zm[1], 0, 1e-9 * k.c.slip_velocity.norm()) << "law " << j;
-    // 10 % beyond the surface, the stick branch continued carries the trial
-    // wrench: its friction pair or its in-plane moment outside its bound.
-    std::array<double, 2> zs{}, zf{};
-    const TangentialModel::Result stick = held(1.1 * hi, -1, zs), free = held(1.1 * hi, 0, zf);
-    const ContactState c = k.at(1.1 * hi);
-    const double f = c.normal_force, a = c.patch_radius;
-    auto ratio = [&](const TangentialModel::Result& r) {
-      if (j == 1) {
-        const Vec3 Wt = r.moment - c.normal.dot(r.moment) * c.normal;
-        return Wt.norm() / (f * a);  // rolling_arm 1
-      }
-      return std::hypot(r.force.norm() / (c.mu * f), c.normal.dot(r.moment) / (c.patch_c * c.mu * f * a));
-    };
-    EXPECT_GT(ratio(stick), 1.01) << "law " << j;
-    EXPECT_NEAR(ratio(free), 1, 1e-9) << "law " << j;  // unheld: brought back to the surface
-    // 10 % inside, the slip branch continued still holds the wrench on the
-    // surface (a slip rate of the other sign), where unheld it sticks inside.
-    const ContactState ci = k.at(hi / 1.1);
-    std::array<double, 2> zi{}, zu{};
-    const TangentialModel::Result slip = held(hi / 1.1, 1, zi), stuck = held(hi / 1.1, 0, zu);
-    auto ratio_in = [&](const TangentialModel::Result& r) {
-      const double fi = ci.normal_force, ai = ci.patch_radius;
-      if (j == 1) return (r.moment - ci.normal.dot(r.moment) * ci.normal).norm() / (fi * ai);
-      return std::hypot(r.force.norm() / (ci.mu * fi),
-                        ci.normal.dot(r.moment) / (ci.patch_c * ci.mu * fi * ai));
-    };
-    EXPECT_NEAR(ratio_in(slip), 1, 1e-9) << "law " << j;
-    EXPECT_LT(ratio_in(stuck), 0.99) << "law " << j;
+  // and the branch held beyond it is the one continued: 10 % beyond, the
+  // stick branch carries the trial wrench, outside the limit surface; 10 %
+  // inside, the slip branch still holds the wrench on the surface (a slip of
+  // the other sign), where unheld it sticks inside. On the ellipse and on
+  // the exact surface (Hertz's pressure, checked by the independent quadrature).
+  for (const char* surface : {"ellipse", "exact"}) {
+    SCOPED_TRACE(surface);
+    const bool exact = std::string(surface) == "exact";
+    const auto law = model({}, surface);
+    ASSERT_EQ(law->switches(), 2);  // the friction pair, the rolling slider
+    const Scaled k = scaled_contact();
+    for (int j = 0; j < 2; ++j) {
+      SCOPED_TRACE("law " + std::to_string(j));
+      auto g = [&](double s) {
+        std::array<double, 2> zd{};
+        return law->evaluate(k.at(s), k.z(s), zd).switching[static_cast<std::size_t>(j)];
+      };
+      double lo = 1e-3, hi = 1e3;
+      ASSERT_LT(g(lo), 0);
+      ASSERT_GT(g(hi), 0);
+      for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; ++it)
+        (g(0.5 * (lo + hi)) > 0 ? hi : lo) = 0.5 * (lo + hi);
+      auto held = [&](double s, signed char b, std::array<double, 2>& zd) {
+        ContactState c = k.at(s);
+        std::array<double, 2> z0{};
+        const TangentialModel::Result own = law->evaluate(c, k.z(s), z0);
+        for (int i = 0; i < 2; ++i)
+          c.held[static_cast<std::size_t>(i)] = own.switching[static_cast<std::size_t>(i)] > 0 ? 1 : -1;
+        c.held[static_cast<std::size_t>(j)] = b;
+        return law->evaluate(c, k.z(s), zd);
+      };
+      std::array<double, 2> zp{}, zm{};
+      const TangentialModel::Result p = held(hi, 1, zp), m = held(hi, -1, zm);
+      const double tol = exact ? 1e-7 : 1e-9;  // the exact surface's root finders and table
+      EXPECT_NEAR((p.force - m.force).norm() / p.force.norm(), 0, tol);
+      EXPECT_NEAR((p.moment - m.moment).norm() / p.moment.norm(), 0, tol);
+      EXPECT_NEAR((p.slip_rotation - m.slip_rotation).norm(), 0, tol * k.c.rotation_rate.norm());
+      EXPECT_NEAR(zp[0] - zm[0], 0, tol * k.c.slip_velocity.norm());
+      EXPECT_NEAR(zp[1] - zm[1], 0, tol * k.c.slip_velocity.norm());
+      // How far outside its bound the carried wrench lies (0: on it).
+      auto outside = [&](double s, const TangentialModel::Result& r) {
+        const ContactState c = k.at(s);
+        const double f = c.normal_force, a = c.patch_radius;
+        if (j == 1) return (r.moment - c.normal.dot(r.moment) * c.normal).norm() / (f * a) - 1;
+        const double F = r.force.norm() / (c.mu * f), M = std::abs(c.normal.dot(r.moment)) / (c.mu * f * a);
+        return exact ? off_exact_surface(F, M, c.patch_exponent) : std::hypot(F, M / c.patch_c) - 1;
+      };
+      const double on = exact && j == 0 ? 2e-4 : 1e-9;  // the quadrature's error
+      std::array<double, 2> zs{}, zf{}, zi{}, zu{};
+      EXPECT_GT(outside(1.1 * hi, held(1.1 * hi, -1, zs)), 10 * on);
+      EXPECT_NEAR(outside(1.1 * hi, held(1.1 * hi, 0, zf)), 0, on);  // unheld: brought back
+      EXPECT_NEAR(outside(hi / 1.1, held(hi / 1.1, 1, zi)), 0, on);
+      EXPECT_LT(outside(hi / 1.1, held(hi / 1.1, 0, zu)), -10 * on);
+    }
   }
 }
 
 TEST(ElastoPlastic, PassesThePluginTestKit) {
   EXPECT_TRUE(testing::check_tangential_model(*model()));
   EXPECT_TRUE(testing::check_tangential_model(*model({{"rolling_arm", 0.2}, {"damping", 0}})));
+  EXPECT_TRUE(testing::check_tangential_model(*model({}, "exact")));
 }
 
 // A bristle whose "damping" pushes along the slip: it creates energy, and

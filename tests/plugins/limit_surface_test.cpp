@@ -170,5 +170,41 @@ TEST(PatchLimitSurface, TheReturnLandsOnTheSurfaceAlongTheDampersNormal) {
   }
 }
 
+TEST(PatchLimitSurface, ItsSwitchingFunctionSaysOutsideAndTheHeldReturnWorksFromInside) {
+  // switching() > 0 exactly where project() returns (the trial outside); a
+  // slider held slipping returns an inside trial to the surface by the same
+  // flow rule (the slip ≤ 0 along the normal), and an outside one as project().
+  std::mt19937 g(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (double kappa : {0.0, 0.5}) {
+    const PatchLimitSurface& S = PatchLimitSurface::of(kappa);
+    int inside = 0;
+    for (int k = 0; k < 4000; ++k) {
+      const double f = 2 * u(g) * (k % 11 == 0 ? 0 : 1), m = 1.2 * u(g) * (k % 13 == 0 ? 0 : 1);
+      const double beta = std::pow(10.0, -3 + 6 * u(g));
+      const PatchLimitSurface::Return r = S.project(f, m, beta), h = S.project_held(f, m, beta);
+      const double sw = S.switching(f, m);
+      if (f == 0 && m == 0) continue;
+      EXPECT_EQ(sw > 0, r.outside) << "f = " << f << ", m = " << m;
+      if (r.outside) {
+        EXPECT_EQ(h.F, r.F);
+        EXPECT_EQ(h.M, r.M);
+        continue;
+      }
+      ++inside;
+      ASSERT_TRUE(h.outside);
+      const PatchLimitSurface::Point p = S.at(h.psi);
+      EXPECT_NEAR(h.F, p.F, 1e-12);
+      EXPECT_NEAR(h.M, p.M, 1e-12);
+      const double sf = f - h.F, sm = beta * (m - h.M);
+      EXPECT_LE(sf, 1e-12);
+      EXPECT_LE(sm, 1e-12);
+      EXPECT_NEAR(sf * std::cos(h.psi) - sm * std::sin(h.psi), 0, 1e-9 * (1 + std::abs(sf) + std::abs(sm)))
+          << "f = " << f << ", m = " << m << ", beta = " << beta;
+    }
+    EXPECT_GT(inside, 500);
+  }
+}
+
 }  // namespace
 }  // namespace torsim::plugins

@@ -158,8 +158,12 @@ TangentialModel::Result ElastoPlastic::do_evaluate(const ContactState& c, StateI
                                   std::to_string(c.patch_exponent));
     const double F_star = std::hypot(W[0], W[1]), M_star = std::abs(W[2]);
     const double mf = limit[0], mfa = limit[0] * c.patch_radius;  // the units μ f, μ f a
-    const PatchLimitSurface::Return ret =
-        S.project(F_star / mf, M_star / mfa, c.patch_radius * c.patch_radius * bt / bp);
+    const double fn = F_star / mf, mn = M_star / mfa, beta = c.patch_radius * c.patch_radius * bt / bp;
+    out.switching[0] = S.switching(fn, mn);
+    // held sticking: the trial kept; held slipping: returned from inside too
+    const PatchLimitSurface::Return ret = c.held[0] < 0   ? PatchLimitSurface::Return{}
+                                          : c.held[0] > 0 ? S.project_held(fn, mn, beta)
+                                                          : S.project(fn, mn, beta);
     if (ret.outside) {
       const double F = ret.F * mf, M = ret.M * mfa;
       const double scale = F_star > 0 ? F / F_star : 0.0;
@@ -174,11 +178,13 @@ TangentialModel::Result ElastoPlastic::do_evaluate(const ContactState& c, StateI
       out.sliding = true;
     }
   }
-  // The friction slider's branch: held (ContactState::held), else its state's.
-  const int held_f = exact_ ? 0 : c.held[0];
+  // The friction slider's branch on the ellipse: held (ContactState::held),
+  // else its state's.
+  const bool on_ellipse = !(exact_ && !free_[0] && !free_[2]);
+  const int held_f = c.held[0];
   const bool slides = held_f != 0 ? held_f > 0 && trial2 > 0 : trial2 > 1;
-  if (!exact_) out.switching[0] = std::sqrt(trial2) - 1;
-  if (!(exact_ && !free_[0] && !free_[2]) && slides) {
+  if (on_ellipse) out.switching[0] = std::sqrt(trial2) - 1;
+  if (on_ellipse && slides) {
     // slides: W_j = W*_j / (1 + B_j N_j² λ), slip_j = λ N_j² W_j
     double a[3], b[3];
     for (int j = 0; j < 3; ++j) {
@@ -201,9 +207,8 @@ TangentialModel::Result ElastoPlastic::do_evaluate(const ContactState& c, StateI
   const double bw = tilts ? bq : 0.0;
   Vec3 Wt = Et + bw * wt, sigma_t = Vec3::Zero();
   const double wt_norm = Wt.norm();
-  const int tilt_law = exact_ ? 0 : 1, held_t = c.held[static_cast<std::size_t>(tilt_law)];
-  out.switching[static_cast<std::size_t>(tilt_law)] =
-      R > 0 ? wt_norm / R - 1 : (wt_norm > 0 ? 1.0 : -1.0);
+  const int held_t = c.held[1];
+  out.switching[1] = R > 0 ? wt_norm / R - 1 : (wt_norm > 0 ? 1.0 : -1.0);
   if (held_t != 0 ? held_t > 0 && wt_norm > 0 : wt_norm > R) {
     const Vec3 back = R > 0 ? Vec3((R / wt_norm) * Wt) : Vec3::Zero();
     sigma_t = (Wt - back) / bq;

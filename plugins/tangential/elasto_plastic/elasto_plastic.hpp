@@ -46,8 +46,10 @@
 // ellipse) and the rolling slider (g = |W*_t|/R − 1), both of the trial
 // wrench. Held sliding inside its surface, the friction pair takes the
 // root λ < 0 of the same equation, and the rolling slider brings W_t to R
-// from within: the branches continued smoothly (on the exact surface the
-// friction pair is not held: its one switch is the rolling slider's).
+// from within: the branches continued smoothly. On the exact surface the
+// friction pair's switching function is the trial's m − M̂(ψ_F) and, held
+// slipping inside, the flow rule returns the trial to the surface from
+// within (PatchLimitSurface::project_held).
 //
 // Parameters: stiffness k_t [N/m] (or stiffness_law: mindlin, from the normal
 // law), damping b_t [N·s/m], min_relaxation [s], rolling_arm ρ [1], preload
@@ -68,7 +70,7 @@ class ElastoPlastic final : public TangentialModel {
 
  private:
   int do_state_size() const override { return 2; }
-  int do_switches() const override { return exact_ ? 1 : 2; }
+  int do_switches() const override { return 2; }
   void do_initial_state(const ContactState& c, StateOut z) const override;
   Result do_evaluate(const ContactState& c, StateIn z, StateOut zdot) const override;
   /// The bristle's deflection at the edge of the limit surface, μ f / k_t.

@@ -175,37 +175,69 @@ double bracketed_root(G g, double lo, double hi) {
 
 }  // namespace
 
-PatchLimitSurface::Return PatchLimitSurface::project(double f, double m, double beta) const {
-  Return r;
-  r.F = f;
-  r.M = m;
-  if (!(f > 0) && !(m > 0)) return r;
-  // ψ_F: F̂(ψ_F) = f (π/2 beyond 1); the trial is outside iff m exceeds
-  // the surface there (F̂ rises and M̂ falls with ψ).
-  const double psiF = f >= 1 ? kPi / 2 : bracketed_root([&](double x, double& v, double& dv) {
+double PatchLimitSurface::psi_F(double f) const {
+  return f >= 1 ? kPi / 2 : bracketed_root([&](double x, double& v, double& dv) {
     const Point p = at(x);
     v = f - p.F;
     dv = -p.dF;
   }, 0.0, kPi / 2);
-  if (f < 1 ? !(m > at(psiF).M) : (f == 1 && !(m > 0))) return r;
-  const double psiM = m >= c() ? 0.0 : bracketed_root([&](double x, double& v, double& dv) {
+}
+
+double PatchLimitSurface::psi_M(double m) const {
+  return m >= c() ? 0.0 : bracketed_root([&](double x, double& v, double& dv) {
     const Point p = at(x);
     v = p.M - m;
     dv = p.dM;
   }, 0.0, kPi / 2);
+}
+
+PatchLimitSurface::Return PatchLimitSurface::returned(double f, double m, double beta, double a,
+                                                      double b) const {
   // The slip (f − F̂, β (m − M̂)) along the surface's normal (sin ψ, cos ψ):
-  // one root in [ψ_M, ψ_F], where both differences are ≥ 0.
+  // one root between a and b, where both differences have one sign.
+  Return r;
   r.psi = bracketed_root([&](double x, double& v, double& dv) {
     const Point p = at(x);
     const double s = std::sin(x), c = std::cos(x);
     v = (f - p.F) * c - beta * (m - p.M) * s;
     dv = -p.dF * c - (f - p.F) * s + beta * p.dM * s - beta * (m - p.M) * c;
-  }, std::min(psiM, psiF), psiF);
+  }, a, b);
   const Point p = at(r.psi);
   r.outside = true;
-  r.F = std::min(p.F, f);
-  r.M = std::min(p.M, m);
+  r.F = p.F;
+  r.M = p.M;
   return r;
+}
+
+PatchLimitSurface::Return PatchLimitSurface::project(double f, double m, double beta) const {
+  Return r;
+  r.F = f;
+  r.M = m;
+  if (!(f > 0) && !(m > 0)) return r;
+  // The trial is outside iff m exceeds the surface at ψ_F (F̂ rises and M̂
+  // falls with ψ); the root lies in [ψ_M, ψ_F], both differences ≥ 0.
+  const double psiF = psi_F(f);
+  if (f < 1 ? !(m > at(psiF).M) : (f == 1 && !(m > 0))) return r;
+  const double psiM = psi_M(m);
+  r = returned(f, m, beta, std::min(psiM, psiF), psiF);
+  r.F = std::min(r.F, f);
+  r.M = std::min(r.M, m);
+  return r;
+}
+
+PatchLimitSurface::Return PatchLimitSurface::project_held(double f, double m, double beta) const {
+  if (switching(f, m) > 0) return project(f, m, beta);
+  Return r;
+  r.F = f;
+  r.M = m;
+  if (!(f > 0) && !(m > 0)) return r;
+  // Inside: ψ_F < ψ_M, and on [ψ_F, ψ_M] both differences are ≤ 0.
+  const double psiF = psi_F(f), psiM = psi_M(m);
+  return returned(f, m, beta, psiF, std::max(psiF, psiM));
+}
+
+double PatchLimitSurface::switching(double f, double m) const {
+  return f < 1 ? m - at(psi_F(f)).M : m + f - 1;
 }
 
 }  // namespace torsim::plugins

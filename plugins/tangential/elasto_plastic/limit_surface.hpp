@@ -54,9 +54,24 @@ class PatchLimitSurface {
     double F = 0, M = 0, psi = 0;
   };
   Return project(double f, double m, double beta) const;
+  /// The slider held slipping (an integrator's held branch, tangential_model.hpp):
+  /// project() continued inside the surface, where it returns the trial to the
+  /// surface by the same flow rule run backwards (a slip of the other sign);
+  /// outside it is project(). `outside` true but for the trial (0, 0).
+  Return project_held(double f, double m, double beta) const;
+  /// The trial's switching function: > 0 outside the surface, < 0 inside, 0
+  /// on it; continuous, of order 1 near it: m − M̂(ψ_F) for f < 1 (ψ_F where
+  /// F̂ = f), m + f − 1 for f ≥ 1.
+  double switching(double f, double m) const;
 
  private:
   explicit PatchLimitSurface(double kappa);
+  /// ψ where F̂ = f (π/2 for f ≥ 1), and where M̂ = m (0 for m ≥ c).
+  double psi_F(double f) const;
+  double psi_M(double m) const;
+  /// The carried pair on the surface for the trial (f, m): the root of the
+  /// flow rule between the slip angles a and b.
+  Return returned(double f, double m, double beta, double a, double b) const;
   double h_ = 0;                         ///< node spacing in ψ
   std::vector<double> F_, M_, dF_, dM_;  ///< at ψ_k = k h
 };
