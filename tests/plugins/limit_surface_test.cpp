@@ -182,10 +182,14 @@ TEST(PatchLimitSurface, ItsSwitchingFunctionSaysOutsideAndTheHeldReturnWorksFrom
     for (int k = 0; k < 4000; ++k) {
       const double f = 2 * u(g) * (k % 11 == 0 ? 0 : 1), m = 1.2 * u(g) * (k % 13 == 0 ? 0 : 1);
       const double beta = std::pow(10.0, -3 + 6 * u(g));
-      const PatchLimitSurface::Return r = S.project(f, m, beta), h = S.project_held(f, m, beta);
-      const double sw = S.switching(f, m);
+      const PatchLimitSurface::Return r = S.project(f, m, beta), h = S.project(f, m, beta, 1),
+                                      kept = S.project(f, m, beta, -1);
       if (f == 0 && m == 0) continue;
-      EXPECT_EQ(sw > 0, r.outside) << "f = " << f << ", m = " << m;
+      EXPECT_EQ(r.switching > 0, r.outside) << "f = " << f << ", m = " << m;
+      EXPECT_EQ(h.switching, r.switching);
+      EXPECT_FALSE(kept.outside);  // held sticking: the trial, wherever it lies
+      EXPECT_EQ(kept.F, f);
+      EXPECT_EQ(kept.M, m);
       if (r.outside) {
         EXPECT_EQ(h.F, r.F);
         EXPECT_EQ(h.M, r.M);

@@ -159,11 +159,9 @@ TangentialModel::Result ElastoPlastic::do_evaluate(const ContactState& c, StateI
     const double F_star = std::hypot(W[0], W[1]), M_star = std::abs(W[2]);
     const double mf = limit[0], mfa = limit[0] * c.patch_radius;  // the units μ f, μ f a
     const double fn = F_star / mf, mn = M_star / mfa, beta = c.patch_radius * c.patch_radius * bt / bp;
-    out.switching[0] = S.switching(fn, mn);
     // held sticking: the trial kept; held slipping: returned from inside too
-    const PatchLimitSurface::Return ret = c.held[0] < 0   ? PatchLimitSurface::Return{}
-                                          : c.held[0] > 0 ? S.project_held(fn, mn, beta)
-                                                          : S.project(fn, mn, beta);
+    const PatchLimitSurface::Return ret = S.project(fn, mn, beta, c.held[0]);
+    out.switching[0] = ret.switching;
     if (ret.outside) {
       const double F = ret.F * mf, M = ret.M * mfa;
       const double scale = F_star > 0 ? F / F_star : 0.0;

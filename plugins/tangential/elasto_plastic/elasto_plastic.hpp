@@ -49,7 +49,7 @@
 // from within: the branches continued smoothly. On the exact surface the
 // friction pair's switching function is the trial's m − M̂(ψ_F) and, held
 // slipping inside, the flow rule returns the trial to the surface from
-// within (PatchLimitSurface::project_held).
+// within (PatchLimitSurface::project with held > 0).
 //
 // Parameters: stiffness k_t [N/m] (or stiffness_law: mindlin, from the normal
 // law), damping b_t [N·s/m], min_relaxation [s], rolling_arm ρ [1], preload

@@ -209,35 +209,28 @@ PatchLimitSurface::Return PatchLimitSurface::returned(double f, double m, double
   return r;
 }
 
-PatchLimitSurface::Return PatchLimitSurface::project(double f, double m, double beta) const {
+PatchLimitSurface::Return PatchLimitSurface::project(double f, double m, double beta,
+                                                     int held) const {
   Return r;
   r.F = f;
   r.M = m;
-  if (!(f > 0) && !(m > 0)) return r;
   // The trial is outside iff m exceeds the surface at ψ_F (F̂ rises and M̂
-  // falls with ψ); the root lies in [ψ_M, ψ_F], both differences ≥ 0.
+  // falls with ψ).
   const double psiF = psi_F(f);
-  if (f < 1 ? !(m > at(psiF).M) : (f == 1 && !(m > 0))) return r;
-  const double psiM = psi_M(m);
-  r = returned(f, m, beta, std::min(psiM, psiF), psiF);
-  r.F = std::min(r.F, f);
-  r.M = std::min(r.M, m);
-  return r;
-}
-
-PatchLimitSurface::Return PatchLimitSurface::project_held(double f, double m, double beta) const {
-  if (switching(f, m) > 0) return project(f, m, beta);
-  Return r;
-  r.F = f;
-  r.M = m;
+  r.switching = f < 1 ? m - at(psiF).M : m + f - 1;
   if (!(f > 0) && !(m > 0)) return r;
-  // Inside: ψ_F < ψ_M, and on [ψ_F, ψ_M] both differences are ≤ 0.
-  const double psiF = psi_F(f), psiM = psi_M(m);
-  return returned(f, m, beta, psiF, std::max(psiF, psiM));
-}
-
-double PatchLimitSurface::switching(double f, double m) const {
-  return f < 1 ? m - at(psi_F(f)).M : m + f - 1;
+  const bool outside = r.switching > 0;
+  if (held < 0 || (!outside && held == 0)) return r;
+  const double sw = r.switching, psiM = psi_M(m);
+  if (outside) {  // the root in [ψ_M, ψ_F], both differences ≥ 0
+    r = returned(f, m, beta, std::min(psiM, psiF), psiF);
+    r.F = std::min(r.F, f);
+    r.M = std::min(r.M, m);
+  } else {  // inside, held slipping: ψ_F < ψ_M, both differences ≤ 0 between
+    r = returned(f, m, beta, psiF, std::max(psiF, psiM));
+  }
+  r.switching = sw;
+  return r;
 }
 
 }  // namespace torsim::plugins

@@ -49,20 +49,20 @@ class PatchLimitSurface {
   /// (force) and B_M (moment, over a²) in series, the carried pair on the
   /// surface and the slip angle; `outside` false (and the trial kept) when
   /// it lies on or inside. beta = a² B_F / B_M.
+  ///
+  /// With it, the trial's switching function (tangential_model.hpp): > 0
+  /// outside the surface, < 0 inside, 0 on it; continuous, of order 1 near
+  /// it: m − M̂(ψ_F) for f < 1 (ψ_F where F̂ = f), m + f − 1 for f ≥ 1. A
+  /// slider held (an integrator's held branch) sticking (held < 0) keeps the
+  /// trial wherever it lies; held slipping (held > 0) it is returned inside
+  /// the surface too, by the same flow rule run backwards (a slip of the
+  /// other sign): `outside` then true but for the trial (0, 0).
   struct Return {
     bool outside = false;
     double F = 0, M = 0, psi = 0;
+    double switching = 0;
   };
-  Return project(double f, double m, double beta) const;
-  /// The slider held slipping (an integrator's held branch, tangential_model.hpp):
-  /// project() continued inside the surface, where it returns the trial to the
-  /// surface by the same flow rule run backwards (a slip of the other sign);
-  /// outside it is project(). `outside` true but for the trial (0, 0).
-  Return project_held(double f, double m, double beta) const;
-  /// The trial's switching function: > 0 outside the surface, < 0 inside, 0
-  /// on it; continuous, of order 1 near it: m − M̂(ψ_F) for f < 1 (ψ_F where
-  /// F̂ = f), m + f − 1 for f ≥ 1.
-  double switching(double f, double m) const;
+  Return project(double f, double m, double beta, int held = 0) const;
 
  private:
   explicit PatchLimitSurface(double kappa);
