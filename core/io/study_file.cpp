@@ -442,7 +442,6 @@ void write_part(const std::string& path, const std::string& bytes) {
   if (ec) throw Error("cannot rename " + tmp + " to " + path + ": " + ec.message());
 }
 
-
 namespace {
 
 /// The magic of a part (damaged otherwise; format 1, of torsim before the

@@ -133,11 +133,7 @@ class HandProblem final : public OdeProblem {
   }
   /// The derivative at (t, y) is the one switching() kept (the same holds).
   bool cached(double t, const Eigen::VectorXd& y) const {
-    const Setpoint &a = setpoint, &b = cache_sp_;
-    return cache_valid_ && t == cache_t_ && y == cache_y_ && a.position == b.position &&
-           a.attitude == b.attitude && a.torsion == b.torsion && a.grasp_force == b.grasp_force &&
-           a.position_rate == b.position_rate && a.attitude_rate == b.attitude_rate &&
-           a.torsion_rate == b.torsion_rate && a.grasp_force_rate == b.grasp_force_rate;
+    return cache_valid_ && t == cache_t_ && y == cache_y_ && setpoint == cache_sp_;
   }
   bool time_dependent() const override { return ramping; }
   int quadratures() const override { return 2; }  // dissipated energy, setpoint work (last two)

@@ -114,18 +114,18 @@ double Radau5::locate_switch(OdeProblem& p, double t, double h) {
     }
     if (!(s > lo && s < hi)) s = 0.5 * (lo + hi);
     interpolate(s, tmp_);
-    p.switching(t + s * h, tmp_, F_[0].data());  // F_ is free between steps
+    p.switching(t + s * h, tmp_, gt_.data());
     bool any = false;
-    for (int k = 0; k < nsw_; ++k) any = any || crossed(k, F_[0](k));
+    for (int k = 0; k < nsw_; ++k) any = any || crossed(k, gt_(k));
     if (any) {
       hi = s;
-      g1_ = F_[0].head(nsw_);
+      g1_ = gt_;
       if (kept == -1) scale_lo *= 0.5;
       kept = -1;
       scale_hi = 1;
     } else {
       lo = s;
-      gs_ = F_[0].head(nsw_);
+      gs_ = gt_;
       if (kept == 1) scale_hi *= 0.5;
       kept = 1;
       scale_lo = 1;
@@ -255,11 +255,9 @@ Integrator::Outcome Radau5::run(OdeProblem& p, double& t, Eigen::VectorXd& y, do
   if (nsw_ != p.switches()) {
     nsw_ = p.switches();
     branch_.assign(static_cast<std::size_t>(nsw_), 0);
-    for (Eigen::VectorXd* v : {&g0_, &g1_, &gs_}) v->setZero(nsw_);
+    for (Eigen::VectorXd* v : {&g0_, &g1_, &gs_, &gt_}) v->setZero(nsw_);
     f_valid_ = false;
   }
-  if (nsw_ > static_cast<int>(n_))
-    return fail("radau5: more switching functions than state components");
   if (!f_valid_ || t != t_f_ || y != fy_) {
     if (nsw_ > 0) hold_branches(p, t, y);
     evaluate(p, t, y, f0_);
@@ -379,11 +377,12 @@ Integrator::Outcome Radau5::run(OdeProblem& p, double& t, Eigen::VectorXd& y, do
       const double qt = h_new / h;
       const bool keep_jac = theta_ <= jac_theta_;
       if (!keep_jac) jac_valid_ = false;
-      // Keep the step (and the factorizations) when it would grow by < 20 %.
       if (after_event_) {  // the first step a switch's transient allowed
         h_event_ = h;
         after_event_ = false;
       }
+      // Keep the step (and the factorizations) while the proposed one is
+      // within [keep_step_min, keep_step_max] times it.
       dt_ = keep_jac && qt >= keep_lo_ && qt <= keep_hi_ ? h : h_new;
       if (last) dt_ = std::max(dt_, h);
       // After a switch, the new branch's transient (a slider's damper taking

@@ -147,7 +147,7 @@ class Radau5 final : public Integrator {
   // Switches: their count, the held branches and g at the step's two ends.
   int nsw_ = 0;
   std::vector<signed char> branch_;
-  Eigen::VectorXd g0_, g1_, gs_;
+  Eigen::VectorXd g0_, g1_, gs_, gt_;  ///< g at the step's start, end, root bracket's low end, a trial
   int short_events_ = 0;
   double h_event_ = 0;       ///< the first step accepted after the last switch
   bool after_event_ = false;  ///< after a switch: the step it cut, to grow back to freely  ///< events in a row that advanced by almost nothing

@@ -150,7 +150,10 @@ TangentialModel::Result ElastoPlastic::do_evaluate(const ContactState& c, StateI
       W[j] = 0;
       out.sliding = true;
     }
-  if (exact_ && !free_[0] && !free_[2]) {  // the patch's own surface (limit_surface.hpp)
+  // The patch's own surface (limit_surface.hpp), where both limits stand;
+  // else the ellipse.
+  const bool exact_surface = exact_ && !free_[0] && !free_[2];
+  if (exact_surface) {
     const PatchLimitSurface& S = PatchLimitSurface::of(c.patch_exponent);
     if (std::abs(S.c() - c.patch_c) > 1e-9)
       throw std::invalid_argument("the contact's patch_c " + std::to_string(c.patch_c) +
@@ -178,11 +181,10 @@ TangentialModel::Result ElastoPlastic::do_evaluate(const ContactState& c, StateI
   }
   // The friction slider's branch on the ellipse: held (ContactState::held),
   // else its state's.
-  const bool on_ellipse = !(exact_ && !free_[0] && !free_[2]);
   const int held_f = c.held[0];
   const bool slides = held_f != 0 ? held_f > 0 && trial2 > 0 : trial2 > 1;
-  if (on_ellipse) out.switching[0] = std::sqrt(trial2) - 1;
-  if (on_ellipse && slides) {
+  if (!exact_surface) out.switching[0] = std::sqrt(trial2) - 1;
+  if (!exact_surface && slides) {
     // slides: W_j = W*_j / (1 + B_j N_j² λ), slip_j = λ N_j² W_j
     double a[3], b[3];
     for (int j = 0; j < 3; ++j) {

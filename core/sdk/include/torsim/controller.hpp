@@ -50,6 +50,7 @@ struct Setpoint {
   double attitude_rate = 0;              ///< dθ_d/dt [rad/s]
   std::array<double, 2> torsion_rate{};  ///< dq_i3d/dt [rad/s]
   double grasp_force_rate = 0;           ///< df_d/dt [N/s]
+  bool operator==(const Setpoint&) const = default;
 };
 
 class TORSIM_API Controller : public PluginObject {
