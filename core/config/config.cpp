@@ -658,6 +658,13 @@ Key plugin_key(const PluginKindInfo& info) {
     c.plugin(kind) = read_plugin(m, name, kind, def, ctx.reg);
     if (kind == PluginKind::Tangential && given)
       check_combination(c, ctx.reg, MapReader(m.node()[name], m.full(name), ctx.src));
+    if (kind == PluginKind::Shape && m.has("size")) {  // object.size: a cube of that edge
+      if (given)
+        m.fail_key(name, "object.size (the cube's edge) and object.shape both give the object's "
+                         "shape: give one (a cube: object.shape {plugin: box, params: {x: a, y: a, z: a}})");
+      PluginChoice& box = c.plugin(kind);
+      for (const char* edge : {"x", "y", "z"}) box.params.set(edge, c.hand.object_size);
+    }
   };
   k.write = [kind, name](YAML::Emitter& e, const RunConfig& c) { emit_plugin(e, name, c.plugin(kind)); };
   return k;
@@ -687,10 +694,19 @@ const std::vector<SchemaKey>& config_schema() {
     add("hand", M::real("fingertip_radius", "m", 1e-6, 1, TORSIM_AT(c.hand.tip_radius), "r_i"));
     add("hand", M::vec3_pair("bases", "m", -10, 10, TORSIM_AT(c.hand.base), "b_1, b_2: the finger bases"));
     // object
-    add("object", M::real("mass", "kg", 1e-9, 1e3, TORSIM_AT(c.hand.object_mass), "the cube's mass"));
-    add("object", M::real("size", "m", 1e-6, 10, TORSIM_AT(c.hand.object_size), "the cube's edge"));
+    add("object", M::real("mass", "kg", 1e-9, 1e3, TORSIM_AT(c.hand.object_mass), "the object's mass"));
+    {
+      // The cube's edge: shorthand for a box of three equal edges, read by
+      // object.shape (which the config writes instead).
+      Key size = M::real("size", "m", 1e-6, 10, TORSIM_AT(c.hand.object_size),
+                         "the cube's edge: shorthand for object.shape {plugin: box, params: "
+                         "{x: size, y: size, z: size}} (not with object.shape)");
+      size.write = [](YAML::Emitter&, const RunConfig&) {};
+      add("object", std::move(size));
+    }
     add("object", M::real("gravity", "m/s^2", 0, 100, TORSIM_AT(c.hand.gravity),
                           "acts on the object only"));
+    plugins("object");  // object.shape (plugin_kinds.hpp)
     // scenario (docs/model.md, the scenario)
     add("scenario", M::reals<3>("object_position", "m", -INFINITY, INFINITY,
                                 [](RunConfig& c) { return c.object_position.data(); },

@@ -5,13 +5,14 @@
 namespace torsim::model_detail {
 
 void assemble_contact(ContactState& c, const HandParams& p, const ContactGeometry& g,
-                      const Mat3& R, const Vec3& w, const FingerKinematics& fk, const Vec3& qdot) {
+                      const Vec3& w, const FingerKinematics& fk, const Vec3& qdot) {
   c.normal_force = 0;  // the normal model's, once it has run (model_forces.cpp)
   c.penetration = g.penetration;
   c.penetration_rate = g.penetration_rate;
-  c.normal = R.col(0);
-  c.tangent_y = R.col(1);
-  c.tangent_z = R.col(2);
+  c.normal = g.normal;  // r_X, r_Y, r_Z on the cube's faces
+  c.tangent_y = g.tangent_y;
+  c.tangent_z = g.tangent_z;
+  c.curvature = g.curvature;
   c.omega_object = w;
   c.omega_tip = fk.omega;
   c.qdot = qdot;

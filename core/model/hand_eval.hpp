@@ -35,15 +35,15 @@ namespace model_detail {
 
 // ---- contact_assembly.cpp
 
-/// What contact i's models see, from the contact's geometry g, the object's
-/// attitude R and angular velocity w and finger i's kinematics fk (its J_ω,
-/// J_ω q̇) and joint velocities qdot, with the friction budget of p (μ, c, the
+/// What contact i's models see, from the contact's geometry g (its contact
+/// frame among them), the object's angular velocity w and finger i's
+/// kinematics fk (its J_ω, J_ω q̇) and joint velocities qdot, with the friction budget of p (μ, c, the
 /// patch radius a). The one place a ContactState's per-evaluation fields are
 /// set; the run's fixed ones (finger, radius, penetration0, J_omega0) are set
 /// once (HandSystem's constructor and initial_state()), the strain's moment
 /// by the torsion model and the initial force by initial_tangential_state().
 void assemble_contact(ContactState& c, const HandParams& p, const ContactGeometry& g,
-                      const Mat3& R, const Vec3& w, const FingerKinematics& fk, const Vec3& qdot);
+                      const Vec3& w, const FingerKinematics& fk, const Vec3& qdot);
 
 /// The Pfaffian matrix A (rows 2i, 2i + 1: contact i's Y and Z rows) and Ȧv.
 void assemble_constraints(const std::array<ContactGeometry, kFingers>& g,

@@ -63,16 +63,24 @@ StateLayout StateLayout::of(const PluginSet& plugins) {
 HandSystem::HandSystem(const HandParams& p, const PluginSet& plugins)
     : p_(p),
       inertia_(FingerInertia::from(p)),
-      ibar_(p.object_inertia()),
-      inv_ibar_(1.0 / ibar_),
-      inv_mass_(1.0 / p.object_mass),
       plugins_(plugins),
+      shape_(plugins.get<const Shape>()),
       normal_(plugins.get<const NormalModel>()),
       torsion_(plugins.get<const TorsionModel>()),
       tangential_(plugins.get<const TangentialModel>()),
       controller_(plugins.get<const Controller>()) {
-  if (!normal_ || !torsion_ || !tangential_ || !controller_)
-    throw Error("a hand needs a normal, a torsion and a tangential model and a controller");
+  if (!normal_ || !torsion_ || !tangential_ || !controller_ || !shape_)
+    throw Error("a hand needs a normal, a torsion and a tangential model, a controller and a shape");
+  inertia_body_ = shape_->inertia(p.object_mass);
+  if (!(inertia_body_.minCoeff() > 0) || !inertia_body_.allFinite())
+    throw PluginError(plugins_.label(PluginKind::Shape) + " gives the principal inertia (" +
+                      std::to_string(inertia_body_(0)) + ", " + std::to_string(inertia_body_(1)) +
+                      ", " + std::to_string(inertia_body_(2)) + ") kg m^2: each must be > 0");
+  isotropic_ = inertia_body_(0) == inertia_body_(1) && inertia_body_(1) == inertia_body_(2);
+  ibar_ = inertia_body_(0);
+  inv_ibar_ = 1.0 / ibar_;
+  inv_mass_ = 1.0 / p.object_mass;
+  if (!shape_->flat_faces()) curved_ = shape_.get();
   rolling_ = tangential_->constraint();
   if (!rolling_) {
     switches_per_contact_ = tangential_->switches();
@@ -167,7 +175,7 @@ void HandSystem::contacts(const Eigen::VectorXd& y, std::array<ContactGeometry, 
   finger_kinematics_both(p_, inertia_, p_.base,
                          {y.segment<3>(StateLayout::q), y.segment<3>(StateLayout::q + 3)},
                          {y.segment<3>(StateLayout::qd), y.segment<3>(StateLayout::qd + 3)}, fk);
-  contact_geometry_both(p_, R, x, xd, w, fk, g);
+  contact_geometry_both(p_, curved_, R, x, xd, w, fk, g);
 }
 
 void HandSystem::constraints(const Eigen::VectorXd& y, Eigen::Matrix<double, 4, 12>& A,
@@ -261,6 +269,15 @@ void HandSystem::evaluate_stages(const Setpoint& sp, const Eigen::VectorXd& y, E
   Eval e;
   e.rolling = rolling_ || as_rolling;
   stage_kinematics(y, e);
+  if constexpr (Checking) {  // a curved contact on an edge of its shape (Shape: S is NaN there)
+    for (int i = 0; i < kFingers && curved_ != nullptr && !non_finite_.found(); ++i)
+      for (int k = 0; k < 3; ++k)
+        if (!std::isfinite(e.g[i].curvature(k))) {
+          non_finite_ = {PluginKind::Shape, i, "the surface's curvature at the contact (an edge?)",
+                         e.g[i].curvature(k)};
+          break;
+        }
+  }
   stage_contact_states(e);
   stage_model_forces<Checking>(sp, y, d, s, e, running);
   stage_constraint_solve(e);
@@ -280,7 +297,7 @@ void HandSystem::stage_kinematics(const Eigen::VectorXd& y, Eval& e) const {
   e.q = {y.segment<3>(L.q), y.segment<3>(L.q + 3)};
   e.qd = {y.segment<3>(L.qd), y.segment<3>(L.qd + 3)};
   finger_kinematics_both(p_, inertia_, p_.base, e.q, e.qd, e.fk);
-  contact_geometry_both(p_, e.R, e.x, e.xd, e.w, e.fk, e.g);
+  contact_geometry_both(p_, curved_, e.R, e.x, e.xd, e.w, e.fk, e.g);
 }
 
 // Stage 2: what the contact models and the controller see, from the kinematics and geometry.
@@ -294,7 +311,7 @@ void HandSystem::stage_contact_states(const Eval& e) {
     f.tip_velocity = e.fk[i].tip_velocity;
     f.J0 = e.fk[i].J0;
     f.J_omega = e.fk[i].Jw;
-    assemble_contact(contact_[k], p_, e.g[i], e.R, e.w, e.fk[i], e.qd[i]);
+    assemble_contact(contact_[k], p_, e.g[i], e.w, e.fk[i], e.qd[i]);
   }
 }
 
@@ -304,7 +321,9 @@ void HandSystem::stage_constraint_solve(Eval& e) const {
   Eigen::Matrix<double, 4, 12> A;
   Eigen::Vector4d bias;
   assemble_constraints(e.g, A, bias);
-  const model_detail::InverseMass Minv = model_detail::InverseMass::of(e.fk, inv_mass_, inv_ibar_);
+  model_detail::InverseMass Minv = model_detail::InverseMass::of(e.fk, inv_mass_, inv_ibar_);
+  if (!isotropic_)  // I⁻¹ = R Ī⁻¹ Rᵀ
+    Minv.rot.noalias() = e.R * inertia_body_.cwiseInverse().asDiagonal() * e.R.transpose();
   if (e.rolling) {
     model_detail::constrained_acceleration(Minv, A, bias, e.Q, e.v, p_.gamma, e.vdot, e.lambda,
                                            e.Av);

@@ -16,7 +16,7 @@ namespace {
 template <bool On>
 struct FiniteCheck {
   HandSystem::NonFinite& first;
-  bool armed = On;  ///< nothing was found yet
+  bool armed = On && !first.found();  ///< nothing was found yet
   void operator()(PluginKind plugin, int contact, const char* what, double v) {
     if constexpr (On) {
       if (armed && !std::isfinite(v)) {
@@ -83,7 +83,10 @@ void HandSystem::stage_model_forces(const Setpoint& sp, const Eigen::VectorXd& y
   check(PluginKind::Controller, -1, "potential_rate", e.cr.potential_rate);
   for (int i = 0; i < kFingers; ++i) e.Q.segment<3>(3 * i) = e.cr.u[i] - e.fk[i].coriolis;  // Eq. (11)
   e.Q(8) -= p_.object_mass * p_.gravity;                                                    // Eq. (12)
-  e.Iw = ibar_ * e.w;                 // I = R Ī Rᵀ with Ī = ibar I₃ (cube)
+  if (isotropic_)
+    e.Iw = ibar_ * e.w;  // I = R Ī Rᵀ with Ī = ibar I₃ (a cube, a sphere)
+  else
+    e.Iw.noalias() = e.R * inertia_body_.cwiseProduct(e.R.transpose() * e.w);  // I ω = R Ī Rᵀ ω
   e.Q.segment<3>(9) -= e.w.cross(e.Iw);  // Eq. (13)
 
   e.dissipation = e.cr.dissipation;

@@ -1,4 +1,5 @@
 #include "torsim/simulation.hpp"
+#include "torsim/shape.hpp"
 
 
 #include <Eigen/Geometry>
@@ -192,6 +193,8 @@ Simulation build_simulation(const RunConfig& config_given, const Registry& regis
   check_slip_coupling(*s.plugins.get<const TangentialModel>(), config.tangential.name,
                       *s.plugins.get<const TorsionModel>(), config.torsion.name);
   HandParams& p = s.config.hand;
+  const auto shape = s.plugins.get<const Shape>();
+  p.object_size = 2 * shape->support(Vec3::UnitX());  // the extent along x (the box's faces at ±W)
   std::array<Vec3, 2> q = config.joints;
   if (config.initial == "ik") {
     // docs/model.md §6: tip centres level with the object's centre, each pressed
@@ -210,9 +213,25 @@ Simulation build_simulation(const RunConfig& config_given, const Registry& regis
         << " m is not within the fingertip radius (|dr| < r = " << p.tip_radius << " m)";
       throw Error(m.str());
     }
-    const double reach = p.half_width() + p.tip_radius - dr0;
     for (int i = 0; i < kFingers; ++i) {
       const double side = i == 0 ? -1.0 : 1.0;
+      // The surface point along ∓x of the object (the cube's face centre), with
+      // its normal along ∓x: where a shape symmetric about x = 0, y = 0, z = 0
+      // has it (shape.hpp); checked, since the placement rests on it.
+      const double extent = shape->support(Vec3(side, 0, 0));
+      const Shape::Nearest at = shape->nearest(Vec3(side * (extent + p.tip_radius), 0, 0));
+      if (!((at.normal - Vec3(side, 0, 0)).norm() < 1e-9) ||
+          !((at.point - Vec3(side * extent, 0, 0)).norm() < 1e-9 * (1 + extent))) {
+        std::ostringstream m;
+        m << config.source << ": object.shape: the placement (scenario.initial: ik) presses each "
+          << "fingertip onto the object along the x axis, but " << config.shape.name
+          << "'s surface point there is (" << at.point.transpose() << ") with normal ("
+          << at.normal.transpose() << "), not (" << side * extent << " 0 0) with normal ("
+          << side << " 0 0): the shape is not symmetric about the object's planes; "
+          << "use scenario.initial: joints";
+        throw Error(m.str());
+      }
+      const double reach = extent + p.tip_radius - dr0;
       const Vec3 tip = config.object_position + Vec3(side * reach, 0, 0);
       if (config.approach_angle) {
         // docs/model.md §7: the torsion axis e(a_i) makes β_i with the face's inward

@@ -113,7 +113,7 @@ constexpr int kDraws = 20000;
 using KinematicsBoth = void (*)(const HandParams&, const FingerInertia&, const std::array<Vec3, 2>&,
                                 const std::array<Vec3, 2>&, const std::array<Vec3, 2>&,
                                 std::array<FingerKinematics, 2>&);
-using GeometryBoth = void (*)(const HandParams&, const Mat3&, const Vec3&, const Vec3&, const Vec3&,
+using GeometryBoth = void (*)(const HandParams&, const Shape*, const Mat3&, const Vec3&, const Vec3&, const Vec3&,
                               const std::array<FingerKinematics, 2>&,
                               std::array<ContactGeometry, 2>&);
 
@@ -151,7 +151,7 @@ void expect_geometry_as_single(GeometryBoth both) {
     }
     std::array<ContactGeometry, 2> single, both_out;
     for (int f = 0; f < 2; ++f) contact_geometry(f, p, s.R, s.x, s.xd, s.w, fk[f], single[f]);
-    both(p, s.R, s.x, s.xd, s.w, fk, both_out);
+    both(p, nullptr, s.R, s.x, s.xd, s.w, fk, both_out);
     for (int f = 0; f < 2; ++f)
       ASSERT_EQ(differs(single[f], both_out[f]), "")
           << "contact_geometry_both, draw " << i << ", finger " << f + 1;

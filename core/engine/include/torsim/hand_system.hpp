@@ -259,8 +259,12 @@ class TORSIM_API HandSystem final {
 
   HandParams p_;
   FingerInertia inertia_;
-  double ibar_, inv_ibar_, inv_mass_;  ///< the cube's Ī = ibar I₃, 1/ibar, 1/m (from p_, fixed)
   PluginSet plugins_;
+  std::shared_ptr<const Shape> shape_;
+  const Shape* curved_ = nullptr;  ///< the shape, when the contact geometry is the curved one
+  Vec3 inertia_body_;              ///< the object's principal moments Ī (object axes) [kg·m²]
+  bool isotropic_ = true;          ///< Ī = ibar I₃ (a cube, a sphere): the scalar path
+  double ibar_, inv_ibar_, inv_mass_;  ///< ibar (isotropic), 1/ibar, 1/m (from p_, fixed)
   std::shared_ptr<const NormalModel> normal_;
   std::shared_ptr<const TorsionModel> torsion_;
   std::shared_ptr<const TangentialModel> tangential_;

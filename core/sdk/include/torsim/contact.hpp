@@ -20,9 +20,16 @@ struct ContactState {
   double penetration_rate = 0;       ///< dΔr_i/dt [m/s]
   double penetration0 = 0;           ///< Δr_i at t = 0 [m]
   double normal_force = 0;           ///< f_i of the normal model (given to torsion models) [N]
-  Vec3 normal = Vec3::UnitX();       ///< r_X, the object's X axis [1]
-  Vec3 tangent_y = Vec3::UnitY();    ///< r_Y [1]
-  Vec3 tangent_z = Vec3::UnitZ();    ///< r_Z [1]
+  /// The contact frame: on the cube's faces r_X, r_Y, r_Z (the object's
+  /// axes); on a curved surface (object.shape) the surface normal N
+  /// (pointing along +x at finger 1's contact and at finger 2's, as r_X
+  /// does), t_Y ∝ (I − N Nᵀ) r_Y and t_Z = N × t_Y [1]
+  Vec3 normal = Vec3::UnitX();
+  Vec3 tangent_y = Vec3::UnitY();
+  Vec3 tangent_z = Vec3::UnitZ();
+  /// The object surface's normal curvatures along t_Y and t_Z and its twist
+  /// t_Yᵀ S t_Z at the contact (0 on a face; a sphere of radius R: 1/R, 1/R, 0) [1/m]
+  Vec3 curvature = Vec3::Zero();
   Vec3 omega_object = Vec3::Zero();  ///< ω, object angular velocity [rad/s]
   Vec3 omega_tip = Vec3::Zero();     ///< J_ωi q̇_i, fingertip angular velocity [rad/s]
   Vec3 qdot = Vec3::Zero();          ///< q̇_i, the finger's joint velocities [rad/s]

@@ -46,8 +46,10 @@
 /// kinds declared once, plugin_kinds.hpp). 8: ContactState's patch,
 /// moments and elastic constants (the bounded patch, docs/model.md §8).
 /// 9: switching functions and held branches (OdeProblem::switches(),
-/// ContactState::held, TangentialModel::switches()).
-#define TORSIM_SDK_API_VERSION 9
+/// ContactState::held, TangentialModel::switches()). 10: object shapes
+/// (torsim/shape.hpp, PluginKind::Shape) and the contact frame on a curved
+/// surface (ContactState::curvature).
+#define TORSIM_SDK_API_VERSION 10
 #ifndef TORSIM_PLUGIN_API_VERSION
 /// The SDK API version a plugin is compiled against (overridden only by
 /// torsim's own test of a mismatched plugin).

@@ -32,7 +32,9 @@
   X(Controller, controller, "", "paper", "the controller: the joint torques of both fingers")    \
   X(Integrator, integrator, "", "dopri5", "the time integrator")                                   \
   X(Tangential, tangential, "contact", "rolling",                                                 \
-    "the tangential contact model: the rolling constraint or a patch that slips")
+    "the tangential contact model: the rolling constraint or a patch that slips")                \
+  X(Shape, shape, "object", "box",                                                                \
+    "the object's shape: the surface the fingertips touch, its curvature, and the inertia")
 
 namespace torsim {
 

@@ -71,6 +71,7 @@
 #include "torsim/testing/contact_motion.hpp"
 #include "torsim/testing/integrator_checks.hpp"
 #include "torsim/testing/kit.hpp"
+#include "torsim/testing/shape_checks.hpp"
 #include "torsim/torsion_model.hpp"
 
 namespace torsim::testing {
@@ -728,6 +729,8 @@ inline ::testing::AssertionResult check_plugin(PluginObject& o, const KitOptions
       io.only = opt.only;
       return check_integrator(static_cast<Integrator&>(o), io);
     }
+    case PluginKind::Shape:
+      return check_shape(static_cast<const Shape&>(o), opt);
   }
   return ::testing::AssertionFailure() << "the test kit has no check for " << to_string(o.kind())
                                        << " plugins";

@@ -1,0 +1,1 @@
+torsim_add_plugin(box KIND shape SOURCES register.cpp)

@@ -1,0 +1,1 @@
+torsim_add_plugin(cylinder KIND shape SOURCES register.cpp)

@@ -1,0 +1,5 @@
+#include "cylinder.hpp"
+#include "torsim/plugin.hpp"
+
+TORSIM_PLUGIN(torsim::plugins::Cylinder, torsim::PluginKind::Shape, "cylinder", "1.0.0",
+              "a solid cylinder of radius R and height H, its axis along z (the fingers on its side)")

@@ -1,0 +1,1 @@
+torsim_add_plugin(ellipsoid KIND shape SOURCES register.cpp)

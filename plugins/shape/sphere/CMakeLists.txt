@@ -1,0 +1,1 @@
+torsim_add_plugin(sphere KIND shape SOURCES register.cpp)
