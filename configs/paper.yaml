@@ -7,7 +7,9 @@ hand:
   bases: [[0.0, 0.0, 0.0], [0.1, 0.0, 0.0]]   # b_1, b_2 [m] (not in the paper; docs/model.md §1)
 object:
   mass: 0.0021        # [kg]
-  size: 0.048         # cube edge [m], W_1 = W_2 = 0.024
+  shape:              # a cube of edge 0.048 m, W_1 = W_2 = 0.024 (object.size: 0.048 says the same)
+    plugin: box
+    params: {x: 0.048, y: 0.048, z: 0.048}   # [m]
   gravity: 9.81       # [m/s^2], acts on the object only
 scenario:
   object_position: [0.050, 0.085, 0.0]   # x(0) [m], object at rest, R = I

@@ -178,6 +178,7 @@ add_test(NAME python.plugins_json
   COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_plugins_json.py $<TARGET_FILE:torsim>
           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR} ${TORSIM_CRASHING_PLUGIN_DIR})
 torsim_add_test(model_library_test plugins/model_library_test.cpp)
+torsim_add_test(shapes_test plugins/shapes_test.cpp)
 
 torsim_add_test(study_test study/study_test.cpp)
 foreach(mode jobs resume interrupt terminate shards merge_checks set output cache failing opens identity)
