@@ -15,8 +15,11 @@
 #include <sstream>
 
 #include "h5_util.hpp"
+#include "torsim/config.hpp"
 #include "torsim/error.hpp"
+#include "torsim/registry.hpp"
 #include "torsim/run_writer.hpp"
+#include "torsim/shape.hpp"
 
 namespace torsim {
 
@@ -239,6 +242,34 @@ void rows_of(std::string& out, const Series& s, const std::vector<std::size_t>& 
 }
 
 /// The hand's proportions from the run's resolved config.
+/// {"primitive": "box", "half_extent": [...]}: what the shape plugin says it
+/// looks like (Shape::view), the plugin made from the run's own config; a
+/// file from before shapes (object.size) holds a cube.
+void object_json(std::string& out, const std::string& config_yaml, const YAML::Node& c,
+                 const std::string& file) {
+  Shape::View v;
+  if (c["object"] && c["object"]["size"]) {
+    v.half_extent = Vec3::Constant(0.5 * c["object"]["size"].as<double>());
+  } else {
+    try {
+      const Registry reg(config_yaml_plugin_path(config_yaml, file, {}));
+      const RunConfig rc = load_config_yaml(config_yaml, file, {}, reg);
+      v = reg.create_as<const Shape>(PluginKind::Shape, rc.shape.name, rc.shape.params)->view();
+    } catch (const Error& e) {
+      throw Error(file + ": the object's shape (object.shape in its config_yaml) cannot be made: " +
+                  e.what());
+    }
+  }
+  out += "{\"primitive\":";
+  text(out, v.primitive);
+  out += ",\"half_extent\":[";
+  for (int k = 0; k < 3; ++k) {
+    if (k) out += ',';
+    number(out, v.half_extent(k));
+  }
+  out += "]}";
+}
+
 std::string hand_json(const std::string& config_yaml, const std::string& file) {
   YAML::Node c;
   try {
@@ -264,13 +295,13 @@ std::string hand_json(const std::string& config_yaml, const std::string& file) {
       }
       out += ']';
     }
-    out += "],\"object_size\":";
-    number(out, c["object"]["size"].as<double>());
+    out += "],\"object\":";
+    object_json(out, config_yaml, c, file);
     out += "}";
     return out;
   } catch (const YAML::Exception& e) {
     throw Error(file + ": its config_yaml lacks the hand's proportions (hand.link_lengths, "
-                       "hand.fingertip_radius, hand.bases, object.size): " +
+                       "hand.fingertip_radius, hand.bases, object.shape): " +
                 std::string(e.what()));
   }
 }

@@ -23,7 +23,17 @@
   const missingRun = urlRun !== null && !TORSIM.runs[urlRun] ? urlRun : null;
   const D = TORSIM.runs[runKey], F = D.frames, H = D.hand, P = D.plots;
   const N = F.t.length;
-  const W = H.object_size / 2, R = H.tip_radius;
+  // The object as its shape plugin draws it (Shape::view): a box of half-edges,
+  // an ellipsoid of semi-axes (a ball) or a cylinder (radius, radius, half-height, axis z).
+  const O = H.object, HE = O.half_extent;
+  const W = HE[0], R = H.tip_radius;
+  // The object-frame x of the contact point at (Y, Z) on the side s = ∓1 (the
+  // locus records y and z; the shapes are symmetric about x = 0).
+  const surfaceX = (s, Y, Z) => {
+    if (O.primitive === 'box') return s * HE[0];
+    if (O.primitive === 'cylinder') return s * Math.sqrt(Math.max(0, HE[0] * HE[0] - Y * Y));
+    return s * HE[0] * Math.sqrt(Math.max(0, 1 - (Y / HE[1]) ** 2 - (Z / HE[2]) ** 2));
+  };
   const [L1, L2, L3] = H.link_lengths;
   let WIDTH = 720, HEIGHT = 540;
 
@@ -70,7 +80,7 @@
 
   const grid = new THREE.GridHelper(0.4, 40, 0xbbbbbb, 0xdddddd);
   grid.rotation.x = Math.PI / 2;  // the x-y plane
-  grid.position.set(controls.target.x, controls.target.y, -W - 0.0005);
+  grid.position.set(controls.target.x, controls.target.y, -HE[2] - 0.0005);
   scene.add(grid);
 
   const mat = (color) => new THREE.MeshLambertMaterial({ color });
@@ -118,9 +128,19 @@
     return f;
   });
 
-  // The cube, its frame, the contact points and their traces (in the object frame).
+  // The object, its frame, the contact points and their traces (in the object frame).
   const cube = new THREE.Group();
-  const cubeMesh = new THREE.Mesh(new THREE.BoxBufferGeometry(2 * W, 2 * W, 2 * W), mat(0xff8c1a));
+  let objectGeometry;
+  if (O.primitive === 'box') {
+    objectGeometry = new THREE.BoxBufferGeometry(2 * HE[0], 2 * HE[1], 2 * HE[2]);
+  } else if (O.primitive === 'cylinder') {
+    objectGeometry = new THREE.CylinderBufferGeometry(HE[0], HE[0], 2 * HE[2], 48);
+    objectGeometry.rotateX(Math.PI / 2);  // three.js's axis is y, the shape's z
+  } else {
+    objectGeometry = new THREE.SphereBufferGeometry(1, 48, 32);
+    objectGeometry.scale(HE[0], HE[1], HE[2]);
+  }
+  const cubeMesh = new THREE.Mesh(objectGeometry, mat(0xff8c1a));
   cube.add(cubeMesh);
   const axes = new THREE.AxesHelper(1.35 * W);
   cube.add(axes);
@@ -131,7 +151,8 @@
     const pts = new Float32Array(3 * N);
     for (let k = 0; k < N; ++k) {
       const Y = F.locus ? F.locus[4 * k + 2 * i] : 0, Z = F.locus ? F.locus[4 * k + 2 * i + 1] : 0;
-      pts.set([side[i] * W * 1.004, Y === null ? NaN : Y, Z === null ? NaN : Z], 3 * k);
+      pts.set([Y === null || Z === null ? NaN : surfaceX(side[i], Y, Z) * 1.004,
+               Y === null ? NaN : Y, Z === null ? NaN : Z], 3 * k);
     }
     const g = new THREE.BufferGeometry();
     g.setAttribute('position', new THREE.BufferAttribute(pts, 3));
@@ -181,7 +202,7 @@
     for (let i = 0; i < 2; ++i) {
       traces[i].geometry.setDrawRange(0, k + 1);
       const Y = F.locus ? F.locus[4 * k + 2 * i] : 0, Z = F.locus ? F.locus[4 * k + 2 * i + 1] : 0;
-      dots[i].position.set(side[i] * W * 1.004, Y, Z);
+      dots[i].position.set(surfaceX(side[i], Y, Z) * 1.004, Y, Z);
       const fN = F.force ? F.force[2 * k + i] : null;
       if (fN === null || !(fN > 0)) {
         arrows[i].visible = false;
@@ -444,15 +465,15 @@
   faces.width = 350; faces.height = 170; faces.className = 'plot';
   const facesTitle = document.createElement('div');
   facesTitle.className = 'plothead';
-  facesTitle.textContent = 'contact points on the faces (Y, Z in the object frame)';
+  facesTitle.textContent = 'contact points (Y, Z in the object frame)';
   const facesBox = document.createElement('div');
   facesBox.style.position = 'relative';
   facesBox.append(faces);
   plotsDiv.append(facesTitle, facesBox);
   const FS = 150, faceX = (i) => 15 + i * 175, FY = 10;
   // finger 1 looks at the -X face from outside: its Y points left
-  const fpx = (i, Y) => faceX(i) + FS / 2 + (i ? 1 : -1) * Y / W * FS / 2;
-  const fpy = (Z) => FY + FS / 2 - Z / W * FS / 2;
+  const fpx = (i, Y) => faceX(i) + FS / 2 + (i ? 1 : -1) * Y / HE[1] * FS / 2;
+  const fpy = (Z) => FY + FS / 2 - Z / HE[2] * FS / 2;
   const faceDots = [0, 1].map((i) => {
     const d = document.createElement('div');
     d.style.cssText = `position:absolute;left:0;top:0;width:7px;height:7px;border-radius:4px;` +
@@ -520,7 +541,8 @@
     `${N} frames; written by ${esc(meta.source)}<br>` +
     'plugins: ' + plugins.map((p) => `${esc(p.kind)} <b>${esc(p.name)}</b> ${esc(p.version)}`).join(', ') +
     `<br>hand: links ${H.link_lengths.map((v) => (v * 1e3).toFixed(0)).join(', ')} mm, ` +
-    `fingertip radius ${(R * 1e3).toFixed(1)} mm, cube ${(2 * W * 1e3).toFixed(0)} mm` +
+    `fingertip radius ${(R * 1e3).toFixed(1)} mm, object ${esc(O.primitive)} ` +
+    `${HE.map((v) => (2 * v * 1e3).toFixed(0)).join(' x ')} mm` +
     `<details><summary>resolved config</summary><pre>${esc(meta.config_yaml)}</pre></details>`;
 
   // ---------------------------------------------------------------- layout
