@@ -115,7 +115,7 @@ target_link_libraries(torsim_commands PRIVATE torsim_engine_private Boost::progr
 set(scaffold_cpp ${PROJECT_BINARY_DIR}/generated/scaffold_templates.cpp)
 set(scaffold_names kScaffoldCMakeLists kScaffoldRegister kScaffoldConfig kScaffoldReadme)
 set(scaffold_files CMakeLists.txt.in register.cpp.in config.yaml.in README.md.in)
-foreach(kind normal torsion tangential controller integrator)
+foreach(kind normal torsion tangential controller integrator shape)
   list(APPEND scaffold_names kScaffold_${kind}_hpp kScaffold_${kind}_cpp kScaffold_${kind}_test)
   list(APPEND scaffold_files ${kind}.hpp.in ${kind}.cpp.in ${kind}_test.cpp.in)
 endforeach()

@@ -36,6 +36,7 @@ TORSIM_SCAFFOLD_KIND(torsion)
 TORSIM_SCAFFOLD_KIND(tangential)
 TORSIM_SCAFFOLD_KIND(controller)
 TORSIM_SCAFFOLD_KIND(integrator)
+TORSIM_SCAFFOLD_KIND(shape)
 #undef TORSIM_SCAFFOLD_KIND
 }  // namespace torsim
 
@@ -75,6 +76,10 @@ const std::map<std::string, KindTemplate>& templates() {
        {kScaffold_integrator_hpp, kScaffold_integrator_cpp, kScaffold_integrator_test,
         "paper.yaml", "  integrator: {plugin: @NAME@, params: {dt: 1.0e-4}}\n",
         "explicit midpoint rule, second order, fixed step (torsim new-plugin)"}},
+      {"shape",
+       {kScaffold_shape_hpp, kScaffold_shape_cpp, kScaffold_shape_test, "paper.yaml",
+        "  object.shape: {plugin: @NAME@}\n",
+        "a solid ball of radius R (torsim new-plugin)"}},
   };
   return t;
 }

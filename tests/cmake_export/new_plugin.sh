@@ -11,7 +11,7 @@ build=$1 src=$2 work=$3/new_plugin
 rm -rf "$work" && mkdir -p "$work"
 cmake --install "$build" --prefix "$work/prefix" >/dev/null
 torsim="$work/prefix/bin/torsim"
-kinds=(normal torsion tangential controller integrator)
+kinds=(normal torsion tangential controller integrator shape)
 for kind in "${kinds[@]}"; do
   "$torsim" new-plugin "$kind" "lab-$kind" "$work/lab-$kind" >"$work/$kind.new.txt"
   grep -q -- "-DCMAKE_PREFIX_PATH=$work/prefix" "$work/$kind.new.txt" ||
