@@ -59,6 +59,39 @@ void BM_RightHandSide(benchmark::State& st) {
 }
 BENCHMARK(BM_RightHandSide);
 
+// Object shapes (issue 37): the right-hand side and the whole 10 s paper run
+// (radau5, rtol 1e-6, the configs' default) on each shipped shape config,
+// the cube's beside them (paper.yaml: the flat faces' path).
+void BM_ShapeRightHandSide(benchmark::State& st, const char* config) {
+  Simulation sim = paper({}, config);
+  const Eigen::VectorXd y = moving(sim);
+  Eigen::VectorXd dy(sim.hand->size());
+  for (auto _ : st) {
+    sim.hand->derivative(sim.initial_setpoint, y, dy);
+    benchmark::DoNotOptimize(dy.data());
+    benchmark::ClobberMemory();
+  }
+}
+void BM_ShapeRun(benchmark::State& st, const char* config) {
+  RunResult r;
+  for (auto _ : st) {
+    st.PauseTiming();
+    Simulation sim = paper({}, config);
+    st.ResumeTiming();
+    r = run_simulation(sim);
+  }
+  st.counters["steps"] = static_cast<double>(r.stats.steps);
+  st.counters["ok"] = r.status == RunStatus::Ok ? 1 : 0;
+}
+BENCHMARK_CAPTURE(BM_ShapeRightHandSide, cube, "paper.yaml");
+BENCHMARK_CAPTURE(BM_ShapeRightHandSide, box, "paper-box.yaml");
+BENCHMARK_CAPTURE(BM_ShapeRightHandSide, sphere, "paper-sphere.yaml");
+BENCHMARK_CAPTURE(BM_ShapeRightHandSide, cylinder, "paper-cylinder.yaml");
+BENCHMARK_CAPTURE(BM_ShapeRun, cube, "paper.yaml")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ShapeRun, box, "paper-box.yaml")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ShapeRun, sphere, "paper-sphere.yaml")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ShapeRun, cylinder, "paper-cylinder.yaml")->Unit(benchmark::kMillisecond);
+
 // The same beside another thread of this process that changes its mappings
 // (a page of its own made read-only and writable again, every 100 us), as the
 // dynamic loader does for each library it loads (mprotect of its RELRO,

@@ -278,6 +278,43 @@ INSTANTIATE_TEST_SUITE_P(
                       ShapeRun{"configs/paper-reference.yaml", "{plugin: ellipsoid}"}),
     [](const ::testing::TestParamInfo<ShapeRun>& i) { return run_name(i.param); });
 
+class SlippingOnShape : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SlippingOnShape, StaysOnItsLimitSurfacesAndClosesTheEnergyAudit) {
+  // The bounded slipping patch (elasto-plastic, μ = 1) on the ramps, the
+  // contact frame the curved surface's: s ≤ 1 + 1e-6 and |M_t| ≤ f a (1 + 1e-6)
+  // at every sample, and the audit closed with the consistent strain.
+  std::vector<std::string> set{"contact.torsion.plugin=paper-consistent",
+                               "contact.tangential.plugin=elasto-plastic",
+                               "contact.friction.mu=1",
+                               "integrator={plugin: dopri5, params: {rtol: 1.0e-8, atol: 1.0e-10}}",
+                               std::string("object.shape=") + GetParam()};
+  Simulation sim = test::simulation("configs/paper-ramps.yaml", set);
+  const RunResult r = run_simulation(sim);
+  ASSERT_EQ(r.status, RunStatus::Ok) << r.status_message;
+  double s_max = 0, rolling_max = 0, sliding = 0;
+  for (const Sample& x : r.samples)
+    for (int i = 0; i < 2; ++i) {
+      const FrictionDemand d = friction_demand(x, i, sim.config.hand);
+      s_max = std::max(s_max, d.utilization);
+      rolling_max = std::max(rolling_max, d.rolling_ratio);
+      sliding += x.patch[static_cast<std::size_t>(i)].sliding;
+    }
+  EXPECT_LE(s_max, 1 + 1e-6);
+  EXPECT_LE(rolling_max, 1 + 1e-6);
+  EXPECT_GT(sliding, 10) << "the patch should slide on some samples";
+  EXPECT_LT(r.max_audit_residual, 1e-10 * r.samples.front().energy);
+}
+
+INSTANTIATE_TEST_SUITE_P(CurvedShapes, SlippingOnShape,
+                         ::testing::Values("{plugin: sphere}", "{plugin: cylinder}",
+                                           "{plugin: ellipsoid}"),
+                         [](const ::testing::TestParamInfo<const char*>& i) {
+                           const std::string p = i.param;
+                           const auto a = p.find(": ") + 2;
+                           return p.substr(a, p.find('}') - a);
+                         });
+
 TEST(PaperOnShape, AContactThatReachesAnEdgeStopsTheRunNamingTheShape) {
   // A 4 mm tall cylinder: the fingertips, which rise and fall by more during
   // the run, reach its rims, where the curvature is not defined.
