@@ -56,14 +56,15 @@ def main():
     # The contact loci (finger 1 and 2) at the paper's k_omega, one panel per schedule.
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.8))
     for ax, sched in zip(axes, ("steps", "ramps")):
-        for s in order:
+        for j, s in enumerate(order):
             r = df[(df["shape"] == s) & (df.schedule == sched) & (df.k_omega == 100)]
             if r.empty:
                 continue
             i = int(r.index[0])
             for f, style in ((0, "-"), (1, "--")):
                 y, z = 1e3 * loc[i, :, f, 0], 1e3 * loc[i, :, f, 1]
-                ax.plot(y, z, style, lw=1, label=f"{s}, finger {f + 1}")
+                ax.plot(y, z, style, color=f"C{j}", lw=1.2 if s != "cube" else 2.5,
+                        label=f"{s}, finger {f + 1}")
         ax.set_title(f"contact locus, k_omega = 100, {sched}")
         ax.set_xlabel("y in the object's frame [mm]")
         ax.set_ylabel("z in the object's frame [mm]")
