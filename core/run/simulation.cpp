@@ -1,6 +1,4 @@
 #include "torsim/simulation.hpp"
-#include "torsim/shape.hpp"
-
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -13,6 +11,7 @@
 
 #include "torsim/error.hpp"
 #include "torsim/registry.hpp"
+#include "torsim/shape.hpp"
 
 namespace torsim {
 
