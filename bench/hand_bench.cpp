@@ -47,22 +47,8 @@ Eigen::VectorXd moving(const Simulation& sim) {
   return y;
 }
 
-void BM_RightHandSide(benchmark::State& st) {
-  Simulation sim = paper();
-  const Eigen::VectorXd y = moving(sim);
-  Eigen::VectorXd dy(sim.hand->size());
-  for (auto _ : st) {
-    sim.hand->derivative(sim.initial_setpoint, y, dy);
-    benchmark::DoNotOptimize(dy.data());
-    benchmark::ClobberMemory();
-  }
-}
-BENCHMARK(BM_RightHandSide);
-
-// Object shapes (issue 37): the right-hand side and the whole 10 s paper run
-// (radau5, rtol 1e-6, the configs' default) on each shipped shape config,
-// the cube's beside them (paper.yaml: the flat faces' path).
-void BM_ShapeRightHandSide(benchmark::State& st, const char* config) {
+/// One right-hand side of `config`'s hand, at its initial state moving.
+void right_hand_side(benchmark::State& st, const char* config) {
   Simulation sim = paper({}, config);
   const Eigen::VectorXd y = moving(sim);
   Eigen::VectorXd dy(sim.hand->size());
@@ -72,6 +58,13 @@ void BM_ShapeRightHandSide(benchmark::State& st, const char* config) {
     benchmark::ClobberMemory();
   }
 }
+void BM_RightHandSide(benchmark::State& st) { right_hand_side(st, "paper.yaml"); }
+BENCHMARK(BM_RightHandSide);
+
+// Object shapes (issue 37): the right-hand side and the whole 10 s paper run
+// (radau5, rtol 1e-6, the configs' default) on each shipped shape config,
+// the cube's beside them (paper.yaml: the flat faces' path).
+void BM_ShapeRightHandSide(benchmark::State& st, const char* config) { right_hand_side(st, config); }
 void BM_ShapeRun(benchmark::State& st, const char* config) {
   RunResult r;
   for (auto _ : st) {
