@@ -46,6 +46,17 @@ def test_stepping_at_the_output_times_is_the_whole_run_bit_for_bit():
             assert np.array_equal(ds[n].values, d2[n].values, equal_nan=True), n
 
 
+@pytest.mark.parametrize("shape", ["sphere", "cylinder"])
+def test_stepping_on_a_curved_object_is_the_whole_run_bit_for_bit(shape):
+    # the curved contact geometry (object.shape) steps as it runs
+    config = str(SRC / "configs" / f"paper-{shape}.yaml")
+    ds = torsim.run(config, set={"t_end": 2})
+    sim = torsim.Simulation(config, set={"t_end": 2})
+    samples = [sim.sample] + [sim.advance_to(t) for t in ds.time.values[1:]]
+    assert sim.finished and sim.status == "ok"
+    assert_identical(samples, ds)
+
+
 def test_a_slipping_run_stepped_through_its_located_switches_is_the_whole_run_bit_for_bit():
     # radau5 ends steps at the sliders' switches and holds their branches
     # (integrator.hpp): stepping, and stepping again after reset(), is the run.
