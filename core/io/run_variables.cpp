@@ -191,7 +191,7 @@ const std::vector<VariableSpec>& variable_specs() {
          "(a patch carries at most 1)",
          demand<&FrictionDemand::rolling_ratio>},
         {"contact_locus", fd, "m",
-         "contact point on the object face in the object frame (Y_i, Z_i, Eq. 2)",
+         "the contact point's y and z in the object frame (Y_i, Z_i, Eq. 2: on the cube's face)",
          per_finger_dir<&Sample::locus>},
         {"energy", t, "J", "total energy E (kinetic + potentials)", scalar<&Sample::energy>},
         {"energy_rate", t, "W", "dE/dt = dW/dt - D: the setpoints' power less the dissipation",

@@ -162,7 +162,7 @@ const std::vector<StudyNumber>& study_metrics() {
       {"strain_final", "J", "final strain potential K_omega", true, true},
       {"strain_norm_max", "rad", "max norm of the strain", true, true},
       {"strain_norm_final", "rad", "final norm of the strain", true, true},
-      {"locus_radius", "m", "radius of the circle best fitting the contact locus on the face",
+      {"locus_radius", "m", "radius of the circle best fitting the contact locus (its y, z in the object frame)",
        true, true},
       {"beta", "rad", "approach angle at t = 0: the torsion axis against the face's inward normal",
        true, true},

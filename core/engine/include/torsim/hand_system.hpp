@@ -99,7 +99,7 @@ struct Sample {
   Vec3 virtual_position;
   double virtual_attitude = 0;
   std::array<double, 2> penetration{}, normal_force{}, strain_energy{}, strain_norm{};
-  std::array<Eigen::Vector2d, 2> locus;  ///< contact point on the face, (Y_i, Z_i) of Eq. (2) [m]
+  std::array<Eigen::Vector2d, 2> locus;  ///< the contact point's y, z in the object frame, (Y_i, Z_i) of Eq. (2) [m]
   Eigen::Vector4d lambda;                ///< (λ_Y1, λ_Z1, λ_Y2, λ_Z2) [N]
   double kinetic = 0, potential = 0, energy = 0, dissipated = 0, setpoint_work = 0;
   /// dE/dt = dW/dt − D: the setpoints' power less the dissipation [W]
