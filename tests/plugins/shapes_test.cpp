@@ -315,6 +315,69 @@ INSTANTIATE_TEST_SUITE_P(CurvedShapes, SlippingOnShape,
                            return p.substr(a, p.find('}') - a);
                          });
 
+// Every normal and torsion model, and the controllers, on the ball and the
+// cylinder (model_library_test's PaperScenarioWith, on curved surfaces):
+// the run ends ok with the virtual position at its setpoint, ‖A v‖ at the
+// integrator's level and, for the conservative ones, the audit closed. (Not
+// f_i = f_d as on the cube: on a ball the controller's grasp term, along the
+// line between the tip centres, is no longer along both contact normals once
+// the contacts have rolled, and the rolling forces carry part of it: 0.498
+// and 0.554 N at 10 s with paper-consistent, with 0.25 N of rolling force.)
+struct ModelOnShape {
+  const char *shape, *config, *section, *plugin;
+  bool conservative;
+};
+void PrintTo(const ModelOnShape& m, std::ostream* o) { *o << m.plugin << " on " << m.shape; }
+
+class EveryModelOnAShape : public ::testing::TestWithParam<ModelOnShape> {};
+
+TEST_P(EveryModelOnAShape, RunsToTheEndAndClosesTheEnergyAuditWhereConservative) {
+  const ModelOnShape& m = GetParam();
+  std::vector<std::string> o = {std::string(m.section) + "={plugin: " + m.plugin + "}",
+                                std::string("object.shape={plugin: ") + m.shape + "}",
+                                test::kReferenceIntegrator};
+  if (std::string(m.section) != "contact.torsion")
+    o.push_back("contact.torsion.plugin=paper-consistent");
+  Simulation sim = test::simulation(m.config, o);
+  const RunResult r = run_simulation(sim);
+  ASSERT_EQ(r.status, RunStatus::Ok) << r.status_message;
+  const Sample& s = r.samples.back();
+  if (std::string(m.plugin) != "oracle")  // the oracle is another law (model_library_test)
+    EXPECT_LT((s.virtual_position - s.setpoint.position).norm(), 1e-3);
+  for (int i = 0; i < 2; ++i) EXPECT_GT(s.normal_force[i], 0);
+  EXPECT_LT(r.max_constraint_residual, 1e-9);
+  if (m.conservative) EXPECT_LT(r.max_audit_residual, 1e-6 * r.initial_energy);
+}
+
+std::vector<ModelOnShape> models_on_shapes() {
+  std::vector<ModelOnShape> v;
+  for (const char* shape : {"sphere", "cylinder"}) {
+    const char *steps = "configs/paper-reference.yaml", *ramps = "configs/paper-ramps.yaml";
+    for (const ModelOnShape& m : std::initializer_list<ModelOnShape>{
+             {shape, steps, "contact.torsion", "paper-consistent", true},
+             {shape, ramps, "contact.torsion", "spin-only", true},
+             {shape, ramps, "contact.torsion", "viscous", true},
+             {shape, ramps, "contact.torsion", "coulomb-patch", true},
+             {shape, ramps, "contact.torsion", "lugre-spin", true},
+             {shape, ramps, "contact.torsion", "none", true},
+             {shape, steps, "contact.normal", "hertz", true},
+             {shape, steps, "contact.normal", "hunt-crossley", true},
+             {shape, steps, "contact.normal", "kelvin-voigt", true},
+             {shape, steps, "controller", "paper-no-torsion", true},
+             {shape, ramps, "controller", "oracle", false}})
+      v.push_back(m);
+  }
+  return v;
+}
+
+INSTANTIATE_TEST_SUITE_P(CurvedShapes, EveryModelOnAShape, ::testing::ValuesIn(models_on_shapes()),
+                         [](const ::testing::TestParamInfo<ModelOnShape>& i) {
+                           std::string n = std::string(i.param.plugin) + "_on_" + i.param.shape;
+                           for (char& ch : n)
+                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                           return n;
+                         });
+
 TEST(PaperOnShape, AContactThatReachesAnEdgeStopsTheRunNamingTheShape) {
   // A 4 mm tall cylinder: the fingertips, which rise and fall by more during
   // the run, reach its rims, where the curvature is not defined.
