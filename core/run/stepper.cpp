@@ -13,6 +13,22 @@
 
 namespace torsim {
 
+/// Spins until `ready()` or for at most 100 µs, before the caller blocks on
+/// the condition variable: a step call hands the run over to the run thread
+/// and back, and two sleeping-thread wake-ups cost ~20 µs on a VM where one
+/// output step of the paper run costs ~3 µs (bench/step_bench.py). A side
+/// kept waiting longer (a long step, a slow caller) blocks as before.
+template <class Ready>
+void handoff(Ready&& ready) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(100);
+  for (int i = 1; !ready(); ++i) {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+    if (i % 64 == 0 && std::chrono::steady_clock::now() > until) return;
+  }
+}
+
 struct Stepper::Impl final : SampleSink {
   RunConfig base_config;  // as given (reset() returns to it)
   RunConfig config;       // with the setpoint changes and the controller in force
@@ -26,7 +42,9 @@ struct Stepper::Impl final : SampleSink {
   std::condition_variable cv;
   std::thread worker;
   double target = 0;
-  bool paused = false, done = false, abort = false;
+  // Written under m (so a waiter's predicate cannot miss them); atomic so
+  // that the other side may spin on them before it blocks (handoff()).
+  std::atomic<bool> paused{false}, done{false}, abort{false};
   std::atomic<bool> stop{false};
   std::vector<double> times;
   std::vector<Sample> samples;
@@ -45,6 +63,9 @@ struct Stepper::Impl final : SampleSink {
     while (!abort && t > target * (1 + 1e-12) + 1e-15) {
       paused = true;
       cv.notify_all();
+      lock.unlock();
+      handoff([&] { return !paused || abort; });
+      lock.lock();
       cv.wait(lock, [&] { return !paused || abort; });
     }
     if (abort) return;  // a run being stopped takes no more samples
@@ -180,6 +201,9 @@ long Stepper::advance_to(double t, const std::function<bool()>& poll) {
   d.target = t;
   d.paused = false;
   d.cv.notify_all();
+  lock.unlock();
+  handoff([&] { return d.paused || d.done; });
+  lock.lock();
   while (!d.cv.wait_for(lock, std::chrono::milliseconds(50), [&] { return d.paused || d.done; })) {
     if (poll) {
       lock.unlock();
