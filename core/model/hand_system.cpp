@@ -268,7 +268,13 @@ void HandSystem::evaluate_stages(const Setpoint& sp, const Eigen::VectorXd& y, E
                                  Sample* s, bool as_rolling, std::optional<PluginKind>& running) {
   Eval e;
   e.rolling = rolling_ || as_rolling;
-  stage_kinematics(y, e);
+  if (curved_ != nullptr) {  // the shape's nearest point is called: name it if it throws or crashes
+    enter(running, PluginKind::Shape);
+    stage_kinematics(y, e);
+    leave(running);
+  } else {
+    stage_kinematics(y, e);
+  }
   if constexpr (Checking) {  // a curved contact on an edge of its shape (Shape: S is NaN there)
     for (int i = 0; i < kFingers && curved_ != nullptr && !non_finite_.found(); ++i)
       for (int k = 0; k < 3; ++k)

@@ -217,8 +217,15 @@ Simulation build_simulation(const RunConfig& config_given, const Registry& regis
       // The surface point along ∓x of the object (the cube's face centre), with
       // its normal along ∓x: where a shape symmetric about x = 0, y = 0, z = 0
       // has it (shape.hpp); checked, since the placement rests on it.
-      const double extent = shape->support(Vec3(side, 0, 0));
-      const Shape::Nearest at = shape->nearest(Vec3(side * (extent + p.tip_radius), 0, 0));
+      double extent = 0;
+      Shape::Nearest at;
+      try {
+        extent = shape->support(Vec3(side, 0, 0));
+        at = shape->nearest(Vec3(side * (extent + p.tip_radius), 0, 0));
+      } catch (const std::exception& e) {
+        throw PluginError(config.source + ": object.shape: " + s.plugins.label(PluginKind::Shape) +
+                          " threw while placing the fingertips: " + e.what());
+      }
       if (!((at.normal - Vec3(side, 0, 0)).norm() < 1e-9) ||
           !((at.point - Vec3(side * extent, 0, 0)).norm() < 1e-9 * (1 + extent))) {
         std::ostringstream m;

@@ -108,6 +108,17 @@ TEST(Registry, AModelThatThrowsWhileRunningStopsTheRunNamingThePlugin) {
                   "torsion plugin 'throwing-evaluate' threw: spin out of the model's range");
 }
 
+TEST(Registry, AShapeThatThrowsWhileRunningStopsTheRunNamingThePlugin) {
+  // Its nearest point is called in the right-hand side (a curved shape).
+  const Registry r({TORSIM_BAD_PLUGIN_DIR});
+  std::vector<Override> o = {parse_override("object.shape={plugin: throwing-ball}")};
+  Simulation sim = build_simulation(load_config(test::source_path("configs/paper-reference.yaml"), o, r), r);
+  const RunResult res = run_simulation(sim);
+  EXPECT_EQ(res.status, RunStatus::Failed);
+  expect_contains(res.status_message,
+                  "shape plugin 'throwing-ball' threw: the point is off the patch I model");
+}
+
 TEST(Registry, TwoFilesWithTheSameNameAreAConflictNamingBoth) {
   const Registry r({TORSIM_DUPLICATE_PLUGIN_DIR});
   try {

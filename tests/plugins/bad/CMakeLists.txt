@@ -3,6 +3,7 @@ torsim_add_plugin(future-api KIND torsion SOURCES api_mismatch.cpp OUTPUT_DIRECT
 target_compile_definitions(torsim-plugin-torsion-future-api PRIVATE TORSIM_PLUGIN_API_VERSION=99)
 torsim_add_plugin(throwing-factory KIND torsion SOURCES throwing_factory.cpp OUTPUT_DIRECTORY ${dir} NO_INSTALL)
 torsim_add_plugin(throwing-evaluate KIND torsion SOURCES throwing_evaluate.cpp OUTPUT_DIRECTORY ${dir} NO_INSTALL)
+torsim_add_plugin(throwing-ball KIND shape SOURCES throwing_shape.cpp OUTPUT_DIRECTORY ${dir} NO_INSTALL)
 add_library(torsim-plugin-torsion-noentry MODULE no_entry.cpp)
 set_target_properties(torsim-plugin-torsion-noentry PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${dir})
 # The impostor sits in a folder of its own, under the in-tree plugin's file name.
@@ -38,6 +39,7 @@ set(TORSIM_BAD_PLUGIN_DIR ${dir} PARENT_SCOPE)
 set(TORSIM_DUPLICATE_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/duplicate PARENT_SCOPE)
 add_custom_target(torsim_bad_plugins DEPENDS torsim-plugin-torsion-future-api
   torsim-plugin-torsion-throwing-factory torsim-plugin-torsion-throwing-evaluate
+  torsim-plugin-shape-throwing-ball
   torsim-plugin-torsion-noentry torsim-impostor-paper ${misnamed_targets}
   torsim-plugin-torsion-segfault-evaluate torsim-plugin-torsion-faulty
   torsim-plugin-torsion-crash-at-load)

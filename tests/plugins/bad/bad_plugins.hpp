@@ -2,6 +2,7 @@
 // torsim_add_plugin into tests' own folder, never installed).
 #pragma once
 
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "torsim/params.hpp"
+#include "torsim/shape.hpp"
 #include "torsim/torsion_model.hpp"
 
 namespace torsim::test_plugins {
@@ -48,6 +50,28 @@ class ThrowingEvaluate final : public TorsionModel {
     if (c.omega_tip.norm() > 1e-3) throw std::domain_error("spin out of the model's range");
     return {};
   }
+};
+
+/// A ball of radius 24 mm that throws once the fingertip centre leaves the
+/// object's x axis by 1 mm (a shape defined on part of its surface only).
+class ThrowingShape final : public Shape {
+ public:
+  explicit ThrowingShape(const ParamSet&) {}
+  static std::vector<ParamSpec> params() { return {}; }
+
+ private:
+  Nearest do_nearest(const Vec3& c) const override {
+    if (std::hypot(c.y(), c.z()) > 1e-3) throw std::domain_error("the point is off the patch I model");
+    Nearest r;
+    r.normal = c.normalized();
+    r.point = 0.024 * r.normal;
+    r.distance = c.norm() - 0.024;
+    r.curvature = (Mat3::Identity() - r.normal * r.normal.transpose()) / 0.024;
+    return r;
+  }
+  Vec3 do_inertia(double m) const override { return Vec3::Constant(0.4 * m * 0.024 * 0.024); }
+  double do_support(const Vec3& u) const override { return 0.024 * u.norm(); }
+  View do_view() const override { return {"ellipsoid", Vec3::Constant(0.024)}; }
 };
 
 /// It dereferences a null pointer once the fingertip spins (a plugin bug).
