@@ -98,11 +98,16 @@ TEST(Registry, AFactoryThatThrowsGivesAnErrorNamingThePlugin) {
   }
 }
 
-TEST(Registry, AModelThatThrowsWhileRunningStopsTheRunNamingThePlugin) {
+/// The paper run with one bad plugin (TORSIM_BAD_PLUGIN_DIR) set by `override`.
+RunResult run_with_bad_plugin(const std::string& override) {
   const Registry r({TORSIM_BAD_PLUGIN_DIR});
-  std::vector<Override> o = {parse_override("contact.torsion={plugin: throwing-evaluate}")};
+  std::vector<Override> o = {parse_override(override)};
   Simulation sim = build_simulation(load_config(test::source_path("configs/paper-reference.yaml"), o, r), r);
-  const RunResult res = run_simulation(sim);
+  return run_simulation(sim);
+}
+
+TEST(Registry, AModelThatThrowsWhileRunningStopsTheRunNamingThePlugin) {
+  const RunResult res = run_with_bad_plugin("contact.torsion={plugin: throwing-evaluate}");
   EXPECT_EQ(res.status, RunStatus::Failed);
   expect_contains(res.status_message,
                   "torsion plugin 'throwing-evaluate' threw: spin out of the model's range");
@@ -110,10 +115,7 @@ TEST(Registry, AModelThatThrowsWhileRunningStopsTheRunNamingThePlugin) {
 
 TEST(Registry, AShapeThatThrowsWhileRunningStopsTheRunNamingThePlugin) {
   // Its nearest point is called in the right-hand side (a curved shape).
-  const Registry r({TORSIM_BAD_PLUGIN_DIR});
-  std::vector<Override> o = {parse_override("object.shape={plugin: throwing-ball}")};
-  Simulation sim = build_simulation(load_config(test::source_path("configs/paper-reference.yaml"), o, r), r);
-  const RunResult res = run_simulation(sim);
+  const RunResult res = run_with_bad_plugin("object.shape={plugin: throwing-ball}");
   EXPECT_EQ(res.status, RunStatus::Failed);
   expect_contains(res.status_message,
                   "shape plugin 'throwing-ball' threw: the point is off the patch I model");
