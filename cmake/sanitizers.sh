@@ -26,13 +26,14 @@ stamp() { echo "== $(date +%H:%M:%S) $*"; }
 
 # The suite under ASan+UBSan, but what runs tens of seconds to minutes there
 # (20-50x the Release time): the long-horizon physics cases (10-s paper runs:
-# PaperScenario, EveryModel, EnergyAudit, FrictionDemand, StiffIntegrator, ...)
+# PaperScenario, EveryModel, EnergyAudit, FrictionDemand, StiffIntegrator, the
+# paper scenario on every shape and every model on the curved ones, ...)
 # and the studies of long runs (interrupt, terminate, resume). Their code paths
 # run here in the short cases (hand_system, slip, elasto-plastic disk, the
 # integrator kit, the study tests of short runs); the Release suite runs them
 # all. Also left out: the Release fingerprint (tied to g++ -O2), the Slurm
 # cluster, the out-of-tree SDK build and the Debian package (plain builds of their own).
-not_sanitized='^(python\.rolling_unchanged|slurm\.|sdk\.|package\.|python\.study_(interrupt|terminate|resume)|python\.run_file_opens|PaperScenario\.|EveryModel/|EnergyAudit\.|FrictionDemand\.|StiffIntegrator\.|ElastoPlasticHand\.(Converges|EnergyAudit)|LugreSpin\.StrainStays|DenseOutput\.|FreeRollingModels\.|IntegratorAccuracy\.Implicit)'
+not_sanitized='^(python\.rolling_unchanged|slurm\.|sdk\.|package\.|python\.study_(interrupt|terminate|resume)|python\.run_file_opens|PaperScenario\.|EveryModel/|EnergyAudit\.|FrictionDemand\.|StiffIntegrator\.|ElastoPlasticHand\.(Converges|EnergyAudit)|LugreSpin\.StrainStays|DenseOutput\.|FreeRollingModels\.|IntegratorAccuracy\.Implicit|EveryShape/PaperOnShape\.|CurvedShapes/(EveryModelOnAShape|SlippingOnShape)\.)'
 for stage in "${stages[@]}"; do
   case "$stage" in
     asan)
