@@ -85,7 +85,8 @@ namespace {
   g.normal = N;
   g.tangent_y = ty;
   g.tangent_z = tz;
-  g.curvature = Vec3(ty.dot(S * ty), tz.dot(S * tz), ty.dot(S * tz));
+  const Vec3 Stz = S * tz;
+  g.curvature = Vec3(ty.dot(S * ty), tz.dot(Stz), ty.dot(Stz));
 
   // Δr = r − h with ∂h/∂c = n (the nearest point's envelope): δΔr = −nᵀ(δx_0 − δx − δθ × (x_0 − x)).
   g.grad_penetration.segment<3>(other).setZero();

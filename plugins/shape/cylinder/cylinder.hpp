@@ -33,7 +33,7 @@ class Cylinder final : public Shape {
     const Vec3 radial = rho > 0 ? Vec3(c.x() / rho, c.y() / rho, 0) : Vec3::UnitX();
     const double side = rho - R_, cap = std::abs(c.z()) - hz_;  // signed distances
     const Vec3 ez = Vec3::UnitZ();
-    if ((side > 0 && cap <= 0) || (side <= 0 && cap <= 0 && side >= cap)) {  // the side
+    if (cap <= 0 && side >= cap) {  // the side: outside beside it, or inside nearer it
       r.normal = radial;
       r.point = Vec3(R_ * radial.x(), R_ * radial.y(), c.z());
       r.distance = side;
