@@ -278,10 +278,10 @@ std::vector<std::string> split_choices(const std::string& c) {
 template <class Obj>
 struct Field {
   std::string key, type, unit, valid, def, doc;
-  std::function<void(Obj&, MapReader&, const ReadContext&)> read;  ///< default kept when absent
-  std::function<void(YAML::Emitter&, const Obj&)> write;           ///< nothing when unset
-  std::vector<Field<Obj>> sub;  ///< a mapping of fields (contact.friction): its fields, for the docs
-  std::vector<Field<ScheduleEntry>> entry;  ///< a list of entries: the entry's fields, for the docs
+  std::function<void(Obj&, MapReader&, const ReadContext&)> read = {};  ///< default kept when absent
+  std::function<void(YAML::Emitter&, const Obj&)> write = {};           ///< nothing when unset
+  std::vector<Field<Obj>> sub = {};  ///< a mapping of fields (contact.friction): its fields, for the docs
+  std::vector<Field<ScheduleEntry>> entry = {};  ///< a list of entries: the entry's fields, for the docs
 };
 
 /// Makers, one per type. `acc` gives the member a key reads and writes.

@@ -243,8 +243,12 @@ std::vector<RunAttribute> study_attributes(const StudyInfo& info, const std::str
   };
   std::string swept, kinds;
   for (const AxisInfo& x : info.axes) {
-    swept += (swept.empty() ? "" : "\n") + x.key;
-    kinds += (kinds.empty() ? "" : "\n") + std::string(x.numeric ? "numeric" : "text");
+    if (!kinds.empty()) {  // one line per axis in each
+      swept += '\n';
+      kinds += '\n';
+    }
+    swept += x.key;
+    kinds += x.numeric ? "numeric" : "text";
   }
   text("schema", "torsim-study/1");
   text("Conventions", "CF-1.8");
