@@ -228,6 +228,30 @@ double HandSystem::energy(const Setpoint& sp, const Eigen::VectorXd& y) {
   return s.energy;
 }
 
+std::string HandSystem::off_face(const std::array<ContactGeometry, 2>& g) const {
+  if (curved_ != nullptr) return "";
+  for (int i = 0; i < kFingers; ++i) {
+    const ContactGeometry& c = g[static_cast<std::size_t>(i)];
+    // The fingertip centre in the object's frame: rho above the face point (Y, Z).
+    const Vec3 centre(c.side * (p_.half_width() + c.rho), c.Y, c.Z);
+    Shape::Nearest at;
+    try {
+      at = shape_->nearest(centre);
+    } catch (const std::exception& e) {
+      throw PluginError(plugins_.label(PluginKind::Shape) + " threw: " + e.what());
+    }
+    if (c.side * at.normal.x() >= 1 - 1e-12) continue;  // on the face (NaN: not)
+    std::ostringstream m;
+    m << "finger " << i + 1 << "'s contact left the object's " << (c.side < 0 ? "-x" : "+x")
+      << " face at (y, z) = (" << c.Y << ", " << c.Z << ") m: "
+      << plugins_.label(PluginKind::Shape) << " is nearest the fingertip at ("
+      << at.point.x() << ", " << at.point.y() << ", " << at.point.z()
+      << ") m, off the face (an edge: the faces are bounded)";
+    return m.str();
+  }
+  return "";
+}
+
 std::string HandSystem::describe(const NonFinite& n) const {
   if (!n.found()) return "";
   std::ostringstream m;

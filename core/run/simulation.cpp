@@ -106,6 +106,10 @@ class HandProblem final : public OdeProblem {
         return Verdict::Stop;
       }
     }
+    if (std::string off = hand_.off_face(g); !off.empty()) {
+      stop(RunStatus::ContactLost, t, std::move(off));
+      return Verdict::Stop;
+    }
     auto q = y.segment<4>(StateLayout::quat);
     const double n = q.norm();
     if (std::abs(n - 1) > 1e-12) {

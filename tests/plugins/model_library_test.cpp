@@ -174,7 +174,10 @@ TEST(LugreSpin, StrainStaysBoundedUnderOneWayRotationWhereThePapersGrows) {
   const RunResult paper = drift_run("paper", 4.0);
   ASSERT_GE(paper.time.back(), 4.0 - 1e-9) << paper.status_message;
   EXPECT_GT(strain_at(paper, 4.0), 2 * strain_at(paper, 2.5)) << "the paper's strain grows";
-  const RunResult lugre = drift_run("lugre-spin", 10.0);
+  // Up to 4.3 s: the joints have turned 0.41 revolution, and the contacts
+  // have walked ~24 mm over the faces (finger 2's leaves its face over the
+  // edge at 4.45 s, where the run stops: the faces are bounded).
+  const RunResult lugre = drift_run("lugre-spin", 4.3);
   ASSERT_EQ(lugre.status, RunStatus::Ok) << lugre.status_message;
   // Bounded by the static limit M_s²/(2σ0) per contact (M_s = c_p μ_s a f at
   // the largest patch limit the run reached), and not growing with the turns.
@@ -188,8 +191,8 @@ TEST(LugreSpin, StrainStaysBoundedUnderOneWayRotationWhereThePapersGrows) {
   }
   const double sigma0 = 100 * ContactState::area(0.015, std::sqrt(0.5 / 2e5));
   EXPECT_LT(peak, 2 * Ms * Ms / (2 * sigma0));
-  EXPECT_LT(strain_at(lugre, 9.0), strain_at(lugre, 3.0));
-  EXPECT_LT(strain_at(lugre, 9.0), 0.01 * strain_at(paper, 4.0));
+  EXPECT_LT(strain_at(lugre, 4.0), strain_at(lugre, 2.5));
+  EXPECT_LT(strain_at(lugre, 4.0), 0.01 * strain_at(paper, 4.0));
 }
 
 /// The paper scenario with each model: steps where the model holds the

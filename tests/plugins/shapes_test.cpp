@@ -342,11 +342,14 @@ TEST_P(EveryModelOnAShape, RunsToTheEndAndClosesTheEnergyAuditWhereConservative)
   const RunResult r = run_simulation(sim);
   ASSERT_EQ(r.status, RunStatus::Ok) << r.status_message;
   const Sample& s = r.samples.back();
-  if (std::string(m.plugin) != "oracle")  // the oracle is another law (model_library_test)
+  if (std::string(m.plugin) != "oracle") {  // the oracle is another law (model_library_test)
     EXPECT_LT((s.virtual_position - s.setpoint.position).norm(), 1e-3);
+  }
   for (int i = 0; i < 2; ++i) EXPECT_GT(s.normal_force[i], 0);
   EXPECT_LT(r.max_constraint_residual, 1e-9);
-  if (m.conservative) EXPECT_LT(r.max_audit_residual, 1e-6 * r.initial_energy);
+  if (m.conservative) {
+    EXPECT_LT(r.max_audit_residual, 1e-6 * r.initial_energy);
+  }
 }
 
 std::vector<ModelOnShape> models_on_shapes() {
@@ -387,6 +390,34 @@ TEST(PaperOnShape, AContactThatReachesAnEdgeStopsTheRunNamingTheShape) {
   EXPECT_NE(r.status, RunStatus::Ok);
   test::expect_contains(r.status_message, "shape plugin 'cylinder'");
   test::expect_contains(r.status_message, "curvature");
+}
+
+TEST(PaperOnShape, AContactThatWalksOffABoxFaceStopsTheRunAtTheEdge) {
+  // The paper scenario on a box only 10 mm wide in y: finger 2's contact
+  // walks ~5 mm in y before 3.1 s (on the 48 mm cube it stays on the face).
+  const double half_y = 0.005;
+  Simulation sim = test::simulation(
+      "configs/paper.yaml", {"object.shape={plugin: box, params: {x: 0.048, y: 0.010, z: 0.048}}"});
+  const RunResult r = run_simulation(sim);
+  ASSERT_EQ(r.status, RunStatus::ContactLost) << r.status_message;
+  test::expect_contains(r.status_message, "finger 2's contact left the object's +x face");
+  test::expect_contains(r.status_message, "shape plugin 'box'");
+  ASSERT_GE(r.samples.size(), 2u);
+  // While the run ran, both contacts were on their faces ...
+  double max_y = 0;
+  for (const Sample& s : r.samples)
+    for (int i = 0; i < 2; ++i) max_y = std::max(max_y, std::abs(s.locus[i](0)));
+  EXPECT_LE(max_y, half_y);
+  // ... and it stopped at the step that crossed the edge, not before: the gap
+  // left at the last sample is what the contact covers, at its speed there,
+  // until the stop.
+  const std::size_t n = r.samples.size();
+  const Sample &a = r.samples[n - 2], &b = r.samples[n - 1];
+  const double t_b = r.time[n - 1], speed = std::abs(b.locus[1](0) - a.locus[1](0)) / (t_b - r.time[n - 2]);
+  const double gap = half_y - std::abs(b.locus[1](0));
+  EXPECT_GT(speed, 0);
+  EXPECT_LE(gap, 1.5 * speed * (r.status_time - t_b) + 1e-12)
+      << "gap " << gap << " m, speed " << speed << " m/s, stop " << r.status_time << " s";
 }
 
 }  // namespace

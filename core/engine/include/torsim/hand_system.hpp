@@ -207,6 +207,14 @@ class TORSIM_API HandSystem final {
                    Eigen::Vector4d& bias) const;
   /// The geometry of both contacts at y.
   void contacts(const Eigen::VectorXd& y, std::array<ContactGeometry, 2>& g) const;
+  /// On the flat faces' path (a box): why a contact of g is no longer on its
+  /// x face, "" while both are. The face is a bounded rectangle: the shape's
+  /// nearest point to the fingertip centre, asked once per call (not in the
+  /// right-hand side), must lie on it with the face's normal. A contact
+  /// beyond an edge would touch the edge, which the paper's face geometry
+  /// does not model. Always "" on the curved path (its edges give NaN
+  /// curvature in the right-hand side).
+  std::string off_face(const std::array<ContactGeometry, 2>& g) const;
 
   /// The first plugin output found not finite, from a finite state, since
   /// clear_non_finite(): which plugin, which output, which contact. An

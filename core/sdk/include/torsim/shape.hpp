@@ -29,7 +29,9 @@
 //   - optionally do_flat_faces(): true when the surface the fingers touch is
 //     the pair of planes x = ±support(±x) (a box). The engine then uses the
 //     flat-face geometry of the paper (Eqs. (2), (7)), which the curved one
-//     reduces to on a plane.
+//     reduces to on a plane, and after each accepted step asks nearest() at
+//     each fingertip centre: a nearest point off the x face (its normal not
+//     ±x: an edge) stops the run with status contact_lost.
 // How to check one: torsim's test kit (torsim/testing/model_checks.hpp:
 // check_shape) compares the normal with the distance's gradient, the
 // curvature with the normal's finite difference along the surface, p + h n
