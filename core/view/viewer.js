@@ -24,7 +24,8 @@
   const D = TORSIM.runs[runKey], F = D.frames, H = D.hand, P = D.plots;
   const N = F.t.length;
   // The object as its shape plugin draws it (Shape::view): a box of half-edges,
-  // an ellipsoid of semi-axes (a ball) or a cylinder (radius, radius, half-height, axis z).
+  // an ellipsoid of semi-axes (a ball) or a cylinder ("cylinder": axis z; "cylinder-y",
+  // "cylinder-x": axis y or x), its half-extents along the body's axes.
   const O = H.object, HE = O.half_extent;
   const W = HE[0], R = H.tip_radius;
   // The object-frame x of the contact point at (Y, Z) on the side s = ∓1 (the
@@ -32,6 +33,8 @@
   const surfaceX = (s, Y, Z) => {
     if (O.primitive === 'box') return s * HE[0];
     if (O.primitive === 'cylinder') return s * Math.sqrt(Math.max(0, HE[0] * HE[0] - Y * Y));
+    if (O.primitive === 'cylinder-y') return s * Math.sqrt(Math.max(0, HE[0] * HE[0] - Z * Z));
+    if (O.primitive === 'cylinder-x') return s * HE[0];  // its flat caps
     return s * HE[0] * Math.sqrt(Math.max(0, 1 - (Y / HE[1]) ** 2 - (Z / HE[2]) ** 2));
   };
   const [L1, L2, L3] = H.link_lengths;
@@ -136,6 +139,11 @@
   } else if (O.primitive === 'cylinder') {
     objectGeometry = new THREE.CylinderBufferGeometry(HE[0], HE[0], 2 * HE[2], 48);
     objectGeometry.rotateX(Math.PI / 2);  // three.js's axis is y, the shape's z
+  } else if (O.primitive === 'cylinder-y') {
+    objectGeometry = new THREE.CylinderBufferGeometry(HE[0], HE[0], 2 * HE[1], 48);
+  } else if (O.primitive === 'cylinder-x') {
+    objectGeometry = new THREE.CylinderBufferGeometry(HE[1], HE[1], 2 * HE[0], 48);
+    objectGeometry.rotateZ(Math.PI / 2);  // three.js's y onto the shape's x
   } else {
     objectGeometry = new THREE.SphereBufferGeometry(1, 48, 32);
     objectGeometry.scale(HE[0], HE[1], HE[2]);

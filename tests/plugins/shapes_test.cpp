@@ -17,7 +17,7 @@ namespace torsim {
 namespace {
 
 std::shared_ptr<const Shape> make(const std::string& name,
-                                  const std::map<std::string, double>& set = {}) {
+                                  const std::map<std::string, ParamValue>& set = {}) {
   ParamSet p = default_params(test::registry().find(PluginKind::Shape, name).params);
   for (const auto& [k, v] : set) p.set(k, v);
   return test::registry().create_as<const Shape>(PluginKind::Shape, name, p);
@@ -29,6 +29,10 @@ TEST(Shapes, EachPassesTheShapeKit) {
   EXPECT_TRUE(testing::check_shape(*make("sphere")));
   EXPECT_TRUE(testing::check_shape(*make("cylinder")));
   EXPECT_TRUE(testing::check_shape(*make("cylinder", {{"radius", 0.01}, {"height", 0.08}})));
+  for (const char* axis : {"y", "x"})
+    EXPECT_TRUE(testing::check_shape(
+        *make("cylinder", {{"radius", 0.01}, {"height", 0.08}, {"axis", std::string(axis)}})))
+        << "axis " << axis;
   EXPECT_TRUE(testing::check_shape(*make("ellipsoid")));
 }
 
@@ -66,6 +70,17 @@ TEST(Shapes, PrincipalCurvaturesAreTheKnownOnes) {
   EXPECT_NEAR(c.curvature(1, 1), 1 / R, 1e-12);
   EXPECT_NEAR(c.curvature(2, 2), 0, 1e-15);
   EXPECT_NEAR(c.distance, 0.016, 1e-15);
+  // Lying along y: 0 along y, 1/R around (z); its inertia's axial moment on y.
+  const auto lying = make("cylinder", {{"axis", std::string("y")}});
+  const Shape::Nearest l = lying->nearest(Vec3(-0.04, 0.01, 0));
+  EXPECT_NEAR(l.curvature(1, 1), 0, 1e-15);
+  EXPECT_NEAR(l.curvature(2, 2), 1 / R, 1e-12);
+  EXPECT_NEAR(l.distance, 0.016, 1e-15);
+  EXPECT_EQ(lying->inertia(1.0)(1), make("cylinder")->inertia(1.0)(2));
+  // Pointing at the fingers (x): they touch its flat caps.
+  const Shape::Nearest f = make("cylinder", {{"axis", std::string("x")}})->nearest(Vec3(-0.04, 0.01, 0));
+  EXPECT_EQ(f.normal, Vec3(-1, 0, 0));
+  EXPECT_EQ(f.curvature, Mat3::Zero());
   const double a = 0.024, b = 0.018, cc = 0.030;
   const Shape::Nearest e = make("ellipsoid")->nearest(Vec3(0.04, 0, 0));
   EXPECT_NEAR(e.point.x(), a, 1e-15);
@@ -244,11 +259,12 @@ TEST(RollingOnACurvedSurface, TheContactPathOnACylinderIsMontanas) {
 struct ShapeRun {
   const char* config;
   const char* shape;  ///< an object.shape override, or ""
+  const char* name;   ///< the test's name for an override
 };
 
 void PrintTo(const ShapeRun& r, std::ostream* o) { *o << r.config << " " << r.shape; }
 std::string run_name(const ShapeRun& r) {
-  const std::string c = *r.shape ? "ellipsoid" : std::strchr(r.config, '-') + 1;
+  const std::string c = *r.shape ? r.name : std::strchr(r.config, '-') + 1;
   return c.substr(0, c.find('.'));
 }
 
@@ -271,11 +287,17 @@ TEST_P(PaperOnShape, RollsWithoutSlipAndClosesTheEnergyAudit) {
 
 INSTANTIATE_TEST_SUITE_P(
     EveryShape, PaperOnShape,
-    ::testing::Values(ShapeRun{"configs/paper-reference.yaml", ""},
-                      ShapeRun{"configs/paper-box.yaml", ""},
-                      ShapeRun{"configs/paper-sphere.yaml", ""},
-                      ShapeRun{"configs/paper-cylinder.yaml", ""},
-                      ShapeRun{"configs/paper-reference.yaml", "{plugin: ellipsoid}"}),
+    ::testing::Values(ShapeRun{"configs/paper-reference.yaml", "", ""},
+                      ShapeRun{"configs/paper-box.yaml", "", ""},
+                      ShapeRun{"configs/paper-sphere.yaml", "", ""},
+                      ShapeRun{"configs/paper-cylinder.yaml", "", ""},
+                      ShapeRun{"configs/paper-cylinder.yaml",
+                               "{plugin: cylinder, params: {radius: 0.024, height: 0.06, axis: y}}",
+                               "cylinder_lying"},
+                      ShapeRun{"configs/paper-cylinder.yaml",
+                               "{plugin: cylinder, params: {radius: 0.03, height: 0.048, axis: x}}",
+                               "cylinder_on_its_caps"},
+                      ShapeRun{"configs/paper-reference.yaml", "{plugin: ellipsoid}", "ellipsoid"}),
     [](const ::testing::TestParamInfo<ShapeRun>& i) { return run_name(i.param); });
 
 class SlippingOnShape : public ::testing::TestWithParam<const char*> {};

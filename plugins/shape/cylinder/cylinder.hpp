@@ -1,16 +1,21 @@
 // Shape `cylinder`: a solid circular cylinder of radius R and height H, its
-// axis along the body's z (vertical at the start), so the fingers touch its
-// curved side (docs/model.md §2).
-//   side:  n = (c_x, c_y, 0)/ρ,  p = (R n_x, R n_y, c_z),  h = ρ − R,
-//          S = (I − n nᵀ − e_z e_zᵀ)/R          (ρ = √(c_x² + c_y²), |c_z| ≤ H/2)
-//   caps:  n = ±e_z, S = 0 (ρ ≤ R, |c_z| > H/2); the rims between: S NaN
+// axis along the body's z (the default: vertical at the start, the fingers
+// on its curved side), y (lying across the fingers: on its curved side, the
+// contact free to roll around the axis) or x (pointing at the fingers: they
+// press its flat caps) (docs/model.md §2). In the cylinder's own coordinates
+// (w along the axis; the body's coordinates with the axis and z swapped):
+//   side:  n = (c_u, c_v, 0)/ρ,  p = (R n_u, R n_v, c_w),  h = ρ − R,
+//          S = (I − n nᵀ − e_w e_wᵀ)/R          (ρ = √(c_u² + c_v²), |c_w| ≤ H/2)
+//   caps:  n = ±e_w, S = 0 (ρ ≤ R, |c_w| > H/2); the rims between: S NaN
 //   I = (m (3R² + H²)/12, m (3R² + H²)/12, m R²/2)
 // Parameters
 //   radius [m], height [m]  (defaults 24 and 48 mm: the cube's half-edge and edge)
+//   axis    z, y or x       (default z)
 #pragma once
 
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "torsim/params.hpp"
@@ -20,14 +25,36 @@ namespace torsim::plugins {
 
 class Cylinder final : public Shape {
  public:
-  explicit Cylinder(const ParamSet& p) : R_(p.real("radius")), hz_(0.5 * p.real("height")) {}
+  explicit Cylinder(const ParamSet& p)
+      : R_(p.real("radius")),
+        hz_(0.5 * p.real("height")),
+        axis_(p.choice("axis") == "x" ? 0 : p.choice("axis") == "y" ? 1 : 2) {}
   static std::vector<ParamSpec> params() {
     return {real_param("radius", "m", 0.024, 1e-6, 10, "the radius of the curved side"),
-            real_param("height", "m", 0.048, 1e-6, 10, "the height, along the body's z axis")};
+            real_param("height", "m", 0.048, 1e-6, 10, "the height, along the axis"),
+            choice_param("axis", "z", {"z", "y", "x"},
+                         "the body axis the cylinder's axis lies along: z (upright, the "
+                         "fingers on its side), y (lying across the fingers, on its side) or "
+                         "x (the fingers on its flat caps)")};
   }
 
  private:
-  Nearest do_nearest(const Vec3& c) const override {
+  /// The body's coordinates ↔ the cylinder's own (the axis as the third): a swap.
+  Vec3 own(Vec3 v) const {
+    std::swap(v(axis_), v(2));
+    return v;
+  }
+  Nearest do_nearest(const Vec3& body_c) const override {
+    Nearest r = nearest_own(own(body_c));
+    r.point = own(r.point);
+    r.normal = own(r.normal);
+    if (axis_ != 2) {  // S in the body's axes: the swap on its rows and columns
+      r.curvature.row(axis_).swap(r.curvature.row(2));
+      r.curvature.col(axis_).swap(r.curvature.col(2));
+    }
+    return r;
+  }
+  Nearest nearest_own(const Vec3& c) const {
     Nearest r;
     const double rho = std::hypot(c.x(), c.y());
     const Vec3 radial = rho > 0 ? Vec3(c.x() / rho, c.y() / rho, 0) : Vec3::UnitX();
@@ -55,14 +82,19 @@ class Cylinder final : public Shape {
   }
   Vec3 do_inertia(double m) const override {
     const double H = 2 * hz_, a = m * (3 * R_ * R_ + H * H) / 12;
-    return Vec3(a, a, 0.5 * m * R_ * R_);
+    return own(Vec3(a, a, 0.5 * m * R_ * R_));
   }
-  double do_support(const Vec3& u) const override {
+  double do_support(const Vec3& body_u) const override {
+    const Vec3 u = own(body_u);
     return R_ * std::hypot(u.x(), u.y()) + hz_ * std::abs(u.z());
   }
-  View do_view() const override { return {"cylinder", Vec3(R_, R_, hz_)}; }
+  View do_view() const override {
+    static const char* const kPrimitive[3] = {"cylinder-x", "cylinder-y", "cylinder"};
+    return {kPrimitive[axis_], own(Vec3(R_, R_, hz_))};
+  }
 
   double R_, hz_;
+  int axis_;  ///< the body axis of the cylinder's axis: 0 x, 1 y, 2 z
 };
 
 }  // namespace torsim::plugins

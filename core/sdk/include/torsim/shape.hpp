@@ -59,7 +59,8 @@ class TORSIM_API Shape : public PluginObject {
 
   /// What the viewer draws: a primitive of these half-extents along the body's
   /// axes ("box": half-edges; "ellipsoid": semi-axes, a sphere's all equal;
-  /// "cylinder": radius, radius, half-height, its axis along z).
+  /// "cylinder": radius, radius, half-height, its axis along z; "cylinder-y"
+  /// and "cylinder-x": its axis along y or x, the half-height on that axis).
   struct View {
     std::string primitive = "box";
     Vec3 half_extent = Vec3::Constant(0.024);
