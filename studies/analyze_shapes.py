@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The paper scenario across object shapes (studies/shapes.yaml): the contact
 locus (the contact point's y, z in the object's frame) and the torsional
-strain's drift on the cube, a box, a ball, a cylinder and an ellipsoid.
+strain's drift on the cube, a box, a ball, a cylinder upright and lying, and
+an ellipsoid.
 
 usage: /usr/bin/python3 studies/analyze_shapes.py results/shapes.h5 [-o OUTDIR]
 """
@@ -20,6 +21,8 @@ def shape_name(text):
     """'cube', 'box 48x36x60', 'sphere', ... from the object.shape value."""
     plugin = re.search(r"plugin: *([a-z-]+)", text).group(1)
     nums = [float(v) for v in re.findall(r"\b[a-z]+: *([0-9][0-9.e+-]*)", text)]
+    if plugin == "cylinder" and re.search(r"axis: *y", text):
+        return "lying cylinder"
     if plugin == "box":
         return "cube" if len(set(nums)) == 1 else "box " + "x".join(f"{1e3 * v:g}" for v in nums)
     return plugin
@@ -40,7 +43,7 @@ def main():
     print(f"{len(df)} runs, status: {df.status.value_counts().to_dict()} (0 = ok)")
     print("shape           schedule k_omega  final sum K_w [mJ]  max sum K_w [mJ]  locus travel [mm]"
           "  reach [mm]  locus radius 1/2 [mm]  |theta error| [rad]  mu needed")
-    order = ["cube", "box 48x36x60", "sphere", "cylinder", "ellipsoid"]
+    order = ["cube", "box 48x36x60", "sphere", "cylinder", "lying cylinder", "ellipsoid"]
     for sched in ("steps", "ramps"):
         for k in sorted(df.k_omega.unique()):
             for s in order:

@@ -1,11 +1,12 @@
-# Beyond one cube (issue 37, docs/model.md §2): the paper scenario on five
+# Beyond one cube (issue 37, docs/model.md §2): the paper scenario on six
 # shapes of the cube's x extent (the fingertips start where they touch the
 # cube's face centres) and its 2.1 g:
-#   the cube (48 mm), a box 48 x 36 x 60 mm, a ball of radius 24 mm, an
-#   upright cylinder (radius 24 mm, 48 mm tall), an ellipsoid (24, 18, 30 mm)
+#   the cube (48 mm), a box 48 x 36 x 60 mm, a ball of radius 24 mm, a
+#   cylinder (radius 24 mm, 48 mm long) upright (axis z) and lying across the
+#   fingers (axis y), an ellipsoid (24, 18, 30 mm)
 # x {the paper's steps, 0.1 s min-jerk ramps} x k_omega in {10, 100, 1000}
 # (area-scaled, the paper's 100 in the middle), with the rolling contact.
-# 5 x 2 x 3 = 30 runs of 10 s. Analysis: studies/analyze_shapes.py.
+# 6 x 2 x 3 = 36 runs of 10 s. Analysis: studies/analyze_shapes.py.
 base: ../configs/paper.yaml
 set:
   output.dt: 0.005
@@ -16,6 +17,7 @@ axes:
       - {plugin: box, params: {x: 0.048, y: 0.036, z: 0.060}}
       - {plugin: sphere, params: {radius: 0.024}}
       - {plugin: cylinder, params: {radius: 0.024, height: 0.048}}
+      - {plugin: cylinder, params: {radius: 0.024, height: 0.048, axis: y}}
       - {plugin: ellipsoid, params: {a: 0.024, b: 0.018, c: 0.030}}
   - key: task.schedule
     values:
