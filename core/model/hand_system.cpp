@@ -37,6 +37,28 @@ void HandSystem::leave(std::optional<PluginKind>& running) const {
   t_running = nullptr;
 }
 
+namespace {
+/// Whatever happens, no plugin is running once this goes out of scope.
+struct NoPluginAfter {
+  ~NoPluginAfter() { t_running = nullptr; }
+};
+}  // namespace
+
+void HandSystem::rethrow_naming(const std::optional<PluginKind>& running) const {
+  try {
+    throw;
+  } catch (const std::bad_alloc&) {
+    if (!running) throw;
+    throw OutOfMemoryError(plugins_.label(*running) + " ran out of memory");
+  } catch (const std::exception& e) {
+    if (!running) throw;
+    throw PluginError(plugins_.label(*running) + " threw: " + e.what());
+  } catch (...) {
+    if (!running) throw;
+    throw PluginError(plugins_.label(*running) + " threw a non-standard exception");
+  }
+}
+
 double virtual_attitude(const Vec3& tip1, const Vec3& tip2) {
   return std::atan2(tip2.y() - tip1.y(), tip2.x() - tip1.x());  // Eq. (14)
 }
@@ -235,10 +257,14 @@ std::string HandSystem::off_face(const std::array<ContactGeometry, 2>& g) const 
     // The fingertip centre in the object's frame: rho above the face point (Y, Z).
     const Vec3 centre(c.side * (p_.half_width() + c.rho), c.Y, c.Z);
     Shape::Nearest at;
+    std::optional<PluginKind> running;
+    NoPluginAfter no_plugin_after;
     try {
+      enter(running, PluginKind::Shape);
       at = shape_->nearest(centre);
-    } catch (const std::exception& e) {
-      throw PluginError(plugins_.label(PluginKind::Shape) + " threw: " + e.what());
+      leave(running);
+    } catch (...) {
+      rethrow_naming(running);
     }
     if (c.side * at.normal.x() >= 1 - 1e-12) continue;  // on the face (NaN: not)
     std::ostringstream m;
@@ -263,9 +289,7 @@ std::string HandSystem::describe(const NonFinite& n) const {
 void HandSystem::evaluate(const Setpoint& sp, const Eigen::VectorXd& y, Eigen::VectorXd& dy,
                           Sample* s, bool as_rolling) {
   std::optional<PluginKind> running;  // which plugin is being called, for the message if it throws
-  struct Leave {  // whatever happens, no plugin is running after this call
-    ~Leave() { t_running = nullptr; }
-  } leave;
+  NoPluginAfter no_plugin_after;
   try {
     evaluate_stages<false>(sp, y, dy, s, as_rolling, running);
     // A non-finite derivative from a finite state: some plugin output went
@@ -273,15 +297,8 @@ void HandSystem::evaluate(const Setpoint& sp, const Eigen::VectorXd& y, Eigen::V
     // are pure functions of y; this costs nothing while everything is finite).
     if (!non_finite_.found() && !dy.allFinite() && y.allFinite())
       evaluate_stages<true>(sp, y, dy, s, as_rolling, running);
-  } catch (const std::bad_alloc&) {
-    if (!running) throw;
-    throw OutOfMemoryError(plugins_.label(*running) + " ran out of memory");
-  } catch (const std::exception& e) {
-    if (!running) throw;
-    throw PluginError(plugins_.label(*running) + " threw: " + e.what());
   } catch (...) {
-    if (!running) throw;
-    throw PluginError(plugins_.label(*running) + " threw a non-standard exception");
+    rethrow_naming(running);
   }
 }
 

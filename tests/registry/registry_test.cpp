@@ -121,6 +121,15 @@ TEST(Registry, AShapeThatThrowsWhileRunningStopsTheRunNamingThePlugin) {
                   "shape plugin 'throwing-ball' threw: the point is off the patch I model");
 }
 
+TEST(Registry, AFlatShapeThatThrowsInTheFaceCheckStopsTheRunNamingThePlugin) {
+  // A flat-faced shape's nearest point is asked after each step (the faces' edges).
+  const RunResult res = run_with_bad_plugin("object.shape={plugin: throwing-box}");
+  EXPECT_EQ(res.status, RunStatus::Failed);
+  expect_contains(res.status_message,
+                  "shape plugin 'throwing-box' threw: the point is off the patch I model");
+  EXPECT_EQ(running_plugin(), nullptr) << "no plugin is left marked as running";
+}
+
 TEST(Registry, TwoFilesWithTheSameNameAreAConflictNamingBoth) {
   const Registry r({TORSIM_DUPLICATE_PLUGIN_DIR});
   try {

@@ -4,6 +4,7 @@ target_compile_definitions(torsim-plugin-torsion-future-api PRIVATE TORSIM_PLUGI
 torsim_add_plugin(throwing-factory KIND torsion SOURCES throwing_factory.cpp OUTPUT_DIRECTORY ${dir} NO_INSTALL)
 torsim_add_plugin(throwing-evaluate KIND torsion SOURCES throwing_evaluate.cpp OUTPUT_DIRECTORY ${dir} NO_INSTALL)
 torsim_add_plugin(throwing-ball KIND shape SOURCES throwing_shape.cpp OUTPUT_DIRECTORY ${dir} NO_INSTALL)
+torsim_add_plugin(throwing-box KIND shape SOURCES throwing_box.cpp OUTPUT_DIRECTORY ${dir} NO_INSTALL)
 add_library(torsim-plugin-torsion-noentry MODULE no_entry.cpp)
 set_target_properties(torsim-plugin-torsion-noentry PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${dir})
 # The impostor sits in a folder of its own, under the in-tree plugin's file name.

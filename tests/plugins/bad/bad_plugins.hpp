@@ -74,6 +74,29 @@ class ThrowingShape final : public Shape {
   View do_view() const override { return {"ellipsoid", Vec3::Constant(0.024)}; }
 };
 
+/// The paper's cube on the flat faces' path (its nearest point is asked only
+/// after each step, for the faces' edges), throwing there once the fingertip
+/// centre is 1 mm off the x axis.
+class ThrowingBox final : public Shape {
+ public:
+  explicit ThrowingBox(const ParamSet&) {}
+  static std::vector<ParamSpec> params() { return {}; }
+
+ private:
+  Nearest do_nearest(const Vec3& c) const override {
+    if (std::hypot(c.y(), c.z()) > 1e-3) throw std::domain_error("the point is off the patch I model");
+    Nearest r;
+    r.normal = Vec3(c.x() < 0 ? -1.0 : 1.0, 0, 0);
+    r.point = Vec3(std::copysign(0.024, c.x()), c.y(), c.z());
+    r.distance = std::abs(c.x()) - 0.024;
+    return r;
+  }
+  Vec3 do_inertia(double m) const override { return Vec3::Constant(m * 0.048 * 0.048 / 6); }
+  double do_support(const Vec3& u) const override { return 0.024 * u.cwiseAbs().sum(); }
+  View do_view() const override { return {"box", Vec3::Constant(0.024)}; }
+  bool do_flat_faces() const override { return true; }
+};
+
 /// It dereferences a null pointer once the fingertip spins (a plugin bug).
 class SegfaultEvaluate final : public TorsionModel {
  public:

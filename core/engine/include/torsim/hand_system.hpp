@@ -264,6 +264,9 @@ class TORSIM_API HandSystem final {
   /// Marks which plugin runs now (messages, and the fatal-signal handler's running_plugin()).
   void enter(std::optional<PluginKind>& running, PluginKind k) const;
   void leave(std::optional<PluginKind>& running) const;
+  /// In a catch block: the exception again, as a PluginError (or
+  /// OutOfMemoryError) naming `running` if a plugin was running, else as it was.
+  [[noreturn]] void rethrow_naming(const std::optional<PluginKind>& running) const;
 
   HandParams p_;
   FingerInertia inertia_;
