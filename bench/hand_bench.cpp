@@ -8,6 +8,7 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -16,6 +17,8 @@
 #include <thread>
 
 #include "memory.hpp"
+#include "run_record.hpp"
+#include "study_file.hpp"
 #include "torsim/run_file.hpp"
 #include "torsim/run_writer.hpp"
 #include "torsim/config.hpp"
@@ -256,6 +259,45 @@ void BM_StreamedPaperRun(benchmark::State& st, const std::string& dt) {
 }
 BENCHMARK_CAPTURE(BM_StreamedPaperRun, grid_1ms, std::string("0.001"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_StreamedPaperRun, grid_10ms, std::string("0.01"))->Unit(benchmark::kMillisecond);
+
+// One study run's time series as the study file stores them (issue 38): the
+// standard variables of a 10 s paper-ramps run on a 10 ms grid, float32,
+// byte-shuffled and deflated: zlib's level 2 (its level 1 costs the same
+// per byte: both use its fastest matcher) against the plane encoder the
+// default level 1 uses (plane_deflate.hpp). Counters: the raw and stored
+// bytes of the run.
+const std::vector<RunVariable>& study_row_variables() {
+  static const std::vector<RunVariable> vars = [] {
+    Simulation sim = paper({"output.dt=0.01"}, "paper-ramps.yaml");
+    std::vector<RunVariable> all = run_variables(run_simulation(sim)), keep;
+    const std::vector<std::string>& names = standard_variables();
+    for (RunVariable& v : all)
+      if (std::find(names.begin(), names.end(), v.name) != names.end()) keep.push_back(std::move(v));
+    return keep;
+  }();
+  return vars;
+}
+void BM_EncodeStudyRow(benchmark::State& st, int level) {
+  const std::vector<RunVariable>& vars = study_row_variables();
+  const std::size_t len = vars.front().shape[0];
+  double stored = 0, raw = 0;
+  for (auto _ : st) {
+    stored = raw = 0;
+    for (const RunVariable& v : vars) {
+      const std::string c = study_detail::encode_chunk(v, len, true, level);
+      stored += static_cast<double>(c.size());
+      raw += 4.0 * static_cast<double>(v.data.size());
+      benchmark::DoNotOptimize(c.data());
+    }
+  }
+  st.counters["raw_bytes"] = raw;
+  st.counters["stored_bytes"] = stored;
+  st.counters["ratio"] = stored / raw;
+  st.SetBytesProcessed(static_cast<std::int64_t>(st.iterations()) * static_cast<std::int64_t>(raw));
+}
+BENCHMARK_CAPTURE(BM_EncodeStudyRow, planes_level_1, 1)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_EncodeStudyRow, zlib_level_2, 2)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_EncodeStudyRow, raw_level_0, 0)->Unit(benchmark::kMicrosecond);
 
 // One call of the C++ `paper` controller (what a Python controller is
 // compared with: docs/python.md, bench/python_bench.py).

@@ -77,6 +77,7 @@ torsim_library(torsim_files files io
   io/run_writer.cpp
   io/h5_util.cpp
   io/study_file.cpp
+  io/plane_deflate.cpp
   study/study.cpp
   study/sobol.cpp
   study/refine.cpp

@@ -85,6 +85,8 @@ target_link_libraries(write_docs PRIVATE torsim_engine_private torsim_warnings)
 add_custom_target(docs COMMAND write_docs ${PROJECT_SOURCE_DIR}
   COMMENT "Writing the docs' generated sections from the config schema and the output tables")
 torsim_add_test(file_format_test io/file_format_test.cpp)
+torsim_add_test(plane_deflate_test io/plane_deflate_test.cpp)
+target_link_libraries(plane_deflate_test PRIVATE ZLIB::ZLIB)
 torsim_add_test(run_stream_test io/run_stream_test.cpp)
 target_link_libraries(run_stream_test PRIVATE hdf5::hdf5_cpp hdf5::hdf5_hl hdf5::hdf5)
 

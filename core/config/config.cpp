@@ -788,7 +788,8 @@ const std::vector<SchemaKey>& config_schema() {
                                      "the time series' floating-point type"));
     add("output", M::optional_integer("compression", 0, 9, TORSIM_AT(c.output.compression),
                                       "0 (a run), 1 (a study)",
-                                      "deflate level (with shuffle), 0: none"));
+                                      "deflate level (with shuffle), 0: none; a study's level 1 is torsim's "
+                                      "own encoder, a deflate block per byte plane"));
     add("output", M::boolean("series", TORSIM_AT(c.output.series),
                              "false: per-run summaries only (studies)"));
     add("", folders_key());

@@ -16,6 +16,7 @@
 #include <string_view>
 
 #include "h5_util.hpp"
+#include "plane_deflate.hpp"
 #include "torsim/error.hpp"
 #include "torsim/run_writer.hpp"
 
@@ -366,6 +367,9 @@ std::string encode_chunk(const RunVariable& v, std::size_t time_len, bool single
   std::string shuffled(raw.size(), '\0');  // HDF5's shuffle: byte j of element i -> j*count + i
   for (std::size_t i = 0; i < count; ++i)
     for (std::size_t j = 0; j < size; ++j) shuffled[j * count + i] = raw[i * size + j];
+  if (level == 1)  // torsim's own encoder: a block per byte plane (plane_deflate.hpp)
+    return deflate_planes(reinterpret_cast<const unsigned char*>(shuffled.data()), shuffled.size(),
+                          size, row);
   uLongf out_len = compressBound(static_cast<uLong>(shuffled.size()));
   std::string out(out_len, '\0');
   if (compress2(reinterpret_cast<Bytef*>(out.data()), &out_len,
