@@ -28,16 +28,19 @@ run() {  # jobs out extra... -> wall seconds
   awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", b - a }'
 }
 hdf5() { grep -o 'HDF5 writing [0-9.]* s' "$work/$1.txt" | awk '{print $3}'; }
+runs() { grep -o '(runs [0-9.]* s' "$work/$1.txt" | awk '{print $2}'; }  # Σ of the runs' run_seconds
 size() { stat -c %s "$work/$1"; }
 w2=$(run 2 j2.h5)
 w1=$(run 1 j1.h5)
 ws=$(run 2 sum.h5 --set output.series=false)
 wa=$(run 2 all.h5 --set output.variables=all --set output.precision=double --set output.compression=0)
 awk -v w1="$w1" -v w2="$w2" -v ws="$ws" -v wa="$wa" -v h2="$(hdf5 j2.h5)" -v s2="$(size j2.h5)" \
+    -v r2="$(runs j2.h5)" -v rs="$(runs sum.h5)" \
     -v ss="$(size sum.h5)" -v sa="$(size all.h5)" 'BEGIN {
   printf "1000 runs, 2 jobs      : %.2f s, HDF5 writing %.3f s CPU = %.1f %% of the wall\n", w2, h2, 100 * h2 / w2
   printf "1000 runs, 1 job       : %.2f s\n", w1
-  printf "parallel efficiency    : %.1f %%\n", 100 * w1 / (2 * w2)
+  printf "parallel efficiency    : %.1f %% (1 job against 2)\n", 100 * w1 / (2 * w2)
+  printf "runs / (2 x wall)      : %.1f %% (issue 38: the runs %.2f s; summaries only %.1f %%)\n", 100 * r2 / (2 * w2), r2, 100 * rs / (2 * ws)
   printf "file, default output   : %.1f MB (standard variables, float32, deflated)\n", s2 / 1e6
   printf "file, summaries only   : %.2f MB (%.2f s)\n", ss / 1e6, ws
   printf "file, all in double    : %.1f MB uncompressed (%.2f s): %.1fx the default\n", sa / 1e6, wa, sa / s2 }'
