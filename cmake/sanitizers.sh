@@ -2,8 +2,8 @@
 # The sanitizer and fuzz stages of CI (.ci/run runs them after the test suite).
 #   asan  one clang build in build-asan/ with ASan+UBSan (TORSIM_SANITIZE=
 #         address,undefined, -O1) and the libFuzzer targets (TORSIM_FUZZ):
-#         the core, plugin and study tests, then the config, study and
-#         part-file fuzzers, FUZZ_SECONDS (default 60) each
+#         the core, plugin and study tests, then the config, study,
+#         part-file and deflate fuzzers, FUZZ_SECONDS (default 60) each
 #   tsan  ThreadSanitizer build (clang, TORSIM_SANITIZE=thread) in build-tsan/:
 #         the study tests with worker threads (TORSIM_STUDY_ISOLATION=thread)
 #         and the run tests (torsim run loads its file module and writes the
