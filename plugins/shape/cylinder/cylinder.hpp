@@ -28,7 +28,7 @@ class Cylinder final : public Shape {
   explicit Cylinder(const ParamSet& p)
       : R_(p.real("radius")),
         hz_(0.5 * p.real("height")),
-        axis_(p.choice("axis") == "x" ? 0 : p.choice("axis") == "y" ? 1 : 2) {}
+        axis_(axis_index(p.choice("axis"))) {}
   static std::vector<ParamSpec> params() {
     return {real_param("radius", "m", 0.024, 1e-6, 10, "the radius of the curved side"),
             real_param("height", "m", 0.048, 1e-6, 10, "the height, along the axis"),
@@ -95,6 +95,7 @@ class Cylinder final : public Shape {
 
   double R_, hz_;
   int axis_;  ///< the body axis of the cylinder's axis: 0 x, 1 y, 2 z
+  static int axis_index(const std::string& a) { return a == "x" ? 0 : a == "y" ? 1 : 2; }
 };
 
 }  // namespace torsim::plugins
