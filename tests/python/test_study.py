@@ -361,6 +361,15 @@ def main():
         if shutil.which("ncdump"):
             r = subprocess.run(["ncdump", "-h", out], capture_output=True, text=True)
             assert r.returncode == 0 and "float q(run, time, finger, joint)" in r.stdout, r.stdout[-500:]
+            # and decodes its deflated rows (torsim's own level-1 encoder) to h5py's values
+            r = subprocess.run(["ncdump", "-v", "strain_potential", out], capture_output=True, text=True)
+            assert r.returncode == 0, r.stderr[-500:]
+            body = r.stdout.split("strain_potential =", 1)[1].split(";", 1)[0]
+            values = np.array([float(x) for x in body.replace("\n", " ").replace(",", " ").split()])
+            with h5py.File(out) as f:
+                expected = f["strain_potential"][()].astype(np.float64).ravel()
+            assert values.shape == expected.shape, (values.shape, expected.shape)
+            assert np.allclose(values, expected, rtol=1e-6, atol=0), np.abs(values - expected).max()
         # The smoke study's analysis script runs on it and draws its plot.
         subprocess.run([sys.executable, os.path.join(src, "studies", "analyze_smoke.py"), out, "-o", work],
                        check=True, stdout=subprocess.DEVNULL)
