@@ -19,10 +19,11 @@
 //
 // Why: zlib's level 1 spends most of its time Huffman-coding the
 // near-random planes through its general string matcher; here a plane costs
-// two linear passes and one code construction (see the note for the study
-// measured). The output is a valid stream for every input (tests: round trip
-// through zlib's inflate on random, constant, run-heavy, skewed and empty
-// inputs; code lengths within their limits).
+// two linear passes and one code construction (BM_EncodeStudyRow: 3.1× zlib's
+// level 1 on a study run's rows, at the same size). The output is a valid
+// stream for every input (tests/io/plane_deflate_test.cpp: round trips
+// through zlib's inflate on random, constant, run-heavy, periodic, skewed
+// and empty inputs; tests/fuzz/deflate_fuzz.cpp on any bytes).
 #pragma once
 
 #include <cstddef>
