@@ -27,6 +27,7 @@ constexpr int kLitLen = 286;  // literal/length alphabet used (0..285)
 constexpr int kCl = 19;       // code-length alphabet
 constexpr int kDist = 30;     // distance alphabet
 constexpr std::size_t kStoredMax = 65535;
+static_assert(kMinRun == 4, "the tokenizer's word and 16-byte compares test 4 bytes");
 
 /// Length code 257..285 of a match of length L (RFC 1951 §3.2.5): the code,
 /// its extra bits and the base length they add to.
@@ -201,25 +202,25 @@ double fast_log2(std::uint32_t c) {
   return c < table.size() ? table[c] : std::log2(static_cast<double>(c));
 }
 
-/// Bits out, least significant first (RFC 1951 §3.1.1), 32 at a time: the
-/// buffer needs 8 bytes beyond the last it receives.
+/// Bits out, least significant first (RFC 1951 §3.1.1), branch-free: after
+/// each put the whole bytes go out (8 stored, nb / 8 kept), so fewer than 8
+/// bits wait and a put of up to 32 fits; the buffer needs 8 bytes beyond the
+/// last it receives. A hot loop works on a local copy (stores through
+/// unsigned char* may alias a writer in memory, which keeps its fields there).
 class BitWriter {
  public:
   explicit BitWriter(unsigned char* p) : p_(p) {}
   void put(std::uint32_t v, int k) {  // k ≤ 32
     acc_ |= std::uint64_t{v} << n_;
     n_ += k;
-    if (n_ >= 32) {
-      const auto word = static_cast<std::uint32_t>(acc_);
-      std::memcpy(p_, &word, 4);  // little-endian: the first bits in the first byte
-      p_ += 4;
-      acc_ >>= 32;
-      n_ -= 32;
-    }
+    std::memcpy(p_, &acc_, 8);  // little-endian: the first bits in the first byte
+    p_ += n_ >> 3;
+    acc_ >>= n_ & ~7;
+    n_ &= 7;
   }
   /// Pads to a byte boundary.
   void align() {
-    for (; n_ > 0; n_ -= 8, acc_ >>= 8) *p_++ = static_cast<unsigned char>(acc_);
+    if (n_ > 0) *p_++ = static_cast<unsigned char>(acc_);
     n_ = 0;
     acc_ = 0;
   }
@@ -228,18 +229,6 @@ class BitWriter {
     p_ += m;
   }
   unsigned char* pos() const { return p_; }
-  /// The state, for a loop that keeps it in registers (stores through
-  /// unsigned char* may alias the members) and hands it back.
-  void take(std::uint64_t& acc, int& n, unsigned char*& p) const {
-    acc = acc_;
-    n = n_;
-    p = p_;
-  }
-  void give(std::uint64_t acc, int n, unsigned char* p) {
-    acc_ = acc;
-    n_ = n;
-    p_ = p;
-  }
 
  private:
   unsigned char* p_;
@@ -292,14 +281,14 @@ void encode_plane(BitWriter& w, const unsigned char* p, std::size_t m, std::size
   const auto& lengths = length_codes();
   std::array<std::uint32_t, kLitLen> freq{};
   std::array<std::uint32_t, kDist> dfreq{};
-  const std::array<DistanceCode, 2> dist = {distance_code(1), distance_code(std::max<std::size_t>(1, period))};
+  const std::array<DistanceCode, 2> dist = {distance_code(1), distance_code(period)};
   std::uint64_t extra_bits = 0;
   tok.resize(m);
   std::uint16_t* tk_out = tok.data();
   std::size_t nt = 0;
   // A match needs its first 4 bytes equal to those 1 or `period` back: one
   // word compare a byte, mostly false on the noisy planes.
-  const std::size_t back = std::max<std::size_t>(1, period);
+  const std::size_t back = period;  // ≥ 1
   for (std::size_t i = 0; i < m;) {
 #if defined(__SSE2__)
     // Sixteen positions at a time: where no 4 bytes in a row equal those 1
@@ -452,25 +441,12 @@ void encode_plane(BitWriter& w, const unsigned char* p, std::size_t m, std::size
     const std::uint32_t extra = static_cast<std::uint32_t>((d == 1 ? period : 1) - dc.base);
     dsym[d] = (dcode[dc.symbol] | extra << dlen[dc.symbol]) | std::uint32_t(dlen[dc.symbol] + dc.extra) << 24;
   }
-  std::uint64_t acc;
-  int nb;
-  unsigned char* q;
-  w.take(acc, nb, q);
-  // Branch-free: after each put the whole bytes go out (8 stored, nb / 8
-  // kept), so fewer than 8 bits wait and a put of ≤ 48 bits fits.
-  auto put = [&acc, &nb, &q](std::uint32_t v, int k) {
-    acc |= std::uint64_t{v} << nb;
-    nb += k;
-    std::memcpy(q, &acc, 8);
-    q += nb >> 3;
-    acc >>= nb & ~7;
-    nb &= 7;
-  };
+  BitWriter out = w;  // in registers for the loop
   const std::uint16_t* tk = tok.data();
   for (std::size_t i = 0; i < nt; ++i) {
     const std::uint16_t t = tk[i];
     if (t < 256) {
-      put(lit[t] & 0xffff, static_cast<int>(lit[t] >> 16));
+      out.put(lit[t] & 0xffff, static_cast<int>(lit[t] >> 16));
       continue;
     }
     const bool far = t >= 256 + 512;
@@ -478,11 +454,12 @@ void encode_plane(BitWriter& w, const unsigned char* p, std::size_t m, std::size
     const LengthCode& lc = lengths[run];
     const std::uint32_t e = lit[lc.symbol];
     // The length's code and extra bits (≤ 20), then the distance's (≤ 28).
-    put((e & 0xffff) | static_cast<std::uint32_t>(run - lc.base) << (e >> 16), static_cast<int>(e >> 16) + lc.extra);
+    out.put((e & 0xffff) | static_cast<std::uint32_t>(run - lc.base) << (e >> 16),
+            static_cast<int>(e >> 16) + lc.extra);
     const std::uint32_t d = dsym[far ? 1 : 0];
-    put(d & 0xffffff, static_cast<int>(d >> 24));
+    out.put(d & 0xffffff, static_cast<int>(d >> 24));
   }
-  w.give(acc, nb, q);
+  w = out;
   w.put(code[kEob], len[kEob]);
 }
 

@@ -52,6 +52,11 @@ class ThrowingEvaluate final : public TorsionModel {
   }
 };
 
+/// The throwing shapes' failure: a point more than 1 mm off the object's x axis.
+inline void throw_off_the_x_axis(const Vec3& c) {
+  if (std::hypot(c.y(), c.z()) > 1e-3) throw std::domain_error("the point is off the patch I model");
+}
+
 /// A ball of radius 24 mm that throws once the fingertip centre leaves the
 /// object's x axis by 1 mm (a shape defined on part of its surface only).
 class ThrowingShape final : public Shape {
@@ -61,7 +66,7 @@ class ThrowingShape final : public Shape {
 
  private:
   Nearest do_nearest(const Vec3& c) const override {
-    if (std::hypot(c.y(), c.z()) > 1e-3) throw std::domain_error("the point is off the patch I model");
+    throw_off_the_x_axis(c);
     Nearest r;
     r.normal = c.normalized();
     r.point = 0.024 * r.normal;
@@ -84,7 +89,7 @@ class ThrowingBox final : public Shape {
 
  private:
   Nearest do_nearest(const Vec3& c) const override {
-    if (std::hypot(c.y(), c.z()) > 1e-3) throw std::domain_error("the point is off the patch I model");
+    throw_off_the_x_axis(c);
     Nearest r;
     r.normal = Vec3(c.x() < 0 ? -1.0 : 1.0, 0, 0);
     r.point = Vec3(std::copysign(0.024, c.x()), c.y(), c.z());
